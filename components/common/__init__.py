@@ -1,0 +1,1 @@
+"""Conventions shared by every role: quaternions and frames, tables, interfaces."""

@@ -1,0 +1,84 @@
+"""Interface declarations: each role's variables declared once, as data.
+
+The FMU wrappers' registration, the model descriptions (units, ModelStructure),
+the SSP connectors, the role check for swapped FMUs and the interface tables in
+the docs are generated from these declarations; nothing else lists variables.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+CAUSALITIES = ("parameter", "input", "output", "local")
+VARIABILITIES = ("fixed", "tunable", "discrete", "continuous")
+
+
+@dataclass(frozen=True)
+class Var:
+    """One variable of a component interface.
+
+    unit: a unit name known to `units.UNITS` (e.g. 'ft', 'rad/s', '1').
+    depends_on: for outputs, the inputs it depends on directly (feedthrough);
+    an empty tuple means the output depends on state only.
+    """
+
+    name: str
+    causality: str
+    unit: str
+    start: float
+    description: str
+    min: float | None = None
+    max: float | None = None
+    variability: str = ""
+    depends_on: tuple[str, ...] = ()
+    type: str = "Real"
+
+    def __post_init__(self):
+        if self.causality not in CAUSALITIES:
+            raise ValueError(f"{self.name}: causality {self.causality!r} not in {CAUSALITIES}")
+        if not self.variability:
+            v = {"parameter": "fixed", "input": "continuous", "output": "continuous", "local": "continuous"}
+            object.__setattr__(self, "variability", v[self.causality] if self.type == "Real" else "discrete")
+        if self.variability not in VARIABILITIES:
+            raise ValueError(f"{self.name}: variability {self.variability!r} not in {VARIABILITIES}")
+
+
+@dataclass(frozen=True)
+class Interface:
+    role: str
+    description: str
+    variables: tuple[Var, ...]
+    by_name: dict = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self):
+        names = [v.name for v in self.variables]
+        dup = {n for n in names if names.count(n) > 1}
+        if dup:
+            raise ValueError(f"{self.role}: variables declared twice: {sorted(dup)}")
+        object.__setattr__(self, "by_name", {v.name: v for v in self.variables})
+        inputs = {v.name for v in self.variables if v.causality == "input"}
+        for v in self.variables:
+            bad = set(v.depends_on) - inputs
+            if bad:
+                raise ValueError(f"{self.role}.{v.name}: depends_on names non-inputs {sorted(bad)}")
+
+    def of(self, causality: str) -> tuple[Var, ...]:
+        return tuple(v for v in self.variables if v.causality == causality)
+
+    @property
+    def parameters(self):
+        return self.of("parameter")
+
+    @property
+    def inputs(self):
+        return self.of("input")
+
+    @property
+    def outputs(self):
+        return self.of("output")
+
+
+def vec(prefix: str, axes: str, causality: str, unit: str, description: str, starts=None, **kw) -> list[Var]:
+    """Variables prefix_x, prefix_y, ... for the components of one vector."""
+    starts = starts or [0.0] * len(axes)
+    return [Var(f"{prefix}_{a}", causality, unit, s, f"{description}, {a} component", **kw) for a, s in zip(axes, starts)]

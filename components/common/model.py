@@ -1,0 +1,90 @@
+"""The framework-free component base: variables as attributes, named by the interface.
+
+A model holds one attribute per declared variable (parameters, inputs,
+outputs). The caller sets parameters, calls `initialize(t0)`, then per
+communication point sets inputs, calls `evaluate()` (outputs that depend
+directly on inputs, at the current time) and `step(t, h)` (advance the
+internal state over [t, t+h] with the inputs held). An FMU wrapper or the
+in-process master drives exactly this sequence and nothing else.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+
+from .interface import Interface
+
+
+class ModelError(ValueError):
+    """A bad parameter or input value; the message names the variable."""
+
+
+class Model:
+    interface: Interface
+
+    def __init__(self, **values):
+        for v in self.interface.variables:
+            setattr(self, v.name, v.start)
+        self.set(**values)
+        self.time = 0.0
+        self.initialized = False
+
+    def set(self, **values) -> None:
+        known = self.interface.by_name
+        for name, value in values.items():
+            if name not in known:
+                raise ModelError(f"{self.interface.role}: unknown variable {name!r}")
+            setattr(self, name, value)
+
+    def get(self, name: str):
+        return getattr(self, name)
+
+    def check_parameters(self) -> None:
+        """Refuse non-finite or out-of-range parameters, naming them."""
+        for v in self.interface.parameters:
+            val = getattr(self, v.name)
+            if v.type == "Real" and not math.isfinite(val):
+                raise ModelError(f"{self.interface.role}.{v.name} = {val}: not finite")
+            if v.min is not None and val < v.min:
+                raise ModelError(f"{self.interface.role}.{v.name} = {val}: below its minimum {v.min}")
+            if v.max is not None and val > v.max:
+                raise ModelError(f"{self.interface.role}.{v.name} = {val}: above its maximum {v.max}")
+
+    def check_inputs(self) -> None:
+        for v in self.interface.inputs:
+            val = getattr(self, v.name)
+            if not math.isfinite(val):
+                raise ModelError(f"{self.interface.role}.{v.name} = {val} at t = {self.time:g} s: not finite")
+
+    def initialize(self, t0: float = 0.0) -> None:
+        self.check_parameters()
+        self.time = t0
+        self._initialize(t0)
+        self.initialized = True
+        self.evaluate()
+
+    def step(self, t: float, h: float) -> None:
+        if not h > 0:
+            raise ModelError(f"{self.interface.role}: step size must be > 0 s, got {h}")
+        self.check_inputs()
+        self._step(t, h)
+        self.time = t + h
+        self.evaluate()
+
+    # subclass hooks
+    def _initialize(self, t0: float) -> None:
+        raise NotImplementedError
+
+    def _step(self, t: float, h: float) -> None:
+        raise NotImplementedError
+
+    def evaluate(self) -> None:
+        """Update outputs that depend directly on inputs (default: none)."""
+
+    # state save/restore: the whole internal state, not only the variables
+    def get_state(self) -> dict:
+        return copy.deepcopy({k: v for k, v in self.__dict__.items()})
+
+    def set_state(self, state: dict) -> None:
+        self.__dict__.update(copy.deepcopy(state))

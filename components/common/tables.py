@@ -1,0 +1,91 @@
+"""1-D lookup tables with a cached bracket index.
+
+Along a trajectory successive lookups fall in the same or the next interval,
+so the table remembers the last interval and walks from there: O(1) per call
+instead of a bisection, and no numpy call overhead for a scalar lookup
+(np.interp costs ~1 us per scalar call; this costs ~0.3 us).
+"""
+
+from __future__ import annotations
+
+import bisect
+import csv
+from pathlib import Path
+
+import numpy as np
+
+
+class Table1D:
+    """Piecewise-linear y(x), clamped at both ends (no extrapolation)."""
+
+    __slots__ = ("x", "y", "_i", "_n", "name")
+
+    def __init__(self, x, y, name: str = "table"):
+        x = [float(v) for v in x]
+        y = [float(v) for v in y]
+        if len(x) != len(y) or len(x) < 2:
+            raise ValueError(f"{name}: need at least two (x, y) points of equal count")
+        if any(b <= a for a, b in zip(x, x[1:])):
+            raise ValueError(f"{name}: x must increase strictly")
+        if not all(np.isfinite(x)) or not all(np.isfinite(y)):
+            raise ValueError(f"{name}: non-finite table value")
+        self.x, self.y, self.name = x, y, name
+        self._i = 0
+        self._n = len(x) - 1
+
+    def __call__(self, xq: float) -> float:
+        x = self.x
+        if xq <= x[0]:
+            return self.y[0]
+        if xq >= x[-1]:
+            return self.y[-1]
+        i = self._i
+        if not (x[i] <= xq < x[i + 1]):
+            if i + 2 <= self._n and x[i + 1] <= xq < x[i + 2]:
+                i += 1
+            else:
+                i = bisect.bisect_right(x, xq) - 1
+            self._i = i
+        x0 = x[i]
+        y0 = self.y[i]
+        return y0 + (self.y[i + 1] - y0) * (xq - x0) / (x[i + 1] - x0)
+
+
+class UniformTable:
+    """Several columns tabulated on a uniform grid x0 + k*dx: the index is computed,
+    not searched. Used for the atmosphere (3,001 rows)."""
+
+    __slots__ = ("x0", "dx", "n", "cols", "log_cols")
+
+    def __init__(self, x0: float, dx: float, cols: dict[str, np.ndarray], log_cols=()):
+        self.x0, self.dx = float(x0), float(dx)
+        self.n = len(next(iter(cols.values())))
+        # Pressure and density fall exponentially: interpolate their logarithm.
+        self.cols = {k: [float(v) for v in (np.log(c) if k in log_cols else c)] for k, c in cols.items()}
+        self.log_cols = frozenset(log_cols)
+
+    def index(self, xq: float) -> tuple[int, float]:
+        u = (xq - self.x0) / self.dx
+        if u <= 0.0:
+            return 0, 0.0
+        i = int(u)
+        if i >= self.n - 1:
+            return self.n - 2, 1.0
+        return i, u - i
+
+    def value(self, col: str, i: int, w: float) -> float:
+        c = self.cols[col]
+        v = c[i] + (c[i + 1] - c[i]) * w
+        return float(np.exp(v)) if col in self.log_cols else v
+
+
+def read_csv_columns(path: Path) -> dict[str, np.ndarray]:
+    """Columns of a CSV file with '#' comment lines and one header row."""
+    with open(path, newline="") as f:
+        rows = [r for r in csv.reader(line for line in f if not line.startswith("#"))]
+    header, body = rows[0], rows[1:]
+    try:
+        data = np.array([[float(v) for v in r] for r in body if r])
+    except ValueError as exc:
+        raise ValueError(f"{path}: non-numeric value ({exc})") from None
+    return {name: data[:, k] for k, name in enumerate(header)}

@@ -1,0 +1,45 @@
+"""The flight-controller role's interface, declared once."""
+
+import math
+
+from ..common.interface import Interface, Var
+
+_MEAS = ("q1m", "q2m", "q3m", "q4m", "pm", "qm", "rm")
+_CMD = ("q1c", "q2c", "q3c", "q4c")
+_ALL = _MEAS + _CMD
+
+CONTROLLER = Interface(
+    role="controller",
+    description="Baseline ascent flight controller: attitude-error quaternion (2.46) and the PD laws "
+                "2.47a-c with an integral in pitch, gimbal limits and anti-windup.",
+    variables=tuple(
+        [
+            Var("Kpx", "parameter", "ft*lbf/rad", 2.5e6, "Roll proportional gain (2.47a)", min=0.0),
+            Var("Kdx", "parameter", "ft*lbf*s/rad", 3.0e6, "Roll derivative gain (2.47a)", min=0.0),
+            Var("Kpy", "parameter", "1", 1.3484, "Pitch proportional gain, rad of gimbal per rad (Table 4.1)",
+                min=0.0),
+            Var("Kiy", "parameter", "1/s", 0.1, "Pitch integral gain (2.47b)", min=0.0),
+            Var("Kdy", "parameter", "s", 1.5023, "Pitch derivative gain (Table 4.1)", min=0.0),
+            Var("Kpz", "parameter", "1", 1.3484, "Yaw proportional gain (Table 4.1)", min=0.0),
+            Var("Kdz", "parameter", "s", 1.5023, "Yaw derivative gain (Table 4.1)", min=0.0),
+            Var("gimbal_limit", "parameter", "rad", math.radians(10.0), "Gimbal command limit", min=0.0,
+                max=0.5),
+            Var("integral_limit", "parameter", "rad*s", 0.5, "Limit of the pitch integral state", min=0.0),
+        ]
+        + [Var(n, "input", "rad/s" if n.endswith("m") and len(n) == 2 else "1",
+               1.0 if n in ("q4m", "q4c") else 0.0,
+               ("Measured " if n in _MEAS else "Commanded ") + {
+                   "q1m": "attitude quaternion q1", "q2m": "attitude quaternion q2", "q3m": "attitude quaternion q3",
+                   "q4m": "attitude quaternion q4 (scalar)", "pm": "roll rate", "qm": "pitch rate", "rm": "yaw rate",
+                   "q1c": "attitude quaternion q1c", "q2c": "attitude quaternion q2c",
+                   "q3c": "attitude quaternion q3c", "q4c": "attitude quaternion q4c (scalar)"}[n])
+           for n in _ALL]
+        + [
+            Var("delta_y_cmd", "output", "rad", 0.0, "Pitch gimbal command (2.47b)", depends_on=_ALL),
+            Var("delta_z_cmd", "output", "rad", 0.0, "Yaw gimbal command (2.47c)", depends_on=_ALL),
+            Var("T_rcs_cmd", "output", "ft*lbf", 0.0, "Roll torque command to the RCS (2.47a)", depends_on=_ALL),
+        ]
+        + [Var(f"q{k}e", "output", "1", 1.0 if k == 4 else 0.0, f"Attitude-error quaternion q{k}e (2.46)",
+               depends_on=_ALL) for k in (1, 2, 3, 4)]
+    ),
+)

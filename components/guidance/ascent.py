@@ -1,0 +1,130 @@
+"""Ascent guidance for the ISS mission: vertical rise, roll/pitch transition, gravity turn.
+
+Frames: the liftoff attitude (latched from the vehicle at initialisation) has
+body x up, y north, z west (section 2.2.7). The transition ends at
+C2(theta) C1(phi) C^{B/I}(0): rolled about body x by phi = 90 deg - A (A the
+launch azimuth), which turns body -z from east to the azimuth, and pitched
+about the new body y by theta, the nose tilted toward the azimuth. On the way
+the nose tilts toward the azimuth from the start (pitch about the final pitch
+axis) while the roll about the body axis runs from 0 to phi:
+C(w) = C1((w - 1) phi) C2(w theta) C1(phi) C^{B/I}(0), w a smooth (1 - cos)
+profile, so the command has continuous rate. Rolling first and pitching later,
+or pitching about the partly rolled axis, would start the velocity off east
+of the azimuth (by 6 deg for the latter) and the gravity turn would keep it. The gravity turn
+commands x_B along the Earth-relative velocity, y_B along r x V_rel (normal to
+the trajectory plane), hence zero alpha and beta without wind. A blend (slerp)
+joins the transition's end attitude to it.
+
+The launch azimuth for inclination i from geodetic latitude L is the inertial
+azimuth sin(A_i) = cos(i) / cos(L), corrected for the Earth's rotation with the
+insertion speed V: tan(A) = (V sin A_i - omega_e R cos L) / (V cos A_i).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..common.model import Model, ModelError
+from ..common.quaternion import dcm_from_quat, quat_from_dcm, rot1, rot2, slerp
+from ..vehicle import earth
+from .interface import GUIDANCE
+
+
+def launch_azimuth(inclination: float, latitude: float, orbit_speed: float, radius: float) -> float:
+    """Rotating-Earth launch azimuth (rad from north toward east) for a northeast launch."""
+    s = math.cos(inclination) / math.cos(latitude)
+    if abs(s) > 1.0:
+        raise ModelError(f"guidance: inclination {math.degrees(inclination):.3f} deg is below the launch "
+                         f"latitude {math.degrees(latitude):.3f} deg")
+    a_i = math.asin(s)
+    v_eq = earth.OMEGA_EARTH_RAD_S * radius * math.cos(latitude)
+    return math.atan2(orbit_speed * math.sin(a_i) - v_eq, orbit_speed * math.cos(a_i))
+
+
+def smooth(s: float) -> float:
+    """0 -> 1 with zero slope at both ends (1 - cos profile)."""
+    s = min(1.0, max(0.0, s))
+    return 0.5 * (1.0 - math.cos(math.pi * s))
+
+
+def align(q: np.ndarray, ref: np.ndarray) -> np.ndarray:
+    """q or -q, whichever is nearer ref: the command never jumps between the two."""
+    return q if float(q @ ref) >= 0.0 else -q
+
+
+class AscentGuidance(Model):
+    interface = GUIDANCE
+
+    def _initialize(self, t0: float) -> None:
+        self.t0 = t0
+        q0 = np.array([self.q1, self.q2, self.q3, self.q4])
+        if not abs(float(q0 @ q0) - 1.0) < 1e-6:
+            raise ModelError(f"guidance: initial attitude quaternion input has norm {math.sqrt(q0 @ q0):.9g}, not 1")
+        self.c0 = dcm_from_quat(q0)
+        r0 = np.array([self.r_eci_x, self.r_eci_y, self.r_eci_z])
+        _, lat = earth.geodetic_altitude(*r0)
+        if self.launch_azimuth_override >= 0.0:
+            az = self.launch_azimuth_override
+        else:
+            az = launch_azimuth(self.inclination, lat, self.orbit_speed, float(np.linalg.norm(r0)))
+        self.launch_azimuth = az
+        self.roll_maneuver = math.pi / 2 - az
+        self.q_prev = q0.copy()
+        self.q_transition_end = self._transition(1.0)
+        self._command(t0)
+
+    def _transition(self, s: float) -> np.ndarray:
+        # Pitch about the final pitch axis, so the nose tilts toward the launch azimuth from the
+        # start, while the roll about the (tilted) body x axis runs from 0 to the full roll.
+        w = smooth(s)
+        phi = self.roll_maneuver
+        c = rot1((w - 1.0) * phi) @ rot2(w * self.pitch_over) @ rot1(phi) @ self.c0
+        return quat_from_dcm(c)
+
+    def _gravity_turn(self) -> np.ndarray | None:
+        r = np.array([self.r_eci_x, self.r_eci_y, self.r_eci_z])
+        v = np.array([self.v_eci_x, self.v_eci_y, self.v_eci_z])
+        vr = earth.earth_relative_velocity(r, v)
+        speed = float(np.linalg.norm(vr))
+        if speed < max(self.min_speed_gravity_turn, 1e-6):
+            return None
+        x_b = vr / speed
+        y_b = np.cross(r, vr)
+        ny = float(np.linalg.norm(y_b))
+        if ny < 1e-9 * speed * float(np.linalg.norm(r)):
+            return None
+        y_b /= ny
+        z_b = np.cross(x_b, y_b)
+        return quat_from_dcm(np.vstack([x_b, y_b, z_b]))
+
+    def _command(self, t: float) -> None:
+        te = t - self.t0
+        t1 = self.t_vertical
+        t2 = t1 + self.t_transition
+        t3 = t2 + self.t_blend
+        if te < t1:
+            phase, qc = 0, self._transition(0.0)
+        elif te < t2:
+            phase, qc = 1, self._transition((te - t1) / self.t_transition)
+        else:
+            qg = self._gravity_turn()
+            if qg is None:
+                qg = self.q_prev
+            qg = align(qg, self.q_transition_end)
+            if te < t3:
+                phase, qc = 2, slerp(self.q_transition_end, qg, smooth((te - t2) / self.t_blend))
+            else:
+                phase, qc = 3, qg
+        qc = align(np.asarray(qc, dtype=float), self.q_prev)
+        self.q_prev = qc
+        self.phase = phase
+        self.q1c, self.q2c, self.q3c, self.q4c = (float(v) for v in qc)
+
+    def evaluate(self) -> None:
+        if self.initialized:
+            self._command(self.time)
+
+    def _step(self, t: float, h: float) -> None:
+        pass  # stateless between communication points: the command is a function of (t, r, v)

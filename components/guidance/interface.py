@@ -1,0 +1,45 @@
+"""The guidance role's interface, declared once."""
+
+import math
+
+from ..common.interface import Interface, Var, vec
+
+_STATE_INPUTS = ("r_eci_x", "r_eci_y", "r_eci_z", "v_eci_x", "v_eci_y", "v_eci_z")
+
+GUIDANCE = Interface(
+    role="guidance",
+    description="Commanded attitude for the ISS mission (inclination 51.6 deg): hold the liftoff attitude "
+                "for the vertical rise, a combined roll/pitch transition to the launch azimuth, then a "
+                "gravity turn along the Earth-relative velocity to first-stage burnout.",
+    variables=tuple(
+        [
+            Var("inclination", "parameter", "rad", math.radians(51.6), "Target orbit inclination (ISS)",
+                min=0.0, max=math.pi),
+            Var("orbit_speed", "parameter", "ft/s", 25_600.0, "Inertial speed at insertion, for the "
+                "rotating-Earth launch-azimuth correction", min=1.0),
+            Var("launch_azimuth_override", "parameter", "rad", -1.0, "Launch azimuth from north; < 0 computes "
+                "it from the inclination", max=2 * math.pi),
+            Var("t_vertical", "parameter", "s", 6.0, "End of the vertical rise (tower clear)", min=0.0),
+            Var("t_transition", "parameter", "s", 14.0, "Duration of the roll/pitch transition", min=0.1),
+            Var("pitch_over", "parameter", "rad", math.radians(7.806), "Pitch angle from vertical reached at the "
+                "end of the transition (the gravity-turn kick)", min=0.0, max=math.radians(60.0)),
+            Var("t_blend", "parameter", "s", 6.0, "Blend from the transition attitude into the "
+                "velocity-following gravity turn", min=0.01),
+            Var("min_speed_gravity_turn", "parameter", "ft/s", 50.0, "Below this relative speed the gravity "
+                "turn holds the last command", min=0.0),
+        ]
+        + [Var(n, "input", "ft" if n.startswith("r") else "ft/s", 0.0, f"Vehicle {n} (ECI)") for n in _STATE_INPUTS]
+        + [Var(f"q{k}", "input", "1", 1.0 if k == 4 else 0.0, f"Vehicle attitude quaternion q{k} "
+               "(latched at initialisation as the liftoff attitude)") for k in (1, 2, 3, 4)]
+        + [Var(f"q{k}c", "output", "1", 1.0 if k == 4 else 0.0, f"Commanded attitude quaternion q{k}c",
+               depends_on=_STATE_INPUTS) for k in (1, 2, 3, 4)]
+        + [
+            Var("phase", "output", "1", 0, "Guidance phase: 0 vertical rise, 1 transition, 2 blend, "
+                "3 gravity turn", type="Integer", depends_on=()),
+            Var("launch_azimuth", "output", "rad", 0.0, "Launch azimuth in use, from north toward east",
+                depends_on=()),
+            Var("roll_maneuver", "output", "rad", 0.0, "Roll angle of the transition (90 deg - azimuth)",
+                depends_on=()),
+        ]
+    ),
+)

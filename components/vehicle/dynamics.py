@@ -1,0 +1,226 @@
+"""The rigid 6-DOF vehicle: Appendix A integrated with fixed-step RK4.
+
+State (named indices below): ECI position and velocity, the quaternion
+C^{B/I}, body rates, and the two gimbal actuators (angle and rate). A
+communication step h is cut into n = ceil(h / max_substep) equal RK4 steps, so
+accuracy depends on max_substep, not on the caller's step. Inputs are held
+over the step (zero-order hold). The quaternion is renormalised after each
+sub-step (the RK4 drift is ~1e-12 per step; the renormalisation keeps the
+norm at 1 to round-off over any run length).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..common.model import Model, ModelError
+from ..common.quaternion import dcm_from_euler123, dcm_from_quat, quat_derivative, quat_from_euler123
+from . import earth
+from .aerodynamics import aero_force_moment, air_data, center_of_pressure_station
+from .atmosphere import StandardAtmosphere
+from .interface import VEHICLE
+from .mass_properties import lever_arm_body
+from .propulsion import cross, thrust_force_body
+from .reference_data import ReferenceData
+from .rigid_body import body_rate_derivative, rk4_step
+from .tvc import ActuatorParams, actuator_rates, ideal_update
+from .wind import WindProfile
+
+# named state indices
+RX, RY, RZ, VX, VY, VZ, Q1, Q2, Q3, Q4, WP, WQ, WR, DY, DZ, DYD, DZD = range(17)
+N_STATE = 17
+
+_shared_atmosphere: StandardAtmosphere | None = None
+_shared_data: dict = {}
+
+
+def shared_atmosphere() -> StandardAtmosphere:
+    global _shared_atmosphere
+    if _shared_atmosphere is None:
+        _shared_atmosphere = StandardAtmosphere()
+    return _shared_atmosphere
+
+
+def shared_reference_data() -> ReferenceData:
+    if "default" not in _shared_data:
+        _shared_data["default"] = ReferenceData()
+    return _shared_data["default"]
+
+
+class VehicleDynamics(Model):
+    interface = VEHICLE
+
+    def __init__(self, data: ReferenceData | None = None, **values):
+        self.data = data or shared_reference_data()
+        self.atm = shared_atmosphere()
+        super().__init__(**values)
+
+    # ----------------------------------------------------------------- set-up
+    def _initialize(self, t0: float) -> None:
+        d = self.data
+        g = d.geometry
+        self.s_ref, self.b_ref = g.reference_area_ft2, g.reference_length_ft
+        self.x_a, self.x_g = g.aero_reference_station_ft, g.gimbal_station_ft
+        self.motor = d.motor(self.thrust_scale)
+        self.massprops = d.mass_properties(self.inertia_scale, self.cg_shift)
+        self.aero = d.aero(self.cn_alpha_scale)
+        self.act = ActuatorParams(self.tvc_limit, self.tvc_rate_limit, int(self.tvc_order), self.tvc_tau,
+                                  self.tvc_wn, self.tvc_zeta)
+        try:
+            self.act.validate()
+        except ValueError as exc:
+            raise ModelError(f"vehicle: {exc}") from None
+        self.wind = WindProfile(self.wind_peak_speed, self.wind_peak_altitude, self.wind_shear_thickness,
+                                self.wind_decay_thickness, self.wind_surface_speed, self.wind_from_azimuth,
+                                self.gust_speed, self.gust_center_altitude, self.gust_thickness)
+        r0 = np.array([self.r0_eci_x, self.r0_eci_y, self.r0_eci_z])
+        if np.linalg.norm(r0) < earth.R_POLAR_FT * 0.9:
+            raise ModelError(f"vehicle: initial position |r0| = {np.linalg.norm(r0):.6g} ft is inside the Earth")
+        th = (self.euler0_1, self.euler0_2, self.euler0_3)
+        quat = quat_from_euler123(*th)
+        c_bi = dcm_from_euler123(*th)
+        # On the pad the vehicle turns with the Earth: V(0) = omega_e x r(0) (2.5),
+        # omega_B(0) = C^{B/I} omega_e (Table 2.1's p and q).
+        v0 = np.cross([0.0, 0.0, earth.OMEGA_EARTH_RAD_S], r0)
+        w0 = c_bi @ np.array([0.0, 0.0, earth.OMEGA_EARTH_RAD_S])
+        w0 = w0 + np.array([self.omega0_extra_p, self.omega0_extra_q, self.omega0_extra_r])
+        x = np.zeros(N_STATE)
+        x[RX:RZ + 1] = r0
+        x[VX:VZ + 1] = v0
+        x[Q1:Q4 + 1] = quat
+        x[WP:WR + 1] = w0
+        self.x = x
+        # Launch-pad frame: origin at the liftoff point, axes (up, east, north) of its
+        # geodetic vertical; Earth-fixed, so it turns with the Earth.
+        self.h0, lat0 = earth.geodetic_altitude(*r0)
+        self.pad_lat = lat0
+        self.pad_lon_inertial0 = math.atan2(r0[1], r0[0])
+        self.pad_r0 = r0.copy()
+        self.greenwich0 = self.pad_lon_inertial0 - d.initial.pad_longitude_rad
+        self.t0 = t0
+        self._update_outputs(t0)
+
+    # ------------------------------------------------------------- dynamics
+    def derivatives(self, t: float, x: np.ndarray, u: tuple[float, float, float], out: dict | None = None):
+        """dx/dt of Appendix A (A.1-A.5) with the actuator states; `out` collects diagnostics."""
+        rx, ry, rz = x[RX], x[RY], x[RZ]
+        vx, vy, vz = x[VX], x[VY], x[VZ]
+        quat = (x[Q1], x[Q2], x[Q3], x[Q4])
+        p, q, r = x[WP], x[WQ], x[WR]
+        dcmd_y, dcmd_z, t_rcs = u
+        if self.act.order == 0:
+            dy, dz = x[DY], x[DZ]
+        else:
+            lim = self.act.limit
+            dy, dz = min(lim, max(-lim, x[DY])), min(lim, max(-lim, x[DZ]))
+
+        consumed = self.motor.propellant_consumed(t)
+        ms = self.massprops.at(consumed)
+        m = ms.mass
+        h, lat = earth.geodetic_altitude(rx, ry, rz)
+        rho, p0, a = self.atm(h)
+        c = dcm_from_quat(quat)
+
+        # Air-relative velocity (2.23-2.24), wind from the local (east, north) axes.
+        we = earth.OMEGA_EARTH_RAD_S
+        vrx, vry, vrz = vx + we * ry, vy - we * rx, vz
+        w_e, w_n = self.wind.east_north(h)
+        if w_e != 0.0 or w_n != 0.0:
+            lon = math.atan2(ry, rx)
+            sl, cl, so, co = math.sin(lat), math.cos(lat), math.sin(lon), math.cos(lon)
+            vrx -= -so * w_e - sl * co * w_n
+            vry -= co * w_e - sl * so * w_n
+            vrz -= cl * w_n
+        vm_b = (c[0, 0] * vrx + c[0, 1] * vry + c[0, 2] * vrz,
+                c[1, 0] * vrx + c[1, 1] * vry + c[1, 2] * vrz,
+                c[2, 0] * vrx + c[2, 1] * vry + c[2, 2] * vrz)
+        vm, mach, qbar, alpha, beta = air_data(vm_b, rho, a)
+        coef = self.aero.at(mach)
+        lever_a = lever_arm_body((self.x_a, 0.0, 0.0), ms.cg_s)
+        f_aero, m_aero = aero_force_moment(coef, qbar, alpha, beta, self.aero.base_force(h), self.s_ref,
+                                           self.b_ref, lever_a)
+        thrust = self.motor.thrust(t, p0)
+        f_rkt = thrust_force_body(thrust, dy, dz)
+        lever_g = lever_arm_body((self.x_g, 0.0, 0.0), ms.cg_s)
+        m_rkt = cross(lever_g, f_rkt)
+
+        fbx = f_aero[0] + f_rkt[0]
+        fby = f_aero[1] + f_rkt[1]
+        fbz = f_aero[2] + f_rkt[2]
+        gx, gy, gz = earth.gravity_eci(rx, ry, rz)
+        # A.2-A.3: C^{I/B} = C^T
+        ax = (c[0, 0] * fbx + c[1, 0] * fby + c[2, 0] * fbz) / m + gx
+        ay = (c[0, 1] * fbx + c[1, 1] * fby + c[2, 1] * fbz) / m + gy
+        az = (c[0, 2] * fbx + c[1, 2] * fby + c[2, 2] * fbz) / m + gz
+
+        inertia = ms.inertia
+        wdot = body_rate_derivative(inertia, (p, q, r),
+                                    (m_aero[0] + m_rkt[0] + t_rcs, m_aero[1] + m_rkt[1], m_aero[2] + m_rkt[2]))
+        qd = quat_derivative(quat, p, q, r)
+
+        dx = np.empty(N_STATE)
+        dx[RX], dx[RY], dx[RZ] = vx, vy, vz
+        dx[VX], dx[VY], dx[VZ] = ax, ay, az
+        dx[Q1], dx[Q2], dx[Q3], dx[Q4] = qd
+        dx[WP], dx[WQ], dx[WR] = wdot
+        if self.act.order == 0:
+            dx[DY:] = 0.0
+        else:
+            dx[DY], dx[DYD] = actuator_rates(self.act, dcmd_y, x[DY], x[DYD])
+            dx[DZ], dx[DZD] = actuator_rates(self.act, dcmd_z, x[DZ], x[DZD])
+        if out is not None:
+            out.update(h=h, lat=lat, mach=mach, qbar=qbar, alpha=alpha, beta=beta, vm=vm, thrust=thrust,
+                       f_rkt=f_rkt, mass=m, cg=ms.cg_s, inertia=inertia, coef=coef, dy=dy, dz=dz)
+        return dx
+
+    def _step(self, t: float, h: float) -> None:
+        n = max(1, math.ceil(h / self.max_substep - 1e-9))
+        dt = h / n
+        u = (self.delta_y_cmd, self.delta_z_cmd, self.T_rcs)
+        x = self.x
+        f = self.derivatives
+        for k in range(n):
+            ts = t + k * dt
+            if self.act.order == 0:
+                x[DY] = ideal_update(self.act, u[0], x[DY], dt)
+                x[DZ] = ideal_update(self.act, u[1], x[DZ], dt)
+            x = rk4_step(f, ts, x, dt, u)
+            x[Q1:Q4 + 1] /= math.sqrt(x[Q1] ** 2 + x[Q2] ** 2 + x[Q3] ** 2 + x[Q4] ** 2)
+            if not np.all(np.isfinite(x)):
+                raise ModelError(f"vehicle: state became non-finite at t = {ts:g} s")
+        self.x = x
+        self._update_outputs(t + h)
+
+    # --------------------------------------------------------------- outputs
+    def _update_outputs(self, t: float) -> None:
+        x = self.x
+        d: dict = {}
+        self.derivatives(t, x, (self.delta_y_cmd, self.delta_z_cmd, self.T_rcs), out=d)
+        self.r_eci_x, self.r_eci_y, self.r_eci_z = x[RX], x[RY], x[RZ]
+        self.v_eci_x, self.v_eci_y, self.v_eci_z = x[VX], x[VY], x[VZ]
+        self.q1, self.q2, self.q3, self.q4 = x[Q1], x[Q2], x[Q3], x[Q4]
+        self.p, self.q, self.r = x[WP], x[WQ], x[WR]
+        self.alpha, self.beta, self.mach, self.qbar, self.v_rel = d["alpha"], d["beta"], d["mach"], d["qbar"], d["vm"]
+        self.altitude, self.latitude, self.thrust = d["h"], d["lat"], d["thrust"]
+        self.F_rkt_x, self.F_rkt_y, self.F_rkt_z = d["f_rkt"]
+        self.delta_y, self.delta_z = d["dy"], d["dz"]
+        self.mass = d["mass"]
+        self.cg_x = d["cg"][0]
+        self.x_cg = self.x_g - d["cg"][0]
+        self.x_cp = d["cg"][0] - center_of_pressure_station(d["coef"], 0.0, self.x_a, self.b_ref)
+        self.Ixx, self.Iyy, self.Izz = d["inertia"][0, 0], d["inertia"][1, 1], d["inertia"][2, 2]
+        self.C_N_alpha = d["coef"].C_N_alpha
+        # Launch-pad frame: rotate the displacement into the Earth-fixed axes of the pad.
+        ang = earth.OMEGA_EARTH_RAD_S * (t - self.t0)
+        ca, sa = math.cos(ang), math.sin(ang)
+        # position in the Earth-fixed frame aligned with ECI at t0
+        rx, ry, rz = x[RX], x[RY], x[RZ]
+        ex, ey = ca * rx + sa * ry, -sa * rx + ca * ry
+        dr = np.array([ex, ey, rz]) - self.pad_r0
+        axes = earth.launch_pad_axes(self.pad_lat, self.pad_lon_inertial0)
+        self.pos_pad_up, self.pos_pad_east, self.pos_pad_north = axes @ dr
+
+    def earth_fixed_dcm(self, t: float) -> np.ndarray:
+        return earth.earth_rotation_dcm(t - self.t0, self.greenwich0)

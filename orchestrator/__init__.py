@@ -1,0 +1,1 @@
+"""Orchestration of the Ares-I component set: wiring, the fixed-step master, scenarios, results, CLI."""

@@ -1,0 +1,188 @@
+"""The Ares-I system: its five roles, their wiring, scenarios, and a run through the master.
+
+The instance names are the role names. Until the flex/sensor role exists the
+controller reads the vehicle's true attitude and rates (ideal sensors).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from components.common.quaternion import euler123_from_quat, rotation_angle
+from components.controller.baseline import BaselineController
+from components.guidance.ascent import AscentGuidance
+from components.rcs.ideal import IdealRCS
+from components.vehicle.dynamics import VehicleDynamics
+
+from .backends.inprocess import InProcessSlave
+from .master import Master
+from .wiring import Connection, Wiring
+
+ROLES = ("vehicle", "guidance", "controller", "rcs")
+
+MODEL_CLASSES = {
+    "vehicle": VehicleDynamics,
+    "guidance": AscentGuidance,
+    "controller": BaselineController,
+    "rcs": IdealRCS,
+}
+
+
+def _c(src, sv, dst, dv):
+    return Connection(src, sv, dst, dv)
+
+
+def aresi_wiring() -> Wiring:
+    conns = []
+    for n in ("r_eci_x", "r_eci_y", "r_eci_z", "v_eci_x", "v_eci_y", "v_eci_z", "q1", "q2", "q3", "q4"):
+        conns.append(_c("vehicle", n, "guidance", n))
+    for k in (1, 2, 3, 4):
+        conns.append(_c("vehicle", f"q{k}", "controller", f"q{k}m"))
+        conns.append(_c("guidance", f"q{k}c", "controller", f"q{k}c"))
+    for v, c in (("p", "pm"), ("q", "qm"), ("r", "rm")):
+        conns.append(_c("vehicle", v, "controller", c))
+    conns += [
+        _c("controller", "delta_y_cmd", "vehicle", "delta_y_cmd"),
+        _c("controller", "delta_z_cmd", "vehicle", "delta_z_cmd"),
+        _c("controller", "T_rcs_cmd", "rcs", "T_rcs_cmd"),
+        _c("rcs", "T_rcs", "vehicle", "T_rcs"),
+    ]
+    return Wiring(conns, held_inputs={("rcs", "T_disturbance"): 0.0})
+
+
+@dataclass
+class Scenario:
+    name: str
+    description: str
+    stop_time: float = 120.0
+    step: float = 0.01
+    parameters: dict = field(default_factory=dict)  # {instance: {var: value}}
+
+
+SCENARIOS = {
+    "nominal": Scenario("nominal", "Nominal ascent, rigid vehicle, ideal sensors and RCS, no wind."),
+}
+
+RECORD = {
+    "vehicle": ["r_eci_x", "r_eci_y", "r_eci_z", "v_eci_x", "v_eci_y", "v_eci_z", "q1", "q2", "q3", "q4",
+                "p", "q", "r", "alpha", "beta", "mach", "qbar", "v_rel", "altitude", "thrust", "delta_y",
+                "delta_z", "mass", "cg_x", "x_cg", "x_cp", "Ixx", "Iyy", "Izz", "C_N_alpha", "pos_pad_up",
+                "pos_pad_east", "pos_pad_north", "T_rcs"],
+    "guidance": ["q1c", "q2c", "q3c", "q4c", "phase", "launch_azimuth", "roll_maneuver"],
+    "controller": ["delta_y_cmd", "delta_z_cmd", "T_rcs_cmd", "q1e", "q2e", "q3e", "q4e"],
+    "rcs": ["T_rcs"],
+}
+
+
+@dataclass
+class Results:
+    scenario: str
+    time: np.ndarray
+    columns: dict  # "instance.variable" -> array
+    wall_time_s: float
+    step: float
+
+    def __getitem__(self, key: str) -> np.ndarray:
+        return self.columns[key]
+
+    def at(self, key: str, t: float) -> float:
+        return float(np.interp(t, self.time, self.columns[key]))
+
+
+def build_models(scenario: Scenario, overrides: dict | None = None, data=None) -> dict:
+    params = {k: dict(v) for k, v in scenario.parameters.items()}
+    for inst, vals in (overrides or {}).items():
+        params.setdefault(inst, {}).update(vals)
+    unknown = set(params) - set(MODEL_CLASSES)
+    if unknown:
+        raise ValueError(f"unknown instance(s) {sorted(unknown)}: the roles are {list(MODEL_CLASSES)}")
+    models = {}
+    for role, cls in MODEL_CLASSES.items():
+        extra = {"data": data} if (role == "vehicle" and data is not None) else {}
+        models[role] = cls(**extra, **params.get(role, {}))
+    return models
+
+
+def run_inprocess(name: str = "nominal", overrides: dict | None = None, stop_time: float | None = None,
+                  step: float | None = None, algorithm: str = "jacobi", data=None) -> Results:
+    sc = SCENARIOS[name]
+    models = build_models(sc, overrides, data)
+    slaves = {k: InProcessSlave(m) for k, m in models.items()}
+    master = Master(slaves, aresi_wiring(), algorithm)
+    keys = [(inst, v) for inst, vs in RECORD.items() for v in vs]
+    getters = [(slaves[inst], [v for v in vs]) for inst, vs in RECORD.items()]
+    rows: list = []
+    times: list = []
+
+    def observe(t, _m):
+        times.append(t)
+        row = []
+        for s, names in getters:
+            row.extend(s.get(names))
+        rows.append(row)
+
+    h = step or sc.step
+    t_stop = stop_time or sc.stop_time
+    t0 = time.perf_counter()
+    master.run(0.0, t_stop, h, observe)
+    wall = time.perf_counter() - t0
+    data = np.array(rows, dtype=float)
+    cols = {f"{i}.{v}": data[:, k] for k, (i, v) in enumerate(keys)}
+    return Results(name, np.array(times), cols, wall, h)
+
+
+def roll_pitch_yaw_pad(res: Results) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Conventional (roll, pitch, yaw) angles of the body w.r.t. the liftoff attitude (rad), Figure 2.8.
+
+    Computed as the Euler 1-2-3 angles of C^{B/I}(t) C^{B/I}(0)^T reordered (roll about the liftoff
+    body x = up, pitch about the rolled y): the guidance transition is exactly C2(theta) C1(phi).
+    """
+    from components.common.quaternion import dcm_from_quat
+    q = np.column_stack([res[f"vehicle.q{k}"] for k in (1, 2, 3, 4)])
+    c0 = dcm_from_quat(q[0])
+    roll, pitch, yaw = [], [], []
+    for qk in q:
+        rel = dcm_from_quat(qk) @ c0.T  # = C2(pitch) C1(roll) for the nominal transition
+        # For C = C2(th) C1(ph) C3(ps)-free sequences: extract with sequence 2-1 then residual
+        pitch.append(math.atan2(-rel[0, 2], rel[2, 2]))
+        roll.append(math.atan2(rel[1, 2] * 0 + (-rel[2, 1] if False else rel[1, 2]), rel[1, 1]))
+        yaw.append(math.asin(max(-1.0, min(1.0, rel[0, 1]))))
+    return np.array(roll), np.array(pitch), np.array(yaw)
+
+
+def nominal_outcomes(res: Results) -> dict:
+    """The envelope numbers of the nominal ascent that issue 2 and chapter 2 quote."""
+    t = res.time
+    qbar = res["vehicle.qbar"]
+    i_max = int(np.argmax(qbar))
+    gt = t >= 30.0
+    qe = np.column_stack([res[f"controller.q{k}e"] for k in (1, 2, 3, 4)])
+    err = np.array([rotation_angle(x) for x in qe])
+    norms = np.sqrt(sum(res[f"vehicle.q{k}"] ** 2 for k in (1, 2, 3, 4)))
+    return {
+        "max_qbar_psf": float(qbar[i_max]),
+        "t_max_qbar_s": float(t[i_max]),
+        "mach_120s": res.at("vehicle.mach", 120.0) if t[-1] >= 120.0 else float("nan"),
+        "altitude_120s_ft": res.at("vehicle.altitude", 120.0) if t[-1] >= 120.0 else float("nan"),
+        "v_rel_60s_ftps": res.at("vehicle.v_rel", 60.0),
+        "altitude_60s_ft": res.at("vehicle.altitude", 60.0),
+        "mach_60s": res.at("vehicle.mach", 60.0),
+        "qbar_60s_psf": res.at("vehicle.qbar", 60.0),
+        "mass_60s_slug": res.at("vehicle.mass", 60.0),
+        "thrust_60s_lbf": res.at("vehicle.thrust", 60.0),
+        "x_cg_60s_ft": res.at("vehicle.x_cg", 60.0),
+        "x_cp_60s_ft": res.at("vehicle.x_cp", 60.0),
+        "launch_azimuth_deg": math.degrees(res["guidance.launch_azimuth"][-1]),
+        "roll_maneuver_deg": math.degrees(res["guidance.roll_maneuver"][-1]),
+        "max_abs_alpha_gt_deg": math.degrees(float(np.max(np.abs(res["vehicle.alpha"][gt])))),
+        "max_abs_beta_gt_deg": math.degrees(float(np.max(np.abs(res["vehicle.beta"][gt])))),
+        "max_abs_gimbal_deg": math.degrees(float(max(np.max(np.abs(res["vehicle.delta_y"])),
+                                                     np.max(np.abs(res["vehicle.delta_z"]))))),
+        "max_attitude_error_deg": math.degrees(float(err.max())),
+        "max_quat_norm_error": float(np.max(np.abs(norms - 1.0))),
+        "wall_time_s": res.wall_time_s,
+    }

@@ -1,0 +1,105 @@
+"""The `aresi` command line (also `python -m orchestrator`).
+
+  aresi scenarios                      list the scenarios
+  aresi run SCENARIO [--out DIR] ...   run one, write results.csv, summary.json and plots
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+
+class UserError(Exception):
+    """A mistake in the command line or its files: reported in one line, exit status 2."""
+
+
+def _cmd_scenarios(args) -> int:
+    from .aresi import SCENARIOS
+    for name, sc in SCENARIOS.items():
+        print(f"{name:12s} {sc.description}")
+    return 0
+
+
+def _parse_params(items) -> dict:
+    out: dict = {}
+    for item in items or []:
+        key, sep, val = item.partition("=")
+        inst, dot, var = key.partition(".")
+        if not sep or not dot or not var:
+            raise UserError(f"--param {item!r}: expected INSTANCE.VARIABLE=VALUE")
+        try:
+            value = float(val)
+        except ValueError:
+            raise UserError(f"--param {item!r}: {val!r} is not a number") from None
+        out.setdefault(inst, {})[var] = value
+    return out
+
+
+def _cmd_run(args) -> int:
+    from components.common.model import ModelError
+
+    from .aresi import SCENARIOS, run_inprocess
+    from .plots import plot_run
+    from .results import write_results
+
+    if args.scenario not in SCENARIOS:
+        raise UserError(f"unknown scenario {args.scenario!r}; known: {', '.join(SCENARIOS)}")
+    if args.backend != "inprocess":
+        raise UserError(f"--backend {args.backend}: only 'inprocess' exists so far (the FMU backend comes "
+                        "with the FMU packaging, issue 5)")
+    overrides = _parse_params(args.param)
+    out = Path(args.out or f"results/{args.scenario}")
+    if not args.quiet:
+        print(f"running {args.scenario} ({args.backend}) ...", file=sys.stderr)
+    try:
+        res = run_inprocess(args.scenario, overrides=overrides, stop_time=args.stop_time, step=args.step,
+                            algorithm=args.algorithm)
+    except (ModelError, ValueError) as exc:
+        raise UserError(str(exc)) from None
+    summary = write_results(res, out)
+    figs = [] if args.no_plots else plot_run(res, out)
+    if not args.quiet:
+        keep = {k: v for k, v in summary.items() if k != "units"}
+        print(json.dumps(keep, indent=2))
+        print(f"wrote {out}/results.csv, summary.json" + (f" and {len(figs)} plots" if figs else ""),
+              file=sys.stderr)
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="aresi", description="Ares-I ascent co-simulation component set")
+    p.add_argument("--debug", action="store_true", help="show tracebacks")
+    sub = p.add_subparsers(dest="command", required=True)
+    s = sub.add_parser("scenarios", help="list the scenarios")
+    s.set_defaults(func=_cmd_scenarios)
+    r = sub.add_parser("run", help="run a scenario")
+    r.add_argument("scenario")
+    r.add_argument("--out", help="output folder (default results/SCENARIO)")
+    r.add_argument("--backend", default="inprocess", choices=["inprocess", "fmu"])
+    r.add_argument("--param", action="append", metavar="INSTANCE.VAR=VALUE", help="override a parameter")
+    r.add_argument("--step", type=float, help="communication step (s)")
+    r.add_argument("--stop-time", type=float, help="stop time (s)")
+    r.add_argument("--algorithm", default="jacobi", choices=["jacobi", "gauss-seidel"])
+    r.add_argument("--no-plots", action="store_true")
+    r.add_argument("--quiet", action="store_true")
+    r.set_defaults(func=_cmd_run)
+    return p
+
+
+def main(argv=None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return args.func(args)
+    except UserError as exc:
+        if args.debug:
+            raise
+        print(f"aresi: error: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

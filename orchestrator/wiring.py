@@ -1,0 +1,84 @@
+"""System wiring: instances, connections, and the step order derived from output dependencies."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+
+class WiringError(ValueError):
+    """A set-up error found before step 0; the message names the instance and variable."""
+
+
+@dataclass(frozen=True)
+class Connection:
+    src: str
+    src_var: str
+    dst: str
+    dst_var: str
+    factor: float = 1.0
+    offset: float = 0.0
+
+    def __str__(self):
+        return f"{self.src}.{self.src_var} -> {self.dst}.{self.dst_var}"
+
+
+@dataclass
+class Wiring:
+    connections: list[Connection]
+    # inputs deliberately left unconnected, held at these values
+    held_inputs: dict[tuple[str, str], float] = field(default_factory=dict)
+
+
+def check_wiring(wiring: Wiring, interfaces: dict) -> None:
+    """Refuse unknown instances/variables, wrong causalities, double and missing connections.
+
+    interfaces: instance -> object with .inputs and .outputs (lists of names).
+    """
+    seen: dict[tuple[str, str], Connection] = {}
+    for c in wiring.connections:
+        for inst, var, caus in ((c.src, c.src_var, "outputs"), (c.dst, c.dst_var, "inputs")):
+            if inst not in interfaces:
+                raise WiringError(f"connection {c}: unknown instance {inst!r}")
+            if var not in getattr(interfaces[inst], caus):
+                raise WiringError(f"connection {c}: {inst} has no {caus[:-1]} named {var!r}")
+        key = (c.dst, c.dst_var)
+        if key in seen:
+            raise WiringError(f"input {c.dst}.{c.dst_var} is connected twice: from {seen[key]} and {c}")
+        if key in wiring.held_inputs:
+            raise WiringError(f"input {c.dst}.{c.dst_var} is both connected and held")
+        seen[key] = c
+    for inst, itf in interfaces.items():
+        for var in itf.inputs:
+            if (inst, var) not in seen and (inst, var) not in wiring.held_inputs:
+                raise WiringError(f"input {inst}.{var} is not connected")
+
+
+def step_order(wiring: Wiring, interfaces: dict) -> list[str]:
+    """Instances ordered so that every direct-feedthrough consumer follows its source.
+
+    An edge src -> dst counts when some output of dst depends directly on the
+    connected input. A cycle of such edges is an algebraic loop: refused.
+    """
+    names = list(interfaces)
+    deps: dict[str, set[str]] = {n: set() for n in names}
+    for c in wiring.connections:
+        if c.dst_var in interfaces[c.dst].feedthrough_inputs:
+            deps[c.dst].add(c.src)
+    order: list[str] = []
+    state = {n: 0 for n in names}  # 0 new, 1 on stack, 2 done
+
+    def visit(n, path):
+        if state[n] == 2:
+            return
+        if state[n] == 1:
+            cyc = path[path.index(n):] + [n]
+            raise WiringError("algebraic loop through direct feedthrough: " + " -> ".join(cyc))
+        state[n] = 1
+        for m in sorted(deps[n]):
+            visit(m, path + [n])
+        state[n] = 2
+        order.append(n)
+
+    for n in names:
+        visit(n, [])
+    return order

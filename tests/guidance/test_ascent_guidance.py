@@ -1,0 +1,67 @@
+"""Ascent guidance: launch azimuth for 51.6 deg, the roll/pitch transition geometry, the gravity turn."""
+
+import math
+
+import numpy as np
+import pytest
+
+from components.common.quaternion import dcm_from_quat, quat_from_euler123
+from components.guidance.ascent import AscentGuidance, launch_azimuth
+from components.vehicle import earth
+
+R0 = np.array([-8.7899e4, -1.8385e7, 9.9605e6])
+Q0 = quat_from_euler123(*np.radians([89.9881, -28.6090, -90.2739]))
+
+
+def make(**kw):
+    g = AscentGuidance(**kw)
+    g.set(r_eci_x=R0[0], r_eci_y=R0[1], r_eci_z=R0[2], q1=Q0[0], q2=Q0[1], q3=Q0[2], q4=Q0[3])
+    v0 = np.cross([0, 0, earth.OMEGA_EARTH_RAD_S], R0)
+    g.set(v_eci_x=v0[0], v_eci_y=v0[1], v_eci_z=v0[2])
+    g.initialize(0.0)
+    return g
+
+
+def test_launch_azimuth_for_the_iss():
+    """sin A = cos i / cos L (non-rotating: 45.0 deg at L = 28.61 deg), less the Earth-rotation
+    correction: about 42.8 deg, the dissertation's 'about 42 deg' (section 2.4)."""
+    lat = math.radians(28.6089)
+    assert math.degrees(launch_azimuth(math.radians(51.6), lat, 1e12, 2.09e7)) == pytest.approx(45.0, abs=0.1)
+    az = math.degrees(launch_azimuth(math.radians(51.6), lat, 25_600.0, 2.09e7))
+    assert az == pytest.approx(42.0, abs=1.5)
+
+
+def test_transition_ends_with_body_minus_z_toward_the_azimuth():
+    """After the transition, the nose is tilted by pitch_over toward the launch azimuth (in the pad's
+    up/east/north axes) and body y is normal to the pitch plane."""
+    g = make()
+    t_end = g.t_vertical + g.t_transition
+    g.time = t_end - 1e-9
+    g.evaluate()
+    c = dcm_from_quat([g.q1c, g.q2c, g.q3c, g.q4c])
+    _, lat = earth.geodetic_altitude(*R0)
+    pad = earth.launch_pad_axes(lat, math.atan2(R0[1], R0[0]))
+    x_b = pad @ c[0]
+    z_b = pad @ c[2]
+    az = g.launch_azimuth
+    d = np.array([0.0, math.sin(az), math.cos(az)])  # downrange in (up, east, north)
+    # The liftoff attitude carries a 0.012 deg roll offset (theta1 = 89.9881 deg), hence the tolerance.
+    assert math.degrees(math.acos(x_b[0])) == pytest.approx(math.degrees(g.pitch_over), abs=0.02)
+    horiz = x_b[1:] / np.linalg.norm(x_b[1:])
+    assert math.degrees(math.atan2(horiz[0], horiz[1])) == pytest.approx(math.degrees(az), abs=0.05)
+    assert float(-z_b @ d) > math.cos(g.pitch_over) - 1e-3
+    assert math.degrees(g.roll_maneuver) == pytest.approx(90 - math.degrees(az), abs=1e-9)
+
+
+def test_gravity_turn_points_the_body_along_the_relative_velocity():
+    g = make()
+    g.time = 100.0
+    r = R0 * 1.002
+    v = np.array([2000.0, -1500.0, 2500.0])
+    g.set(r_eci_x=r[0], r_eci_y=r[1], r_eci_z=r[2], v_eci_x=v[0], v_eci_y=v[1], v_eci_z=v[2])
+    g.evaluate()
+    assert g.phase == 3
+    c = dcm_from_quat([g.q1c, g.q2c, g.q3c, g.q4c])
+    vr = earth.earth_relative_velocity(r, v)
+    np.testing.assert_allclose(c[0], vr / np.linalg.norm(vr), atol=1e-12)
+    assert abs(c[1] @ r) < 1e-9 * np.linalg.norm(r)
