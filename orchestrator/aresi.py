@@ -1,7 +1,8 @@
 """The Ares-I system: its five roles, their wiring, scenarios, and a run through the master.
 
-The instance names are the role names. Until the flex/sensor role exists the
-controller reads the vehicle's true attitude and rates (ideal sensors).
+The instance names are the role names. The controller reads the flex/sensor
+role's measurements, never the vehicle's truth; with `flex.modes_enabled = 0`
+those are the truth (ideal sensors, the rigid vehicle).
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ import numpy as np
 
 from components.common.quaternion import euler123_from_quat, rotation_angle
 from components.controller.baseline import BaselineController
+from components.flex.sensors import FlexSensors
 from components.guidance.ascent import AscentGuidance
 from components.rcs.ideal import IdealRCS
 from components.vehicle.dynamics import VehicleDynamics
@@ -22,13 +24,14 @@ from .backends.inprocess import InProcessSlave
 from .master import Master
 from .wiring import Connection, Wiring
 
-ROLES = ("vehicle", "guidance", "controller", "rcs")
+ROLES = ("vehicle", "guidance", "controller", "rcs", "flex")
 
 MODEL_CLASSES = {
     "vehicle": VehicleDynamics,
     "guidance": AscentGuidance,
     "controller": BaselineController,
     "rcs": IdealRCS,
+    "flex": FlexSensors,
 }
 
 
@@ -40,11 +43,13 @@ def aresi_wiring() -> Wiring:
     conns = []
     for n in ("r_eci_x", "r_eci_y", "r_eci_z", "v_eci_x", "v_eci_y", "v_eci_z", "q1", "q2", "q3", "q4"):
         conns.append(_c("vehicle", n, "guidance", n))
+    for n in ("F_rkt_x", "F_rkt_y", "F_rkt_z", "q1", "q2", "q3", "q4", "p", "q", "r"):
+        conns.append(_c("vehicle", n, "flex", n))
     for k in (1, 2, 3, 4):
-        conns.append(_c("vehicle", f"q{k}", "controller", f"q{k}m"))
+        conns.append(_c("flex", f"q{k}m", "controller", f"q{k}m"))
         conns.append(_c("guidance", f"q{k}c", "controller", f"q{k}c"))
-    for v, c in (("p", "pm"), ("q", "qm"), ("r", "rm")):
-        conns.append(_c("vehicle", v, "controller", c))
+    for v in ("pm", "qm", "rm"):
+        conns.append(_c("flex", v, "controller", v))
     conns += [
         _c("controller", "delta_y_cmd", "vehicle", "delta_y_cmd"),
         _c("controller", "delta_z_cmd", "vehicle", "delta_z_cmd"),
@@ -64,8 +69,17 @@ class Scenario:
 
 
 SCENARIOS = {
-    "nominal": Scenario("nominal", "Nominal ascent, rigid vehicle, ideal sensors and RCS, no wind."),
+    "nominal": Scenario("nominal", "Nominal ascent: flexible vehicle, NMP filters on, ideal RCS, no wind."),
+    "rigid": Scenario("rigid", "Rigid vehicle, ideal sensors, no structural filters (chapter 2).",
+                      parameters={"flex": {"modes_enabled": 0}, "controller": {"nmp_filters": 0}}),
+    "no-nmp-filters": Scenario("no-nmp-filters", "Flexible vehicle without the NMP filters: bending modes 1 "
+                               "and 3 go unstable (section 3.4).", parameters={"controller": {"nmp_filters": 0}}),
 }
+
+# Loss of control: the first time any of these is exceeded (documented in docs/decisions.md).
+LOC_ATTITUDE_ERROR_DEG = 30.0
+LOC_BODY_RATE_DEG_S = 15.0
+LOC_BENDING_ROTATION_DEG = 0.5
 
 RECORD = {
     "vehicle": ["r_eci_x", "r_eci_y", "r_eci_z", "v_eci_x", "v_eci_y", "v_eci_z", "q1", "q2", "q3", "q4",
@@ -75,6 +89,8 @@ RECORD = {
     "guidance": ["q1c", "q2c", "q3c", "q4c", "phase", "launch_azimuth", "roll_maneuver"],
     "controller": ["delta_y_cmd", "delta_z_cmd", "T_rcs_cmd", "q1e", "q2e", "q3e", "q4e"],
     "rcs": ["T_rcs"],
+    "flex": ["q1m", "q2m", "q3m", "q4m", "pm", "qm", "rm", "theta_b_x", "theta_b_y", "theta_b_z"]
+    + [f"eta_{i}" for i in range(1, 7)],
 }
 
 
@@ -154,6 +170,18 @@ def roll_pitch_yaw_pad(res: Results) -> tuple[np.ndarray, np.ndarray, np.ndarray
     return np.array(roll), np.array(pitch), np.array(yaw)
 
 
+def loss_of_control(res: Results) -> float | None:
+    """Time (s) of the first loss-of-control sign, or None: attitude error above 30 deg, a body
+    rate above 15 deg/s, or a bending rotation at the IU above 0.5 deg."""
+    qe = np.column_stack([res[f"controller.q{k}e"] for k in (1, 2, 3, 4)])
+    err = 2.0 * np.degrees(np.arccos(np.clip(np.abs(qe[:, 3]), 0.0, 1.0)))
+    rate = np.degrees(np.sqrt(sum(res[f"vehicle.{n}"] ** 2 for n in "pqr")))
+    bend = np.degrees(np.sqrt(sum(res[f"flex.theta_b_{a}"] ** 2 for a in "xyz")))
+    bad = (err > LOC_ATTITUDE_ERROR_DEG) | (rate > LOC_BODY_RATE_DEG_S) | (bend > LOC_BENDING_ROTATION_DEG)
+    idx = np.flatnonzero(bad)
+    return float(res.time[idx[0]]) if idx.size else None
+
+
 def nominal_outcomes(res: Results) -> dict:
     """The envelope numbers of the nominal ascent that issue 2 and chapter 2 quote."""
     t = res.time
@@ -184,5 +212,8 @@ def nominal_outcomes(res: Results) -> dict:
                                                      np.max(np.abs(res["vehicle.delta_z"]))))),
         "max_attitude_error_deg": math.degrees(float(err.max())),
         "max_quat_norm_error": float(np.max(np.abs(norms - 1.0))),
+        "t_loss_of_control_s": loss_of_control(res),
+        "max_bending_rotation_deg": float(np.degrees(np.max(np.sqrt(sum(res[f"flex.theta_b_{a}"] ** 2
+                                                                         for a in "xyz"))))),
         "wall_time_s": res.wall_time_s,
     }

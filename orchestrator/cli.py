@@ -2,6 +2,7 @@
 
   aresi scenarios                      list the scenarios
   aresi run SCENARIO [--out DIR] ...   run one, write results.csv, summary.json and plots
+  aresi analyze impulse [--out DIR]    Figures 3.11-3.12 from the linear pitch model
 """
 
 from __future__ import annotations
@@ -69,6 +70,18 @@ def _cmd_run(args) -> int:
     return 0
 
 
+def _cmd_analyze(args) -> int:
+    out = Path(args.out or f"results/analysis-{args.analysis}")
+    if args.analysis == "impulse":
+        from analysis.plots import plot_impulse_responses
+        paths = plot_impulse_responses(out)
+    else:  # argparse restricts the choices
+        raise UserError(f"unknown analysis {args.analysis!r}")
+    for p in paths:
+        print(p)
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="aresi", description="Ares-I ascent co-simulation component set")
     p.add_argument("--debug", action="store_true", help="show tracebacks")
@@ -86,6 +99,10 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--no-plots", action="store_true")
     r.add_argument("--quiet", action="store_true")
     r.set_defaults(func=_cmd_run)
+    a = sub.add_parser("analyze", help="linear analyses of the dissertation (JSON + PNG)")
+    a.add_argument("analysis", choices=["impulse"], help="impulse: Figures 3.11-3.12")
+    a.add_argument("--out", help="output folder (default results/analysis-ANALYSIS)")
+    a.set_defaults(func=_cmd_analyze)
     return p
 
 

@@ -52,6 +52,9 @@ def write_results(res: Results, out_dir: Path) -> dict:
         "max_abs_gimbal_deg": o["max_abs_gimbal_deg"],
         "max_abs_alpha_deg": math.degrees(float(np.max(np.abs(res["vehicle.alpha"])))),
         "max_abs_beta_deg": math.degrees(float(np.max(np.abs(res["vehicle.beta"])))),
+        "loss_of_control": o["t_loss_of_control_s"] is not None,
+        "t_loss_of_control_s": o["t_loss_of_control_s"],
+        "max_bending_rotation_deg": o["max_bending_rotation_deg"],
         "units": units_of(keys),
     }
     _atomic_write(out_dir / "summary.json", json.dumps(summary, indent=2) + "\n")

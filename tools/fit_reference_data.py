@@ -41,10 +41,10 @@ BURN_TIME = 126.0  # s, public-facts.md [P]
 # and the 120 s envelope (Mach 4.5 at 130,000 ft). The public 2.0 Mlb liftoff and
 # 1.385 Mlb propellant (public-facts.md) cannot meet them at Isp 268 s: with those,
 # V(60 s) is 1,949 ft/s and Mach(120 s) 6.6. The dissertation wins (public-facts.md).
-LIFTOFF_MASS = 57_896.0  # slug
-PROPELLANT_SLUG = 34_917.5  # slug
-PITCH_OVER_DEG = 7.806  # guidance kick, copied into components/guidance/interface.py
-EARLY_TILT = -0.1023  # front-loading of the thrust before 60 s: knots scaled by 1 + tilt (1 - t/60)
+LIFTOFF_MASS = 57_895.4  # slug
+PROPELLANT_SLUG = 34_917.0  # slug
+PITCH_OVER_DEG = 7.697  # guidance kick, copied into components/guidance/interface.py
+EARLY_TILT = -0.10263  # front-loading of the thrust before 60 s: knots scaled by 1 + tilt (1 - t/60)
 # Shape of the 5-segment vacuum thrust: the public 4-segment RSRM vacuum-thrust trace
 # (public-facts.md: early peak, bucket near max Q, second hump, tail-off), time-stretched
 # from its 125 s burn to BURN_TIME. Its 60 s point is pinned to the Table 3.1 thrust; the
@@ -251,7 +251,7 @@ def fit():
     def resid(x):
         m0, mp, po, tl = x[0], x[1], x[2], x[3] - 1.0  # tilt is fitted as 1 + tilt, away from zero
         tmp.write_text(render(m0, mp, tl)[0])
-        res = run_inprocess("nominal", data=ReferenceData(tmp), step=0.02,
+        res = run_inprocess("rigid", data=ReferenceData(tmp), step=0.02,
                             overrides={"guidance": {"pitch_over": math.radians(po)},
                                        "vehicle": {"max_substep": 0.02}})
         out = nominal_outcomes(res)
@@ -261,7 +261,7 @@ def fit():
         return r
 
     x0 = [LIFTOFF_MASS, PROPELLANT_SLUG, PITCH_OVER_DEG, 1.0 + EARLY_TILT]
-    sol = least_squares(resid, x0, method="lm", x_scale=[500.0, 500.0, 0.5, 0.1],
+    sol = least_squares(resid, x0, method="lm", x_scale=[500.0, 500.0, 0.5, 0.1], xtol=1e-6, ftol=1e-6,
                         diff_step=[1e-3, 1e-3, 1e-2, 1e-2], max_nfev=60)
     print("fit: liftoff mass %.1f slug, propellant %.1f slug, pitch-over %.4f deg, tilt %.5f"
           % (sol.x[0], sol.x[1], sol.x[2], sol.x[3] - 1.0))
@@ -269,7 +269,7 @@ def fit():
 
 def check():
     from orchestrator.aresi import nominal_outcomes, run_inprocess
-    res = run_inprocess("nominal")
+    res = run_inprocess("rigid")
     for k, v in nominal_outcomes(res).items():
         print(f"{k:32s} {v}")
 

@@ -159,3 +159,28 @@ def slerp(qa, qb, s: float) -> np.ndarray:
 def rotation_angle(q) -> float:
     """Principal rotation angle (rad, 0..pi) of a quaternion."""
     return 2.0 * math.acos(min(1.0, abs(float(q[3])) / math.sqrt(float(np.dot(q, q)))))
+
+
+def compose(a, b) -> tuple[float, float, float, float]:
+    """Quaternion of C(a) C(b): rotate by b, then by a (both in this module's convention).
+
+    From 2.46, C(Q(c) q) = C(q) C(c)^T; hence C(a) C(b) = C(Q(b)^T a).
+    """
+    a1, a2, a3, a4 = a
+    b1, b2, b3, b4 = b
+    return (
+        b4 * a1 - b3 * a2 + b2 * a3 + b1 * a4,
+        b3 * a1 + b4 * a2 - b1 * a3 + b2 * a4,
+        -b2 * a1 + b1 * a2 + b4 * a3 + b3 * a4,
+        -b1 * a1 - b2 * a2 - b3 * a3 + b4 * a4,
+    )
+
+
+def small_rotation(theta) -> tuple[float, float, float, float]:
+    """Unit quaternion of a frame rotation by the rotation vector theta (rad)."""
+    t1, t2, t3 = theta
+    ang = math.sqrt(t1 * t1 + t2 * t2 + t3 * t3)
+    if ang < 1e-12:
+        return (0.5 * t1, 0.5 * t2, 0.5 * t3, 1.0)
+    s = math.sin(0.5 * ang) / ang
+    return (s * t1, s * t2, s * t3, math.cos(0.5 * ang))

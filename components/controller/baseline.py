@@ -11,6 +11,10 @@ Ixx ~ 1.0e6 slug-ft^2 they give a roll loop of about 1.5 rad/s with damping near
 which tracks the 47 deg transition roll within about 6 deg and asks at most about
 23,000 ft-lbf of the RCS.
 
+The NMP filters F1 F3 (3.42-3.43) act on the pitch and yaw commands before the
+gimbal limit (Figure 3.5), discretised for the controller's sample time, which is
+the communication step it is called with.
+
 Anti-windup: the integral is frozen while the pitch command is saturated in the
 direction that integrating would deepen, and clamped to +-integral_limit.
 """
@@ -19,7 +23,10 @@ from __future__ import annotations
 
 from ..common.model import Model
 from ..common.quaternion import error_quaternion
+from .filters import NMP_FILTERS, DiscreteFilter
 from .interface import CONTROLLER
+
+DEFAULT_SAMPLE_TIME = 0.01  # s; replaced by the first step's size
 
 
 def clip(x: float, lim: float) -> float:
@@ -31,16 +38,32 @@ class BaselineController(Model):
 
     def _initialize(self, t0: float) -> None:
         self.integral_y = 0.0
+        self.filter_y = DiscreteFilter(NMP_FILTERS, DEFAULT_SAMPLE_TIME) if self.nmp_filters else None
+        self.filter_z = DiscreteFilter(NMP_FILTERS, DEFAULT_SAMPLE_TIME) if self.nmp_filters else None
+
+    def _laws(self):
+        """The error quaternion and the unfiltered pitch and yaw commands (2.46-2.47)."""
+        qe = error_quaternion((self.q1c, self.q2c, self.q3c, self.q4c), (self.q1m, self.q2m, self.q3m, self.q4m))
+        u_y = -self.Kpy * 2 * qe[1] - self.Kiy * self.integral_y - self.Kdy * self.qm
+        u_z = -self.Kpz * 2 * qe[2] - self.Kdz * self.rm
+        return qe, u_y, u_z
 
     def evaluate(self) -> None:
-        qe = error_quaternion((self.q1c, self.q2c, self.q3c, self.q4c), (self.q1m, self.q2m, self.q3m, self.q4m))
+        qe, u_y, u_z = self._laws()
         self.q1e, self.q2e, self.q3e, self.q4e = qe
-        self._unsat_y = -self.Kpy * 2 * qe[1] - self.Kiy * self.integral_y - self.Kdy * self.qm
-        self.delta_y_cmd = clip(self._unsat_y, self.gimbal_limit)
-        self.delta_z_cmd = clip(-self.Kpz * 2 * qe[2] - self.Kdz * self.rm, self.gimbal_limit)
+        if self.filter_y is not None:
+            u_y, u_z = self.filter_y.output(u_y), self.filter_z.output(u_z)
+        self._unsat_y = u_y
+        self.delta_y_cmd = clip(u_y, self.gimbal_limit)
+        self.delta_z_cmd = clip(u_z, self.gimbal_limit)
         self.T_rcs_cmd = -self.Kpx * 2 * qe[0] - self.Kdx * self.pm
 
     def _step(self, t: float, h: float) -> None:
+        if self.filter_y is not None:
+            _, u_y, u_z = self._laws()
+            for f, u in ((self.filter_y, u_y), (self.filter_z, u_z)):
+                f.set_sample_time(h)
+                f.update(u)
         e = 2.0 * self.q2e
         saturated = abs(self._unsat_y) > self.gimbal_limit
         # integrating e moves the command by -Kiy*e*h: skip when that deepens saturation

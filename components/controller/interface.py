@@ -11,7 +11,8 @@ _ALL = _MEAS + _CMD
 CONTROLLER = Interface(
     role="controller",
     description="Baseline ascent flight controller: attitude-error quaternion (2.46) and the PD laws "
-                "2.47a-c with an integral in pitch, gimbal limits and anti-windup.",
+                "2.47a-c with an integral in pitch, the NMP bending filters 3.42-3.43 in pitch and yaw, "
+                "gimbal limits and anti-windup.",
     variables=tuple(
         [
             Var("Kpx", "parameter", "ft*lbf/rad", 2.5e6, "Roll proportional gain (2.47a)", min=0.0),
@@ -25,6 +26,8 @@ CONTROLLER = Interface(
             Var("gimbal_limit", "parameter", "rad", math.radians(10.0), "Gimbal command limit", min=0.0,
                 max=0.5),
             Var("integral_limit", "parameter", "rad*s", 0.5, "Limit of the pitch integral state", min=0.0),
+            Var("nmp_filters", "parameter", "1", 1, "1: the NMP bending filters F1 (3.42) and F3 (3.43) in the "
+                "pitch and yaw channels; 0: none", min=0, max=1, type="Integer"),
         ]
         + [Var(n, "input", "rad/s" if n.endswith("m") and len(n) == 2 else "1",
                1.0 if n in ("q4m", "q4c") else 0.0,

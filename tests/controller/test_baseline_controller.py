@@ -22,7 +22,7 @@ def test_pd_laws_for_a_pitch_error():
     delta_y = -Kp (2 q2e) - Kd q with 2 q2e = 2 sin(1 deg) (2.47b)."""
     qc = quat_from_euler123(0.3, -0.5, 1.0)
     q = quat_from_dcm(rot2(math.radians(2.0)) @ dcm_from_quat(qc))
-    c = controller_with(q, qc, rates=(0.0, 0.01, 0.0), Kiy=0.0)
+    c = controller_with(q, qc, rates=(0.0, 0.01, 0.0), Kiy=0.0, nmp_filters=0)
     e = 2 * math.sin(math.radians(1.0))
     assert c.q2e == pytest.approx(math.sin(math.radians(1.0)), abs=1e-12)
     assert c.delta_y_cmd == pytest.approx(-1.3484 * e - 1.5023 * 0.01, rel=1e-9)
@@ -43,12 +43,32 @@ def test_roll_law_and_gimbal_limit():
 def test_integral_and_anti_windup():
     qc = np.array([0.0, 0.0, 0.0, 1.0])
     small = np.array([0.0, math.sin(0.005), 0.0, math.cos(0.005)])
-    c = controller_with(small, qc)
+    c = controller_with(small, qc, nmp_filters=0)
     for k in range(100):
         c.step(k * 0.01, 0.01)
     assert c.integral_y == pytest.approx(2 * math.sin(0.005) * 1.0, rel=1e-9)
     big = np.array([0.0, math.sin(0.3), 0.0, math.cos(0.3)])
-    c = controller_with(big, qc)
+    c = controller_with(big, qc, nmp_filters=0)
     for k in range(100):
         c.step(k * 0.01, 0.01)
     assert c.integral_y == 0.0  # saturated: integrating would deepen it
+
+
+def test_filters_in_the_pitch_and_yaw_channels():
+    """With the NMP filters on, a held error first gives the discrete filters' instantaneous gain
+    (the product of their b0) times the PD command, and settles to the DC gain F1(0) F3(0) times it;
+    roll is unfiltered."""
+    from components.controller.filters import F1, F3, NMP_FILTERS, DiscreteFilter
+    b0 = np.prod([b[0] for b, _ in DiscreteFilter(NMP_FILTERS, 0.01).coef])
+    qc = np.array([0.0, 0.0, 0.0, 1.0])
+    q = np.array([0.001, 0.002, -0.003, 1.0])
+    q /= np.linalg.norm(q)
+    c = controller_with(q, qc, Kiy=0.0)
+    ref = controller_with(q, qc, Kiy=0.0, nmp_filters=0)
+    assert c.delta_y_cmd == pytest.approx(ref.delta_y_cmd * b0, rel=1e-12)
+    for k in range(3000):
+        c.step(0.01 * k, 0.01)
+    dc = (F1.response(0.0) * F3.response(0.0)).real
+    assert c.delta_y_cmd == pytest.approx(ref.delta_y_cmd * dc, rel=1e-9)
+    assert c.delta_z_cmd == pytest.approx(ref.delta_z_cmd * dc, rel=1e-9)
+    assert c.T_rcs_cmd == pytest.approx(ref.T_rcs_cmd)
