@@ -7,9 +7,11 @@ those are the truth (ideal sensors, the rigid vehicle).
 
 from __future__ import annotations
 
+import importlib
 import math
 import time
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 
@@ -22,9 +24,27 @@ from components.vehicle.dynamics import VehicleDynamics
 
 from .backends.inprocess import InProcessSlave
 from .master import Master
+
+ROOT = Path(__file__).resolve().parents[1]
+FMU_DIR = ROOT / "fmus"
 from .wiring import Connection, Wiring
 
 ROLES = ("vehicle", "guidance", "controller", "rcs", "flex")
+
+# role -> (wrapper class, FMU name); the FMU is fmus/<name>.fmu after `python build_fmus.py`
+WRAPPERS = {
+    "vehicle": ("fmus.vehicle:VehicleFMU", "AresiVehicle"),
+    "guidance": ("fmus.guidance:GuidanceFMU", "AresiGuidance"),
+    "controller": ("fmus.controller:ControllerFMU", "AresiController"),
+    "rcs": ("fmus.rcs:RcsFMU", "AresiRCS"),
+    "flex": ("fmus.flex:FlexFMU", "AresiFlex"),
+}
+
+
+def wrapper_class(role: str):
+    mod, cls = WRAPPERS[role][0].split(":")
+    return getattr(importlib.import_module(mod), cls)
+
 
 MODEL_CLASSES = {
     "vehicle": VehicleDynamics,
@@ -109,46 +129,87 @@ class Results:
         return float(np.interp(t, self.time, self.columns[key]))
 
 
-def build_models(scenario: Scenario, overrides: dict | None = None, data=None) -> dict:
+def scenario_parameters(scenario: Scenario, overrides: dict | None = None) -> dict:
     params = {k: dict(v) for k, v in scenario.parameters.items()}
     for inst, vals in (overrides or {}).items():
         params.setdefault(inst, {}).update(vals)
-    unknown = set(params) - set(MODEL_CLASSES)
+    unknown = set(params) - set(ROLES)
     if unknown:
-        raise ValueError(f"unknown instance(s) {sorted(unknown)}: the roles are {list(MODEL_CLASSES)}")
-    models = {}
-    for role, cls in MODEL_CLASSES.items():
-        extra = {"data": data} if (role == "vehicle" and data is not None) else {}
-        models[role] = cls(**extra, **params.get(role, {}))
-    return models
+        raise ValueError(f"unknown instance(s) {sorted(unknown)}: the roles are {list(ROLES)}")
+    return params
 
 
-def run_inprocess(name: str = "nominal", overrides: dict | None = None, stop_time: float | None = None,
-                  step: float | None = None, algorithm: str = "jacobi", data=None) -> Results:
+def make_slaves(backend: str = "inprocess", fmu_dir: Path | None = None, swaps: dict | None = None) -> dict:
+    """One slave per role: the wrapper class in-process, or the built FMU through fmpy.
+    swaps: role -> path of another FMU to use in that role."""
+    from .backends.fmu import FmuSlave
+    if backend not in ("inprocess", "fmu"):
+        raise ValueError(f"unknown backend {backend!r}: use 'inprocess' or 'fmu'")
+    swaps = swaps or {}
+    slaves = {}
+    try:
+        for role in ROLES:
+            if role in swaps:
+                slaves[role] = FmuSlave(swaps[role], role)
+            elif backend == "inprocess":
+                slaves[role] = InProcessSlave(wrapper_class(role), role)
+            else:
+                path = Path(fmu_dir or FMU_DIR) / f"{WRAPPERS[role][1]}.fmu"
+                if not path.is_file():
+                    raise FileNotFoundError(f"{path}: FMU not built; run `python build_fmus.py` first")
+                slaves[role] = FmuSlave(path, role)
+    except Exception:
+        for s in slaves.values():
+            s.close()
+        raise
+    return slaves
+
+
+def run(name: str = "nominal", overrides: dict | None = None, stop_time: float | None = None,
+        step: float | None = None, algorithm: str = "jacobi", backend: str = "inprocess",
+        fmu_dir: Path | None = None, swaps: dict | None = None, data=None, record: dict | None = None) -> Results:
+    """Run a scenario and return its recorded signals."""
+    if name not in SCENARIOS:
+        raise ValueError(f"unknown scenario {name!r}; known: {', '.join(SCENARIOS)}")
     sc = SCENARIOS[name]
-    models = build_models(sc, overrides, data)
-    slaves = {k: InProcessSlave(m) for k, m in models.items()}
-    master = Master(slaves, aresi_wiring(), algorithm)
-    keys = [(inst, v) for inst, vs in RECORD.items() for v in vs]
-    getters = [(slaves[inst], [v for v in vs]) for inst, vs in RECORD.items()]
-    rows: list = []
-    times: list = []
+    params = scenario_parameters(sc, overrides)
+    slaves = make_slaves(backend, fmu_dir, swaps)
+    try:
+        if data is not None:
+            slaves["vehicle"].model.data = data
+        for role, vals in params.items():
+            slaves[role].set_parameters(vals)
+        master = Master(slaves, aresi_wiring(), algorithm)
+        rec = record or RECORD
+        keys = [(inst, v) for inst, vs in rec.items() for v in vs]
+        getters = [(slaves[inst], list(vs)) for inst, vs in rec.items()]
+        rows: list = []
+        times: list = []
 
-    def observe(t, _m):
-        times.append(t)
-        row = []
-        for s, names in getters:
-            row.extend(s.get(names))
-        rows.append(row)
+        def observe(t, _m):
+            times.append(t)
+            row = []
+            for s, names in getters:
+                row.extend(s.get(names))
+            rows.append(row)
 
-    h = step or sc.step
-    t_stop = stop_time or sc.stop_time
-    t0 = time.perf_counter()
-    master.run(0.0, t_stop, h, observe)
-    wall = time.perf_counter() - t0
-    data = np.array(rows, dtype=float)
-    cols = {f"{i}.{v}": data[:, k] for k, (i, v) in enumerate(keys)}
-    return Results(name, np.array(times), cols, wall, h)
+        h = step or sc.step
+        t_stop = stop_time or sc.stop_time
+        t0 = time.perf_counter()
+        master.run(0.0, t_stop, h, observe)
+        wall = time.perf_counter() - t0
+    finally:
+        for s in slaves.values():
+            s.close()
+    arr = np.array(rows, dtype=float)
+    cols = {f"{i}.{v}": arr[:, k] for k, (i, v) in enumerate(keys)}
+    res = Results(name, np.array(times), cols, wall, h)
+    res.backend = backend
+    return res
+
+
+def run_inprocess(name: str = "nominal", **kw) -> Results:
+    return run(name, backend="inprocess", **kw)
 
 
 def roll_pitch_yaw_pad(res: Results) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -38,7 +38,10 @@ class Var:
             raise ValueError(f"{self.name}: causality {self.causality!r} not in {CAUSALITIES}")
         if not self.variability:
             v = {"parameter": "fixed", "input": "continuous", "output": "continuous", "local": "continuous"}
-            object.__setattr__(self, "variability", v[self.causality] if self.type == "Real" else "discrete")
+            var = v[self.causality]
+            if self.type != "Real" and var == "continuous":
+                var = "discrete"  # only Reals can be continuous
+            object.__setattr__(self, "variability", var)
         if self.variability not in VARIABILITIES:
             raise ValueError(f"{self.name}: variability {self.variability!r} not in {VARIABILITIES}")
 

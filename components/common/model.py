@@ -82,9 +82,16 @@ class Model:
     def evaluate(self) -> None:
         """Update outputs that depend directly on inputs (default: none)."""
 
-    # state save/restore: the whole internal state, not only the variables
+    # State save/restore: the whole internal state (integrator states, filter memory, latched
+    # flags, random generators), not only the variables. Objects named in `shared_attributes`
+    # are read-only data shared between instances: referenced, not copied.
+    shared_attributes: tuple[str, ...] = ()
+
     def get_state(self) -> dict:
-        return copy.deepcopy({k: v for k, v in self.__dict__.items()})
+        memo = {id(self.__dict__[k]): self.__dict__[k] for k in self.shared_attributes if k in self.__dict__}
+        return copy.deepcopy(dict(self.__dict__), memo)
 
     def set_state(self, state: dict) -> None:
-        self.__dict__.update(copy.deepcopy(state))
+        memo = {id(state[k]): state[k] for k in self.shared_attributes if k in state}
+        self.__dict__.clear()
+        self.__dict__.update(copy.deepcopy(state, memo))

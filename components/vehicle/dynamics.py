@@ -51,6 +51,7 @@ def shared_reference_data() -> ReferenceData:
 
 class VehicleDynamics(Model):
     interface = VEHICLE
+    shared_attributes = ("data", "atm")
 
     def __init__(self, data: ReferenceData | None = None, **values):
         self.data = data or shared_reference_data()

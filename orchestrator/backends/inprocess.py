@@ -1,36 +1,87 @@
-"""The in-process backend: a component object driven directly, no FMI binary.
+"""The in-process backend: the FMU wrapper classes of fmus/ instantiated directly, no binary.
 
-It speaks the same slave protocol as the FMU backend, so the master and the
-wiring are the same for both.
+It drives the wrapper through the same calls an FMI importer makes (set/get by value
+reference, setup/exit initialisation, do_step, state get/set), so the numbers are those of
+the FMU backend.
 """
 
 from __future__ import annotations
 
+import math
+
 
 class InProcessSlave:
-    def __init__(self, model):
-        self.model = model
-        itf = model.interface
+    def __init__(self, wrapper_class, instance_name: str):
+        self.name = instance_name
+        self.slave = wrapper_class(instance_name=instance_name)
+        self.model = self.slave.model
+        itf = self.model.interface
         self.inputs = [v.name for v in itf.inputs]
         self.outputs = [v.name for v in itf.outputs]
         self.parameters = [v.name for v in itf.parameters]
         self.feedthrough_inputs = {d for v in itf.outputs for d in v.depends_on}
         self.units = {v.name: v.unit for v in itf.variables}
+        self.vr = {v.name: v.value_reference for v in self.slave.vars.values()}
+        self.types = {v.name: v.type for v in itf.variables}
+        self._cache: dict = {}
+        self.time = 0.0
+        self.messages = self.slave.log_queue
+
+    def _refs(self, names):
+        key = tuple(names)
+        r = self._cache.get(key)
+        if r is None:
+            r = ([self.vr[n] for n in names], [self.types[n] for n in names])
+            self._cache[key] = r
+        return r
 
     def set(self, names, values) -> None:
-        m = self.model
-        for n, v in zip(names, values):
-            setattr(m, n, v)
+        vrs, types = self._refs(names)
+        if all(t == "Real" for t in types):
+            self.slave.set_real(vrs, [float(v) for v in values])
+        else:
+            for vr, t, v in zip(vrs, types, values):
+                (self.slave.set_real if t == "Real" else self.slave.set_integer)([vr], [float(v) if t == "Real"
+                                                                                    else int(v)])
 
     def get(self, names) -> list:
-        m = self.model
-        return [getattr(m, n) for n in names]
+        vrs, types = self._refs(names)
+        if all(t == "Real" for t in types):
+            return self.slave.get_real(vrs)
+        return [(self.slave.get_real if t == "Real" else self.slave.get_integer)([vr])[0]
+                for vr, t in zip(vrs, types)]
+
+    def set_parameters(self, values: dict) -> None:
+        for n, v in values.items():
+            if n not in self.vr:
+                raise ValueError(f"{self.name}: no variable named {n!r}")
+            self.set([n], [v])
 
     def initialize(self, t0: float) -> None:
-        self.model.initialize(t0)
+        self.time = t0
+        self.slave.setup_experiment(t0)
+        self.slave.enter_initialization_mode()
+        self.slave.exit_initialization_mode()
 
     def evaluate(self) -> None:
-        self.model.evaluate()
+        """Feedthrough outputs are computed when read, as in the FMU."""
 
     def step(self, t: float, h: float) -> None:
-        self.model.step(t, h)
+        self.time = t
+        if not self.slave.do_step(t, h):
+            msgs = "; ".join(m.msg for m in self.slave.log_queue[-3:])
+            raise RuntimeError(f"{self.name}: do_step at t = {t:g} s refused: {msgs}")
+        self.time = t + h
+
+    def get_state(self) -> bytes:
+        return self.slave._fmu_state_to_bytes(self.slave._get_fmu_state())
+
+    def set_state(self, data: bytes) -> None:
+        self.slave._set_fmu_state(self.slave._fmu_state_from_bytes(data))
+
+    def close(self) -> None:
+        pass
+
+
+def finite(x: float) -> bool:
+    return math.isfinite(x)

@@ -1,0 +1,11 @@
+"""The flight-controller FMU (baseline laws with the NMP filters)."""
+
+from components.controller.baseline import BaselineController
+
+from fmus.base import AresiSlave
+
+
+class ControllerFMU(AresiSlave):
+    model_class = BaselineController
+    fmu_name = "AresiController"
+    fmu_description = BaselineController.interface.description

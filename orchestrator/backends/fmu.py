@@ -1,0 +1,184 @@
+"""The FMU backend: an FMI 2.0 co-simulation FMU run through fmpy's FMU2Slave.
+
+Set-up reads and validates the model description, refuses what is not FMI 2.0
+co-simulation, extracts the archive into a private temporary folder (removed on
+close), and instantiates with a logger that keeps the FMU's messages, so that an
+error reports them with the FMU, the call and the time.
+"""
+
+from __future__ import annotations
+
+import shutil
+import tempfile
+from pathlib import Path
+
+from fmpy import extract, read_model_description
+from fmpy.fmi2 import FMU2Slave, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, fmi2CallbackAllocateMemoryTYPE, \
+    fmi2CallbackFreeMemoryTYPE
+from fmpy.fmi1 import calloc, free
+
+_STATUS = {0: "ok", 1: "warning", 2: "discard", 3: "error", 4: "fatal", 5: "pending"}
+
+
+class FmuError(RuntimeError):
+    """An FMU call failed; the message names the FMU, the call, the time and its log."""
+
+
+class FmuSlave:
+    def __init__(self, path, instance_name: str):
+        self.path = Path(path)
+        if not self.path.is_file():
+            raise FileNotFoundError(f"{self.path}: FMU file not found")
+        try:
+            md = read_model_description(str(self.path), validate=True)
+        except Exception as exc:
+            raise ValueError(f"{self.path}: invalid FMU ({exc})") from None
+        if md.fmiVersion != "2.0":
+            raise ValueError(f"{self.path}: FMI {md.fmiVersion} FMU; only FMI 2.0 co-simulation is supported")
+        if md.coSimulation is None:
+            raise ValueError(f"{self.path}: model-exchange-only FMU; a co-simulation FMU is needed")
+        self.md = md
+        self.name = instance_name
+        self.vars = {v.name: v for v in md.modelVariables}
+        self.vr = {v.name: v.valueReference for v in md.modelVariables}
+        self.types = {v.name: v.type for v in md.modelVariables}
+        self.inputs = [v.name for v in md.modelVariables if v.causality == "input"]
+        self.outputs = [v.name for v in md.modelVariables if v.causality == "output"]
+        self.parameters = [v.name for v in md.modelVariables if v.causality == "parameter"]
+        self.units = {v.name: v.unit or (v.declaredType.unit if v.declaredType else None) for v in md.modelVariables}
+        by_index = {k + 1: v for k, v in enumerate(md.modelVariables)}
+        self.feedthrough_inputs = set()
+        for u in md.outputs:
+            deps = u.dependencies if u.dependencies is not None else [by_index[k + 1] for k in range(len(by_index))
+                                                                       if by_index[k + 1].causality == "input"]
+            self.feedthrough_inputs |= {d.name for d in deps if d.causality == "input"}
+        self.messages: list[tuple[str, str, str]] = []
+        self._tmp = tempfile.mkdtemp(prefix="aresi-fmu-")
+        self._cache: dict = {}
+        self.time = 0.0
+        try:
+            unzip = extract(str(self.path), unzipdir=self._tmp)
+            self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzip,
+                                 modelIdentifier=md.coSimulation.modelIdentifier, instanceName=instance_name)
+            self._callbacks = fmi2CallbackFunctions()
+            self._callbacks.logger = fmi2CallbackLoggerTYPE(self._log)
+            self._callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+            self._callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+            self.fmu.instantiate(callbacks=self._callbacks, loggingOn=True)
+        except Exception:
+            shutil.rmtree(self._tmp, ignore_errors=True)
+            raise
+        self.instantiated = True
+
+    def _log(self, env, instance, status, category, message):
+        self.messages.append((_STATUS.get(status, str(status)), (category or b"").decode(errors="replace"),
+                              (message or b"").decode(errors="replace")))
+
+    def _fail(self, call: str, exc: Exception):
+        log = "; ".join(f"[{s}] {m}" for s, _, m in self.messages[-5:])
+        raise FmuError(f"{self.name} ({self.path.name}): {call} at t = {self.time:g} s failed: {exc}"
+                       + (f" -- FMU log: {log}" if log else "")) from None
+
+    def _refs(self, names):
+        key = tuple(names)
+        r = self._cache.get(key)
+        if r is None:
+            r = ([self.vr[n] for n in names], [self.types[n] for n in names])
+            self._cache[key] = r
+        return r
+
+    def set(self, names, values) -> None:
+        vrs, types = self._refs(names)
+        try:
+            if all(t == "Real" for t in types):
+                self.fmu.setReal(vrs, [float(v) for v in values])
+            else:
+                for vr, t, v in zip(vrs, types, values):
+                    if t == "Real":
+                        self.fmu.setReal([vr], [float(v)])
+                    elif t == "Integer":
+                        self.fmu.setInteger([vr], [int(v)])
+                    elif t == "Boolean":
+                        self.fmu.setBoolean([vr], [bool(v)])
+                    else:
+                        self.fmu.setString([vr], [str(v)])
+        except Exception as exc:
+            self._fail("fmi2Set", exc)
+
+    def get(self, names) -> list:
+        vrs, types = self._refs(names)
+        try:
+            if all(t == "Real" for t in types):
+                return self.fmu.getReal(vrs)
+            out = []
+            for vr, t in zip(vrs, types):
+                if t == "Real":
+                    out.append(self.fmu.getReal([vr])[0])
+                elif t == "Integer":
+                    out.append(self.fmu.getInteger([vr])[0])
+                elif t == "Boolean":
+                    out.append(self.fmu.getBoolean([vr])[0])
+                else:
+                    out.append(self.fmu.getString([vr])[0])
+            return out
+        except Exception as exc:
+            self._fail("fmi2Get", exc)
+
+    def set_parameters(self, values: dict) -> None:
+        for n, v in values.items():
+            if n not in self.vr:
+                raise ValueError(f"{self.name} ({self.path.name}): no variable named {n!r}")
+            self.set([n], [v])
+
+    def initialize(self, t0: float) -> None:
+        self.time = t0
+        try:
+            self.fmu.setupExperiment(startTime=t0)
+            self.fmu.enterInitializationMode()
+            self.fmu.exitInitializationMode()
+        except Exception as exc:
+            self._fail("fmi2ExitInitializationMode", exc)
+
+    def evaluate(self) -> None:
+        """Nothing to call: an FMU computes feedthrough outputs when they are read."""
+
+    def step(self, t: float, h: float) -> None:
+        self.time = t
+        try:
+            self.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+        except Exception as exc:
+            self._fail("fmi2DoStep", exc)
+        self.time = t + h
+
+    def get_state(self) -> bytes:
+        s = self.fmu.getFMUstate()
+        try:
+            return bytes(self.fmu.serializeFMUstate(s))
+        finally:
+            self.fmu.freeFMUstate(s)
+
+    def set_state(self, data: bytes) -> None:
+        s = self.fmu.deSerializeFMUstate(data)
+        try:
+            self.fmu.setFMUstate(s)
+        finally:
+            self.fmu.freeFMUstate(s)
+
+    def close(self) -> None:
+        if getattr(self, "instantiated", False):
+            try:
+                self.fmu.terminate()
+            except Exception:
+                pass
+            try:
+                self.fmu.freeInstance()
+            except Exception:
+                pass
+            self.instantiated = False
+        shutil.rmtree(self._tmp, ignore_errors=True)
+
+    def __del__(self):
+        try:
+            self.close()
+        except Exception:
+            pass
