@@ -45,14 +45,18 @@ class Master:
         for (dst, src), cs in by_pair.items():
             self.routes[dst].append((
                 slaves[src], [c.src_var for c in cs], [c.dst_var for c in cs],
-                np.array([c.factor for c in cs]), np.array([c.offset for c in cs]),
+                [float(c.factor) for c in cs], [float(c.offset) for c in cs],
             ))
+        # Components fed by a component later in the order (e.g. the vehicle, fed by the controller):
+        # their inputs are pulled again once every output of the point is final.
+        pos = {n: k for k, n in enumerate(self.order)}
+        self.late = [n for n in self.order if any(pos[c.src] > pos[n] for c in wiring.connections if c.dst == n)]
 
     def _pull_inputs(self, name: str) -> None:
         dst = self.slaves[name]
         for src, src_vars, dst_vars, k, b in self.routes[name]:
             vals = src.get(src_vars)
-            dst.set(dst_vars, [v * kk + bb for v, kk, bb in zip(vals, k, b)])
+            dst.set(dst_vars, [v if (kk == 1.0 and bb == 0.0) else v * kk + bb for v, kk, bb in zip(vals, k, b)])
 
     def initialize(self, t0: float) -> None:
         for (inst, var), value in self.wiring.held_inputs.items():
@@ -63,6 +67,8 @@ class Master:
         for name in self.order:  # a second pass settles outputs that depend on later initialisations
             self._pull_inputs(name)
             self.slaves[name].evaluate()
+        for name in self.late:
+            self._pull_inputs(name)
 
     def run(self, t0: float, t_stop: float, h: float, observer=None) -> int:
         """Step from t0 to t_stop; observer(t, master) at every communication point.
@@ -84,6 +90,8 @@ class Master:
                 for name, s in zip(self.order, order):
                     self._pull_inputs(name)
                     s.evaluate()
+                for name in self.late:
+                    self._pull_inputs(name)
                 if observer is not None:
                     try:
                         observer(t, self)
@@ -105,6 +113,8 @@ class Master:
         for name, s in zip(self.order, order):
             self._pull_inputs(name)
             s.evaluate()
+        for name in self.late:
+            self._pull_inputs(name)
         if observer is not None:
             try:
                 observer(t_end, self)

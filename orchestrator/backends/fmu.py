@@ -65,16 +65,21 @@ class FmuSlave:
             self._callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
             self._callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
             self.fmu.instantiate(callbacks=self._callbacks, loggingOn=True)
-        except Exception:
+        except Exception as exc:
             shutil.rmtree(self._tmp, ignore_errors=True)
-            raise
+            log = "; ".join(f"[{st}] {m}" for st, _, m in self.messages[-5:])
+            raise FmuError(f"{instance_name} ({self.path.name}): fmi2Instantiate failed: {exc}"
+                           + (f" -- FMU log: {log}" if log else "")) from None
         self.instantiated = True
+        self.fatal = False
 
     def _log(self, env, instance, status, category, message):
         self.messages.append((_STATUS.get(status, str(status)), (category or b"").decode(errors="replace"),
                               (message or b"").decode(errors="replace")))
 
     def _fail(self, call: str, exc: Exception):
+        if getattr(exc, "status", None) == 4:
+            self.fatal = True
         log = "; ".join(f"[{s}] {m}" for s, _, m in self.messages[-5:])
         raise FmuError(f"{self.name} ({self.path.name}): {call} at t = {self.time:g} s failed: {exc}"
                        + (f" -- FMU log: {log}" if log else "")) from None
@@ -165,13 +170,21 @@ class FmuSlave:
             self.fmu.freeFMUstate(s)
 
     def close(self) -> None:
+        # After fmi2Fatal, pythonfmu 0.7.0 has already released the instance's Python objects
+        # (handle_py_exception); terminating or freeing it again would release them twice and
+        # corrupt the host's memory. A fatal instance is left alone.
+        if getattr(self, "fatal", False):
+            self.instantiated = False
         if getattr(self, "instantiated", False):
             try:
                 self.fmu.terminate()
             except Exception:
                 pass
             try:
-                self.fmu.freeInstance()
+                # fmi2FreeInstance without fmpy's freeLibrary: unloading pythonfmu's export library
+                # runs its destructor, which tears down the embedded interpreter state, and in a
+                # Python host process that is this process's interpreter. The library stays mapped.
+                self.fmu.fmi2FreeInstance(self.fmu.component)
             except Exception:
                 pass
             self.instantiated = False
