@@ -1,5 +1,6 @@
 """The `aresi` command line (also `python -m orchestrator`).
 
+  aresi build                          build the FMUs into fmus/
   aresi scenarios                      list the scenarios
   aresi run SCENARIO [--out DIR] ...   run one, write results.csv, summary.json and plots
   aresi analyze impulse [--out DIR]    Figures 3.11-3.12 from the linear pitch model
@@ -42,23 +43,22 @@ def _parse_params(items) -> dict:
 def _cmd_run(args) -> int:
     from components.common.model import ModelError
 
-    from .aresi import SCENARIOS, run_inprocess
+    from .aresi import SCENARIOS, run
+    from .backends.fmu import FmuError
     from .plots import plot_run
     from .results import write_results
 
     if args.scenario not in SCENARIOS:
         raise UserError(f"unknown scenario {args.scenario!r}; known: {', '.join(SCENARIOS)}")
-    if args.backend != "inprocess":
-        raise UserError(f"--backend {args.backend}: only 'inprocess' exists so far (the FMU backend comes "
-                        "with the FMU packaging, issue 5)")
     overrides = _parse_params(args.param)
     out = Path(args.out or f"results/{args.scenario}")
     if not args.quiet:
         print(f"running {args.scenario} ({args.backend}) ...", file=sys.stderr)
     try:
-        res = run_inprocess(args.scenario, overrides=overrides, stop_time=args.stop_time, step=args.step,
-                            algorithm=args.algorithm)
-    except (ModelError, ValueError) as exc:
+        res = run(args.scenario, overrides=overrides, stop_time=args.stop_time, step=args.step,
+                  algorithm=args.algorithm, backend=args.backend,
+                  fmu_dir=Path(args.fmu_dir) if args.fmu_dir else None)
+    except (ModelError, ValueError, FileNotFoundError, FmuError) as exc:
         raise UserError(str(exc)) from None
     summary = write_results(res, out)
     figs = [] if args.no_plots else plot_run(res, out)
@@ -67,6 +67,15 @@ def _cmd_run(args) -> int:
         print(json.dumps(keep, indent=2))
         print(f"wrote {out}/results.csv, summary.json" + (f" and {len(figs)} plots" if figs else ""),
               file=sys.stderr)
+    return 0
+
+
+def _cmd_build(args) -> int:
+    from .aresi import ROOT
+    from .fmu_build import build_all, write_interface_docs
+    out = Path(args.out) if args.out else ROOT / "fmus"
+    build_all(out, quiet=args.quiet)
+    write_interface_docs(ROOT / "docs" / "fmus")
     return 0
 
 
@@ -86,12 +95,18 @@ def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="aresi", description="Ares-I ascent co-simulation component set")
     p.add_argument("--debug", action="store_true", help="show tracebacks")
     sub = p.add_subparsers(dest="command", required=True)
+    b = sub.add_parser("build", help="build the FMUs (same as python build_fmus.py)")
+    b.add_argument("--out", help="output folder (default fmus/)")
+    b.add_argument("--quiet", action="store_true")
+    b.set_defaults(func=_cmd_build)
     s = sub.add_parser("scenarios", help="list the scenarios")
     s.set_defaults(func=_cmd_scenarios)
     r = sub.add_parser("run", help="run a scenario")
     r.add_argument("scenario")
     r.add_argument("--out", help="output folder (default results/SCENARIO)")
-    r.add_argument("--backend", default="inprocess", choices=["inprocess", "fmu"])
+    r.add_argument("--backend", default="fmu", choices=["fmu", "inprocess"],
+                   help="fmu: the built FMUs through fmpy (default); inprocess: the same wrapper classes directly")
+    r.add_argument("--fmu-dir", help="folder of the built FMUs (default fmus/ of the checkout)")
     r.add_argument("--param", action="append", metavar="INSTANCE.VAR=VALUE", help="override a parameter")
     r.add_argument("--step", type=float, help="communication step (s)")
     r.add_argument("--stop-time", type=float, help="stop time (s)")

@@ -37,7 +37,7 @@ def write_results(res: Results, out_dir: Path) -> dict:
     o = nominal_outcomes(res)
     summary = {
         "scenario": res.scenario,
-        "backend": "inprocess",
+        "backend": getattr(res, "backend", "inprocess"),
         "step_size_s": res.step,
         "stop_time_s": float(res.time[-1]),
         "wall_time_s": res.wall_time_s,
