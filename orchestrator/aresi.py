@@ -86,6 +86,7 @@ class Scenario:
     stop_time: float = 120.0
     step: float = 0.01
     parameters: dict = field(default_factory=dict)  # {instance: {var: value}}
+    held: dict = field(default_factory=dict)  # {(instance, input): value} for inputs left unconnected
 
 
 SCENARIOS = {
@@ -95,6 +96,22 @@ SCENARIOS = {
     "no-nmp-filters": Scenario("no-nmp-filters", "Flexible vehicle without the NMP filters: bending modes 1 "
                                "and 3 go unstable (section 3.4).", parameters={"controller": {"nmp_filters": 0}}),
 }
+
+# Roll drift (chapter 4): the RCS delivers nothing and a small constant roll disturbance turns the
+# vehicle away from the commanded roll, so the roll error grows through the ascent.
+ROLL_DISTURBANCE_FT_LBF = -700.0
+_ROLL_DRIFT = {"rcs": {"T_max": 0.0}}
+_ROLL_HELD = {("rcs", "T_disturbance"): ROLL_DISTURBANCE_FT_LBF}
+SCENARIOS.update({
+    "roll-drift": Scenario("roll-drift", "RCS failed and a roll disturbance: the baseline pitch/yaw loop loses "
+                           "stability after about 60 s (Figures 4.1-4.3).", parameters=_ROLL_DRIFT, held=_ROLL_HELD),
+    "roll-drift-modified-command": Scenario(
+        "roll-drift-modified-command", "Roll drift with the recomputed commanded quaternion (4.22-4.28).",
+        parameters={**_ROLL_DRIFT, "controller": {"mode": 1}}, held=_ROLL_HELD),
+    "roll-drift-gain-adjust": Scenario(
+        "roll-drift-gain-adjust", "Roll drift with the derivative gain times gamma = 4 and sgn(q4e) (4.30-4.31).",
+        parameters={**_ROLL_DRIFT, "controller": {"mode": 2, "gamma": 4.0}}, held=_ROLL_HELD),
+})
 
 # Loss of control: the first time any of these is exceeded (documented in docs/decisions.md).
 LOC_ATTITUDE_ERROR_DEG = 30.0
@@ -179,7 +196,9 @@ def run(name: str = "nominal", overrides: dict | None = None, stop_time: float |
             slaves["vehicle"].model.data = data
         for role, vals in params.items():
             slaves[role].set_parameters(vals)
-        master = Master(slaves, aresi_wiring(), algorithm)
+        wiring = aresi_wiring()
+        wiring.held_inputs.update(sc.held)
+        master = Master(slaves, wiring, algorithm)
         rec = record or RECORD
         keys = [(inst, v) for inst, vs in rec.items() for v in vs]
         getters = [(slaves[inst], list(vs)) for inst, vs in rec.items()]

@@ -80,6 +80,16 @@ def default_specs() -> list[FmuSpec]:
         FmuSpec("fmus.controller:ControllerFMU"),
         FmuSpec("fmus.rcs:RcsFMU"),
         FmuSpec("fmus.flex:FlexFMU"),
+        # Parts to swap in. A user sees each as a distinct part, though each is a role FMU with
+        # other defaults: the controller that tolerates uncontrolled roll (4.22-4.28, the
+        # dissertation's recommendation), the pulsed-thruster RCS hardware, and that hardware at a
+        # quarter of its authority.
+        FmuSpec("fmus.controller:ControllerFMU", name="AresiRollDriftController", defaults={"mode": 1},
+                description="Flight controller for flight without roll control: the commanded quaternion is "
+                            "recomputed with the actual roll angle (4.22-4.28); NMP filters on."),
+        FmuSpec("fmus.rcs_pulsed:RcsPulsedFMU"),
+        FmuSpec("fmus.rcs_pulsed:RcsPulsedFMU", name="AresiRCSDegraded", defaults={"authority": 0.25},
+                description="Pulsed-thruster roll control system degraded to 25 % of its thrust."),
     ]
 
 

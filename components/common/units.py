@@ -28,6 +28,7 @@ UNITS: dict[str, tuple[dict[str, int], float]] = {
     "ft*lbf/rad": ({"kg": 1, "m": 2, "s": -2, "rad": -1}, LBF * FT),
     "ft*lbf*s/rad": ({"kg": 1, "m": 2, "s": -1, "rad": -1}, LBF * FT),
     "slug": ({"kg": 1}, SLUG),
+    "lb": ({"kg": 1}, 0.45359237),
     "slug/s": ({"kg": 1, "s": -1}, SLUG),
     "slug*ft2": ({"kg": 1, "m": 2}, SLUG * FT * FT),
     "psf": ({"kg": 1, "m": -1, "s": -2}, LBF / (FT * FT)),

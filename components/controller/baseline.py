@@ -11,6 +11,11 @@ Ixx ~ 1.0e6 slug-ft^2 they give a roll loop of about 1.5 rad/s with damping near
 which tracks the 47 deg transition roll within about 6 deg and asks at most about
 23,000 ft-lbf of the RCS.
 
+Modes (parameter `mode`) for flight without roll control (chapters 4-5): 1 recomputes the
+commanded quaternion with the actual roll angle (4.22-4.28, the dissertation's recommendation);
+2 multiplies the derivative gains by gamma and the attitude errors by sgn(q4e) (4.30-4.31);
+3 is the modified quaternion law 5.15 with lambda_dot = p.
+
 The NMP filters F1 F3 (3.42-3.43) act on the pitch and yaw commands before the
 gimbal limit (Figure 3.5), discretised for the controller's sample time, which is
 the communication step it is called with.
@@ -22,7 +27,9 @@ direction that integrating would deepen, and clamped to +-integral_limit.
 from __future__ import annotations
 
 from ..common.model import Model
-from ..common.quaternion import error_quaternion
+import math
+
+from ..common.quaternion import error_quaternion, euler123_from_quat, quat_from_euler123
 from .filters import NMP_FILTERS, DiscreteFilter
 from .interface import CONTROLLER
 
@@ -38,14 +45,36 @@ class BaselineController(Model):
 
     def _initialize(self, t0: float) -> None:
         self.integral_y = 0.0
+        # mode 3: lambda(0) = theta1 of the attitude error (5.16), then lambda_dot = p
+        qe = error_quaternion((self.q1c, self.q2c, self.q3c, self.q4c), (self.q1m, self.q2m, self.q3m, self.q4m))
+        self.lam = euler123_from_quat(qe)[0]
         self.filter_y = DiscreteFilter(NMP_FILTERS, DEFAULT_SAMPLE_TIME) if self.nmp_filters else None
         self.filter_z = DiscreteFilter(NMP_FILTERS, DEFAULT_SAMPLE_TIME) if self.nmp_filters else None
 
     def _laws(self):
-        """The error quaternion and the unfiltered pitch and yaw commands (2.46-2.47)."""
-        qe = error_quaternion((self.q1c, self.q2c, self.q3c, self.q4c), (self.q1m, self.q2m, self.q3m, self.q4m))
-        u_y = -self.Kpy * 2 * qe[1] - self.Kiy * self.integral_y - self.Kdy * self.qm
-        u_z = -self.Kpz * 2 * qe[2] - self.Kdz * self.rm
+        """The error quaternion, the pitch error that is integrated, and the unfiltered pitch and
+        yaw commands of the selected law."""
+        qm = (self.q1m, self.q2m, self.q3m, self.q4m)
+        qc = (self.q1c, self.q2c, self.q3c, self.q4c)
+        if self.mode == 1:
+            # 4.24-4.27: keep the commanded direction of the axis (theta2c, theta3c) and accept the
+            # actual roll theta1, so that an uncontrolled roll leaves no error to chase
+            th1 = euler123_from_quat(qm)[0]
+            _, th2c, th3c = euler123_from_quat(qc)
+            qc = quat_from_euler123(th1, th2c, th3c)
+        qe = error_quaternion(qc, qm)
+        e_y, e_z = 2 * qe[1], 2 * qe[2]
+        kd_y, kd_z = self.Kdy, self.Kdz
+        if self.mode == 2:  # 4.30-4.31
+            sgn = 1.0 if qe[3] >= 0 else -1.0
+            e_y, e_z = sgn * e_y, sgn * e_z
+            kd_y, kd_z = self.gamma * kd_y, self.gamma * kd_z
+        elif self.mode == 3:  # 5.15
+            c, s = math.cos(0.5 * self.lam), math.sin(0.5 * self.lam)
+            e_y, e_z = 2 * (c * qe[1] + s * qe[2]), 2 * (-s * qe[1] + c * qe[2])
+        u_y = -self.Kpy * e_y - self.Kiy * self.integral_y - kd_y * self.qm
+        u_z = -self.Kpz * e_z - kd_z * self.rm
+        self._e_y = e_y
         return qe, u_y, u_z
 
     def evaluate(self) -> None:
@@ -64,7 +93,8 @@ class BaselineController(Model):
             for f, u in ((self.filter_y, u_y), (self.filter_z, u_z)):
                 f.set_sample_time(h)
                 f.update(u)
-        e = 2.0 * self.q2e
+        self.lam += self.pm * h
+        e = self._e_y
         saturated = abs(self._unsat_y) > self.gimbal_limit
         # integrating e moves the command by -Kiy*e*h: skip when that deepens saturation
         if not (saturated and (-e) * self._unsat_y > 0):

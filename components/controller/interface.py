@@ -26,6 +26,10 @@ CONTROLLER = Interface(
             Var("gimbal_limit", "parameter", "rad", math.radians(10.0), "Gimbal command limit", min=0.0,
                 max=0.5),
             Var("integral_limit", "parameter", "rad*s", 0.5, "Limit of the pitch integral state", min=0.0),
+            Var("mode", "parameter", "1", 0, "Pitch/yaw law: 0 baseline (2.47); 1 modified commanded quaternion "
+                "(4.22-4.28); 2 gain adjustment with sgn(q4e) (4.30-4.31); 3 modified quaternion feedback "
+                "(5.15, lambda_dot = p)", min=0, max=3, type="Integer"),
+            Var("gamma", "parameter", "1", 4.0, "Derivative-gain factor of mode 2 (4.30)", min=0.0),
             Var("nmp_filters", "parameter", "1", 1, "1: the NMP bending filters F1 (3.42) and F3 (3.43) in the "
                 "pitch and yaw channels; 0: none", min=0, max=1, type="Integer"),
         ]

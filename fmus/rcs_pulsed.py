@@ -1,0 +1,11 @@
+"""The pulsed-thruster RCS FMU (hardware model with failure modes)."""
+
+from components.rcs.thrusters import PulsedRCS
+
+from fmus.base import AresiSlave
+
+
+class RcsPulsedFMU(AresiSlave):
+    model_class = PulsedRCS
+    fmu_name = "AresiRCSPulsed"
+    fmu_description = PulsedRCS.interface.description

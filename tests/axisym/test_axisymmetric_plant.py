@@ -1,0 +1,111 @@
+"""The same flight-controller component driven against the axisymmetric plant (chapters 4.3.3, 5):
+Table 4.4 (p = 0) and Table 5.3 (p = 0.005 rad/s), original and modified laws, Lyapunov 5.17."""
+
+import math
+
+import numpy as np
+import pytest
+
+from components.axisym.plant import AxisymmetricBody
+from components.controller.baseline import BaselineController
+from orchestrator.backends.inprocess import InProcessSlave  # noqa: F401  (the same protocol is used below)
+from orchestrator.master import Master
+from orchestrator.wiring import Connection, Wiring
+
+
+class _Slave:
+    """Minimal in-process slave around a component model (the plant has no FMU wrapper)."""
+
+    def __init__(self, model):
+        self.model = model
+        itf = model.interface
+        self.inputs = [v.name for v in itf.inputs]
+        self.outputs = [v.name for v in itf.outputs]
+        self.feedthrough_inputs = {d for v in itf.outputs for d in v.depends_on}
+
+    def set(self, names, values):
+        for n, v in zip(names, values):
+            setattr(self.model, n, v)
+
+    def get(self, names):
+        return [getattr(self.model, n) for n in names]
+
+    def initialize(self, t0):
+        self.model.initialize(t0)
+
+    def evaluate(self):
+        self.model.evaluate()
+
+    def step(self, t, h):
+        self.model.step(t, h)
+
+
+def run_case(q0, p0, mode, t_end=200.0, h=0.01):
+    plant = AxisymmetricBody(q1_0=q0[0], q2_0=q0[1], q3_0=q0[2], q4_0=q0[3], p_0=p0)
+    ctrl = BaselineController(mode=mode, nmp_filters=0, Kiy=0.0, Kpx=0.0, Kdx=0.0)
+    conns = [Connection("plant", n, "controller", m) for n, m in
+             (("q1", "q1m"), ("q2", "q2m"), ("q3", "q3m"), ("q4", "q4m"), ("p", "pm"), ("q", "qm"), ("r", "rm"))]
+    conns += [Connection("controller", "delta_y_cmd", "plant", "delta_y_cmd"),
+              Connection("controller", "delta_z_cmd", "plant", "delta_z_cmd")]
+    held = {("controller", "q1c"): 0.0, ("controller", "q2c"): 0.0, ("controller", "q3c"): 0.0,
+            ("controller", "q4c"): 1.0, ("plant", "T_rcs"): 0.0}
+    slaves = {"plant": _Slave(plant), "controller": _Slave(ctrl)}
+    rows = []
+
+    def obs(t, m):
+        rows.append([t, plant.q1, plant.q2, plant.q3, plant.q4, plant.p, plant.q, plant.r, ctrl.lam])
+
+    Master(slaves, Wiring(conns, held), "jacobi").run(0.0, t_end, h, obs)
+    return np.array(rows)
+
+
+def test_gains_give_table_51():
+    p = AxisymmetricBody()
+    c = BaselineController()
+    assert 2 * p.T_l * c.Kpy / p.I == pytest.approx(1.5441, rel=1e-3)
+    assert p.T_l * c.Kdy / p.I == pytest.approx(0.8607, rel=2e-3)
+    assert (p.I - p.Ix) / p.I == pytest.approx(0.9958, abs=1e-4)
+
+
+@pytest.mark.parametrize("case,q0", [(1, (0.0, 0.01, 0.01, 0.9999)), (2, (0.5, 0.01, 0.01, 0.8659)),
+                                     (3, (0.85, 0.01, 0.01, 0.5266))])
+def test_table_44_cases_converge_to_the_set_M(case, q0):
+    """p = 0: every case ends in M (q = r = 0, q2 = q3 = 0, eq 4.20), keeping its q1; case 3
+    (q1 = 0.85 > 0.7771, the linearly unstable region) oscillates on the way."""
+    x = run_case(q0, 0.0, mode=0, t_end=300.0)
+    end = x[-1]
+    assert max(abs(end[2]), abs(end[3]), abs(end[6]), abs(end[7])) < 2e-3
+    q2 = x[:, 2]
+    crossings = np.count_nonzero(np.diff(np.sign(q2[q2 != 0])) != 0)
+    if case == 3:
+        assert crossings >= 4
+        assert np.max(np.abs(q2)) > 5 * abs(q0[1])  # the oscillation grows before it settles
+    else:
+        assert np.max(np.abs(q2)) < 3 * abs(q0[1]) + 1e-3
+
+
+def test_table_53_original_law_settles_in_the_steady_oscillation_m2():
+    """p = 0.005 rad/s, the original law (Figures 5.10-5.18): the trajectory does not return to M1 but
+    circles M2, librating about it: over 200-1500 s |(q2, q3)| averages R = 0.0598 and never falls below
+    half of it, |(q, r)| / |(q2, q3)| stays |tau| = 1.3963 and q1 stays near c1 = 0.7768 (Table 5.2)."""
+    x = run_case((0.7769, 0.0598, 0.0, 0.6268), 0.005, mode=0, t_end=1500.0, h=0.02)
+    tail = x[x[:, 0] >= 200.0]
+    rq = np.hypot(tail[:, 2], tail[:, 3])
+    rw = np.hypot(tail[:, 6], tail[:, 7])
+    assert rq.mean() == pytest.approx(0.0598, rel=0.12)
+    assert rq.min() > 0.5 * 0.0598
+    np.testing.assert_allclose(rw / rq, 1.3963, rtol=0.02)
+    assert np.abs(tail[:, 1] - 0.7768).max() < 0.03
+
+
+def test_table_53_modified_law_drives_the_axis_home_with_a_lyapunov_function():
+    """The modified law 5.15 drives q2, q3, q, r to zero, and V of 5.17 never increases."""
+    x = run_case((0.7769, 0.0598, 0.0, 0.6268), 0.005, mode=3, t_end=400.0)
+    end = x[-1]
+    assert max(abs(end[2]), abs(end[3]), abs(end[6]), abs(end[7])) < 1e-3
+    khat_p = 1.5441
+    lam = x[:, 8]
+    v = ((x[:, 6] ** 2 + x[:, 7] ** 2) / (2 * khat_p) + (x[:, 1] - np.sin(lam / 2)) ** 2 + x[:, 2] ** 2
+         + x[:, 3] ** 2 + (x[:, 4] - np.cos(lam / 2)) ** 2)
+    assert np.all(np.diff(v) <= 1e-9)
+    assert v[-1] < 1e-3 * v[0]
