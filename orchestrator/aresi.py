@@ -99,7 +99,7 @@ SCENARIOS = {
 
 # Roll drift (chapter 4): the RCS delivers nothing and a small constant roll disturbance turns the
 # vehicle away from the commanded roll, so the roll error grows through the ascent.
-ROLL_DISTURBANCE_FT_LBF = -700.0
+ROLL_DISTURBANCE_FT_LBF = -1000.0
 _ROLL_DRIFT = {"rcs": {"T_max": 0.0}}
 _ROLL_HELD = {("rcs", "T_disturbance"): ROLL_DISTURBANCE_FT_LBF}
 SCENARIOS.update({
@@ -114,7 +114,7 @@ SCENARIOS.update({
 })
 
 # Loss of control: the first time any of these is exceeded (documented in docs/decisions.md).
-LOC_ATTITUDE_ERROR_DEG = 30.0
+LOC_ATTITUDE_ERROR_DEG = 30.0  # axis pointing error
 LOC_BODY_RATE_DEG_S = 15.0
 LOC_BENDING_ROTATION_DEG = 0.5
 
@@ -251,10 +251,12 @@ def roll_pitch_yaw_pad(res: Results) -> tuple[np.ndarray, np.ndarray, np.ndarray
 
 
 def loss_of_control(res: Results) -> float | None:
-    """Time (s) of the first loss-of-control sign, or None: attitude error above 30 deg, a body
-    rate above 15 deg/s, or a bending rotation at the IU above 0.5 deg."""
-    qe = np.column_stack([res[f"controller.q{k}e"] for k in (1, 2, 3, 4)])
-    err = 2.0 * np.degrees(np.arccos(np.clip(np.abs(qe[:, 3]), 0.0, 1.0)))
+    """Time (s) of the first loss-of-control sign, or None: the body axis more than 30 deg from the
+    commanded axis, a body rate above 15 deg/s, or a bending rotation at the IU above 0.5 deg. The
+    roll error alone is not a loss of control (it grows by design in the roll-drift scenarios)."""
+    q2e, q3e = res["controller.q2e"], res["controller.q3e"]
+    # angle between body x and commanded x: cos = C(q_e)[0, 0] = 1 - 2 (q2e^2 + q3e^2)
+    err = np.degrees(np.arccos(np.clip(1.0 - 2.0 * (q2e**2 + q3e**2), -1.0, 1.0)))
     rate = np.degrees(np.sqrt(sum(res[f"vehicle.{n}"] ** 2 for n in "pqr")))
     bend = np.degrees(np.sqrt(sum(res[f"flex.theta_b_{a}"] ** 2 for a in "xyz")))
     bad = (err > LOC_ATTITUDE_ERROR_DEG) | (rate > LOC_BODY_RATE_DEG_S) | (bend > LOC_BENDING_ROTATION_DEG)

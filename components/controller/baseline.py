@@ -72,7 +72,10 @@ class BaselineController(Model):
         elif self.mode == 3:  # 5.15
             c, s = math.cos(0.5 * self.lam), math.sin(0.5 * self.lam)
             e_y, e_z = 2 * (c * qe[1] + s * qe[2]), 2 * (-s * qe[1] + c * qe[2])
-        u_y = -self.Kpy * e_y - self.Kiy * self.integral_y - kd_y * self.qm
+        # The pitch integral lives in body axes: with the roll uncontrolled it would push in a
+        # direction that has rolled away, so the roll-drift laws (4.29, 4.31, 5.15) are PD only.
+        ki = self.Kiy if self.mode == 0 else 0.0
+        u_y = -self.Kpy * e_y - ki * self.integral_y - kd_y * self.qm
         u_z = -self.Kpz * e_z - kd_z * self.rm
         self._e_y = e_y
         return qe, u_y, u_z

@@ -14,7 +14,9 @@ from orchestrator.backends.fmu import FmuError, FmuSlave
 from orchestrator.backends.inprocess import InProcessSlave
 from orchestrator.fmu_build import FmuSpec, build, bundled_sources
 
-NAMES = [WRAPPERS[r][1] for r in ROLES]
+from orchestrator.fmu_build import default_specs  # noqa: E402
+
+NAMES = [spec.name or spec.wrapper_class().fmu_name for spec in default_specs()]
 
 
 @pytest.mark.parametrize("name", NAMES)
@@ -310,3 +312,16 @@ def test_the_host_process_survives_refused_fmus(fmu_dir):
         ok.close()
     import ussa1976  # noqa: F401  (a large import that exercises the allocator and the GC)
     gc.collect()
+
+
+def test_swapping_in_the_degraded_rcs_and_the_roll_drift_controller(fmu_dir):
+    """The variant FMUs run in place of the role FMUs: a quarter of the RCS authority limits the roll
+    torque of the transition; the roll-drift controller flies the vehicle without roll control."""
+    base = run("nominal", stop_time=12.0, backend="fmu", fmu_dir=fmu_dir)
+    deg = run("nominal", stop_time=12.0, backend="fmu", fmu_dir=fmu_dir,
+              swaps={"rcs": fmu_dir / "AresiRCSDegraded.fmu"})
+    assert np.abs(deg["rcs.T_rcs"]).max() <= 0.25 * 3300 * 9 * 2 * (1 + 1e-12)
+    assert np.abs(base["rcs.T_rcs"]).max() > np.abs(deg["rcs.T_rcs"]).max()
+    alt = run("roll-drift", stop_time=12.0, backend="fmu", fmu_dir=fmu_dir,
+              swaps={"controller": fmu_dir / "AresiRollDriftController.fmu"})
+    assert np.all(np.isfinite(alt["vehicle.altitude"]))
