@@ -87,37 +87,36 @@ class Master:
         for n in range(n_steps):
             t = t0 + n * h
             if self.algorithm == "jacobi":
-                for name, s in zip(self.order, order):
-                    self._pull_inputs(name)
-                    s.evaluate()
-                for name in self.late:
-                    self._pull_inputs(name)
-                if observer is not None:
-                    try:
-                        observer(t, self)
-                    except StopIteration:
-                        return n
+                self._resolve_outputs(order)
+                if not self._observe(observer, t):
+                    return n
                 for s in order:
                     s.step(t, h)
             else:
-                if observer is not None:
-                    try:
-                        observer(t, self)
-                    except StopIteration:
-                        return n
+                if not self._observe(observer, t):
+                    return n
                 for name, s in zip(self.order, order):
                     self._pull_inputs(name)
                     s.evaluate()
                     s.step(t, h)
-        t_end = t0 + n_steps * h
+        self._resolve_outputs(order)
+        self._observe(observer, t0 + n_steps * h)
+        return n_steps
+
+    def _resolve_outputs(self, order) -> None:
+        """Every output of the present point: feedthrough in dependency order, then the late pulls."""
         for name, s in zip(self.order, order):
             self._pull_inputs(name)
             s.evaluate()
         for name in self.late:
             self._pull_inputs(name)
-        if observer is not None:
-            try:
-                observer(t_end, self)
-            except StopIteration:
-                pass
-        return n_steps
+
+    def _observe(self, observer, t: float) -> bool:
+        """Call the observer; False when it asks to stop."""
+        if observer is None:
+            return True
+        try:
+            observer(t, self)
+        except StopIteration:
+            return False
+        return True

@@ -8,6 +8,8 @@ error reports them with the FMU, the call and the time.
 
 from __future__ import annotations
 
+from .base import SlaveBase
+
 import shutil
 import tempfile
 from pathlib import Path
@@ -24,7 +26,7 @@ class FmuError(RuntimeError):
     """An FMU call failed; the message names the FMU, the call, the time and its log."""
 
 
-class FmuSlave:
+class FmuSlave(SlaveBase):
     def __init__(self, path, instance_name: str):
         self.path = Path(path)
         if not self.path.is_file():
@@ -84,14 +86,6 @@ class FmuSlave:
         raise FmuError(f"{self.name} ({self.path.name}): {call} at t = {self.time:g} s failed: {exc}"
                        + (f" -- FMU log: {log}" if log else "")) from None
 
-    def _refs(self, names):
-        key = tuple(names)
-        r = self._cache.get(key)
-        if r is None:
-            r = ([self.vr[n] for n in names], [self.types[n] for n in names])
-            self._cache[key] = r
-        return r
-
     def set(self, names, values) -> None:
         vrs, types = self._refs(names)
         try:
@@ -128,12 +122,6 @@ class FmuSlave:
             return out
         except Exception as exc:
             self._fail("fmi2Get", exc)
-
-    def set_parameters(self, values: dict) -> None:
-        for n, v in values.items():
-            if n not in self.vr:
-                raise ValueError(f"{self.name} ({self.path.name}): no variable named {n!r}")
-            self.set([n], [v])
 
     def initialize(self, t0: float) -> None:
         self.time = t0

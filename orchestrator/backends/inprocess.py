@@ -7,10 +7,12 @@ the FMU backend.
 
 from __future__ import annotations
 
+from .base import SlaveBase
+
 import math
 
 
-class InProcessSlave:
+class InProcessSlave(SlaveBase):
     def __init__(self, wrapper_class, instance_name: str):
         self.name = instance_name
         self.slave = wrapper_class(instance_name=instance_name)
@@ -27,14 +29,6 @@ class InProcessSlave:
         self.time = 0.0
         self.messages = self.slave.log_queue
 
-    def _refs(self, names):
-        key = tuple(names)
-        r = self._cache.get(key)
-        if r is None:
-            r = ([self.vr[n] for n in names], [self.types[n] for n in names])
-            self._cache[key] = r
-        return r
-
     def set(self, names, values) -> None:
         vrs, types = self._refs(names)
         if all(t == "Real" for t in types):
@@ -50,12 +44,6 @@ class InProcessSlave:
             return self.slave.get_real(vrs)
         return [(self.slave.get_real if t == "Real" else self.slave.get_integer)([vr])[0]
                 for vr, t in zip(vrs, types)]
-
-    def set_parameters(self, values: dict) -> None:
-        for n, v in values.items():
-            if n not in self.vr:
-                raise ValueError(f"{self.name}: no variable named {n!r}")
-            self.set([n], [v])
 
     def initialize(self, t0: float) -> None:
         self.time = t0

@@ -1,0 +1,25 @@
+"""What both backends share: value-reference lookup prepared once per name list, parameter setting."""
+
+from __future__ import annotations
+
+
+class SlaveBase:
+    name: str
+    vr: dict
+    types: dict
+
+    def _refs(self, names):
+        """(value references, types) of a list of names, cached: the master asks for the same lists
+        at every step."""
+        key = tuple(names)
+        r = self._cache.get(key)
+        if r is None:
+            r = ([self.vr[n] for n in names], [self.types[n] for n in names])
+            self._cache[key] = r
+        return r
+
+    def set_parameters(self, values: dict) -> None:
+        for n, v in values.items():
+            if n not in self.vr:
+                raise ValueError(f"{self.name}: no variable named {n!r}")
+            self.set([n], [v])
