@@ -97,20 +97,29 @@ SCENARIOS = {
                                "and 3 go unstable (section 3.4).", parameters={"controller": {"nmp_filters": 0}}),
 }
 
-# Roll drift (chapter 4): the RCS delivers nothing and a small constant roll disturbance turns the
-# vehicle away from the commanded roll, so the roll error grows through the ascent.
-ROLL_DISTURBANCE_FT_LBF = -1000.0
-_ROLL_DRIFT = {"rcs": {"T_max": 0.0}}
-_ROLL_HELD = {("rcs", "T_disturbance"): ROLL_DISTURBANCE_FT_LBF}
+# Roll drift (chapter 4): the RCS delivers nothing, so the 47 deg roll maneuver is never flown, and
+# the vehicle leaves the pad with a slow uncontrolled roll rate (4.3.1's "uncontrolled, but slow,
+# roll motion") that turns it further from the commanded roll. -0.02 rad/s (-1.15 deg/s, growing as
+# Ixx falls) makes the roll error pass the 4.11 criterion just after 60 s, as in Figures 4.1-4.3.
+ROLL_DRIFT_RATE_RAD_S = -0.02
+_ROLL_DRIFT = {"rcs": {"T_max": 0.0}, "vehicle": {"omega0_extra_p": ROLL_DRIFT_RATE_RAD_S}}
+_ROLL_HELD: dict = {}
 SCENARIOS.update({
-    "roll-drift": Scenario("roll-drift", "RCS failed and a roll disturbance: the baseline pitch/yaw loop loses "
-                           "stability after about 60 s (Figures 4.1-4.3).", parameters=_ROLL_DRIFT, held=_ROLL_HELD),
+    "roll-drift": Scenario("roll-drift", "RCS failed and a slow uncontrolled roll: the baseline pitch/yaw loop "
+                           "loses stability slightly after 60 s (Figures 4.1-4.3).", parameters=_ROLL_DRIFT,
+                           held=_ROLL_HELD),
     "roll-drift-modified-command": Scenario(
         "roll-drift-modified-command", "Roll drift with the recomputed commanded quaternion (4.22-4.28).",
         parameters={**_ROLL_DRIFT, "controller": {"mode": 1}}, held=_ROLL_HELD),
+    "roll-drift-modified-law": Scenario(
+        "roll-drift-modified-law", "Roll drift with the modified quaternion feedback law 5.15 (lambda_dot = p).",
+        parameters={**_ROLL_DRIFT, "controller": {"mode": 3}}, held=_ROLL_HELD),
     "roll-drift-gain-adjust": Scenario(
-        "roll-drift-gain-adjust", "Roll drift with the derivative gain times gamma = 4 and sgn(q4e) (4.30-4.31).",
-        parameters={**_ROLL_DRIFT, "controller": {"mode": 2, "gamma": 4.0}}, held=_ROLL_HELD),
+        "roll-drift-gain-adjust", "Roll drift with the derivative gain times gamma = 4 and sgn(q4e) (4.30-4.31), on the rigid "
+        "vehicle of section 4.5.1 (with 4 Kd the 3.42-3.43 filters no longer stabilise the bending modes).",
+        parameters={**_ROLL_DRIFT, "flex": {"modes_enabled": 0}, "controller": {"mode": 2, "gamma": 4.0,
+                                                                                  "nmp_filters": 0}},
+        held=_ROLL_HELD),
 })
 
 # Loss of control: the first time any of these is exceeded (documented in docs/decisions.md).

@@ -14,7 +14,8 @@ which tracks the 47 deg transition roll within about 6 deg and asks at most abou
 Modes (parameter `mode`) for flight without roll control (chapters 4-5): 1 recomputes the
 commanded quaternion with the actual roll angle (4.22-4.28, the dissertation's recommendation);
 2 multiplies the derivative gains by gamma and the attitude errors by sgn(q4e) (4.30-4.31);
-3 is the modified quaternion law 5.15 with lambda_dot = p.
+3 is the modified quaternion law 5.15 with lambda_dot = p. In these modes the pitch integral of
+2.47b becomes a pitch/yaw pair that counter-rotates with the measured roll rate.
 
 The NMP filters F1 F3 (3.42-3.43) act on the pitch and yaw commands before the
 gimbal limit (Figure 3.5), discretised for the controller's sample time, which is
@@ -45,6 +46,7 @@ class BaselineController(Model):
 
     def _initialize(self, t0: float) -> None:
         self.integral_y = 0.0
+        self.integral_z = 0.0
         # mode 3: lambda(0) = theta1 of the attitude error (5.16), then lambda_dot = p
         qe = error_quaternion((self.q1c, self.q2c, self.q3c, self.q4c), (self.q1m, self.q2m, self.q3m, self.q4m))
         self.lam = euler123_from_quat(qe)[0]
@@ -72,12 +74,16 @@ class BaselineController(Model):
         elif self.mode == 3:  # 5.15
             c, s = math.cos(0.5 * self.lam), math.sin(0.5 * self.lam)
             e_y, e_z = 2 * (c * qe[1] + s * qe[2]), 2 * (-s * qe[1] + c * qe[2])
-        # The pitch integral lives in body axes: with the roll uncontrolled it would push in a
-        # direction that has rolled away, so the roll-drift laws (4.29, 4.31, 5.15) are PD only.
-        ki = self.Kiy if self.mode == 0 else 0.0
-        u_y = -self.Kpy * e_y - ki * self.integral_y - kd_y * self.qm
-        u_z = -self.Kpz * e_z - kd_z * self.rm
-        self._e_y = e_y
+        if self.mode == 0:
+            u_y = -self.Kpy * e_y - self.Kiy * self.integral_y - kd_y * self.qm
+            u_z = -self.Kpz * e_z - kd_z * self.rm
+        else:
+            # Without roll control the body rolls under the pitch-plane command, so the integral
+            # (2.47b) is kept as a pitch/yaw pair that counter-rotates with the roll: it holds the
+            # trim the gravity turn needs in a fixed direction, wherever the body has rolled to.
+            u_y = -self.Kpy * e_y - self.Kiy * self.integral_y - kd_y * self.qm
+            u_z = -self.Kpz * e_z - self.Kiy * self.integral_z - kd_z * self.rm
+        self._e_y, self._e_z = e_y, e_z
         return qe, u_y, u_z
 
     def evaluate(self) -> None:
@@ -85,7 +91,7 @@ class BaselineController(Model):
         self.q1e, self.q2e, self.q3e, self.q4e = qe
         if self.filter_y is not None:
             u_y, u_z = self.filter_y.output(u_y), self.filter_z.output(u_z)
-        self._unsat_y = u_y
+        self._unsat_y, self._unsat_z = u_y, u_z
         self.delta_y_cmd = clip(u_y, self.gimbal_limit)
         self.delta_z_cmd = clip(u_z, self.gimbal_limit)
         self.T_rcs_cmd = -self.Kpx * 2 * qe[0] - self.Kdx * self.pm
@@ -97,6 +103,14 @@ class BaselineController(Model):
                 f.set_sample_time(h)
                 f.update(u)
         self.lam += self.pm * h
+        if self.mode != 0:
+            c, s = math.cos(self.pm * h), math.sin(self.pm * h)
+            iy, iz = self.integral_y, self.integral_z
+            # anti-windup: while either channel is saturated the pair only turns with the roll
+            grow = h if max(abs(self._unsat_y), abs(self._unsat_z)) <= self.gimbal_limit else 0.0
+            self.integral_y = clip(c * iy + s * iz + self._e_y * grow, self.integral_limit)
+            self.integral_z = clip(-s * iy + c * iz + self._e_z * grow, self.integral_limit)
+            return
         e = self._e_y
         saturated = abs(self._unsat_y) > self.gimbal_limit
         # integrating e moves the command by -Kiy*e*h: skip when that deepens saturation
