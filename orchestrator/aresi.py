@@ -152,6 +152,9 @@ class Results:
         return self.columns[key]
 
     def at(self, key: str, t: float) -> float:
+        """The signal interpolated at t; NaN outside the run (never a clamped end value)."""
+        if len(self.time) == 0 or not (self.time[0] - 1e-9 <= t <= self.time[-1] + 1e-9):
+            return float("nan")
         return float(np.interp(t, self.time, self.columns[key]))
 
 
@@ -193,8 +196,14 @@ def make_slaves(backend: str = "inprocess", fmu_dir: Path | None = None, swaps: 
 
 def run(name: str = "nominal", overrides: dict | None = None, stop_time: float | None = None,
         step: float | None = None, algorithm: str = "jacobi", backend: str = "inprocess",
-        fmu_dir: Path | None = None, swaps: dict | None = None, data=None, record: dict | None = None) -> Results:
-    """Run a scenario and return its recorded signals."""
+        fmu_dir: Path | None = None, swaps: dict | None = None, data=None, record: dict | None = None,
+        sink=None, progress=None) -> Results:
+    """Run a scenario and return its recorded signals.
+
+    sink: an object with header(names) and row(t, values), given every communication point as it
+    is reached (results/CsvSink streams them to disk). progress: callable(t, t_stop) or None.
+    If the run fails, the exception carries the partial Results as `exc.partial_results`.
+    """
     if name not in SCENARIOS:
         raise ValueError(f"unknown scenario {name!r}; known: {', '.join(SCENARIOS)}")
     sc = SCENARIOS[name]
@@ -213,23 +222,37 @@ def run(name: str = "nominal", overrides: dict | None = None, stop_time: float |
         getters = [(slaves[inst], list(vs)) for inst, vs in rec.items()]
         rows: list = []
         times: list = []
+        h = step or sc.step
+        t_stop = stop_time or sc.stop_time
+        if sink is not None:
+            sink.header([f"{i}.{v}" for i, v in keys])
 
         def observe(t, _m):
-            times.append(t)
             row = []
             for s, names in getters:
                 row.extend(s.get(names))
+            times.append(t)
             rows.append(row)
+            if sink is not None:
+                sink.row(t, row)
+            if progress is not None:
+                progress(t, t_stop)
 
-        h = step or sc.step
-        t_stop = stop_time or sc.stop_time
         t0 = time.perf_counter()
-        master.run(0.0, t_stop, h, observe)
+        try:
+            master.run(0.0, t_stop, h, observe)
+        except BaseException as exc:
+            exc.partial_results = _results(name, keys, times, rows, time.perf_counter() - t0, h, backend)
+            raise
         wall = time.perf_counter() - t0
     finally:
         for s in slaves.values():
             s.close()
-    arr = np.array(rows, dtype=float)
+    return _results(name, keys, times, rows, wall, h, backend)
+
+
+def _results(name, keys, times, rows, wall, h, backend) -> Results:
+    arr = np.array(rows, dtype=float).reshape(len(rows), len(keys))
     cols = {f"{i}.{v}": arr[:, k] for k, (i, v) in enumerate(keys)}
     res = Results(name, np.array(times), cols, wall, h)
     res.backend = backend
@@ -273,6 +296,10 @@ def loss_of_control(res: Results) -> float | None:
     return float(res.time[idx[0]]) if idx.size else None
 
 
+def _max_abs_deg(x) -> float:
+    return math.degrees(float(np.max(np.abs(x)))) if len(x) else float("nan")
+
+
 def nominal_outcomes(res: Results) -> dict:
     """The envelope numbers of the nominal ascent that issue 2 and chapter 2 quote."""
     t = res.time
@@ -297,8 +324,8 @@ def nominal_outcomes(res: Results) -> dict:
         "x_cp_60s_ft": res.at("vehicle.x_cp", 60.0),
         "launch_azimuth_deg": math.degrees(res["guidance.launch_azimuth"][-1]),
         "roll_maneuver_deg": math.degrees(res["guidance.roll_maneuver"][-1]),
-        "max_abs_alpha_gt_deg": math.degrees(float(np.max(np.abs(res["vehicle.alpha"][gt])))),
-        "max_abs_beta_gt_deg": math.degrees(float(np.max(np.abs(res["vehicle.beta"][gt])))),
+        "max_abs_alpha_gt_deg": _max_abs_deg(res["vehicle.alpha"][gt]),
+        "max_abs_beta_gt_deg": _max_abs_deg(res["vehicle.beta"][gt]),
         "max_abs_gimbal_deg": math.degrees(float(max(np.max(np.abs(res["vehicle.delta_y"])),
                                                      np.max(np.abs(res["vehicle.delta_z"]))))),
         "max_attitude_error_deg": math.degrees(float(err.max())),

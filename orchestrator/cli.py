@@ -46,7 +46,7 @@ def _cmd_run(args) -> int:
     from .aresi import SCENARIOS, run
     from .backends.fmu import FmuError
     from .plots import plot_run
-    from .results import write_results
+    from .results import CsvSink, write_results
 
     if args.scenario not in SCENARIOS:
         raise UserError(f"unknown scenario {args.scenario!r}; known: {', '.join(SCENARIOS)}")
@@ -54,13 +54,25 @@ def _cmd_run(args) -> int:
     out = Path(args.out or f"results/{args.scenario}")
     if not args.quiet:
         print(f"running {args.scenario} ({args.backend}) ...", file=sys.stderr)
+    sink = CsvSink(out)
+    progress = _progress_bar() if (sys.stderr.isatty() and not args.quiet) else None
     try:
         res = run(args.scenario, overrides=overrides, stop_time=args.stop_time, step=args.step,
                   algorithm=args.algorithm, backend=args.backend,
-                  fmu_dir=Path(args.fmu_dir) if args.fmu_dir else None)
-    except (ModelError, ValueError, FileNotFoundError, FmuError) as exc:
-        raise UserError(str(exc)) from None
-    summary = write_results(res, out)
+                  fmu_dir=Path(args.fmu_dir) if args.fmu_dir else None, sink=sink, progress=progress)
+    except (ModelError, ValueError, FileNotFoundError, FmuError, RuntimeError, KeyboardInterrupt) as exc:
+        sink.close()
+        partial = getattr(exc, "partial_results", None)
+        msg = "interrupted" if isinstance(exc, KeyboardInterrupt) else str(exc)
+        if partial is not None:
+            write_results(partial, out, streamed=True, complete=False, error=msg)
+            msg += f" (results up to t = {partial.time[-1]:g} s kept in {out})" if len(partial.time) else ""
+        raise UserError(msg) from None
+    finally:
+        sink.close()
+        if progress is not None:
+            print(file=sys.stderr)
+    summary = write_results(res, out, streamed=True)
     figs = [] if args.no_plots else plot_run(res, out)
     if not args.quiet:
         keep = {k: v for k, v in summary.items() if k != "units"}
@@ -89,6 +101,22 @@ def _cmd_analyze(args) -> int:
     for p in paths:
         print(p)
     return 0
+
+
+def _progress_bar():
+    import time as _time
+    start = _time.perf_counter()
+    last = [0.0]
+
+    def show(t: float, t_stop: float) -> None:
+        now = _time.perf_counter()
+        if now - last[0] < 0.2 and t < t_stop:
+            return
+        last[0] = now
+        frac = t / t_stop if t_stop > 0 else 1.0
+        bar = "#" * int(30 * frac)
+        print(f"\r[{bar:<30}] t = {t:6.1f} / {t_stop:g} s  {now - start:5.1f} s wall", end="", file=sys.stderr)
+    return show
 
 
 def build_parser() -> argparse.ArgumentParser:

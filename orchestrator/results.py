@@ -20,23 +20,72 @@ def units_of(columns) -> dict:
     return units
 
 
+def _clean(x):
+    """JSON has no NaN: report a value the run did not reach as null."""
+    if isinstance(x, float) and not math.isfinite(x):
+        return None
+    if isinstance(x, dict):
+        return {k: _clean(v) for k, v in x.items()}
+    if isinstance(x, list):
+        return [_clean(v) for v in x]
+    return x
+
+
 def _atomic_write(path: Path, text: str) -> None:
     tmp = path.with_suffix(path.suffix + ".part")
     tmp.write_text(text)
     os.replace(tmp, path)
 
 
-def write_results(res: Results, out_dir: Path) -> dict:
+class CsvSink:
+    """Streams results.csv as the run goes: a valid CSV up to the last completed communication
+    point, whatever stops the run. Flushed every `flush_every` rows and at close."""
+
+    def __init__(self, out_dir: Path, flush_every: int = 100):
+        self.out_dir = Path(out_dir)
+        self.out_dir.mkdir(parents=True, exist_ok=True)
+        for stale in ("results.csv", "summary.json"):  # never leave a previous run's files looking current
+            (self.out_dir / stale).unlink(missing_ok=True)
+        self.f = open(self.out_dir / "results.csv", "w", buffering=1 << 16)
+        self.n = 0
+        self.flush_every = flush_every
+
+    def header(self, names) -> None:
+        self.f.write(",".join(["time", *names]) + "\n")
+        self.f.flush()
+
+    def row(self, t: float, values) -> None:
+        self.f.write(",".join(f"{v:.10g}" for v in (t, *values)) + "\n")
+        self.n += 1
+        if self.n % self.flush_every == 0:
+            self.f.flush()
+
+    def close(self) -> None:
+        if not self.f.closed:
+            self.f.flush()
+            self.f.close()
+
+
+def write_results(res: Results, out_dir: Path, streamed: bool = False, complete: bool = True,
+                  error: str | None = None) -> dict:
+    """Write summary.json (and results.csv, unless it was streamed)."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     keys = list(res.columns)
-    data = np.column_stack([res.time] + [res.columns[k] for k in keys])
-    tmp = out_dir / "results.csv.part"
-    np.savetxt(tmp, data, delimiter=",", header=",".join(["time"] + keys), comments="", fmt="%.10g")
-    os.replace(tmp, out_dir / "results.csv")
+    if not streamed:
+        data = np.column_stack([res.time] + [res.columns[k] for k in keys])
+        tmp = out_dir / "results.csv.part"
+        np.savetxt(tmp, data, delimiter=",", header=",".join(["time"] + keys), comments="", fmt="%.10g")
+        os.replace(tmp, out_dir / "results.csv")
+    if len(res.time) == 0:
+        summary = {"scenario": res.scenario, "complete": False, "error": error, "stop_time_s": None}
+        _atomic_write(out_dir / "summary.json", json.dumps(summary, indent=2) + "\n")
+        return summary
     o = nominal_outcomes(res)
     summary = {
         "scenario": res.scenario,
+        "complete": complete,
+        "error": error,
         "backend": getattr(res, "backend", "inprocess"),
         "step_size_s": res.step,
         "stop_time_s": float(res.time[-1]),
@@ -57,5 +106,6 @@ def write_results(res: Results, out_dir: Path) -> dict:
         "max_bending_rotation_deg": o["max_bending_rotation_deg"],
         "units": units_of(keys),
     }
+    summary = _clean(summary)
     _atomic_write(out_dir / "summary.json", json.dumps(summary, indent=2) + "\n")
     return summary

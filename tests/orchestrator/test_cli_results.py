@@ -1,0 +1,51 @@
+"""The CLI's run: results streamed to results.csv, summary.json, and what a failed run leaves."""
+
+import csv
+import json
+
+import pytest
+
+from components.common.model import ModelError
+from components.vehicle.dynamics import VehicleDynamics
+from orchestrator.cli import main
+
+
+def rows(path):
+    with open(path, newline="") as f:
+        return list(csv.reader(f))
+
+
+def test_run_writes_streamed_csv_and_a_complete_summary(tmp_path):
+    out = tmp_path / "run"
+    assert main(["run", "nominal", "--backend", "inprocess", "--stop-time", "1", "--out", str(out),
+                 "--no-plots", "--quiet"]) == 0
+    r = rows(out / "results.csv")
+    assert r[0][0] == "time" and "vehicle.altitude" in r[0]
+    assert len(r) == 1 + 101 and float(r[-1][0]) == pytest.approx(1.0)
+    s = json.loads((out / "summary.json").read_text())
+    assert s["complete"] is True and s["stop_time_s"] == pytest.approx(1.0)
+    assert s["mach_final"] > 0 and s["loss_of_control"] is False
+    assert s["units"]["vehicle.altitude"] == "ft"
+
+
+def test_a_run_that_fails_keeps_its_results_and_says_so(tmp_path, monkeypatch, capsys):
+    """An FMU refusing a step at 0.5 s: a one-line error, exit 2, the CSV valid up to the last point
+    reached, and a summary marked incomplete with the error."""
+    original = VehicleDynamics._step
+
+    def failing(self, t, h):
+        if t >= 0.5 - 1e-9:
+            raise ModelError("vehicle: injected failure")
+        original(self, t, h)
+
+    monkeypatch.setattr(VehicleDynamics, "_step", failing)
+    out = tmp_path / "run"
+    assert main(["run", "nominal", "--backend", "inprocess", "--stop-time", "2", "--out", str(out),
+                 "--no-plots", "--quiet"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "injected failure" in err[0] and "Traceback" not in err[0]
+    r = rows(out / "results.csv")
+    assert float(r[-1][0]) == pytest.approx(0.5)
+    assert all(len(x) == len(r[0]) for x in r)
+    s = json.loads((out / "summary.json").read_text())
+    assert s["complete"] is False and "injected failure" in s["error"]
