@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from components.common.quaternion import euler123_from_quat, rotation_angle
+from components.common.quaternion import rotation_angle
 from components.controller.baseline import BaselineController
 from components.flex.sensors import FlexSensors
 from components.guidance.ascent import AscentGuidance
@@ -261,25 +261,6 @@ def _results(name, keys, times, rows, wall, h, backend) -> Results:
 
 def run_inprocess(name: str = "nominal", **kw) -> Results:
     return run(name, backend="inprocess", **kw)
-
-
-def roll_pitch_yaw_pad(res: Results) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Conventional (roll, pitch, yaw) angles of the body w.r.t. the liftoff attitude (rad), Figure 2.8.
-
-    Computed as the Euler 1-2-3 angles of C^{B/I}(t) C^{B/I}(0)^T reordered (roll about the liftoff
-    body x = up, pitch about the rolled y): the guidance transition is exactly C2(theta) C1(phi).
-    """
-    from components.common.quaternion import dcm_from_quat
-    q = np.column_stack([res[f"vehicle.q{k}"] for k in (1, 2, 3, 4)])
-    c0 = dcm_from_quat(q[0])
-    roll, pitch, yaw = [], [], []
-    for qk in q:
-        rel = dcm_from_quat(qk) @ c0.T  # = C2(pitch) C1(roll) for the nominal transition
-        # For C = C2(th) C1(ph) C3(ps)-free sequences: extract with sequence 2-1 then residual
-        pitch.append(math.atan2(-rel[0, 2], rel[2, 2]))
-        roll.append(math.atan2(rel[1, 2] * 0 + (-rel[2, 1] if False else rel[1, 2]), rel[1, 1]))
-        yaw.append(math.asin(max(-1.0, min(1.0, rel[0, 1]))))
-    return np.array(roll), np.array(pitch), np.array(yaw)
 
 
 def loss_of_control(res: Results) -> float | None:

@@ -19,7 +19,6 @@ from __future__ import annotations
 import datetime
 import hashlib
 import importlib
-import io
 import re
 import uuid
 import zipfile

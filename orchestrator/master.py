@@ -14,18 +14,9 @@ dependency order, each with the outputs its sources have after their own step.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
-import numpy as np
 
 from .wiring import Wiring, check_wiring, step_order
-
-
-@dataclass
-class _Route:
-    dst: object
-    dst_names: list
-    sources: list  # (slave, [names], factors, offsets) per source
 
 
 class Master:

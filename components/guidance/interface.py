@@ -2,7 +2,7 @@
 
 import math
 
-from ..common.interface import Interface, Var, vec
+from ..common.interface import Interface, Var
 
 _STATE_INPUTS = ("r_eci_x", "r_eci_y", "r_eci_z", "v_eci_x", "v_eci_y", "v_eci_z")
 

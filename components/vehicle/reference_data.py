@@ -12,8 +12,6 @@ import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
-import numpy as np
-
 from .aerodynamics import COEFFICIENTS, AeroTables
 from .mass_properties import MassProperties
 from .propulsion import SolidRocketMotor
@@ -91,7 +89,3 @@ class ReferenceData:
 
     def provenance(self) -> dict[str, str]:
         return {k: v.get("provenance", "") for k, v in self.raw.items() if isinstance(v, dict)}
-
-
-def as_array(x) -> np.ndarray:
-    return np.asarray(x, dtype=float)

@@ -9,8 +9,6 @@ from __future__ import annotations
 
 from .base import SlaveBase
 
-import math
-
 
 class InProcessSlave(SlaveBase):
     def __init__(self, wrapper_class, instance_name: str):
@@ -69,7 +67,3 @@ class InProcessSlave(SlaveBase):
 
     def close(self) -> None:
         pass
-
-
-def finite(x: float) -> bool:
-    return math.isfinite(x)

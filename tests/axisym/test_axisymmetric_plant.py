@@ -1,14 +1,12 @@
 """The same flight-controller component driven against the axisymmetric plant (chapters 4.3.3, 5):
 Table 4.4 (p = 0) and Table 5.3 (p = 0.005 rad/s), original and modified laws, Lyapunov 5.17."""
 
-import math
 
 import numpy as np
 import pytest
 
 from components.axisym.plant import AxisymmetricBody
 from components.controller.baseline import BaselineController
-from orchestrator.backends.inprocess import InProcessSlave  # noqa: F401  (the same protocol is used below)
 from orchestrator.master import Master
 from orchestrator.wiring import Connection, Wiring
 

@@ -3,7 +3,6 @@ independence of instances and builds, error statuses, and another importer (libc
 
 import math
 import zipfile
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -11,7 +10,6 @@ from fmpy.validation import validate_fmu
 
 from orchestrator.aresi import ROLES, WRAPPERS, run, wrapper_class
 from orchestrator.backends.fmu import FmuError, FmuSlave
-from orchestrator.backends.inprocess import InProcessSlave
 from orchestrator.fmu_build import FmuSpec, build, bundled_sources
 
 from orchestrator.fmu_build import default_specs  # noqa: E402
