@@ -97,6 +97,15 @@ SCENARIOS = {
                                "and 3 go unstable (section 3.4).", parameters={"controller": {"nmp_filters": 0}}),
 }
 
+# Design wind: a jet-stream peak of 150 ft/s (about the 95th-percentile scalar wind, 45 m/s) at
+# 40,000 ft from the west, built up over a 20,000 ft shear layer, with a 30 ft/s 1-cosine gust at the
+# peak (public-facts.md, Winds: NASA-HDBK-1001 shape; the numbers are parameters).
+SCENARIOS["wind"] = Scenario(
+    "wind", "Nominal vehicle in a design wind: 150 ft/s peak at 40,000 ft from the west, with a 30 ft/s gust.",
+    parameters={"vehicle": {"wind_peak_speed": 150.0, "wind_peak_altitude": 40_000.0,
+                            "wind_from_azimuth": 4.71238898038469, "gust_speed": 30.0,
+                            "gust_center_altitude": 40_000.0}})
+
 # Roll drift (chapter 4): the RCS delivers nothing, so the 47 deg roll maneuver is never flown, and
 # the vehicle leaves the pad with a slow uncontrolled roll rate (4.3.1's "uncontrolled, but slow,
 # roll motion") that turns it further from the commanded roll. -0.02 rad/s (-1.15 deg/s, growing as
