@@ -72,6 +72,7 @@ class AscentGuidance(Model):
         self.launch_azimuth = az
         self.roll_maneuver = math.pi / 2 - az
         self.q_prev = q0.copy()
+        self.q_hold = self._transition(0.0)  # the vertical rise holds this: computed once
         self.q_transition_end = self._transition(1.0)
         self._command(t0)
 
@@ -105,7 +106,7 @@ class AscentGuidance(Model):
         t2 = t1 + self.t_transition
         t3 = t2 + self.t_blend
         if te < t1:
-            phase, qc = 0, self._transition(0.0)
+            phase, qc = 0, self.q_hold
         elif te < t2:
             phase, qc = 1, self._transition((te - t1) / self.t_transition)
         else:

@@ -98,6 +98,7 @@ class VehicleDynamics(Model):
         self.h0, lat0 = earth.geodetic_altitude(*r0)
         self.pad_lat = lat0
         self.pad_lon_inertial0 = math.atan2(r0[1], r0[0])
+        self.pad_axes = earth.launch_pad_axes(self.pad_lat, self.pad_lon_inertial0)  # Earth-fixed: constant
         self.pad_r0 = r0.copy()
         self.greenwich0 = self.pad_lon_inertial0 - d.initial.pad_longitude_rad
         self.t0 = t0
@@ -220,8 +221,7 @@ class VehicleDynamics(Model):
         rx, ry, rz = x[RX], x[RY], x[RZ]
         ex, ey = ca * rx + sa * ry, -sa * rx + ca * ry
         dr = np.array([ex, ey, rz]) - self.pad_r0
-        axes = earth.launch_pad_axes(self.pad_lat, self.pad_lon_inertial0)
-        self.pos_pad_up, self.pos_pad_east, self.pos_pad_north = axes @ dr
+        self.pos_pad_up, self.pos_pad_east, self.pos_pad_north = self.pad_axes @ dr
 
     def earth_fixed_dcm(self, t: float) -> np.ndarray:
         return earth.earth_rotation_dcm(t - self.t0, self.greenwich0)
