@@ -42,23 +42,48 @@ class AresiSlave(Fmi2Slave):
         self._dirty = True
         itf = self.model.interface
         model = self.model
-        outputs_depend_on_inputs = any(v.depends_on for v in itf.outputs)
+        self._in_init = False
+        self._init_dirty = True
+        feedthrough = any(v.depends_on for v in itf.outputs)
+        self._feedthrough = feedthrough
         for v in itf.variables:
             cls = Integer if v.type == "Integer" else Real
-            getter = self._output_getter(v.name) if (v.causality == "output" and outputs_depend_on_inputs) \
-                else (lambda n=v.name: getattr(model, n))
-            setter = self._input_setter(v.name) if v.causality == "input" else \
+            getter = self._output_getter(v.name, feedthrough) if v.causality == "output" else \
+                (lambda n=v.name: getattr(model, n))
+            setter = self._input_setter(v.name) if v.causality in ("input", "parameter") else \
                 (lambda x, n=v.name: setattr(model, n, x))
             self.register_variable(cls(v.name, causality=_CAUSALITY[v.causality],
                                        variability=_VARIABILITY[v.variability], description=v.description,
                                        getter=getter, setter=setter))
 
-    # Outputs with direct feedthrough are recomputed from the present inputs when read.
-    def _output_getter(self, name):
+        reals = [v for v in self.vars.values() if isinstance(v, Real)]
+        self._real_getters = {v.value_reference: v.getter for v in reals}
+        self._real_setters = {v.value_reference: v.setter for v in reals}
+
+    # pythonfmu's get_real/set_real check each variable's type and convert each value on every call;
+    # `aresi bench` showed that loop as a large part of the time inside get/set. These keep the
+    # check (a KeyError for a non-Real reference) in a dict lookup.
+    def get_real(self, vrs):
+        g = self._real_getters
+        return [g[vr]() for vr in vrs]
+
+    def set_real(self, vrs, values):
+        s = self._real_setters
+        for vr, value in zip(vrs, values):
+            s[vr](value)
+
+    # Outputs with direct feedthrough are recomputed from the present inputs when read. In
+    # initialization mode every output is computed by a provisional initialisation from the inputs
+    # and parameters set so far, so that a master that propagates values between FMUs before
+    # fmi2ExitInitializationMode (libcosim iterates so) sees consistent outputs.
+    def _output_getter(self, name, feedthrough: bool):
         model = self.model
 
         def get():
-            if self._dirty and model.initialized:
+            if self._in_init:
+                if self._init_dirty:
+                    self._provisional_init()
+            elif feedthrough and self._dirty and model.initialized:
                 model.evaluate()
                 self._dirty = False
             return getattr(model, name)
@@ -70,12 +95,25 @@ class AresiSlave(Fmi2Slave):
         def set_(x):
             setattr(model, name, x)
             self._dirty = True
+            self._init_dirty = True
         return set_
+
+    def _provisional_init(self):
+        self._init_dirty = False
+        try:
+            self.model.initialize(self.start_time)
+        except Exception:  # noqa: BLE001 -- inputs not yet consistent; exit_initialization_mode reports
+            self.model.initialized = False
 
     def setup_experiment(self, start_time, stop_time=None, tolerance=None):
         self.start_time = float(start_time)
 
+    def enter_initialization_mode(self):
+        self._in_init = True
+        self._init_dirty = True
+
     def exit_initialization_mode(self):
+        self._in_init = False
         try:
             self.model.initialize(self.start_time)
         except ModelError as exc:
@@ -84,12 +122,17 @@ class AresiSlave(Fmi2Slave):
         self._dirty = False
 
     def do_step(self, current_time, step_size):
+        # Outputs that feed inputs through are computed when read, from the inputs then set: a step
+        # that ended with them would compute them once more per step for nothing (the master sets
+        # new inputs before it reads).
         try:
-            self.model.step(current_time, step_size)
+            if self._feedthrough and self._dirty:
+                self.model.evaluate()  # internal values the step uses follow the present inputs
+            self.model.step(current_time, step_size, evaluate=not self._feedthrough)
         except ModelError as exc:
             self.log(f"{self.instance_name}: {exc}", Fmi2Status.error)
             return False
-        self._dirty = False
+        self._dirty = self._feedthrough
         return True
 
     def _get_fmu_state(self):

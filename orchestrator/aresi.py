@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import importlib
 import math
-import time
+import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -23,11 +23,17 @@ from components.rcs.ideal import IdealRCS
 from components.vehicle.dynamics import VehicleDynamics
 
 from .backends.inprocess import InProcessSlave
-from .master import Master
+from .master import Event
+from .system import Results, System
+from .units import conversion
+from .wiring import Connection, Wiring, WiringError
 
 ROOT = Path(__file__).resolve().parents[1]
 FMU_DIR = ROOT / "fmus"
-from .wiring import Connection, Wiring
+
+
+class ScenarioError(ValueError):
+    """A malformed scenario file or an unknown scenario; the message names the file and key."""
 
 ROLES = ("vehicle", "guidance", "controller", "rcs", "flex")
 
@@ -87,49 +93,119 @@ class Scenario:
     step: float = 0.01
     parameters: dict = field(default_factory=dict)  # {instance: {var: value}}
     held: dict = field(default_factory=dict)  # {(instance, input): value} for inputs left unconnected
+    components: dict = field(default_factory=dict)  # {role: FMU name (fmus/<name>.fmu) or path}
+    events: list = field(default_factory=list)  # [Event]
+    record: dict | None = None  # {instance: [variables]}; None: RECORD
+    rates: dict = field(default_factory=dict)  # {role: m}: step the role every m base steps
+    file: Path | None = None
 
 
-SCENARIOS = {
-    "nominal": Scenario("nominal", "Nominal ascent: flexible vehicle, NMP filters on, ideal RCS, no wind."),
-    "rigid": Scenario("rigid", "Rigid vehicle, ideal sensors, no structural filters (chapter 2).",
-                      parameters={"flex": {"modes_enabled": 0}, "controller": {"nmp_filters": 0}}),
-    "no-nmp-filters": Scenario("no-nmp-filters", "Flexible vehicle without the NMP filters: bending modes 1 "
-                               "and 3 go unstable (section 3.4).", parameters={"controller": {"nmp_filters": 0}}),
-}
+SCENARIO_DIR = Path(__file__).resolve().parent / "scenarios"
+_SCENARIO_KEYS = {"description", "stop_time", "step", "parameters", "held", "components", "events", "record",
+                  "rates"}
 
-# Design wind: a jet-stream peak of 150 ft/s (about the 95th-percentile scalar wind, 45 m/s) at
-# 40,000 ft from the west, built up over a 20,000 ft shear layer, with a 30 ft/s 1-cosine gust at the
-# peak (public-facts.md, Winds: NASA-HDBK-1001 shape; the numbers are parameters).
-SCENARIOS["wind"] = Scenario(
-    "wind", "Nominal vehicle in a design wind: 150 ft/s peak at 40,000 ft from the west, with a 30 ft/s gust.",
-    parameters={"vehicle": {"wind_peak_speed": 150.0, "wind_peak_altitude": 40_000.0,
-                            "wind_from_azimuth": 4.71238898038469, "gust_speed": 30.0,
-                            "gust_center_altitude": 40_000.0}})
 
-# Roll drift (chapter 4): the RCS delivers nothing, so the 47 deg roll maneuver is never flown, and
-# the vehicle leaves the pad with a slow uncontrolled roll rate (4.3.1's "uncontrolled, but slow,
-# roll motion") that turns it further from the commanded roll. -0.02 rad/s (-1.15 deg/s, growing as
-# Ixx falls) makes the roll error pass the 4.11 criterion just after 60 s, as in Figures 4.1-4.3.
-ROLL_DRIFT_RATE_RAD_S = -0.02
-_ROLL_DRIFT = {"rcs": {"T_max": 0.0}, "vehicle": {"omega0_extra_p": ROLL_DRIFT_RATE_RAD_S}}
-_ROLL_HELD: dict = {}
-SCENARIOS.update({
-    "roll-drift": Scenario("roll-drift", "RCS failed and a slow uncontrolled roll: the baseline pitch/yaw loop "
-                           "loses stability slightly after 60 s (Figures 4.1-4.3).", parameters=_ROLL_DRIFT,
-                           held=_ROLL_HELD),
-    "roll-drift-modified-command": Scenario(
-        "roll-drift-modified-command", "Roll drift with the recomputed commanded quaternion (4.22-4.28).",
-        parameters={**_ROLL_DRIFT, "controller": {"mode": 1}}, held=_ROLL_HELD),
-    "roll-drift-modified-law": Scenario(
-        "roll-drift-modified-law", "Roll drift with the modified quaternion feedback law 5.15 (lambda_dot = p).",
-        parameters={**_ROLL_DRIFT, "controller": {"mode": 3}}, held=_ROLL_HELD),
-    "roll-drift-gain-adjust": Scenario(
-        "roll-drift-gain-adjust", "Roll drift with the derivative gain times gamma = 4 and sgn(q4e) (4.30-4.31), on the rigid "
-        "vehicle of section 4.5.1 (with 4 Kd the 3.42-3.43 filters no longer stabilise the bending modes).",
-        parameters={**_ROLL_DRIFT, "flex": {"modes_enabled": 0}, "controller": {"mode": 2, "gamma": 4.0,
-                                                                                  "nmp_filters": 0}},
-        held=_ROLL_HELD),
-})
+def _number(x, where: str) -> float:
+    if isinstance(x, bool) or not isinstance(x, (int, float)) or not math.isfinite(x):
+        raise ScenarioError(f"{where}: {x!r} is not a finite number")
+    return float(x)
+
+
+def load_scenario(path) -> Scenario:
+    """A scenario from a TOML file; ScenarioError names the file and the key at fault."""
+    path = Path(path)
+    try:
+        with open(path, "rb") as f:
+            d = tomllib.load(f)
+    except FileNotFoundError:
+        raise ScenarioError(f"{path}: scenario file not found") from None
+    except OSError as exc:
+        raise ScenarioError(f"{path}: cannot read ({exc.strerror})") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise ScenarioError(f"{path}: malformed TOML ({exc})") from None
+    unknown = set(d) - _SCENARIO_KEYS
+    if unknown:
+        raise ScenarioError(f"{path}: unknown key(s) {sorted(unknown)}; known: {sorted(_SCENARIO_KEYS)}")
+    where = str(path)
+    sc = Scenario(path.stem, str(d.get("description", "")), file=path)
+    if "stop_time" in d:
+        sc.stop_time = _number(d["stop_time"], f"{where}: stop_time")
+    if "step" in d:
+        sc.step = _number(d["step"], f"{where}: step")
+        if sc.step <= 0:
+            raise ScenarioError(f"{where}: step must be positive, got {sc.step}")
+    for key in ("parameters", "components", "held", "record", "rates"):
+        if key in d and not isinstance(d[key], dict):
+            raise ScenarioError(f"{where}: [{key}] must be a table")
+    for inst, vals in d.get("parameters", {}).items():
+        if inst not in ROLES:
+            raise ScenarioError(f"{where}: [parameters.{inst}]: unknown instance; the roles are {list(ROLES)}")
+        if not isinstance(vals, dict):
+            raise ScenarioError(f"{where}: [parameters.{inst}] must be a table of VARIABLE = VALUE")
+        sc.parameters[inst] = {k: _number(v, f"{where}: parameters.{inst}.{k}") for k, v in vals.items()}
+    for role, comp in d.get("components", {}).items():
+        if role not in ROLES:
+            raise ScenarioError(f"{where}: [components] {role!r}: unknown role; the roles are {list(ROLES)}")
+        if not isinstance(comp, str):
+            raise ScenarioError(f"{where}: components.{role} must be an FMU name or path")
+        sc.components[role] = comp
+    for key, v in d.get("held", {}).items():
+        inst, _, var = key.partition(".")
+        if inst not in ROLES or not var:
+            raise ScenarioError(f"{where}: held {key!r}: expected ROLE.INPUT with a role of {list(ROLES)}")
+        sc.held[(inst, var)] = _number(v, f"{where}: held.{key}")
+    events = d.get("events", [])
+    if not isinstance(events, list):
+        raise ScenarioError(f"{where}: events must be an array of tables ([[events]])")
+    for k, e in enumerate(events):
+        w = f"{where}: events[{k}]"
+        if not isinstance(e, dict) or set(e) - {"time", "set", "value", "note"} or not {"time", "set", "value"} <= set(e):
+            raise ScenarioError(f"{w}: expected time = T, set = \"INSTANCE.VARIABLE\", value = V")
+        inst, _, var = str(e["set"]).partition(".")
+        if inst not in ROLES or not var:
+            raise ScenarioError(f"{w}: set {e['set']!r}: expected ROLE.VARIABLE with a role of {list(ROLES)}")
+        t = _number(e["time"], f"{w}.time")
+        if not 0.0 <= t <= sc.stop_time:
+            raise ScenarioError(f"{w}: time {t:g} s is outside the run (0 to {sc.stop_time:g} s)")
+        sc.events.append(Event(t, inst, var, _number(e["value"], f"{w}.value")))
+    for role, m in d.get("rates", {}).items():
+        if role not in ROLES:
+            raise ScenarioError(f"{where}: [rates] {role!r}: unknown role; the roles are {list(ROLES)}")
+        if isinstance(m, bool) or not isinstance(m, int) or m < 1:
+            raise ScenarioError(f"{where}: rates.{role} = {m!r}: a whole number of base steps >= 1")
+        sc.rates[role] = m
+    if "record" in d:
+        rec = {}
+        for inst, names in d["record"].items():
+            if inst not in ROLES or not isinstance(names, list) or not all(isinstance(n, str) for n in names):
+                raise ScenarioError(f"{where}: record.{inst}: expected a role and a list of variable names")
+            rec[inst] = names
+        sc.record = rec
+    return sc
+
+
+def _load_shipped() -> dict:
+    out = {}
+    for p in sorted(SCENARIO_DIR.glob("*.toml")):
+        out[p.stem] = load_scenario(p)
+    # the order users read them in: the nominal case first
+    return dict(sorted(out.items(), key=lambda kv: (kv[0] != "nominal", kv[0])))
+
+
+SCENARIOS = _load_shipped()
+
+
+def get_scenario(name_or_path) -> Scenario:
+    """A shipped scenario by name, or a TOML file by path."""
+    if isinstance(name_or_path, Scenario):
+        return name_or_path
+    s = str(name_or_path)
+    if s in SCENARIOS:
+        return SCENARIOS[s]
+    if s.endswith(".toml"):
+        return load_scenario(s)
+    raise ScenarioError(f"unknown scenario {s!r}; known: {', '.join(SCENARIOS)} (or a path to a .toml file)")
+
 
 # Loss of control: the first time any of these is exceeded (documented in docs/decisions.md).
 LOC_ATTITUDE_ERROR_DEG = 30.0  # axis pointing error
@@ -149,24 +225,6 @@ RECORD = {
 }
 
 
-@dataclass
-class Results:
-    scenario: str
-    time: np.ndarray
-    columns: dict  # "instance.variable" -> array
-    wall_time_s: float
-    step: float
-
-    def __getitem__(self, key: str) -> np.ndarray:
-        return self.columns[key]
-
-    def at(self, key: str, t: float) -> float:
-        """The signal interpolated at t; NaN outside the run (never a clamped end value)."""
-        if len(self.time) == 0 or not (self.time[0] - 1e-9 <= t <= self.time[-1] + 1e-9):
-            return float("nan")
-        return float(np.interp(t, self.time, self.columns[key]))
-
-
 def scenario_parameters(scenario: Scenario, overrides: dict | None = None) -> dict:
     params = {k: dict(v) for k, v in scenario.parameters.items()}
     for inst, vals in (overrides or {}).items():
@@ -174,97 +232,132 @@ def scenario_parameters(scenario: Scenario, overrides: dict | None = None) -> di
     unknown = set(params) - set(ROLES)
     if unknown:
         raise ValueError(f"unknown instance(s) {sorted(unknown)}: the roles are {list(ROLES)}")
+    for inst, vals in params.items():
+        for k, v in vals.items():
+            if not math.isfinite(float(v)):
+                raise ValueError(f"{inst}.{k} = {v}: not a finite number")
     return params
 
 
-def make_slaves(backend: str = "inprocess", fmu_dir: Path | None = None, swaps: dict | None = None) -> dict:
+def role_requirements(role: str) -> dict:
+    """The variables the Ares-I system needs of a role: {name: (causality, unit)}, from the
+    connections and held inputs of the wiring and the role's declared interface."""
+    itf = MODEL_CLASSES[role].interface
+    w = aresi_wiring()
+    names = {c.src_var for c in w.connections if c.src == role} | {c.dst_var for c in w.connections if c.dst == role}
+    names |= {v for (i, v) in w.held_inputs if i == role}
+    return {n: (itf.by_name[n].causality, itf.by_name[n].unit) for n in sorted(names)}
+
+
+def check_role(slave, role: str) -> None:
+    """Refuse a replacement FMU that cannot fill the role; one message names every mismatch."""
+    from components.common.units import si_signature
+
+    from .units import UnitDef
+    problems = []
+    for name, (caus, unit) in role_requirements(role).items():
+        if name not in slave.vr:
+            problems.append(f"no variable {name!r} ({caus}, {unit})")
+            continue
+        have = slave.causality.get(name)
+        if have != caus:
+            problems.append(f"{name!r} is {have}, the role needs {caus}")
+            continue
+        u = slave.units.get(name)
+        want = UnitDef(unit, *si_signature(unit))
+        got = (slave.unit_defs or {}).get(u) if u else None
+        if u and got is None:
+            got = UnitDef(u, None)
+        try:
+            conversion(got, want, name)
+        except WiringError:
+            problems.append(f"{name!r} has unit {u!r}, the role needs {unit!r}")
+    if problems:
+        raise WiringError(f"{getattr(slave, 'path', slave.name)} cannot be the {role}: " + "; ".join(problems))
+
+
+def _component_source(role: str, comp: str | None, backend: str, fmu_dir: Path | None):
+    """('fmu', path) or ('class', wrapper class) for a role's component name or path."""
+    from .fmu_build import default_specs
+    if comp is None:
+        comp = WRAPPERS[role][1]
+    if comp.endswith(".fmu"):
+        return "fmu", Path(comp)
+    specs = {s.name or s.wrapper_class().fmu_name: s for s in default_specs()}
+    if comp not in specs:
+        raise ScenarioError(f"{role}: unknown component {comp!r}; built ones: {', '.join(specs)} (or a path to "
+                            "an .fmu)")
+    if backend == "fmu":
+        path = Path(fmu_dir or FMU_DIR) / f"{comp}.fmu"
+        if not path.is_file():
+            raise FileNotFoundError(f"{path}: FMU not built; run `python build_fmus.py` first")
+        return "fmu", path
+    spec = specs[comp]
+    cls = spec.wrapper_class()
+    if spec.defaults:
+        cls = type(comp, (cls,), {"parameter_defaults": {**cls.parameter_defaults, **spec.defaults}})
+    return "class", cls
+
+
+def make_slaves(backend: str = "inprocess", fmu_dir: Path | None = None, swaps: dict | None = None,
+                components: dict | None = None) -> dict:
     """One slave per role: the wrapper class in-process, or the built FMU through fmpy.
-    swaps: role -> path of another FMU to use in that role."""
+    components: role -> FMU name or path chosen by the scenario; swaps: role -> path of another FMU
+    (the CLI's --set), always run through fmpy and checked against the role."""
     from .backends.fmu import FmuSlave
     if backend not in ("inprocess", "fmu"):
         raise ValueError(f"unknown backend {backend!r}: use 'inprocess' or 'fmu'")
     swaps = swaps or {}
+    bad = set(swaps) - set(ROLES)
+    if bad:
+        raise ScenarioError(f"--set {sorted(bad)[0]}=...: unknown role; the roles are {list(ROLES)}")
     slaves = {}
     try:
         for role in ROLES:
             if role in swaps:
-                slaves[role] = FmuSlave(swaps[role], role)
-            elif backend == "inprocess":
-                slaves[role] = InProcessSlave(wrapper_class(role), role)
+                kind, src = "fmu", Path(swaps[role])
             else:
-                path = Path(fmu_dir or FMU_DIR) / f"{WRAPPERS[role][1]}.fmu"
-                if not path.is_file():
-                    raise FileNotFoundError(f"{path}: FMU not built; run `python build_fmus.py` first")
-                slaves[role] = FmuSlave(path, role)
-    except Exception:
+                kind, src = _component_source(role, (components or {}).get(role), backend, fmu_dir)
+            if kind == "fmu":
+                slaves[role] = FmuSlave(src, role)
+                check_role(slaves[role], role)
+            else:
+                slaves[role] = InProcessSlave(src, role)
+    except BaseException:
         for s in slaves.values():
             s.close()
         raise
     return slaves
 
 
-def run(name: str = "nominal", overrides: dict | None = None, stop_time: float | None = None,
+def run(name="nominal", overrides: dict | None = None, stop_time: float | None = None,
         step: float | None = None, algorithm: str = "jacobi", backend: str = "inprocess",
         fmu_dir: Path | None = None, swaps: dict | None = None, data=None, record: dict | None = None,
-        sink=None, progress=None) -> Results:
-    """Run a scenario and return its recorded signals.
+        sink=None, progress=None, rates: dict | None = None) -> Results:
+    """Run a scenario (a shipped name, a TOML path, or a Scenario) and return its recorded signals.
 
     sink: an object with header(names) and row(t, values), given every communication point as it
     is reached (results/CsvSink streams them to disk). progress: callable(t, t_stop) or None.
-    If the run fails, the exception carries the partial Results as `exc.partial_results`.
+    rates: {role: m} to step a role every m base steps. If the run fails, the exception carries the
+    partial Results as `exc.partial_results`.
     """
-    if name not in SCENARIOS:
-        raise ValueError(f"unknown scenario {name!r}; known: {', '.join(SCENARIOS)}")
-    sc = SCENARIOS[name]
+    sc = get_scenario(name)
     params = scenario_parameters(sc, overrides)
-    slaves = make_slaves(backend, fmu_dir, swaps)
+    slaves = make_slaves(backend, fmu_dir, swaps, sc.components)
+    system = System(slaves, aresi_wiring(), name=sc.name, rates={**sc.rates, **(rates or {})})
     try:
         if data is not None:
             slaves["vehicle"].model.data = data
         for role, vals in params.items():
             slaves[role].set_parameters(vals)
-        wiring = aresi_wiring()
-        wiring.held_inputs.update(sc.held)
-        master = Master(slaves, wiring, algorithm)
-        rec = record or RECORD
-        keys = [(inst, v) for inst, vs in rec.items() for v in vs]
-        getters = [(slaves[inst], list(vs)) for inst, vs in rec.items()]
-        rows: list = []
-        times: list = []
-        h = step or sc.step
-        t_stop = stop_time or sc.stop_time
-        if sink is not None:
-            sink.header([f"{i}.{v}" for i, v in keys])
-
-        def observe(t, _m):
-            row = []
-            for s, names in getters:
-                row.extend(s.get(names))
-            times.append(t)
-            rows.append(row)
-            if sink is not None:
-                sink.row(t, row)
-            if progress is not None:
-                progress(t, t_stop)
-
-        t0 = time.perf_counter()
-        try:
-            master.run(0.0, t_stop, h, observe)
-        except BaseException as exc:
-            exc.partial_results = _results(name, keys, times, rows, time.perf_counter() - t0, h, backend)
-            raise
-        wall = time.perf_counter() - t0
+        system.wiring.held_inputs.update(sc.held)
+        rec = record or sc.record or RECORD
+        # a replacement may lack a diagnostic the Ares-I parts have; record what it has
+        rec = {i: [v for v in vs if v in slaves[i].vr] for i, vs in rec.items()}
+        res = system.simulate(stop_time or sc.stop_time, step or sc.step, algorithm, record=rec,
+                              events=sc.events, sink=sink, progress=progress, label=sc.name)
     finally:
-        for s in slaves.values():
-            s.close()
-    return _results(name, keys, times, rows, wall, h, backend)
-
-
-def _results(name, keys, times, rows, wall, h, backend) -> Results:
-    arr = np.array(rows, dtype=float).reshape(len(rows), len(keys))
-    cols = {f"{i}.{v}": arr[:, k] for k, (i, v) in enumerate(keys)}
-    res = Results(name, np.array(times), cols, wall, h)
-    res.backend = backend
+        system.close()
     return res
 
 
@@ -325,3 +418,25 @@ def nominal_outcomes(res: Results) -> dict:
                                                                          for a in "xyz"))))),
         "wall_time_s": res.wall_time_s,
     }
+
+
+def export_ssp(path, fmu_dir: Path | None = None, scenario="nominal") -> Path:
+    """Write the Ares-I system as an SSP archive: the role FMUs of a scenario (not its events), the
+    wiring, the scenario's parameters and held inputs as per-component .ssv bindings, and its stop
+    time and step as the DefaultExperiment (with the OSP step annotation libcosim reads)."""
+    from .ssp import write_ssp
+    sc = get_scenario(scenario)
+    params = scenario_parameters(sc)
+    wiring = aresi_wiring()
+    wiring.held_inputs.update(sc.held)
+    comps = []
+    for role in ROLES:
+        kind, src = _component_source(role, sc.components.get(role), "fmu", fmu_dir)
+        vals = dict(params.get(role, {}))
+        vals.update({v: x for (i, v), x in wiring.held_inputs.items() if i == role})
+        # integers stay integers in the .ssv (an FMI Integer parameter refuses a Real)
+        from fmpy import read_model_description
+        types = {v.name: v.type for v in read_model_description(str(src)).modelVariables}
+        vals = {k: (int(v) if types.get(k) == "Integer" else float(v)) for k, v in vals.items()}
+        comps.append((role, src, vals))
+    return write_ssp(path, "AresI", comps, wiring.connections, 0.0, sc.stop_time, sc.step)

@@ -1,8 +1,10 @@
 """The `aresi` command line (also `python -m orchestrator`).
 
-  aresi build                          build the FMUs into fmus/
+  aresi build                          build the FMUs and the Ares-I system (AresI.ssp) into fmus/
   aresi scenarios                      list the scenarios
-  aresi run SCENARIO [--out DIR] ...   run one, write results.csv, summary.json and plots
+  aresi run SCENARIO [--out DIR] ...   run one (a name or a .toml file): results.csv, summary.json, plots
+  aresi run --ssp FILE [--out DIR]     run any SSP system of FMI 2.0 co-simulation FMUs
+  aresi describe FMU                   the FMU's interface table
   aresi analyze impulse [--out DIR]    Figures 3.11-3.12 from the linear pitch model
 """
 
@@ -19,10 +21,29 @@ class UserError(Exception):
 
 
 def _cmd_scenarios(args) -> int:
-    from .aresi import SCENARIOS
+    from .aresi import SCENARIO_DIR, SCENARIOS
+    width = max(len(n) for n in SCENARIOS)
     for name, sc in SCENARIOS.items():
-        print(f"{name:12s} {sc.description}")
+        extra = []
+        if sc.components:
+            extra.append("components: " + ", ".join(f"{r}={c}" for r, c in sc.components.items()))
+        if sc.events:
+            extra.append(f"{len(sc.events)} event(s)")
+        print(f"{name:{width}s}  {sc.description}" + (f" [{'; '.join(extra)}]" if extra else ""))
+    print(f"(files in {SCENARIO_DIR}; `aresi run FILE.toml` runs your own)")
     return 0
+
+
+def _parse_sets(items) -> dict:
+    out: dict = {}
+    for item in items or []:
+        role, sep, path = item.partition("=")
+        if not sep or not role or not path:
+            raise UserError(f"--set {item!r}: expected ROLE=PATH.fmu")
+        if role in out:
+            raise UserError(f"--set {item!r}: role {role!r} is set twice")
+        out[role] = path
+    return out
 
 
 def _parse_params(items) -> dict:
@@ -40,34 +61,46 @@ def _parse_params(items) -> dict:
     return out
 
 
-def _cmd_run(args) -> int:
+def _user_errors():
     from components.common.model import ModelError
 
-    from .aresi import SCENARIOS, run
+    from .archive import ArchiveError
     from .backends.fmu import FmuError
+    from .wiring import WiringError
+    return (ModelError, ValueError, FileNotFoundError, FmuError, RuntimeError, ArchiveError, WiringError,
+            KeyboardInterrupt)
+
+
+def _cmd_run(args) -> int:
+    if args.ssp:
+        if args.scenario:
+            raise UserError("give a scenario or --ssp FILE, not both")
+        return _run_ssp(args)
+    if not args.scenario:
+        raise UserError("run: give a scenario name (see `aresi scenarios`), a .toml file, or --ssp FILE")
+    from .aresi import get_scenario, run
     from .plots import plot_run
     from .results import CsvSink, write_results
 
-    if args.scenario not in SCENARIOS:
-        raise UserError(f"unknown scenario {args.scenario!r}; known: {', '.join(SCENARIOS)}")
+    try:
+        sc = get_scenario(args.scenario)
+    except ValueError as exc:
+        raise UserError(str(exc)) from None
     overrides = _parse_params(args.param)
-    out = Path(args.out or f"results/{args.scenario}")
+    swaps = _parse_sets(args.set)
+    _check_times(args)
+    out = Path(args.out or f"results/{sc.name}")
     if not args.quiet:
-        print(f"running {args.scenario} ({args.backend}) ...", file=sys.stderr)
+        print(f"running {sc.name} ({args.backend}) ...", file=sys.stderr)
     sink = CsvSink(out)
     progress = _progress_bar() if (sys.stderr.isatty() and not args.quiet) else None
     try:
-        res = run(args.scenario, overrides=overrides, stop_time=args.stop_time, step=args.step,
-                  algorithm=args.algorithm, backend=args.backend,
+        res = run(sc, overrides=overrides, stop_time=args.stop_time, step=args.step,
+                  algorithm=args.algorithm, backend=args.backend, swaps=swaps,
                   fmu_dir=Path(args.fmu_dir) if args.fmu_dir else None, sink=sink, progress=progress)
-    except (ModelError, ValueError, FileNotFoundError, FmuError, RuntimeError, KeyboardInterrupt) as exc:
+    except _user_errors() as exc:
         sink.close()
-        partial = getattr(exc, "partial_results", None)
-        msg = "interrupted" if isinstance(exc, KeyboardInterrupt) else str(exc)
-        if partial is not None:
-            write_results(partial, out, streamed=True, complete=False, error=msg)
-            msg += f" (results up to t = {partial.time[-1]:g} s kept in {out})" if len(partial.time) else ""
-        raise UserError(msg) from None
+        _keep_partial(exc, out, lambda p, msg: write_results(p, out, streamed=True, complete=False, error=msg))
     finally:
         sink.close()
         if progress is not None:
@@ -82,12 +115,135 @@ def _cmd_run(args) -> int:
     return 0
 
 
+def _check_times(args) -> None:
+    import math
+    if args.step is not None and not (math.isfinite(args.step) and args.step > 0):
+        raise UserError(f"--step {args.step:g}: the step must be a positive number of seconds")
+    if args.stop_time is not None and not (math.isfinite(args.stop_time) and args.stop_time > 0):
+        raise UserError(f"--stop-time {args.stop_time:g}: the stop time must be after the start (0 s)")
+
+
+def _keep_partial(exc, out: Path, write) -> None:
+    """Write what a failed run computed, marked incomplete, and raise the one-line error."""
+    partial = getattr(exc, "partial_results", None)
+    msg = "interrupted" if isinstance(exc, KeyboardInterrupt) else str(exc)
+    if partial is not None:
+        write(partial, msg)
+        msg += f" (results up to t = {partial.time[-1]:g} s kept in {out})" if len(partial.time) else ""
+    else:  # failed at set-up: nothing was computed, so leave no files that look like results
+        for name in ("results.csv", "summary.json"):
+            (out / name).unlink(missing_ok=True)
+    raise UserError(msg) from None
+
+
+def _run_ssp(args) -> int:
+    from .results import CsvSink, write_system_summary
+    from .system import System
+
+    if args.set or args.param or args.backend != "fmu":
+        raise UserError("--set, --param and --backend apply to scenarios; an SSP system sets its own components "
+                        "and parameter bindings")
+    _check_times(args)
+    out = Path(args.out or f"results/{Path(args.ssp).stem}")
+    try:
+        system = System.from_ssp(args.ssp)
+    except _user_errors() as exc:
+        raise UserError(str(exc)) from None
+    sink = CsvSink(out)
+    progress = _progress_bar() if (sys.stderr.isatty() and not args.quiet) else None
+    try:
+        res = system.simulate(args.stop_time, args.step, args.algorithm, sink=sink, progress=progress)
+    except _user_errors() as exc:
+        sink.close()
+        _keep_partial(exc, out, lambda p, msg: write_system_summary(p, out, complete=False, error=msg))
+    finally:
+        sink.close()
+        system.close()
+        if progress is not None:
+            print(file=sys.stderr)
+    summary = write_system_summary(res, out)
+    if not args.quiet:
+        print(json.dumps({k: v for k, v in summary.items() if k not in ("units", "final_values")}, indent=2))
+        print(f"wrote {out}/results.csv and summary.json", file=sys.stderr)
+    return 0
+
+
+def _cmd_bench(args) -> int:
+    from .bench import main as bench_main
+    if args.repeats < 1 or not args.stop_time > 0:
+        raise UserError("bench: --repeats must be >= 1 and --stop-time > 0")
+    try:
+        return bench_main(args)
+    except FileNotFoundError as exc:
+        raise UserError(str(exc)) from None
+
+
+def _cmd_montecarlo(args) -> int:
+    from .montecarlo.campaign import CampaignError, rerun, run_campaign, same_result
+    from .montecarlo.spec import SpecError
+    try:
+        if args.target == "scaling":
+            from .montecarlo.scaling import main as scaling_main
+            return scaling_main(args)
+        if args.target == "rerun":
+            if not args.dir or args.index is None:
+                raise UserError("montecarlo rerun: usage `aresi montecarlo rerun DIR --index I`")
+            rec, stored = rerun(args.dir, args.index, fmu_dir=args.fmu_dir)
+            print(json.dumps({k: rec[k] for k in ("index", "status", "error", "parameters", "summary")}, indent=2))
+            if stored is None:
+                print(f"run {args.index} is not in {args.dir}/runs (not run yet)", file=sys.stderr)
+            else:
+                same = same_result(rec, stored)
+                print(f"identical to the stored run {args.index}: {'yes' if same else 'NO'}", file=sys.stderr)
+                return 0 if same else 1
+            return 0
+        if args.dir:
+            raise UserError(f"montecarlo: unexpected argument {args.dir!r}")
+        if args.runs is None or args.out is None:
+            raise UserError("montecarlo: give --runs N and --out DIR")
+        progress = None
+        if sys.stderr.isatty() and not args.quiet:
+            def progress(done, failed, total, rate):
+                print(f"\r{done}/{total} runs done, {failed} failed, {rate * 60:.1f} runs/min   ", end="",
+                      file=sys.stderr, flush=True)
+        stats = run_campaign(args.target, args.runs, args.out, seed=args.seed, workers=args.workers,
+                             scheduler=args.scheduler, fmu_dir=args.fmu_dir, progress=progress)
+        if progress is not None:
+            print(file=sys.stderr)
+    except (SpecError, CampaignError, FileNotFoundError, OSError) as exc:
+        raise UserError(str(exc)) from None
+    except KeyboardInterrupt:
+        raise UserError(f"interrupted; the runs finished so far are kept in {args.out}/runs: run the same command "
+                        "to resume") from None
+    if not args.quiet:
+        loc = stats["loss_of_control"]
+        print(f"{stats['runs']} runs ({stats['ran_now']} now), {stats['failed']} failed; loss of control "
+              f"{loc['count']} ({100 * (loc['rate'] or 0):.1f} %, 95 % CI {100 * loc['ci95'][0]:.1f}-"
+              f"{100 * loc['ci95'][1]:.1f} %); wrote {args.out}/runs.csv, statistics.json, histograms.png, "
+              "scatter.png")
+    return 0
+
+
+def _cmd_describe(args) -> int:
+    from .backends.fmu import describe
+    try:
+        print(describe(args.fmu))
+    except (ValueError, FileNotFoundError) as exc:
+        raise UserError(str(exc)) from None
+    return 0
+
+
 def _cmd_build(args) -> int:
     from .aresi import ROOT
     from .fmu_build import build_all, write_interface_docs
+    from .aresi import export_ssp
     out = Path(args.out) if args.out else ROOT / "fmus"
     build_all(out, quiet=args.quiet)
-    write_interface_docs(ROOT / "docs" / "fmus")
+    ssp = export_ssp(out / "AresI.ssp", fmu_dir=out)
+    if not args.quiet:
+        print(f"wrote {ssp} (the nominal Ares-I system: the five role FMUs, wiring and parameters)")
+    if (ROOT / "docs").is_dir():
+        write_interface_docs(ROOT / "docs" / "fmus")
     return 0
 
 
@@ -130,7 +286,10 @@ def build_parser() -> argparse.ArgumentParser:
     s = sub.add_parser("scenarios", help="list the scenarios")
     s.set_defaults(func=_cmd_scenarios)
     r = sub.add_parser("run", help="run a scenario")
-    r.add_argument("scenario")
+    r.add_argument("scenario", nargs="?", help="a scenario name (aresi scenarios) or a scenario .toml file")
+    r.add_argument("--ssp", metavar="FILE", help="run an SSP system (.ssp or .ssd) instead of a scenario")
+    r.add_argument("--set", action="append", metavar="ROLE=FMU",
+                   help="put another FMU in a role (vehicle, guidance, controller, rcs, flex); checked first")
     r.add_argument("--out", help="output folder (default results/SCENARIO)")
     r.add_argument("--backend", default="fmu", choices=["fmu", "inprocess"],
                    help="fmu: the built FMUs through fmpy (default); inprocess: the same wrapper classes directly")
@@ -142,6 +301,30 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--no-plots", action="store_true")
     r.add_argument("--quiet", action="store_true")
     r.set_defaults(func=_cmd_run)
+    be = sub.add_parser("bench", help="performance figures of issue 9 (takes minutes)")
+    be.add_argument("--out", help="write the figures as JSON here")
+    be.add_argument("--repeats", type=int, default=3, help="repeats per measure; medians are reported")
+    be.add_argument("--stop-time", type=float, default=120.0, help="simulated seconds per run (default 120)")
+    be.add_argument("--fmu-dir", help="folder of the built FMUs (default fmus/)")
+    be.add_argument("--quiet", action="store_true")
+    be.set_defaults(func=_cmd_bench)
+    mc = sub.add_parser("montecarlo", help="a dispersion campaign on Dask (or `montecarlo rerun DIR --index I`)")
+    mc.add_argument("target", help="the dispersion spec (.toml; orchestrator/montecarlo/specs/table34.toml is "
+                    "Table 3.4), or `rerun`, or `scaling` (the 1- vs 2-worker benchmark)")
+    mc.add_argument("dir", nargs="?", help="with rerun: the campaign folder")
+    mc.add_argument("--runs", type=int, help="number of runs")
+    mc.add_argument("--out", help="campaign folder (resumes if it holds the same campaign)")
+    mc.add_argument("--seed", type=int, default=0, help="run i's dispersions depend only on (seed, i)")
+    mc.add_argument("--workers", type=int, help="local Dask workers (default: one per core)")
+    mc.add_argument("--scheduler", help="address of an existing Dask scheduler, e.g. tcp://host:8786")
+    mc.add_argument("--index", type=int, help="with rerun: the run to repeat")
+    mc.add_argument("--fmu-dir", help="folder of the built FMUs (default fmus/)")
+    mc.add_argument("--stop-time", type=float, help="with scaling: simulated seconds per run (default 120)")
+    mc.add_argument("--quiet", action="store_true")
+    mc.set_defaults(func=_cmd_montecarlo)
+    d = sub.add_parser("describe", help="show an FMU's interface: variables, causality, units, start values")
+    d.add_argument("fmu")
+    d.set_defaults(func=_cmd_describe)
     a = sub.add_parser("analyze", help="linear analyses of the dissertation (JSON + PNG)")
     a.add_argument("analysis", choices=["impulse"], help="impulse: Figures 3.11-3.12")
     a.add_argument("--out", help="output folder (default results/analysis-ANALYSIS)")

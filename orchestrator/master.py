@@ -1,53 +1,110 @@
 """The fixed-step master algorithm, independent of how a component is run.
 
 A component is any object with the slave protocol of `backends`:
-  inputs, outputs, feedthrough_inputs      (variable names)
+  inputs, outputs, feedthrough_inputs, units, unit_defs, variability   (by variable name)
   set(names, values), get(names) -> list
   initialize(t0), evaluate(), step(t, h)
-Communication points are t0 + n*h (never a running sum).
+  and optionally reader(names) / writer(names): prepared callables for the hot loop
+Communication points are t0 + n*h (never a running sum). A component with rate m steps
+every m base steps, with step m*h, and its inputs are set only at its own points.
 
 Jacobi: at each point, resolve direct feedthrough in dependency order, then step
 every component with the inputs of that point. Gauss-Seidel: step components in
 dependency order, each with the outputs its sources have after their own step.
+
+Connections convert units from the FMUs' own unit definitions (units.py) and then apply
+the connection's linear transformation: dst = factor * convert(src) + offset.
+Events set a held (unconnected) input or a tunable parameter at the first communication
+point at or after their time, before that point's outputs are resolved.
 """
 
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
+
+from .units import conversion
+from .wiring import Wiring, WiringError, check_wiring, step_order
 
 
-from .wiring import Wiring, check_wiring, step_order
+@dataclass(frozen=True)
+class Event:
+    time: float
+    instance: str
+    variable: str
+    value: float
+
+    def __str__(self):
+        return f"t = {self.time:g} s: {self.instance}.{self.variable} = {self.value:g}"
 
 
 class Master:
-    def __init__(self, slaves: dict, wiring: Wiring, algorithm: str = "jacobi"):
+    def __init__(self, slaves: dict, wiring: Wiring, algorithm: str = "jacobi", rates: dict | None = None,
+                 events: list | None = None):
         if algorithm not in ("jacobi", "gauss-seidel"):
             raise ValueError(f"unknown algorithm {algorithm!r}: use 'jacobi' or 'gauss-seidel'")
         check_wiring(wiring, slaves)
         self.slaves = slaves
         self.wiring = wiring
         self.algorithm = algorithm
-        self.order = step_order(wiring, slaves)
+        self.warnings: list[str] = []
+        self.order = step_order(wiring, slaves, self.warnings)
+        self.rates = {n: 1 for n in slaves}
+        for n, m in (rates or {}).items():
+            if n not in slaves:
+                raise WiringError(f"rate for unknown instance {n!r}")
+            if int(m) != m or m < 1:
+                raise WiringError(f"{n}: rate must be a whole number of base steps >= 1, got {m}")
+            self.rates[n] = int(m)
         # Per destination, the connected inputs grouped by source, prepared once.
         self.routes: dict[str, list] = {n: [] for n in slaves}
         by_pair: dict[tuple[str, str], list] = {}
         for c in wiring.connections:
             by_pair.setdefault((c.dst, c.src), []).append(c)
         for (dst, src), cs in by_pair.items():
-            self.routes[dst].append((
-                slaves[src], [c.src_var for c in cs], [c.dst_var for c in cs],
-                [float(c.factor) for c in cs], [float(c.offset) for c in cs],
-            ))
+            ks, bs = [], []
+            for c in cs:
+                k, b = conversion(_unit_def(slaves[src], c.src_var), _unit_def(slaves[dst], c.dst_var),
+                                  f"connection {c}")
+                ks.append(float(c.factor) * k)
+                bs.append(float(c.factor) * b + float(c.offset))
+            identity = all(k == 1.0 and b == 0.0 for k, b in zip(ks, bs))
+            self.routes[dst].append((_reader(slaves[src], [c.src_var for c in cs]),
+                                     _writer(slaves[dst], [c.dst_var for c in cs]), None if identity else (ks, bs)))
         # Components fed by a component later in the order (e.g. the vehicle, fed by the controller):
         # their inputs are pulled again once every output of the point is final.
         pos = {n: k for k, n in enumerate(self.order)}
         self.late = [n for n in self.order if any(pos[c.src] > pos[n] for c in wiring.connections if c.dst == n)]
+        self.events = sorted(events or [], key=lambda e: e.time)
+        connected = {(c.dst, c.dst_var) for c in wiring.connections}
+        for e in self.events:
+            self._check_event(e, connected)
+        self.applied_events: list[tuple[float, Event]] = []
+
+    def _check_event(self, e: Event, connected) -> None:
+        if e.instance not in self.slaves:
+            raise WiringError(f"event ({e}): unknown instance {e.instance!r}")
+        s = self.slaves[e.instance]
+        if e.variable not in s.vr:
+            raise WiringError(f"event ({e}): {e.instance} has no variable {e.variable!r}")
+        if not math.isfinite(e.time) or not math.isfinite(e.value):
+            raise WiringError(f"event ({e}): time and value must be finite numbers")
+        if (e.instance, e.variable) in connected:
+            raise WiringError(f"event ({e}): {e.instance}.{e.variable} is a connected input; its source would "
+                              "overwrite the value")
+        if e.variable in s.inputs:
+            return
+        if s.variability.get(e.variable) != "tunable":
+            raise WiringError(f"event ({e}): {e.instance}.{e.variable} is neither an input nor a tunable "
+                              f"parameter (variability {s.variability.get(e.variable)!r}); FMI forbids setting "
+                              "it after initialisation")
 
     def _pull_inputs(self, name: str) -> None:
-        dst = self.slaves[name]
-        for src, src_vars, dst_vars, k, b in self.routes[name]:
-            vals = src.get(src_vars)
-            dst.set(dst_vars, [v if (kk == 1.0 and bb == 0.0) else v * kk + bb for v, kk, bb in zip(vals, k, b)])
+        for read, write, lin in self.routes[name]:
+            vals = read()
+            if lin is not None:
+                vals = [v * k + b for v, k, b in zip(vals, *lin)]
+            write(vals)
 
     def initialize(self, t0: float) -> None:
         for (inst, var), value in self.wiring.held_inputs.items():
@@ -68,39 +125,68 @@ class Master:
         """
         if not h > 0 or not math.isfinite(h):
             raise ValueError(f"step size must be a positive finite number of seconds, got {h}")
-        if not t_stop > t0:
+        if not math.isfinite(t_stop) or not t_stop > t0:
             raise ValueError(f"stop time {t_stop} s must be after the start time {t0} s")
         n_steps = int(round((t_stop - t0) / h))
         if abs(t0 + n_steps * h - t_stop) > 1e-9 * max(1.0, abs(t_stop)):
             raise ValueError(f"stop time {t_stop} s is not a whole number of {h} s steps after {t0} s")
+        for name, m in self.rates.items():
+            if n_steps % m:
+                raise ValueError(f"{name}: rate {m} does not divide the {n_steps} steps to the stop time")
+        pending = list(self.events)
         self.initialize(t0)
-        order = [self.slaves[n] for n in self.order]
+        names = list(self.order)
+        order = [self.slaves[n] for n in names]
+        rates = [self.rates[n] for n in names]
+        multirate = any(m != 1 for m in rates)
         for n in range(n_steps):
             t = t0 + n * h
+            if pending and pending[0].time <= t + 1e-9 * h:
+                pending = self._apply_events(pending, t)
+            due = [n % m == 0 for m in rates] if multirate else None
             if self.algorithm == "jacobi":
-                self._resolve_outputs(order)
+                self._resolve_outputs(order, due)
                 if not self._observe(observer, t):
                     return n
-                for s in order:
-                    s.step(t, h)
+                for k, s in enumerate(order):
+                    if due is None:
+                        s.step(t, h)
+                    elif due[k]:
+                        s.step(t, h * rates[k])
             else:
                 if not self._observe(observer, t):
                     return n
-                for name, s in zip(self.order, order):
+                for k, (name, s) in enumerate(zip(names, order)):
+                    if due is not None and not due[k]:
+                        continue
                     self._pull_inputs(name)
                     s.evaluate()
-                    s.step(t, h)
-        self._resolve_outputs(order)
+                    s.step(t, h * rates[k])
+        self._resolve_outputs(order, None)
         self._observe(observer, t0 + n_steps * h)
         return n_steps
 
-    def _resolve_outputs(self, order) -> None:
-        """Every output of the present point: feedthrough in dependency order, then the late pulls."""
-        for name, s in zip(self.order, order):
-            self._pull_inputs(name)
-            s.evaluate()
-        for name in self.late:
-            self._pull_inputs(name)
+    def _apply_events(self, pending: list, t: float) -> list:
+        k = 0
+        while k < len(pending) and pending[k].time <= t + 1e-9:
+            e = pending[k]
+            self.slaves[e.instance].set([e.variable], [e.value])
+            if (e.instance, e.variable) in self.wiring.held_inputs:
+                self.wiring.held_inputs[(e.instance, e.variable)] = e.value
+            self.applied_events.append((t, e))
+            k += 1
+        return pending[k:]
+
+    def _resolve_outputs(self, order, due) -> None:
+        """Every output of the present point: feedthrough in dependency order, then the late pulls.
+        A component between its own communication points keeps the inputs of its last point."""
+        for k, (name, s) in enumerate(zip(self.order, order)):
+            if due is None or due[k]:
+                self._pull_inputs(name)
+                s.evaluate()
+        for k, name in enumerate(self.late):
+            if due is None or due[self.order.index(name)]:
+                self._pull_inputs(name)
 
     def _observe(self, observer, t: float) -> bool:
         """Call the observer; False when it asks to stop."""
@@ -111,3 +197,23 @@ class Master:
         except StopIteration:
             return False
         return True
+
+
+def _reader(slave, names):
+    if hasattr(slave, "reader"):
+        return slave.reader(names)
+    return lambda: slave.get(names)
+
+
+def _writer(slave, names):
+    if hasattr(slave, "writer"):
+        return slave.writer(names)
+    return lambda values: slave.set(names, values)
+
+
+def _unit_def(slave, var):
+    defs = getattr(slave, "unit_defs", None)
+    if not defs:
+        return None
+    u = slave.units.get(var)
+    return defs.get(u) if u else None

@@ -9,15 +9,12 @@ from pathlib import Path
 
 import numpy as np
 
-from .aresi import MODEL_CLASSES, Results, nominal_outcomes
+from .aresi import nominal_outcomes
+from .system import Results
 
 
-def units_of(columns) -> dict:
-    units = {"time": "s"}
-    for key in columns:
-        inst, var = key.split(".", 1)
-        units[key] = MODEL_CLASSES[inst].interface.by_name[var].unit
-    return units
+def units_of(res: Results) -> dict:
+    return {"time": "s", **{k: res.units.get(k, "") for k in res.columns}}
 
 
 def _clean(x):
@@ -66,23 +63,13 @@ class CsvSink:
             self.f.close()
 
 
-def write_results(res: Results, out_dir: Path, streamed: bool = False, complete: bool = True,
-                  error: str | None = None) -> dict:
-    """Write summary.json (and results.csv, unless it was streamed)."""
-    out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    keys = list(res.columns)
-    if not streamed:
-        data = np.column_stack([res.time] + [res.columns[k] for k in keys])
-        tmp = out_dir / "results.csv.part"
-        np.savetxt(tmp, data, delimiter=",", header=",".join(["time"] + keys), comments="", fmt="%.10g")
-        os.replace(tmp, out_dir / "results.csv")
+def summary_of(res: Results, complete: bool = True, error: str | None = None) -> dict:
+    """The run summary (what summary.json holds), JSON-ready: NaN as None."""
     if len(res.time) == 0:
-        summary = {"scenario": res.scenario, "complete": False, "error": error, "stop_time_s": None}
-        _atomic_write(out_dir / "summary.json", json.dumps(summary, indent=2) + "\n")
-        return summary
+        return _clean({"scenario": res.scenario, "complete": False, "error": error, "stop_time_s": None,
+                       "events": [], "fmu_sha256": res.checksums})
     o = nominal_outcomes(res)
-    summary = {
+    return _clean({
         "scenario": res.scenario,
         "complete": complete,
         "error": error,
@@ -104,8 +91,44 @@ def write_results(res: Results, out_dir: Path, streamed: bool = False, complete:
         "loss_of_control": o["t_loss_of_control_s"] is not None,
         "t_loss_of_control_s": o["t_loss_of_control_s"],
         "max_bending_rotation_deg": o["max_bending_rotation_deg"],
-        "units": units_of(keys),
-    }
-    summary = _clean(summary)
+        "events": res.events,
+        "fmu_sha256": res.checksums,
+        "units": units_of(res),
+    })
+
+
+def write_results(res: Results, out_dir: Path, streamed: bool = False, complete: bool = True,
+                  error: str | None = None) -> dict:
+    """Write summary.json (and results.csv, unless it was streamed)."""
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    keys = list(res.columns)
+    if not streamed:
+        data = np.column_stack([res.time] + [res.columns[k] for k in keys])
+        tmp = out_dir / "results.csv.part"
+        np.savetxt(tmp, data, delimiter=",", header=",".join(["time"] + keys), comments="", fmt="%.10g")
+        os.replace(tmp, out_dir / "results.csv")
+    summary = summary_of(res, complete, error)
+    _atomic_write(out_dir / "summary.json", json.dumps(summary, indent=2) + "\n")
+    return summary
+
+
+def write_system_summary(res: Results, out_dir: Path, complete: bool = True, error: str | None = None) -> dict:
+    """summary.json of a general (SSP) system: the run's set-up and each recorded signal's final value."""
+    out_dir = Path(out_dir)
+    n = len(res.time)
+    summary = _clean({
+        "system": res.scenario,
+        "complete": complete,
+        "error": error,
+        "backend": res.backend,
+        "step_size_s": res.step,
+        "stop_time_s": float(res.time[-1]) if n else None,
+        "wall_time_s": res.wall_time_s,
+        "events": res.events,
+        "fmu_sha256": res.checksums,
+        "final_values": {k: float(v[-1]) for k, v in res.columns.items()} if n else {},
+        "units": units_of(res),
+    })
     _atomic_write(out_dir / "summary.json", json.dumps(summary, indent=2) + "\n")
     return summary

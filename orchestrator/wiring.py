@@ -53,16 +53,35 @@ def check_wiring(wiring: Wiring, interfaces: dict) -> None:
                 raise WiringError(f"input {inst}.{var} is not connected")
 
 
-def step_order(wiring: Wiring, interfaces: dict) -> list[str]:
+def step_order(wiring: Wiring, interfaces: dict, warnings: list | None = None) -> list[str]:
     """Instances ordered so that every direct-feedthrough consumer follows its source.
 
     An edge src -> dst counts when some output of dst depends directly on the
-    connected input. A cycle of such edges is an algebraic loop: refused.
+    connected input. A cycle of declared dependencies is an algebraic loop: refused.
+    An FMU that declares no dependencies for an output is, by FMI 2.0, assumed to feed all
+    inputs through; a cycle that exists only through such assumed edges is broken by
+    dropping them (a one-step delay, as most masters do) and reported in `warnings`.
     """
+    try:
+        return _order(wiring, interfaces, assumed=True)
+    except WiringError as exc:
+        if not any(getattr(i, "assumed_feedthrough", None) for i in interfaces.values()):
+            raise
+        order = _order(wiring, interfaces, assumed=False)  # raises if declared edges alone form a loop
+        if warnings is not None:
+            warnings.append(f"{exc}; the loop runs through outputs without declared dependencies, so those "
+                            "are treated as not feeding through (a one-step delay)")
+        return order
+
+
+def _order(wiring: Wiring, interfaces: dict, assumed: bool) -> list[str]:
     names = list(interfaces)
     deps: dict[str, set[str]] = {n: set() for n in names}
     for c in wiring.connections:
-        if c.dst_var in interfaces[c.dst].feedthrough_inputs:
+        itf = interfaces[c.dst]
+        ft = itf.feedthrough_inputs if assumed else \
+            set(itf.feedthrough_inputs) - set(getattr(itf, "assumed_feedthrough", ()) or ())
+        if c.dst_var in ft:
             deps[c.dst].add(c.src)
     order: list[str] = []
     state = {n: 0 for n in names}  # 0 new, 1 on stack, 2 done

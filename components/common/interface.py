@@ -52,6 +52,8 @@ class Interface:
     description: str
     variables: tuple[Var, ...]
     by_name: dict = field(init=False, repr=False, compare=False)
+    _of: dict = field(init=False, repr=False, compare=False)
+    input_names: tuple = field(init=False, repr=False, compare=False)
 
     def __post_init__(self):
         names = [v.name for v in self.variables]
@@ -65,8 +67,12 @@ class Interface:
             if bad:
                 raise ValueError(f"{self.role}.{v.name}: depends_on names non-inputs {sorted(bad)}")
 
+        # computed once: models check their inputs at every step
+        object.__setattr__(self, "_of", {c: tuple(v for v in self.variables if v.causality == c) for c in CAUSALITIES})
+        object.__setattr__(self, "input_names", tuple(v.name for v in self._of["input"]))
+
     def of(self, causality: str) -> tuple[Var, ...]:
-        return tuple(v for v in self.variables if v.causality == causality)
+        return self._of[causality]
 
     @property
     def parameters(self):

@@ -52,10 +52,11 @@ class Model:
                 raise ModelError(f"{self.interface.role}.{v.name} = {val}: above its maximum {v.max}")
 
     def check_inputs(self) -> None:
-        for v in self.interface.inputs:
-            val = getattr(self, v.name)
-            if not math.isfinite(val):
-                raise ModelError(f"{self.interface.role}.{v.name} = {val} at t = {self.time:g} s: not finite")
+        isfinite = math.isfinite
+        for n in self.interface.input_names:
+            val = getattr(self, n)
+            if not isfinite(val):
+                raise ModelError(f"{self.interface.role}.{n} = {val} at t = {self.time:g} s: not finite")
 
     def initialize(self, t0: float = 0.0) -> None:
         self.check_parameters()
@@ -64,13 +65,16 @@ class Model:
         self.initialized = True
         self.evaluate()
 
-    def step(self, t: float, h: float) -> None:
+    def step(self, t: float, h: float, evaluate: bool = True) -> None:
+        """Advance from t to t + h. evaluate=False leaves the outputs to the caller's next
+        evaluate(): an FMU whose outputs feed inputs through recomputes them when read anyway."""
         if not h > 0:
             raise ModelError(f"{self.interface.role}: step size must be > 0 s, got {h}")
         self.check_inputs()
         self._step(t, h)
         self.time = t + h
-        self.evaluate()
+        if evaluate:
+            self.evaluate()
 
     # subclass hooks
     def _initialize(self, t0: float) -> None:

@@ -51,6 +51,42 @@ class Table1D:
         return y0 + (self.y[i + 1] - y0) * (xq - x0) / (x[i + 1] - x0)
 
 
+class MultiTable:
+    """Several y columns on one x grid, looked up together: one bracket search for all of them.
+    The vehicle reads nine mass-property and eight aerodynamic columns per derivative evaluation;
+    one shared index instead of one per column halved the time of those lookups (`aresi bench`)."""
+
+    __slots__ = ("x", "cols", "_i", "_n", "name")
+
+    def __init__(self, x, cols, name: str = "table"):
+        self.x = Table1D(x, x, name=name).x  # validates x
+        self.cols = []
+        for k, y in enumerate(cols):
+            y = [float(v) for v in y]
+            if len(y) != len(self.x) or not all(np.isfinite(y)):
+                raise ValueError(f"{name}: column {k} has {len(y)} values for {len(self.x)} points or is not finite")
+            self.cols.append(y)
+        self.name = name
+        self._i = 0
+        self._n = len(self.x) - 1
+
+    def __call__(self, xq: float) -> list[float]:
+        x = self.x
+        if xq <= x[0]:
+            return [c[0] for c in self.cols]
+        if xq >= x[-1]:
+            return [c[-1] for c in self.cols]
+        i = self._i
+        if not (x[i] <= xq < x[i + 1]):
+            if i + 2 <= self._n and x[i + 1] <= xq < x[i + 2]:
+                i += 1
+            else:
+                i = bisect.bisect_right(x, xq) - 1
+            self._i = i
+        w = (xq - x[i]) / (x[i + 1] - x[i])
+        return [c[i] + (c[i + 1] - c[i]) * w for c in self.cols]
+
+
 class UniformTable:
     """Several columns tabulated on a uniform grid x0 + k*dx: the index is computed,
     not searched. Used for the atmosphere (3,001 rows)."""

@@ -58,12 +58,21 @@ class BaselineController(Model):
         yaw commands of the selected law."""
         qm = (self.q1m, self.q2m, self.q3m, self.q4m)
         qc = (self.q1c, self.q2c, self.q3c, self.q4c)
+        self._roll = 0.0
         if self.mode == 1:
+            # roll of the body from the original command: where the trajectory's pitch plane lies
+            qe0 = error_quaternion(qc, qm)
+            self._roll = 2.0 * math.atan2(qe0[0], qe0[3])
             # 4.24-4.27: keep the commanded direction of the axis (theta2c, theta3c) and accept the
             # actual roll theta1, so that an uncontrolled roll leaves no error to chase
             th1 = euler123_from_quat(qm)[0]
             _, th2c, th3c = euler123_from_quat(qc)
             qc = quat_from_euler123(th1, th2c, th3c)
+            # Rebuilt from Euler angles, qc has lost its sign: take the one nearest qm, else the
+            # error quaternion flips to q4e = -1 when theta1 wraps past 180 deg and the pitch/yaw
+            # error reverses (seen at 115 s of roll-drift-modified-command).
+            if qc[0] * qm[0] + qc[1] * qm[1] + qc[2] * qm[2] + qc[3] * qm[3] < 0.0:
+                qc = tuple(-x for x in qc)
         qe = error_quaternion(qc, qm)
         e_y, e_z = 2 * qe[1], 2 * qe[2]
         kd_y, kd_z = self.Kdy, self.Kdz
@@ -77,6 +86,16 @@ class BaselineController(Model):
         if self.mode == 0:
             u_y = -self.Kpy * e_y - self.Kiy * self.integral_y - kd_y * self.qm
             u_z = -self.Kpz * e_z - kd_z * self.rm
+        elif self.mode == 1:
+            # The baseline's pitch integral (2.47b), kept in the trajectory's pitch plane: the body
+            # error is resolved into that plane (rotated by the roll from the original command), only
+            # its pitch part is integrated, and the integral acts back along the same direction. With
+            # no roll error this is mode 0 exactly; a body-axis pair integrating yaw as well flew a
+            # trajectory 2,400 ft from the nominal one by 120 s, with or without the RCS.
+            c, s = math.cos(self._roll), math.sin(self._roll)
+            self._e_pitch = c * e_y - s * e_z
+            u_y = -self.Kpy * e_y - self.Kiy * c * self.integral_y - kd_y * self.qm
+            u_z = -self.Kpz * e_z + self.Kiy * s * self.integral_y - kd_z * self.rm
         else:
             # Without roll control the body rolls under the pitch-plane command, so the integral
             # (2.47b) is kept as a pitch/yaw pair that counter-rotates with the roll: it holds the
@@ -103,6 +122,11 @@ class BaselineController(Model):
                 f.set_sample_time(h)
                 f.update(u)
         self.lam += self.pm * h
+        if self.mode == 1:
+            saturated = max(abs(self._unsat_y), abs(self._unsat_z)) > self.gimbal_limit
+            if not saturated:
+                self.integral_y = clip(self.integral_y + self._e_pitch * h, self.integral_limit)
+            return
         if self.mode != 0:
             c, s = math.cos(self.pm * h), math.sin(self.pm * h)
             iy, iz = self.integral_y, self.integral_z

@@ -20,7 +20,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from ..common.tables import Table1D
+from ..common.tables import MultiTable, Table1D
 
 COEFFICIENTS = ("C_A", "C_Y_beta", "C_N0", "C_N_alpha", "C_Mr_beta", "C_Mp0", "C_Mp_alpha", "C_My_beta")
 
@@ -45,19 +45,21 @@ class AeroTables:
         if missing:
             raise ValueError(f"aerodynamics: missing coefficient tables {missing}")
         self.tables = {c: Table1D(mach, columns[c], name=c) for c in COEFFICIENTS}
+        self._all = MultiTable(mach, [columns[c] for c in COEFFICIENTS], name="aerodynamic coefficients")
+        self._scaled = tuple(k for k, c in enumerate(COEFFICIENTS)
+                             if c in ("C_N_alpha", "C_Y_beta", "C_Mp_alpha", "C_My_beta"))
         self.base_force = Table1D(base_altitude_ft, base_force_lbf, name="base_force")
         self.scale_cn_alpha = scale_cn_alpha
 
     def at(self, mach: float) -> AeroCoefficients:
-        c = {k: t(mach) for k, t in self.tables.items()}
+        v = self._all(mach)
         # A dispersion of C_N_alpha moves the normal force and, at a fixed centre of
         # pressure, the pitching moment with it (Table 3.4 disperses CN_alpha alone).
         s = self.scale_cn_alpha
-        c["C_N_alpha"] *= s
-        c["C_Y_beta"] *= s
-        c["C_Mp_alpha"] *= s
-        c["C_My_beta"] *= s
-        return AeroCoefficients(**c)
+        if s != 1.0:
+            for k in self._scaled:
+                v[k] *= s
+        return AeroCoefficients(*v)
 
 
 def air_data(vm_b, rho: float, a: float) -> tuple[float, float, float, float, float]:

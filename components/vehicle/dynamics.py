@@ -159,7 +159,8 @@ class VehicleDynamics(Model):
 
         inertia = ms.inertia
         wdot = body_rate_derivative(inertia, (p, q, r),
-                                    (m_aero[0] + m_rkt[0] + t_rcs, m_aero[1] + m_rkt[1], m_aero[2] + m_rkt[2]))
+                                    (m_aero[0] + m_rkt[0] + t_rcs, m_aero[1] + m_rkt[1], m_aero[2] + m_rkt[2]),
+                                    ms.inertia_inv)
         qd = quat_derivative(quat, p, q, r)
 
         dx = np.empty(N_STATE)

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..common.tables import Table1D
+from ..common.tables import MultiTable, Table1D
 
 
 @dataclass
@@ -20,6 +20,7 @@ class MassState:
     mass: float  # slug
     cg_s: tuple[float, float, float]  # ft, structural frame
     inertia: np.ndarray  # slug-ft^2 about the cg, body axes, 3x3 symmetric
+    inertia_inv: tuple  # its inverse, row-major 9-tuple (the rigid-body equation solves with it)
 
 
 class MassProperties:
@@ -32,13 +33,19 @@ class MassProperties:
                                                      (ixy, "Ixy"), (ixz, "Ixz"), (iyz, "Iyz"))]
         self.inertia_scale = inertia_scale
         self.cg_shift_ft = cg_shift_ft
+        self._all = MultiTable(consumed, [cg_x, cg_y, cg_z, ixx, iyy, izz, ixy, ixz, iyz], name="mass properties")
 
     def at(self, consumed: float) -> MassState:
-        ixx, iyy, izz, ixy, ixz, iyz = (t(consumed) for t in self.inertia_tables)
+        cx, cy, cz, ixx, iyy, izz, ixy, ixz, iyz = self._all(consumed)
         s = self.inertia_scale
-        inertia = s * np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
-        cg = (self.cg[0](consumed) + self.cg_shift_ft, self.cg[1](consumed), self.cg[2](consumed))
-        return MassState(self.m0 - consumed, cg, inertia)
+        ixx, iyy, izz, ixy, ixz, iyz = s * ixx, s * iyy, s * izz, s * ixy, s * ixz, s * iyz
+        inertia = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
+        # symmetric 3x3 inverse by cofactors (scalar math: numpy's solve costs ~10 us per call here)
+        a, b, c = iyy * izz - iyz * iyz, ixz * iyz - ixy * izz, ixy * iyz - ixz * iyy
+        det = ixx * a + ixy * b + ixz * c
+        d, e, f = ixx * izz - ixz * ixz, ixy * ixz - ixx * iyz, ixx * iyy - ixy * ixy
+        inv = (a / det, b / det, c / det, b / det, d / det, e / det, c / det, e / det, f / det)
+        return MassState(self.m0 - consumed, (cx + self.cg_shift_ft, cy, cz), inertia, inv)
 
 
 def lever_arm_body(point_s, cg_s) -> tuple[float, float, float]:

@@ -5,14 +5,22 @@ from __future__ import annotations
 import numpy as np
 
 
-def body_rate_derivative(inertia: np.ndarray, w, torque) -> np.ndarray:
-    """omega_dot from I omega_dot = -omega x (I omega) + T (A.4); body axes, slug-ft^2, rad/s, ft-lbf."""
+def body_rate_derivative(inertia: np.ndarray, w, torque, inertia_inv=None):
+    """omega_dot from I omega_dot = -omega x (I omega) + T (A.4); body axes, slug-ft^2, rad/s, ft-lbf.
+    inertia_inv: I^-1 as a row-major 9-tuple, if known (scalar math: the vehicle's hot path)."""
     p, q, r = w
-    h = inertia @ (p, q, r)
-    rhs = (torque[0] - (q * h[2] - r * h[1]),
-           torque[1] - (r * h[0] - p * h[2]),
-           torque[2] - (p * h[1] - q * h[0]))
-    return np.linalg.solve(inertia, rhs)
+    i = inertia
+    h0 = i[0, 0] * p + i[0, 1] * q + i[0, 2] * r
+    h1 = i[1, 0] * p + i[1, 1] * q + i[1, 2] * r
+    h2 = i[2, 0] * p + i[2, 1] * q + i[2, 2] * r
+    r0 = torque[0] - (q * h2 - r * h1)
+    r1 = torque[1] - (r * h0 - p * h2)
+    r2 = torque[2] - (p * h1 - q * h0)
+    if inertia_inv is None:
+        return np.linalg.solve(inertia, (r0, r1, r2))
+    a = inertia_inv
+    return (a[0] * r0 + a[1] * r1 + a[2] * r2, a[3] * r0 + a[4] * r1 + a[5] * r2,
+            a[6] * r0 + a[7] * r1 + a[8] * r2)
 
 
 def rk4_step(f, t: float, x: np.ndarray, dt: float, *args) -> np.ndarray:

@@ -18,6 +18,16 @@ class SlaveBase:
             self._cache[key] = r
         return r
 
+    def reader(self, names):
+        """A callable returning the present values of `names`, prepared once for the hot loop."""
+        names = list(names)
+        return lambda: self.get(names)
+
+    def writer(self, names):
+        """A callable setting `names` from a sequence of values, prepared once for the hot loop."""
+        names = list(names)
+        return lambda values: self.set(names, values)
+
     def set_parameters(self, values: dict) -> None:
         for n, v in values.items():
             if n not in self.vr:

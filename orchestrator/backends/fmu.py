@@ -8,14 +8,16 @@ error reports them with the FMU, the call and the time.
 
 from __future__ import annotations
 
+from ..archive import ArchiveError, safe_extract
+from ..units import unit_defs_from_model_description
 from .base import SlaveBase
 
 import shutil
 import tempfile
 from pathlib import Path
 
-from fmpy import extract, read_model_description
-from fmpy.fmi2 import FMU2Slave, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, fmi2CallbackAllocateMemoryTYPE, \
+from fmpy import read_model_description
+from fmpy.fmi2 import FMU2Slave, fmi2CallbackFunctions, fmi2Real, fmi2ValueReference, fmi2CallbackLoggerTYPE, fmi2CallbackAllocateMemoryTYPE, \
     fmi2CallbackFreeMemoryTYPE
 from fmpy.fmi1 import calloc, free
 
@@ -34,7 +36,7 @@ class FmuSlave(SlaveBase):
         try:
             md = read_model_description(str(self.path), validate=True)
         except Exception as exc:
-            raise ValueError(f"{self.path}: invalid FMU ({exc})") from None
+            raise ValueError(f"{self.path}: invalid FMU ({' '.join(str(exc).split())})") from None
         if md.fmiVersion != "2.0":
             raise ValueError(f"{self.path}: FMI {md.fmiVersion} FMU; only FMI 2.0 co-simulation is supported")
         if md.coSimulation is None:
@@ -48,18 +50,25 @@ class FmuSlave(SlaveBase):
         self.outputs = [v.name for v in md.modelVariables if v.causality == "output"]
         self.parameters = [v.name for v in md.modelVariables if v.causality == "parameter"]
         self.units = {v.name: v.unit or (v.declaredType.unit if v.declaredType else None) for v in md.modelVariables}
-        by_index = {k + 1: v for k, v in enumerate(md.modelVariables)}
+        self.unit_defs = unit_defs_from_model_description(md)
+        self.variability = {v.name: v.variability for v in md.modelVariables}
+        self.causality = {v.name: v.causality for v in md.modelVariables}
         self.feedthrough_inputs = set()
+        self.assumed_feedthrough = set()  # from outputs that declare no dependencies (FMI: all inputs)
+        all_inputs = {v.name for v in md.modelVariables if v.causality == "input"}
         for u in md.outputs:
-            deps = u.dependencies if u.dependencies is not None else [by_index[k + 1] for k in range(len(by_index))
-                                                                       if by_index[k + 1].causality == "input"]
-            self.feedthrough_inputs |= {d.name for d in deps if d.causality == "input"}
+            if u.dependencies is None:
+                self.assumed_feedthrough |= all_inputs
+            else:
+                self.feedthrough_inputs |= {d.name for d in u.dependencies if d.causality == "input"}
+        self.assumed_feedthrough -= self.feedthrough_inputs
+        self.feedthrough_inputs |= self.assumed_feedthrough
         self.messages: list[tuple[str, str, str]] = []
         self._tmp = tempfile.mkdtemp(prefix="aresi-fmu-")
         self._cache: dict = {}
         self.time = 0.0
         try:
-            unzip = extract(str(self.path), unzipdir=self._tmp)
+            unzip = str(safe_extract(self.path, Path(self._tmp)))  # entries checked before anything is written
             self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzip,
                                  modelIdentifier=md.coSimulation.modelIdentifier, instanceName=instance_name)
             self._callbacks = fmi2CallbackFunctions()
@@ -67,6 +76,9 @@ class FmuSlave(SlaveBase):
             self._callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
             self._callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
             self.fmu.instantiate(callbacks=self._callbacks, loggingOn=True)
+        except ArchiveError:
+            shutil.rmtree(self._tmp, ignore_errors=True)
+            raise
         except Exception as exc:
             shutil.rmtree(self._tmp, ignore_errors=True)
             log = "; ".join(f"[{st}] {m}" for st, _, m in self.messages[-5:])
@@ -122,6 +134,48 @@ class FmuSlave(SlaveBase):
             return out
         except Exception as exc:
             self._fail("fmi2Get", exc)
+
+    # The hot loop calls fmpy's checked fmi2GetReal/fmi2SetReal wrappers with value-reference and
+    # value arrays built once, and hands a source's value array straight to its destination: fmpy's
+    # getReal/setReal build both arrays and a list on every call, which `aresi bench` measured at
+    # about a third of the time spent in get/set.
+    def reader(self, names):
+        names = list(names)
+        vrs, types = self._refs(names)
+        if not all(t == "Real" for t in types):
+            return super().reader(names)
+        n = len(vrs)
+        vr = (fmi2ValueReference * n)(*vrs)
+        buf = (fmi2Real * n)()
+        fn, comp = self.fmu.fmi2GetReal, self.fmu.component
+
+        def read():
+            try:
+                fn(comp, vr, n, buf)
+            except Exception as exc:
+                self._fail("fmi2GetReal", exc)
+            return buf
+        return read
+
+    def writer(self, names):
+        names = list(names)
+        vrs, types = self._refs(names)
+        if not all(t == "Real" for t in types):
+            return super().writer(names)
+        n = len(vrs)
+        vr = (fmi2ValueReference * n)(*vrs)
+        buf = (fmi2Real * n)()
+        fn, comp, arr_type = self.fmu.fmi2SetReal, self.fmu.component, type(buf)
+
+        def write(values):
+            if type(values) is not arr_type:
+                buf[:] = [float(v) for v in values]
+                values = buf
+            try:
+                fn(comp, vr, n, values)
+            except Exception as exc:
+                self._fail("fmi2SetReal", exc)
+        return write
 
     def initialize(self, t0: float) -> None:
         self.time = t0
@@ -183,3 +237,33 @@ class FmuSlave(SlaveBase):
             self.close()
         except Exception:
             pass
+
+
+def describe(path) -> str:
+    """The interface table of an FMU, as text: what an engineer checks before wiring it."""
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"{path}: FMU file not found")
+    try:
+        md = read_model_description(str(path), validate=True)
+    except Exception as exc:
+        raise ValueError(f"{path}: invalid FMU ({' '.join(str(exc).split())})") from None
+    kinds = [k for k, x in (("co-simulation", md.coSimulation), ("model exchange", md.modelExchange)) if x]
+    lines = [f"{md.modelName}  (FMI {md.fmiVersion}, {', '.join(kinds) or 'no interface type'})",
+             f"  {md.description or ''}".rstrip(),
+             f"  guid {md.guid}, generated by {md.generationTool or '?'}"]
+    de = md.defaultExperiment
+    if de is not None:
+        lines.append(f"  default experiment: start {de.startTime or 0} s, stop {de.stopTime} s, step {de.stepSize} s")
+    rows = []
+    for v in md.modelVariables:
+        unit = v.unit or (v.declaredType.unit if v.declaredType else None) or ""
+        rows.append((v.name, v.causality, v.variability or "", v.type, unit, "" if v.start is None else str(v.start),
+                     (v.description or "")[:70]))
+    head = ("name", "causality", "variability", "type", "unit", "start", "description")
+    widths = [max(len(r[i]) for r in rows + [head]) for i in range(6)]
+    fmt = "  ".join(f"{{:{w}s}}" for w in widths) + "  {}"
+    lines += ["", fmt.format(*head), fmt.format(*("-" * w for w in widths), "-" * 11)]
+    order = {"parameter": 0, "input": 1, "output": 2}
+    lines += [fmt.format(*r) for r in sorted(rows, key=lambda r: order.get(r[1], 3))]
+    return "\n".join(lines)

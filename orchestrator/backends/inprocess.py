@@ -7,6 +7,9 @@ the FMU backend.
 
 from __future__ import annotations
 
+from components.common.units import si_signature
+
+from ..units import UnitDef
 from .base import SlaveBase
 
 
@@ -21,6 +24,9 @@ class InProcessSlave(SlaveBase):
         self.parameters = [v.name for v in itf.parameters]
         self.feedthrough_inputs = {d for v in itf.outputs for d in v.depends_on}
         self.units = {v.name: v.unit for v in itf.variables}
+        self.unit_defs = {u: UnitDef(u, *si_signature(u)) for u in set(self.units.values())}
+        self.variability = {v.name: v.variability for v in itf.variables}
+        self.causality = {v.name: v.causality for v in itf.variables}
         self.vr = {v.name: v.value_reference for v in self.slave.vars.values()}
         self.types = {v.name: v.type for v in itf.variables}
         self._cache: dict = {}

@@ -1,0 +1,33 @@
+"""Drive the component set from a script: run the exported Ares-I SSP, swap a degraded RCS into
+the rcs role, and fail the RCS mid-flight with an event. Needs `python build_fmus.py` first.
+
+Usage: python examples/ssp_swap_and_events.py
+"""
+
+import numpy as np
+
+from orchestrator.aresi import FMU_DIR, SCENARIOS, run
+from orchestrator.master import Event
+from orchestrator.system import System
+
+
+def main() -> None:
+    # 1. any SSP system: here the Ares-I one that build_fmus.py writes
+    with System.from_ssp(FMU_DIR / "AresI.ssp") as system:
+        res = system.simulate(stop_time=20.0, step=0.01, record={"vehicle": ["altitude", "mach"]})
+    print(f"SSP run: altitude {res['vehicle.altitude'][-1]:.0f} {res.units['vehicle.altitude']} at 20 s")
+
+    # 2. a role swapped for another FMU, checked against the role before step 0
+    deg = run("nominal", backend="fmu", stop_time=20.0, swaps={"rcs": FMU_DIR / "AresiRCSDegraded.fmu"})
+    print(f"degraded RCS: largest roll torque {np.abs(deg['rcs.T_rcs']).max():.0f} ft*lbf")
+
+    # 3. an event: the ideal RCS fails at 10 s, during the roll maneuver
+    sc = SCENARIOS["nominal"]
+    sc = type(sc)(**{**sc.__dict__, "events": [Event(10.0, "rcs", "T_max", 0.0)], "stop_time": 20.0})
+    fail = run(sc, backend="fmu")
+    print(f"RCS failed at 10 s: roll maneuver reached {np.degrees(fail['vehicle.p']).max():.2f} deg/s peak rate, "
+          f"events applied: {fail.events}")
+
+
+if __name__ == "__main__":
+    main()

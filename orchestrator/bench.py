@@ -1,0 +1,183 @@
+"""`aresi bench`: the performance figures of issue 9, measured in one run on this machine.
+
+  1. the nominal scenario through the five FMUs, 120 s at 0.01 s: wall time, real-time factor
+  2. the same through the in-process backend
+  3. the floor: five trivial FMUs with the roles' interfaces (the same signals), same master
+  4. the exported AresI.ssp stepped by libcosim (in its own process)
+  5. per step: time inside each FMU's doStep, inside get/set, and in the master itself
+  6. peak memory (max RSS) of a nominal run through the FMUs, in a fresh process
+Medians over --repeats. Writes JSON (--out) and prints a table.
+"""
+
+from __future__ import annotations
+
+import json
+import resource
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+
+def _timed(fn, acc: list):
+    def wrapper(*a, **k):
+        t0 = time.perf_counter()
+        try:
+            return fn(*a, **k)
+        finally:
+            acc[0] += time.perf_counter() - t0
+    return wrapper
+
+
+def _run_fmu(fmu_dir, stop, swaps=None, breakdown=False):
+    """One nominal run through fmpy; with breakdown, the time spent inside the FMI calls."""
+    from . import aresi
+    from .backends import fmu as fmu_backend
+
+    acc: dict = {}
+    if breakdown:
+        orig_init = fmu_backend.FmuSlave.__init__
+
+        def init(self, *a, **k):
+            orig_init(self, *a, **k)
+            step, io = [0.0], [0.0]
+            acc[self.name] = (step, io)
+            # the C entry points, which both fmpy's methods and our prepared readers call
+            self.fmu.fmi2DoStep = _timed(self.fmu.fmi2DoStep, step)
+            for m in ("fmi2GetReal", "fmi2SetReal", "fmi2GetInteger", "fmi2SetInteger"):
+                setattr(self.fmu, m, _timed(getattr(self.fmu, m), io))
+        fmu_backend.FmuSlave.__init__ = init
+    try:
+        t0 = time.perf_counter()
+        res = aresi.run("nominal", stop_time=stop, backend="fmu", fmu_dir=fmu_dir, swaps=swaps)
+        wall = time.perf_counter() - t0
+    finally:
+        if breakdown:
+            fmu_backend.FmuSlave.__init__ = orig_init
+    return wall, res.wall_time_s, acc
+
+
+def _child_peak_rss(fmu_dir, stop) -> float:
+    code = (f"import resource; from orchestrator.aresi import run; "
+            f"run('nominal', stop_time={stop}, backend='fmu', fmu_dir={str(fmu_dir)!r}); "
+            f"print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    if out.returncode != 0 or not out.stdout.strip():
+        raise RuntimeError(f"bench: the memory run failed (exit {out.returncode}): {out.stderr.strip()[-800:]}")
+    return int(out.stdout.strip().splitlines()[-1]) / 1024.0  # ru_maxrss is in KiB on Linux
+
+
+def build_floor(out: Path) -> dict:
+    from fmus.floor import FLOOR
+
+    from .fmu_build import FmuSpec, build
+    return {role: Path(build(FmuSpec(f"fmus.floor:{cls.__name__}"), out)["path"]) for role, cls in FLOOR.items()}
+
+
+def bench(fmu_dir: Path, repeats: int = 3, stop: float = 120.0, progress=print) -> dict:
+    from . import aresi
+    from .aresi import export_ssp
+
+    fmu_dir = Path(fmu_dir)
+    steps = int(round(stop / 0.01))
+    out: dict = {"stop_time_s": stop, "step_s": 0.01, "steps": steps, "repeats": repeats,
+                 "python": sys.version.split()[0]}
+    with tempfile.TemporaryDirectory(prefix="aresi-bench-") as tmp:
+        floor = build_floor(Path(tmp))
+        ssp = fmu_dir / "AresI.ssp"
+        if not ssp.is_file():
+            export_ssp(ssp, fmu_dir=fmu_dir)
+        fmu_w, inproc_w, floor_w, cosim_w, floor_master, fmu_master = [], [], [], [], [], []
+        breakdown = None
+        for k in range(repeats):
+            progress(f"repeat {k + 1}/{repeats}: FMUs ...")
+            w, _, _ = _run_fmu(fmu_dir, stop)
+            fmu_w.append(w)
+            progress(f"repeat {k + 1}/{repeats}: in-process ...")
+            t0 = time.perf_counter()
+            aresi.run("nominal", stop_time=stop, backend="inprocess")
+            inproc_w.append(time.perf_counter() - t0)
+            progress(f"repeat {k + 1}/{repeats}: floor ...")
+            w, _, acc = _run_fmu(fmu_dir, stop, swaps=floor, breakdown=True)
+            floor_w.append(w)
+            floor_master.append(w - sum(s[0] + io[0] for s, io in acc.values()))
+            progress(f"repeat {k + 1}/{repeats}: libcosim ...")
+            r = subprocess.run([sys.executable, "-m", "orchestrator.libcosim_run", str(ssp), "--stop-time", str(stop),
+                                "--get", "vehicle.altitude"], capture_output=True, text=True)
+            if r.returncode == 0:
+                cosim_w.append(json.loads(r.stdout.strip().splitlines()[-1])["wall_time_s"])
+            else:
+                out["libcosim_error"] = r.stderr.strip().splitlines()[-1] if r.stderr.strip() else "failed"
+            progress(f"repeat {k + 1}/{repeats}: FMUs with the per-call breakdown ...")
+            w, _, acc = _run_fmu(fmu_dir, stop, breakdown=True)
+            fmu_master.append(w - sum(s[0] + io[0] for s, io in acc.values()))
+            if breakdown is None or w < breakdown[0]:
+                breakdown = (w, acc)
+        progress("peak memory of a run in a fresh process ...")
+        rss = _child_peak_rss(fmu_dir, stop)
+    med = statistics.median
+    us = 1e6 / steps
+    out.update({
+        "fmu_wall_s": med(fmu_w), "fmu_real_time_factor": stop / med(fmu_w),
+        "inprocess_wall_s": med(inproc_w), "floor_wall_s": med(floor_w),
+        "libcosim_wall_s": med(cosim_w) if cosim_w else None,
+        "ratio_fmu_to_inprocess": med(fmu_w) / med(inproc_w),
+        "ratio_libcosim_to_fmu": (med(cosim_w) / med(fmu_w)) if cosim_w else None,
+        "master_us_per_step_aresi": med(fmu_master) * us, "master_us_per_step_floor": med(floor_master) * us,
+        "ratio_master_aresi_to_floor": med(fmu_master) / med(floor_master),
+        "per_step_us": {n: {"do_step": s[0] * us, "get_set": io[0] * us} for n, (s, io) in breakdown[1].items()},
+        "breakdown_run_wall_s": breakdown[0],
+        "peak_rss_mb": rss,
+        "samples": {"fmu_wall_s": fmu_w, "inprocess_wall_s": inproc_w, "floor_wall_s": floor_w,
+                    "libcosim_wall_s": cosim_w},
+    })
+    return out
+
+
+TARGETS = [  # (key, comparison, bound, what the issue asks)
+    ("fmu_wall_s", "<=", 3.0, "(1) nominal through the FMUs at most 3 s"),
+    ("ratio_fmu_to_inprocess", "<=", 1.6, "(1)/(2) at most 1.6"),
+    ("ratio_libcosim_to_fmu", ">=", 1.5, "(1) at least 1.5 times faster than libcosim (4)"),
+    ("ratio_master_aresi_to_floor", "<=", 1.25, "master time per step within 1.25 x the floor's"),
+    ("peak_rss_mb", "<", 400.0, "peak memory under 400 MB"),
+]
+
+
+def table(r: dict) -> str:
+    lines = [f"{'measure':44s} {'value':>12s}",
+             f"{'(1) nominal, 5 FMUs (s wall)':44s} {r['fmu_wall_s']:12.2f}",
+             f"{'    real-time factor':44s} {r['fmu_real_time_factor']:12.1f}",
+             f"{'(2) in-process (s)':44s} {r['inprocess_wall_s']:12.2f}",
+             f"{'(3) floor: 5 trivial FMUs (s)':44s} {r['floor_wall_s']:12.2f}",
+             f"{'(4) libcosim on AresI.ssp (s)':44s} " + (f"{r['libcosim_wall_s']:12.2f}" if r["libcosim_wall_s"]
+                                                         else f"{'n/a':>12s}"),
+             f"{'(5) master, us/step: Ares-I / floor':44s} {r['master_us_per_step_aresi']:7.0f} / "
+             f"{r['master_us_per_step_floor']:.0f}"]
+    for n, d in r["per_step_us"].items():
+        lines.append(f"{'    ' + n + ': do_step / get+set (us/step)':44s} {d['do_step']:7.0f} / {d['get_set']:.0f}")
+    lines.append(f"{'(6) peak memory of a run (MB)':44s} {r['peak_rss_mb']:12.0f}")
+    lines.append("")
+    for key, op, bound, text in TARGETS:
+        v = r.get(key)
+        ok = v is not None and (v <= bound if op == "<=" else v >= bound if op == ">=" else v < bound)
+        lines.append(f"{'met ' if ok else 'NOT '} {text}: {v if v is None else round(v, 3)}")
+    return "\n".join(lines)
+
+
+def main(args) -> int:
+    from .aresi import FMU_DIR
+    fmu_dir = Path(args.fmu_dir) if args.fmu_dir else FMU_DIR
+    if not (fmu_dir / "AresiVehicle.fmu").is_file():
+        raise FileNotFoundError(f"{fmu_dir}: FMUs not built; run `python build_fmus.py` first")
+    quiet = args.quiet
+    r = bench(fmu_dir, repeats=args.repeats, stop=args.stop_time,
+              progress=(lambda m: None) if quiet else (lambda m: print(m, file=sys.stderr, flush=True)))
+    r["peak_rss_self_mb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+    print(table(r))
+    if args.out:
+        Path(args.out).parent.mkdir(parents=True, exist_ok=True)
+        Path(args.out).write_text(json.dumps(r, indent=2) + "\n")
+        print(f"wrote {args.out}", file=sys.stderr)
+    return 0

@@ -1,0 +1,229 @@
+"""A campaign: every run a full co-simulation through the FMUs in a Dask worker process.
+
+The client persists each finished run as DIR/runs/run_NNNNNN.json (written to a temporary name and
+renamed, so a file is whole or absent), records a failed run with its error and parameters, and at
+the end writes DIR/runs.csv (one row per run), DIR/statistics.json and the plots. Started again on
+the same DIR with the same spec and seed, it skips the runs already on disk. The FMUs travel to the
+workers as bytes (scattered once), so workers need the package installed, not this file system.
+"""
+
+from __future__ import annotations
+
+import csv
+import hashlib
+import json
+import math
+import os
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+from .spec import Spec, load_spec
+
+
+class CampaignError(ValueError):
+    pass
+
+
+def _atomic_json(path: Path, obj) -> None:
+    tmp = path.with_name(path.name + ".part")
+    tmp.write_text(json.dumps(obj, indent=1, allow_nan=False) + "\n")
+    os.replace(tmp, path)
+
+
+def fmu_blobs(spec: Spec, fmu_dir: Path) -> dict:
+    """{file name: bytes} of the FMUs the spec's scenario uses."""
+    from ..aresi import ROLES, WRAPPERS, get_scenario
+    sc = get_scenario(spec.scenario)
+    names = {sc.components.get(r, WRAPPERS[r][1]) for r in ROLES}
+    out = {}
+    for n in sorted(names):
+        p = Path(n) if n.endswith(".fmu") else Path(fmu_dir) / f"{n}.fmu"
+        if not p.is_file():
+            raise FileNotFoundError(f"{p}: FMU not built; run `python build_fmus.py` first")
+        out[p.name] = p.read_bytes()
+    return out
+
+
+_CACHE: dict = {}
+
+
+def _worker_fmu_dir(blobs: dict) -> Path:
+    """The FMUs written once per worker process, into a folder named by their content."""
+    key = hashlib.sha256(b"".join(hashlib.sha256(b).digest() for _, b in sorted(blobs.items()))).hexdigest()[:16]
+    d = _CACHE.get(key)
+    if d is None:
+        d = Path(tempfile.gettempdir()) / f"aresi-mc-fmus-{key}-{os.getpid()}"
+        d.mkdir(exist_ok=True)
+        for name, data in blobs.items():
+            (d / name).write_bytes(data)
+        _CACHE[key] = d
+    return d
+
+
+def run_one(spec: Spec, seed: int, index: int, blobs: dict, timeseries_dir: str | None = None) -> dict:
+    """Run `index` of the campaign; never raises for a failed simulation: it returns the record."""
+    from ..aresi import run
+    from ..results import summary_of
+    params = spec.draw(seed, index)
+    rec = {"index": index, "seed": seed, "parameters": params, "status": "ok", "error": None, "summary": None}
+    t0 = time.perf_counter()
+    try:
+        fmu_dir = _worker_fmu_dir(blobs)
+        swaps = {}
+        res = run(spec.scenario, overrides=params, stop_time=spec.stop_time, backend="fmu", fmu_dir=fmu_dir,
+                  swaps=swaps)
+        s = summary_of(res)
+        s.pop("units", None)
+        rec["summary"] = s
+        if timeseries_dir:
+            import numpy as np
+            keys = list(res.columns)
+            data = np.column_stack([res.time] + [res.columns[k] for k in keys])
+            p = Path(timeseries_dir) / f"run_{index:06d}.csv"
+            np.savetxt(str(p) + ".part", data, delimiter=",", header=",".join(["time"] + keys), comments="",
+                       fmt="%.10g")
+            os.replace(str(p) + ".part", p)
+    except BaseException as exc:  # noqa: BLE001 -- a failed run is a result, recorded with its message
+        if isinstance(exc, KeyboardInterrupt):
+            raise
+        rec["status"] = "failed"
+        rec["error"] = f"{type(exc).__name__}: {' '.join(str(exc).split())}"
+        partial = getattr(exc, "partial_results", None)
+        if partial is not None and len(partial.time):
+            rec["failed_at_s"] = float(partial.time[-1])
+    rec["wall_time_s"] = time.perf_counter() - t0
+    return rec
+
+
+def _load_done(runs_dir: Path) -> dict:
+    done = {}
+    for p in runs_dir.glob("run_*.json"):
+        try:
+            r = json.loads(p.read_text())
+            done[int(r["index"])] = r
+        except (ValueError, KeyError, OSError):
+            p.unlink(missing_ok=True)  # a damaged record is run again, never half-read
+    return done
+
+
+def prepare_dir(out: Path, spec: Spec, seed: int) -> Path:
+    out.mkdir(parents=True, exist_ok=True)
+    meta = {"spec_file": str(spec.file), "spec_digest": spec.digest, "seed": seed, "spec": spec.text}
+    mpath = out / "campaign.json"
+    if mpath.exists():
+        old = json.loads(mpath.read_text())
+        if old.get("spec_digest") != spec.digest or old.get("seed") != seed:
+            raise CampaignError(f"{out}: holds a campaign with another spec or seed (seed {old.get('seed')}); "
+                                "use another --out, or the same spec and --seed to resume")
+    else:
+        _atomic_json(mpath, meta)
+    (out / "runs").mkdir(exist_ok=True)
+    if spec.timeseries:
+        (out / "timeseries").mkdir(exist_ok=True)
+    return out / "runs"
+
+
+def run_campaign(spec_path, runs: int, out, seed: int = 0, workers: int | None = None, scheduler: str | None = None,
+                 fmu_dir=None, progress=None, client=None) -> dict:
+    """Run (or resume) a campaign; returns the statistics. progress(done, failed, total, rate)."""
+    from dask.distributed import Client, LocalCluster, as_completed
+
+    from ..aresi import FMU_DIR
+    from .stats import statistics, write_outputs
+
+    if runs < 1:
+        raise CampaignError(f"--runs {runs}: at least one run")
+    spec = load_spec(spec_path)
+    out = Path(out)
+    runs_dir = prepare_dir(out, spec, seed)
+    done = _load_done(runs_dir)
+    todo = [i for i in range(runs) if i not in done]
+    blobs = fmu_blobs(spec, Path(fmu_dir or FMU_DIR))
+    own = client is None
+    cluster = None
+    if own:
+        if scheduler:
+            client = Client(scheduler)
+        else:
+            n = workers or os.cpu_count() or 1
+            cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0")
+            client = Client(cluster)
+    t0 = time.perf_counter()
+    failed = sum(1 for r in done.values() if r["status"] != "ok")
+    try:
+        if todo:
+            blob_f = client.scatter(blobs, broadcast=True, hash=False)  # a key of its own per campaign
+            ts = str(out / "timeseries") if spec.timeseries else None
+            futs = client.map(run_one, [spec] * len(todo), [seed] * len(todo), todo, [blob_f] * len(todo),
+                              [ts] * len(todo), pure=False)
+            for k, fut in enumerate(as_completed(futs), 1):
+                rec = fut.result()
+                _atomic_json(runs_dir / f"run_{rec['index']:06d}.json", rec)
+                done[rec["index"]] = rec
+                failed += rec["status"] != "ok"
+                if progress is not None:
+                    progress(len(done), failed, runs, k / (time.perf_counter() - t0))
+    finally:
+        if own:
+            client.close()
+            if cluster is not None:
+                cluster.close()
+    records = [done[i] for i in sorted(done) if i < runs]
+    stats = statistics(records, spec)
+    stats["wall_time_s"] = time.perf_counter() - t0
+    stats["ran_now"] = len(todo)
+    write_outputs(out, records, stats, spec)
+    return stats
+
+
+def rerun(out, index: int, fmu_dir=None) -> tuple[dict, dict | None]:
+    """Run `index` of the campaign in DIR again, alone, here; (new record, stored record or None)."""
+    from ..aresi import FMU_DIR
+    out = Path(out)
+    mpath = out / "campaign.json"
+    if not mpath.is_file():
+        raise CampaignError(f"{out}: no campaign.json; not a campaign folder")
+    meta = json.loads(mpath.read_text())
+    with tempfile.NamedTemporaryFile("w", suffix=".toml", delete=False) as f:
+        f.write(meta["spec"])
+    try:
+        spec = load_spec(f.name)
+    finally:
+        os.unlink(f.name)
+    spec.file = Path(meta["spec_file"])
+    rec = run_one(spec, int(meta["seed"]), index, fmu_blobs(spec, Path(fmu_dir or FMU_DIR)))
+    stored = out / "runs" / f"run_{index:06d}.json"
+    return rec, (json.loads(stored.read_text()) if stored.is_file() else None)
+
+
+def same_result(a: dict, b: dict) -> bool:
+    """Records equal in what the simulation decides (not in wall time)."""
+    def strip(r):
+        r = json.loads(json.dumps(r))
+        r.pop("wall_time_s", None)
+        if r.get("summary"):
+            r["summary"].pop("wall_time_s", None)
+        return r
+    return strip(a) == strip(b)
+
+
+def runs_csv(records: list, path: Path) -> None:
+    params = sorted({f"{i}.{v}" for r in records for i, vs in r["parameters"].items() for v in vs})
+    outs = sorted({k for r in records if r["summary"] for k, v in r["summary"].items()
+                   if not isinstance(v, (dict, list, str))})
+    tmp = path.with_name(path.name + ".part")
+    with open(tmp, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["index", "status", "error", *params, *outs])
+        for r in records:
+            flat = {f"{i}.{v}": x for i, vs in r["parameters"].items() for v, x in vs.items()}
+            s = r["summary"] or {}
+            w.writerow([r["index"], r["status"], r["error"] or "", *[repr(flat.get(p, math.nan)) for p in params],
+                        *["" if s.get(o) is None else s.get(o) for o in outs]])
+    os.replace(tmp, path)
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit("use `aresi montecarlo`")

@@ -1,0 +1,55 @@
+"""The campaign scaling benchmark of issue 8: throughput with 1 and 2 local workers, same runs.
+
+  aresi montecarlo scaling [--runs N] [--stop-time T] [--out FILE]
+
+Each configuration runs the same N runs of the shipped Table 3.4 spec into a fresh folder; the
+throughput is N over the campaign's wall time (cluster start-up excluded: it is started before
+the clock), and the parallel efficiency at 2 workers is throughput(2) / (2 * throughput(1)).
+"""
+
+from __future__ import annotations
+
+import json
+import tempfile
+import time
+from pathlib import Path
+
+SPEC = Path(__file__).resolve().parent / "specs" / "table34.toml"
+
+
+def scaling(runs: int = 8, stop: float | None = None, fmu_dir=None, progress=print) -> dict:
+    from dask.distributed import Client, LocalCluster
+
+    from .campaign import run_campaign
+    text = SPEC.read_text()
+    if stop is not None:
+        text = text.replace('scenario = "nominal"', f'scenario = "nominal"\nstop_time = {float(stop)!r}', 1)
+    out: dict = {"runs": runs, "stop_time_s": stop or 120.0, "spec": str(SPEC)}
+    with tempfile.TemporaryDirectory(prefix="aresi-mc-scaling-") as tmp:
+        spec = Path(tmp) / "spec.toml"
+        spec.write_text(text)
+        for k in (1, 2):
+            progress(f"{k} worker(s): {runs} runs ...")
+            with LocalCluster(n_workers=k, threads_per_worker=1, processes=True, dashboard_address=":0") as cl, \
+                    Client(cl) as client:
+                client.wait_for_workers(k)
+                t0 = time.perf_counter()
+                stats = run_campaign(spec, runs, Path(tmp) / f"w{k}", seed=7, fmu_dir=fmu_dir, client=client)
+                wall = time.perf_counter() - t0
+            out[f"workers_{k}"] = {"wall_s": wall, "runs_per_min": 60.0 * runs / wall, "failed": stats["failed"]}
+    t1, t2 = out["workers_1"]["wall_s"], out["workers_2"]["wall_s"]
+    out["speedup_2"] = t1 / t2
+    out["parallel_efficiency_2"] = t1 / (2.0 * t2)
+    return out
+
+
+def main(args) -> int:
+    r = scaling(args.runs or 8, args.stop_time, fmu_dir=args.fmu_dir,
+                progress=(lambda m: None) if args.quiet else print)
+    print(f"1 worker : {r['workers_1']['runs_per_min']:.2f} runs/min ({r['workers_1']['wall_s']:.1f} s)")
+    print(f"2 workers: {r['workers_2']['runs_per_min']:.2f} runs/min ({r['workers_2']['wall_s']:.1f} s)")
+    print(f"speed-up {r['speedup_2']:.2f}, parallel efficiency {100 * r['parallel_efficiency_2']:.0f} % "
+          f"(target >= 80 %)")
+    if args.out:
+        Path(args.out).write_text(json.dumps(r, indent=2) + "\n")
+    return 0

@@ -1,0 +1,158 @@
+"""The dispersion specification (TOML) and the draw of run i's parameters from (seed, i) alone.
+
+    scenario = "nominal"           # a shipped scenario or a .toml path
+    stop_time = 120.0              # s, optional
+    keep = ["max_q_alpha_psf_deg"] # summary outputs to keep (default: all numeric ones)
+    timeseries = false             # also persist each run's results.csv
+
+    [[dispersion]]
+    set = "vehicle.inertia_scale"  # ROLE.PARAMETER
+    dist = "uniform"               # uniform: low, high | normal: mean, std, optional low/high (truncated)
+    low = 0.95
+    high = 1.05
+    offset = false                 # true: the draw is added to the parameter's nominal value
+"""
+
+from __future__ import annotations
+
+import hashlib
+import math
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+
+class SpecError(ValueError):
+    """A malformed dispersion spec; the message names the file and the entry."""
+
+
+@dataclass(frozen=True)
+class Dispersion:
+    instance: str
+    variable: str
+    dist: str
+    a: float  # uniform: low; normal: mean
+    b: float  # uniform: high; normal: std
+    low: float = -math.inf  # truncation of a normal
+    high: float = math.inf
+    offset: bool = False
+
+    @property
+    def target(self) -> str:
+        return f"{self.instance}.{self.variable}"
+
+
+@dataclass
+class Spec:
+    scenario: str
+    dispersions: list
+    stop_time: float | None = None
+    keep: list | None = None
+    timeseries: bool = False
+    text: str = ""
+    file: Path | None = None
+    nominal: dict = field(default_factory=dict)  # target -> nominal value, for offsets
+
+    @property
+    def digest(self) -> str:
+        return hashlib.sha256(self.text.encode()).hexdigest()[:16]
+
+    def draw(self, seed: int, index: int) -> dict:
+        """{instance: {variable: value}} of run `index`: a function of (seed, index) only."""
+        rng = np.random.default_rng(np.random.SeedSequence([int(seed), int(index)]))
+        out: dict = {}
+        for d in self.dispersions:
+            if d.dist == "uniform":
+                x = float(rng.uniform(d.a, d.b))
+            else:  # truncated normal by inverse CDF: one draw per dispersion, so the stream is fixed
+                from scipy.stats import norm
+                lo = norm.cdf((d.low - d.a) / d.b) if math.isfinite(d.low) else 0.0
+                hi = norm.cdf((d.high - d.a) / d.b) if math.isfinite(d.high) else 1.0
+                x = float(d.a + d.b * norm.ppf(lo + (hi - lo) * rng.uniform()))
+            if d.offset:
+                x += self.nominal[d.target]
+            out.setdefault(d.instance, {})[d.variable] = x
+        return out
+
+
+def _num(x, where):
+    if isinstance(x, bool) or not isinstance(x, (int, float)) or not math.isfinite(x):
+        raise SpecError(f"{where}: {x!r} is not a finite number")
+    return float(x)
+
+
+def load_spec(path) -> Spec:
+    from ..aresi import MODEL_CLASSES, ROLES, get_scenario
+
+    path = Path(path)
+    try:
+        text = path.read_text()
+        d = tomllib.loads(text)
+    except FileNotFoundError:
+        raise SpecError(f"{path}: dispersion spec not found") from None
+    except OSError as exc:
+        raise SpecError(f"{path}: cannot read ({exc.strerror})") from None
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+        raise SpecError(f"{path}: malformed TOML ({exc})") from None
+    known = {"scenario", "stop_time", "keep", "timeseries", "dispersion"}
+    if set(d) - known:
+        raise SpecError(f"{path}: unknown key(s) {sorted(set(d) - known)}; known: {sorted(known)}")
+    try:
+        sc = get_scenario(d.get("scenario", "nominal"))
+    except ValueError as exc:
+        raise SpecError(f"{path}: scenario: {exc}") from None
+    spec = Spec(sc.name if sc.file is None or sc.file.parent.name == "scenarios" else str(sc.file), [],
+                text=text, file=path)
+    if "stop_time" in d:
+        spec.stop_time = _num(d["stop_time"], f"{path}: stop_time")
+        if spec.stop_time <= 0:
+            raise SpecError(f"{path}: stop_time must be positive")
+    if "keep" in d:
+        if not isinstance(d["keep"], list) or not all(isinstance(k, str) for k in d["keep"]):
+            raise SpecError(f"{path}: keep must be a list of summary output names")
+        spec.keep = d["keep"]
+    spec.timeseries = bool(d.get("timeseries", False))
+    seen = set()
+    for k, e in enumerate(d.get("dispersion", [])):
+        w = f"{path}: dispersion[{k}]"
+        if not isinstance(e, dict) or "set" not in e or "dist" not in e:
+            raise SpecError(f"{w}: needs set = \"ROLE.PARAMETER\" and dist = \"uniform\" or \"normal\"")
+        inst, _, var = str(e["set"]).partition(".")
+        if inst not in ROLES or not var:
+            raise SpecError(f"{w}: set {e['set']!r}: expected ROLE.PARAMETER with a role of {list(ROLES)}")
+        itf = MODEL_CLASSES[inst].interface.by_name
+        if var not in itf or itf[var].causality not in ("parameter", "input"):
+            if not (inst == "rcs" and sc.components.get("rcs")):  # a swapped RCS has its own parameters
+                raise SpecError(f"{w}: {inst} has no parameter {var!r}")
+        if e["set"] in seen:
+            raise SpecError(f"{w}: {e['set']} is dispersed twice")
+        seen.add(e["set"])
+        extra = set(e) - {"set", "dist", "low", "high", "mean", "std", "offset", "note"}
+        if extra:
+            raise SpecError(f"{w}: unknown key(s) {sorted(extra)}")
+        offset = bool(e.get("offset", False))
+        if e["dist"] == "uniform":
+            lo, hi = _num(e.get("low"), f"{w}.low"), _num(e.get("high"), f"{w}.high")
+            if not lo < hi:
+                raise SpecError(f"{w}: low must be below high")
+            disp = Dispersion(inst, var, "uniform", lo, hi, offset=offset)
+        elif e["dist"] == "normal":
+            mu, sd = _num(e.get("mean", 0.0), f"{w}.mean"), _num(e.get("std"), f"{w}.std")
+            if sd <= 0:
+                raise SpecError(f"{w}: std must be positive")
+            lo = _num(e["low"], f"{w}.low") if "low" in e else -math.inf
+            hi = _num(e["high"], f"{w}.high") if "high" in e else math.inf
+            if not lo < hi or not (lo <= mu <= hi):
+                raise SpecError(f"{w}: need low < mean < high")
+            disp = Dispersion(inst, var, "normal", mu, sd, lo, hi, offset)
+        else:
+            raise SpecError(f"{w}: dist {e['dist']!r}: use 'uniform' or 'normal'")
+        spec.dispersions.append(disp)
+        if offset:
+            base = sc.parameters.get(inst, {}).get(var, itf[var].start if var in itf else 0.0)
+            spec.nominal[disp.target] = float(base)
+    if not spec.dispersions:
+        raise SpecError(f"{path}: no [[dispersion]] entries")
+    return spec

@@ -1,0 +1,124 @@
+"""Campaign statistics and plots, computed from the persisted per-run records only."""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from pathlib import Path
+
+import numpy as np
+
+PERCENTILES = (1, 5, 50, 95, 99)
+HISTOGRAMS = [("max_q_alpha_psf_deg", "max Q-alpha (psf*deg)"), ("max_abs_gimbal_deg", "max |gimbal| (deg)"),
+              ("mach_final", "final Mach (-)"), ("altitude_final_ft", "final altitude (ft)")]
+UNITS = {"max_qbar_psf": "psf", "t_max_qbar_s": "s", "max_q_alpha_psf_deg": "psf*deg", "mach_final": "1",
+         "altitude_final_ft": "ft", "launch_azimuth_deg": "deg", "roll_maneuver_deg": "deg",
+         "max_abs_gimbal_deg": "deg", "max_abs_alpha_deg": "deg", "max_abs_beta_deg": "deg",
+         "t_loss_of_control_s": "s", "max_bending_rotation_deg": "deg", "stop_time_s": "s"}
+
+
+def wilson(k: int, n: int, z: float = 1.959963984540054) -> tuple[float, float]:
+    """95 % Wilson score interval of a proportion k/n (sound at k = 0 and small n)."""
+    if n == 0:
+        return (math.nan, math.nan)
+    p = k / n
+    den = 1 + z * z / n
+    c = (p + z * z / (2 * n)) / den
+    h = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / den
+    return (max(0.0, c - h), min(1.0, c + h))
+
+
+def outputs_of(records, spec) -> list[str]:
+    ok = [r for r in records if r["status"] == "ok"]
+    names = spec.keep or sorted({k for r in ok for k, v in r["summary"].items()
+                                 if isinstance(v, (int, float)) and not isinstance(v, bool)
+                                 and k not in ("wall_time_s", "step_size_s")})
+    return names
+
+
+def statistics(records: list, spec) -> dict:
+    ok = [r for r in records if r["status"] == "ok"]
+    n = len(records)
+    loc = sum(1 for r in ok if r["summary"]["loss_of_control"])
+    lo, hi = wilson(loc, len(ok))
+    out = {"runs": n, "ok": len(ok), "failed": n - len(ok),
+           "failed_runs": [{"index": r["index"], "error": r["error"]} for r in records if r["status"] != "ok"],
+           "loss_of_control": {"count": loc, "rate": loc / len(ok) if ok else math.nan, "ci95": [lo, hi]},
+           "outputs": {}}
+    for name in outputs_of(records, spec):
+        vals = np.array([r["summary"][name] for r in ok if r["summary"].get(name) is not None], dtype=float)
+        if vals.size == 0:
+            continue
+        out["outputs"][name] = {"unit": UNITS.get(name, ""), "n": int(vals.size), "mean": float(vals.mean()),
+                                "std": float(vals.std(ddof=1)) if vals.size > 1 else 0.0,
+                                "min": float(vals.min()), "max": float(vals.max()),
+                                **{f"p{q}": float(np.percentile(vals, q)) for q in PERCENTILES}}
+    return out
+
+
+def _clean(x):
+    if isinstance(x, float) and not math.isfinite(x):
+        return None
+    if isinstance(x, dict):
+        return {k: _clean(v) for k, v in x.items()}
+    if isinstance(x, list):
+        return [_clean(v) for v in x]
+    return x
+
+
+def write_outputs(out: Path, records: list, stats: dict, spec) -> None:
+    from .campaign import runs_csv
+    runs_csv(records, out / "runs.csv")
+    tmp = out / "statistics.json.part"
+    tmp.write_text(json.dumps(_clean(stats), indent=2) + "\n")
+    os.replace(tmp, out / "statistics.json")
+    plot(out, records, spec)
+
+
+def plot(out: Path, records: list, spec) -> list[Path]:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    ok = [r for r in records if r["status"] == "ok"]
+    if not ok:
+        return []
+    paths = []
+    fig, axes = plt.subplots(2, 2, figsize=(10, 7))
+    for ax, (key, label) in zip(axes.flat, HISTOGRAMS):
+        v = [r["summary"][key] for r in ok if r["summary"].get(key) is not None]
+        ax.hist(v, bins=max(5, min(40, len(v) // 3)), color="tab:blue", alpha=0.8)
+        ax.set_xlabel(label)
+        ax.set_ylabel("runs (-)")
+        ax.grid(True, alpha=0.3)
+    fig.suptitle(f"{len(ok)} runs of {spec.scenario}, {len(records) - len(ok)} failed")
+    fig.tight_layout()
+    fig.savefig(out / "histograms.png", dpi=100)
+    plt.close(fig)
+    paths.append(out / "histograms.png")
+    disp = spec.dispersions
+    fig, axes = plt.subplots(len(HISTOGRAMS), len(disp), figsize=(2.6 * len(disp) + 1, 2.3 * len(HISTOGRAMS)),
+                             squeeze=False)
+    for j, d in enumerate(disp):
+        x = [r["parameters"][d.instance][d.variable] for r in ok]
+        for i, (key, label) in enumerate(HISTOGRAMS):
+            y = [r["summary"].get(key) for r in ok]
+            ax = axes[i, j]
+            ax.scatter(x, [np.nan if v is None else v for v in y], s=6)
+            if i == len(HISTOGRAMS) - 1:
+                ax.set_xlabel(f"{d.target} ({_unit(d)})", fontsize=7)
+            if j == 0:
+                ax.set_ylabel(label, fontsize=7)
+            ax.tick_params(labelsize=6)
+    fig.tight_layout()
+    fig.savefig(out / "scatter.png", dpi=90)
+    plt.close(fig)
+    paths.append(out / "scatter.png")
+    return paths
+
+
+def _unit(d) -> str:
+    from ..aresi import MODEL_CLASSES
+    v = MODEL_CLASSES[d.instance].interface.by_name.get(d.variable)
+    return v.unit if v else "?"

@@ -1,0 +1,175 @@
+"""A co-simulation system: slaves, their wiring, and a run that records chosen signals.
+
+This is the general Python API: `System.from_ssp("any.ssp")` runs any FMI 2.0
+co-simulation FMUs described by an SSP file; the Ares-I scenarios (aresi.py) build a
+System from their roles.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .master import Event, Master
+from .wiring import Wiring, WiringError
+
+
+@dataclass
+class Results:
+    scenario: str
+    time: np.ndarray
+    columns: dict  # "instance.variable" -> array
+    wall_time_s: float
+    step: float
+    backend: str = "inprocess"
+    units: dict = field(default_factory=dict)  # column -> unit name ("" when the FMU declares none)
+    events: list = field(default_factory=list)  # [{"time_s", "target", "value"}] as applied
+    checksums: dict = field(default_factory=dict)  # instance -> sha256 of its FMU file
+
+    def __getitem__(self, key: str) -> np.ndarray:
+        return self.columns[key]
+
+    def at(self, key: str, t: float) -> float:
+        """The signal interpolated at t; NaN outside the run (never a clamped end value)."""
+        if len(self.time) == 0 or not (self.time[0] - 1e-9 <= t <= self.time[-1] + 1e-9):
+            return float("nan")
+        return float(np.interp(t, self.time, self.columns[key]))
+
+
+def sha256_of(path) -> str:
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        for chunk in iter(lambda: f.read(1 << 20), b""):
+            h.update(chunk)
+    return h.hexdigest()
+
+
+class System:
+    def __init__(self, slaves: dict, wiring: Wiring, name: str = "system", rates: dict | None = None,
+                 start_time: float = 0.0, stop_time: float | None = None, step: float | None = None,
+                 on_close=None):
+        self.slaves = slaves
+        self.wiring = wiring
+        self.name = name
+        self.rates = rates or {}
+        self.start_time, self.stop_time, self.step = start_time, stop_time, step
+        self._on_close = on_close
+
+    @classmethod
+    def from_ssp(cls, path) -> "System":
+        """Load an SSP system through fmpy. Inputs left unconnected must be given a value by a
+        parameter binding (they are then held at it); otherwise the set-up is refused."""
+        from .backends.fmu import FmuSlave
+        from .ssp import read_ssp
+
+        ssp = read_ssp(path)
+        slaves: dict = {}
+        try:
+            for name, comp in ssp.components.items():
+                slaves[name] = FmuSlave(comp.path, name)
+            connected = {(c.dst, c.dst_var) for c in ssp.connections}
+            held = {}
+            for name, comp in ssp.components.items():
+                s = slaves[name]
+                for var, value in comp.parameters.items():
+                    if var not in s.vr:
+                        raise WiringError(f"{ssp.file}: component {name!r} has no variable {var!r} "
+                                          "(from its parameter binding)")
+                    if var in s.inputs and (name, var) not in connected:
+                        held[(name, var)] = value
+            for name, comp in ssp.components.items():
+                vals = {k: v for k, v in comp.parameters.items() if (name, k) not in held}
+                slaves[name].set_parameters(vals)
+            system = cls(slaves, Wiring(list(ssp.connections), held), name=ssp.name, start_time=ssp.start_time,
+                         stop_time=ssp.stop_time, step=ssp.step, on_close=ssp.close)
+        except BaseException:
+            for s in slaves.values():
+                s.close()
+            ssp.close()
+            raise
+        return system
+
+    def all_outputs(self) -> dict:
+        return {n: list(s.outputs) for n, s in self.slaves.items()}
+
+    def simulate(self, stop_time: float | None = None, step: float | None = None, algorithm: str = "jacobi",
+                 record: dict | None = None, events: list | None = None, sink=None, progress=None,
+                 label: str | None = None) -> Results:
+        """Run from the start time to stop_time at a fixed step; record {instance: [variables]}
+        (default: every output). If the run fails, the exception carries the partial Results as
+        `exc.partial_results`."""
+        h = step if step is not None else self.step
+        t_stop = stop_time if stop_time is not None else self.stop_time
+        if h is None:
+            raise ValueError(f"{self.name}: no step size given and none in the system's DefaultExperiment")
+        if t_stop is None:
+            raise ValueError(f"{self.name}: no stop time given and none in the system's DefaultExperiment")
+        rec = record if record is not None else self.all_outputs()
+        for inst, names in rec.items():
+            if inst not in self.slaves:
+                raise WiringError(f"record: unknown instance {inst!r}")
+            for n in names:
+                if n not in self.slaves[inst].vr:
+                    raise WiringError(f"record: {inst} has no variable {n!r}")
+        master = Master(self.slaves, self.wiring, algorithm, rates=self.rates, events=events or [])
+        keys = [(inst, v) for inst, vs in rec.items() for v in vs]
+        getters = [self.slaves[inst].reader(list(vs)) for inst, vs in rec.items() if vs]
+        rows: list = []
+        times: list = []
+        if sink is not None:
+            sink.header([f"{i}.{v}" for i, v in keys])
+
+        def observe(t, _m):
+            row = []
+            for read in getters:
+                row.extend(read())
+            times.append(t)
+            rows.append(row)
+            if sink is not None:
+                sink.row(t, row)
+            if progress is not None:
+                progress(t, t_stop)
+
+        t0 = time.perf_counter()
+        backend = "fmu" if all(hasattr(s, "md") for s in self.slaves.values()) else (
+            "inprocess" if not any(hasattr(s, "md") for s in self.slaves.values()) else "mixed")
+
+        def results(wall):
+            res = _results(label or self.name, keys, times, rows, wall, h, backend)
+            res.units = {f"{i}.{v}": self.slaves[i].units.get(v) or "" for i, v in keys}
+            res.events = [{"time_s": t, "target": f"{e.instance}.{e.variable}", "value": e.value}
+                          for t, e in master.applied_events]
+            res.checksums = {n: sha256_of(s.path) for n, s in self.slaves.items() if hasattr(s, "path")}
+            return res
+
+        try:
+            master.run(self.start_time, t_stop, h, observe)
+        except BaseException as exc:
+            exc.partial_results = results(time.perf_counter() - t0)
+            raise
+        return results(time.perf_counter() - t0)
+
+    def close(self) -> None:
+        for s in self.slaves.values():
+            s.close()
+        if self._on_close is not None:
+            self._on_close()
+            self._on_close = None
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+
+def _results(name, keys, times, rows, wall, h, backend) -> Results:
+    arr = np.array(rows, dtype=float).reshape(len(rows), len(keys))
+    cols = {f"{i}.{v}": arr[:, k] for k, (i, v) in enumerate(keys)}
+    return Results(name, np.array(times), cols, wall, h, backend)
+
+
+__all__ = ["System", "Results", "Event", "sha256_of"]

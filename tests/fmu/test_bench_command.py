@@ -1,0 +1,20 @@
+"""`aresi bench` runs end to end and reports every figure issue 9 names (a smoke test: the speed
+targets themselves are read from a full bench run, never asserted in a timed test)."""
+
+import json
+
+from orchestrator.cli import main
+
+
+def test_bench_reports_every_measure(fmu_dir, tmp_path, capsys):
+    out = tmp_path / "bench.json"
+    assert main(["bench", "--repeats", "1", "--stop-time", "0.5", "--fmu-dir", str(fmu_dir), "--out", str(out),
+                 "--quiet"]) == 0
+    r = json.loads(out.read_text())
+    for key in ("fmu_wall_s", "fmu_real_time_factor", "inprocess_wall_s", "floor_wall_s", "libcosim_wall_s",
+                "ratio_fmu_to_inprocess", "master_us_per_step_aresi", "master_us_per_step_floor", "peak_rss_mb"):
+        assert isinstance(r[key], float) and r[key] > 0, key
+    assert set(r["per_step_us"]) == {"vehicle", "guidance", "controller", "rcs", "flex"}
+    # the breakdown accounts for time inside the FMUs: the vehicle steps cost more than the trivial RCS's
+    assert r["per_step_us"]["vehicle"]["do_step"] > r["per_step_us"]["rcs"]["do_step"]
+    assert "real-time factor" in capsys.readouterr().out

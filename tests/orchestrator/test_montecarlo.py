@@ -1,0 +1,178 @@
+"""Monte Carlo campaigns on Dask: reproducibility, resume, failures recorded, statistics."""
+
+from __future__ import annotations
+
+import json
+import math
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy.optimize import brentq
+
+pytest.importorskip("dask.distributed")
+
+from orchestrator.montecarlo.campaign import rerun, run_campaign, same_result  # noqa: E402
+from orchestrator.montecarlo.spec import SpecError, load_spec  # noqa: E402
+from orchestrator.montecarlo.stats import wilson  # noqa: E402
+
+SPEC = """scenario = "nominal"
+stop_time = {stop}
+[[dispersion]]
+set = "vehicle.thrust_scale"
+dist = "uniform"
+low = {lo}
+high = 1.05
+[[dispersion]]
+set = "flex.zeta"
+dist = "normal"
+mean = 0.005
+std = 0.001
+low = 0.0025
+high = 0.01
+[[dispersion]]
+set = "vehicle.euler0_2"
+dist = "normal"
+mean = 0.0
+std = 0.002
+offset = true
+"""
+
+
+@pytest.fixture(scope="module")
+def client():
+    from dask.distributed import Client, LocalCluster
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0") as cl, \
+            Client(cl) as c:
+        yield c
+
+
+def spec_file(tmp_path, stop=1.5, lo=0.95, name="spec.toml"):
+    p = tmp_path / name
+    p.write_text(SPEC.format(stop=stop, lo=lo))
+    return p
+
+
+def records(out):
+    return {json.loads(p.read_text())["index"]: json.loads(p.read_text()) for p in (Path(out) / "runs").glob("*.json")}
+
+
+def test_draws_depend_only_on_seed_and_index(tmp_path):
+    s = load_spec(spec_file(tmp_path))
+    assert s.draw(3, 5) == s.draw(3, 5)
+    assert s.draw(3, 5) != s.draw(3, 6) and s.draw(3, 5) != s.draw(4, 5)
+    d = s.draw(3, 5)
+    assert 0.95 <= d["vehicle"]["thrust_scale"] <= 1.05 and 0.0025 <= d["flex"]["zeta"] <= 0.01
+    # an offset draw is added to the parameter's nominal value
+    from components.vehicle.interface import VEHICLE
+    assert abs(d["vehicle"]["euler0_2"] - VEHICLE.by_name["euler0_2"].start) < 0.02
+
+
+def test_reproducible_and_rerun_alone_equals_the_campaign(tmp_path, fmu_dir, client):
+    spec = spec_file(tmp_path)
+    run_campaign(spec, 4, tmp_path / "a", seed=11, fmu_dir=fmu_dir, client=client)
+    run_campaign(spec, 4, tmp_path / "b", seed=11, fmu_dir=fmu_dir, client=client)
+    run_campaign(spec, 4, tmp_path / "c", seed=12, fmu_dir=fmu_dir, client=client)
+    a, b, c = records(tmp_path / "a"), records(tmp_path / "b"), records(tmp_path / "c")
+    assert sorted(a) == [0, 1, 2, 3]
+    assert all(same_result(a[i], b[i]) for i in a)
+    assert all(a[i]["parameters"] != c[i]["parameters"] for i in a)
+    assert all(a[i]["summary"]["altitude_final_ft"] != c[i]["summary"]["altitude_final_ft"] for i in a)
+    new, stored = rerun(tmp_path / "a", 2, fmu_dir=fmu_dir)  # alone, in this process, no Dask
+    assert same_result(new, stored)
+
+
+def test_interrupted_campaign_resumes_with_every_run_exactly_once(tmp_path, fmu_dir):
+    spec = spec_file(tmp_path, stop=3.0)
+    out = tmp_path / "camp"
+    cmd = [sys.executable, "-m", "orchestrator", "montecarlo", str(spec), "--runs", "8", "--workers", "1",
+           "--seed", "5", "--out", str(out), "--fmu-dir", str(fmu_dir), "--quiet"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.time() + 240
+    while time.time() < deadline and proc.poll() is None:
+        if len(list((out / "runs").glob("run_*.json"))) >= 2:
+            break
+        time.sleep(0.2)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=120)
+    first = records(out)
+    assert proc.returncode == 2 and "Traceback" not in err and "resume" in err, err[-500:]
+    assert 2 <= len(first) < 8
+    stats = run_campaign(spec, 8, out, seed=5, fmu_dir=fmu_dir, workers=1)
+    assert stats["ran_now"] == 8 - len(first)
+    allr = records(out)
+    assert sorted(allr) == list(range(8))
+    rows = (out / "runs.csv").read_text().strip().splitlines()[1:]
+    assert sorted(int(r.split(",")[0]) for r in rows) == list(range(8))
+    for i, r in first.items():  # what was kept was not run again
+        assert allr[i] == r
+
+
+def test_a_run_failing_inside_an_fmu_is_recorded_and_the_campaign_finishes(tmp_path, fmu_dir, client):
+    spec = spec_file(tmp_path, stop=1.0, lo=-1.0)  # thrust_scale below its minimum 0 in some runs
+    stats = run_campaign(spec, 6, tmp_path / "f", seed=3, fmu_dir=fmu_dir, client=client)
+    rec = records(tmp_path / "f")
+    assert sorted(rec) == list(range(6))
+    bad = [r for r in rec.values() if r["status"] == "failed"]
+    good = [r for r in rec.values() if r["status"] == "ok"]
+    assert bad and good
+    for r in bad:
+        assert r["parameters"]["vehicle"]["thrust_scale"] < 0
+        assert "thrust_scale" in r["error"] and r["summary"] is None
+    assert stats["failed"] == len(bad) and {f["index"] for f in stats["failed_runs"]} == {r["index"] for r in bad}
+
+
+def test_statistics_match_a_computation_from_the_persisted_runs(tmp_path, fmu_dir, client):
+    spec = spec_file(tmp_path, stop=1.0)
+    out = tmp_path / "s"
+    stats = run_campaign(spec, 8, out, seed=9, fmu_dir=fmu_dir, client=client)
+    on_disk = json.loads((out / "statistics.json").read_text())
+    rec = records(out)
+    q = np.array([rec[i]["summary"]["max_qbar_psf"] for i in sorted(rec)])
+    s = on_disk["outputs"]["max_qbar_psf"]
+    assert s["n"] == 8 and s["mean"] == pytest.approx(q.mean(), rel=1e-12)
+    assert s["p50"] == pytest.approx(np.median(q), rel=1e-12)
+    assert s["p95"] == pytest.approx(np.sort(q)[6] + 0.65 * (np.sort(q)[7] - np.sort(q)[6]), rel=1e-12)
+    assert on_disk["loss_of_control"]["count"] == sum(r["summary"]["loss_of_control"] for r in rec.values())
+    assert stats["runs"] == 8 and (out / "histograms.png").stat().st_size > 0 and (out / "scatter.png").exists()
+
+
+@pytest.mark.parametrize("k, n", [(0, 8), (3, 20), (20, 20)])
+def test_wilson_interval_solves_its_defining_equation(k, n):
+    z = 1.959963984540054
+    p_hat = k / n
+    f = lambda p: abs(p - p_hat) - z * math.sqrt(p * (1 - p) / n)  # noqa: E731
+    lo, hi = wilson(k, n)
+    want_lo = 0.0 if k == 0 else brentq(f, 1e-12, p_hat - 1e-9)
+    want_hi = 1.0 if k == n else brentq(f, p_hat + 1e-9, 1 - 1e-12)
+    assert lo == pytest.approx(want_lo, abs=1e-9) and hi == pytest.approx(want_hi, abs=1e-9)
+
+
+@pytest.mark.parametrize("text, msg", [
+    ('[[dispersion]]\nset = "vehicle.nope"\ndist = "uniform"\nlow = 0\nhigh = 1', "vehicle has no parameter 'nope'"),
+    ('[[dispersion]]\nset = "vehicle.thrust_scale"\ndist = "beta"', "use 'uniform' or 'normal'"),
+    ('[[dispersion]]\nset = "vehicle.thrust_scale"\ndist = "uniform"\nlow = 2\nhigh = 1', "low must be below high"),
+    ('scenario = "nowhere"\n[[dispersion]]\nset = "vehicle.thrust_scale"\ndist = "uniform"\nlow = 0\nhigh = 1',
+     "unknown scenario"),
+    ("runs = 3", "unknown key"),
+])
+def test_bad_specs_are_named(tmp_path, text, msg):
+    p = tmp_path / "bad.toml"
+    p.write_text(text)
+    with pytest.raises(SpecError, match=msg) as ei:
+        load_spec(p)
+    assert str(p) in str(ei.value)
+
+
+def test_cli_refuses_another_campaign_in_the_same_folder(tmp_path, fmu_dir, capsys):
+    from orchestrator.cli import main
+    spec = spec_file(tmp_path, stop=0.5)
+    assert main(["montecarlo", str(spec), "--runs", "1", "--workers", "1", "--out", str(tmp_path / "o"),
+                 "--fmu-dir", str(fmu_dir), "--quiet"]) == 0
+    assert main(["montecarlo", str(spec), "--runs", "1", "--seed", "2", "--out", str(tmp_path / "o"),
+                 "--fmu-dir", str(fmu_dir), "--quiet"]) == 2
+    assert "another spec or seed" in capsys.readouterr().err

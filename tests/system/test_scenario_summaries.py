@@ -1,0 +1,70 @@
+"""Each shipped scenario, run by the CLI, reproduces its issue's outcome as summary.json reports it."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from orchestrator.aresi import SCENARIOS
+from orchestrator.cli import main
+
+
+def summary(tmp_path, name, stop=None):
+    out = tmp_path / name
+    args = ["run", name, "--backend", "inprocess", "--out", str(out), "--no-plots", "--quiet"]
+    if stop is not None:
+        args += ["--stop-time", str(stop)]
+    assert main(args) == 0
+    s = json.loads((out / "summary.json").read_text())
+    assert s["complete"] is True and s["error"] is None
+    return s
+
+
+def test_every_required_scenario_ships():
+    for name in ("nominal", "rigid", "no-nmp-filters", "roll-drift", "roll-drift-modified-command",
+                 "roll-drift-gain-adjust", "wind"):
+        assert name in SCENARIOS and SCENARIOS[name].file.suffix == ".toml"
+
+
+def test_nominal_envelope(tmp_path):
+    s = summary(tmp_path, "nominal")
+    keys = ("scenario", "backend", "step_size_s", "stop_time_s", "wall_time_s", "max_qbar_psf", "t_max_qbar_s",
+            "max_q_alpha_psf_deg", "mach_final", "altitude_final_ft", "launch_azimuth_deg", "roll_maneuver_deg",
+            "max_abs_gimbal_deg", "max_abs_alpha_deg", "max_abs_beta_deg", "loss_of_control",
+            "t_loss_of_control_s", "events", "fmu_sha256")
+    assert not set(keys) - set(s)
+    # section 1.3 / chapter 2: max Q about 700-800 psf near 60 s, Mach 4.5 and 130,000 ft at 120 s
+    assert 650 < s["max_qbar_psf"] < 800 and 55 < s["t_max_qbar_s"] < 70
+    assert s["mach_final"] == pytest.approx(4.5, abs=0.1)
+    assert s["altitude_final_ft"] == pytest.approx(130_000, rel=0.03)
+    assert s["launch_azimuth_deg"] == pytest.approx(42.84, abs=0.05)
+    assert s["roll_maneuver_deg"] == pytest.approx(90 - 42.84, abs=0.05)
+    assert s["max_abs_gimbal_deg"] < 10.0 and s["loss_of_control"] is False and s["t_loss_of_control_s"] is None
+
+
+def test_without_filters_control_is_lost_early(tmp_path):
+    s = summary(tmp_path, "no-nmp-filters", stop=10)
+    assert s["loss_of_control"] is True and s["t_loss_of_control_s"] < 8.0
+
+
+def test_roll_drift_loses_control_slightly_after_60_s(tmp_path):
+    s = summary(tmp_path, "roll-drift", stop=75)
+    assert s["loss_of_control"] is True and 60.0 < s["t_loss_of_control_s"] < 70.0
+
+
+@pytest.mark.parametrize("name", ["roll-drift-modified-command", "roll-drift-gain-adjust"])
+def test_recovery_laws_keep_control_to_120_s(tmp_path, name):
+    s = summary(tmp_path, name)
+    assert s["stop_time_s"] == pytest.approx(120.0)
+    assert s["loss_of_control"] is False and s["mach_final"] > 3.5
+
+
+def test_a_degraded_rcs_defeats_the_baseline_but_not_the_roll_drift_controller(tmp_path):
+    """Swapping parts by scenario: the pulsed RCS at 25 % authority cannot hold a 20,000 ft*lbf roll
+    disturbance (20-40 s); the baseline then loses pitch/yaw control, the roll-drift controller flies on."""
+    base = summary(tmp_path, "degraded-rcs", stop=70)
+    assert base["loss_of_control"] is True and 40.0 < base["t_loss_of_control_s"] < 70.0
+    assert [e["time_s"] for e in base["events"]] == [20.0, 40.0]
+    alt = summary(tmp_path, "degraded-rcs-roll-drift-controller")
+    assert alt["loss_of_control"] is False and alt["mach_final"] > 4.0
