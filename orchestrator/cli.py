@@ -224,6 +224,19 @@ def _cmd_montecarlo(args) -> int:
     return 0
 
 
+def _cmd_validate(args) -> int:
+    from analysis.validate import validate
+    out = Path(args.out or "results/validation")
+    checks = validate(out, progress=(lambda m: None) if args.quiet else (lambda m: print(m, file=sys.stderr)))
+    n = {s: sum(c["status"] == s for c in checks) for s in ("pass", "fail", "reported", "not_implemented")}
+    for c in checks:
+        if not args.quiet:
+            print(f"{c['status']:16s} {c['id']}")
+    print(f"{n['pass']} pass, {n['fail']} fail, {n['reported']} reported, {n['not_implemented']} not implemented; "
+          f"wrote {out}/validation.json and validation.md")
+    return 1 if n["fail"] else 0
+
+
 def _cmd_describe(args) -> int:
     from .backends.fmu import describe
     try:
@@ -322,6 +335,10 @@ def build_parser() -> argparse.ArgumentParser:
     mc.add_argument("--stop-time", type=float, help="with scaling: simulated seconds per run (default 120)")
     mc.add_argument("--quiet", action="store_true")
     mc.set_defaults(func=_cmd_montecarlo)
+    v = sub.add_parser("validate", help="every check against the dissertation: validation.json and .md")
+    v.add_argument("--out", help="output folder (default results/validation)")
+    v.add_argument("--quiet", action="store_true")
+    v.set_defaults(func=_cmd_validate)
     d = sub.add_parser("describe", help="show an FMU's interface: variables, causality, units, start values")
     d.add_argument("fmu")
     d.set_defaults(func=_cmd_describe)

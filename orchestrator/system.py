@@ -97,10 +97,11 @@ class System:
 
     def simulate(self, stop_time: float | None = None, step: float | None = None, algorithm: str = "jacobi",
                  record: dict | None = None, events: list | None = None, sink=None, progress=None,
-                 label: str | None = None) -> Results:
+                 label: str | None = None, keep: bool = True) -> Results:
         """Run from the start time to stop_time at a fixed step; record {instance: [variables]}
         (default: every output). If the run fails, the exception carries the partial Results as
-        `exc.partial_results`."""
+        `exc.partial_results`. keep=False holds only the last point in memory (give a sink to
+        have the rest): a run of any length then needs the memory of one row."""
         h = step if step is not None else self.step
         t_stop = stop_time if stop_time is not None else self.stop_time
         if h is None:
@@ -117,8 +118,11 @@ class System:
         master = Master(self.slaves, self.wiring, algorithm, rates=self.rates, events=events or [])
         keys = [(inst, v) for inst, vs in rec.items() for v in vs]
         getters = [self.slaves[inst].reader(list(vs)) for inst, vs in rec.items() if vs]
-        rows: list = []
-        times: list = []
+        # Recorded points go into a preallocated float array (8 bytes a value; a list of Python
+        # floats takes about 4 times that), grown by doubling if the run is longer than planned.
+        n_cols = len(keys)
+        cap = int(round((t_stop - self.start_time) / h)) + 1 if keep and h > 0 and t_stop > self.start_time else 1
+        store = {"data": np.empty((max(1, min(cap, 50_000_000 // max(1, n_cols))), n_cols)), "times": [], "n": 0}
         if sink is not None:
             sink.header([f"{i}.{v}" for i, v in keys])
 
@@ -126,8 +130,17 @@ class System:
             row = []
             for read in getters:
                 row.extend(read())
-            times.append(t)
-            rows.append(row)
+            k = store["n"] if keep else 0
+            data = store["data"]
+            if k >= data.shape[0]:
+                data = store["data"] = np.concatenate([data, np.empty_like(data)])
+            data[k] = row
+            if keep:
+                store["times"].append(t)
+                store["n"] = k + 1
+            else:
+                store["times"] = [t]
+                store["n"] = 1
             if sink is not None:
                 sink.row(t, row)
             if progress is not None:
@@ -138,7 +151,8 @@ class System:
             "inprocess" if not any(hasattr(s, "md") for s in self.slaves.values()) else "mixed")
 
         def results(wall):
-            res = _results(label or self.name, keys, times, rows, wall, h, backend)
+            n = store["n"]
+            res = _results(label or self.name, keys, store["times"][:n], store["data"][:n], wall, h, backend)
             res.units = {f"{i}.{v}": self.slaves[i].units.get(v) or "" for i, v in keys}
             res.events = [{"time_s": t, "target": f"{e.instance}.{e.variable}", "value": e.value}
                           for t, e in master.applied_events]
@@ -167,7 +181,7 @@ class System:
 
 
 def _results(name, keys, times, rows, wall, h, backend) -> Results:
-    arr = np.array(rows, dtype=float).reshape(len(rows), len(keys))
+    arr = np.asarray(rows, dtype=float).reshape(len(rows), len(keys))
     cols = {f"{i}.{v}": arr[:, k] for k, (i, v) in enumerate(keys)}
     return Results(name, np.array(times), cols, wall, h, backend)
 

@@ -82,26 +82,31 @@ def dcm_from_quat(q) -> np.ndarray:
 def quat_from_dcm(c: np.ndarray) -> np.ndarray:
     """Quaternion of a DCM (inverse of eq 2.14), by the largest-diagonal method
     so that it is accurate for every attitude. The scalar part is >= 0."""
-    tr = c[0, 0] + c[1, 1] + c[2, 2]
-    candidates = (tr, c[0, 0], c[1, 1], c[2, 2])
-    k = int(np.argmax(candidates))
-    if k == 0:
+    return np.array(quat_from_dcm_rows(c[0, 0], c[0, 1], c[0, 2], c[1, 0], c[1, 1], c[1, 2], c[2, 0], c[2, 1], c[2, 2]))
+
+
+def quat_from_dcm_rows(c11, c12, c13, c21, c22, c23, c31, c32, c33) -> tuple[float, float, float, float]:
+    """quat_from_dcm on the nine elements as floats: the guidance calls it at every output
+    evaluation, where building and indexing a numpy matrix cost more than the arithmetic."""
+    tr = c11 + c22 + c33
+    m = max(tr, c11, c22, c33)
+    if m == tr:
         q4 = 0.5 * math.sqrt(1.0 + tr)
         f = 0.25 / q4
-        q = np.array([(c[1, 2] - c[2, 1]) * f, (c[2, 0] - c[0, 2]) * f, (c[0, 1] - c[1, 0]) * f, q4])
-    elif k == 1:
-        q1 = 0.5 * math.sqrt(1.0 + 2 * c[0, 0] - tr)
+        q = ((c23 - c32) * f, (c31 - c13) * f, (c12 - c21) * f, q4)
+    elif m == c11:
+        q1 = 0.5 * math.sqrt(1.0 + 2 * c11 - tr)
         f = 0.25 / q1
-        q = np.array([q1, (c[0, 1] + c[1, 0]) * f, (c[0, 2] + c[2, 0]) * f, (c[1, 2] - c[2, 1]) * f])
-    elif k == 2:
-        q2 = 0.5 * math.sqrt(1.0 + 2 * c[1, 1] - tr)
+        q = (q1, (c12 + c21) * f, (c13 + c31) * f, (c23 - c32) * f)
+    elif m == c22:
+        q2 = 0.5 * math.sqrt(1.0 + 2 * c22 - tr)
         f = 0.25 / q2
-        q = np.array([(c[0, 1] + c[1, 0]) * f, q2, (c[1, 2] + c[2, 1]) * f, (c[2, 0] - c[0, 2]) * f])
+        q = ((c12 + c21) * f, q2, (c23 + c32) * f, (c31 - c13) * f)
     else:
-        q3 = 0.5 * math.sqrt(1.0 + 2 * c[2, 2] - tr)
+        q3 = 0.5 * math.sqrt(1.0 + 2 * c33 - tr)
         f = 0.25 / q3
-        q = np.array([(c[0, 2] + c[2, 0]) * f, (c[1, 2] + c[2, 1]) * f, q3, (c[0, 1] - c[1, 0]) * f])
-    return q if q[3] >= 0 else -q
+        q = ((c13 + c31) * f, (c23 + c32) * f, q3, (c12 - c21) * f)
+    return q if q[3] >= 0 else (-q[0], -q[1], -q[2], -q[3])
 
 
 def omega_matrix(p: float, q: float, r: float) -> np.ndarray:

@@ -27,7 +27,7 @@ import math
 import numpy as np
 
 from ..common.model import Model, ModelError
-from ..common.quaternion import dcm_from_quat, quat_from_dcm, rot1, rot2, slerp
+from ..common.quaternion import dcm_from_quat, quat_from_dcm, quat_from_dcm_rows, rot1, rot2, slerp
 from ..vehicle import earth
 from .interface import GUIDANCE
 
@@ -84,21 +84,23 @@ class AscentGuidance(Model):
         c = rot1((w - 1.0) * phi) @ rot2(w * self.pitch_over) @ rot1(phi) @ self.c0
         return quat_from_dcm(c)
 
-    def _gravity_turn(self) -> np.ndarray | None:
-        r = np.array([self.r_eci_x, self.r_eci_y, self.r_eci_z])
-        v = np.array([self.v_eci_x, self.v_eci_y, self.v_eci_z])
-        vr = earth.earth_relative_velocity(r, v)
-        speed = float(np.linalg.norm(vr))
+    def _gravity_turn(self):
+        """Body x along V_rel, body y along r x V_rel (the pitch plane's normal), in plain float
+        arithmetic: this runs at every output evaluation (numpy's per-call cost dominated it)."""
+        rx, ry, rz = self.r_eci_x, self.r_eci_y, self.r_eci_z
+        we = earth.OMEGA_EARTH_RAD_S
+        vx, vy, vz = self.v_eci_x + we * ry, self.v_eci_y - we * rx, self.v_eci_z
+        speed = math.sqrt(vx * vx + vy * vy + vz * vz)
         if speed < max(self.min_speed_gravity_turn, 1e-6):
             return None
-        x_b = vr / speed
-        y_b = np.cross(r, vr)
-        ny = float(np.linalg.norm(y_b))
-        if ny < 1e-9 * speed * float(np.linalg.norm(r)):
+        xx, xy, xz = vx / speed, vy / speed, vz / speed
+        yx, yy, yz = ry * vz - rz * vy, rz * vx - rx * vz, rx * vy - ry * vx
+        ny = math.sqrt(yx * yx + yy * yy + yz * yz)
+        if ny < 1e-9 * speed * math.sqrt(rx * rx + ry * ry + rz * rz):
             return None
-        y_b /= ny
-        z_b = np.cross(x_b, y_b)
-        return quat_from_dcm(np.vstack([x_b, y_b, z_b]))
+        yx, yy, yz = yx / ny, yy / ny, yz / ny
+        zx, zy, zz = xy * yz - xz * yy, xz * yx - xx * yz, xx * yy - xy * yx
+        return np.array(quat_from_dcm_rows(xx, xy, xz, yx, yy, yz, zx, zy, zz))
 
     def _command(self, t: float) -> None:
         te = t - self.t0

@@ -17,7 +17,7 @@ import tempfile
 from pathlib import Path
 
 from fmpy import read_model_description
-from fmpy.fmi2 import FMU2Slave, fmi2CallbackFunctions, fmi2Real, fmi2ValueReference, fmi2CallbackLoggerTYPE, fmi2CallbackAllocateMemoryTYPE, \
+from fmpy.fmi2 import FMU2Slave, fmi2CallbackFunctions, fmi2Integer, fmi2Real, fmi2ValueReference, fmi2CallbackLoggerTYPE, fmi2CallbackAllocateMemoryTYPE, \
     fmi2CallbackFreeMemoryTYPE
 from fmpy.fmi1 import calloc, free
 
@@ -143,7 +143,7 @@ class FmuSlave(SlaveBase):
         names = list(names)
         vrs, types = self._refs(names)
         if not all(t == "Real" for t in types):
-            return super().reader(names)
+            return self._mixed_reader(names, types)
         n = len(vrs)
         vr = (fmi2ValueReference * n)(*vrs)
         buf = (fmi2Real * n)()
@@ -155,6 +155,31 @@ class FmuSlave(SlaveBase):
             except Exception as exc:
                 self._fail("fmi2GetReal", exc)
             return buf
+        return read
+
+    def _mixed_reader(self, names, types):
+        """Reals in one fmi2GetReal and integers in one fmi2GetInteger (not one call per variable),
+        merged back in the order asked."""
+        if any(t not in ("Real", "Integer") for t in types):
+            return super().reader(names)
+        ri = [k for k, t in enumerate(types) if t == "Real"]
+        ii = [k for k, t in enumerate(types) if t == "Integer"]
+        read_r = self.reader([names[k] for k in ri]) if ri else (lambda: ())
+        ivr = (fmi2ValueReference * len(ii))(*[self.vr[names[k]] for k in ii])
+        ibuf = (fmi2Integer * len(ii))()
+        fn, comp, n = self.fmu.fmi2GetInteger, self.fmu.component, len(names)
+
+        def read():
+            out = [0.0] * n
+            for k, v in zip(ri, read_r()):
+                out[k] = v
+            try:
+                fn(comp, ivr, len(ii), ibuf)
+            except Exception as exc:
+                self._fail("fmi2GetInteger", exc)
+            for k, v in zip(ii, ibuf):
+                out[k] = v
+            return out
         return read
 
     def writer(self, names):

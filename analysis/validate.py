@@ -1,0 +1,242 @@
+"""`aresi validate`: every check against the dissertation, as validation.json and validation.md.
+
+Each check is an object with id, description, source (equation/table/figure), reference, value,
+tolerance, unit, status and note. status: "pass" / "fail" against the tolerance; "reported" where the
+reference states no number to meet or is itself inconsistent (both values are given, with which one is
+self-consistent); "not_implemented" for an analysis this version does not have yet (issue 7 lists them).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+from . import pitch_plane as pp
+from . import rolldrift as rd
+
+
+def _check(id, description, source, reference, value, unit, tol=None, rel=True, status=None, note=""):
+    if status is None:
+        ref = np.atleast_1d(np.asarray(reference, dtype=float))
+        val = np.atleast_1d(np.asarray(value, dtype=float))
+        err = np.abs(val - ref) / (np.abs(ref) if rel else 1.0)
+        status = "pass" if val.shape == ref.shape and np.all(err <= tol) else "fail"
+    return {"id": id, "description": description, "source": source, "reference": reference, "value": value,
+            "tolerance": None if tol is None else (f"relative {tol:g}" if rel else f"absolute {tol:g}"),
+            "unit": unit, "status": status, "note": note}
+
+
+def _matched(found, expected):
+    """The found roots nearest each expected one, in the expected order."""
+    found = list(found)
+    out = []
+    for e in expected:
+        k = int(np.argmin([abs(f - e) for f in found]))
+        out.append(found.pop(k))
+    return out
+
+
+def _zpk(tf):
+    num = np.trim_zeros(np.asarray(tf.num[0][0], dtype=float), "f")
+    den = np.asarray(tf.den[0][0], dtype=float)
+    return np.roots(num), np.roots(den), num[0] / den[0]
+
+
+def _cplx(xs):
+    return [float(x.real) if abs(x.imag) < 1e-12 else [float(x.real), float(x.imag)] for x in xs]
+
+
+def linear_checks() -> list:
+    out = []
+    z, p, k = _zpk(pp.rigid_pitch_tf())
+    ref_p, ref_z = [-0.6330, 0.6005, 0.01942], [-0.04309]
+    out.append(_check("rigid_tf_t60_poles", "Rigid pitch transfer function poles from Table 3.1", "eq 3.35",
+                      ref_p, [float(v.real) for v in _matched(p, ref_p)], "1/s", 2e-3))
+    out.append(_check("rigid_tf_t60_zeros", "Rigid pitch transfer function zero", "eq 3.35", ref_z,
+                      [float(v.real) for v in _matched(z, ref_z)], "1/s", 2e-3))
+    out.append(_check("rigid_tf_t60_gain", "Rigid pitch transfer function gain", "eq 3.35", 0.5726, float(k),
+                      "1/s^2", 1e-3))
+    g = pp.rigid_pitch_tf() + pp.flex_tf(pp.TABLE_3_1.Tc, "pitch")
+    z, p, k = _zpk(g)
+    ref_z = [-0.041, -3.68, 3.75, *np.roots([1, -35, 510]), *np.roots([1, 35, 512])]
+    ref_p = [-0.63, 0.019, 0.60, *np.roots([1, 0.06, 36.56]), *np.roots([1, 0.14, 202.2]), *np.roots([1, 0.27, 738])]
+    mz, mp = _matched(z, ref_z), _matched(p, ref_p)
+    out.append(_check("flex_tf_t60_poles", "Flexible pitch transfer function poles (rigid + 3 bending modes)",
+                      "eq 3.41", _cplx(ref_p), _cplx(mp), "1/s",
+                      status="pass" if all(abs(a - b) <= max(0.02 * abs(b), 5e-4) for a, b in zip(mp, ref_p))
+                      else "fail", note="each root within 2 % (or 0.0005 for the 0.019 printed with 2 digits)"))
+    out.append(_check("flex_tf_t60_zeros", "Flexible pitch transfer function zeros", "eq 3.41", _cplx(ref_z),
+                      _cplx(mz), "1/s", status="pass" if all(abs(a - b) <= 0.02 * abs(b) for a, b in zip(mz, ref_z))
+                      else "fail", note="each root within 2 %"))
+    out.append(_check("flex_tf_t60_gain", "Flexible pitch transfer function gain", "eq 3.41", -0.9036, float(k),
+                      "1/s^2", 0.02))
+    nof = pp.closed_loop_poles(pp.loop_tf(g, filters=False))
+    withf = pp.closed_loop_poles(pp.loop_tf(g, filters=True))
+    bad = sorted(round(float(v.imag), 2) for v in nof if v.real > 0 and v.imag > 1)
+    out.append(_check("pd_no_filters_max_real_pole", "PD loop without the NMP filters: largest closed-loop real "
+                      "part (bending modes 1 and 3 unstable)", "Figure 3.9, section 3.4", "> 0",
+                      float(max(nof.real)), "1/s", status="pass" if max(nof.real) > 0 and len(bad) == 2 else "fail",
+                      note=f"unstable poles at {bad} rad/s (modes 1 and 3 near 6 and 27 rad/s)"))
+    out.append(_check("pd_nmp_max_real_pole", "PD loop with the NMP filters 3.42-3.43: largest closed-loop real part",
+                      "Figure 3.10, eqs 3.42-3.43", "< 0", float(max(withf.real)), "1/s",
+                      status="pass" if max(withf.real) < 0 else "fail"))
+    m = pp.all_margins(pp.loop_tf(g, filters=True))
+    low = int(np.argmin(m["phase_crossover_rad_s"]))
+    pm0 = int(np.argmin(m["gain_crossover_rad_s"]))
+    out.append(_check("margins_pd_nmp_t60", "Rigid-body gain and phase margins of the filtered PD loop", "section 3.5",
+                      {"gain_margin_db": 6.0, "phase_margin_deg": 30.0},
+                      {"gain_margin_db": m["gain_margins_db"][low], "at_rad_s": m["phase_crossover_rad_s"][low],
+                       "phase_margin_deg": m["phase_margins_deg"][pm0], "all": m}, "dB, deg", status="reported",
+                      note="the stated +-6 dB / 30 deg requirement is not met by the Table 4.1 gains with these "
+                           "filters on the Table 3.1 plant (DESIGN.md); the computed margins are reported"))
+    out.append(_check("mu_peak", "Peak of the mixed mu upper bound (rigid multiplicative + bending frequencies)",
+                      "Figure 3.21, eqs 3.44-3.53", 0.8858, None, "-", status="not_implemented",
+                      note="robust stability analysis (W_I, W_i, M-Delta, slycot AB13MD) is not built yet"))
+    out.append(_check("drift_minimum_steady_drift_ratio", "Steady drift ratio with the drift-minimum gains",
+                      "eqs 3.24-3.28", "|ratio| < 1", None, "-", status="not_implemented",
+                      note="Hoelkner's principles (3.16-3.34) are not built yet"))
+    t41 = rd.TABLE_4_1
+    b = rd.criterion_B(t41["T"], t41["l"], t41["I"], t41["Kp"], t41["Kd"])
+    out.append(_check("rolldrift_B_t60", "Roll-drift stability parameter B = K Kd^2/Kp, K = T l / I, Table 4.1",
+                      "eq 4.10, Table 4.1", 0.9595, b, "-", 2e-3,
+                      note=f"from Table 4.1 as printed (l = 53 ft); with l = x_cg = 53.19 ft of Table 3.1 it is "
+                           f"{rd.criterion_B(t41['T'], 53.19, t41['I'], t41['Kp'], t41['Kd']):.4f}"))
+    out.append(_check("rolldrift_q4e_critical_t60", "Critical q4e of the 4.11 criterion at the reference B",
+                      "eq 4.11", 0.6294, rd.q4e_critical(0.9595), "-", 2e-4,
+                      note=f"with our B = {b:.4f}: {rd.q4e_critical(b):.4f}, a roll error of "
+                           f"{2 * math.degrees(math.acos(rd.q4e_critical(b))):.1f} deg (reference: about 102 deg)"))
+    t51 = rd.TABLE_5_1
+    m2 = rd.oscillation_m2(t51["a"], t51["p"], t51["Kp_hat"], t51["Kd_hat"])
+    ref = {"c1": 0.7768, "omega": 0.6994, "tau": -1.3963, "R": 0.05979, "R_hat": 0.08348}
+    ok = all(abs(m2[k] - v) <= 5e-4 * abs(v) + 5e-5 for k, v in ref.items())
+    out.append(_check("oscillation_m2", "Steady oscillation M2 from the quartic 5.14 and the constants 5.13",
+                      "Table 5.2, eqs 5.13-5.14", {**ref, "c4": 0.6242, "theta_deg": -36.90},
+                      {k: m2[k] for k in ("c1", "omega", "tau", "R", "R_hat", "c4", "theta_deg")}, "rad, rad/s, deg",
+                      status="pass" if ok else "fail",
+                      note="c1, omega, tau, R, R_hat checked to the printed digits. The reference's c4 = 0.6242 and "
+                           f"theta = -36.90 deg are not consistent with 5.13: c4 = {m2['c4']:.4f} (|c4| = "
+                           f"sqrt(1 - c1^2 - R^2) = {math.sqrt(1 - m2['c1']**2 - m2['R']**2):.4f}, the q4 of Table "
+                           f"5.3) and theta = {m2['theta_deg']:.2f} deg are the self-consistent values"))
+    return out
+
+
+def _plot_onset(path: Path, t, q4e, crit, t_lin, t_nl) -> Path:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(7, 4))
+    ax.plot(t, q4e, label="|q4e| along the roll-drift run")
+    ax.plot(t, crit, "--", label="4.11 bound, B(t) = K(t) Kd^2/Kp")
+    for x, lab, c in ((t_lin, "4.11 crossed", "tab:orange"), (t_nl, "nonlinear divergence", "tab:red")):
+        if x is not None:
+            ax.axvline(x, color=c, lw=0.8, label=f"{lab}: {x:.1f} s")
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel("q4e (-)")
+    ax.set_title("Roll drift: linear criterion 4.11 against the nonlinear run (Figures 4.1-4.5)")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def nonlinear_checks(progress=print, out_dir: Path | None = None) -> list:
+    from orchestrator.aresi import nominal_outcomes, run
+    out = []
+    progress("nominal ascent (in-process) ...")
+    nom = run("nominal")
+    o = nominal_outcomes(nom)
+    q0 = [float(nom[f"vehicle.q{k}"][0]) for k in (1, 2, 3, 4)]
+    out.append(_check("initial_quaternion", "Initial attitude quaternion on the pad", "section 2.2.7, Table 2.1",
+                      [0.3594, -0.6089, -0.3625, 0.6072], q0, "-", 1e-4, rel=False))
+    v0 = [float(nom[f"vehicle.v_eci_{a}"][0]) for a in "xyz"]
+    out.append(_check("initial_velocity_eci_ftps", "Initial ECI velocity (Earth rotation)", "Table 2.1",
+                      [1340.65, -6.41, 0.0], v0, "ft/s", 0.01, rel=False))
+    ref31 = {"mass_60s_slug": 38_901.0, "thrust_60s_lbf": 2.361e6, "v_rel_60s_ftps": 1347.0, "x_cg_60s_ft": 53.19,
+             "x_cp_60s_ft": 121.2}
+    got31 = {k: o[k] for k in ref31}
+    got31["Iyy_60s_slugft2"] = nom.at("vehicle.Iyy", 60.0)
+    ref31["Iyy_60s_slugft2"] = 2.186e8
+    worst = max(abs(got31[k] - v) / abs(v) for k, v in ref31.items())
+    out.append(_check("table31_from_trajectory", "Table 3.1 parameters at 60 s from our own trajectory", "Table 3.1",
+                      ref31, got31, "slug, lbf, ft/s, ft, slug*ft^2", status="pass" if worst <= 0.03 else "fail",
+                      tol=None, note=f"largest relative difference {worst:.4f} (tolerance 0.03: the reference "
+                                     "trajectory itself is fitted, docs/reference_data.md)"))
+    out.append(_check("nominal_max_qbar_psf", "Maximum dynamic pressure of the nominal ascent", "section 1.3",
+                      800.0, o["max_qbar_psf"], "psf", 0.15, note=f"at {o['t_max_qbar_s']:.1f} s; the reference says "
+                      "'approximately 800 psf'"))
+    out.append(_check("nominal_mach_120s", "Mach number at 120 s", "section 1.3", 4.5, o["mach_120s"], "-", 0.03))
+    out.append(_check("nominal_altitude_120s_ft", "Altitude at 120 s", "section 1.3", 130_000.0, o["altitude_120s_ft"],
+                      "ft", 0.03))
+    out.append(_check("nominal_launch_azimuth_deg", "Launch azimuth for the 51.6 deg ISS orbit", "section 2.4, Fig 2.6",
+                      42.0, o["launch_azimuth_deg"], "deg", 0.03, note="the reference says 'about 42 deg'"))
+    out.append(_check("nominal_roll_maneuver_deg", "Roll maneuver of the transition turn", "section 2.4, Fig 2.8",
+                      48.0, o["roll_maneuver_deg"], "deg", 0.03, note="the reference says '48 deg'; 90 - azimuth"))
+    progress("roll drift, baseline (in-process) ...")
+    rdr = run("roll-drift", stop_time=75.0)
+    k = rdr["vehicle.thrust"] * rdr["vehicle.x_cg"] / rdr["vehicle.Iyy"]
+    crit = np.array([rd.q4e_critical(v) for v in k * 1.5023**2 / 1.3484])
+    bad = (np.abs(rdr["controller.q4e"]) < crit) & (rdr.time > 30.0)
+    t_lin = float(rdr.time[np.flatnonzero(bad)[0]]) if bad.any() else None
+    q2e, q3e = rdr["controller.q2e"], rdr["controller.q3e"]
+    pointing = np.degrees(np.arccos(np.clip(1 - 2 * (q2e**2 + q3e**2), -1, 1)))
+    dv = (pointing > 5.0) & (rdr.time > 30.0)
+    t_nl = float(rdr.time[np.flatnonzero(dv)[0]]) if dv.any() else None
+    if out_dir is not None:
+        _plot_onset(Path(out_dir) / "rolldrift_onset.png", rdr.time, np.abs(rdr["controller.q4e"]), crit, t_lin, t_nl)
+    out.append(_check("rolldrift_onset_linear_s", "Time q4e first falls below the 4.11 bound (B from the model)",
+                      "eqs 4.11, Figures 4.1-4.3", "slightly after 60 s", t_lin, "s", status="reported",
+                      note="the roll-drift scenario's drift profile sets this time (docs/decisions.md 15)"))
+    out.append(_check("rolldrift_onset_nonlinear_s", "Time the nonlinear baseline diverges (pointing error past 5 deg)",
+                      "Figures 4.1-4.3", t_lin, t_nl, "s", tol=5.0, rel=False,
+                      note="issue 4: within 5 s of the linear onset"))
+    progress("roll drift with the modified command (in-process) ...")
+    mc = run("roll-drift-modified-command")
+    d = np.sqrt(sum((mc[f"vehicle.r_eci_{a}"] - nom[f"vehicle.r_eci_{a}"]) ** 2 for a in "xyz"))
+    out.append(_check("modified_command_max_deviation_ft", "Largest distance of the modified-command trajectory "
+                      "(no roll control) from the nominal one (with RCS)", "Figure 4.32", "a few hundred ft",
+                      float(d.max()), "ft", status="pass" if d.max() < 500 else "fail",
+                      note=f"{float(d[np.searchsorted(nom.time, 60.0)]):.0f} ft at 60 s; 'identical' in Figure 4.32; "
+                           "bound 500 ft"))
+    return out
+
+
+def validate(out_dir: Path, progress=print) -> list:
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    checks = linear_checks() + nonlinear_checks(progress, out_dir)
+    tmp = out_dir / "validation.json.part"
+    tmp.write_text(json.dumps(checks, indent=2, default=float) + "\n")
+    tmp.replace(out_dir / "validation.json")
+    (out_dir / "validation.md").write_text(markdown(checks))
+    return checks
+
+
+def markdown(checks: list) -> str:
+    count = {s: sum(c["status"] == s for c in checks) for s in ("pass", "fail", "reported", "not_implemented")}
+    lines = ["# Validation against the dissertation", "",
+             f"{count['pass']} pass, {count['fail']} fail, {count['reported']} reported, "
+             f"{count['not_implemented']} not implemented.", "",
+             "| id | source | reference | value | unit | tolerance | status |", "|---|---|---|---|---|---|---|"]
+    for c in checks:
+        lines.append(f"| `{c['id']}` | {c['source']} | {_short(c['reference'])} | {_short(c['value'])} | {c['unit']} | "
+                     f"{c['tolerance'] or ''} | **{c['status']}** |")
+    lines += ["", "![roll drift onset](rolldrift_onset.png)", "", "## Notes", ""]
+    lines += [f"- `{c['id']}`: {c['description']}. {c['note']}" for c in checks if c["note"]]
+    return "\n".join(lines) + "\n"
+
+
+def _short(x) -> str:
+    if x is None:
+        return ""
+    if isinstance(x, float):
+        return f"{x:.6g}"
+    if isinstance(x, dict):
+        return ", ".join(f"{k}: {_short(v)}" for k, v in x.items() if k != "all")
+    if isinstance(x, list):
+        return "[" + ", ".join(_short(v) for v in x) + "]"
+    return str(x)

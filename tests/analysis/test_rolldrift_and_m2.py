@@ -1,0 +1,45 @@
+"""Chapter 4's linear roll-drift criterion and chapter 5's steady oscillation, from the formulas."""
+
+import math
+
+import numpy as np
+import pytest
+
+from analysis import rolldrift as rd
+
+
+def test_B_and_critical_q4e_table_41():
+    t = rd.TABLE_4_1
+    b = rd.criterion_B(t["T"], t["l"], t["I"], t["Kp"], t["Kd"])
+    assert b == pytest.approx(0.9595, rel=2e-3)  # 0.9580 as printed (l = 53 ft)
+    assert rd.q4e_critical(0.9595) == pytest.approx(0.6294, abs=1e-4)
+    assert 2 * math.degrees(math.acos(rd.q4e_critical(0.9595))) == pytest.approx(102.0, abs=0.5)
+
+
+@pytest.mark.parametrize("dq", [-0.02, 0.02])
+def test_criterion_411_is_where_a_root_of_47_crosses_the_imaginary_axis(dq):
+    """Independent of the Routh algebra: the roots of the characteristic equation 4.7 move into the right
+    half-plane as q4e falls through the 4.11 bound."""
+    t = rd.TABLE_4_1
+    k = t["T"] * t["l"] / t["I"]
+    qc = rd.q4e_critical(rd.criterion_B(t["T"], t["l"], t["I"], t["Kp"], t["Kd"]))
+    roots = rd.char_poly_roots(qc + dq, k, t["Kp"], t["Kd"])
+    assert (max(roots.real) < 0) == (dq > 0)
+
+
+def test_table_52_from_the_quartic_514():
+    m = rd.oscillation_m2(**rd.TABLE_5_1)
+    assert m["c1"] == pytest.approx(0.7768, abs=1e-4)
+    assert m["omega"] == pytest.approx(0.6994, abs=1e-4)
+    assert m["tau"] == pytest.approx(-1.3963, abs=1e-4)
+    assert m["R"] == pytest.approx(0.05979, abs=1e-5)
+    assert m["R_hat"] == pytest.approx(0.08348, abs=1e-5)
+    # the self-consistent c4 and theta, not the printed 0.6242 and -36.90 deg (DESIGN.md)
+    assert abs(m["c4"]) == pytest.approx(math.sqrt(1 - m["c1"] ** 2 - m["R"] ** 2), rel=1e-9)
+    assert abs(m["c4"]) == pytest.approx(0.6268, abs=1e-4)
+    assert m["theta_deg"] == pytest.approx(-38.90, abs=0.01)
+    a, p, kp, kd = (rd.TABLE_5_1[k] for k in ("a", "p", "Kp_hat", "Kd_hat"))
+    x = m["quartic_root_x"]
+    f = x**4 + (3 - 4 * a) * p**2 * x**3 + ((2 * a - 1) * (2 * a - 3) * p**2 + 4 * kd**2) * p**2 * x**2 \
+        + ((2 * a - 1) ** 2 * p**2 + 4 * kd**2) * p**4 * x - 4 * p**4 * kp**2
+    assert abs(f) < 1e-18 and np.isclose(m["R_hat"], abs(m["tau"]) * m["R"])

@@ -1,0 +1,34 @@
+"""`aresi validate` writes every id issue 7 names, with the statuses its checks earn."""
+
+import json
+
+from orchestrator.cli import main
+
+REQUIRED = ["initial_quaternion", "initial_velocity_eci_ftps", "table31_from_trajectory", "rigid_tf_t60_poles",
+            "rigid_tf_t60_zeros", "rigid_tf_t60_gain", "flex_tf_t60_poles", "flex_tf_t60_zeros", "flex_tf_t60_gain",
+            "pd_no_filters_max_real_pole", "pd_nmp_max_real_pole", "margins_pd_nmp_t60", "mu_peak",
+            "rolldrift_B_t60", "rolldrift_q4e_critical_t60", "rolldrift_onset_linear_s",
+            "rolldrift_onset_nonlinear_s", "oscillation_m2", "nominal_max_qbar_psf", "nominal_mach_120s",
+            "nominal_altitude_120s_ft", "nominal_launch_azimuth_deg", "nominal_roll_maneuver_deg",
+            "modified_command_max_deviation_ft", "drift_minimum_steady_drift_ratio"]
+FIELDS = {"id", "description", "source", "reference", "value", "tolerance", "unit", "status", "note"}
+
+
+def test_validate_writes_every_id(tmp_path):
+    code = main(["validate", "--out", str(tmp_path), "--quiet"])
+    checks = json.loads((tmp_path / "validation.json").read_text())
+    by_id = {c["id"]: c for c in checks}
+    assert not set(REQUIRED) - set(by_id)
+    for c in checks:
+        assert set(c) == FIELDS
+    must_pass = ["initial_quaternion", "initial_velocity_eci_ftps", "rigid_tf_t60_poles", "rigid_tf_t60_zeros",
+                 "rigid_tf_t60_gain", "flex_tf_t60_gain", "pd_no_filters_max_real_pole", "pd_nmp_max_real_pole",
+                 "rolldrift_B_t60", "rolldrift_q4e_critical_t60", "oscillation_m2", "nominal_mach_120s",
+                 "nominal_altitude_120s_ft", "rolldrift_onset_nonlinear_s", "table31_from_trajectory"]
+    for i in must_pass:
+        assert by_id[i]["status"] == "pass", by_id[i]
+    assert by_id["mu_peak"]["status"] == "not_implemented"
+    failed = [c["id"] for c in checks if c["status"] == "fail"]
+    assert code == (1 if failed else 0)
+    md = (tmp_path / "validation.md").read_text()
+    assert all(f"`{i}`" in md for i in REQUIRED)
