@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import bisect
 import csv
+import math
 from pathlib import Path
 
 import numpy as np
@@ -112,7 +113,7 @@ class UniformTable:
     def value(self, col: str, i: int, w: float) -> float:
         c = self.cols[col]
         v = c[i] + (c[i + 1] - c[i]) * w
-        return float(np.exp(v)) if col in self.log_cols else v
+        return math.exp(v) if col in self.log_cols else v
 
 
 def read_csv_columns(path: Path) -> dict[str, np.ndarray]:

@@ -60,6 +60,7 @@ class VehicleDynamics(Model):
 
     # ----------------------------------------------------------------- set-up
     def _initialize(self, t0: float) -> None:
+        self._time_cache = {}
         d = self.data
         g = d.geometry
         self.s_ref, self.b_ref = g.reference_area_ft2, g.reference_length_ft
@@ -107,23 +108,35 @@ class VehicleDynamics(Model):
     # ------------------------------------------------------------- dynamics
     def derivatives(self, t: float, x: np.ndarray, u: tuple[float, float, float], out: dict | None = None):
         """dx/dt of Appendix A (A.1-A.5) with the actuator states; `out` collects diagnostics."""
-        rx, ry, rz = x[RX], x[RY], x[RZ]
-        vx, vy, vz = x[VX], x[VY], x[VZ]
-        quat = (x[Q1], x[Q2], x[Q3], x[Q4])
-        p, q, r = x[WP], x[WQ], x[WR]
+        # Python floats, not numpy scalars: numpy-scalar arithmetic costs several times more, and this
+        # function is about half of a co-simulation step (`aresi bench`, per-FMU do_step).
+        rx, ry, rz, vx, vy, vz, q1, q2, q3, q4, p, q, r, x_dy, x_dz, x_dyd, x_dzd = x.tolist()
+        quat = (q1, q2, q3, q4)
         dcmd_y, dcmd_z, t_rcs = u
         if self.act.order == 0:
-            dy, dz = x[DY], x[DZ]
+            dy, dz = x_dy, x_dz
         else:
             lim = self.act.limit
-            dy, dz = min(lim, max(-lim, x[DY])), min(lim, max(-lim, x[DZ]))
+            dy, dz = min(lim, max(-lim, x_dy)), min(lim, max(-lim, x_dz))
 
-        consumed = self.motor.propellant_consumed(t)
-        ms = self.massprops.at(consumed)
+        # RK4 evaluates at t, t + dt/2 twice and t + dt, and the outputs at t + dt again: the
+        # properties that depend on time alone are computed once per distinct time.
+        cache = self._time_cache
+        hit = cache.get(t)
+        if hit is None:
+            consumed = self.motor.propellant_consumed(t)
+            hit = (consumed, self.massprops.at(consumed))
+            if len(cache) > 4:
+                cache.clear()
+            cache[t] = hit
+        consumed, ms = hit
         m = ms.mass
         h, lat = earth.geodetic_altitude(rx, ry, rz)
         rho, p0, a = self.atm(h)
-        c = dcm_from_quat(quat)
+        # C^{B/I} of eq 2.14, element by element
+        c00, c01, c02 = 1 - 2 * (q2 * q2 + q3 * q3), 2 * (q1 * q2 + q3 * q4), 2 * (q1 * q3 - q2 * q4)
+        c10, c11, c12 = 2 * (q1 * q2 - q3 * q4), 1 - 2 * (q1 * q1 + q3 * q3), 2 * (q2 * q3 + q1 * q4)
+        c20, c21, c22 = 2 * (q1 * q3 + q2 * q4), 2 * (q2 * q3 - q1 * q4), 1 - 2 * (q1 * q1 + q2 * q2)
 
         # Air-relative velocity (2.23-2.24), wind from the local (east, north) axes.
         we = earth.OMEGA_EARTH_RAD_S
@@ -135,9 +148,9 @@ class VehicleDynamics(Model):
             vrx -= -so * w_e - sl * co * w_n
             vry -= co * w_e - sl * so * w_n
             vrz -= cl * w_n
-        vm_b = (c[0, 0] * vrx + c[0, 1] * vry + c[0, 2] * vrz,
-                c[1, 0] * vrx + c[1, 1] * vry + c[1, 2] * vrz,
-                c[2, 0] * vrx + c[2, 1] * vry + c[2, 2] * vrz)
+        vm_b = (c00 * vrx + c01 * vry + c02 * vrz,
+                c10 * vrx + c11 * vry + c12 * vrz,
+                c20 * vrx + c21 * vry + c22 * vrz)
         vm, mach, qbar, alpha, beta = air_data(vm_b, rho, a)
         coef = self.aero.at(mach)
         lever_a = lever_arm_body((self.x_a, 0.0, 0.0), ms.cg_s)
@@ -153,11 +166,11 @@ class VehicleDynamics(Model):
         fbz = f_aero[2] + f_rkt[2]
         gx, gy, gz = earth.gravity_eci(rx, ry, rz)
         # A.2-A.3: C^{I/B} = C^T
-        ax = (c[0, 0] * fbx + c[1, 0] * fby + c[2, 0] * fbz) / m + gx
-        ay = (c[0, 1] * fbx + c[1, 1] * fby + c[2, 1] * fbz) / m + gy
-        az = (c[0, 2] * fbx + c[1, 2] * fby + c[2, 2] * fbz) / m + gz
+        ax = (c00 * fbx + c10 * fby + c20 * fbz) / m + gx
+        ay = (c01 * fbx + c11 * fby + c21 * fbz) / m + gy
+        az = (c02 * fbx + c12 * fby + c22 * fbz) / m + gz
 
-        inertia = ms.inertia
+        inertia = ms.inertia_rows
         wdot = body_rate_derivative(inertia, (p, q, r),
                                     (m_aero[0] + m_rkt[0] + t_rcs, m_aero[1] + m_rkt[1], m_aero[2] + m_rkt[2]),
                                     ms.inertia_inv)
@@ -171,8 +184,8 @@ class VehicleDynamics(Model):
         if self.act.order == 0:
             dx[DY:] = 0.0
         else:
-            dx[DY], dx[DYD] = actuator_rates(self.act, dcmd_y, x[DY], x[DYD])
-            dx[DZ], dx[DZD] = actuator_rates(self.act, dcmd_z, x[DZ], x[DZD])
+            dx[DY], dx[DYD] = actuator_rates(self.act, dcmd_y, x_dy, x_dyd)
+            dx[DZ], dx[DZD] = actuator_rates(self.act, dcmd_z, x_dz, x_dzd)
         if out is not None:
             out.update(h=h, lat=lat, mach=mach, qbar=qbar, alpha=alpha, beta=beta, vm=vm, thrust=thrust,
                        f_rkt=f_rkt, mass=m, cg=ms.cg_s, inertia=inertia, coef=coef, dy=dy, dz=dz)
@@ -213,7 +226,7 @@ class VehicleDynamics(Model):
         self.cg_x = d["cg"][0]
         self.x_cg = self.x_g - d["cg"][0]
         self.x_cp = d["cg"][0] - center_of_pressure_station(d["coef"], 0.0, self.x_a, self.b_ref)
-        self.Ixx, self.Iyy, self.Izz = d["inertia"][0, 0], d["inertia"][1, 1], d["inertia"][2, 2]
+        self.Ixx, self.Iyy, self.Izz = d["inertia"][0], d["inertia"][4], d["inertia"][8]
         self.C_N_alpha = d["coef"].C_N_alpha
         # Launch-pad frame: rotate the displacement into the Earth-fixed axes of the pad.
         ang = earth.OMEGA_EARTH_RAD_S * (t - self.t0)

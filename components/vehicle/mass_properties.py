@@ -8,19 +8,27 @@ structural frame S (positive aft of the vehicle top, eq 2.9).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
 from ..common.tables import MultiTable, Table1D
 
 
-@dataclass
 class MassState:
-    mass: float  # slug
-    cg_s: tuple[float, float, float]  # ft, structural frame
-    inertia: np.ndarray  # slug-ft^2 about the cg, body axes, 3x3 symmetric
-    inertia_inv: tuple  # its inverse, row-major 9-tuple (the rigid-body equation solves with it)
+    """mass (slug), cg_s (ft, structural frame), inertia (slug-ft^2 about the cg, body axes, 3x3
+    symmetric; built on first use), inertia_rows and inertia_inv (row-major 9-tuples of I and I^-1:
+    the rigid-body equation uses these, which cost no numpy call)."""
+
+    __slots__ = ("mass", "cg_s", "inertia_rows", "inertia_inv", "_inertia")
+
+    def __init__(self, mass, cg_s, inertia_rows, inertia_inv):
+        self.mass, self.cg_s, self.inertia_rows, self.inertia_inv = mass, cg_s, inertia_rows, inertia_inv
+        self._inertia = None
+
+    @property
+    def inertia(self) -> np.ndarray:
+        if self._inertia is None:
+            self._inertia = np.array(self.inertia_rows).reshape(3, 3)
+        return self._inertia
 
 
 class MassProperties:
@@ -39,13 +47,13 @@ class MassProperties:
         cx, cy, cz, ixx, iyy, izz, ixy, ixz, iyz = self._all(consumed)
         s = self.inertia_scale
         ixx, iyy, izz, ixy, ixz, iyz = s * ixx, s * iyy, s * izz, s * ixy, s * ixz, s * iyz
-        inertia = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
+        rows = (ixx, ixy, ixz, ixy, iyy, iyz, ixz, iyz, izz)
         # symmetric 3x3 inverse by cofactors (scalar math: numpy's solve costs ~10 us per call here)
         a, b, c = iyy * izz - iyz * iyz, ixz * iyz - ixy * izz, ixy * iyz - ixz * iyy
         det = ixx * a + ixy * b + ixz * c
         d, e, f = ixx * izz - ixz * ixz, ixy * ixz - ixx * iyz, ixx * iyy - ixy * ixy
         inv = (a / det, b / det, c / det, b / det, d / det, e / det, c / det, e / det, f / det)
-        return MassState(self.m0 - consumed, (cx + self.cg_shift_ft, cy, cz), inertia, inv)
+        return MassState(self.m0 - consumed, (cx + self.cg_shift_ft, cy, cz), rows, inv)
 
 
 def lever_arm_body(point_s, cg_s) -> tuple[float, float, float]:

@@ -154,7 +154,10 @@ def run_campaign(spec_path, runs: int, out, seed: int = 0, workers: int | None =
     failed = sum(1 for r in done.values() if r["status"] != "ok")
     try:
         if todo:
-            blob_f = client.scatter(blobs, broadcast=True, hash=False)  # a key of its own per campaign
+            # One future for the whole dict: scattering the dict itself would use its keys (the file
+            # names) as Dask keys, shared with any other campaign on the same client, whose release
+            # would then take this campaign's data with it ("lost dependencies").
+            blob_f = client.scatter([blobs], broadcast=True, hash=False)[0]
             ts = str(out / "timeseries") if spec.timeseries else None
             futs = client.map(run_one, [spec] * len(todo), [seed] * len(todo), todo, [blob_f] * len(todo),
                               [ts] * len(todo), pure=False)

@@ -36,7 +36,9 @@ def scaling(runs: int = 8, stop: float | None = None, fmu_dir=None, progress=pri
                 t0 = time.perf_counter()
                 stats = run_campaign(spec, runs, Path(tmp) / f"w{k}", seed=7, fmu_dir=fmu_dir, client=client)
                 wall = time.perf_counter() - t0
-            out[f"workers_{k}"] = {"wall_s": wall, "runs_per_min": 60.0 * runs / wall, "failed": stats["failed"]}
+            per_run = sorted(json.loads(p.read_text())["wall_time_s"] for p in (Path(tmp) / f"w{k}" / "runs").glob("*.json"))
+            out[f"workers_{k}"] = {"wall_s": wall, "runs_per_min": 60.0 * runs / wall, "failed": stats["failed"],
+                                   "median_run_wall_s": per_run[len(per_run) // 2]}
     t1, t2 = out["workers_1"]["wall_s"], out["workers_2"]["wall_s"]
     out["speedup_2"] = t1 / t2
     out["parallel_efficiency_2"] = t1 / (2.0 * t2)
@@ -46,8 +48,10 @@ def scaling(runs: int = 8, stop: float | None = None, fmu_dir=None, progress=pri
 def main(args) -> int:
     r = scaling(args.runs or 8, args.stop_time, fmu_dir=args.fmu_dir,
                 progress=(lambda m: None) if args.quiet else print)
-    print(f"1 worker : {r['workers_1']['runs_per_min']:.2f} runs/min ({r['workers_1']['wall_s']:.1f} s)")
-    print(f"2 workers: {r['workers_2']['runs_per_min']:.2f} runs/min ({r['workers_2']['wall_s']:.1f} s)")
+    for k in (1, 2):
+        w = r[f"workers_{k}"]
+        print(f"{k} worker(s): {w['runs_per_min']:.2f} runs/min ({w['wall_s']:.1f} s for {r['runs']} runs; median run "
+              f"{w['median_run_wall_s']:.1f} s)")
     print(f"speed-up {r['speedup_2']:.2f}, parallel efficiency {100 * r['parallel_efficiency_2']:.0f} % "
           f"(target >= 80 %)")
     if args.out:
