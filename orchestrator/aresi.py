@@ -333,7 +333,8 @@ def make_slaves(backend: str = "inprocess", fmu_dir: Path | None = None, swaps: 
 def run(name="nominal", overrides: dict | None = None, stop_time: float | None = None,
         step: float | None = None, algorithm: str = "jacobi", backend: str = "inprocess",
         fmu_dir: Path | None = None, swaps: dict | None = None, data=None, record: dict | None = None,
-        sink=None, progress=None, rates: dict | None = None, keep: bool = True) -> Results:
+        sink=None, progress=None, rates: dict | None = None, keep: bool = True,
+        step_timeout: float | None = None) -> Results:
     """Run a scenario (a shipped name, a TOML path, or a Scenario) and return its recorded signals.
 
     sink: an object with header(names) and row(t, values), given every communication point as it
@@ -356,7 +357,8 @@ def run(name="nominal", overrides: dict | None = None, stop_time: float | None =
         # a replacement may lack a diagnostic the Ares-I parts have; record what it has
         rec = {i: [v for v in vs if v in slaves[i].vr] for i, vs in rec.items()}
         res = system.simulate(stop_time or sc.stop_time, step or sc.step, algorithm, record=rec,
-                              events=sc.events, sink=sink, progress=progress, label=sc.name, keep=keep)
+                              events=sc.events, sink=sink, progress=progress, label=sc.name, keep=keep,
+                              step_timeout=step_timeout)
     finally:
         system.close()
     return res

@@ -16,6 +16,11 @@ import sys
 from pathlib import Path
 
 
+def threading_main() -> bool:
+    import threading
+    return threading.current_thread() is threading.main_thread()
+
+
 class UserError(Exception):
     """A mistake in the command line or its files: reported in one line, exit status 2."""
 
@@ -97,7 +102,8 @@ def _cmd_run(args) -> int:
     try:
         res = run(sc, overrides=overrides, stop_time=args.stop_time, step=args.step,
                   algorithm=args.algorithm, backend=args.backend, swaps=swaps,
-                  fmu_dir=Path(args.fmu_dir) if args.fmu_dir else None, sink=sink, progress=progress)
+                  fmu_dir=Path(args.fmu_dir) if args.fmu_dir else None, sink=sink, progress=progress,
+                  step_timeout=args.step_timeout)
     except _user_errors() as exc:
         sink.close()
         _keep_partial(exc, out, lambda p, msg: write_results(p, out, streamed=True, complete=False, error=msg))
@@ -126,7 +132,7 @@ def _check_times(args) -> None:
 def _keep_partial(exc, out: Path, write) -> None:
     """Write what a failed run computed, marked incomplete, and raise the one-line error."""
     partial = getattr(exc, "partial_results", None)
-    msg = "interrupted" if isinstance(exc, KeyboardInterrupt) else str(exc)
+    msg = (str(exc) or "interrupted") if isinstance(exc, KeyboardInterrupt) else str(exc)
     if partial is not None:
         write(partial, msg)
         msg += f" (results up to t = {partial.time[-1]:g} s kept in {out})" if len(partial.time) else ""
@@ -152,7 +158,8 @@ def _run_ssp(args) -> int:
     sink = CsvSink(out)
     progress = _progress_bar() if (sys.stderr.isatty() and not args.quiet) else None
     try:
-        res = system.simulate(args.stop_time, args.step, args.algorithm, sink=sink, progress=progress)
+        res = system.simulate(args.stop_time, args.step, args.algorithm, sink=sink, progress=progress,
+                              step_timeout=args.step_timeout)
     except _user_errors() as exc:
         sink.close()
         _keep_partial(exc, out, lambda p, msg: write_system_summary(p, out, complete=False, error=msg))
@@ -311,6 +318,8 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--step", type=float, help="communication step (s)")
     r.add_argument("--stop-time", type=float, help="stop time (s)")
     r.add_argument("--algorithm", default="jacobi", choices=["jacobi", "gauss-seidel"])
+    r.add_argument("--step-timeout", type=float, metavar="S",
+                   help="end the run if one component's step takes longer than S seconds of wall time (off by default)")
     r.add_argument("--no-plots", action="store_true")
     r.add_argument("--quiet", action="store_true")
     r.set_defaults(func=_cmd_run)
@@ -349,9 +358,19 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, handled like Ctrl-C: what was computed is kept and marked incomplete."""
+
+
+def _on_sigterm(signum, frame):
+    raise Terminated("interrupted by SIGTERM")
+
+
 def main(argv=None) -> int:
+    import signal
     parser = build_parser()
     args = parser.parse_args(argv)
+    old = signal.signal(signal.SIGTERM, _on_sigterm) if threading_main() else None
     try:
         return args.func(args)
     except UserError as exc:
@@ -359,6 +378,9 @@ def main(argv=None) -> int:
             raise
         print(f"aresi: error: {exc}", file=sys.stderr)
         return 2
+    finally:
+        if old is not None:
+            signal.signal(signal.SIGTERM, old)
 
 
 if __name__ == "__main__":

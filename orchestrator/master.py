@@ -21,10 +21,16 @@ point at or after their time, before that point's outputs are resolved.
 from __future__ import annotations
 
 import math
+import signal
+import threading
 from dataclasses import dataclass
 
 from .units import conversion
 from .wiring import Wiring, WiringError, check_wiring, step_order
+
+
+class StepTimeout(RuntimeError):
+    """A component's step did not return within the configured wall-clock time."""
 
 
 @dataclass(frozen=True)
@@ -40,7 +46,7 @@ class Event:
 
 class Master:
     def __init__(self, slaves: dict, wiring: Wiring, algorithm: str = "jacobi", rates: dict | None = None,
-                 events: list | None = None):
+                 events: list | None = None, step_timeout: float | None = None):
         if algorithm not in ("jacobi", "gauss-seidel"):
             raise ValueError(f"unknown algorithm {algorithm!r}: use 'jacobi' or 'gauss-seidel'")
         check_wiring(wiring, slaves)
@@ -80,6 +86,9 @@ class Master:
         for e in self.events:
             self._check_event(e, connected)
         self.applied_events: list[tuple[float, Event]] = []
+        if step_timeout is not None and not (math.isfinite(step_timeout) and step_timeout > 0):
+            raise ValueError(f"step timeout must be a positive number of seconds, got {step_timeout}")
+        self.step_timeout = step_timeout
 
     def _check_event(self, e: Event, connected) -> None:
         if e.instance not in self.slaves:
@@ -133,6 +142,44 @@ class Master:
         for name, m in self.rates.items():
             if n_steps % m:
                 raise ValueError(f"{name}: rate {m} does not divide the {n_steps} steps to the stop time")
+        if self.step_timeout is None:
+            return self._run(t0, t_stop, h, n_steps, observer)
+        # The timeout interrupts the main thread with SIGALRM. It reaches FMUs that run Python
+        # (pythonfmu) or return to the host; a compiled FMU stuck in C is beyond a signal's reach.
+        if threading.current_thread() is not threading.main_thread():
+            raise ValueError("a step timeout needs the main thread (it uses SIGALRM); run without it here")
+        self._names = {id(s): n for n, s in self.slaves.items()}
+        self._fired = False
+
+        def on_alarm(signum, frame):
+            self._fired = True
+            raise StepTimeout("step timeout")
+        old = signal.signal(signal.SIGALRM, on_alarm)
+        try:
+            return self._run(t0, t_stop, h, n_steps, observer)
+        finally:
+            signal.setitimer(signal.ITIMER_REAL, 0)
+            signal.signal(signal.SIGALRM, old)
+
+    def _step(self, s, t: float, h: float) -> None:
+        if self.step_timeout is None:
+            s.step(t, h)
+            return
+        self._fired = False
+        signal.setitimer(signal.ITIMER_REAL, self.step_timeout)
+        try:
+            s.step(t, h)
+        except BaseException:
+            # The alarm's exception may come back wrapped: raised inside a pythonfmu FMU it
+            # becomes fmi2Fatal, which the backend reports as an FMU error.
+            if self._fired:
+                raise StepTimeout(f"{self._names.get(id(s), '?')}: fmi2DoStep at t = {t:g} s did not return "
+                                  f"within the step timeout of {self.step_timeout:g} s") from None
+            raise
+        finally:
+            signal.setitimer(signal.ITIMER_REAL, 0)
+
+    def _run(self, t0, t_stop, h, n_steps, observer) -> int:
         pending = list(self.events)
         self.initialize(t0)
         names = list(self.order)
@@ -150,9 +197,9 @@ class Master:
                     return n
                 for k, s in enumerate(order):
                     if due is None:
-                        s.step(t, h)
+                        self._step(s, t, h)
                     elif due[k]:
-                        s.step(t, h * rates[k])
+                        self._step(s, t, h * rates[k])
             else:
                 if not self._observe(observer, t):
                     return n
@@ -161,7 +208,7 @@ class Master:
                         continue
                     self._pull_inputs(name)
                     s.evaluate()
-                    s.step(t, h * rates[k])
+                    self._step(s, t, h * rates[k])
         self._resolve_outputs(order, None)
         self._observe(observer, t0 + n_steps * h)
         return n_steps

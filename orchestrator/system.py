@@ -8,6 +8,7 @@ System from their roles.
 from __future__ import annotations
 
 import hashlib
+import math
 import time
 from dataclasses import dataclass, field
 
@@ -15,6 +16,10 @@ import numpy as np
 
 from .master import Event, Master
 from .wiring import Wiring, WiringError
+
+
+class NonFiniteOutput(RuntimeError):
+    """A component returned NaN or infinity; the message names the variable, the time and the log."""
 
 
 @dataclass
@@ -97,7 +102,7 @@ class System:
 
     def simulate(self, stop_time: float | None = None, step: float | None = None, algorithm: str = "jacobi",
                  record: dict | None = None, events: list | None = None, sink=None, progress=None,
-                 label: str | None = None, keep: bool = True) -> Results:
+                 label: str | None = None, keep: bool = True, step_timeout: float | None = None) -> Results:
         """Run from the start time to stop_time at a fixed step; record {instance: [variables]}
         (default: every output). If the run fails, the exception carries the partial Results as
         `exc.partial_results`. keep=False holds only the last point in memory (give a sink to
@@ -115,7 +120,8 @@ class System:
             for n in names:
                 if n not in self.slaves[inst].vr:
                     raise WiringError(f"record: {inst} has no variable {n!r}")
-        master = Master(self.slaves, self.wiring, algorithm, rates=self.rates, events=events or [])
+        master = Master(self.slaves, self.wiring, algorithm, rates=self.rates, events=events or [],
+                        step_timeout=step_timeout)
         keys = [(inst, v) for inst, vs in rec.items() for v in vs]
         getters = [self.slaves[inst].reader(list(vs)) for inst, vs in rec.items() if vs]
         # Recorded points go into a preallocated float array (8 bytes a value; a list of Python
@@ -126,10 +132,20 @@ class System:
         if sink is not None:
             sink.header([f"{i}.{v}" for i, v in keys])
 
+        isfinite = math.isfinite
+
         def observe(t, _m):
             row = []
             for read in getters:
                 row.extend(read())
+            if not all(map(isfinite, row)):
+                k = next(i for i, v in enumerate(row) if not isfinite(v))
+                inst, var = keys[k]
+                msgs = getattr(self.slaves[inst], "messages", [])
+                log = "; ".join(f"[{m[0]}] {m[2]}" if isinstance(m, tuple) else str(getattr(m, "msg", m))
+                                for m in list(msgs)[-3:])
+                raise NonFiniteOutput(f"{inst}.{var} = {row[k]} at t = {t:g} s (read by fmi2GetReal)"
+                                      + (f" -- FMU log: {log}" if log else ""))
             k = store["n"] if keep else 0
             data = store["data"]
             if k >= data.shape[0]:

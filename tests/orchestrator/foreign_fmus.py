@@ -198,3 +198,26 @@ def write_oscillator_ssd(folder: Path, x0: float, k: float, m: float) -> Path:
     p = folder / "SystemStructure.ssd"
     p.write_text(SSD.format(x0=x0, inv_m=1.0 / m))
     return p
+
+
+SOURCES["Sleeper"] = '''
+import time
+
+
+class Sleeper(_Base):
+    """Steps normally until t_hang, then hangs in do_step (a faulty FMU for the timeout test); outputs
+    NaN from t_nan on (for the non-finite output test)."""
+
+    def __init__(self, **kw):
+        super().__init__(**kw)
+        self.par("t_hang", 1e9)
+        self.par("t_nan", 1e9)
+        self.var("y", Fmi2Causality.output, 1.0)
+
+    def do_step(self, t, h):
+        if t >= self.t_hang:
+            time.sleep(30.0)
+        self.y = float("nan") if t + h >= self.t_nan - 1e-9 else 1.0 + t
+        return True
+'''
+VAR_UNITS["Sleeper"] = {}

@@ -1,0 +1,89 @@
+"""Faulty FMUs and interrupted runs (issue 10): a hanging step, a NaN output, SIGTERM, a zip-slip FMU."""
+
+from __future__ import annotations
+
+import csv
+import json
+import signal
+import subprocess
+import sys
+import time
+import zipfile
+
+import pytest
+
+from orchestrator.master import StepTimeout
+from orchestrator.ssp import write_ssp
+from orchestrator.system import NonFiniteOutput, System
+
+from . import foreign_fmus
+
+
+@pytest.fixture(scope="module")
+def sleeper(tmp_path_factory):
+    return foreign_fmus.build("Sleeper", tmp_path_factory.mktemp("sleeper"))
+
+
+def _system(tmp_path, sleeper, **params):
+    return System.from_ssp(write_ssp(tmp_path / "s.ssp", "S", [("s", sleeper, params)], [], 0.0, 1.0, 0.01))
+
+
+def test_a_hanging_step_ends_the_run_at_the_timeout(tmp_path, sleeper):
+    with _system(tmp_path, sleeper, t_hang=0.05) as s:
+        t0 = time.perf_counter()
+        with pytest.raises(StepTimeout, match=r"s: fmi2DoStep at t = 0.05 s did not return within the step timeout "
+                                              r"of 0.5 s") as ei:
+            s.simulate(step_timeout=0.5, record={"s": ["y"]})
+        assert time.perf_counter() - t0 < 5.0
+    part = ei.value.partial_results
+    assert part.time[-1] == pytest.approx(0.05) and part["s.y"][-1] == pytest.approx(1.04)
+
+
+def test_without_a_timeout_the_same_fmu_runs_when_it_does_not_hang(tmp_path, sleeper):
+    with _system(tmp_path, sleeper) as s:
+        res = s.simulate(step_timeout=0.5, record={"s": ["y"]})
+    assert res["s.y"][-1] == pytest.approx(1.99)
+
+
+def test_a_nan_output_is_reported_with_variable_and_time_and_results_kept(tmp_path, sleeper):
+    with _system(tmp_path, sleeper, t_nan=0.1) as s:
+        with pytest.raises(NonFiniteOutput, match=r"s.y = nan at t = 0.1 s") as ei:
+            s.simulate(record={"s": ["y"]})
+    assert ei.value.partial_results.time[-1] == pytest.approx(0.09)
+
+
+def test_sigterm_keeps_a_valid_csv_and_an_incomplete_summary(tmp_path):
+    out = tmp_path / "run"
+    proc = subprocess.Popen([sys.executable, "-m", "orchestrator", "run", "nominal", "--backend", "inprocess",
+                             "--stop-time", "100", "--out", str(out), "--no-plots", "--quiet"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    csv_path = out / "results.csv"
+    deadline = time.time() + 120
+    while time.time() < deadline and proc.poll() is None:
+        if csv_path.exists() and csv_path.stat().st_size > 200_000:
+            break
+        time.sleep(0.1)
+    proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 2 and "Traceback" not in err and "SIGTERM" in err, err[-500:]
+    with open(csv_path, newline="") as f:
+        rows = list(csv.reader(f))
+    assert rows[0][0] == "time" and len(rows) > 10
+    assert all(len(r) == len(rows[0]) for r in rows)
+    [float(v) for r in rows[1:] for v in r]  # every value parses
+    s = json.loads((out / "summary.json").read_text())
+    assert s["complete"] is False and "SIGTERM" in s["error"]
+    assert s["stop_time_s"] == pytest.approx(float(rows[-1][0]))
+
+
+def test_an_fmu_with_a_zip_slip_entry_is_refused_before_extraction(fmu_dir, tmp_path):
+    from orchestrator.archive import ArchiveError
+    from orchestrator.backends.fmu import FmuSlave
+    bad = tmp_path / "Evil.fmu"
+    with zipfile.ZipFile(fmu_dir / "AresiRCS.fmu") as src, zipfile.ZipFile(bad, "w") as dst:
+        for i in src.infolist():
+            dst.writestr(i, src.read(i.filename))
+        dst.writestr("../../escaped.txt", "boom")
+    with pytest.raises(ArchiveError, match=r"entry '../../escaped.txt' points outside the archive"):
+        FmuSlave(bad, "rcs")
+    assert not (tmp_path.parent / "escaped.txt").exists()
