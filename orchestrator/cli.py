@@ -272,6 +272,9 @@ def _cmd_analyze(args) -> int:
     if args.analysis == "impulse":
         from analysis.plots import plot_impulse_responses
         paths = plot_impulse_responses(out)
+    elif args.analysis == "loci":
+        from analysis.loci import analyze
+        paths = analyze(out)
     else:  # argparse restricts the choices
         raise UserError(f"unknown analysis {args.analysis!r}")
     for p in paths:
@@ -352,7 +355,8 @@ def build_parser() -> argparse.ArgumentParser:
     d.add_argument("fmu")
     d.set_defaults(func=_cmd_describe)
     a = sub.add_parser("analyze", help="linear analyses of the dissertation (JSON + PNG)")
-    a.add_argument("analysis", choices=["impulse"], help="impulse: Figures 3.11-3.12")
+    a.add_argument("analysis", choices=["impulse", "loci"],
+                   help="impulse: Figures 3.11-3.12; loci: root loci 3.4, 3.9, 3.10, Bode plots and margins (JSON)")
     a.add_argument("--out", help="output folder (default results/analysis-ANALYSIS)")
     a.set_defaults(func=_cmd_analyze)
     return p

@@ -159,10 +159,18 @@ def run_campaign(spec_path, runs: int, out, seed: int = 0, workers: int | None =
             # would then take this campaign's data with it ("lost dependencies").
             blob_f = client.scatter([blobs], broadcast=True, hash=False)[0]
             ts = str(out / "timeseries") if spec.timeseries else None
+            # retries: a worker process that dies (not an FMU error, which run_one records itself) gets
+            # the run once more elsewhere; if that fails too the run is recorded as failed.
             futs = client.map(run_one, [spec] * len(todo), [seed] * len(todo), todo, [blob_f] * len(todo),
-                              [ts] * len(todo), pure=False)
+                              [ts] * len(todo), pure=False, retries=1)
+            index_of = {f.key: i for f, i in zip(futs, todo)}
             for k, fut in enumerate(as_completed(futs), 1):
-                rec = fut.result()
+                try:
+                    rec = fut.result()
+                except Exception as exc:  # noqa: BLE001 -- the worker, not the simulation, failed
+                    i = index_of[fut.key]
+                    rec = {"index": i, "seed": seed, "parameters": spec.draw(seed, i), "status": "failed",
+                           "error": f"worker: {type(exc).__name__}: {' '.join(str(exc).split())}", "summary": None}
                 _atomic_json(runs_dir / f"run_{rec['index']:06d}.json", rec)
                 done[rec["index"]] = rec
                 failed += rec["status"] != "ok"

@@ -176,3 +176,30 @@ def test_cli_refuses_another_campaign_in_the_same_folder(tmp_path, fmu_dir, caps
     assert main(["montecarlo", str(spec), "--runs", "1", "--seed", "2", "--out", str(tmp_path / "o"),
                  "--fmu-dir", str(fmu_dir), "--quiet"]) == 2
     assert "another spec or seed" in capsys.readouterr().err
+
+
+def test_a_task_that_dies_is_retried_then_recorded_as_failed(tmp_path, fmu_dir, monkeypatch):
+    """A task failing outside the simulation (a lost worker, say) is retried once, then recorded as a
+    failed run with the worker's error; the other runs are kept. Threads-only cluster, so the task
+    function can be replaced here (no FMU is run)."""
+    from dask.distributed import Client, LocalCluster
+
+    from orchestrator.montecarlo import campaign
+    log = tmp_path / "calls.txt"  # the task function reaches the workers as a copy: count in a file
+
+    def fake(spec, seed, index, blobs, ts=None):
+        with open(log, "a") as f:
+            f.write(f"{index}\n")
+        if index == 1:
+            raise MemoryError("worker ran out of memory")
+        return {"index": index, "seed": seed, "parameters": spec.draw(seed, index), "status": "ok", "error": None,
+                "summary": {"loss_of_control": False, "max_qbar_psf": 700.0 + index}, "wall_time_s": 0.0}
+    monkeypatch.setattr(campaign, "run_one", fake)
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=False, dashboard_address=":0") as cl, \
+            Client(cl) as c:
+        stats = run_campaign(spec_file(tmp_path), 3, tmp_path / "w", seed=1, fmu_dir=fmu_dir, client=c)
+    rec = records(tmp_path / "w")
+    assert rec[1]["status"] == "failed" and "worker: MemoryError: worker ran out of memory" in rec[1]["error"]
+    assert rec[1]["parameters"] == load_spec(spec_file(tmp_path)).draw(1, 1)
+    assert rec[0]["status"] == rec[2]["status"] == "ok" and stats["failed"] == 1
+    assert log.read_text().split().count("1") == 2  # tried, then retried once

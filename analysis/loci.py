@@ -1,0 +1,94 @@
+"""Root loci (Figures 3.4, 3.9, 3.10), Bode data and margins of the pitch loop at t = 60 s.
+
+The locus is the closed-loop poles of k * L(s) for a loop gain factor k from 0.01 to 10 about the
+Table 4.1 gains (k = 1), found as the roots of den + k num: no plotting library's gain choice
+decides what is shown.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from . import pitch_plane as pp
+
+CASES = {
+    "rigid": ("Figure 3.4", "rigid vehicle, PD", lambda: pp.loop_tf(pp.rigid_pitch_tf(), filters=False)),
+    "flex_no_filters": ("Figure 3.9", "flexible vehicle, PD without NMP filters",
+                        lambda: pp.loop_tf(pp.rigid_pitch_tf() + pp.flex_tf(pp.TABLE_3_1.Tc), filters=False)),
+    "flex_nmp_filters": ("Figure 3.10", "flexible vehicle, PD with the NMP filters 3.42-3.43",
+                         lambda: pp.loop_tf(pp.rigid_pitch_tf() + pp.flex_tf(pp.TABLE_3_1.Tc), filters=True)),
+}
+
+
+def locus(loop, gains) -> np.ndarray:
+    num = np.asarray(loop.num[0][0], dtype=float)
+    den = np.asarray(loop.den[0][0], dtype=float)
+    n = np.zeros(len(den))
+    n[len(den) - len(num):] = num
+    return np.array([np.sort_complex(np.roots(den + k * n)) for k in gains])
+
+
+def analyze(out_dir: Path) -> list[Path]:
+    import control as ct
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    gains = np.logspace(-2, 1, 400)
+    summary, paths = {}, []
+    for name, (fig_no, title, make) in CASES.items():
+        loop = make()
+        poles = locus(loop, gains)
+        nominal = pp.closed_loop_poles(loop)
+        ol = np.roots(np.asarray(loop.den[0][0], dtype=float))
+        zeros = np.roots(np.trim_zeros(np.asarray(loop.num[0][0], dtype=float), "f"))
+        fig, ax = plt.subplots(figsize=(7, 6))
+        ax.plot(poles.real.ravel(), poles.imag.ravel(), ".", ms=1.5, color="tab:blue", label="locus, k = 0.01 to 10")
+        ax.plot(nominal.real, nominal.imag, "s", mfc="none", color="tab:red", label="k = 1 (Table 4.1 gains)")
+        ax.plot(ol.real, ol.imag, "x", color="k", label="open-loop poles")
+        ax.plot(zeros.real, zeros.imag, "o", mfc="none", color="k", label="zeros")
+        ax.axvline(0.0, color="0.5", lw=0.6)
+        ax.set_xlim(-8, 4)
+        ax.set_ylim(-32, 32)
+        ax.set_xlabel("real part (1/s)")
+        ax.set_ylabel("imaginary part (rad/s)")
+        ax.set_title(f"Root locus at t = 60 s: {title} ({fig_no})", fontsize=10)
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=8, loc="lower left")
+        fig.tight_layout()
+        p = out_dir / f"rootlocus_{name}.png"
+        fig.savefig(p, dpi=110)
+        plt.close(fig)
+        paths.append(p)
+        w = np.logspace(-2, 2, 800)
+        mag, phase, _ = ct.frequency_response(loop, w)
+        fig, (a1, a2) = plt.subplots(2, 1, figsize=(7, 6), sharex=True)
+        a1.semilogx(w, 20 * np.log10(np.abs(mag)))
+        a2.semilogx(w, np.degrees(np.unwrap(phase)))
+        a1.set_ylabel("|L| (dB)")
+        a2.set_ylabel("phase of L (deg)")
+        a2.set_xlabel("frequency (rad/s)")
+        a1.set_title(f"Open loop L(s) at t = 60 s: {title}", fontsize=10)
+        for a in (a1, a2):
+            a.grid(True, which="both", alpha=0.3)
+        fig.tight_layout()
+        p = out_dir / f"bode_{name}.png"
+        fig.savefig(p, dpi=110)
+        plt.close(fig)
+        paths.append(p)
+        unstable = nominal[nominal.real > 0]
+        summary[name] = {"source": fig_no, "description": title,
+                         "closed_loop_poles_k1": [[float(z.real), float(z.imag)] for z in nominal],
+                         "unstable_poles_k1": [[float(z.real), float(z.imag)] for z in unstable],
+                         "margins": pp.all_margins(loop),
+                         "units": {"poles": "1/s (real, imaginary rad/s)", "gain_margins_db": "dB",
+                                   "phase_margins_deg": "deg", "crossovers": "rad/s"}}
+    p = out_dir / "loci.json"
+    p.write_text(json.dumps(summary, indent=2) + "\n")
+    paths.append(p)
+    return paths
