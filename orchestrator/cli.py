@@ -16,11 +16,6 @@ import sys
 from pathlib import Path
 
 
-def threading_main() -> bool:
-    import threading
-    return threading.current_thread() is threading.main_thread()
-
-
 class UserError(Exception):
     """A mistake in the command line or its files: reported in one line, exit status 2."""
 
@@ -362,19 +357,11 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
-class Terminated(KeyboardInterrupt):
-    """SIGTERM, handled like Ctrl-C: what was computed is kept and marked incomplete."""
-
-
-def _on_sigterm(signum, frame):
-    raise Terminated("interrupted by SIGTERM")
-
-
 def main(argv=None) -> int:
-    import signal
+    from . import interrupts
     parser = build_parser()
     args = parser.parse_args(argv)
-    old = signal.signal(signal.SIGTERM, _on_sigterm) if threading_main() else None
+    old = interrupts.install()
     try:
         return args.func(args)
     except UserError as exc:
@@ -383,8 +370,7 @@ def main(argv=None) -> int:
         print(f"aresi: error: {exc}", file=sys.stderr)
         return 2
     finally:
-        if old is not None:
-            signal.signal(signal.SIGTERM, old)
+        interrupts.restore(old)
 
 
 if __name__ == "__main__":

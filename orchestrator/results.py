@@ -52,8 +52,9 @@ class CsvSink:
         self.f.flush()
 
     def row(self, t: float, values) -> None:
-        self.f.write(",".join(f"{v:.10g}" for v in (t, *values)) + "\n")
+        line = ",".join(f"{v:.10g}" for v in (t, *values)) + "\n"
         self.n += 1
+        self.f.write(line)
         if self.n % self.flush_every == 0:
             self.f.flush()
 

@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .interrupts import enter, leave
 from .master import Event, Master
 from .wiring import Wiring, WiringError
 
@@ -146,6 +147,15 @@ class System:
                                 for m in list(msgs)[-3:])
                 raise NonFiniteOutput(f"{inst}.{var} = {row[k]} at t = {t:g} s (read by fmi2GetReal)"
                                       + (f" -- FMU log: {log}" if log else ""))
+            enter()  # an interrupt now waits until this point is both stored and streamed
+            try:
+                record_point(t, row)
+            finally:
+                leave()
+            if progress is not None:
+                progress(t, t_stop)
+
+        def record_point(t, row):
             k = store["n"] if keep else 0
             data = store["data"]
             if k >= data.shape[0]:
@@ -159,8 +169,6 @@ class System:
                 store["n"] = 1
             if sink is not None:
                 sink.row(t, row)
-            if progress is not None:
-                progress(t, t_stop)
 
         t0 = time.perf_counter()
         backend = "fmu" if all(hasattr(s, "md") for s in self.slaves.values()) else (
@@ -178,6 +186,12 @@ class System:
         try:
             master.run(self.start_time, t_stop, h, observe)
         except BaseException as exc:
+            # An interrupt can land between storing a point and streaming it: stream what is
+            # missing, so results.csv and the summary end at the same point.
+            n_sink = getattr(sink, "n", None)
+            if keep and n_sink is not None:
+                for i in range(n_sink, store["n"]):
+                    sink.row(store["times"][i], store["data"][i].tolist())
             exc.partial_results = results(time.perf_counter() - t0)
             raise
         return results(time.perf_counter() - t0)
