@@ -12,41 +12,21 @@ from components.vehicle.interface import VEHICLE
 from fmus.base import AresiSlave
 
 
-def _model(name, itf):
-    return type(name, (Model,), {"interface": itf, "_initialize": lambda self, t0: None,
-                                 "_step": lambda self, t, h: None, "evaluate": lambda self: None,
-                                 "check_inputs": lambda self: None})
+def _floor(role: str, itf):
+    name = f"Floor{role[0].upper()}{role[1:]}"
+    model = type(name, (Model,), {"interface": itf, "_initialize": lambda self, t0: None,
+                                  "_step": lambda self, t, h: None, "evaluate": lambda self: None,
+                                  "check_inputs": lambda self: None})
+    return type(f"{name}FMU", (AresiSlave,), {
+        "model_class": model, "fmu_name": name, "__module__": __name__,
+        "fmu_description": f"Benchmark floor: the {role} role's interface, no model"})
 
 
-class FloorVehicleFMU(AresiSlave):
-    model_class = _model("FloorVehicle", VEHICLE)
-    fmu_name = "FloorVehicle"
-    fmu_description = "Benchmark floor: the vehicle role's interface, no model"
-
-
-class FloorGuidanceFMU(AresiSlave):
-    model_class = _model("FloorGuidance", GUIDANCE)
-    fmu_name = "FloorGuidance"
-    fmu_description = "Benchmark floor: the guidance role's interface, no model"
-
-
-class FloorControllerFMU(AresiSlave):
-    model_class = _model("FloorController", CONTROLLER)
-    fmu_name = "FloorController"
-    fmu_description = "Benchmark floor: the controller role's interface, no model"
-
-
-class FloorRcsFMU(AresiSlave):
-    model_class = _model("FloorRcs", RCS)
-    fmu_name = "FloorRcs"
-    fmu_description = "Benchmark floor: the rcs role's interface, no model"
-
-
-class FloorFlexFMU(AresiSlave):
-    model_class = _model("FloorFlex", FLEX)
-    fmu_name = "FloorFlex"
-    fmu_description = "Benchmark floor: the flex role's interface, no model"
-
+FloorVehicleFMU = _floor("vehicle", VEHICLE)
+FloorGuidanceFMU = _floor("guidance", GUIDANCE)
+FloorControllerFMU = _floor("controller", CONTROLLER)
+FloorRcsFMU = _floor("rcs", RCS)
+FloorFlexFMU = _floor("flex", FLEX)
 
 FLOOR = {"vehicle": FloorVehicleFMU, "guidance": FloorGuidanceFMU, "controller": FloorControllerFMU,
          "rcs": FloorRcsFMU, "flex": FloorFlexFMU}

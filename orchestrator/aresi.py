@@ -105,9 +105,10 @@ _SCENARIO_KEYS = {"description", "stop_time", "step", "parameters", "held", "com
                   "rates"}
 
 
-def _number(x, where: str) -> float:
+def _number(x, where: str, error=ScenarioError) -> float:
+    """A finite number read from a TOML file; `error` names the file and key otherwise."""
     if isinstance(x, bool) or not isinstance(x, (int, float)) or not math.isfinite(x):
-        raise ScenarioError(f"{where}: {x!r} is not a finite number")
+        raise error(f"{where}: {x!r} is not a finite number")
     return float(x)
 
 

@@ -51,12 +51,12 @@ def _run_fmu(fmu_dir, stop, swaps=None, breakdown=False):
         fmu_backend.FmuSlave.__init__ = init
     try:
         t0 = time.perf_counter()
-        res = aresi.run("nominal", stop_time=stop, backend="fmu", fmu_dir=fmu_dir, swaps=swaps)
+        aresi.run("nominal", stop_time=stop, backend="fmu", fmu_dir=fmu_dir, swaps=swaps)
         wall = time.perf_counter() - t0
     finally:
         if breakdown:
             fmu_backend.FmuSlave.__init__ = orig_init
-    return wall, res.wall_time_s, acc
+    return wall, acc
 
 
 def _child_peak_rss(fmu_dir, stop) -> float:
@@ -93,14 +93,14 @@ def bench(fmu_dir: Path, repeats: int = 3, stop: float = 120.0, progress=print) 
         breakdown = None
         for k in range(repeats):
             progress(f"repeat {k + 1}/{repeats}: FMUs ...")
-            w, _, _ = _run_fmu(fmu_dir, stop)
+            w, _ = _run_fmu(fmu_dir, stop)
             fmu_w.append(w)
             progress(f"repeat {k + 1}/{repeats}: in-process ...")
             t0 = time.perf_counter()
             aresi.run("nominal", stop_time=stop, backend="inprocess")
             inproc_w.append(time.perf_counter() - t0)
             progress(f"repeat {k + 1}/{repeats}: floor ...")
-            w, _, acc = _run_fmu(fmu_dir, stop, swaps=floor, breakdown=True)
+            w, acc = _run_fmu(fmu_dir, stop, swaps=floor, breakdown=True)
             floor_w.append(w)
             floor_master.append(w - sum(s[0] + io[0] for s, io in acc.values()))
             progress(f"repeat {k + 1}/{repeats}: libcosim ...")
@@ -111,7 +111,7 @@ def bench(fmu_dir: Path, repeats: int = 3, stop: float = 120.0, progress=print) 
             else:
                 out["libcosim_error"] = r.stderr.strip().splitlines()[-1] if r.stderr.strip() else "failed"
             progress(f"repeat {k + 1}/{repeats}: FMUs with the per-call breakdown ...")
-            w, _, acc = _run_fmu(fmu_dir, stop, breakdown=True)
+            w, acc = _run_fmu(fmu_dir, stop, breakdown=True)
             fmu_master.append(w - sum(s[0] + io[0] for s, io in acc.values()))
             if breakdown is None or w < breakdown[0]:
                 breakdown = (w, acc)

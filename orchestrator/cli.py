@@ -203,11 +203,10 @@ def _cmd_montecarlo(args) -> int:
             raise UserError(f"montecarlo: unexpected argument {args.dir!r}")
         if args.runs is None or args.out is None:
             raise UserError("montecarlo: give --runs N and --out DIR")
-        progress = None
-        if sys.stderr.isatty() and not args.quiet:
-            def progress(done, failed, total, rate):
-                print(f"\r{done}/{total} runs done, {failed} failed, {rate * 60:.1f} runs/min   ", end="",
-                      file=sys.stderr, flush=True)
+        def show(done, failed, total, rate):
+            print(f"\r{done}/{total} runs done, {failed} failed, {rate * 60:.1f} runs/min   ", end="",
+                  file=sys.stderr, flush=True)
+        progress = show if (sys.stderr.isatty() and not args.quiet) else None
         stats = run_campaign(args.target, args.runs, args.out, seed=args.seed, workers=args.workers,
                              scheduler=args.scheduler, fmu_dir=args.fmu_dir, progress=progress)
         if progress is not None:

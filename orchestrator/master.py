@@ -81,6 +81,7 @@ class Master:
         # their inputs are pulled again once every output of the point is final.
         pos = {n: k for k, n in enumerate(self.order)}
         self.late = [n for n in self.order if any(pos[c.src] > pos[n] for c in wiring.connections if c.dst == n)]
+        self._late_pos = [pos[n] for n in self.late]
         self.events = sorted(events or [], key=lambda e: e.time)
         connected = {(c.dst, c.dst_var) for c in wiring.connections}
         for e in self.events:
@@ -162,9 +163,7 @@ class Master:
             signal.signal(signal.SIGALRM, old)
 
     def _step(self, s, t: float, h: float) -> None:
-        if self.step_timeout is None:
-            s.step(t, h)
-            return
+        """One component's step under the wall-clock timeout (used only when one is set)."""
         self._fired = False
         signal.setitimer(signal.ITIMER_REAL, self.step_timeout)
         try:
@@ -181,6 +180,8 @@ class Master:
 
     def _run(self, t0, t_stop, h, n_steps, observer) -> int:
         pending = list(self.events)
+        self._event_tol = 1e-9 * h  # an event due at t0 + n*h is applied at that point, not the next
+        step = self._step if self.step_timeout is not None else (lambda s, t, h: s.step(t, h))
         self.initialize(t0)
         names = list(self.order)
         order = [self.slaves[n] for n in names]
@@ -188,7 +189,7 @@ class Master:
         multirate = any(m != 1 for m in rates)
         for n in range(n_steps):
             t = t0 + n * h
-            if pending and pending[0].time <= t + 1e-9 * h:
+            if pending and pending[0].time <= t + self._event_tol:
                 pending = self._apply_events(pending, t)
             due = [n % m == 0 for m in rates] if multirate else None
             if self.algorithm == "jacobi":
@@ -197,9 +198,9 @@ class Master:
                     return n
                 for k, s in enumerate(order):
                     if due is None:
-                        self._step(s, t, h)
+                        step(s, t, h)
                     elif due[k]:
-                        self._step(s, t, h * rates[k])
+                        step(s, t, h * rates[k])
             else:
                 if not self._observe(observer, t):
                     return n
@@ -208,18 +209,16 @@ class Master:
                         continue
                     self._pull_inputs(name)
                     s.evaluate()
-                    self._step(s, t, h * rates[k])
+                    step(s, t, h * rates[k])
         self._resolve_outputs(order, None)
         self._observe(observer, t0 + n_steps * h)
         return n_steps
 
     def _apply_events(self, pending: list, t: float) -> list:
         k = 0
-        while k < len(pending) and pending[k].time <= t + 1e-9:
+        while k < len(pending) and pending[k].time <= t + self._event_tol:
             e = pending[k]
             self.slaves[e.instance].set([e.variable], [e.value])
-            if (e.instance, e.variable) in self.wiring.held_inputs:
-                self.wiring.held_inputs[(e.instance, e.variable)] = e.value
             self.applied_events.append((t, e))
             k += 1
         return pending[k:]
@@ -231,8 +230,8 @@ class Master:
             if due is None or due[k]:
                 self._pull_inputs(name)
                 s.evaluate()
-        for k, name in enumerate(self.late):
-            if due is None or due[self.order.index(name)]:
+        for name, k in zip(self.late, self._late_pos):
+            if due is None or due[k]:
                 self._pull_inputs(name)
 
     def _observe(self, observer, t: float) -> bool:

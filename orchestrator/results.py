@@ -17,14 +17,14 @@ def units_of(res: Results) -> dict:
     return {"time": "s", **{k: res.units.get(k, "") for k in res.columns}}
 
 
-def _clean(x):
+def json_safe(x):
     """JSON has no NaN: report a value the run did not reach as null."""
     if isinstance(x, float) and not math.isfinite(x):
         return None
     if isinstance(x, dict):
-        return {k: _clean(v) for k, v in x.items()}
+        return {k: json_safe(v) for k, v in x.items()}
     if isinstance(x, list):
-        return [_clean(v) for v in x]
+        return [json_safe(v) for v in x]
     return x
 
 
@@ -67,10 +67,10 @@ class CsvSink:
 def summary_of(res: Results, complete: bool = True, error: str | None = None) -> dict:
     """The run summary (what summary.json holds), JSON-ready: NaN as None."""
     if len(res.time) == 0:
-        return _clean({"scenario": res.scenario, "complete": False, "error": error, "stop_time_s": None,
+        return json_safe({"scenario": res.scenario, "complete": False, "error": error, "stop_time_s": None,
                        "events": [], "fmu_sha256": res.checksums})
     o = nominal_outcomes(res)
-    return _clean({
+    return json_safe({
         "scenario": res.scenario,
         "complete": complete,
         "error": error,
@@ -118,7 +118,7 @@ def write_system_summary(res: Results, out_dir: Path, complete: bool = True, err
     """summary.json of a general (SSP) system: the run's set-up and each recorded signal's final value."""
     out_dir = Path(out_dir)
     n = len(res.time)
-    summary = _clean({
+    summary = json_safe({
         "system": res.scenario,
         "complete": complete,
         "error": error,

@@ -16,6 +16,16 @@ from pathlib import Path
 import numpy as np
 
 
+def _bracket(x: list, i: int, n: int, xq: float) -> int:
+    """Index i with x[i] <= xq < x[i+1], for x[0] < xq < x[-1]: the cached i, the next one, or a
+    bisection (successive lookups along a trajectory fall in the same or the next interval)."""
+    if x[i] <= xq < x[i + 1]:
+        return i
+    if i + 2 <= n and x[i + 1] <= xq < x[i + 2]:
+        return i + 1
+    return bisect.bisect_right(x, xq) - 1
+
+
 class Table1D:
     """Piecewise-linear y(x), clamped at both ends (no extrapolation)."""
 
@@ -40,13 +50,7 @@ class Table1D:
             return self.y[0]
         if xq >= x[-1]:
             return self.y[-1]
-        i = self._i
-        if not (x[i] <= xq < x[i + 1]):
-            if i + 2 <= self._n and x[i + 1] <= xq < x[i + 2]:
-                i += 1
-            else:
-                i = bisect.bisect_right(x, xq) - 1
-            self._i = i
+        i = self._i = _bracket(x, self._i, self._n, xq)
         x0 = x[i]
         y0 = self.y[i]
         return y0 + (self.y[i + 1] - y0) * (xq - x0) / (x[i + 1] - x0)
@@ -77,13 +81,7 @@ class MultiTable:
             return [c[0] for c in self.cols]
         if xq >= x[-1]:
             return [c[-1] for c in self.cols]
-        i = self._i
-        if not (x[i] <= xq < x[i + 1]):
-            if i + 2 <= self._n and x[i + 1] <= xq < x[i + 2]:
-                i += 1
-            else:
-                i = bisect.bisect_right(x, xq) - 1
-            self._i = i
+        i = self._i = _bracket(x, self._i, self._n, xq)
         w = (xq - x[i]) / (x[i + 1] - x[i])
         return [c[i] + (c[i + 1] - c[i]) * w for c in self.cols]
 

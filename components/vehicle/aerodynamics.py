@@ -44,7 +44,6 @@ class AeroTables:
         missing = [c for c in COEFFICIENTS if c not in columns]
         if missing:
             raise ValueError(f"aerodynamics: missing coefficient tables {missing}")
-        self.tables = {c: Table1D(mach, columns[c], name=c) for c in COEFFICIENTS}
         self._all = MultiTable(mach, [columns[c] for c in COEFFICIENTS], name="aerodynamic coefficients")
         self._scaled = tuple(k for k, c in enumerate(COEFFICIENTS)
                              if c in ("C_N_alpha", "C_Y_beta", "C_Mp_alpha", "C_My_beta"))

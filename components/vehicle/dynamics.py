@@ -16,7 +16,7 @@ import math
 import numpy as np
 
 from ..common.model import Model, ModelError
-from ..common.quaternion import dcm_from_euler123, dcm_from_quat, quat_derivative, quat_from_euler123
+from ..common.quaternion import dcm_from_euler123, quat_derivative, quat_from_euler123
 from . import earth
 from .aerodynamics import aero_force_moment, air_data, center_of_pressure_station
 from .atmosphere import StandardAtmosphere

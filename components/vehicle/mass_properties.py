@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..common.tables import MultiTable, Table1D
+from ..common.tables import MultiTable
 
 
 class MassState:
@@ -35,10 +35,6 @@ class MassProperties:
     def __init__(self, liftoff_mass: float, consumed, cg_x, cg_y, cg_z, ixx, iyy, izz, ixy, ixz, iyz,
                  inertia_scale: float = 1.0, cg_shift_ft: float = 0.0):
         self.m0 = liftoff_mass
-        mk = lambda v, n: Table1D(consumed, v, name=n)  # noqa: E731
-        self.cg = [mk(cg_x, "cg_x"), mk(cg_y, "cg_y"), mk(cg_z, "cg_z")]
-        self.inertia_tables = [mk(v, n) for v, n in ((ixx, "Ixx"), (iyy, "Iyy"), (izz, "Izz"),
-                                                     (ixy, "Ixy"), (ixz, "Ixz"), (iyz, "Iyz"))]
         self.inertia_scale = inertia_scale
         self.cg_shift_ft = cg_shift_ft
         self._all = MultiTable(consumed, [cg_x, cg_y, cg_z, ixx, iyy, izz, ixy, ixz, iyz], name="mass properties")

@@ -14,7 +14,6 @@ import hashlib
 import json
 import math
 import os
-import sys
 import tempfile
 import time
 from pathlib import Path
@@ -71,9 +70,7 @@ def run_one(spec: Spec, seed: int, index: int, blobs: dict, timeseries_dir: str 
     t0 = time.perf_counter()
     try:
         fmu_dir = _worker_fmu_dir(blobs)
-        swaps = {}
-        res = run(spec.scenario, overrides=params, stop_time=spec.stop_time, backend="fmu", fmu_dir=fmu_dir,
-                  swaps=swaps)
+        res = run(spec.scenario, overrides=params, stop_time=spec.stop_time, backend="fmu", fmu_dir=fmu_dir)
         s = summary_of(res)
         s.pop("units", None)
         rec["summary"] = s
@@ -235,6 +232,3 @@ def runs_csv(records: list, path: Path) -> None:
                         *["" if s.get(o) is None else s.get(o) for o in outs]])
     os.replace(tmp, path)
 
-
-if __name__ == "__main__":  # pragma: no cover
-    sys.exit("use `aresi montecarlo`")

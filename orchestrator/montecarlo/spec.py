@@ -78,9 +78,8 @@ class Spec:
 
 
 def _num(x, where):
-    if isinstance(x, bool) or not isinstance(x, (int, float)) or not math.isfinite(x):
-        raise SpecError(f"{where}: {x!r} is not a finite number")
-    return float(x)
+    from ..aresi import _number
+    return _number(x, where, SpecError)
 
 
 def load_spec(path) -> Spec:

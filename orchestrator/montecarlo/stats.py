@@ -57,21 +57,12 @@ def statistics(records: list, spec) -> dict:
     return out
 
 
-def _clean(x):
-    if isinstance(x, float) and not math.isfinite(x):
-        return None
-    if isinstance(x, dict):
-        return {k: _clean(v) for k, v in x.items()}
-    if isinstance(x, list):
-        return [_clean(v) for v in x]
-    return x
-
-
 def write_outputs(out: Path, records: list, stats: dict, spec) -> None:
+    from ..results import json_safe
     from .campaign import runs_csv
     runs_csv(records, out / "runs.csv")
     tmp = out / "statistics.json.part"
-    tmp.write_text(json.dumps(_clean(stats), indent=2) + "\n")
+    tmp.write_text(json.dumps(json_safe(stats), indent=2) + "\n")
     os.replace(tmp, out / "statistics.json")
     plot(out, records, spec)
 
