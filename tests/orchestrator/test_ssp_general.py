@@ -178,3 +178,19 @@ def test_zip_slip_archive_refused(tmp_path):
     with pytest.raises(SspError, match=r"entry '../outside.txt' points outside the archive"):
         read_ssp(bad)
     assert not (tmp_path.parent / "outside.txt").exists()
+
+
+def test_an_event_on_a_held_input_does_not_carry_into_the_next_run(fmu_dir, tmp_path):
+    """The input v of a lone OscPos is held at 0 by its binding; an event sets it to 2 m/s at 0.5 s.
+    Run twice on the same System, both runs start from the held value (the event is not written
+    back into the system's wiring)."""
+    from orchestrator.master import Event
+    ssp = write_ssp(tmp_path / "pos.ssp", "Pos", [("pos", fmu_dir / "OscPos.fmu", {"x0": X0, "v": 0.0})], [],
+                    0.0, 1.0, 0.01)
+    with System.from_ssp(ssp) as s:
+        runs = [s.simulate(record={"pos": ["x_mm"]}, events=[Event(0.5, "pos", "v", 2.0)]) for _ in range(2)]
+    for r in runs:
+        x = r["pos.x_mm"] / 1000.0
+        assert x[r.time <= 0.5 + 1e-9] == pytest.approx(X0)
+        assert x[-1] == pytest.approx(X0 + 2.0 * 0.5, rel=1e-9)
+        assert r.events == [{"time_s": pytest.approx(0.5), "target": "pos.v", "value": 2.0}]
