@@ -11,6 +11,8 @@ left at the start of the step.
 from __future__ import annotations
 
 import pickle
+import re
+from pathlib import Path
 
 from pythonfmu import Fmi2Slave
 from pythonfmu.enums import Fmi2Causality, Fmi2Status, Fmi2Variability
@@ -24,6 +26,26 @@ _VARIABILITY = {"fixed": Fmi2Variability.fixed, "tunable": Fmi2Variability.tunab
                 "discrete": Fmi2Variability.discrete, "continuous": Fmi2Variability.continuous}
 
 
+def _check_guid(resources, build_guid: str) -> None:
+    """Refuse to run beside a model description that is not the one this code was built with.
+
+    pythonfmu's binary does not pass the GUID of fmi2Instantiate on to Python, so the check FMI 2.0
+    asks of an FMU (its GUID against the model description's) is made here against the archive's
+    own modelDescription.xml: an edited description no longer describes this code.
+    """
+    if not resources or not build_guid:
+        return
+    md = Path(resources).parent / "modelDescription.xml"
+    try:
+        found = re.search(r'\sguid="([^"]*)"', md.read_text(encoding="utf-8", errors="replace"))
+    except OSError:
+        return  # unpacked without its description (a host's own layout): nothing to compare with
+    if found is None or found.group(1) != build_guid:
+        raise ModelError(f"modelDescription.xml: GUID {found.group(1) if found else '(none)'} does not match the GUID "
+                         f"{build_guid} this FMU was built with; the model description was edited or "
+                         "belongs to another build")
+
+
 class AresiSlave(Fmi2Slave):
     """Base of the Ares-I wrappers: subclasses set `model_class` and the FMU's identity."""
 
@@ -35,8 +57,11 @@ class AresiSlave(Fmi2Slave):
     license = "BSD-3-Clause"
     version = "0.1.0"
 
+    build_guid = ""  # set by the stub build_fmus.py writes into each FMU
+
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
+        _check_guid(self.resources, self.build_guid)
         self.model = self.model_class(**self.parameter_defaults)
         self.start_time = 0.0
         self._dirty = True

@@ -7,7 +7,11 @@ and the entry at fault.
 
 from __future__ import annotations
 
+import atexit
+import os
+import shutil
 import stat
+import tempfile
 import zipfile
 from pathlib import Path, PurePosixPath
 
@@ -45,3 +49,57 @@ def safe_extract(path: Path, dest: Path, max_bytes: int = MAX_UNCOMPRESSED_BYTES
         check_members(zf, str(path), max_bytes)
         zf.extractall(dest)
     return Path(dest)
+
+
+# Private folders are named aresi-<kind>-<pid>-<random>. This process removes its own when they
+# are closed and at exit; a process that was killed (SIGKILL, a crashed Dask worker) cannot, so
+# the next process that makes one removes every folder whose process is gone.
+_LIVE: set = set()
+_swept = False
+
+
+class PrivateDir:
+    """A private temporary folder (mode 0700), removed by cleanup(), at exit, or after a crash."""
+
+    def __init__(self, kind: str):
+        sweep_stale()
+        self.name = tempfile.mkdtemp(prefix=f"aresi-{kind}-{os.getpid()}-")
+        _LIVE.add(self.name)
+
+    def cleanup(self) -> None:
+        shutil.rmtree(self.name, ignore_errors=True)
+        _LIVE.discard(self.name)
+
+
+def _pid_alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # another user's live process
+        return True
+    return True
+
+
+def sweep_stale(force: bool = False) -> list[str]:
+    """Remove the private folders of processes that no longer run (once per process unless forced)."""
+    global _swept
+    if _swept and not force:
+        return []
+    _swept = True
+    removed = []
+    for p in Path(tempfile.gettempdir()).glob("aresi-*-*-*"):
+        parts = p.name.split("-")
+        if len(parts) < 4 or not parts[2].isdigit() or not p.is_dir():
+            continue
+        pid = int(parts[2])
+        if pid != os.getpid() and not _pid_alive(pid):
+            shutil.rmtree(p, ignore_errors=True)
+            removed.append(str(p))
+    return removed
+
+
+@atexit.register
+def _remove_live() -> None:
+    for d in list(_LIVE):
+        shutil.rmtree(d, ignore_errors=True)

@@ -122,7 +122,7 @@ def load_scenario(path) -> Scenario:
         raise ScenarioError(f"{path}: scenario file not found") from None
     except OSError as exc:
         raise ScenarioError(f"{path}: cannot read ({exc.strerror})") from None
-    except tomllib.TOMLDecodeError as exc:
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
         raise ScenarioError(f"{path}: malformed TOML ({exc})") from None
     unknown = set(d) - _SCENARIO_KEYS
     if unknown:

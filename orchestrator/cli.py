@@ -108,6 +108,7 @@ def _cmd_run(args) -> int:
             print(file=sys.stderr)
     summary = write_results(res, out, streamed=True)
     figs = [] if args.no_plots else plot_run(res, out)
+    _print_fmu_log(res)
     if not args.quiet:
         keep = {k: v for k, v in summary.items() if k != "units"}
         print(json.dumps(keep, indent=2))
@@ -122,16 +123,29 @@ def _check_times(args) -> None:
         raise UserError(f"--step {args.step:g}: the step must be a positive number of seconds")
     if args.stop_time is not None and not (math.isfinite(args.stop_time) and args.stop_time > 0):
         raise UserError(f"--stop-time {args.stop_time:g}: the stop time must be after the start (0 s)")
+    timeout = getattr(args, "step_timeout", None)
+    if timeout is not None and not (math.isfinite(timeout) and timeout > 0):
+        raise UserError(f"--step-timeout {timeout:g}: the timeout must be a positive number of seconds")
+
+
+def _print_fmu_log(res, limit: int = 10) -> None:
+    """Pass the FMUs' warnings and errors on to the user (all of them are in summary.json)."""
+    log = getattr(res, "fmu_log", [])
+    for e in log[:limit]:
+        when = "" if e["time_s"] is None else f" at t = {e['time_s']:g} s"
+        print(f"FMU {e['instance']}{when} [{e['status']}] {e['message']}", file=sys.stderr)
+    if len(log) > limit:
+        print(f"... {len(log) - limit} more FMU messages in summary.json", file=sys.stderr)
 
 
 def _keep_partial(exc, out: Path, write) -> None:
     """Write what a failed run computed, marked incomplete, and raise the one-line error."""
     partial = getattr(exc, "partial_results", None)
     msg = (str(exc) or "interrupted") if isinstance(exc, KeyboardInterrupt) else str(exc)
-    if partial is not None:
+    if partial is not None and len(partial.time):
         write(partial, msg)
-        msg += f" (results up to t = {partial.time[-1]:g} s kept in {out})" if len(partial.time) else ""
-    else:  # failed at set-up: nothing was computed, so leave no files that look like results
+        msg += f" (results up to t = {partial.time[-1]:g} s kept in {out})"
+    else:  # failed at set-up or initialisation: nothing was computed, so leave no files that look like results
         for name in ("results.csv", "summary.json"):
             (out / name).unlink(missing_ok=True)
     raise UserError(msg) from None
@@ -164,6 +178,7 @@ def _run_ssp(args) -> int:
         if progress is not None:
             print(file=sys.stderr)
     summary = write_system_summary(res, out)
+    _print_fmu_log(res)
     if not args.quiet:
         print(json.dumps({k: v for k, v in summary.items() if k not in ("units", "final_values")}, indent=2))
         print(f"wrote {out}/results.csv and summary.json", file=sys.stderr)
@@ -172,8 +187,11 @@ def _run_ssp(args) -> int:
 
 def _cmd_bench(args) -> int:
     from .bench import main as bench_main
-    if args.repeats < 1 or not args.stop_time > 0:
-        raise UserError("bench: --repeats must be >= 1 and --stop-time > 0")
+    import math
+    if args.repeats < 1:
+        raise UserError(f"bench --repeats {args.repeats}: at least 1 repeat is needed")
+    if not (math.isfinite(args.stop_time) and args.stop_time > 0):
+        raise UserError(f"bench --stop-time {args.stop_time:g}: the stop time must be after the start (0 s)")
     try:
         return bench_main(args)
     except FileNotFoundError as exc:
@@ -292,8 +310,16 @@ def _progress_bar():
     return show
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse prints the whole usage before its error; one line that names the option and points
+    to --help is what the rest of the tool gives."""
+
+    def error(self, message):
+        self.exit(2, f"{self.prog}: error: {message} (see `{self.prog} --help`)\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="aresi", description="Ares-I ascent co-simulation component set")
+    p = _Parser(prog="aresi", description="Ares-I ascent co-simulation component set")
     p.add_argument("--debug", action="store_true", help="show tracebacks")
     sub = p.add_subparsers(dest="command", required=True)
     b = sub.add_parser("build", help="build the FMUs (same as python build_fmus.py)")

@@ -46,6 +46,7 @@ from {pkg}.fmus.{module} import {wrapper} as Fmi2Slave
 
 class {fmu_name}(Fmi2Slave):
     parameter_defaults = {defaults!r}
+    build_guid = {guid!r}
 
     def __init__(self, **kwargs):
         # pythonfmu 0.7.0's loader (findClass in PySlaveInstance.cpp) releases a borrowed reference
@@ -231,7 +232,8 @@ def build(spec: FmuSpec, out_dir: Path, sources: list | None = None) -> dict:
     module, wrapper = spec.wrapper.split(":")
     module = module.split(".", 1)[1]
     stub_name = f"{pkg}_slave"
-    stub = STUB.format(fmu_name=name, pkg=pkg, module=module, wrapper=wrapper, defaults=dict(spec.defaults))
+    stub = STUB.format(fmu_name=name, pkg=pkg, module=module, wrapper=wrapper, defaults=dict(spec.defaults),
+                       guid=guid)
     out_dir.mkdir(parents=True, exist_ok=True)
     path = out_dir / f"{name}.fmu"
     tmp = path.with_suffix(".fmu.part")

@@ -68,7 +68,8 @@ def summary_of(res: Results, complete: bool = True, error: str | None = None) ->
     """The run summary (what summary.json holds), JSON-ready: NaN as None."""
     if len(res.time) == 0:
         return json_safe({"scenario": res.scenario, "complete": False, "error": error, "stop_time_s": None,
-                       "events": [], "fmu_sha256": res.checksums})
+                       "events": [], "fmu_sha256": res.checksums,
+                          "fmu_log": res.fmu_log})
     o = nominal_outcomes(res)
     return json_safe({
         "scenario": res.scenario,
@@ -94,6 +95,7 @@ def summary_of(res: Results, complete: bool = True, error: str | None = None) ->
         "max_bending_rotation_deg": o["max_bending_rotation_deg"],
         "events": res.events,
         "fmu_sha256": res.checksums,
+        "fmu_log": res.fmu_log,
         "units": units_of(res),
     })
 
@@ -128,6 +130,7 @@ def write_system_summary(res: Results, out_dir: Path, complete: bool = True, err
         "wall_time_s": res.wall_time_s,
         "events": res.events,
         "fmu_sha256": res.checksums,
+        "fmu_log": res.fmu_log,
         "final_values": {k: float(v[-1]) for k, v in res.columns.items()} if n else {},
         "units": units_of(res),
     })

@@ -10,13 +10,12 @@ are refused with a message, not ignored.
 from __future__ import annotations
 
 import math
-import tempfile
 import xml.etree.ElementTree as ET
 import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from .archive import ArchiveError, safe_extract
+from .archive import ArchiveError, PrivateDir, safe_extract
 from .wiring import Connection
 
 NS = {
@@ -49,7 +48,7 @@ class SspSystem:
     stop_time: float | None = None
     step: float | None = None
     file: Path | None = None
-    workdir: tempfile.TemporaryDirectory | None = None  # extracted archive, removed by close()
+    workdir: PrivateDir | None = None  # extracted archive, removed by close()
 
     def close(self) -> None:
         if self.workdir is not None:
@@ -126,7 +125,7 @@ def read_ssp(path) -> SspSystem:
         raise SspError(f"{path}: file not found")
     workdir = None
     if path.suffix.lower() == ".ssp" or (path.is_file() and zipfile.is_zipfile(path)):
-        workdir = tempfile.TemporaryDirectory(prefix="aresi-ssp-")
+        workdir = PrivateDir("ssp")
         try:
             safe_extract(path, Path(workdir.name))
         except ArchiveError as exc:

@@ -34,6 +34,8 @@ class Results:
     units: dict = field(default_factory=dict)  # column -> unit name ("" when the FMU declares none)
     events: list = field(default_factory=list)  # [{"time_s", "target", "value"}] as applied
     checksums: dict = field(default_factory=dict)  # instance -> sha256 of its FMU file
+    # FMU messages above ok and fmi2Warning returns: [{"instance", "time_s", "status", "category", "message"}]
+    fmu_log: list = field(default_factory=list)
 
     def __getitem__(self, key: str) -> np.ndarray:
         return self.columns[key]
@@ -181,6 +183,7 @@ class System:
             res.events = [{"time_s": t, "target": f"{e.instance}.{e.variable}", "value": e.value}
                           for t, e in master.applied_events]
             res.checksums = {n: sha256_of(s.path) for n, s in self.slaves.items() if hasattr(s, "path")}
+            res.fmu_log = fmu_log_of(self.slaves)
             return res
 
         try:
@@ -208,6 +211,16 @@ class System:
 
     def __exit__(self, *exc):
         self.close()
+
+
+def fmu_log_of(slaves: dict) -> list:
+    out = []
+    for n, s in slaves.items():
+        out += [{"instance": n, **e} for e in getattr(s, "log", [])]
+        if getattr(s, "log_dropped", 0):
+            out.append({"instance": n, "time_s": None, "status": "warning", "category": "",
+                        "message": f"{s.log_dropped} more messages not kept"})
+    return out
 
 
 def _results(name, keys, times, rows, wall, h, backend) -> Results:

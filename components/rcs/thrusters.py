@@ -58,6 +58,8 @@ class PulsedRCS(Model):
 
     def _torque_over(self, t: float, h: float) -> tuple[float, float]:
         """(average torque over [t, t+h], thruster-seconds fired) from the latched pulse."""
+        # A failure due inside a PWM period cuts the pulse at once, not at the next period's start.
+        self._authority(t)
         tmax = self.t_max_nominal * (0.0 if self.fail_latched else self.authority)
         a = max(t, self.period_start)
         b = min(t + h, self.period_start + self.on_time)

@@ -49,6 +49,9 @@ def shared_reference_data() -> ReferenceData:
     return _shared_data["default"]
 
 
+GROUND_ALTITUDE_FT = 0.0  # sea level: the reference model has no terrain; the pad is at 322 ft
+
+
 class VehicleDynamics(Model):
     interface = VEHICLE
     shared_attributes = ("data", "atm")
@@ -196,6 +199,7 @@ class VehicleDynamics(Model):
         dt = h / n
         u = (self.delta_y_cmd, self.delta_z_cmd, self.T_rcs)
         x = self.x
+        x_start = x.copy()
         f = self.derivatives
         for k in range(n):
             ts = t + k * dt
@@ -208,6 +212,14 @@ class VehicleDynamics(Model):
                 raise ModelError(f"vehicle: state became non-finite at t = {ts:g} s")
         self.x = x
         self._update_outputs(t + h)
+        if self.altitude < GROUND_ALTITUDE_FT:
+            # The model has no ground: what follows would be a vehicle flying through the Earth.
+            below = self.altitude
+            self.x = x_start  # the step is refused, the state left at its start
+            self._update_outputs(t)
+            raise ModelError(f"altitude = {below:.1f} ft at t = {t + h:g} s is below the ground "
+                             f"({GROUND_ALTITUDE_FT:g} ft geodetic): the vehicle has come down and the run "
+                             "cannot go on")
 
     # --------------------------------------------------------------- outputs
     def _update_outputs(self, t: float) -> None:

@@ -8,39 +8,109 @@ error reports them with the FMU, the call and the time.
 
 from __future__ import annotations
 
-from ..archive import ArchiveError, safe_extract
+import itertools
+import weakref
+import xml.etree.ElementTree as ET
+import zipfile
+from pathlib import Path
+
+from ctypes import byref
+
+from fmpy import read_model_description
+from fmpy.logging import addLoggerProxy
+from fmpy.fmi1 import calloc, free
+from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions,
+                       fmi2CallbackLoggerTYPE, fmi2Integer, fmi2LastSuccessfulTime, fmi2Real, fmi2Terminated, fmi2True,
+                       fmi2ValueReference)
+
+from ..archive import ArchiveError, PrivateDir, safe_extract
 from ..units import unit_defs_from_model_description
 from .base import SlaveBase
 
-import shutil
-import tempfile
-from pathlib import Path
-
-from fmpy import read_model_description
-from fmpy.fmi2 import FMU2Slave, fmi2CallbackFunctions, fmi2Integer, fmi2Real, fmi2ValueReference, fmi2CallbackLoggerTYPE, fmi2CallbackAllocateMemoryTYPE, \
-    fmi2CallbackFreeMemoryTYPE
-from fmpy.fmi1 import calloc, free
-
 _STATUS = {0: "ok", 1: "warning", 2: "discard", 3: "error", 4: "fatal", 5: "pending"}
+
+
+MAX_LOG = 200  # messages kept per instance (the first ones, and a count of the rest)
 
 
 class FmuError(RuntimeError):
     """An FMU call failed; the message names the FMU, the call, the time and its log."""
 
 
+class FmuDiscard(FmuError):
+    """fmi2DoStep returned fmi2Discard: the FMU could not complete the step (or asks to terminate)."""
+
+
+# One logger for every instance, kept for the life of the process, that hands each message to its
+# slave by the componentEnvironment pointer. fmpy's proxy that formats variadic messages keeps the
+# Python logger in a single C global: a logger per instance would send every FMU's messages to the
+# last instance made, and call freed memory once that instance is gone.
+_SLAVES: "weakref.WeakValueDictionary[int, FmuSlave]" = weakref.WeakValueDictionary()
+_NEXT_ID = itertools.count(1)
+
+
+def _dispatch(env, instance, status, category, message):
+    slave = _SLAVES.get(env or 0)
+    if slave is not None:
+        slave._log(status, category, message)
+
+
+_LOGGER = fmi2CallbackLoggerTYPE(_dispatch)
+_ALLOCATE = fmi2CallbackAllocateMemoryTYPE(calloc)
+_FREE = fmi2CallbackFreeMemoryTYPE(free)
+
+
+def _callbacks_for(slave, formats: bool) -> fmi2CallbackFunctions:
+    """The callbacks of one instance. formats: pass the message through fmpy's native proxy, which
+    formats the FMI logger's printf arguments (ctypes cannot receive varargs). pythonfmu FMUs
+    send finished text as the format string, and formatting it again would misread any '%'."""
+    key = next(_NEXT_ID)
+    _SLAVES[key] = slave
+    cb = fmi2CallbackFunctions()
+    cb.logger = _LOGGER
+    cb.allocateMemory = _ALLOCATE
+    cb.freeMemory = _FREE
+    cb.componentEnvironment = key
+    if formats:
+        addLoggerProxy(byref(cb))
+    return cb
+
+
+def read_checked_description(path: Path):
+    """The model description of an FMI 2.0 co-simulation FMU, or a one-line ValueError naming the file.
+
+    The FMI version and interface type are read from the XML root first: fmpy reads FMI 1.0 and
+    3.0 too, and its schema errors for them would hide the plain reason the FMU is refused.
+    """
+    if not path.is_file():
+        raise FileNotFoundError(f"{path}: FMU file not found")
+    try:
+        with zipfile.ZipFile(path) as zf:
+            root = ET.fromstring(zf.read("modelDescription.xml"))
+    except KeyError:
+        raise ValueError(f"{path}: not an FMU (no modelDescription.xml in the archive)") from None
+    except (zipfile.BadZipFile, OSError) as exc:
+        raise ValueError(f"{path}: not a readable FMU archive ({exc})") from None
+    except ET.ParseError as exc:
+        raise ValueError(f"{path}: modelDescription.xml is not well-formed XML ({exc})") from None
+    version = root.get("fmiVersion")
+    if version is None:
+        raise ValueError(f"{path}: modelDescription.xml has no fmiVersion")
+    if version != "2.0":
+        raise ValueError(f"{path}: FMI {version} FMU; only FMI 2.0 co-simulation FMUs are supported")
+    if root.find("CoSimulation") is None:
+        kind = "model-exchange-only FMU" if root.find("ModelExchange") is not None else "FMU with no CoSimulation"
+        raise ValueError(f"{path}: {kind}; a co-simulation FMU is needed")
+    try:
+        return read_model_description(str(path), validate=True)
+    except Exception as exc:
+        raise ValueError(f"{path}: invalid FMU ({' '.join(str(exc).split())})") from None
+
+
 class FmuSlave(SlaveBase):
     def __init__(self, path, instance_name: str):
         self.path = Path(path)
-        if not self.path.is_file():
-            raise FileNotFoundError(f"{self.path}: FMU file not found")
-        try:
-            md = read_model_description(str(self.path), validate=True)
-        except Exception as exc:
-            raise ValueError(f"{self.path}: invalid FMU ({' '.join(str(exc).split())})") from None
-        if md.fmiVersion != "2.0":
-            raise ValueError(f"{self.path}: FMI {md.fmiVersion} FMU; only FMI 2.0 co-simulation is supported")
-        if md.coSimulation is None:
-            raise ValueError(f"{self.path}: model-exchange-only FMU; a co-simulation FMU is needed")
+        md = read_checked_description(self.path)
         self.md = md
         self.name = instance_name
         self.vars = {v.name: v for v in md.modelVariables}
@@ -63,37 +133,56 @@ class FmuSlave(SlaveBase):
                 self.feedthrough_inputs |= {d.name for d in u.dependencies if d.causality == "input"}
         self.assumed_feedthrough -= self.feedthrough_inputs
         self.feedthrough_inputs |= self.assumed_feedthrough
-        self.messages: list[tuple[str, str, str]] = []
-        self._tmp = tempfile.mkdtemp(prefix="aresi-fmu-")
+        self.messages: list[tuple[str, str, str]] = []  # (status, category, message), the last MAX_LOG
+        self.log: list[dict] = []  # every message above ok and every fmi2Warning return, the first MAX_LOG
+        self.log_dropped = 0
+        self.errored = False
+        self._dir = PrivateDir("fmu")
+        self._tmp = self._dir.name
         self._cache: dict = {}
         self.time = 0.0
         try:
             unzip = str(safe_extract(self.path, Path(self._tmp)))  # entries checked before anything is written
             self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzip,
                                  modelIdentifier=md.coSimulation.modelIdentifier, instanceName=instance_name)
-            self._callbacks = fmi2CallbackFunctions()
-            self._callbacks.logger = fmi2CallbackLoggerTYPE(self._log)
-            self._callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-            self._callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+            self._callbacks = _callbacks_for(self, formats=not (Path(unzip) / "resources" / "slavemodule.txt").is_file())
             self.fmu.instantiate(callbacks=self._callbacks, loggingOn=True)
         except ArchiveError:
-            shutil.rmtree(self._tmp, ignore_errors=True)
+            self._dir.cleanup()
             raise
         except Exception as exc:
-            shutil.rmtree(self._tmp, ignore_errors=True)
+            self._dir.cleanup()
             log = "; ".join(f"[{st}] {m}" for st, _, m in self.messages[-5:])
             raise FmuError(f"{instance_name} ({self.path.name}): fmi2Instantiate failed: {exc}"
                            + (f" -- FMU log: {log}" if log else "")) from None
         self.instantiated = True
         self.fatal = False
 
-    def _log(self, env, instance, status, category, message):
-        self.messages.append((_STATUS.get(status, str(status)), (category or b"").decode(errors="replace"),
-                              (message or b"").decode(errors="replace")))
+    def _log(self, status, category, message):
+        entry = (_STATUS.get(status, str(status)), (category or b"").decode(errors="replace"),
+                 " ".join((message or b"").decode(errors="replace").split()))  # one line, whatever the FMU sent
+        self.messages.append(entry)
+        if len(self.messages) > 2 * MAX_LOG:
+            del self.messages[:MAX_LOG]
+        if status != 0:
+            self._keep({"time_s": self.time, "status": entry[0], "category": entry[1], "message": entry[2]})
+
+    def _keep(self, entry: dict) -> None:
+        if len(self.log) < MAX_LOG:
+            self.log.append(entry)
+        else:
+            self.log_dropped += 1
+
+    def _warned(self, call: str) -> None:
+        """A call returned fmi2Warning: FMI says go on; the user is told (Results.fmu_log)."""
+        self._keep({"time_s": self.time, "status": "warning", "category": "", "message": f"{call} returned fmi2Warning"})
 
     def _fail(self, call: str, exc: Exception):
-        if getattr(exc, "status", None) == 4:
+        status = getattr(exc, "status", None)
+        if status == 4:
             self.fatal = True
+        elif status == 3:
+            self.errored = True
         log = "; ".join(f"[{s}] {m}" for s, _, m in self.messages[-5:])
         raise FmuError(f"{self.name} ({self.path.name}): {call} at t = {self.time:g} s failed: {exc}"
                        + (f" -- FMU log: {log}" if log else "")) from None
@@ -151,7 +240,8 @@ class FmuSlave(SlaveBase):
 
         def read():
             try:
-                fn(comp, vr, n, buf)
+                if fn(comp, vr, n, buf):
+                    self._warned("fmi2GetReal")
             except Exception as exc:
                 self._fail("fmi2GetReal", exc)
             return buf
@@ -197,19 +287,22 @@ class FmuSlave(SlaveBase):
                 buf[:] = [float(v) for v in values]
                 values = buf
             try:
-                fn(comp, vr, n, values)
+                if fn(comp, vr, n, values):
+                    self._warned("fmi2SetReal")
             except Exception as exc:
                 self._fail("fmi2SetReal", exc)
         return write
 
     def initialize(self, t0: float) -> None:
         self.time = t0
-        try:
-            self.fmu.setupExperiment(startTime=t0)
-            self.fmu.enterInitializationMode()
-            self.fmu.exitInitializationMode()
-        except Exception as exc:
-            self._fail("fmi2ExitInitializationMode", exc)
+        comp = self.fmu.component
+        for call, args in (("fmi2SetupExperiment", (comp, 0, 0.0, t0, 0, 0.0)),
+                           ("fmi2EnterInitializationMode", (comp,)), ("fmi2ExitInitializationMode", (comp,))):
+            try:
+                if getattr(self.fmu, call)(*args):
+                    self._warned(call)
+            except Exception as exc:
+                self._fail(call, exc)
 
     def evaluate(self) -> None:
         """Nothing to call: an FMU computes feedthrough outputs when they are read."""
@@ -217,10 +310,30 @@ class FmuSlave(SlaveBase):
     def step(self, t: float, h: float) -> None:
         self.time = t
         try:
-            self.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+            if self.fmu.fmi2DoStep(self.fmu.component, t, h, fmi2True):
+                self._warned("fmi2DoStep")
         except Exception as exc:
+            if getattr(exc, "status", None) == 2:
+                self._discarded(t, h)
             self._fail("fmi2DoStep", exc)
         self.time = t + h
+
+    def _discarded(self, t: float, h: float) -> None:
+        """FMI 2.0 (4.2.3): after fmi2Discard the master asks fmi2Terminated and fmi2LastSuccessfulTime.
+        This master does not redo steps (that would need every FMU's state rolled back), so the run
+        ends at the last communication point every FMU completed, its results kept."""
+        try:
+            terminated = self.fmu.getBooleanStatus(fmi2Terminated)
+        except Exception:
+            terminated = False
+        try:
+            last = f"; its last successful time is {self.fmu.getRealStatus(fmi2LastSuccessfulTime):g} s"
+        except Exception:
+            last = ""
+        log = "; ".join(f"[{s}] {m}" for s, _, m in self.messages[-5:])
+        why = "asks to terminate the simulation (fmi2Terminated)" if terminated else "could not complete the step"
+        raise FmuDiscard(f"{self.name} ({self.path.name}): fmi2DoStep from t = {t:g} s by {h:g} s returned "
+                         f"fmi2Discard: the FMU {why}{last}" + (f" -- FMU log: {log}" if log else "")) from None
 
     def get_state(self) -> bytes:
         s = self.fmu.getFMUstate()
@@ -244,7 +357,8 @@ class FmuSlave(SlaveBase):
             self.instantiated = False
         if getattr(self, "instantiated", False):
             try:
-                self.fmu.terminate()
+                if not self.errored:  # FMI 2.0: after fmi2Error only fmi2Reset or fmi2FreeInstance
+                    self.fmu.terminate()
             except Exception:
                 pass
             try:
@@ -255,7 +369,7 @@ class FmuSlave(SlaveBase):
             except Exception:
                 pass
             self.instantiated = False
-        shutil.rmtree(self._tmp, ignore_errors=True)
+        self._dir.cleanup()
 
     def __del__(self):
         try:
@@ -272,7 +386,7 @@ def describe(path) -> str:
     try:
         md = read_model_description(str(path), validate=True)
     except Exception as exc:
-        raise ValueError(f"{path}: invalid FMU ({' '.join(str(exc).split())})") from None
+        raise ValueError(f"{path}: not a readable FMU ({' '.join(str(exc).split())})") from None
     kinds = [k for k, x in (("co-simulation", md.coSimulation), ("model exchange", md.modelExchange)) if x]
     lines = [f"{md.modelName}  (FMI {md.fmiVersion}, {', '.join(kinds) or 'no interface type'})",
              f"  {md.description or ''}".rstrip(),

@@ -46,6 +46,12 @@ def scaling(runs: int = 8, stop: float | None = None, fmu_dir=None, progress=pri
 
 
 def main(args) -> int:
+    import math
+    from ..cli import UserError
+    if args.stop_time is not None and not (math.isfinite(args.stop_time) and args.stop_time > 0):
+        raise UserError(f"montecarlo scaling --stop-time {args.stop_time:g}: the stop time must be after the start (0 s)")
+    if args.runs is not None and args.runs < 2:
+        raise UserError(f"montecarlo scaling --runs {args.runs}: at least 2 runs are needed to compare 1 and 2 workers")
     r = scaling(args.runs or 8, args.stop_time, fmu_dir=args.fmu_dir,
                 progress=(lambda m: None) if args.quiet else print)
     for k in (1, 2):

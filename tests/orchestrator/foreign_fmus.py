@@ -206,17 +206,20 @@ import time
 
 class Sleeper(_Base):
     """Steps normally until t_hang, then hangs in do_step (a faulty FMU for the timeout test); outputs
-    NaN from t_nan on (for the non-finite output test)."""
+    NaN from t_nan on (for the non-finite output test); raises in do_step from t_raise on."""
 
     def __init__(self, **kw):
         super().__init__(**kw)
         self.par("t_hang", 1e9)
         self.par("t_nan", 1e9)
+        self.par("t_raise", 1e9)
         self.var("y", Fmi2Causality.output, 1.0)
 
     def do_step(self, t, h):
         if t >= self.t_hang:
             time.sleep(30.0)
+        if t >= self.t_raise - 1e-9:
+            raise RuntimeError("Sleeper: lookup table exhausted")
         self.y = float("nan") if t + h >= self.t_nan - 1e-9 else 1.0 + t
         return True
 '''

@@ -87,3 +87,37 @@ def test_an_fmu_with_a_zip_slip_entry_is_refused_before_extraction(fmu_dir, tmp_
     with pytest.raises(ArchiveError, match=r"entry '../../escaped.txt' points outside the archive"):
         FmuSlave(bad, "rcs")
     assert not (tmp_path.parent / "escaped.txt").exists()
+
+
+def _aresi_dirs(tmp):
+    return sorted(p.name for p in tmp.glob("aresi-*"))
+
+
+def test_private_folders_are_removed_after_a_crash_and_after_a_kill(tmp_path, sleeper):
+    """An exception that ends the process removes its folders (atexit); SIGKILL cannot be caught, so
+    the next process to open an FMU removes the folders of processes that are gone."""
+    import os
+    tmp = tmp_path / "tmp"
+    tmp.mkdir()
+    ssp = write_ssp(tmp_path / "s.ssp", "S", [("s", sleeper, {})], [], 0.0, 1.0, 0.01)
+    env = {**os.environ, "TMPDIR": str(tmp)}
+    opened = ("import sys; from orchestrator.system import System; s = System.from_ssp(sys.argv[1]); "
+              "import tempfile, pathlib; print(len(list(pathlib.Path(tempfile.gettempdir()).glob('aresi-*'))), "
+              "flush=True); ")
+    crash = subprocess.run([sys.executable, "-c", opened + "raise RuntimeError('crash')", str(ssp)], env=env,
+                           capture_output=True, text=True, timeout=60)
+    assert crash.returncode == 1 and "RuntimeError: crash" in crash.stderr
+    assert crash.stdout.split() == ["2"]  # the SSP's folder and the FMU's existed while it ran
+    assert _aresi_dirs(tmp) == []
+
+    proc = subprocess.Popen([sys.executable, "-c", opened + "import time; time.sleep(60)", str(ssp)], env=env,
+                            stdout=subprocess.PIPE, text=True)
+    assert proc.stdout.readline().split() == ["2"]
+    proc.kill()
+    proc.wait(timeout=30)
+    left = _aresi_dirs(tmp)
+    assert len(left) == 2 and all(f"-{proc.pid}-" in n for n in left)
+    after = subprocess.run([sys.executable, "-c", opened + "s.close()", str(ssp)], env=env, capture_output=True,
+                           text=True, timeout=60)
+    assert after.returncode == 0, after.stderr
+    assert _aresi_dirs(tmp) == []

@@ -47,4 +47,4 @@ def test_without_filters_the_bending_modes_diverge_and_control_is_lost(runs):
     bend = np.abs(r["flex.theta_b_y"])
     k = np.searchsorted(r.time, o["t_loss_of_control_s"])
     assert bend[k] > 20 * bend[: max(k // 4, 2)].max()  # grew, not a step
-    assert r.time[-1] == pytest.approx(120.0)
+    assert r.time[-1] == pytest.approx(60.0)  # the scenario ends before the vehicle comes down (89 s)
