@@ -88,7 +88,48 @@ def analyze(out_dir: Path) -> list[Path]:
                          "margins": pp.all_margins(loop),
                          "units": {"poles": "1/s (real, imaginary rad/s)", "gain_margins_db": "dB",
                                    "phase_margins_deg": "deg", "crossovers": "rad/s"}}
+    summary.update(_table43(out_dir, plt, paths))
     p = out_dir / "loci.json"
     p.write_text(json.dumps(summary, indent=2) + "\n")
     paths.append(p)
     return paths
+
+
+def _table43(out_dir: Path, plt, paths: list) -> dict:
+    """Figures 4.6-4.8 and 4.33: the roll-drift loci of Table 4.3 on E.7 (4.6 without aerodynamics),
+    with the coefficients of our own rigid trajectory at 60 s."""
+    from . import linearize as lin
+    from . import rolldrift as rd
+    par = rd.table43_params_from(lin.operating_point(60.0, "rigid"))
+    out = {}
+    for gamma, figs in ((1.0, {1: "Figure 4.6", 2: "Figure 4.7", 3: "Figure 4.8"}), (4.0, {3: "Figure 4.33"})):
+        res = rd.table43_loci(par, gamma=gamma)
+        for case, fig_no in figs.items():
+            r = res[case]
+            fig, ax = plt.subplots(figsize=(7, 6))
+            ax.plot(r["poles"].real.ravel(), r["poles"].imag.ravel(), ".", ms=1.5, color="tab:blue",
+                    label="locus, k = 0.01 to 10")
+            ax.plot(r["poles_k1"].real, r["poles_k1"].imag, "s", mfc="none", color="tab:red", label="k = 1")
+            ax.axvline(0.0, color="0.5", lw=0.6)
+            ax.set_xlim(-2.0, 0.5)
+            ax.set_ylim(-1.5, 1.5)
+            ax.set_xlabel("real part (1/s)")
+            ax.set_ylabel("imaginary part (rad/s)")
+            aero = "with" if r["aero"] else "without"
+            ax.set_title(f"Roll drift, Table 4.3 case {case}: theta1e = {r['theta1e_deg']:g} deg, {aero} aerodynamics"
+                         f"{'' if gamma == 1 else f', gamma = {gamma:g}'} ({fig_no})", fontsize=9)
+            ax.grid(True, alpha=0.3)
+            ax.legend(fontsize=8, loc="lower left")
+            fig.tight_layout()
+            p = out_dir / f"rootlocus_table43_case{case}{'' if gamma == 1 else '_gamma4'}.png"
+            fig.savefig(p, dpi=110)
+            plt.close(fig)
+            paths.append(p)
+            out[f"table43_case{case}{'' if gamma == 1 else '_gamma4'}"] = {
+                "source": fig_no, "q1e": r["q1e"], "q4e": r["q4e"], "aerodynamics": r["aero"], "gamma": gamma,
+                "closed_loop_poles_k1": [[float(z.real), float(z.imag)] for z in r["poles_k1"]],
+                "max_real_part_k1": r["max_real_k1"], "stable_loop_gain_range": r["stable_gain_range"]}
+    out["table43_coefficients"] = par
+    out["table43_smallest_stabilising_gamma"] = {"case2_no_aero": rd.smallest_stabilising_gamma(par, 2),
+                                                 "case3_aero": rd.smallest_stabilising_gamma(par, 3)}
+    return out

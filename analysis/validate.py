@@ -49,7 +49,7 @@ def _cplx(xs):
     return [float(x.real) if abs(x.imag) < 1e-12 else [float(x.real), float(x.imag)] for x in xs]
 
 
-def linear_checks() -> list:
+def linear_checks(progress=print, out_dir: Path | None = None) -> list:
     out = []
     z, p, k = _zpk(pp.rigid_pitch_tf())
     ref_p, ref_z = [-0.6330, 0.6005, 0.01942], [-0.04309]
@@ -92,12 +92,38 @@ def linear_checks() -> list:
                        "phase_margin_deg": m["phase_margins_deg"][pm0], "all": m}, "dB, deg", status="reported",
                       note="the stated +-6 dB / 30 deg requirement is not met by the Table 4.1 gains with these "
                            "filters on the Table 3.1 plant (DESIGN.md); the computed margins are reported"))
-    out.append(_check("mu_peak", "Peak of the mixed mu upper bound (rigid multiplicative + bending frequencies)",
-                      "Figure 3.21, eqs 3.44-3.53", 0.8858, None, "-", status="not_implemented",
-                      note="robust stability analysis (W_I, W_i, M-Delta, slycot AB13MD) is not built yet"))
-    out.append(_check("drift_minimum_steady_drift_ratio", "Steady drift ratio with the drift-minimum gains",
-                      "eqs 3.24-3.28", "|ratio| < 1", None, "-", status="not_implemented",
-                      note="Hoelkner's principles (3.16-3.34) are not built yet"))
+    from . import hoelkner as hk
+    from . import robust as rb
+    wts = [c for *_, c in rb.bending_weights()]
+    ref_w = [(-0.002111, -2.681), (0.003789, 11.31), (-0.01149, -65.53)]
+    out.append(_check("bending_weights_3_51", "Bending-frequency weights W_i = w1 s + w0 of the three pitch modes",
+                      "eqs 3.49, 3.51a-c", ref_w, [list(c) for c in wts], "s, 1", 2e-3,
+                      note="3.49 needs the squared nominal frequency in its constant term (DESIGN.md); with it "
+                           "3.51a-c are reproduced"))
+    progress("mu bounds (about 45 s) ...")
+    mu = rb.mu_analysis()
+    if out_dir is not None:
+        rb.plot_mu(mu, Path(out_dir) / "mu.png")
+    out.append(_check("mu_peak", "Peak of mixed mu (rigid multiplicative W_I of 3.45, complex; bending frequencies "
+                      "+-10 %, real)", "Figure 3.21, eqs 3.44-3.53", rb.MU_REFERENCE, mu["peak_upper"], "-",
+                      status="reported",
+                      note=f"upper bound (slycot AB13MD) {mu['peak_upper']:.4f} at {mu['w_peak_upper']:.3f} rad/s; the "
+                           f"lower bound (a destabilising Delta) reaches {mu['peak_lower']:.4f} there, so mu itself is "
+                           "above 1: the loop is not robustly stable for this uncertainty set by about 2.5 %, where "
+                           "the reference reports 0.8858. The interconnection is written out in analysis/robust.py "
+                           "and checked by the determinant identity (tests/analysis/test_robust.py); the peak is "
+                           "from the bending part (a W_I fitted here from 50 Table 3.4 samples moves it to 1.028). "
+                           "With 10 % less loop gain the peak is 0.933. The reference's controller for this "
+                           "analysis may differ from Table 4.1 (DESIGN.md). `aresi analyze mu` draws Figure 3.21."))
+    k3 = hk.drift_minimum_k3(pp.TABLE_4_1_GAINS[0])
+    ratio = hk.steady_drift_ratio((*pp.TABLE_4_1_GAINS, k3))
+    out.append(_check("drift_minimum_steady_drift_ratio", "Steady drift ratio Z_dot/V_w for a step wind with the "
+                      "drift-minimum gains (Table 4.1 K1, K2; K3 from 3.28)", "eqs 3.24-3.28", "|ratio| < 1", ratio,
+                      "-", status="pass" if -1.0 < ratio < 0.0 else "fail",
+                      note=f"K3 = {k3:.4f}; with any other stable gains the ratio is -1 (3.24, tested). 3.26 as "
+                           "printed gives -1/(1+C) = "
+                           f"{-1 / (1 + hk.c_326((*pp.TABLE_4_1_GAINS, k3))):.5f}; its denominator should be "
+                           "K2 (Tc M_alpha + M_delta N_alpha), which gives the simulated value"))
     t41 = rd.TABLE_4_1
     b = rd.criterion_B(t41["T"], t41["l"], t41["I"], t41["Kp"], t41["Kd"])
     out.append(_check("rolldrift_B_t60", "Roll-drift stability parameter B = K Kd^2/Kp, K = T l / I, Table 4.1",
@@ -108,6 +134,31 @@ def linear_checks() -> list:
                       "eq 4.11", 0.6294, rd.q4e_critical(0.9595), "-", 2e-4,
                       note=f"with our B = {b:.4f}: {rd.q4e_critical(b):.4f}, a roll error of "
                            f"{2 * math.degrees(math.acos(rd.q4e_critical(b))):.1f} deg (reference: about 102 deg)"))
+    from . import linearize as lin
+    par = rd.table43_params_from(lin.operating_point(60.0, "rigid"))
+    loci = rd.table43_loci(par, gains=np.array([1.0]))
+    g4 = rd.table43_loci(par, gains=np.array([1.0]), gamma=4.0)[3]["max_real_k1"]
+    ok = loci[1]["max_real_k1"] < 0 and loci[2]["max_real_k1"] < 0 and loci[3]["max_real_k1"] > 0 and g4 < 0
+    out.append(_check("table43_root_loci", "Table 4.3 cases at the nominal loop gain: largest closed-loop real part "
+                      "(E.7; 4.6 without aerodynamics)", "Table 4.3, Figures 4.6-4.8, 4.33, Appendix E",
+                      {"case1": "< 0", "case2": "< 0", "case3": "> 0 (unstable)", "case3_gamma4": "< 0"},
+                      {"case1": loci[1]["max_real_k1"], "case2": loci[2]["max_real_k1"], "case3": loci[3]["max_real_k1"],
+                       "case3_gamma4": g4}, "1/s", status="pass" if ok else "fail",
+                      note="coefficients from our rigid trajectory at 60 s (analysis.linearize), the vehicle "
+                           "taken as aerodynamically axisymmetric; E.7 prints +2 g_x in the w row where E.2 has "
+                           "-g_x theta, and E.7's sign is the physical one"))
+    q4e2 = loci[2]["q4e"]
+    bound = rd.gamma_bound(q4e2, par["m_delta"], t41["Kp"], t41["Kd"])
+    g2 = rd.smallest_stabilising_gamma(par, 2)
+    g3 = rd.smallest_stabilising_gamma(par, 3)
+    out.append(_check("rolldrift_gamma_bound", "The 4.34 bound on gamma at Table 4.3 case 2 (q4e = 0.766) against the "
+                      "smallest gamma that stabilises E.7", "eqs 4.30-4.34, Figure 4.33", bound,
+                      {"case2_no_aero": g2, "case3_aero": g3}, "-",
+                      status="pass" if abs(g2 - bound) <= 1e-4 * bound and g3 < 4.0 else "fail",
+                      note=f"4.34 from 4.6 gives {bound:.4f}; bisection on the eigenvalues of 4.6 gives {g2:.4f}. "
+                           f"With the aerodynamics of case 3 the bound is higher, {g3:.4f}, and gamma = 4 "
+                           "(Figure 4.33) is above it. Along the nonlinear roll-drift run the bound is checked in "
+                           "tests/system/test_roll_drift.py (gamma 1.5 fails, 4 holds)"))
     t51 = rd.TABLE_5_1
     m2 = rd.oscillation_m2(t51["a"], t51["p"], t51["Kp_hat"], t51["Kd_hat"])
     ref = {"c1": 0.7768, "omega": 0.6994, "tau": -1.3963, "R": 0.05979, "R_hat": 0.08348}
@@ -156,16 +207,33 @@ def nonlinear_checks(progress=print, out_dir: Path | None = None) -> list:
     v0 = [float(nom[f"vehicle.v_eci_{a}"][0]) for a in "xyz"]
     out.append(_check("initial_velocity_eci_ftps", "Initial ECI velocity (Earth rotation)", "Table 2.1",
                       [1340.65, -6.41, 0.0], v0, "ft/s", 0.01, rel=False))
-    ref31 = {"mass_60s_slug": 38_901.0, "thrust_60s_lbf": 2.361e6, "v_rel_60s_ftps": 1347.0, "x_cg_60s_ft": 53.19,
-             "x_cp_60s_ft": 121.2}
-    got31 = {k: o[k] for k in ref31}
-    got31["Iyy_60s_slugft2"] = nom.at("vehicle.Iyy", 60.0)
-    ref31["Iyy_60s_slugft2"] = 2.186e8
-    worst = max(abs(got31[k] - v) / abs(v) for k, v in ref31.items())
-    out.append(_check("table31_from_trajectory", "Table 3.1 parameters at 60 s from our own trajectory", "Table 3.1",
-                      ref31, got31, "slug, lbf, ft/s, ft, slug*ft^2", status="pass" if worst <= 0.03 else "fail",
-                      tol=None, note=f"largest relative difference {worst:.4f} (tolerance 0.03: the reference "
-                                     "trajectory itself is fitted, docs/reference_data.md)"))
+    progress("Appendix C linearisation at 60 s of the rigid ascent ...")
+    from . import linearize as lin
+    op = lin.operating_point(60.0, "rigid")
+    t31 = lin.table31(op)
+    ref31 = {"Iy_slugft2": 2.186e8, "m_slug": 38_901.0, "Tc_lbf": 2.361e6, "V_ftps": 1347.0,
+             "C_N_alpha_per_rad": 0.1465 * 57.29578, "N_alpha_lbf_per_rad": 686_819.0, "M_alpha_per_s2": 0.3807,
+             "M_delta_per_s2": 0.5726, "x_cg_ft": 53.19, "x_cp_ft": 121.2}
+    got31 = {k: t31[k] for k in ref31}
+    worst_k = max(ref31, key=lambda k: abs(got31[k] - ref31[k]) / abs(ref31[k]))
+    worst = abs(got31[worst_k] - ref31[worst_k]) / abs(ref31[worst_k])
+    out.append(_check("table31_from_trajectory", "Table 3.1 at 60 s from our own rigid trajectory, through the "
+                      "reduced pitch model C.30 of the Appendix C linearisation", "Table 3.1, eq C.30", ref31, got31,
+                      "slug*ft^2, slug, lbf, ft/s, 1/rad, lbf/rad, 1/s^2, 1/s^2, ft, ft",
+                      status="pass" if worst <= 0.03 else "fail",
+                      note=f"largest relative difference {worst:.4f} ({worst_k}); tolerance 0.03, as the reference "
+                           "trajectory is itself fitted (docs/reference_data.md). C_N_alpha: Table 3.1's 0.1465 is "
+                           "per degree"))
+    cmp = lin.compare(op)
+    out.append(_check("linearization_analytic_vs_numerical", "Appendix C analytic linearisation (C.18-C.29) against "
+                      "central differences of the vehicle component, at 60 s", "Appendix C", "agree",
+                      {"A_relative_frobenius": cmp["A_relative_frobenius"],
+                       "B_relative_frobenius": cmp["B_relative_frobenius"],
+                       "A_max_scaled_difference": cmp["A_max_scaled_difference"],
+                       "A_worst_entry": list(cmp["A_worst_entry"])}, "-",
+                      status="pass" if max(cmp["A_relative_frobenius"], cmp["B_relative_frobenius"]) < 1e-3 else "fail",
+                      note="bound 1e-3 on the relative Frobenius norm of the difference; the largest single "
+                           "difference is du/dt by u (drag against speed), which Appendix C leaves out"))
     out.append(_check("nominal_max_qbar_psf", "Maximum dynamic pressure of the nominal ascent", "section 1.3",
                       800.0, o["max_qbar_psf"], "psf", 0.15, note=f"at {o['t_max_qbar_s']:.1f} s; the reference says "
                       "'approximately 800 psf'"))
@@ -208,7 +276,7 @@ def nonlinear_checks(progress=print, out_dir: Path | None = None) -> list:
 def validate(out_dir: Path, progress=print) -> list:
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    checks = linear_checks() + nonlinear_checks(progress, out_dir)
+    checks = linear_checks(progress, out_dir) + nonlinear_checks(progress, out_dir)
     tmp = out_dir / "validation.json.part"
     tmp.write_text(json.dumps(checks, indent=2, default=float) + "\n")
     tmp.replace(out_dir / "validation.json")
@@ -225,7 +293,9 @@ def markdown(checks: list) -> str:
     for c in checks:
         lines.append(f"| `{c['id']}` | {c['source']} | {_short(c['reference'])} | {_short(c['value'])} | {c['unit']} | "
                      f"{c['tolerance'] or ''} | **{c['status']}** |")
-    lines += ["", "![roll drift onset](rolldrift_onset.png)", "", "## Notes", ""]
+    lines += ["", "![roll drift onset](rolldrift_onset.png)", "", "![mu bounds, Figure 3.21](mu.png)", "",
+              "The other analyses draw their own figures: `aresi analyze impulse|loci|linearize|hoelkner|rolldrift|mu`.",
+              "", "## Notes", ""]
     lines += [f"- `{c['id']}`: {c['description']}. {c['note']}" for c in checks if c["note"]]
     return "\n".join(lines) + "\n"
 

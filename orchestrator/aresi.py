@@ -85,6 +85,19 @@ def aresi_wiring() -> Wiring:
     return Wiring(conns, held_inputs={("rcs", "T_disturbance"): 0.0})
 
 
+# Connections made only when both ends have the variables: a replacement controller without air
+# data still fills the role (role_requirements does not ask for them).
+OPTIONAL_CONNECTIONS = (("vehicle", "alpha", "controller", "alpha_m"), ("vehicle", "beta", "controller", "beta_m"),
+                        ("vehicle", "v_rel", "controller", "v_rel_m"))
+
+
+def aresi_wiring_for(has) -> Wiring:
+    """The wiring with the optional connections whose ends exist; has(instance, variable) -> bool."""
+    w = aresi_wiring()
+    w.connections += [_c(*c) for c in OPTIONAL_CONNECTIONS if has(c[0], c[1]) and has(c[2], c[3])]
+    return w
+
+
 @dataclass
 class Scenario:
     name: str
@@ -347,7 +360,8 @@ def run(name="nominal", overrides: dict | None = None, stop_time: float | None =
     sc = get_scenario(name)
     params = scenario_parameters(sc, overrides)
     slaves = make_slaves(backend, fmu_dir, swaps, sc.components)
-    system = System(slaves, aresi_wiring(), name=sc.name, rates={**sc.rates, **(rates or {})})
+    system = System(slaves, aresi_wiring_for(lambda i, v: v in slaves[i].vr), name=sc.name,
+                    rates={**sc.rates, **(rates or {})})
     try:
         if data is not None:
             slaves["vehicle"].model.data = data
@@ -431,15 +445,17 @@ def export_ssp(path, fmu_dir: Path | None = None, scenario="nominal") -> Path:
     from .ssp import write_ssp
     sc = get_scenario(scenario)
     params = scenario_parameters(sc)
-    wiring = aresi_wiring()
+    from fmpy import read_model_description
+    sources = {role: _component_source(role, sc.components.get(role), "fmu", fmu_dir)[1] for role in ROLES}
+    names = {role: {v.name for v in read_model_description(str(src)).modelVariables} for role, src in sources.items()}
+    wiring = aresi_wiring_for(lambda i, v: v in names[i])
     wiring.held_inputs.update(sc.held)
     comps = []
     for role in ROLES:
-        kind, src = _component_source(role, sc.components.get(role), "fmu", fmu_dir)
+        src = sources[role]
         vals = dict(params.get(role, {}))
         vals.update({v: x for (i, v), x in wiring.held_inputs.items() if i == role})
         # integers stay integers in the .ssv (an FMI Integer parameter refuses a Real)
-        from fmpy import read_model_description
         types = {v.name: v.type for v in read_model_description(str(src)).modelVariables}
         vals = {k: (int(v) if types.get(k) == "Integer" else float(v)) for k, v in vals.items()}
         comps.append((role, src, vals))

@@ -5,7 +5,7 @@
   aresi run SCENARIO [--out DIR] ...   run one (a name or a .toml file): results.csv, summary.json, plots
   aresi run --ssp FILE [--out DIR]     run any SSP system of FMI 2.0 co-simulation FMUs
   aresi describe FMU                   the FMU's interface table
-  aresi analyze impulse [--out DIR]    Figures 3.11-3.12 from the linear pitch model
+  aresi analyze impulse|loci|mu        the dissertation's linear analyses (JSON + PNG)
 """
 
 from __future__ import annotations
@@ -287,6 +287,18 @@ def _cmd_analyze(args) -> int:
     elif args.analysis == "loci":
         from analysis.loci import analyze
         paths = analyze(out)
+    elif args.analysis == "linearize":
+        from analysis.linearize import analyze
+        paths = analyze(out)
+    elif args.analysis == "rolldrift":
+        from analysis.rolldrift import analyze
+        paths = analyze(out)
+    elif args.analysis == "hoelkner":
+        from analysis.hoelkner import analyze
+        paths = analyze(out)
+    elif args.analysis == "mu":
+        from analysis.robust import analyze
+        paths = analyze(out, progress=lambda m: print(m, file=sys.stderr))
     else:  # argparse restricts the choices
         raise UserError(f"unknown analysis {args.analysis!r}")
     for p in paths:
@@ -375,8 +387,10 @@ def build_parser() -> argparse.ArgumentParser:
     d.add_argument("fmu")
     d.set_defaults(func=_cmd_describe)
     a = sub.add_parser("analyze", help="linear analyses of the dissertation (JSON + PNG)")
-    a.add_argument("analysis", choices=["impulse", "loci"],
-                   help="impulse: Figures 3.11-3.12; loci: root loci 3.4, 3.9, 3.10, Bode plots and margins (JSON)")
+    a.add_argument("analysis", choices=["impulse", "loci", "linearize", "hoelkner", "rolldrift", "mu"],
+                   help="impulse: Figures 3.11-3.12; loci: root loci 3.4, 3.9, 3.10, Bode plots and margins (JSON); "
+                        "linearize: Appendix C at 60 s, analytic and numerical; hoelkner: drift- and load-minimum "
+                        "gains and LQR (3.16-3.34); rolldrift: the criterion 4.10-4.13 (Figure 4.5), 4.34 and Table 5.2; mu: robust stability bounds (Figure 3.21) and the weights")
     a.add_argument("--out", help="output folder (default results/analysis-ANALYSIS)")
     a.set_defaults(func=_cmd_analyze)
     return p

@@ -21,6 +21,11 @@ The NMP filters F1 F3 (3.42-3.43) act on the pitch and yaw commands before the
 gimbal limit (Figure 3.5), discretised for the controller's sample time, which is
 the communication step it is called with.
 
+Angle-of-attack feedback (3.16, parameter K_alpha, off by default): -K_alpha alpha in pitch and
++K_alpha beta in yaw, from air-data inputs the Ares-I system wires from the vehicle's alpha, beta
+and v_rel (an ideal air-data sensor: an assumption), faded in between alpha_feedback_speed and
+twice that air speed.
+
 Anti-windup: the integral is frozen while the pitch command is saturated in the
 direction that integrating would deepen, and clamped to +-integral_limit.
 """
@@ -102,6 +107,14 @@ class BaselineController(Model):
             # trim the gravity turn needs in a fixed direction, wherever the body has rolled to.
             u_y = -self.Kpy * e_y - self.Kiy * self.integral_y - kd_y * self.qm
             u_z = -self.Kpz * e_z - self.Kiy * self.integral_z - kd_z * self.rm
+        if self.K_alpha:
+            # 3.16: delta = ... - K3 alpha. Body-y rotation raises alpha and body-z rotation lowers beta
+            # (alpha = atan(w/u), beta = asin(v/V)), hence the opposite signs. Faded in with the air
+            # speed: at liftoff a crosswind makes alpha up to 90 deg at a few ft/s of air speed.
+            v0 = self.alpha_feedback_speed
+            k = self.K_alpha * min(1.0, max(0.0, (self.v_rel_m - v0) / v0))
+            u_y -= k * self.alpha_m
+            u_z += k * self.beta_m
         self._e_y, self._e_z = e_y, e_z
         return qe, u_y, u_z
 

@@ -7,6 +7,7 @@ from ..common.interface import Interface, Var
 _MEAS = ("q1m", "q2m", "q3m", "q4m", "pm", "qm", "rm")
 _CMD = ("q1c", "q2c", "q3c", "q4c")
 _ALL = _MEAS + _CMD
+_AIR = ("alpha_m", "beta_m", "v_rel_m")  # air data for the angle-of-attack feedback option (3.16)
 
 CONTROLLER = Interface(
     role="controller",
@@ -30,6 +31,11 @@ CONTROLLER = Interface(
                 "(4.22-4.28); 2 gain adjustment with sgn(q4e) (4.30-4.31); 3 modified quaternion feedback "
                 "(5.15, lambda_dot = p)", min=0, max=3, type="Integer"),
             Var("gamma", "parameter", "1", 4.0, "Derivative-gain factor of mode 2 (4.30)", min=0.0),
+            Var("K_alpha", "parameter", "1", 0.0, "Angle-of-attack feedback K3 of 3.16: rad of gimbal per rad of "
+                "alpha (pitch) and of beta (yaw); 0 = none, the baseline", min=0.0),
+            Var("alpha_feedback_speed", "parameter", "ft/s", 400.0, "Air speed V0 from which the angle-of-attack "
+                "feedback fades in, fully on at 2 V0: near the pad alpha is not defined (about 13 s and 25 s of "
+                "the nominal ascent)", min=1.0),
             Var("nmp_filters", "parameter", "1", 1, "1: the NMP bending filters F1 (3.42) and F3 (3.43) in the "
                 "pitch and yaw channels; 0: none", min=0, max=1, type="Integer"),
         ]
@@ -41,9 +47,14 @@ CONTROLLER = Interface(
                    "q1c": "attitude quaternion q1c", "q2c": "attitude quaternion q2c",
                    "q3c": "attitude quaternion q3c", "q4c": "attitude quaternion q4c (scalar)"}[n])
            for n in _ALL]
+        + [Var("alpha_m", "input", "rad", 0.0, "Measured angle of attack (air data; used only when K_alpha > 0)"),
+           Var("beta_m", "input", "rad", 0.0, "Measured sideslip angle (air data; used only when K_alpha > 0)"),
+           Var("v_rel_m", "input", "ft/s", 0.0, "Measured air speed (air data; used only when K_alpha > 0)")]
         + [
-            Var("delta_y_cmd", "output", "rad", 0.0, "Pitch gimbal command (2.47b)", depends_on=_ALL),
-            Var("delta_z_cmd", "output", "rad", 0.0, "Yaw gimbal command (2.47c)", depends_on=_ALL),
+            Var("delta_y_cmd", "output", "rad", 0.0, "Pitch gimbal command (2.47b, and 3.16 with K_alpha)",
+                depends_on=_ALL + _AIR),
+            Var("delta_z_cmd", "output", "rad", 0.0, "Yaw gimbal command (2.47c, and 3.16 with K_alpha)",
+                depends_on=_ALL + _AIR),
             Var("T_rcs_cmd", "output", "ft*lbf", 0.0, "Roll torque command to the RCS (2.47a)", depends_on=_ALL),
         ]
         + [Var(f"q{k}e", "output", "1", 1.0 if k == 4 else 0.0, f"Attitude-error quaternion q{k}e (2.46)",

@@ -56,6 +56,7 @@ def _dispatch(env, instance, status, category, message):
 
 
 _LOGGER = fmi2CallbackLoggerTYPE(_dispatch)
+_SHARED_DIRS: dict = {}  # sha256 of a pythonfmu FMU -> its extraction, kept for the process (see _extract)
 _ALLOCATE = fmi2CallbackAllocateMemoryTYPE(calloc)
 _FREE = fmi2CallbackFreeMemoryTYPE(free)
 
@@ -137,26 +138,60 @@ class FmuSlave(SlaveBase):
         self.log: list[dict] = []  # every message above ok and every fmi2Warning return, the first MAX_LOG
         self.log_dropped = 0
         self.errored = False
-        self._dir = PrivateDir("fmu")
-        self._tmp = self._dir.name
         self._cache: dict = {}
         self.time = 0.0
+        self._dir = None
         try:
-            unzip = str(safe_extract(self.path, Path(self._tmp)))  # entries checked before anything is written
+            unzip = self._extract()
             self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzip,
                                  modelIdentifier=md.coSimulation.modelIdentifier, instanceName=instance_name)
             self._callbacks = _callbacks_for(self, formats=not (Path(unzip) / "resources" / "slavemodule.txt").is_file())
             self.fmu.instantiate(callbacks=self._callbacks, loggingOn=True)
         except ArchiveError:
-            self._dir.cleanup()
+            self._release()
             raise
         except Exception as exc:
-            self._dir.cleanup()
+            self._release()
             log = "; ".join(f"[{st}] {m}" for st, _, m in self.messages[-5:])
             raise FmuError(f"{instance_name} ({self.path.name}): fmi2Instantiate failed: {exc}"
                            + (f" -- FMU log: {log}" if log else "")) from None
         self.instantiated = True
         self.fatal = False
+
+    def _extract(self) -> str:
+        """The FMU's files in a private folder, its entries checked before anything is written.
+
+        A pythonfmu FMU's Python modules stay imported in the process's one embedded interpreter
+        after the instance is freed, and may read their files later (data tables loaded on first
+        use): its folder is shared by every instance of the same archive (by sha256) and kept until
+        the process exits. Removing it with the first instance made every later instance of that FMU
+        fail at fmi2ExitInitializationMode with FileNotFoundError once an instance had been refused
+        before its data were loaded. Other FMUs get a folder per instance, removed at close.
+        """
+        import hashlib
+        with zipfile.ZipFile(self.path) as zf:
+            python_fmu = "resources/slavemodule.txt" in zf.namelist()
+        if not python_fmu:
+            self._dir = PrivateDir("fmu")
+            self._tmp = self._dir.name
+            return str(safe_extract(self.path, Path(self._tmp)))
+        key = hashlib.sha256(self.path.read_bytes()).hexdigest()
+        shared = _SHARED_DIRS.get(key)
+        if shared is None or not Path(shared.name, "modelDescription.xml").is_file():
+            shared = PrivateDir("fmu")
+            try:
+                safe_extract(self.path, Path(shared.name))
+            except BaseException:
+                shared.cleanup()
+                raise
+            _SHARED_DIRS[key] = shared
+        self._tmp = shared.name
+        return shared.name
+
+    def _release(self) -> None:
+        if self._dir is not None:  # a per-instance folder; shared ones stay until exit
+            self._dir.cleanup()
+            self._dir = None
 
     def _log(self, status, category, message):
         entry = (_STATUS.get(status, str(status)), (category or b"").decode(errors="replace"),
@@ -369,7 +404,7 @@ class FmuSlave(SlaveBase):
             except Exception:
                 pass
             self.instantiated = False
-        self._dir.cleanup()
+        self._release()
 
     def __del__(self):
         try:

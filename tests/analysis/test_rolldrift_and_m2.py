@@ -43,3 +43,31 @@ def test_table_52_from_the_quartic_514():
     f = x**4 + (3 - 4 * a) * p**2 * x**3 + ((2 * a - 1) * (2 * a - 3) * p**2 + 4 * kd**2) * p**2 * x**2 \
         + ((2 * a - 1) ** 2 * p**2 + 4 * kd**2) * p**4 * x - 4 * p**4 * kp**2
     assert abs(f) < 1e-18 and np.isclose(m["R_hat"], abs(m["tau"]) * m["R"])
+
+
+def test_table_43_loci_and_the_gamma_bound_on_e7():
+    """Cases 1 and 2 stable at the nominal gain, case 3 (aerodynamics of Appendix E) unstable, and
+    gamma = 4 (Figure 4.33) restores it; without aerodynamics the smallest stabilising gamma found by
+    bisection on the eigenvalues equals the closed form 4.34."""
+    import math
+
+    import numpy as np
+
+    from analysis import linearize as lin
+    from analysis import rolldrift as rd
+    par = rd.table43_params_from(lin.operating_point(60.0, "rigid"))
+    res = rd.table43_loci(par, gains=np.array([1.0]))
+    assert res[1]["max_real_k1"] < res[2]["max_real_k1"] < 0 < res[3]["max_real_k1"]
+    assert rd.table43_loci(par, gains=np.array([1.0]), gamma=4.0)[3]["max_real_k1"] < 0
+    q4e = math.cos(math.radians(40.0))
+    assert rd.smallest_stabilising_gamma(par, 2) == pytest.approx(rd.gamma_bound(q4e, par["m_delta"], 1.3484, 1.5023),
+                                                                  rel=1e-5)
+    assert 1.0 < rd.smallest_stabilising_gamma(par, 3) < 4.0
+    # without aerodynamics the attitude part of E.7 is 4.6: its poles are the roots of 4.7
+    a, b = rd.e7_matrices(math.sin(math.radians(40)), q4e, False, **par)
+    kmat = np.zeros((2, 6))
+    kmat[0, 2] = kmat[1, 3] = 1.5023
+    kmat[0, 4] = kmat[1, 5] = 2 * 1.3484
+    att = np.sort_complex(np.linalg.eigvals((a - b @ kmat)[2:, 2:]))
+    ref = np.sort_complex(rd.char_poly_roots(q4e, par["m_delta"], 1.3484, 1.5023))
+    np.testing.assert_allclose(att, ref, rtol=1e-8)

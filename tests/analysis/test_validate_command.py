@@ -27,7 +27,11 @@ def test_validate_writes_every_id(tmp_path):
                  "nominal_altitude_120s_ft", "rolldrift_onset_nonlinear_s", "table31_from_trajectory"]
     for i in must_pass:
         assert by_id[i]["status"] == "pass", by_id[i]
-    assert by_id["mu_peak"]["status"] == "not_implemented"
+    # the reference's 0.8858 is not reproduced by its stated data (DESIGN.md): reported, with both bounds
+    assert by_id["mu_peak"]["status"] == "reported" and 1.0 < by_id["mu_peak"]["value"] < 1.05
+    for i in ("drift_minimum_steady_drift_ratio", "bending_weights_3_51"):
+        assert by_id[i]["status"] == "pass", by_id[i]
+    assert not [c["id"] for c in checks if c["status"] == "not_implemented"]
     failed = [c["id"] for c in checks if c["status"] == "fail"]
     assert code == (1 if failed else 0)
     md = (tmp_path / "validation.md").read_text()

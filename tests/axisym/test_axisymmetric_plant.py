@@ -46,7 +46,9 @@ def run_case(q0, p0, mode, t_end=200.0, h=0.01):
     conns += [Connection("controller", "delta_y_cmd", "plant", "delta_y_cmd"),
               Connection("controller", "delta_z_cmd", "plant", "delta_z_cmd")]
     held = {("controller", "q1c"): 0.0, ("controller", "q2c"): 0.0, ("controller", "q3c"): 0.0,
-            ("controller", "q4c"): 1.0, ("plant", "T_rcs"): 0.0}
+            ("controller", "q4c"): 1.0, ("plant", "T_rcs"): 0.0,
+            # the air-data inputs of the angle-of-attack option (off: K_alpha = 0); this plant has no air
+            ("controller", "alpha_m"): 0.0, ("controller", "beta_m"): 0.0, ("controller", "v_rel_m"): 0.0}
     slaves = {"plant": _Slave(plant), "controller": _Slave(ctrl)}
     rows = []
 

@@ -68,3 +68,14 @@ def test_a_degraded_rcs_defeats_the_baseline_but_not_the_roll_drift_controller(t
     assert [e["time_s"] for e in base["events"]] == [20.0, 40.0]
     alt = summary(tmp_path, "degraded-rcs-roll-drift-controller")
     assert alt["loss_of_control"] is False and alt["mach_final"] > 4.0
+
+
+def test_angle_of_attack_feedback_relieves_the_wind_load(tmp_path):
+    """3.16 with K3 = K_alpha = 0.5 in the design wind: Hoelkner's load relief (the vehicle turns into
+    the wind, so alpha and Q-alpha fall). Measured: 3,703 against 4,228 psf*deg; both runs keep control."""
+    base = summary(tmp_path, "wind")
+    fb = summary(tmp_path, "wind-alpha-feedback")
+    assert base["loss_of_control"] is False and fb["loss_of_control"] is False
+    assert fb["max_q_alpha_psf_deg"] < 0.95 * base["max_q_alpha_psf_deg"]
+    assert fb["max_q_alpha_psf_deg"] == pytest.approx(3703, rel=0.02)
+    assert base["max_q_alpha_psf_deg"] == pytest.approx(4228, rel=0.02)

@@ -1,0 +1,323 @@
+"""Robust stability of the pitch loop with the NMP filters (section 3.6, 3.44-3.53).
+
+The uncertain plant is
+    G_p(s) = G_rigid(s) (1 + W_I(s) Delta_I) + sum_i G_i(s) / (1 + G_i(s) W_i(s) Delta_i),
+Delta_I complex (|Delta_I| <= 1), Delta_1..3 real in [-1, 1] (the +-10 % bending frequencies, 3.46-3.50),
+with the loop closed by u = -K y, K(s) = (Kp + Kd s) F1(s) F3(s) (Table 4.1 gains, 3.42-3.43).
+
+The M-Delta interconnection (Figure 3.14), w = Delta z, written out:
+    y   = G_rigid (u + w_I) + sum_i y_i,   y_i = G_i (u - w_i),   u = -K y
+    z_I = W_I u,                           z_i = W_i y_i
+With S = 1 / (1 + K G) and G = G_rigid + sum G_i, eliminating u and y gives, at each frequency,
+    z_I = -W_I K S (G_rigid w_I - sum_j G_j w_j)
+    z_i =  W_i G_i (-K S (G_rigid w_I - sum_j G_j w_j) - w_i)
+which is M(jw) (4 x 4). mu_Delta(M) is bounded above by SLICOT AB13MD (through slycot; the
+Fan-Tits-Doyle bound for mixed real/complex blocks) and below by a destabilising Delta found by
+search (`mu_lower`): any admissible Delta with det(I - k M Delta) = 0 proves mu >= 1/k.
+
+W_I is fitted here from 50 samples of the Table 3.4 dispersions (`fit_w_i`), as the reference fitted
+3.45 with the Robust Control Toolbox; the mu analysis can run with either. W_i follows 3.49 with
+the squared nominal frequency in its constant term (DESIGN.md: only then are 3.51a-c reproduced).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from .pitch_plane import TABLE_3_1, TABLE_4_1_GAINS, PitchParameters, bending_modes
+
+R_OMEGA = 0.10  # +-10 % bending frequency (3.46, section 3.6.2)
+TABLE_3_4 = {"Iy": 0.05, "Tc": 0.05, "CNa": 0.06, "xcg": 0.10, "xcp": 0.10}  # relative, uniform
+# 3.45 as printed: gain, zeros, poles (the quadratic factors as coefficient pairs)
+W_I_PRINTED = (0.11745, [9.741, 0.5113, 0.01471], (2.52, 3.645), [9.463, 0.2936, 0.04434], (2.837, 3.447))
+MU_REFERENCE = 0.8858
+
+
+def rigid_response(p: PitchParameters, s: np.ndarray) -> np.ndarray:
+    """theta/delta of 3.12-3.15 at complex frequencies s."""
+    a = p.N_alpha / (p.m * p.V)
+    num = p.M_delta * (s + a) + p.M_alpha * p.Tc / (p.m * p.V)
+    den = s**3 + a * s**2 - p.M_alpha * s + p.M_alpha * p.F_minus_D_over_m / p.V
+    return num / den
+
+
+def dispersed(p: PitchParameters, f: dict) -> PitchParameters:
+    """Table 3.1 with the Table 3.4 parameters scaled by the factors f (1 = nominal): M_alpha = x_cp
+    N_alpha / Iy (3.7), M_delta = x_cg Tc / Iy (3.8), N_alpha in proportion to C_N_alpha (3.9); the
+    whole thrust is gimballed, so F - D moves with Tc."""
+    return replace(p, Tc=p.Tc * f["Tc"], N_alpha=p.N_alpha * f["CNa"],
+                   M_alpha=p.M_alpha * f["xcp"] * f["CNa"] / f["Iy"],
+                   M_delta=p.M_delta * f["xcg"] * f["Tc"] / f["Iy"],
+                   F_minus_D_over_m=p.F_minus_D_over_m + p.Tc * (f["Tc"] - 1.0) / p.m)
+
+
+def samples(n: int = 50, seed: int = 0) -> list[dict]:
+    rng = np.random.default_rng(seed)
+    return [{k: 1.0 + r * rng.uniform(-1.0, 1.0) for k, r in TABLE_3_4.items()} for _ in range(n)]
+
+
+def relative_errors(w: np.ndarray, n: int = 50, seed: int = 0, p: PitchParameters = TABLE_3_1) -> np.ndarray:
+    """|G_k(jw) / G(jw) - 1| for each of n dispersed plants (n x len(w))."""
+    s = 1j * w
+    g0 = rigid_response(p, s)
+    return np.array([np.abs(rigid_response(dispersed(p, f), s) / g0 - 1.0) for f in samples(n, seed)])
+
+
+def w_i_printed(s):
+    k, z, (qz1, qz0), poles, (qp1, qp0) = W_I_PRINTED
+    num = k * np.prod([s + zi for zi in z], axis=0) * (s**2 + qz1 * s + qz0)
+    den = np.prod([s + pi for pi in poles], axis=0) * (s**2 + qp1 * s + qp0)
+    return num / den
+
+
+@dataclass(frozen=True)
+class WeightFit:
+    gain: float
+    zeros: tuple  # real, negative of each: W = gain prod (s + z) / prod (s + p)
+    poles: tuple
+
+    def __call__(self, s):
+        s = np.asarray(s)
+        return self.gain * np.prod([s + z for z in self.zeros], axis=0) / np.prod([s + p for p in self.poles], axis=0)
+
+
+def fit_w_i(w: np.ndarray, envelope: np.ndarray, order: int = 3) -> WeightFit:
+    """A stable, minimum-phase W_I of the given order whose magnitude covers the envelope at every
+    grid frequency and follows it as closely as least squares on the log magnitude allows."""
+    from scipy.optimize import least_squares
+
+    target = np.log(envelope)
+    lw = np.log(w)
+    # start: poles and zeros spread over the grid, zeros a little above the poles
+    x0 = np.concatenate([np.linspace(lw[0] + 1, lw[-1] - 1, order) + 0.3, np.linspace(lw[0] + 1, lw[-1] - 1, order),
+                         [target.mean()]])
+
+    def model(x):
+        z, p, lg = np.exp(x[:order]), np.exp(x[order:2 * order]), x[-1]
+        s = 1j * w
+        return lg + np.sum([np.log(np.abs(s + zi)) for zi in z], axis=0) - \
+            np.sum([np.log(np.abs(s + pi)) for pi in p], axis=0)
+
+    sol = least_squares(lambda x: model(x) - target, x0, method="lm")
+    z, p = np.exp(sol.x[:order]), np.exp(sol.x[order:2 * order])
+    lift = float(np.max(target - model(sol.x)))  # raise the gain until it covers every point
+    return WeightFit(float(math.exp(sol.x[-1] + max(lift, 0.0))), tuple(sorted(z)), tuple(sorted(p)))
+
+
+def bending_weights(thrust: float = TABLE_3_1.Tc, r: float = R_OMEGA):
+    """(G_i response function, W_i coefficients (s, 1)) of the three pitch modes, 3.47-3.49."""
+    freq, phi, psi, zeta = bending_modes("pitch")
+    out = []
+    for wi, ph, ps in zip(freq, phi, psi):
+        gain = ps * ph * thrust
+        w1 = 2 * zeta * wi * r / gain
+        w0 = wi**2 * (2 * r + r * r) / gain
+        out.append((gain, float(wi), float(zeta), (float(w1), float(w0))))
+    return out
+
+
+def interconnection(w: np.ndarray, w_i=w_i_printed, gains=TABLE_4_1_GAINS, loop_scale: float = 1.0,
+                    p: PitchParameters = TABLE_3_1) -> np.ndarray:
+    """M(jw) for every frequency (len(w) x 4 x 4), block order (Delta_I, Delta_1, Delta_2, Delta_3)."""
+    from .pitch_plane import NMP_FILTERS
+    s = 1j * np.asarray(w, dtype=float)
+    kp, kd = gains
+    k = loop_scale * (kp + kd * s)
+    for sec in NMP_FILTERS:
+        k = k * sec.k * (s**2 + sec.b1 * s + sec.b0) / (s**2 + sec.a1 * s + sec.a0)
+    gr = rigid_response(p, s)
+    modes = bending_weights(p.Tc)
+    gi = [g / (s**2 + 2 * z * wi * s + wi**2) for g, wi, z, _ in modes]
+    wi_ = [c1 * s + c0 for *_, (c1, c0) in modes]
+    sens = 1.0 / (1.0 + k * (gr + sum(gi)))
+    wI = w_i(s)
+    n = len(s)
+    m = np.zeros((n, 4, 4), dtype=complex)
+    # column j: the response to w_j; "drive" is G_rigid w_I - sum G_j w_j for a unit w_j
+    drives = [gr] + [-g for g in gi]
+    for j, drive in enumerate(drives):
+        u = -k * sens * drive
+        m[:, 0, j] = wI * u
+        for i in range(3):
+            m[:, i + 1, j] = wi_[i] * gi[i] * (u - (1.0 if j == i + 1 else 0.0))
+    return m
+
+
+def mu_upper(m: np.ndarray) -> np.ndarray:
+    """AB13MD upper bound of mixed mu at each frequency (Delta_I complex, Delta_1..3 real)."""
+    from slycot import ab13md
+    nblock, itype = np.array([1, 1, 1, 1]), np.array([2, 1, 1, 1])
+    # No warm start from the neighbouring frequency: slycot 0.7.1's AB13MD with a previous x ran for
+    # minutes at a frequency a cold call takes 5 ms over.
+    out = np.empty(len(m))
+    for k, mk in enumerate(m):
+        out[k] = ab13md(mk, nblock, itype)[0]
+    return out
+
+
+def _first_root(kk: np.ndarray, g, gk: np.ndarray):
+    """Smallest k where g (sampled as gk on the grid kk) goes from negative to non-negative, bisected
+    to the upper end of a 1e-10 bracket (so 1/k stays a lower bound); None if it never does."""
+    idx = np.nonzero((gk[:-1] < 0) & (gk[1:] >= 0))[0]
+    if len(idx) == 0:
+        return None
+    lo, hi = kk[idx[0]], kk[idx[0] + 1]
+    while hi - lo > 1e-10 * hi:
+        mid = 0.5 * (lo + hi)
+        if g(mid) < 0:
+            lo = mid
+        else:
+            hi = mid
+    return hi
+
+
+def mu_lower(mk: np.ndarray, reals=(-1.0, 1.0), k_grid: np.ndarray | None = None, return_delta: bool = False):
+    """A lower bound of mixed mu for one matrix: the largest 1/k over the searched Delta.
+
+    For real deltas d (each in `reals`) and |Delta_I| = 1 with a free phase, det(I - k M Delta) = 0
+    either at a real eigenvalue of M D_r (k = 1/lambda), or, since the complex block is rank one,
+    where k |h(k)| = 1 with h(k) = e1' (I - k M D_r)^-1 M e1: then Delta_I = 1 / (k h(k)) makes the
+    determinant vanish. Every Delta found has largest singular value 1, so mu >= 1/k.
+    With return_delta, also the Delta (4 x 4) that attains the bound (None if none was found).
+    """
+    if k_grid is None:
+        # fine enough not to step over the first root where k|h(k)| touches 1 in a narrow dip
+        # (200 points lost 0.7 % of the peak); the root is then bisected
+        k_grid = np.geomspace(0.05, 50.0, 600)
+    best, best_delta = 0.0, None
+    for d1 in reals:
+        for d2 in reals:
+            for d3 in reals:
+                dr = np.diag([0.0, d1, d2, d3])
+                md = mk @ dr
+                lam = np.linalg.eigvals(md)
+                real_pos = lam[(np.abs(lam.imag) < 1e-9 * np.maximum(1.0, np.abs(lam))) & (lam.real > 0)]
+                if len(real_pos) and real_pos.real.max() > best:
+                    best = float(real_pos.real.max())
+                    best_delta = np.diag([0j, d1, d2, d3])  # the complex block plays no part here
+                a = np.eye(4)[None, :, :] - k_grid[:, None, None] * md[None, :, :]
+                h = np.linalg.solve(a, np.broadcast_to(mk[:, 0], (len(k_grid), 4))[..., None])[:, 0, 0]
+
+                def g(k, md=md):
+                    return k * abs(np.linalg.solve(np.eye(4) - k * md, mk[:, 0])[0]) - 1.0
+                kroot = _first_root(k_grid, g, k_grid * np.abs(h) - 1.0)
+                if kroot is not None and 1.0 / kroot > best:
+                    best = 1.0 / kroot
+                    hk = np.linalg.solve(np.eye(4) - kroot * md, mk[:, 0])[0]
+                    dI = 1.0 / (kroot * hk)
+                    best_delta = np.diag([dI / abs(dI), d1, d2, d3])
+    return (best, best_delta) if return_delta else best
+
+
+def mu_analysis(w: np.ndarray | None = None, w_i=w_i_printed, loop_scale: float = 1.0, refine: int = 30) -> dict:
+    """Upper and lower bounds over a log grid (0.01-100 rad/s), refined around the upper-bound peak
+    with a finer grid; the lower bound is searched at the vertices everywhere and at interior real
+    values near the peak."""
+    if w is None:
+        w = np.geomspace(0.01, 100.0, 3000)
+    m = interconnection(w, w_i, loop_scale=loop_scale)
+    up = mu_upper(m)
+    k = int(np.argmax(up))
+    lo_w, hi_w = w[max(k - 3, 0)], w[min(k + 3, len(w) - 1)]
+    wf = np.linspace(lo_w, hi_w, 400)
+    upf = mu_upper(interconnection(wf, w_i, loop_scale=loop_scale))
+    w_all = np.concatenate([w, wf])
+    up_all = np.concatenate([up, upf])
+    order = np.argsort(w_all)
+    w_all, up_all = w_all[order], up_all[order]
+    m_all = interconnection(w_all, w_i, loop_scale=loop_scale)
+    low = np.array([mu_lower(mk) for mk in m_all])
+    near = np.argsort(up_all)[-refine:]
+    interior = np.linspace(-1.0, 1.0, 5)
+    for i in near:
+        low[i] = max(low[i], mu_lower(m_all[i], reals=interior))
+    kp = int(np.argmax(up_all))
+    kl = int(np.argmax(low))
+    return {"w": w_all, "upper": up_all, "lower": low, "peak_upper": float(up_all[kp]), "w_peak_upper": float(w_all[kp]),
+            "peak_lower": float(low[kl]), "w_peak_lower": float(w_all[kl])}
+
+
+def plot_mu(res: dict, path, fitted: dict | None = None):
+    """Figure 3.21: the upper and lower bounds over frequency, with 1 and the reference's peak."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(8, 4.5))
+    ax.semilogx(res["w"], res["upper"], color="tab:blue", label="upper bound (AB13MD), W_I of 3.45")
+    ax.semilogx(res["w"], res["lower"], "--", color="tab:orange", label="lower bound (destabilising Delta)")
+    if fitted is not None:
+        ax.semilogx(fitted["w"], fitted["upper"], ":", color="tab:green", label="upper bound, W_I fitted here")
+    ax.axhline(1.0, color="k", lw=0.7)
+    ax.axhline(MU_REFERENCE, color="tab:red", lw=0.7, ls="-.", label=f"reference peak {MU_REFERENCE}")
+    ax.set_xlabel("frequency (rad/s)")
+    ax.set_ylabel("mu (-)")
+    ax.set_title(f"Robust stability mu at t = 60 s (Figure 3.21): peak {res['peak_upper']:.4f} at "
+                 f"{res['w_peak_upper']:.2f} rad/s", fontsize=10)
+    ax.legend(fontsize=8)
+    ax.grid(True, which="both", lw=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def analyze(out_dir, progress=print) -> list:
+    """`aresi analyze mu`: mu.json, mu.png (Figure 3.21) and weights.png (Figures 3.16-3.17, 3.19)."""
+    import json
+    from pathlib import Path
+
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    wf = np.geomspace(0.001, 100.0, 400)
+    env = relative_errors(wf).max(axis=0)
+    fit = fit_w_i(wf, env)
+    progress("mu with the printed W_I (3.45) ...")
+    printed = mu_analysis()
+    progress("mu with the W_I fitted here from 50 samples ...")
+    fitted = mu_analysis(w_i=fit)
+    progress("mu with 10 % less loop gain ...")
+    scaled = mu_analysis(loop_scale=0.9, refine=10)
+    k = int(np.argmax(printed["upper"]))
+    bound, delta = mu_lower(interconnection(printed["w"][k:k + 1])[0], reals=np.linspace(-1, 1, 5), return_delta=True)
+
+    def peaks(r):
+        return {k: r[k] for k in ("peak_upper", "w_peak_upper", "peak_lower", "w_peak_lower")}
+    summary = {
+        "reference_peak": MU_REFERENCE,
+        "printed_w_i": peaks(printed),
+        "fitted_w_i": {**peaks(fitted), "gain": fit.gain, "zeros": list(map(float, fit.zeros)),
+                       "poles": list(map(float, fit.poles))},
+        "loop_gain_0.9_printed_w_i": peaks(scaled),
+        "destabilising_delta_at_peak": {"scale": 1.0 / bound, "delta_I": [float(delta[0, 0].real), float(delta[0, 0].imag)],
+                                        "delta_1_3": [float(delta[i, i].real) for i in (1, 2, 3)]},
+        "bending_weights_3_51": [{"s": c1, "1": c0} for *_, (c1, c0) in bending_weights()],
+        "w_i_envelope_max_over_printed": float(np.max(env / np.abs(w_i_printed(1j * wf)))),
+        "grid": "3000 log-spaced points 0.01-100 rad/s, plus 400 linear points around the upper-bound peak",
+    }
+    (out_dir / "mu.json").write_text(json.dumps(summary, indent=2) + "\n")
+
+    p1 = plot_mu(printed, out_dir / "mu.png", fitted)
+
+    fig, ax = plt.subplots(figsize=(8, 4.5))
+    errs = relative_errors(wf)
+    ax.loglog(wf, errs.T, color="0.75", lw=0.5)
+    ax.loglog(wf, env, color="k", lw=1.0, label="envelope of 50 Table 3.4 samples |G_k/G - 1|")
+    ax.loglog(wf, np.abs(w_i_printed(1j * wf)), color="tab:red", label="|W_I| of 3.45")
+    ax.loglog(wf, np.abs(fit(1j * wf)), "--", color="tab:blue", label="|W_I| fitted here (3rd order)")
+    ax.set_xlabel("frequency (rad/s)")
+    ax.set_ylabel("relative plant error (-)")
+    ax.set_title("Multiplicative uncertainty weight of the rigid plant (3.44-3.45, Figures 3.16-3.17)", fontsize=10)
+    ax.legend(fontsize=8)
+    ax.grid(True, which="both", lw=0.3)
+    fig.tight_layout()
+    p2 = out_dir / "weights.png"
+    fig.savefig(p2, dpi=120)
+    plt.close(fig)
+    return [out_dir / "mu.json", p1, p2]

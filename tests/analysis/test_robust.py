@@ -1,0 +1,84 @@
+"""Robust stability (section 3.6): the weights, the M-Delta interconnection, and the mu bounds."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from analysis import robust as R
+from analysis.pitch_plane import NMP_FILTERS, TABLE_3_1, TABLE_4_1_GAINS
+
+
+def test_bending_weights_reproduce_3_51_with_the_squared_frequency():
+    got = [c for *_, c in R.bending_weights()]
+    ref = [(-0.002111, -2.681), (0.003789, 11.31), (-0.01149, -65.53)]
+    for (c1, c0), (r1, r0) in zip(got, ref):
+        assert c1 == pytest.approx(r1, rel=2e-3) and c0 == pytest.approx(r0, rel=2e-3)
+
+
+def test_the_fitted_w_i_covers_the_50_samples_and_follows_them():
+    w = np.geomspace(0.001, 100.0, 400)
+    env = R.relative_errors(w).max(axis=0)
+    fit = R.fit_w_i(w, env)
+    ratio = np.abs(fit(1j * w)) / env
+    assert ratio.min() >= 1.0 - 1e-9  # covers every sample at every grid frequency
+    assert ratio.max() < 1.3  # and is not a loose constant
+    assert all(z > 0 for z in fit.zeros) and all(p > 0 for p in fit.poles)  # stable, minimum phase
+    # the dispersed plants are those of Table 3.4: at high frequency G ~ M_delta / s^2, so the
+    # relative error there is |M_delta,k / M_delta - 1| <= 1.1 * 1.05 / 0.95 - 1 = 0.216
+    assert 0.10 < env[-1] <= 0.2158
+
+
+def _perturbed_loop(s, delta):
+    """1 + K G_p computed straight from the uncertain plant of 3.44 and 3.50 (no M involved)."""
+    kp, kd = TABLE_4_1_GAINS
+    k = kp + kd * s
+    for sec in NMP_FILTERS:
+        k = k * sec.k * (s**2 + sec.b1 * s + sec.b0) / (s**2 + sec.a1 * s + sec.a0)
+    gr = R.rigid_response(TABLE_3_1, s)
+    gp = gr * (1 + R.w_i_printed(s) * delta[0])
+    prod = 1.0
+    g_nom = gr
+    for (g, wi, z, (c1, c0)), d in zip(R.bending_weights(), delta[1:]):
+        gi = g / (s**2 + 2 * z * wi * s + wi**2)
+        wgt = c1 * s + c0
+        gp = gp + gi / (1 + gi * wgt * d)
+        prod *= 1 + d * wgt * gi
+        g_nom = g_nom + gi
+    return 1 + k * gp, 1 + k * g_nom, prod
+
+
+@pytest.mark.parametrize("w", [0.05, 0.6, 3.0, 9.0, 21.96, 45.0])
+def test_the_interconnection_satisfies_the_determinant_identity(w):
+    """det(I - M Delta) = (1 + K G_p) / (1 + K G) * prod_i (1 + delta_i W_i G_i): the identity of an
+    LFT, with the right side computed from the perturbed plant directly."""
+    rng = np.random.default_rng(int(w * 100))
+    s = 1j * w
+    m = R.interconnection(np.array([w]))[0]
+    for _ in range(5):
+        d = [np.exp(1j * rng.uniform(0, 2 * np.pi)) * rng.uniform(0, 1)] + list(rng.uniform(-1, 1, 3))
+        lhs = np.linalg.det(np.eye(4) - m @ np.diag(d))
+        cl_p, cl, prod = _perturbed_loop(s, d)
+        assert lhs == pytest.approx(cl_p / cl * prod, rel=1e-9, abs=1e-12)
+
+
+@pytest.fixture(scope="module")
+def mu():
+    return R.mu_analysis(w=np.geomspace(0.01, 100.0, 1500), refine=10)
+
+
+def test_lower_bound_never_above_the_upper_and_they_meet_at_the_peak(mu):
+    assert np.all(mu["lower"] <= mu["upper"] * (1 + 1e-6))
+    assert mu["peak_lower"] == pytest.approx(mu["peak_upper"], rel=1e-6)
+
+
+def test_mu_peaks_above_one_near_22_rad_s_and_a_destabilising_delta_proves_it(mu):
+    """The reference reports 0.8858; with its stated gains, filters and weights the peak is above 1
+    (DESIGN.md). A Delta of norm 1/mu making I - M Delta singular is the independent proof."""
+    assert 1.0 < mu["peak_upper"] < 1.05 and 21.5 < mu["w_peak_upper"] < 22.5
+    w = mu["w_peak_upper"]
+    bound, delta = R.mu_lower(R.interconnection(np.array([w]))[0], reals=np.linspace(-1, 1, 5), return_delta=True)
+    assert bound > 1.0
+    assert abs(delta[0, 0]) == pytest.approx(1.0) and all(abs(delta[i, i]) <= 1.0 for i in (1, 2, 3))
+    cl_p, _, _ = _perturbed_loop(1j * w, np.diag(delta) / bound)
+    assert abs(cl_p) < 1e-6  # 1 + K G_p = 0 at s = j w: a closed-loop pole on the imaginary axis
