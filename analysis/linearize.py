@@ -310,6 +310,11 @@ def analyze(out_dir, t: float = 60.0, scenario: str = "rigid") -> list:
         "table31_through_c30": table31(op),
         "pitch_tf": {k: {"poles": roots(g, "poles"), "zeros": roots(g, "zeros")} for k, g in tfs.items()},
     }
+    ah, bh, ch = flexible(cmp["A_analytic"], cmp["B_analytic"], cmp["C"], op)
+    gf = pitch_tf(ah, bh, ch)
+    summary["pitch_tf_flexible_c31_c35"] = {"poles": roots(gf, "poles"), "zeros": roots(gf, "zeros"),
+                                            "note": "measured 2 q2e / delta_y with the six modes (3.41 keeps the "
+                                                    "three pitch modes on the Table 3.1 plant)"}
     (out_dir / "linearize.json").write_text(json.dumps(summary, indent=2) + "\n")
     w = np.geomspace(1e-3, 10.0, 500)
     fig, (a1, a2) = plt.subplots(2, 1, figsize=(8, 6), sharex=True)

@@ -52,7 +52,8 @@ def test_a_nan_output_is_reported_with_variable_and_time_and_results_kept(tmp_pa
     assert ei.value.partial_results.time[-1] == pytest.approx(0.09)
 
 
-def test_sigterm_keeps_a_valid_csv_and_an_incomplete_summary(tmp_path):
+@pytest.mark.parametrize("sig, name", [(signal.SIGTERM, "SIGTERM"), (signal.SIGINT, "interrupt")])
+def test_a_signal_keeps_a_valid_csv_and_an_incomplete_summary(tmp_path, sig, name):
     out = tmp_path / "run"
     proc = subprocess.Popen([sys.executable, "-m", "orchestrator", "run", "nominal", "--backend", "inprocess",
                              "--stop-time", "100", "--out", str(out), "--no-plots", "--quiet"],
@@ -63,16 +64,16 @@ def test_sigterm_keeps_a_valid_csv_and_an_incomplete_summary(tmp_path):
         if csv_path.exists() and csv_path.stat().st_size > 200_000:
             break
         time.sleep(0.1)
-    proc.send_signal(signal.SIGTERM)
+    proc.send_signal(sig)
     _, err = proc.communicate(timeout=60)
-    assert proc.returncode == 2 and "Traceback" not in err and "SIGTERM" in err, err[-500:]
+    assert proc.returncode == 2 and "Traceback" not in err and name in err, err[-500:]
     with open(csv_path, newline="") as f:
         rows = list(csv.reader(f))
     assert rows[0][0] == "time" and len(rows) > 10
     assert all(len(r) == len(rows[0]) for r in rows)
     [float(v) for r in rows[1:] for v in r]  # every value parses
     s = json.loads((out / "summary.json").read_text())
-    assert s["complete"] is False and "SIGTERM" in s["error"]
+    assert s["complete"] is False and name in s["error"]
     assert s["stop_time_s"] == pytest.approx(float(rows[-1][0]))
 
 
@@ -121,3 +122,46 @@ def test_private_folders_are_removed_after_a_crash_and_after_a_kill(tmp_path, sl
                            text=True, timeout=60)
     assert after.returncode == 0, after.stderr
     assert _aresi_dirs(tmp) == []
+
+
+def _copy_with(src, dst, extra):
+    with zipfile.ZipFile(src) as a, zipfile.ZipFile(dst, "w") as b:
+        for i in a.infolist():
+            b.writestr(i, a.read(i.filename))
+        for info, data in extra:
+            b.writestr(info, data)
+    return dst
+
+
+@pytest.mark.parametrize("entry, message", [
+    ("/etc/evil.txt", "has an absolute path"),
+    ("symlink", "is a symbolic link"),
+])
+def test_absolute_and_symlink_entries_are_refused_before_extraction(fmu_dir, tmp_path, entry, message):
+    from orchestrator.archive import ArchiveError
+    from orchestrator.backends.fmu import FmuSlave
+    if entry == "symlink":
+        info = zipfile.ZipInfo("resources/link")
+        info.external_attr = (0o120777 << 16)  # a symbolic link, pointing outside
+        extra = [(info, "/etc/passwd")]
+    else:
+        extra = [(zipfile.ZipInfo(entry), "boom")]
+    bad = _copy_with(fmu_dir / "AresiRCS.fmu", tmp_path / "Evil.fmu", extra)
+    with pytest.raises(ArchiveError, match=rf"Evil.fmu: entry .* {message}; refused"):
+        FmuSlave(bad, "rcs")
+
+
+def test_an_oversized_archive_is_refused_before_anything_is_written(tmp_path):
+    """A zip bomb in miniature: 20 MB of zeros compress to 20 kB. With a 10 MB limit it is refused
+    from the sizes the archive declares, and the destination stays empty."""
+    from orchestrator.archive import ArchiveError, safe_extract
+    bomb = tmp_path / "bomb.zip"
+    with zipfile.ZipFile(bomb, "w", zipfile.ZIP_DEFLATED) as z:
+        z.writestr("modelDescription.xml", b"<x/>")
+        z.writestr("resources/zeros.bin", b"\0" * 20_000_000)
+    assert bomb.stat().st_size < 100_000
+    dest = tmp_path / "dest"
+    dest.mkdir()
+    with pytest.raises(ArchiveError, match=r"bomb.zip: more than 0.00931323 GiB uncompressed; refused"):
+        safe_extract(bomb, dest, max_bytes=10_000_000)
+    assert list(dest.iterdir()) == []

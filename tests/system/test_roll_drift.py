@@ -80,3 +80,35 @@ def test_gain_adjustment_against_the_bound_434(gamma, holds):
         assert t_loc is not None
         before = (r.time < t_loc) & burning
         assert np.any(req[before] > gamma)
+
+
+def _distance(a, b):
+    return np.sqrt(sum((a[f"vehicle.r_eci_{x}"] - b[f"vehicle.r_eci_{x}"]) ** 2 for x in "xyz"))
+
+
+def test_where_the_modified_command_trajectory_differs_from_the_nominal_one(tmp_path):
+    """Issue 4 asks for "within a few hundred feet of the nominal run with RCS"; it is 1,817 ft. This
+    test pins down why, by changing one thing at a time (the numbers are in the issue 4 note):
+    - the reference mass data put the cg 0.02 ft and 0.01 ft off the axis. The yaw law 2.47c has no
+      integral, so it holds the trim of that offset with an attitude error fixed in the body; a vehicle
+      that holds its roll keeps it in one direction, a rolling one averages it out, and the gravity
+      turn grows the 0.02 deg trim difference into about 0.5 deg of flight path by 120 s;
+    - with the offset at zero, the recomputed command with the RCS failed flies within 50 ft of the same
+      law with the RCS working: the roll drift itself is made harmless, "identical" in Figure 4.32's
+      sense. What remains against the baseline nominal (about 900 ft) is the nominal's own 47 deg roll
+      maneuver during the pitch-over, which a vehicle without roll control never flies."""
+    import re
+
+    from components.vehicle.reference_data import DATA_PATH, ReferenceData
+    text = DATA_PATH.read_text()
+    text = re.sub(r"cg_y_ft = \[.*\]", "cg_y_ft = [0.0, 0.0, 0.0]", text)
+    text = re.sub(r"cg_z_ft = \[.*\]", "cg_z_ft = [0.0, 0.0, 0.0]", text)
+    (tmp_path / "centred.toml").write_text(text)
+    centred = ReferenceData(tmp_path / "centred.toml")
+    mc = run("roll-drift-modified-command", data=centred)
+    same_law = run("nominal", overrides={"controller": {"mode": 1}}, data=centred)
+    nom = run("nominal", data=centred)
+    assert _distance(mc, same_law).max() < 50.0
+    assert 500.0 < _distance(mc, nom).max() < 1500.0
+    # the offset alone moves the nominal path by more than a kilometre (reference data against centred)
+    assert _distance(run("nominal"), nom).max() > 1000.0
