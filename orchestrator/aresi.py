@@ -327,7 +327,8 @@ def make_slaves(backend: str = "inprocess", fmu_dir: Path | None = None, swaps: 
         raise ScenarioError(f"--set {sorted(bad)[0]}=...: unknown role; the roles are {list(ROLES)}")
     slaves = {}
     try:
-        for role in ROLES:
+        # the FMUs the user named first: a mistake in them is reported before a missing build
+        for role in sorted(ROLES, key=lambda r: r not in swaps):
             if role in swaps:
                 kind, src = "fmu", Path(swaps[role])
             else:
@@ -341,7 +342,7 @@ def make_slaves(backend: str = "inprocess", fmu_dir: Path | None = None, swaps: 
         for s in slaves.values():
             s.close()
         raise
-    return slaves
+    return {role: slaves[role] for role in ROLES}
 
 
 def run(name="nominal", overrides: dict | None = None, stop_time: float | None = None,

@@ -106,6 +106,8 @@ def test_bad_input_gives_one_line_naming_the_item(case, files, tmp_path, capsys)
     out = tmp_path / "out"
     if argv[0] == "run":
         argv += ["--out", str(out), "--no-plots"]
+        if "--ssp" not in argv and "--fmu-dir" not in argv:
+            argv += ["--fmu-dir", str(files["fmu_dir"])]  # a fresh clone has no fmus/ built
     with pytest.raises(SystemExit) if argv[0] in ("frobnicate",) or "--bogus" in argv or "euler" in argv \
             or argv[:2] == ["analyze", "nosuch"] else _nothing() as ei:
         rc = main(argv)
