@@ -149,7 +149,6 @@ def analytic(op: OperatingPoint):
     x = op.x
     info = op.info
     qc = x[Q1:Q1 + 4]
-    c = dcm_from_quat(qc)
     u0, v0, w0 = _to_reduced(x)[0:3]  # air-relative, body axes: Appendix C's V_m and V_m,xb are its size and u0
     p0, q0, r0 = x[WP:WP + 3]
     mass, thrust = info["mass"], info["thrust"]
@@ -232,10 +231,7 @@ def table31(op: OperatingPoint) -> dict:
     M_alpha = A21(q, w) V_m,xb, M_delta = B2(q, delta_y), N_alpha = C_N_alpha Q S, with m, T, V and I_y
     of the operating point."""
     a, b, _ = analytic(op)
-    c = dcm_from_quat(op.x[Q1:Q1 + 4])
-    rx, ry = op.x[RX], op.x[RX + 1]
-    we = earth.OMEGA_EARTH_RAD_S
-    vm_b = c @ np.array([op.x[VX] + we * ry, op.x[VX + 1] - we * rx, op.x[VX + 2]])
+    vm_b = _to_reduced(op.x)[0:3]
     info = op.info
     inertia = np.array(info["inertia"]).reshape(3, 3)
     return {"Iy_slugft2": float(inertia[1, 1]), "m_slug": float(info["mass"]), "Tc_lbf": float(info["thrust"]),

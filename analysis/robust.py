@@ -212,20 +212,35 @@ def mu_lower(mk: np.ndarray, reals=(-1.0, 1.0), k_grid: np.ndarray | None = None
     return (best, best_delta) if return_delta else best
 
 
-def mu_analysis(w: np.ndarray | None = None, w_i=w_i_printed, loop_scale: float = 1.0, refine: int = 30) -> dict:
-    """Upper and lower bounds over a log grid (0.01-100 rad/s), refined around the upper-bound peak
-    with a finer grid; the lower bound is searched at the vertices everywhere and at interior real
-    values near the peak."""
+def mu_analysis(w: np.ndarray | None = None, w_i=w_i_printed, loop_scale: float = 1.0, refine: int = 30,
+                peaks: int = 4) -> dict:
+    """Upper and lower bounds over a log grid (0.01-100 rad/s), refined with finer linear grids around
+    the `peaks` highest local maxima of the upper bound; the lower bound is searched at the vertices
+    everywhere and at interior real values at the `refine` highest points."""
     if w is None:
         w = np.geomspace(0.01, 100.0, 3000)
     m = interconnection(w, w_i, loop_scale=loop_scale)
     up = mu_upper(m)
-    k = int(np.argmax(up))
-    lo_w, hi_w = w[max(k - 3, 0)], w[min(k + 3, len(w) - 1)]
-    wf = np.linspace(lo_w, hi_w, 400)
-    upf = mu_upper(interconnection(wf, w_i, loop_scale=loop_scale))
-    w_all = np.concatenate([w, wf])
-    up_all = np.concatenate([up, upf])
+    # The mixed bound is peaky (a real-parameter peak can be 0.01 rad/s wide): refine around each of
+    # the highest local maxima of the grid, not only the highest point, so that a coarse grid that
+    # samples the flank of the true peak still finds it.
+    inner = np.arange(1, len(w) - 1)
+    local = inner[(up[1:-1] >= up[:-2]) & (up[1:-1] >= up[2:])]
+    tops = local[np.argsort(up[local])[-peaks:]] if len(local) else [int(np.argmax(up))]
+    extra_w, extra_up = [], []
+    for k in tops:
+        wf = np.linspace(w[max(k - 3, 0)], w[min(k + 3, len(w) - 1)], 400 // len(tops) + 50)
+        extra_w.append(wf)
+        extra_up.append(mu_upper(interconnection(wf, w_i, loop_scale=loop_scale)))
+    w_all = np.concatenate([w, *extra_w])
+    up_all = np.concatenate([up, *extra_up])
+    order = np.argsort(w_all)
+    w_all, up_all = w_all[order], up_all[order]
+    # then 400 points between the neighbours of the highest point found
+    k = int(np.argmax(up_all))
+    wf = np.linspace(w_all[max(k - 2, 0)], w_all[min(k + 2, len(w_all) - 1)], 400)
+    w_all = np.concatenate([w_all, wf])
+    up_all = np.concatenate([up_all, mu_upper(interconnection(wf, w_i, loop_scale=loop_scale))])
     order = np.argsort(w_all)
     w_all, up_all = w_all[order], up_all[order]
     m_all = interconnection(w_all, w_i, loop_scale=loop_scale)
@@ -264,8 +279,9 @@ def plot_mu(res: dict, path, fitted: dict | None = None):
     return path
 
 
-def analyze(out_dir, progress=print) -> list:
-    """`aresi analyze mu`: mu.json, mu.png (Figure 3.21) and weights.png (Figures 3.16-3.17, 3.19)."""
+def analyze(out_dir, progress=print, points: int = 3000) -> list:
+    """`aresi analyze mu`: mu.json, mu.png (Figure 3.21) and weights.png (Figures 3.16-3.17, 3.19).
+    points: the log grid from 0.01 to 100 rad/s (refined around the peak in every case)."""
     import json
     from pathlib import Path
 
@@ -278,12 +294,13 @@ def analyze(out_dir, progress=print) -> list:
     wf = np.geomspace(0.001, 100.0, 400)
     env = relative_errors(wf).max(axis=0)
     fit = fit_w_i(wf, env)
+    grid = np.geomspace(0.01, 100.0, points)
     progress("mu with the printed W_I (3.45) ...")
-    printed = mu_analysis()
+    printed = mu_analysis(grid)
     progress("mu with the W_I fitted here from 50 samples ...")
-    fitted = mu_analysis(w_i=fit)
+    fitted = mu_analysis(grid, w_i=fit)
     progress("mu with 10 % less loop gain ...")
-    scaled = mu_analysis(loop_scale=0.9, refine=10)
+    scaled = mu_analysis(grid, loop_scale=0.9, refine=10)
     k = int(np.argmax(printed["upper"]))
     bound, delta = mu_lower(interconnection(printed["w"][k:k + 1])[0], reals=np.linspace(-1, 1, 5), return_delta=True)
 
@@ -299,7 +316,7 @@ def analyze(out_dir, progress=print) -> list:
                                         "delta_1_3": [float(delta[i, i].real) for i in (1, 2, 3)]},
         "bending_weights_3_51": [{"s": c1, "1": c0} for *_, (c1, c0) in bending_weights()],
         "w_i_envelope_max_over_printed": float(np.max(env / np.abs(w_i_printed(1j * wf)))),
-        "grid": "3000 log-spaced points 0.01-100 rad/s, plus 400 linear points around the upper-bound peak",
+        "grid": f"{points} log-spaced points 0.01-100 rad/s, plus 400 linear points around the upper-bound peak",
     }
     (out_dir / "mu.json").write_text(json.dumps(summary, indent=2) + "\n")
 

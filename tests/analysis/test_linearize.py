@@ -5,7 +5,6 @@ against 3.35, Table 3.1 extracted through the reduced model C.30, and the flexib
 from __future__ import annotations
 
 import control as ct
-import numpy as np
 import pytest
 
 from analysis import linearize as L
