@@ -22,6 +22,7 @@ the pitch-plane transfer function each one gives.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -45,8 +46,11 @@ class OperatingPoint:
     info: dict = field(default_factory=dict)
 
 
+@functools.lru_cache(maxsize=8)
 def operating_point(t: float = 60.0, scenario: str = "rigid") -> OperatingPoint:
-    """The vehicle's state at time t of a scenario's run (in-process), in a fresh vehicle component."""
+    """The vehicle's state at time t of a scenario's run (in-process), in a fresh vehicle component.
+    Cached: `aresi validate` and the loci ask for the same point several times, and each asks for a
+    4 s run. The analyses only read it (the component's derivatives do not change its state)."""
     from orchestrator.aresi import run
     res = run(scenario, stop_time=t)
     k = -1

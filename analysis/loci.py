@@ -47,24 +47,9 @@ def analyze(out_dir: Path) -> list[Path]:
         nominal = pp.closed_loop_poles(loop)
         ol = np.roots(np.asarray(loop.den[0][0], dtype=float))
         zeros = np.roots(np.trim_zeros(np.asarray(loop.num[0][0], dtype=float), "f"))
-        fig, ax = plt.subplots(figsize=(7, 6))
-        ax.plot(poles.real.ravel(), poles.imag.ravel(), ".", ms=1.5, color="tab:blue", label="locus, k = 0.01 to 10")
-        ax.plot(nominal.real, nominal.imag, "s", mfc="none", color="tab:red", label="k = 1 (Table 4.1 gains)")
-        ax.plot(ol.real, ol.imag, "x", color="k", label="open-loop poles")
-        ax.plot(zeros.real, zeros.imag, "o", mfc="none", color="k", label="zeros")
-        ax.axvline(0.0, color="0.5", lw=0.6)
-        ax.set_xlim(-8, 4)
-        ax.set_ylim(-32, 32)
-        ax.set_xlabel("real part (1/s)")
-        ax.set_ylabel("imaginary part (rad/s)")
-        ax.set_title(f"Root locus at t = 60 s: {title} ({fig_no})", fontsize=10)
-        ax.grid(True, alpha=0.3)
-        ax.legend(fontsize=8, loc="lower left")
-        fig.tight_layout()
-        p = out_dir / f"rootlocus_{name}.png"
-        fig.savefig(p, dpi=110)
-        plt.close(fig)
-        paths.append(p)
+        paths.append(_locus_figure(plt, out_dir / f"rootlocus_{name}.png", poles, nominal, "k = 1 (Table 4.1 gains)",
+                                   f"Root locus at t = 60 s: {title} ({fig_no})", (-8, 4), (-32, 32),
+                                   open_loop=ol, zeros=zeros))
         w = np.logspace(-2, 2, 800)
         mag, phase, _ = ct.frequency_response(loop, w)
         fig, (a1, a2) = plt.subplots(2, 1, figsize=(7, 6), sharex=True)
@@ -95,6 +80,31 @@ def analyze(out_dir: Path) -> list[Path]:
     return paths
 
 
+def _locus_figure(plt, path: Path, poles, nominal, nominal_label: str, title: str, xlim, ylim, open_loop=None,
+                  zeros=None) -> Path:
+    """One root-locus figure: the locus over k = 0.01 to 10, the k = 1 poles, and the open-loop
+    poles and zeros when given."""
+    fig, ax = plt.subplots(figsize=(7, 6))
+    ax.plot(poles.real.ravel(), poles.imag.ravel(), ".", ms=1.5, color="tab:blue", label="locus, k = 0.01 to 10")
+    ax.plot(nominal.real, nominal.imag, "s", mfc="none", color="tab:red", label=nominal_label)
+    if open_loop is not None:
+        ax.plot(open_loop.real, open_loop.imag, "x", color="k", label="open-loop poles")
+    if zeros is not None:
+        ax.plot(zeros.real, zeros.imag, "o", mfc="none", color="k", label="zeros")
+    ax.axvline(0.0, color="0.5", lw=0.6)
+    ax.set_xlim(*xlim)
+    ax.set_ylim(*ylim)
+    ax.set_xlabel("real part (1/s)")
+    ax.set_ylabel("imaginary part (rad/s)")
+    ax.set_title(title, fontsize=9)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8, loc="lower left")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
 def _table43(out_dir: Path, plt, paths: list) -> dict:
     """Figures 4.6-4.8 and 4.33: the roll-drift loci of Table 4.3 on E.7 (4.6 without aerodynamics),
     with the coefficients of our own rigid trajectory at 60 s."""
@@ -106,25 +116,11 @@ def _table43(out_dir: Path, plt, paths: list) -> dict:
         res = rd.table43_loci(par, gamma=gamma)
         for case, fig_no in figs.items():
             r = res[case]
-            fig, ax = plt.subplots(figsize=(7, 6))
-            ax.plot(r["poles"].real.ravel(), r["poles"].imag.ravel(), ".", ms=1.5, color="tab:blue",
-                    label="locus, k = 0.01 to 10")
-            ax.plot(r["poles_k1"].real, r["poles_k1"].imag, "s", mfc="none", color="tab:red", label="k = 1")
-            ax.axvline(0.0, color="0.5", lw=0.6)
-            ax.set_xlim(-2.0, 0.5)
-            ax.set_ylim(-1.5, 1.5)
-            ax.set_xlabel("real part (1/s)")
-            ax.set_ylabel("imaginary part (rad/s)")
             aero = "with" if r["aero"] else "without"
-            ax.set_title(f"Roll drift, Table 4.3 case {case}: theta1e = {r['theta1e_deg']:g} deg, {aero} aerodynamics"
-                         f"{'' if gamma == 1 else f', gamma = {gamma:g}'} ({fig_no})", fontsize=9)
-            ax.grid(True, alpha=0.3)
-            ax.legend(fontsize=8, loc="lower left")
-            fig.tight_layout()
-            p = out_dir / f"rootlocus_table43_case{case}{'' if gamma == 1 else '_gamma4'}.png"
-            fig.savefig(p, dpi=110)
-            plt.close(fig)
-            paths.append(p)
+            title = (f"Roll drift, Table 4.3 case {case}: theta1e = {r['theta1e_deg']:g} deg, {aero} aerodynamics"
+                     f"{'' if gamma == 1 else f', gamma = {gamma:g}'} ({fig_no})")
+            paths.append(_locus_figure(plt, out_dir / f"rootlocus_table43_case{case}{'' if gamma == 1 else '_gamma4'}.png",
+                                       r["poles"], r["poles_k1"], "k = 1", title, (-2.0, 0.5), (-1.5, 1.5)))
             out[f"table43_case{case}{'' if gamma == 1 else '_gamma4'}"] = {
                 "source": fig_no, "q1e": r["q1e"], "q4e": r["q4e"], "aerodynamics": r["aero"], "gamma": gamma,
                 "closed_loop_poles_k1": [[float(z.real), float(z.imag)] for z in r["poles_k1"]],

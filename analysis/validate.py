@@ -30,14 +30,10 @@ def _check(id, description, source, reference, value, unit, tol=None, rel=True, 
 
 
 def _our_b() -> float:
+    """B of 4.10 with K = M_delta of the Appendix C linearisation of our rigid ascent at 60 s."""
     from . import linearize as lin
-    if "b" not in _CACHE:
-        t31 = lin.table31(lin.operating_point(60.0, "rigid"))
-        _CACHE["b"] = rd.criterion_B(t31["M_delta_per_s2"], 1.0, 1.0, rd.TABLE_4_1["Kp"], rd.TABLE_4_1["Kd"])
-    return _CACHE["b"]
-
-
-_CACHE: dict = {}
+    t31 = lin.table31(lin.operating_point(60.0, "rigid"))
+    return rd.criterion_B(t31["M_delta_per_s2"], 1.0, 1.0, rd.TABLE_4_1["Kp"], rd.TABLE_4_1["Kd"])
 
 
 def _matched(found, expected):
@@ -137,12 +133,13 @@ def linear_checks(progress=print, out_dir: Path | None = None) -> list:
                            "K2 (Tc M_alpha + M_delta N_alpha), which gives the simulated value"))
     t41 = rd.TABLE_4_1
     b = rd.criterion_B(t41["T"], t41["l"], t41["I"], t41["Kp"], t41["Kd"])
+    our_b = _our_b()
     out.append(_check("rolldrift_B_t60", "Roll-drift stability parameter B = K Kd^2/Kp, K = T l / I, Table 4.1",
                       "eq 4.10, Table 4.1", 0.9595, b, "-", 2e-3,
                       note=f"from Table 4.1 as printed (l = 53 ft); with l = x_cg = 53.19 ft of Table 3.1 it is "
                            f"{rd.criterion_B(t41['T'], 53.19, t41['I'], t41['Kp'], t41['Kd']):.4f}; from our own model "
                            "at 60 s (K = M_delta of the Appendix C linearisation of the rigid ascent) it is "
-                           f"{_our_b():.4f}, {100 * (_our_b() / 0.9595 - 1):+.2f} % from the reference"))
+                           f"{our_b:.4f}, {100 * (our_b / 0.9595 - 1):+.2f} % from the reference"))
     out.append(_check("rolldrift_q4e_critical_t60", "Critical q4e of the 4.11 criterion at the reference B",
                       "eq 4.11", 0.6294, rd.q4e_critical(0.9595), "-", 2e-4,
                       note=f"with our B = {b:.4f}: {rd.q4e_critical(b):.4f}, a roll error of "

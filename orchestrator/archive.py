@@ -8,6 +8,7 @@ and the entry at fault.
 from __future__ import annotations
 
 import atexit
+import hashlib
 import os
 import shutil
 import stat
@@ -20,6 +21,14 @@ MAX_UNCOMPRESSED_BYTES = 4 << 30  # 4 GiB: far above any FMU here, far below fil
 
 class ArchiveError(ValueError):
     pass
+
+
+def sha256_of(path) -> str:
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        for chunk in iter(lambda: f.read(1 << 20), b""):
+            h.update(chunk)
+    return h.hexdigest()
 
 
 def check_members(zf: zipfile.ZipFile, label: str, max_bytes: int = MAX_UNCOMPRESSED_BYTES) -> None:

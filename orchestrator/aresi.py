@@ -125,18 +125,23 @@ def _number(x, where: str, error=ScenarioError) -> float:
     return float(x)
 
 
+def read_toml(path: Path, error, what: str) -> dict:
+    """A TOML file as a dict; any failure is `error` naming the file (scenarios, dispersion specs)."""
+    try:
+        with open(path, "rb") as f:
+            return tomllib.load(f)
+    except FileNotFoundError:
+        raise error(f"{path}: {what} not found") from None
+    except OSError as exc:
+        raise error(f"{path}: cannot read ({exc.strerror})") from None
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+        raise error(f"{path}: malformed TOML ({exc})") from None
+
+
 def load_scenario(path) -> Scenario:
     """A scenario from a TOML file; ScenarioError names the file and the key at fault."""
     path = Path(path)
-    try:
-        with open(path, "rb") as f:
-            d = tomllib.load(f)
-    except FileNotFoundError:
-        raise ScenarioError(f"{path}: scenario file not found") from None
-    except OSError as exc:
-        raise ScenarioError(f"{path}: cannot read ({exc.strerror})") from None
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-        raise ScenarioError(f"{path}: malformed TOML ({exc})") from None
+    d = read_toml(path, ScenarioError, "scenario file")
     unknown = set(d) - _SCENARIO_KEYS
     if unknown:
         raise ScenarioError(f"{path}: unknown key(s) {sorted(unknown)}; known: {sorted(_SCENARIO_KEYS)}")

@@ -7,13 +7,13 @@ System from their roles.
 
 from __future__ import annotations
 
-import hashlib
 import math
 import time
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from .archive import sha256_of
 from .interrupts import enter, leave
 from .master import Event, Master
 from .wiring import Wiring, WiringError
@@ -45,14 +45,6 @@ class Results:
         if len(self.time) == 0 or not (self.time[0] - 1e-9 <= t <= self.time[-1] + 1e-9):
             return float("nan")
         return float(np.interp(t, self.time, self.columns[key]))
-
-
-def sha256_of(path) -> str:
-    h = hashlib.sha256()
-    with open(path, "rb") as f:
-        for chunk in iter(lambda: f.read(1 << 20), b""):
-            h.update(chunk)
-    return h.hexdigest()
 
 
 class System:
@@ -182,7 +174,8 @@ class System:
             res.units = {f"{i}.{v}": self.slaves[i].units.get(v) or "" for i, v in keys}
             res.events = [{"time_s": t, "target": f"{e.instance}.{e.variable}", "value": e.value}
                           for t, e in master.applied_events]
-            res.checksums = {n: sha256_of(s.path) for n, s in self.slaves.items() if hasattr(s, "path")}
+            res.checksums = {n: getattr(s, "sha256", None) or sha256_of(s.path) for n, s in self.slaves.items()
+                             if hasattr(s, "path")}
             res.fmu_log = fmu_log_of(self.slaves)
             return res
 

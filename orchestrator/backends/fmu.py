@@ -23,7 +23,7 @@ from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFr
                        fmi2CallbackLoggerTYPE, fmi2Integer, fmi2LastSuccessfulTime, fmi2Real, fmi2Terminated, fmi2True,
                        fmi2ValueReference)
 
-from ..archive import ArchiveError, PrivateDir, safe_extract
+from ..archive import ArchiveError, PrivateDir, safe_extract, sha256_of
 from ..units import unit_defs_from_model_description
 from .base import SlaveBase
 
@@ -141,6 +141,7 @@ class FmuSlave(SlaveBase):
         self._cache: dict = {}
         self.time = 0.0
         self._dir = None
+        self.sha256 = sha256_of(self.path)  # of the file loaded: the run's checksum and the shared folder's key
         try:
             unzip = self._extract()
             self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzip,
@@ -168,14 +169,13 @@ class FmuSlave(SlaveBase):
         fail at fmi2ExitInitializationMode with FileNotFoundError once an instance had been refused
         before its data were loaded. Other FMUs get a folder per instance, removed at close.
         """
-        import hashlib
         with zipfile.ZipFile(self.path) as zf:
             python_fmu = "resources/slavemodule.txt" in zf.namelist()
         if not python_fmu:
             self._dir = PrivateDir("fmu")
             self._tmp = self._dir.name
             return str(safe_extract(self.path, Path(self._tmp)))
-        key = hashlib.sha256(self.path.read_bytes()).hexdigest()
+        key = self.sha256
         shared = _SHARED_DIRS.get(key)
         if shared is None or not Path(shared.name, "modelDescription.xml").is_file():
             shared = PrivateDir("fmu")
@@ -299,7 +299,8 @@ class FmuSlave(SlaveBase):
             for k, v in zip(ri, read_r()):
                 out[k] = v
             try:
-                fn(comp, ivr, len(ii), ibuf)
+                if fn(comp, ivr, len(ii), ibuf):
+                    self._warned("fmi2GetInteger")
             except Exception as exc:
                 self._fail("fmi2GetInteger", exc)
             for k, v in zip(ii, ibuf):

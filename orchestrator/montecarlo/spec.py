@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import hashlib
 import math
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -83,18 +82,11 @@ def _num(x, where):
 
 
 def load_spec(path) -> Spec:
-    from ..aresi import MODEL_CLASSES, ROLES, get_scenario
+    from ..aresi import MODEL_CLASSES, ROLES, get_scenario, read_toml
 
     path = Path(path)
-    try:
-        text = path.read_text()
-        d = tomllib.loads(text)
-    except FileNotFoundError:
-        raise SpecError(f"{path}: dispersion spec not found") from None
-    except OSError as exc:
-        raise SpecError(f"{path}: cannot read ({exc.strerror})") from None
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-        raise SpecError(f"{path}: malformed TOML ({exc})") from None
+    d = read_toml(path, SpecError, "dispersion spec")
+    text = path.read_text()
     known = {"scenario", "stop_time", "keep", "timeseries", "dispersion"}
     if set(d) - known:
         raise SpecError(f"{path}: unknown key(s) {sorted(set(d) - known)}; known: {sorted(known)}")

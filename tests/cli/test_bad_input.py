@@ -108,25 +108,16 @@ def test_bad_input_gives_one_line_naming_the_item(case, files, tmp_path, capsys)
         argv += ["--out", str(out), "--no-plots"]
         if "--ssp" not in argv and "--fmu-dir" not in argv:
             argv += ["--fmu-dir", str(files["fmu_dir"])]  # a fresh clone has no fmus/ built
-    with pytest.raises(SystemExit) if argv[0] in ("frobnicate",) or "--bogus" in argv or "euler" in argv \
-            or argv[:2] == ["analyze", "nosuch"] else _nothing() as ei:
+    try:
         rc = main(argv)
-    if ei is not None and hasattr(ei, "value"):
-        rc = ei.value.code
+    except SystemExit as exc:  # argparse's own errors exit from inside main
+        rc = exc.code
     err = [ln for ln in capsys.readouterr().err.strip().splitlines() if not ln.startswith("running ")]
     assert rc == 2, err
     assert len(err) == 1, err
     assert err[0].startswith("aresi") and ": error: " in err[0] and "Traceback" not in err[0]
     assert re.search(pattern, err[0]), err[0]
     assert not (out / "summary.json").exists() and not (out / "results.csv").exists()
-
-
-class _nothing:
-    def __enter__(self):
-        return None
-
-    def __exit__(self, *exc):
-        return False
 
 
 @pytest.mark.parametrize("backend", ["fmu", "inprocess"])
