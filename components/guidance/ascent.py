@@ -71,6 +71,13 @@ class AscentGuidance(Model):
             az = launch_azimuth(self.inclination, lat, self.orbit_speed, float(np.linalg.norm(r0)))
         self.launch_azimuth = az
         self.roll_maneuver = math.pi / 2 - az
+        # The pitch plane: the great circle through the pad at the launch azimuth, fixed in the Earth
+        # (its normal turns with the Earth in ECI). Its normal is r0 x d, d the horizontal direction
+        # of the azimuth: the same sense as r x V_rel of a flight along the azimuth.
+        lon = math.atan2(float(r0[1]), float(r0[0]))
+        _, east, north = earth.launch_pad_axes(lat, lon)
+        n = np.cross(r0, math.cos(az) * north + math.sin(az) * east)
+        self.plane_normal0 = n / np.linalg.norm(n)
         self.q_prev = q0.copy()
         self.q_hold = self._transition(0.0)  # the vertical rise holds this: computed once
         self.q_transition_end = self._transition(1.0)
@@ -84,21 +91,34 @@ class AscentGuidance(Model):
         c = rot1((w - 1.0) * phi) @ rot2(w * self.pitch_over) @ rot1(phi) @ self.c0
         return quat_from_dcm(c)
 
-    def _gravity_turn(self):
-        """Body x along V_rel, body y along r x V_rel (the pitch plane's normal), in plain float
-        arithmetic: this runs at every output evaluation (numpy's per-call cost dominated it)."""
+    def _gravity_turn(self, te: float):
+        """Body x along V_rel and body y along the pitch plane's normal, in plain float arithmetic:
+        this runs at every output evaluation (numpy's per-call cost dominated it).
+
+        plane_hold = 1: the plane is the launch-azimuth great circle, fixed in the Earth, and body x
+        is V_rel's part in it (zero alpha; beta is what velocity out of the plane makes). 0: the
+        plane is the instantaneous one of r x V_rel (zero alpha and beta), which is neutral in
+        heading: it keeps any heading a transient gives the velocity while the vehicle is still
+        nearly vertical (docs/decisions.md 30)."""
         rx, ry, rz = self.r_eci_x, self.r_eci_y, self.r_eci_z
         we = earth.OMEGA_EARTH_RAD_S
         vx, vy, vz = self.v_eci_x + we * ry, self.v_eci_y - we * rx, self.v_eci_z
+        if self.plane_hold:
+            c, s = math.cos(we * te), math.sin(we * te)
+            n0 = self.plane_normal0
+            yx, yy, yz = c * n0[0] - s * n0[1], s * n0[0] + c * n0[1], n0[2]
+            vn = vx * yx + vy * yy + vz * yz
+            vx, vy, vz = vx - vn * yx, vy - vn * yy, vz - vn * yz
         speed = math.sqrt(vx * vx + vy * vy + vz * vz)
         if speed < max(self.min_speed_gravity_turn, 1e-6):
             return None
         xx, xy, xz = vx / speed, vy / speed, vz / speed
-        yx, yy, yz = ry * vz - rz * vy, rz * vx - rx * vz, rx * vy - ry * vx
-        ny = math.sqrt(yx * yx + yy * yy + yz * yz)
-        if ny < 1e-9 * speed * math.sqrt(rx * rx + ry * ry + rz * rz):
-            return None
-        yx, yy, yz = yx / ny, yy / ny, yz / ny
+        if not self.plane_hold:
+            yx, yy, yz = ry * vz - rz * vy, rz * vx - rx * vz, rx * vy - ry * vx
+            ny = math.sqrt(yx * yx + yy * yy + yz * yz)
+            if ny < 1e-9 * speed * math.sqrt(rx * rx + ry * ry + rz * rz):
+                return None
+            yx, yy, yz = yx / ny, yy / ny, yz / ny
         zx, zy, zz = xy * yz - xz * yy, xz * yx - xx * yz, xx * yy - xy * yx
         return np.array(quat_from_dcm_rows(xx, xy, xz, yx, yy, yz, zx, zy, zz))
 
@@ -112,7 +132,7 @@ class AscentGuidance(Model):
         elif te < t2:
             phase, qc = 1, self._transition((te - t1) / self.t_transition)
         else:
-            qg = self._gravity_turn()
+            qg = self._gravity_turn(te)
             if qg is None:
                 qg = self.q_prev
             qg = align(qg, self.q_transition_end)

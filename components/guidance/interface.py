@@ -25,6 +25,9 @@ GUIDANCE = Interface(
                 "end of the transition (the gravity-turn kick)", min=0.0, max=math.radians(60.0)),
             Var("t_blend", "parameter", "s", 6.0, "Blend from the transition attitude into the "
                 "velocity-following gravity turn", min=0.01),
+            Var("plane_hold", "parameter", "1", 1, "Gravity turn: 1 keeps the pitch plane at the launch azimuth "
+                "(fixed in the Earth) with body x along the Earth-relative velocity's part in it; 0 follows the "
+                "velocity's own plane (zero sideslip, neutral in heading)", min=0, max=1, type="Integer"),
             Var("min_speed_gravity_turn", "parameter", "ft/s", 50.0, "Below this relative speed the gravity "
                 "turn holds the last command", min=0.0),
         ]

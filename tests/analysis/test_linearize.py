@@ -32,8 +32,12 @@ def test_analytic_and_numerical_linearisations_agree(cmp, op):
     drag_slope = -rho * info["vm"] * info["coef"].C_A * op.model.s_ref / info["mass"]  # d(-C_A Q S / m)/du at fixed C_A
     assert a_num[0, 0] == pytest.approx(drag_slope, rel=0.35)  # the rest is C_A's Mach dependence and the base force
     an, nu = cmp["A_analytic_mapped"], cmp["A_numerical"]
-    for i, j in ((4, 2), (5, 1), (2, 2), (1, 1), (4, 3), (2, 7)):  # M_alpha/V, yaw, Z_w, Y_v, gyro, gravity
+    for i, j in ((4, 2), (5, 1), (2, 2), (1, 1), (2, 7)):  # M_alpha/V, yaw, Z_w, Y_v, gravity
         assert an[i, j] == pytest.approx(nu[i, j], rel=1e-2, abs=1e-9), (L.STATE_NAMES[i], j)
+    # The gyroscopic dq/dt by p is about the yaw rate, -1.2e-6 rad/s here with the launch plane held
+    # (decision 30); terms Appendix C leaves out add 1.3e-7 1/s to it, so it is compared absolutely.
+    assert an[4, 3] == pytest.approx(nu[4, 3], abs=2e-7)
+    assert abs(an[4, 3]) > 5e-7
 
 
 def test_both_linearisations_give_the_rigid_pitch_poles_of_3_35(cmp, op):

@@ -10,7 +10,7 @@ REQUIRED = ["initial_quaternion", "initial_velocity_eci_ftps", "table31_from_tra
             "rolldrift_B_t60", "rolldrift_q4e_critical_t60", "rolldrift_onset_linear_s",
             "rolldrift_onset_nonlinear_s", "oscillation_m2", "nominal_max_qbar_psf", "nominal_mach_120s",
             "nominal_altitude_120s_ft", "nominal_launch_azimuth_deg", "nominal_roll_maneuver_deg",
-            "modified_command_max_deviation_ft", "drift_minimum_steady_drift_ratio"]
+            "modified_command_max_deviation_ft", "modified_command_vs_rcs_ft", "drift_minimum_steady_drift_ratio"]
 FIELDS = {"id", "description", "source", "reference", "value", "tolerance", "unit", "status", "note"}
 
 
@@ -29,10 +29,11 @@ def test_validate_writes_every_id(tmp_path):
         assert by_id[i]["status"] == "pass", by_id[i]
     # the reference's 0.8858 is not reproduced by its stated data (DESIGN.md): reported, with both bounds
     assert by_id["mu_peak"]["status"] == "reported" and 1.0 < by_id["mu_peak"]["value"] < 1.05
-    for i in ("drift_minimum_steady_drift_ratio", "bending_weights_3_51"):
+    for i in ("drift_minimum_steady_drift_ratio", "bending_weights_3_51", "modified_command_vs_rcs_ft"):
         assert by_id[i]["status"] == "pass", by_id[i]
     assert not [c["id"] for c in checks if c["status"] == "not_implemented"]
     failed = [c["id"] for c in checks if c["status"] == "fail"]
     assert code == (1 if failed else 0)
     md = (tmp_path / "validation.md").read_text()
+    assert "fig432_trajectories.png" in md and (tmp_path / "fig432_trajectories.png").stat().st_size > 10_000
     assert all(f"`{i}`" in md for i in REQUIRED)

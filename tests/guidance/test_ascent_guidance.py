@@ -53,8 +53,9 @@ def test_transition_ends_with_body_minus_z_toward_the_azimuth():
     assert math.degrees(g.roll_maneuver) == pytest.approx(90 - math.degrees(az), abs=1e-9)
 
 
-def test_gravity_turn_points_the_body_along_the_relative_velocity():
-    g = make()
+def test_gravity_turn_in_the_velocity_plane_points_the_body_along_the_relative_velocity():
+    """plane_hold = 0: body x along V_rel, body y along r x V_rel (zero alpha and beta)."""
+    g = make(plane_hold=0)
     g.time = 100.0
     r = R0 * 1.002
     v = np.array([2000.0, -1500.0, 2500.0])
@@ -65,3 +66,32 @@ def test_gravity_turn_points_the_body_along_the_relative_velocity():
     vr = earth.earth_relative_velocity(r, v)
     np.testing.assert_allclose(c[0], vr / np.linalg.norm(vr), atol=1e-12)
     assert abs(c[1] @ r) < 1e-9 * np.linalg.norm(r)
+
+
+def test_gravity_turn_holds_the_launch_azimuth_plane():
+    """plane_hold = 1 (the default): body y is the normal of the great circle through the pad at the
+    launch azimuth, turned with the Earth to the time of the call; body x is V_rel's part in that
+    plane, so a velocity out of the plane shows as sideslip and is not followed."""
+    g = make()
+    assert g.plane_hold == 1
+    g.time = 100.0
+    r = R0 * 1.002
+    v = np.array([2000.0, -1500.0, 2500.0])
+    g.set(r_eci_x=r[0], r_eci_y=r[1], r_eci_z=r[2], v_eci_x=v[0], v_eci_y=v[1], v_eci_z=v[2])
+    g.evaluate()
+    assert g.phase == 3
+    c = dcm_from_quat([g.q1c, g.q2c, g.q3c, g.q4c])
+    # the plane's normal, built here from the pad axes: r0 x (cos A north + sin A east) at t = 0
+    _, lat = earth.geodetic_altitude(*R0)
+    _, east, north = earth.launch_pad_axes(lat, math.atan2(R0[1], R0[0]))
+    az = g.launch_azimuth
+    n0 = np.cross(R0, math.cos(az) * north + math.sin(az) * east)
+    n0 /= np.linalg.norm(n0)
+    a = earth.OMEGA_EARTH_RAD_S * 100.0
+    n = np.array([[math.cos(a), -math.sin(a), 0.0], [math.sin(a), math.cos(a), 0.0], [0.0, 0.0, 1.0]]) @ n0
+    np.testing.assert_allclose(c[1], n, atol=1e-12)
+    vr = earth.earth_relative_velocity(r, v)
+    vp = vr - (vr @ n) * n
+    np.testing.assert_allclose(c[0], vp / np.linalg.norm(vp), atol=1e-12)
+    # the plane contains the Earth's centre: it is a great circle, not the pad's tangent plane
+    assert abs(n0 @ R0) < 1e-9 * np.linalg.norm(R0)

@@ -28,10 +28,10 @@ def linear_onset(r, kp=1.3484, kd=1.5023):
 
 
 def test_onset_agrees_with_the_linear_criterion_411(runs):
-    """Issue 4: q4e(t) first falls below the 4.11 bound (B from the model along the run) slightly before
+    """Issue 4: q4e(t) first falls below the 4.11 bound (B from the model along the run) near
     60 s, and the nonlinear baseline diverges (pointing error past 5 deg) within 5 s of it, then loses
-    control slightly after 60 s as in Figures 4.1-4.3. Measured: 56.6 s and 59.2 s; control lost at
-    60.8 s."""
+    control slightly after 60 s as in Figures 4.1-4.3. Measured: 60.2 s and 60.2 s; control lost at
+    62.1 s."""
     r = runs["roll-drift"]
     t_lin = linear_onset(r)
     q2e, q3e = r["controller.q2e"], r["controller.q3e"]
@@ -42,15 +42,19 @@ def test_onset_agrees_with_the_linear_criterion_411(runs):
     assert abs(t_div - t_lin) < 5.0
     t_loc = nominal_outcomes(r)["t_loss_of_control_s"]
     assert t_loc is not None and 60.0 < t_loc < 66.0
-    assert np.all(r["rcs.T_rcs"] == -300.0)  # the RCS delivers nothing; the disturbance passes
+    assert np.all(r["rcs.T_rcs"] == -600.0)  # the RCS delivers nothing; the disturbance passes
 
 
 def test_modified_command_keeps_control_and_the_trajectory(runs):
+    """Figure 4.32: the recomputed command with the RCS failed against the nominal run with the RCS.
+    Measured: 845 ft at most (at 120 s), 76 ft at 60 s, 0.40 % of the 209,900 ft flown from the pad;
+    docs/decisions.md 29 says where the rest comes from."""
     r, nom = runs["roll-drift-modified-command"], runs["nominal"]
     assert nominal_outcomes(r)["t_loss_of_control_s"] is None
-    d = np.sqrt(sum((r[f"vehicle.r_eci_{a}"] - nom[f"vehicle.r_eci_{a}"]) ** 2 for a in "xyz"))
+    d = _distance(r, nom)
     print(f"modified command: largest distance from the nominal trajectory {d.max():.0f} ft")
-    assert d.max() < 5000.0
+    assert d.max() < 1000.0
+    assert d[np.searchsorted(r.time, 60.0 - 1e-9)] < 100.0
     # and it does fly rolled: the roll error of the original command exceeds 102 deg
     assert math.degrees(r["vehicle.p"][-1]) < -1.0
 
@@ -66,8 +70,8 @@ def gamma_required(r, kp=1.3484, kd=1.5023):
 def test_gain_adjustment_against_the_bound_434(gamma, holds):
     """Rigid vehicle (4.5.1), roll drift, laws 4.30-4.31. With gamma = 4 the ascent is stable (and
     dispersed, Figure 4.37) and gamma stays above the 4.34 bound; with gamma = 1.5 the bound rises above
-    gamma (at 70 s, q4e = 0.35) and control is lost (93 s). The bound is singular at q4e = 0 (a roll error
-    of 180 deg, where sgn(q4e) switches): the gamma = 4 run passes through it near 110 s for a few
+    gamma (at 75.7 s, q4e = 0.35) and control is lost (96.1 s). The bound is singular at q4e = 0 (a roll
+    error of 180 deg, where sgn(q4e) switches): the gamma = 4 run passes through it near 93 s for a few
     seconds and holds, so the bound is checked where the roll error is below 160 deg (q4e > 0.17)."""
     r = run("roll-drift-gain-adjust", backend="inprocess", overrides={"controller": {"gamma": gamma}})
     t_loc = nominal_outcomes(r)["t_loss_of_control_s"]
@@ -86,29 +90,50 @@ def _distance(a, b):
     return np.sqrt(sum((a[f"vehicle.r_eci_{x}"] - b[f"vehicle.r_eci_{x}"]) ** 2 for x in "xyz"))
 
 
-def test_where_the_modified_command_trajectory_differs_from_the_nominal_one(tmp_path):
-    """Issue 4 asks for "within a few hundred feet of the nominal run with RCS"; it is 1,817 ft. This
-    test pins down why, by changing one thing at a time (the numbers are in the issue 4 note):
-    - the reference mass data put the cg 0.02 ft and 0.01 ft off the axis. The yaw law 2.47c has no
-      integral, so it holds the trim of that offset with an attitude error fixed in the body; a vehicle
-      that holds its roll keeps it in one direction, a rolling one averages it out, and the gravity
-      turn grows the 0.02 deg trim difference into about 0.5 deg of flight path by 120 s;
-    - with the offset at zero, the recomputed command with the RCS failed flies within 50 ft of the same
-      law with the RCS working: the roll drift itself is made harmless, "identical" in Figure 4.32's
-      sense. What remains against the baseline nominal (about 900 ft) is the nominal's own 47 deg roll
-      maneuver during the pitch-over, which a vehicle without roll control never flies."""
+def _cross_range(a, b, azimuth):
+    """Horizontal distance of a from b across the launch azimuth, in the pad's axes (ft)."""
+    de = a["vehicle.pos_pad_east"] - b["vehicle.pos_pad_east"]
+    dn = a["vehicle.pos_pad_north"] - b["vehicle.pos_pad_north"]
+    return de * math.cos(azimuth) - dn * math.sin(azimuth)
+
+
+def test_where_the_modified_command_trajectory_differs_from_the_nominal_one(tmp_path, runs):
+    """Issue 4 asks for "within a few hundred feet of the nominal run with RCS". Changing one thing at a
+    time pins down what the 845 ft are made of (docs/decisions.md 29-30, the numbers in the issue 4 note):
+    - a gravity turn that follows the velocity's own plane (plane_hold = 0, the guidance before
+      decision 30) is neutral in heading: the nominal's roll maneuver, flown at a few hundred ft/s,
+      gives its velocity a heading apart from the rolling vehicle's, which it keeps: 1,399 ft, 1,120 ft
+      of it across the track (187 ft with the plane held). Holding the launch-azimuth plane removes that part;
+    - what the roll drift itself does: the same law with the RCS working flies within 175 ft;
+    - with the cg on the axis the recomputed command with the RCS failed flies within 5 ft of the same
+      law with the RCS working, and 435 ft from the baseline nominal. Without the pitch integral that
+      435 ft falls to 37 ft: the baseline integrates the pitch error in body axes, and the nominal's roll
+      lags its command by up to 6 deg in the roll maneuver;
+    - the reference mass data put the cg 0.02 ft and 0.01 ft off the axis, which alone moves the nominal
+      path by 937 ft (its trim is held with an attitude error fixed in the body, and the two vehicles
+      roll differently while they are slow)."""
     import re
 
     from components.vehicle.reference_data import DATA_PATH, ReferenceData
+    mc, nom = runs["roll-drift-modified-command"], runs["nominal"]
+    az = float(nom["guidance.launch_azimuth"][-1])
+    velocity_plane = {"guidance": {"plane_hold": 0}}
+    mc0, nom0 = run("roll-drift-modified-command", overrides=velocity_plane), run("nominal", overrides=velocity_plane)
+    assert _distance(mc0, nom0).max() > 1200.0
+    assert abs(_cross_range(mc0, nom0, az)[-1]) > 1000.0
+    assert abs(_cross_range(mc, nom, az)[-1]) < 300.0
+    assert _distance(mc, run("nominal", overrides={"controller": {"mode": 1}})).max() < 300.0
+
     text = DATA_PATH.read_text()
     text = re.sub(r"cg_y_ft = \[.*\]", "cg_y_ft = [0.0, 0.0, 0.0]", text)
     text = re.sub(r"cg_z_ft = \[.*\]", "cg_z_ft = [0.0, 0.0, 0.0]", text)
     (tmp_path / "centred.toml").write_text(text)
     centred = ReferenceData(tmp_path / "centred.toml")
-    mc = run("roll-drift-modified-command", data=centred)
-    same_law = run("nominal", overrides={"controller": {"mode": 1}}, data=centred)
-    nom = run("nominal", data=centred)
-    assert _distance(mc, same_law).max() < 50.0
-    assert 500.0 < _distance(mc, nom).max() < 1500.0
-    # the offset alone moves the nominal path by more than a kilometre (reference data against centred)
-    assert _distance(run("nominal"), nom).max() > 1000.0
+    mc_c = run("roll-drift-modified-command", data=centred)
+    nom_c = run("nominal", data=centred)
+    assert _distance(mc_c, run("nominal", overrides={"controller": {"mode": 1}}, data=centred)).max() < 50.0
+    assert 300.0 < _distance(mc_c, nom_c).max() < 600.0
+    no_integral = {"controller": {"Kiy": 0.0}}
+    assert _distance(run("roll-drift-modified-command", overrides=no_integral, data=centred),
+                     run("nominal", overrides=no_integral, data=centred)).max() < 100.0
+    assert _distance(nom, nom_c).max() > 600.0

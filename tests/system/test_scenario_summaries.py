@@ -70,12 +70,29 @@ def test_a_degraded_rcs_defeats_the_baseline_but_not_the_roll_drift_controller(t
     assert alt["loss_of_control"] is False and alt["mach_final"] > 4.0
 
 
-def test_angle_of_attack_feedback_relieves_the_wind_load(tmp_path):
-    """3.16 with K3 = K_alpha = 0.5 in the design wind: Hoelkner's load relief (the vehicle turns into
-    the wind, so alpha and Q-alpha fall). Measured: 3,703 against 4,228 psf*deg; both runs keep control."""
+def test_angle_of_attack_feedback_in_the_design_wind(tmp_path):
+    """3.16 with K3 = K_alpha = 0.5 in the design wind, with the plane-holding gravity turn (decision
+    30). Measured: max Q-alpha 2,602 psf*deg for the baseline and 2,831 with the feedback, which ends
+    28,100 ft from the windless nominal at 120 s against 34,300 ft: in this jet stream the feedback
+    trims the drift, not the peak load (Hoelkner's one-plane model 3.11 predicts less alpha too; the
+    issue 4 note records the disagreement). The velocity-plane gravity turn (plane_hold = 0) lets the
+    wind turn the whole trajectory: 4,228 psf*deg and 72,100 ft for the baseline."""
+    import numpy as np
+
+    from orchestrator.aresi import run
+
     base = summary(tmp_path, "wind")
     fb = summary(tmp_path, "wind-alpha-feedback")
     assert base["loss_of_control"] is False and fb["loss_of_control"] is False
-    assert fb["max_q_alpha_psf_deg"] < 0.95 * base["max_q_alpha_psf_deg"]
-    assert fb["max_q_alpha_psf_deg"] == pytest.approx(3703, rel=0.02)
-    assert base["max_q_alpha_psf_deg"] == pytest.approx(4228, rel=0.02)
+    assert base["max_q_alpha_psf_deg"] == pytest.approx(2602, rel=0.02)
+    assert fb["max_q_alpha_psf_deg"] == pytest.approx(2831, rel=0.02)
+
+    def drift(r, ref):
+        return float(np.sqrt(sum((r[f"vehicle.r_eci_{a}"][-1] - ref[f"vehicle.r_eci_{a}"][-1]) ** 2 for a in "xyz")))
+    calm = run("nominal")
+    d_base, d_fb = drift(run("wind"), calm), drift(run("wind-alpha-feedback"), calm)
+    assert d_fb < 0.9 * d_base
+    assert d_base == pytest.approx(34_300, rel=0.03)
+    vp = {"guidance": {"plane_hold": 0}}
+    wind_vp = run("wind", overrides=vp)
+    assert drift(wind_vp, run("nominal", overrides=vp)) > 1.5 * d_base
