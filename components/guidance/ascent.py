@@ -77,7 +77,10 @@ class AscentGuidance(Model):
         lon = math.atan2(float(r0[1]), float(r0[0]))
         _, east, north = earth.launch_pad_axes(lat, lon)
         n = np.cross(r0, math.cos(az) * north + math.sin(az) * east)
-        self.plane_normal0 = n / np.linalg.norm(n)
+        nn = float(np.linalg.norm(n))
+        # no position wired (r0 = 0, an FMU initialised with its start values): no plane to hold, so
+        # the gravity turn follows the velocity's own plane, as with plane_hold = 0
+        self.plane_normal0 = n / nn if nn > 1e-9 * max(float(np.linalg.norm(r0)), 1.0) else None
         self.q_prev = q0.copy()
         self.q_hold = self._transition(0.0)  # the vertical rise holds this: computed once
         self.q_transition_end = self._transition(1.0)
@@ -103,7 +106,8 @@ class AscentGuidance(Model):
         rx, ry, rz = self.r_eci_x, self.r_eci_y, self.r_eci_z
         we = earth.OMEGA_EARTH_RAD_S
         vx, vy, vz = self.v_eci_x + we * ry, self.v_eci_y - we * rx, self.v_eci_z
-        if self.plane_hold:
+        hold = self.plane_hold and self.plane_normal0 is not None
+        if hold:
             c, s = math.cos(we * te), math.sin(we * te)
             n0 = self.plane_normal0
             yx, yy, yz = c * n0[0] - s * n0[1], s * n0[0] + c * n0[1], n0[2]
@@ -113,7 +117,7 @@ class AscentGuidance(Model):
         if speed < max(self.min_speed_gravity_turn, 1e-6):
             return None
         xx, xy, xz = vx / speed, vy / speed, vz / speed
-        if not self.plane_hold:
+        if not hold:
             yx, yy, yz = ry * vz - rz * vy, rz * vx - rx * vz, rx * vy - ry * vx
             ny = math.sqrt(yx * yx + yy * yy + yz * yz)
             if ny < 1e-9 * speed * math.sqrt(rx * rx + ry * ry + rz * rz):

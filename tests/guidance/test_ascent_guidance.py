@@ -95,3 +95,21 @@ def test_gravity_turn_holds_the_launch_azimuth_plane():
     np.testing.assert_allclose(c[0], vp / np.linalg.norm(vp), atol=1e-12)
     # the plane contains the Earth's centre: it is a great circle, not the pad's tangent plane
     assert abs(n0 @ R0) < 1e-9 * np.linalg.norm(R0)
+
+
+def test_without_a_position_the_gravity_turn_follows_the_velocity_plane():
+    """An FMU initialised with its start values has r0 = 0: there is no launch plane to hold, so the
+    command is the velocity-plane one, finite, and no warning is raised."""
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        g = AscentGuidance()
+        g.initialize(0.0)
+        assert g.plane_normal0 is None
+        g.time = 100.0
+        g.set(r_eci_x=2.09e7, v_eci_x=100.0, v_eci_y=2000.0, v_eci_z=10.0)
+        g.evaluate()
+    c = dcm_from_quat([g.q1c, g.q2c, g.q3c, g.q4c])
+    vr = earth.earth_relative_velocity(np.array([2.09e7, 0.0, 0.0]), np.array([100.0, 2000.0, 10.0]))
+    np.testing.assert_allclose(c[0], vr / np.linalg.norm(vr), atol=1e-12)
