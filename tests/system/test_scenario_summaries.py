@@ -72,11 +72,13 @@ def test_a_degraded_rcs_defeats_the_baseline_but_not_the_roll_drift_controller(t
 
 def test_angle_of_attack_feedback_in_the_design_wind(tmp_path):
     """3.16 with K3 = K_alpha = 0.5 in the design wind, with the plane-holding gravity turn (decision
-    30). Measured: max Q-alpha 2,602 psf*deg for the baseline and 2,831 with the feedback, which ends
-    28,100 ft from the windless nominal at 120 s against 34,300 ft: in this jet stream the feedback
-    trims the drift, not the peak load (Hoelkner's one-plane model 3.11 predicts less alpha too; the
-    issue 4 note records the disagreement). The velocity-plane gravity turn (plane_hold = 0) lets the
-    wind turn the whole trajectory: 4,228 psf*deg and 72,100 ft for the baseline."""
+    30). Measured: the feedback ends 28,100 ft from the windless nominal at 120 s against 34,300 ft, and
+    the peak Q-alpha is 2,831 psf*deg against 2,602. That peak is the gust's, at 66 s, on top of what
+    the shear left: without the gust the peak (52-55 s) falls from 2,513 to 2,366 with the feedback.
+    Both as Hoelkner's 3.11 says: K3 lowers the first alpha peak of a wind, but below the drift minimum
+    it keeps more of the later alpha that a K3 = 0 vehicle sheds by drifting with the wind (step wind
+    at the Table 3.1 point: 0.24 against 0.07 of alpha_w after 30 s). The velocity-plane gravity turn
+    (plane_hold = 0) lets the wind turn the whole trajectory: 4,228 psf*deg and 72,100 ft."""
     import numpy as np
 
     from orchestrator.aresi import run
@@ -96,3 +98,12 @@ def test_angle_of_attack_feedback_in_the_design_wind(tmp_path):
     vp = {"guidance": {"plane_hold": 0}}
     wind_vp = run("wind", overrides=vp)
     assert drift(wind_vp, run("nominal", overrides=vp)) > 1.5 * d_base
+
+    def peak_q_alpha(r):
+        a, b = np.degrees(r["vehicle.alpha"]), np.degrees(r["vehicle.beta"])
+        return float(np.max(r["vehicle.qbar"] * np.sqrt(a * a + b * b)))
+    no_gust = {"vehicle": {"gust_speed": 0.0}}
+    shear_only = peak_q_alpha(run("wind", overrides=no_gust, stop_time=90.0))
+    shear_only_fb = peak_q_alpha(run("wind-alpha-feedback", overrides=no_gust, stop_time=90.0))
+    assert shear_only_fb < 0.97 * shear_only
+    assert shear_only == pytest.approx(2513, rel=0.02)
