@@ -10,10 +10,11 @@ axis) while the roll about the body axis runs from 0 to phi:
 C(w) = C1((w - 1) phi) C2(w theta) C1(phi) C^{B/I}(0), w a smooth (1 - cos)
 profile, so the command has continuous rate. Rolling first and pitching later,
 or pitching about the partly rolled axis, would start the velocity off east
-of the azimuth (by 6 deg for the latter) and the gravity turn would keep it. The gravity turn
-commands x_B along the Earth-relative velocity, y_B along r x V_rel (normal to
-the trajectory plane), hence zero alpha and beta without wind. A blend (slerp)
-joins the transition's end attitude to it.
+of the azimuth (by 6 deg for the latter). The gravity turn holds the pitch plane, the
+great circle through the pad at the launch azimuth (fixed in the Earth): y_B along its normal,
+x_B along the Earth-relative velocity's part in it, hence zero alpha without wind
+(`plane_hold = 0` instead takes y_B along r x V_rel, zero alpha and beta, but neutral in
+heading). A blend (slerp) joins the transition's end attitude to it.
 
 The launch azimuth for inclination i from geodetic latitude L is the inertial
 azimuth sin(A_i) = cos(i) / cos(L), corrected for the Earth's rotation with the

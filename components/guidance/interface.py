@@ -10,7 +10,8 @@ GUIDANCE = Interface(
     role="guidance",
     description="Commanded attitude for the ISS mission (inclination 51.6 deg): hold the liftoff attitude "
                 "for the vertical rise, a combined roll/pitch transition to the launch azimuth, then a "
-                "gravity turn along the Earth-relative velocity to first-stage burnout.",
+                "gravity turn along the Earth-relative velocity, in the launch-azimuth plane, to "
+                "first-stage burnout.",
     variables=tuple(
         [
             Var("inclination", "parameter", "rad", math.radians(51.6), "Target orbit inclination (ISS)",
