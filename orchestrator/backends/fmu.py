@@ -8,6 +8,7 @@ error reports them with the FMU, the call and the time.
 
 from __future__ import annotations
 
+import atexit
 import itertools
 import weakref
 import xml.etree.ElementTree as ET
@@ -56,6 +57,19 @@ def _dispatch(env, instance, status, category, message):
 
 
 _LOGGER = fmi2CallbackLoggerTYPE(_dispatch)
+
+
+@atexit.register
+def _close_live_instances() -> None:
+    """Free every instance still alive while the interpreter is whole. Left to the interpreter's
+    teardown, __del__ would call into pythonfmu's binary (which runs Python in this interpreter)
+    with half of it gone: a test run that passed once ended in 'free(): corrupted unsorted chunks'.
+    Registered after orchestrator.archive's folder cleanup, so it runs before it (atexit is LIFO)."""
+    for slave in list(_SLAVES.values()):
+        try:
+            slave.close()
+        except Exception:
+            pass
 _SHARED_DIRS: dict = {}  # sha256 of a pythonfmu FMU -> its extraction, kept for the process (see _extract)
 _ALLOCATE = fmi2CallbackAllocateMemoryTYPE(calloc)
 _FREE = fmi2CallbackFreeMemoryTYPE(free)
