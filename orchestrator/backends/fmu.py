@@ -25,6 +25,7 @@ from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFr
                        fmi2ValueReference)
 
 from ..archive import ArchiveError, PrivateDir, safe_extract, sha256_of
+from ..pythonfmu_exit import release_interpreter_state
 from ..units import unit_defs_from_model_description
 from .base import SlaveBase
 
@@ -59,25 +60,8 @@ def _dispatch(env, instance, status, category, message):
 _LOGGER = fmi2CallbackLoggerTYPE(_dispatch)
 
 
-@atexit.register
-def _finalize_pythonfmu() -> None:
-    """Release pythonfmu's interpreter state ourselves, once, before the process exits.
-
-    pythonfmu 0.7.0 keeps that state in a static shared_ptr which the process's exit releases twice:
-    the static's destructor frees it, then the library's destructor function (onLibraryUnload ->
-    finalizePythonInterpreter) assigns nullptr to the destroyed pointer and releases it again,
-    writing into freed memory. valgrind shows the invalid access in every process that has loaded
-    our FMUs; a CI run that had passed aborted on it ("free(): corrupted unsorted chunks"). Calling
-    the exported finalizePythonInterpreter first leaves the pointer null, so both later releases do
-    nothing. In a Python host the state's destructor only joins a thread that has already ended.
-    Registered before _close_live_instances, so it runs after it (atexit is LIFO)."""
-    for lib in list(_PYTHONFMU_LIBS.values()):
-        fn = getattr(lib, "finalizePythonInterpreter", None)
-        if fn is not None:
-            fn.restype = None
-            fn.argtypes = []
-            fn()
-    _PYTHONFMU_LIBS.clear()
+# Registered before _close_live_instances, so it runs after it (atexit is LIFO).
+atexit.register(release_interpreter_state)
 
 
 @atexit.register
@@ -91,8 +75,9 @@ def _close_live_instances() -> None:
             slave.close()
         except Exception:
             pass
+
+
 _SHARED_DIRS: dict = {}  # sha256 of a pythonfmu FMU -> its extraction, kept for the process (see _extract)
-_PYTHONFMU_LIBS: dict = {}  # sha256 of a pythonfmu FMU -> its loaded library (see _finalize_pythonfmu)
 _ALLOCATE = fmi2CallbackAllocateMemoryTYPE(calloc)
 _FREE = fmi2CallbackFreeMemoryTYPE(free)
 
@@ -184,8 +169,6 @@ class FmuSlave(SlaveBase):
                                  modelIdentifier=md.coSimulation.modelIdentifier, instanceName=instance_name)
             self._callbacks = _callbacks_for(self, formats=not (Path(unzip) / "resources" / "slavemodule.txt").is_file())
             self.fmu.instantiate(callbacks=self._callbacks, loggingOn=True)
-            if self._python_fmu:
-                _PYTHONFMU_LIBS.setdefault(self.sha256, self.fmu.dll)
         except ArchiveError:
             self._release()
             raise
@@ -209,7 +192,6 @@ class FmuSlave(SlaveBase):
         """
         with zipfile.ZipFile(self.path) as zf:
             python_fmu = "resources/slavemodule.txt" in zf.namelist()
-        self._python_fmu = python_fmu
         if not python_fmu:
             self._dir = PrivateDir("fmu")
             self._tmp = self._dir.name

@@ -1,9 +1,9 @@
 """The exit of a process that has run our FMUs (docs/decisions.md 31). pythonfmu 0.7.0 releases its
 interpreter state twice when the process exits, the second time through a pointer to freed memory;
-the FMU backend releases it once first, from an atexit hook. Checked under valgrind in a subprocess
-that runs one FMU and exits normally: the control run empties the hook's registry, so only
-pythonfmu's own exit path is left, and valgrind must see the invalid access there and not in the
-real run."""
+the FMU backend releases it once first, from an atexit hook (orchestrator/pythonfmu_exit.py).
+Checked under valgrind in a subprocess that runs one FMU and exits normally: the control run
+unregisters the hook, so only pythonfmu's own exit path is left, and valgrind must see the invalid
+access there and not in the real run."""
 
 import os
 import shutil
@@ -15,15 +15,19 @@ import pytest
 pytestmark = pytest.mark.skipif(shutil.which("valgrind") is None, reason="valgrind is not installed")
 
 SCRIPT = """
+import atexit
 import sys
 from pathlib import Path
 from orchestrator.backends import fmu as backend
+from orchestrator.pythonfmu_exit import release_interpreter_state
 s = backend.FmuSlave(Path(sys.argv[1]), "rcs")
 s.initialize(0.0)
 s.step(0.0, 0.01)
 s.close()
 if sys.argv[2] == "control":
-    backend._PYTHONFMU_LIBS.clear()
+    atexit.unregister(release_interpreter_state)
+else:
+    assert release_interpreter_state() == 1  # the one pythonfmu library mapped (called twice: harmless)
 print("exiting")
 """
 
@@ -34,7 +38,7 @@ def test_the_exit_leaves_pythonfmu_state_released_once(tmp_path, fmu_dir, mode):
     env = {**os.environ, "PYTHONMALLOC": "malloc"}  # so valgrind sees Python's blocks too
     done = subprocess.run(["valgrind", "--error-limit=no", f"--log-file={log}", sys.executable, "-c", SCRIPT,
                            str(fmu_dir / "AresiRCS.fmu"), mode],
-                          capture_output=True, text=True, timeout=900, env=env)
+                          capture_output=True, text=True, timeout=900, env=env, check=False)
     assert done.returncode == 0, done.stderr[-2000:]
     assert done.stdout.strip().endswith("exiting")
     text = log.read_text()
