@@ -23,7 +23,9 @@ def mapped_libraries() -> list[str]:
             for line in f:
                 fields = line.split(None, 5)  # address perms offset dev inode [path]
                 if len(fields) == 6:
-                    paths.add(fields[5].strip())
+                    # a library whose file is gone (libcosim removes its extraction) is still loaded
+                    # under its original name, which is what dlopen with RTLD_NOLOAD matches
+                    paths.add(fields[5].strip().removesuffix(" (deleted)"))
     except OSError:
         return []
     return sorted(p for p in paths if p.startswith("/") and ".so" in os.path.basename(p))

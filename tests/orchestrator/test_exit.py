@@ -44,3 +44,20 @@ def test_the_exit_leaves_pythonfmu_state_released_once(tmp_path, fmu_dir, mode):
     text = log.read_text()
     assert "ERROR SUMMARY" in text  # valgrind ran the interpreter, not a wrapper script
     assert ("finalizePythonInterpreter" in text) == (mode == "control"), text[-3000:]
+
+
+def test_the_libcosim_process_exits_cleanly_too(tmp_path, fmu_dir):
+    """libcosim loads the five FMUs itself, removes its extraction folder and unloads all but one
+    library before the process exits; the one left is found under its original name."""
+    pytest.importorskip("libcosimpy")
+    log = tmp_path / "valgrind.log"
+    env = {**os.environ, "PYTHONMALLOC": "malloc"}
+    done = subprocess.run(["valgrind", "--error-limit=no", f"--log-file={log}", sys.executable, "-m",
+                           "orchestrator.libcosim_run", str(fmu_dir / "AresI.ssp"), "--stop-time", "0.05",
+                           "--get", "vehicle.altitude"],
+                          capture_output=True, text=True, timeout=900, env=env, check=False)
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert '"vehicle.altitude"' in done.stdout
+    text = log.read_text()
+    assert "ERROR SUMMARY" in text
+    assert "finalizePythonInterpreter" not in text, text[-3000:]
