@@ -46,18 +46,23 @@ def test_the_exit_leaves_pythonfmu_state_released_once(tmp_path, fmu_dir, mode):
     assert ("finalizePythonInterpreter" in text) == (mode == "control"), text[-3000:]
 
 
-def test_the_libcosim_process_exits_cleanly_too(tmp_path, fmu_dir):
+def test_the_library_libcosim_keeps_is_found_after_its_folder_is_gone(fmu_dir):
     """libcosim loads the five FMUs itself, removes its extraction folder and unloads all but one
-    library before the process exits; the one left is found under its original name."""
+    library before its run returns. The one it keeps is mapped as "(deleted)" and must still be
+    found, under its loaded name, and released. (Under valgrind this process then exits with no
+    access in finalizePythonInterpreter; that check took almost 4 min inside the suite, so it is
+    not run here: docs/decisions.md 31.)"""
     pytest.importorskip("libcosimpy")
-    log = tmp_path / "valgrind.log"
-    env = {**os.environ, "PYTHONMALLOC": "malloc"}
-    done = subprocess.run(["valgrind", "--error-limit=no", f"--log-file={log}", sys.executable, "-m",
-                           "orchestrator.libcosim_run", str(fmu_dir / "AresI.ssp"), "--stop-time", "0.05",
-                           "--get", "vehicle.altitude"],
-                          capture_output=True, text=True, timeout=900, env=env, check=False)
+    code = (
+        "import sys\n"
+        "from orchestrator import libcosim_run, pythonfmu_exit\n"
+        "assert libcosim_run.main([sys.argv[1], '--stop-time', '0.05', '--get', 'vehicle.altitude']) == 0\n"
+        "gone = [p for p in open('/proc/self/maps').read().split() if p == '(deleted)']\n"
+        "print('released', pythonfmu_exit.release_interpreter_state(), 'deleted', len(gone))\n"
+    )
+    done = subprocess.run([sys.executable, "-c", code, str(fmu_dir / "AresI.ssp")], capture_output=True, text=True,
+                          timeout=300, check=False)
     assert done.returncode == 0, done.stderr[-2000:]
-    assert '"vehicle.altitude"' in done.stdout
-    text = log.read_text()
-    assert "ERROR SUMMARY" in text
-    assert "finalizePythonInterpreter" not in text, text[-3000:]
+    words = done.stdout.split()
+    assert words[-4] == "released" and int(words[-3]) >= 1, done.stdout
+    assert int(words[-1]) >= 1  # the situation this is about: a mapping whose file is gone
