@@ -193,6 +193,8 @@ def _plot_onset(path: Path, t, q4e, crit, t_lin, t_nl) -> Path:
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+
+    from orchestrator.plots import save_figure
     fig, ax = plt.subplots(figsize=(7, 4))
     ax.plot(t, q4e, label="|q4e| along the roll-drift run")
     ax.plot(t, crit, "--", label="4.11 bound, B(t) = K(t) Kd^2/Kp")
@@ -204,10 +206,7 @@ def _plot_onset(path: Path, t, q4e, crit, t_lin, t_nl) -> Path:
     ax.set_title("Roll drift: linear criterion 4.11 against the nonlinear run (Figures 4.1-4.5)")
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path)
 
 
 def _plot_fig432(path: Path, runs: dict, azimuth: float) -> Path:
@@ -215,6 +214,9 @@ def _plot_fig432(path: Path, runs: dict, azimuth: float) -> Path:
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+
+    from orchestrator.aresi import trajectory_distance
+    from orchestrator.plots import save_figure
     fig, (a, b) = plt.subplots(1, 2, figsize=(11, 4))
     ref = None
     for label, r in runs.items():
@@ -223,8 +225,7 @@ def _plot_fig432(path: Path, runs: dict, azimuth: float) -> Path:
         if ref is None:
             ref = r
             continue
-        d = np.sqrt(sum((r[f"vehicle.r_eci_{x}"] - ref[f"vehicle.r_eci_{x}"]) ** 2 for x in "xyz"))
-        b.plot(r.time, d, label=label, color=line.get_color())
+        b.plot(r.time, trajectory_distance(r, ref), label=label, color=line.get_color())
     a.set_xlabel("downrange along the launch azimuth (kft)")
     a.set_ylabel("height above the pad (kft)")
     a.set_title("Ascent trajectories (Figure 4.32)")
@@ -234,14 +235,11 @@ def _plot_fig432(path: Path, runs: dict, azimuth: float) -> Path:
     for ax in (a, b):
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path)
 
 
 def nonlinear_checks(progress=print, out_dir: Path | None = None) -> list:
-    from orchestrator.aresi import nominal_outcomes, run
+    from orchestrator.aresi import nominal_outcomes, run, trajectory_distance
     out = []
     progress("nominal ascent (in-process) ...")
     nom = run("nominal")
@@ -309,7 +307,7 @@ def nonlinear_checks(progress=print, out_dir: Path | None = None) -> list:
                       note="issue 4: within 5 s of the linear onset"))
     progress("roll drift with the modified command (in-process) ...")
     mc = run("roll-drift-modified-command")
-    d = np.sqrt(sum((mc[f"vehicle.r_eci_{a}"] - nom[f"vehicle.r_eci_{a}"]) ** 2 for a in "xyz"))
+    d = trajectory_distance(mc, nom)
     out.append(_check("modified_command_max_deviation_ft", "Largest distance of the modified-command trajectory "
                       "(no roll control) from the nominal one (baseline law, with RCS)", "Figure 4.32",
                       "a few hundred ft", float(d.max()), "ft", status="reported",
@@ -320,7 +318,7 @@ def nonlinear_checks(progress=print, out_dir: Path | None = None) -> list:
                            "body-axis pitch integral, and the 0.02 ft lateral cg offset of the reference data"))
     progress("the same law with the RCS working (in-process) ...")
     same = run("nominal", overrides={"controller": {"mode": 1}})
-    d1 = np.sqrt(sum((mc[f"vehicle.r_eci_{a}"] - same[f"vehicle.r_eci_{a}"]) ** 2 for a in "xyz"))
+    d1 = trajectory_distance(mc, same)
     out.append(_check("modified_command_vs_rcs_ft", "Largest distance of the modified-command trajectory with the "
                       "RCS failed from the same law's with the RCS working", "Figure 4.32", "a few hundred ft",
                       float(d1.max()), "ft", status="pass" if d1.max() < 500 else "fail",

@@ -407,6 +407,11 @@ def _max_abs_deg(x) -> float:
     return math.degrees(float(np.max(np.abs(x)))) if len(x) else float("nan")
 
 
+def trajectory_distance(a: Results, b: Results) -> np.ndarray:
+    """Distance between the vehicle positions of two runs at each recorded point (ft)."""
+    return np.sqrt(sum((a[f"vehicle.r_eci_{x}"] - b[f"vehicle.r_eci_{x}"]) ** 2 for x in "xyz"))
+
+
 def nominal_outcomes(res: Results) -> dict:
     """The envelope numbers of the nominal ascent that issue 2 and chapter 2 quote."""
     t = res.time

@@ -66,10 +66,10 @@ atexit.register(release_interpreter_state)
 
 @atexit.register
 def _close_live_instances() -> None:
-    """Free every instance still alive while the interpreter is whole. Left to the interpreter's
+    """Free every instance still alive while the interpreter is whole: left to the interpreter's
     teardown, __del__ would call into pythonfmu's binary (which runs Python in this interpreter)
-    with half of it gone: a test run that passed once ended in 'free(): corrupted unsorted chunks'.
-    Registered after orchestrator.archive's folder cleanup, so it runs before it (atexit is LIFO)."""
+    with half of it gone. Registered after orchestrator.archive's folder cleanup, so it runs before
+    it (atexit is LIFO)."""
     for slave in list(_SLAVES.values()):
         try:
             slave.close()

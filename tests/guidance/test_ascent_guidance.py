@@ -22,6 +22,18 @@ def make(**kw):
     return g
 
 
+def gravity_turn_command(g, t=100.0):
+    """The command's DCM at t in the gravity turn, with the position (above the pad) and the velocity
+    (in no particular plane) it was given."""
+    g.time = t
+    r = R0 * 1.002
+    v = np.array([2000.0, -1500.0, 2500.0])
+    g.set(r_eci_x=r[0], r_eci_y=r[1], r_eci_z=r[2], v_eci_x=v[0], v_eci_y=v[1], v_eci_z=v[2])
+    g.evaluate()
+    assert g.phase == 3
+    return dcm_from_quat([g.q1c, g.q2c, g.q3c, g.q4c]), r, v
+
+
 def test_launch_azimuth_for_the_iss():
     """sin A = cos i / cos L (non-rotating: 45.0 deg at L = 28.61 deg), less the Earth-rotation
     correction: about 42.8 deg, the dissertation's 'about 42 deg' (section 2.4)."""
@@ -56,13 +68,7 @@ def test_transition_ends_with_body_minus_z_toward_the_azimuth():
 def test_gravity_turn_in_the_velocity_plane_points_the_body_along_the_relative_velocity():
     """plane_hold = 0: body x along V_rel, body y along r x V_rel (zero alpha and beta)."""
     g = make(plane_hold=0)
-    g.time = 100.0
-    r = R0 * 1.002
-    v = np.array([2000.0, -1500.0, 2500.0])
-    g.set(r_eci_x=r[0], r_eci_y=r[1], r_eci_z=r[2], v_eci_x=v[0], v_eci_y=v[1], v_eci_z=v[2])
-    g.evaluate()
-    assert g.phase == 3
-    c = dcm_from_quat([g.q1c, g.q2c, g.q3c, g.q4c])
+    c, r, v = gravity_turn_command(g)
     vr = earth.earth_relative_velocity(r, v)
     np.testing.assert_allclose(c[0], vr / np.linalg.norm(vr), atol=1e-12)
     assert abs(c[1] @ r) < 1e-9 * np.linalg.norm(r)
@@ -74,13 +80,7 @@ def test_gravity_turn_holds_the_launch_azimuth_plane():
     plane, so a velocity out of the plane shows as sideslip and is not followed."""
     g = make()
     assert g.plane_hold == 1
-    g.time = 100.0
-    r = R0 * 1.002
-    v = np.array([2000.0, -1500.0, 2500.0])
-    g.set(r_eci_x=r[0], r_eci_y=r[1], r_eci_z=r[2], v_eci_x=v[0], v_eci_y=v[1], v_eci_z=v[2])
-    g.evaluate()
-    assert g.phase == 3
-    c = dcm_from_quat([g.q1c, g.q2c, g.q3c, g.q4c])
+    c, r, v = gravity_turn_command(g)
     # the plane's normal, built here from the pad axes: r0 x (cos A north + sin A east) at t = 0
     _, lat = earth.geodetic_altitude(*R0)
     _, east, north = earth.launch_pad_axes(lat, math.atan2(R0[1], R0[0]))

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from orchestrator.aresi import nominal_outcomes, run
+from orchestrator.aresi import nominal_outcomes, run, trajectory_distance
 
 pytestmark = pytest.mark.slow
 
@@ -51,7 +51,7 @@ def test_modified_command_keeps_control_and_the_trajectory(runs):
     docs/decisions.md 29 says where the rest comes from."""
     r, nom = runs["roll-drift-modified-command"], runs["nominal"]
     assert nominal_outcomes(r)["t_loss_of_control_s"] is None
-    d = _distance(r, nom)
+    d = trajectory_distance(r, nom)
     print(f"modified command: largest distance from the nominal trajectory {d.max():.0f} ft")
     assert d.max() < 1000.0
     assert d[np.searchsorted(r.time, 60.0 - 1e-9)] < 100.0
@@ -86,10 +86,6 @@ def test_gain_adjustment_against_the_bound_434(gamma, holds):
         assert np.any(req[before] > gamma)
 
 
-def _distance(a, b):
-    return np.sqrt(sum((a[f"vehicle.r_eci_{x}"] - b[f"vehicle.r_eci_{x}"]) ** 2 for x in "xyz"))
-
-
 def _cross_range(a, b, azimuth):
     """Horizontal distance of a from b across the launch azimuth, in the pad's axes (ft)."""
     de = a["vehicle.pos_pad_east"] - b["vehicle.pos_pad_east"]
@@ -119,10 +115,10 @@ def test_where_the_modified_command_trajectory_differs_from_the_nominal_one(tmp_
     az = float(nom["guidance.launch_azimuth"][-1])
     velocity_plane = {"guidance": {"plane_hold": 0}}
     mc0, nom0 = run("roll-drift-modified-command", overrides=velocity_plane), run("nominal", overrides=velocity_plane)
-    assert _distance(mc0, nom0).max() > 1200.0
+    assert trajectory_distance(mc0, nom0).max() > 1200.0
     assert abs(_cross_range(mc0, nom0, az)[-1]) > 1000.0
     assert abs(_cross_range(mc, nom, az)[-1]) < 300.0
-    assert _distance(mc, run("nominal", overrides={"controller": {"mode": 1}})).max() < 300.0
+    assert trajectory_distance(mc, run("nominal", overrides={"controller": {"mode": 1}})).max() < 300.0
 
     text = DATA_PATH.read_text()
     text = re.sub(r"cg_y_ft = \[.*\]", "cg_y_ft = [0.0, 0.0, 0.0]", text)
@@ -131,9 +127,9 @@ def test_where_the_modified_command_trajectory_differs_from_the_nominal_one(tmp_
     centred = ReferenceData(tmp_path / "centred.toml")
     mc_c = run("roll-drift-modified-command", data=centred)
     nom_c = run("nominal", data=centred)
-    assert _distance(mc_c, run("nominal", overrides={"controller": {"mode": 1}}, data=centred)).max() < 50.0
-    assert 300.0 < _distance(mc_c, nom_c).max() < 600.0
+    assert trajectory_distance(mc_c, run("nominal", overrides={"controller": {"mode": 1}}, data=centred)).max() < 50.0
+    assert 300.0 < trajectory_distance(mc_c, nom_c).max() < 600.0
     no_integral = {"controller": {"Kiy": 0.0}}
-    assert _distance(run("roll-drift-modified-command", overrides=no_integral, data=centred),
+    assert trajectory_distance(run("roll-drift-modified-command", overrides=no_integral, data=centred),
                      run("nominal", overrides=no_integral, data=centred)).max() < 100.0
-    assert _distance(nom, nom_c).max() > 600.0
+    assert trajectory_distance(nom, nom_c).max() > 600.0

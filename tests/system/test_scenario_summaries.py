@@ -81,7 +81,7 @@ def test_angle_of_attack_feedback_in_the_design_wind(tmp_path):
     (plane_hold = 0) lets the wind turn the whole trajectory: 4,228 psf*deg and 72,100 ft."""
     import numpy as np
 
-    from orchestrator.aresi import run
+    from orchestrator.aresi import run, trajectory_distance
 
     base = summary(tmp_path, "wind")
     fb = summary(tmp_path, "wind-alpha-feedback")
@@ -90,7 +90,7 @@ def test_angle_of_attack_feedback_in_the_design_wind(tmp_path):
     assert fb["max_q_alpha_psf_deg"] == pytest.approx(2831, rel=0.02)
 
     def drift(r, ref):
-        return float(np.sqrt(sum((r[f"vehicle.r_eci_{a}"][-1] - ref[f"vehicle.r_eci_{a}"][-1]) ** 2 for a in "xyz")))
+        return float(trajectory_distance(r, ref)[-1])
     calm = run("nominal")
     d_base, d_fb = drift(run("wind"), calm), drift(run("wind-alpha-feedback"), calm)
     assert d_fb < 0.9 * d_base
