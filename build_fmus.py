@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
-"""Build the Ares-I FMUs and the nominal Ares-I system (AresI.ssp) into fmus/, and their interface
-docs into docs/fmus/. The same as `aresi build`.
+"""Build the Ares-I FMUs, the nominal Ares-I system (AresI.ssp, and AresISystem.fmu as one FMU) into
+fmus/, and their interface docs into docs/fmus/. The same as `aresi build`.
 
 Usage: python build_fmus.py [--out DIR] [--quiet]
 """

@@ -269,11 +269,15 @@ def _cmd_build(args) -> int:
     from .aresi import ROOT
     from .fmu_build import build_all, write_interface_docs
     from .aresi import export_ssp
+    from .system_fmu import build_system_fmu
     out = Path(args.out) if args.out else ROOT / "fmus"
     build_all(out, quiet=args.quiet)
     ssp = export_ssp(out / "AresI.ssp", fmu_dir=out)
     if not args.quiet:
         print(f"wrote {ssp} (the nominal Ares-I system: the five role FMUs, wiring and parameters)")
+    system = build_system_fmu(out)
+    if not args.quiet:
+        print(f"built {system} (the nominal Ares-I system as one FMU, for tools that take a single FMU)")
     if (ROOT / "docs").is_dir():
         write_interface_docs(ROOT / "docs" / "fmus")
     return 0

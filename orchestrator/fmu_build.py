@@ -1,7 +1,11 @@
 """Build the Ares-I FMUs: bundle the sources privately, write complete model descriptions.
 
-Each FMU is a zip that pythonfmu 0.7's runtime can load:
-  binaries/<platform>/<modelIdentifier>.(so|dll)   pythonfmu's FMI-to-Python export library
+Each FMU is a zip that runs in any FMI 2.0 host:
+  binaries/linux64/<modelIdentifier>.so             our loader (fmus/loader): finds and starts
+                                                    CPython, guards the FMI state machine, forwards
+  binaries/linux64/libpythonfmu-export.so           pythonfmu's FMI-to-Python export library
+  binaries/win64/<modelIdentifier>.dll              pythonfmu's library (no loader on Windows yet)
+  resources/aresi_loader.cfg                        the loader's record: GUID, build interpreter
   resources/pythonfmu/*.py                          the pythonfmu Python package (its runtime half)
   resources/slavemodule.txt                         the module pythonfmu imports
   resources/<slave module>.py                       a stub binding the wrapper class (see STUB)
@@ -30,9 +34,11 @@ from xml.dom.minidom import parseString
 import pythonfmu
 
 from components.common.units import BASE, UNITS
+from fmus.loader import CONFIG_NAME, INNER_NAME, compile_loader, config_text
 
 ROOT = Path(__file__).resolve().parents[1]
 PYTHONFMU_DIR = Path(pythonfmu.__file__).parent
+PYTHONFMU_LINUX64 = PYTHONFMU_DIR / "resources" / "binaries" / "linux64" / "libpythonfmu-export.so"
 GUID_NAMESPACE = uuid.UUID("5b0f3a52-7c1e-4a8e-9d2e-aa51c0de0001")
 ZIP_DATE = (2020, 1, 1, 0, 0, 0)
 
@@ -99,7 +105,7 @@ def bundled_sources() -> list[tuple[str, bytes]]:
     for top, patterns in (("components", ("*.py", "*.toml", "*.csv")), ("fmus", ("*.py",))):
         for pat in patterns:
             for p in (ROOT / top).rglob(pat):
-                if "__pycache__" in p.parts:
+                if "__pycache__" in p.parts or p.parent.name == "loader":  # the loader's build runs no FMU
                     continue
                 files.append((p.relative_to(ROOT).as_posix(), p.read_bytes()))
     return sorted(files)
@@ -213,18 +219,19 @@ def interface_markdown(cls, name: str, defaults: dict | None = None) -> str:
     return "\n".join(lines) + "\n"
 
 
-def _zip_write(zf: zipfile.ZipFile, arcname: str, data: bytes) -> None:
+def _zip_write(zf: zipfile.ZipFile, arcname: str, data: bytes, executable: bool = False) -> None:
     info = zipfile.ZipInfo(arcname, date_time=ZIP_DATE)
     info.compress_type = zipfile.ZIP_DEFLATED
-    info.external_attr = 0o644 << 16
+    info.external_attr = (0o755 if executable else 0o644) << 16
     zf.writestr(info, data)
 
 
-def build(spec: FmuSpec, out_dir: Path, sources: list | None = None) -> dict:
-    """Build one FMU into out_dir; return what was made."""
+def build(spec: FmuSpec, out_dir: Path, sources: list | None = None, loader: bytes | None = None) -> dict:
+    """Build one FMU into out_dir; return what was made. `loader`: the compiled loader, if at hand."""
     cls = spec.wrapper_class()
     name = spec.name or cls.fmu_name
     files = bundled_sources() if sources is None else sources
+    loader = compile_loader() if loader is None else loader
     digest = digest_of(files, spec, name)
     pkg = f"aresi_{name.lower()}_{digest[:12]}"
     guid = "{" + str(uuid.uuid5(GUID_NAMESPACE, digest)) + "}"
@@ -239,9 +246,11 @@ def build(spec: FmuSpec, out_dir: Path, sources: list | None = None) -> dict:
     tmp = path.with_suffix(".fmu.part")
     with zipfile.ZipFile(tmp, "w") as zf:
         _zip_write(zf, "modelDescription.xml", model_description(cls, spec, name, guid, date))
-        for plat, ext in (("linux64", "so"), ("win64", "dll")):
-            for lib in sorted((PYTHONFMU_DIR / "resources" / "binaries" / plat).glob(f"*.{ext}")):
-                _zip_write(zf, f"binaries/{plat}/{name}.{ext}", lib.read_bytes())
+        _zip_write(zf, f"binaries/linux64/{name}.so", loader, executable=True)
+        _zip_write(zf, f"binaries/linux64/{INNER_NAME}", PYTHONFMU_LINUX64.read_bytes(), executable=True)
+        for lib in sorted((PYTHONFMU_DIR / "resources" / "binaries" / "win64").glob("*.dll")):
+            _zip_write(zf, f"binaries/win64/{name}.dll", lib.read_bytes())
+        _zip_write(zf, f"resources/{CONFIG_NAME}", config_text(guid, cls.log_categories).encode())
         for p in sorted(PYTHONFMU_DIR.glob("*.py")):
             _zip_write(zf, f"resources/pythonfmu/{p.name}", p.read_bytes())
         _zip_write(zf, "resources/slavemodule.txt", stub_name.encode())
@@ -261,8 +270,9 @@ def build(spec: FmuSpec, out_dir: Path, sources: list | None = None) -> dict:
 def build_all(out_dir: Path, specs: list[FmuSpec] | None = None, quiet: bool = False) -> list[dict]:
     made = []
     sources = bundled_sources()
+    loader = compile_loader()
     for spec in specs or default_specs():
-        info = build(spec, Path(out_dir), sources)
+        info = build(spec, Path(out_dir), sources, loader)
         made.append(info)
         if not quiet:
             print(f"built {info['path']}  ({info['size'] / 1e3:.0f} kB, {info['parameters']} parameters, "

@@ -11,16 +11,12 @@ values between FMUs during initialisation as well.
 from __future__ import annotations
 
 import argparse
-import atexit
 import json
 import sys
 import time
 
-from .pythonfmu_exit import release_interpreter_state
-
 
 def main(argv=None) -> int:
-    atexit.register(release_interpreter_state)  # libcosim loads pythonfmu libraries too (decision 31)
     ap = argparse.ArgumentParser(prog="python -m orchestrator.libcosim_run")
     ap.add_argument("ssp")
     ap.add_argument("--stop-time", type=float, required=True, help="s")

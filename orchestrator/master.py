@@ -119,9 +119,13 @@ class Master:
     def initialize(self, t0: float) -> None:
         for (inst, var), value in self.wiring.held_inputs.items():
             self.slaves[inst].set([var], [value])
+        # Every FMU enters initialization mode before any output is read: FMI 2.0 allows fmi2GetReal
+        # from initialization mode on, and an FMU later in the order is read by an earlier one.
+        for name in self.order:
+            self.slaves[name].enter_initialization(t0)
         for name in self.order:
             self._pull_inputs(name)
-            self.slaves[name].initialize(t0)
+            self.slaves[name].exit_initialization()
         for name in self.order:  # a second pass settles outputs that depend on later initialisations
             self._pull_inputs(name)
             self.slaves[name].evaluate()

@@ -2,13 +2,16 @@ import pytest
 
 from orchestrator.aresi import export_ssp
 from orchestrator.fmu_build import build_all
+from orchestrator.system_fmu import build_system_fmu
 
 
 @pytest.fixture(scope="session")
 def fmu_dir(tmp_path_factory):
-    """The Ares-I FMUs and the nominal AresI.ssp, built once per test session into a temporary folder."""
+    """The Ares-I FMUs, the nominal AresI.ssp and AresISystem.fmu, built once per test session into a
+    temporary folder."""
     out = tmp_path_factory.mktemp("fmus")
     build_all(out, quiet=True)
     export_ssp(out / "AresI.ssp", fmu_dir=out)
+    build_system_fmu(out)
     return out
 

@@ -25,7 +25,6 @@ from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFr
                        fmi2ValueReference)
 
 from ..archive import ArchiveError, PrivateDir, safe_extract, sha256_of
-from ..pythonfmu_exit import release_interpreter_state
 from ..units import unit_defs_from_model_description
 from .base import SlaveBase
 
@@ -58,10 +57,6 @@ def _dispatch(env, instance, status, category, message):
 
 
 _LOGGER = fmi2CallbackLoggerTYPE(_dispatch)
-
-
-# Registered before _close_live_instances, so it runs after it (atexit is LIFO).
-atexit.register(release_interpreter_state)
 
 
 @atexit.register
@@ -215,8 +210,10 @@ class FmuSlave(SlaveBase):
             self._dir = None
 
     def _log(self, status, category, message):
-        entry = (_STATUS.get(status, str(status)), (category or b"").decode(errors="replace"),
-                 " ".join((message or b"").decode(errors="replace").split()))  # one line, whatever the FMU sent
+        # The message is a printf format with no arguments (FMI 2.0): %% stands for %. One line,
+        # whatever the FMU sent.
+        text = (message or b"").decode(errors="replace").replace("%%", "%")
+        entry = (_STATUS.get(status, str(status)), (category or b"").decode(errors="replace"), " ".join(text.split()))
         self.messages.append(entry)
         if len(self.messages) > 2 * MAX_LOG:
             del self.messages[:MAX_LOG]
@@ -350,16 +347,25 @@ class FmuSlave(SlaveBase):
                 self._fail("fmi2SetReal", exc)
         return write
 
-    def initialize(self, t0: float) -> None:
-        self.time = t0
-        comp = self.fmu.component
-        for call, args in (("fmi2SetupExperiment", (comp, 0, 0.0, t0, 0, 0.0)),
-                           ("fmi2EnterInitializationMode", (comp,)), ("fmi2ExitInitializationMode", (comp,))):
+    def _calls(self, calls) -> None:
+        for call, args in calls:
             try:
                 if getattr(self.fmu, call)(*args):
                     self._warned(call)
             except Exception as exc:
                 self._fail(call, exc)
+
+    def enter_initialization(self, t0: float) -> None:
+        self.time = t0
+        comp = self.fmu.component
+        self._calls((("fmi2SetupExperiment", (comp, 0, 0.0, t0, 0, 0.0)), ("fmi2EnterInitializationMode", (comp,))))
+
+    def exit_initialization(self) -> None:
+        self._calls((("fmi2ExitInitializationMode", (self.fmu.component,)),))
+
+    def initialize(self, t0: float) -> None:
+        self.enter_initialization(t0)
+        self.exit_initialization()
 
     def evaluate(self) -> None:
         """Nothing to call: an FMU computes feedthrough outputs when they are read."""

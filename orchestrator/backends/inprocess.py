@@ -49,11 +49,17 @@ class InProcessSlave(SlaveBase):
         return [(self.slave.get_real if t == "Real" else self.slave.get_integer)([vr])[0]
                 for vr, t in zip(vrs, types)]
 
-    def initialize(self, t0: float) -> None:
+    def enter_initialization(self, t0: float) -> None:
         self.time = t0
         self.slave.setup_experiment(t0)
         self.slave.enter_initialization_mode()
+
+    def exit_initialization(self) -> None:
         self.slave.exit_initialization_mode()
+
+    def initialize(self, t0: float) -> None:
+        self.enter_initialization(t0)
+        self.exit_initialization()
 
     def evaluate(self) -> None:
         """Feedthrough outputs are computed when read, as in the FMU."""

@@ -28,8 +28,11 @@ class _Slave:
     def get(self, names):
         return [getattr(self.model, n) for n in names]
 
-    def initialize(self, t0):
-        self.model.initialize(t0)
+    def enter_initialization(self, t0):
+        self.t0 = t0
+
+    def exit_initialization(self):
+        self.model.initialize(self.t0)
 
     def evaluate(self):
         self.model.evaluate()

@@ -116,9 +116,9 @@ def test_an_edited_description_of_our_own_fmu_is_refused(fmu_dir, tmp_path):
             if i.filename == "modelDescription.xml":
                 data = re.sub(rb'guid="[^"]*"', b'guid="{00000000-0000-0000-0000-000000000000}"', data)
             dst.writestr(i, data)
-    with pytest.raises(FmuError, match=r"rcs \(AresiRCS.fmu\): fmi2Instantiate failed: .*modelDescription.xml: GUID "
-                       r"\{00000000-0000-0000-0000-000000000000\} does not match the GUID \{[0-9a-f-]+\} this FMU "
-                       r"was built with"):
+    with pytest.raises(FmuError, match=r"rcs \(AresiRCS.fmu\): fmi2Instantiate failed: .*fmi2Instantiate: GUID "
+                       r"\{00000000-0000-0000-0000-000000000000\} does not match this FMU's \{[0-9a-f-]+\} \(the "
+                       r"model description belongs to another build\)"):
         FmuSlave(bad, "rcs")
 
 

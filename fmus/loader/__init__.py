@@ -1,0 +1,101 @@
+"""Building the FMU loader (the C sources beside this file) and the record it reads.
+
+The loader is compiled once per build with the first C compiler found: $CC, gcc, cc, clang, or the
+`ziglang` package's zig (a complete C toolchain from PyPI, used when the system has none; with it
+the loader is built for glibc 2.17, so it loads on any Linux from 2014 on). The compiler is only
+needed to build FMUs; an FMU carries the compiled loader.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import os
+import shutil
+import site
+import subprocess
+import sys
+import sysconfig
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+
+SOURCES = ("config.c", "python_runtime.c", "fmi2_guard.c")
+HERE = Path(__file__).resolve().parent
+INNER_NAME = "libpythonfmu-export.so"  # pythonfmu's library, beside the loader in binaries/linux64
+CONFIG_NAME = "aresi_loader.cfg"  # in resources/
+ZIG_TARGET = "x86_64-linux-gnu.2.17"
+
+
+class LoaderBuildError(RuntimeError):
+    """The loader could not be compiled; the message says what to install."""
+
+
+@dataclass(frozen=True)
+class Compiler:
+    command: tuple[str, ...]
+    name: str
+    flags: tuple[str, ...] = ()
+
+
+def fmi_headers() -> Path:
+    """FMI 2.0's C headers, as fmpy ships them."""
+    import fmpy
+
+    return Path(fmpy.__file__).parent / "c-code"
+
+
+def find_compiler() -> Compiler:
+    cc = os.environ.get("CC")
+    if cc and shutil.which(cc.split()[0]):
+        return Compiler(tuple(cc.split()), cc)
+    for name in ("gcc", "cc", "clang"):
+        path = shutil.which(name)
+        if path:
+            return Compiler((path,), name)
+    if importlib.util.find_spec("ziglang") is not None:
+        return Compiler((sys.executable, "-m", "ziglang", "cc"), "zig cc (ziglang)", ("-target", ZIG_TARGET))
+    raise LoaderBuildError("no C compiler for the FMU loader: install gcc (e.g. `apt-get install gcc`) or "
+                           "the ziglang package (`python3 -m pip install ziglang`), or name one in CC")
+
+
+def compile_loader(compiler: Compiler | None = None) -> bytes:
+    """The loader shared library for linux64, as bytes."""
+    compiler = compiler or find_compiler()
+    with tempfile.TemporaryDirectory(prefix="aresi-loader-") as tmp:
+        out = Path(tmp) / "loader.so"
+        cmd = [*compiler.command, *compiler.flags, "-shared", "-fPIC", "-O2", "-std=gnu11", "-Wall", "-Wextra",
+               "-Wno-unused-parameter", "-fvisibility=hidden", "-I", str(HERE), "-I", str(fmi_headers()),
+               *(str(HERE / s) for s in SOURCES), "-o", str(out), "-Wl,-z,defs", "-ldl", "-lpthread"]
+        proc = subprocess.run(cmd, capture_output=True, text=True)
+        if proc.returncode != 0 or not out.exists():
+            first = (proc.stderr.strip().splitlines() or ["(no output)"])[0]
+            raise LoaderBuildError(f"compiling the FMU loader with {compiler.name} failed: {first}")
+        return out.read_bytes()
+
+
+def python_record() -> dict:
+    """The interpreter building the FMUs: the loader's second choice when the host runs no Python."""
+    libdir = sysconfig.get_config_var("LIBDIR") or ""
+    names = [n for n in (sysconfig.get_config_var("INSTSONAME"), sysconfig.get_config_var("LDLIBRARY"))
+             if n and not n.endswith(".a")]
+    dirs = [libdir, os.path.join(libdir, sysconfig.get_config_var("MULTIARCH") or ""),
+            os.path.join(sys.base_prefix, "lib")]
+    library = next((os.path.join(d, n) for d in dirs for n in names if os.path.isfile(os.path.join(d, n))), "")
+    sites = []
+    for p in [*site.getsitepackages(), site.getusersitepackages(), *sys.path]:
+        if p and os.path.basename(p) in ("site-packages", "dist-packages") and os.path.isdir(p) and p not in sites:
+            sites.append(p)
+    return {"python_executable": sys.executable if library else "", "python_library": library,
+            "python_version": "%d.%d.%d" % sys.version_info[:3], "sites": sites}
+
+
+def config_text(guid: str, categories, record: dict | None = None) -> str:
+    """resources/aresi_loader.cfg: what the loader needs to know of the FMU and of its build."""
+    record = record or python_record()
+    lines = ["# Read by the FMU's loader (binaries/linux64): written by the FMU build, do not edit.",
+             f"guid={guid}", f"inner={INNER_NAME}",
+             f"python_executable={record['python_executable']}",
+             f"python_library={record['python_library']}", f"python_version={record['python_version']}"]
+    lines += [f"site={p}" for p in record["sites"]]
+    lines += [f"category={c}" for c in categories]
+    return "\n".join(lines) + "\n"

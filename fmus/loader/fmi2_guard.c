@@ -1,0 +1,763 @@
+/* The fmi2 functions the host calls: each checks the instance and the call against the FMI 2.0
+ * co-simulation state machine (section 4.2.4), forwards it to pythonfmu's library, and moves the
+ * instance to its next state.
+ *
+ * Instances and FMU states the host holds are ours, not pythonfmu's: a pointer is looked up among
+ * the live ones before anything is read through it, so a second fmi2FreeInstance, a call on a
+ * freed instance, a freed FMU state or one of another instance is refused with fmi2Error and a
+ * message, and never reaches freed memory. A freed instance keeps a small tombstone (name and
+ * logger) so that a late call can still be reported to the host.
+ *
+ * Logging: pythonfmu's library is always instantiated with logging on, and its messages come
+ * through log_from_inner: errors and warnings always go to the host's logger, under FMI's status
+ * categories; other messages only while the host has debug logging on for their category.
+ */
+#define _GNU_SOURCE
+#include <dlfcn.h>
+#include <pthread.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "fmi2Functions.h"
+#include "loader.h"
+
+enum {
+    S_INSTANTIATED = 1 << 0,
+    S_INIT_MODE = 1 << 1,
+    S_STEP_COMPLETE = 1 << 2,
+    S_STEP_IN_PROGRESS = 1 << 3,
+    S_STEP_FAILED = 1 << 4,
+    S_STEP_CANCELED = 1 << 5,
+    S_TERMINATED = 1 << 6,
+    S_ERROR = 1 << 7,
+    S_FATAL = 1 << 8,
+};
+
+/* Where each call is allowed (the standard's table). fmi2FreeInstance is accepted in every state,
+ * fatal included: the table leaves a fatal instance no way out, and a host must release it. */
+#define M_ANY_LIVE (S_INSTANTIATED | S_INIT_MODE | S_STEP_COMPLETE | S_STEP_IN_PROGRESS | S_STEP_FAILED | \
+                    S_STEP_CANCELED | S_TERMINATED | S_ERROR | S_FATAL)
+#define M_RESET (S_INSTANTIATED | S_INIT_MODE | S_STEP_COMPLETE | S_STEP_FAILED | S_STEP_CANCELED | \
+                 S_TERMINATED | S_ERROR)
+#define M_DEBUG_LOGGING (M_RESET | S_STEP_IN_PROGRESS)
+#define M_FMU_STATE M_RESET
+#define M_SETUP S_INSTANTIATED
+#define M_ENTER_INIT S_INSTANTIATED
+#define M_EXIT_INIT S_INIT_MODE
+#define M_TERMINATE (S_STEP_COMPLETE | S_STEP_FAILED)
+#define M_GET (S_INIT_MODE | S_STEP_COMPLETE | S_STEP_FAILED | S_STEP_CANCELED | S_TERMINATED | S_ERROR)
+#define M_SET_REAL (S_INSTANTIATED | S_INIT_MODE | S_STEP_COMPLETE)
+#define M_SET_OTHER (S_INSTANTIATED | S_INIT_MODE | S_STEP_COMPLETE)
+#define M_DIRECTIONAL M_GET
+#define M_INPUT_DERIVATIVES (S_INSTANTIATED | S_INIT_MODE | S_STEP_COMPLETE)
+#define M_OUTPUT_DERIVATIVES (S_STEP_COMPLETE | S_STEP_FAILED | S_STEP_CANCELED | S_TERMINATED | S_ERROR)
+#define M_DO_STEP S_STEP_COMPLETE
+#define M_CANCEL_STEP S_STEP_IN_PROGRESS
+#define M_STATUS (S_STEP_COMPLETE | S_STEP_IN_PROGRESS | S_STEP_FAILED | S_TERMINATED)
+
+static const char *state_name(int s)
+{
+    switch (s) {
+    case S_INSTANTIATED: return "instantiated";
+    case S_INIT_MODE: return "initialization mode";
+    case S_STEP_COMPLETE: return "step complete";
+    case S_STEP_IN_PROGRESS: return "step in progress";
+    case S_STEP_FAILED: return "step failed";
+    case S_STEP_CANCELED: return "step canceled";
+    case S_TERMINATED: return "terminated";
+    case S_ERROR: return "error";
+    case S_FATAL: return "fatal";
+    default: return "?";
+    }
+}
+
+/* pythonfmu's library, opened once. */
+typedef struct {
+    void *handle;
+    void (*finalize)(void);
+    fmi2InstantiateTYPE *Instantiate;
+    fmi2FreeInstanceTYPE *FreeInstance;
+    fmi2SetupExperimentTYPE *SetupExperiment;
+    fmi2EnterInitializationModeTYPE *EnterInitializationMode;
+    fmi2ExitInitializationModeTYPE *ExitInitializationMode;
+    fmi2TerminateTYPE *Terminate;
+    fmi2ResetTYPE *Reset;
+    fmi2GetRealTYPE *GetReal;
+    fmi2GetIntegerTYPE *GetInteger;
+    fmi2GetBooleanTYPE *GetBoolean;
+    fmi2GetStringTYPE *GetString;
+    fmi2SetRealTYPE *SetReal;
+    fmi2SetIntegerTYPE *SetInteger;
+    fmi2SetBooleanTYPE *SetBoolean;
+    fmi2SetStringTYPE *SetString;
+    fmi2GetFMUstateTYPE *GetFMUstate;
+    fmi2SetFMUstateTYPE *SetFMUstate;
+    fmi2FreeFMUstateTYPE *FreeFMUstate;
+    fmi2SerializedFMUstateSizeTYPE *SerializedFMUstateSize;
+    fmi2SerializeFMUstateTYPE *SerializeFMUstate;
+    fmi2DeSerializeFMUstateTYPE *DeSerializeFMUstate;
+    fmi2GetDirectionalDerivativeTYPE *GetDirectionalDerivative;
+    fmi2SetRealInputDerivativesTYPE *SetRealInputDerivatives;
+    fmi2GetRealOutputDerivativesTYPE *GetRealOutputDerivatives;
+    fmi2DoStepTYPE *DoStep;
+    fmi2CancelStepTYPE *CancelStep;
+    fmi2GetStatusTYPE *GetStatus;
+    fmi2GetRealStatusTYPE *GetRealStatus;
+    fmi2GetIntegerStatusTYPE *GetIntegerStatus;
+    fmi2GetBooleanStatusTYPE *GetBooleanStatus;
+    fmi2GetStringStatusTYPE *GetStringStatus;
+} Inner;
+
+typedef struct Box Box;
+typedef struct Instance Instance;
+
+struct Box { /* an FMU state handed to the host */
+    fmi2FMUstate inner;
+    int machine; /* the instance's state when it was taken */
+    Box *next;
+};
+
+struct Instance {
+    fmi2Component inner;
+    int state;
+    int logging_on;
+    unsigned long long categories; /* bit k: cfg category k on */
+    char *name;
+    fmi2CallbackLogger host_logger;
+    fmi2ComponentEnvironment host_env;
+    fmi2CallbackFunctions inner_callbacks; /* what pythonfmu's library holds on to */
+    Box *boxes;
+    Instance *next;
+};
+
+static pthread_mutex_t g_lock = PTHREAD_MUTEX_INITIALIZER;
+static int g_prepared;              /* 0 not yet, 1 ready, -1 failed (g_report says why) */
+static char g_report[LOADER_REPORT];
+static LoaderConfig g_cfg;
+static Inner g_inner;
+static Instance *g_live;            /* instances not yet freed */
+static Instance *g_tombstones;      /* freed ones: their name and logger, for late calls */
+
+/* ---- logging ---------------------------------------------------------------------------------- */
+
+static const char *status_category(fmi2Status status)
+{
+    switch (status) {
+    case fmi2Warning: return "logStatusWarning";
+    case fmi2Discard: return "logStatusDiscard";
+    case fmi2Error: return "logStatusError";
+    case fmi2Fatal: return "logStatusFatal";
+    case fmi2Pending: return "logStatusPending";
+    default: return "logAll";
+    }
+}
+
+static int category_index(const char *category)
+{
+    for (int k = 0; k < g_cfg.n_categories; k++)
+        if (category && !strcmp(g_cfg.categories[k], category)) return k;
+    return -1;
+}
+
+/* The host's logger takes a printf format: a message goes to it with each % doubled. */
+static void deliver(const Instance *m, fmi2Status status, const char *category, const char *message)
+{
+    if (!m->host_logger) return;
+    size_t n = strlen(message), extra = 0;
+    for (size_t k = 0; k < n; k++) extra += message[k] == '%';
+    char stack[1024];
+    char *escaped = n + extra + 1 <= sizeof stack ? stack : malloc(n + extra + 1);
+    if (!escaped) return;
+    size_t j = 0;
+    for (size_t k = 0; k < n; k++) {
+        escaped[j++] = message[k];
+        if (message[k] == '%') escaped[j++] = '%';
+    }
+    escaped[j] = '\0';
+    m->host_logger(m->host_env, m->name ? m->name : "", status, category, escaped);
+    if (escaped != stack) free(escaped);
+}
+
+static void emit(const Instance *m, fmi2Status status, const char *category, const char *message)
+{
+    if (status != fmi2OK && status != fmi2Pending) {
+        deliver(m, status, status_category(status), message);
+        return;
+    }
+    if (!m->logging_on) return;
+    int k = category_index(category);
+    int all = category_index("logAll");
+    int on = (k >= 0 && (m->categories >> k & 1)) || (all >= 0 && (m->categories >> all & 1)) ||
+             g_cfg.n_categories == 0;
+    if (on) deliver(m, status, category && *category ? category : "logAll", message);
+}
+
+static void log_error(const Instance *m, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+static void log_error(const Instance *m, const char *fmt, ...)
+{
+    char message[LOADER_REPORT + 256];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(message, sizeof message, fmt, ap);
+    va_end(ap);
+    deliver(m, fmi2Error, "logStatusError", message);
+}
+
+static void log_from_inner(fmi2ComponentEnvironment env, fmi2String instance, fmi2Status status,
+                           fmi2String category, fmi2String fmt, ...)
+{
+    (void)instance;
+    Instance *m = (Instance *)env;
+    if (!m || !fmt) return;
+    char stack[2048];
+    va_list ap, again;
+    va_start(ap, fmt);
+    va_copy(again, ap);
+    int need = vsnprintf(stack, sizeof stack, fmt, ap);
+    va_end(ap);
+    char *message = stack;
+    if (need >= (int)sizeof stack && (message = malloc((size_t)need + 1)) != NULL)
+        vsnprintf(message, (size_t)need + 1, fmt, again);
+    va_end(again);
+    if (!message) message = stack;
+    emit(m, status, category, message);
+    if (message != stack) free(message);
+}
+
+/* ---- the instance registry ------------------------------------------------------------------- */
+
+static Instance *find_in(Instance *list, const void *c)
+{
+    for (Instance *m = list; m; m = m->next)
+        if ((const void *)m == c) return m;
+    return NULL;
+}
+
+/* The live instance c, if the call is allowed in its state; otherwise NULL, with a message. */
+static Instance *checked(fmi2Component c, const char *function, int allowed)
+{
+    pthread_mutex_lock(&g_lock);
+    Instance *m = find_in(g_live, c);
+    Instance *dead = m ? NULL : find_in(g_tombstones, c);
+    pthread_mutex_unlock(&g_lock);
+    if (dead) {
+        log_error(dead, "%s: the instance '%s' was freed by fmi2FreeInstance; no call is allowed on it",
+                  function, dead->name);
+        return NULL;
+    }
+    if (!m) {
+        fprintf(stderr, "%s: %p is not an instance of this FMU (never instantiated here)\n", function, c);
+        return NULL;
+    }
+    if (!(m->state & allowed)) {
+        log_error(m, "%s is not allowed in the state '%s' (FMI 2.0, section 4.2.4)", function,
+                  state_name(m->state));
+        return NULL;
+    }
+    return m;
+}
+
+/* A call's outcome moves the instance on: to `next` when it succeeded. */
+static fmi2Status after(Instance *m, fmi2Status status, int next)
+{
+    if (status == fmi2Error) m->state = S_ERROR;
+    else if (status == fmi2Fatal) m->state = S_FATAL;
+    else if (next) m->state = next;
+    return status;
+}
+
+static Box *find_box(Instance *m, const void *state)
+{
+    for (Box *b = m->boxes; b; b = b->next)
+        if ((const void *)b == state) return b;
+    return NULL;
+}
+
+/* ---- loading ------------------------------------------------------------------------------- */
+
+static void teardown(void)
+{
+    python_flush();
+    if (!g_inner.handle) return;
+    /* pythonfmu 0.7.0 releases its interpreter state twice when its library goes (the static's
+     * destructor, then onLibraryUnload): resetting it here first, while the library is whole, makes
+     * both later releases no-ops. This handler is registered after the library was opened, so it
+     * runs before the library's own exit handlers, at exit and when the host unloads this FMU. */
+    if (g_inner.finalize) g_inner.finalize();
+    if (!g_live) {
+        dlclose(g_inner.handle);
+        memset(&g_inner, 0, sizeof g_inner);
+        g_prepared = 0;
+    }
+}
+
+#define BIND(field, symbol)                                                                          \
+    do {                                                                                             \
+        *(void **)&g_inner.field = dlsym(g_inner.handle, symbol);                                    \
+        if (!g_inner.field) report_add(g_report, sizeof g_report, "%s lacks %s", path, symbol);      \
+    } while (0)
+
+static int open_inner(const char *dir)
+{
+    char path[LOADER_PATH + 300];
+    snprintf(path, sizeof path, "%s/%s", dir, g_cfg.inner);
+    g_inner.handle = dlopen(path, RTLD_NOW | RTLD_LOCAL);
+    if (!g_inner.handle) {
+        report_add(g_report, sizeof g_report, "cannot load %s: %s", path, dlerror());
+        return -1;
+    }
+    *(void **)&g_inner.finalize = dlsym(g_inner.handle, "finalizePythonInterpreter");
+    BIND(Instantiate, "fmi2Instantiate");
+    BIND(FreeInstance, "fmi2FreeInstance");
+    BIND(SetupExperiment, "fmi2SetupExperiment");
+    BIND(EnterInitializationMode, "fmi2EnterInitializationMode");
+    BIND(ExitInitializationMode, "fmi2ExitInitializationMode");
+    BIND(Terminate, "fmi2Terminate");
+    BIND(Reset, "fmi2Reset");
+    BIND(GetReal, "fmi2GetReal");
+    BIND(GetInteger, "fmi2GetInteger");
+    BIND(GetBoolean, "fmi2GetBoolean");
+    BIND(GetString, "fmi2GetString");
+    BIND(SetReal, "fmi2SetReal");
+    BIND(SetInteger, "fmi2SetInteger");
+    BIND(SetBoolean, "fmi2SetBoolean");
+    BIND(SetString, "fmi2SetString");
+    BIND(GetFMUstate, "fmi2GetFMUstate");
+    BIND(SetFMUstate, "fmi2SetFMUstate");
+    BIND(FreeFMUstate, "fmi2FreeFMUstate");
+    BIND(SerializedFMUstateSize, "fmi2SerializedFMUstateSize");
+    BIND(SerializeFMUstate, "fmi2SerializeFMUstate");
+    BIND(DeSerializeFMUstate, "fmi2DeSerializeFMUstate");
+    BIND(GetDirectionalDerivative, "fmi2GetDirectionalDerivative");
+    BIND(SetRealInputDerivatives, "fmi2SetRealInputDerivatives");
+    BIND(GetRealOutputDerivatives, "fmi2GetRealOutputDerivatives");
+    BIND(DoStep, "fmi2DoStep");
+    BIND(CancelStep, "fmi2CancelStep");
+    BIND(GetStatus, "fmi2GetStatus");
+    BIND(GetRealStatus, "fmi2GetRealStatus");
+    BIND(GetIntegerStatus, "fmi2GetIntegerStatus");
+    BIND(GetBooleanStatus, "fmi2GetBooleanStatus");
+    BIND(GetStringStatus, "fmi2GetStringStatus");
+    return g_report[0] ? -1 : 0;
+}
+
+/* Once per load of this library: the record, Python, pythonfmu's library. */
+static int prepare(const char *resource_location)
+{
+    pthread_mutex_lock(&g_lock);
+    if (g_prepared) {
+        int ok = g_prepared > 0;
+        pthread_mutex_unlock(&g_lock);
+        return ok ? 0 : -1;
+    }
+    g_report[0] = '\0';
+    char own[LOADER_PATH], dir[LOADER_PATH], cfg_path[LOADER_PATH + 64], resources[LOADER_PATH];
+    int ok = loader_own_path(own, sizeof own) == 0;
+    if (!ok) report_add(g_report, sizeof g_report, "cannot locate the FMU's own binary");
+    if (ok) {
+        snprintf(dir, sizeof dir, "%s", own);
+        loader_dirname(dir); /* binaries/<platform> */
+        cfg_path[0] = '\0';
+        if (loader_uri_to_path(resource_location, resources, sizeof resources) == 0) {
+            snprintf(cfg_path, sizeof cfg_path, "%s/aresi_loader.cfg", resources);
+            FILE *f = fopen(cfg_path, "r");
+            if (f) fclose(f);
+            else cfg_path[0] = '\0';
+        }
+        if (!cfg_path[0]) { /* no usable resource location: the FMU's own folder */
+            snprintf(resources, sizeof resources, "%s", dir);
+            loader_dirname(resources);
+            loader_dirname(resources);
+            snprintf(cfg_path, sizeof cfg_path, "%s/resources/aresi_loader.cfg", resources);
+        }
+        ok = loader_read_config(cfg_path, &g_cfg, g_report, sizeof g_report) == 0 &&
+             python_ensure(&g_cfg, g_report, sizeof g_report) == 0 && open_inner(dir) == 0;
+    }
+    if (ok) atexit(teardown);
+    else if (g_inner.handle) {
+        dlclose(g_inner.handle);
+        memset(&g_inner, 0, sizeof g_inner);
+    }
+    g_prepared = ok ? 1 : -1;
+    pthread_mutex_unlock(&g_lock);
+    return ok ? 0 : -1;
+}
+
+/* ---- FMI 2.0: inquiry, creation and destruction --------------------------------------------- */
+
+const char *fmi2GetTypesPlatform(void) { return fmi2TypesPlatform; }
+const char *fmi2GetVersion(void) { return fmi2Version; }
+
+fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid, fmi2String resources,
+                              const fmi2CallbackFunctions *functions, fmi2Boolean visible,
+                              fmi2Boolean logging_on)
+{
+    if (!functions || !functions->logger) {
+        fprintf(stderr, "fmi2Instantiate: no logger in the callback functions; FMI 2.0 requires one\n");
+        return NULL;
+    }
+    Instance probe = {.name = (char *)(name ? name : ""), .host_logger = functions->logger,
+                      .host_env = functions->componentEnvironment};
+    if (!name || !*name) {
+        log_error(&probe, "fmi2Instantiate: the instance name is empty; FMI 2.0 requires one");
+        return NULL;
+    }
+    if (type != fmi2CoSimulation) {
+        log_error(&probe, "fmi2Instantiate: this FMU supports co-simulation only (fmuType = %d)", (int)type);
+        return NULL;
+    }
+    if (prepare(resources) != 0) {
+        log_error(&probe, "fmi2Instantiate: this FMU needs CPython 3.11 or newer with numpy and scipy, "
+                          "and none could be used. Tried: %s", g_report);
+        return NULL;
+    }
+    if (g_cfg.guid[0] && (!guid || strcmp(guid, g_cfg.guid) != 0)) {
+        log_error(&probe, "fmi2Instantiate: GUID %s does not match this FMU's %s (the model description "
+                          "belongs to another build)", guid ? guid : "(null)", g_cfg.guid);
+        return NULL;
+    }
+    Instance *m = calloc(1, sizeof *m);
+    if (!m || !(m->name = strdup(name))) {
+        free(m);
+        log_error(&probe, "fmi2Instantiate: out of memory");
+        return NULL;
+    }
+    m->state = S_INSTANTIATED;
+    m->logging_on = logging_on == fmi2True;
+    m->categories = ~0ULL;
+    m->host_logger = functions->logger;
+    m->host_env = functions->componentEnvironment;
+    m->inner_callbacks.logger = log_from_inner;
+    m->inner_callbacks.allocateMemory = calloc; /* the host's may be NULL: canNotUseMemoryManagementFunctions */
+    m->inner_callbacks.freeMemory = free;
+    m->inner_callbacks.stepFinished = NULL;
+    m->inner_callbacks.componentEnvironment = m;
+    m->inner = g_inner.Instantiate(name, type, guid, resources, &m->inner_callbacks, visible, fmi2True);
+    if (!m->inner) {
+        free(m->name);
+        free(m);
+        return NULL; /* pythonfmu has said why, through log_from_inner */
+    }
+    pthread_mutex_lock(&g_lock);
+    m->next = g_live;
+    g_live = m;
+    pthread_mutex_unlock(&g_lock);
+    return m;
+}
+
+void fmi2FreeInstance(fmi2Component c)
+{
+    Instance *m = checked(c, "fmi2FreeInstance", M_ANY_LIVE);
+    if (!m) return;
+    while (m->boxes) {
+        Box *b = m->boxes;
+        m->boxes = b->next;
+        g_inner.FreeFMUstate(m->inner, &b->inner);
+        free(b);
+    }
+    g_inner.FreeInstance(m->inner);
+    pthread_mutex_lock(&g_lock);
+    for (Instance **p = &g_live; *p; p = &(*p)->next) {
+        if (*p == m) {
+            *p = m->next;
+            break;
+        }
+    }
+    m->inner = NULL;
+    m->next = g_tombstones;
+    g_tombstones = m;
+    pthread_mutex_unlock(&g_lock);
+}
+
+fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean on, size_t n, const fmi2String categories[])
+{
+    Instance *m = checked(c, "fmi2SetDebugLogging", M_DEBUG_LOGGING);
+    if (!m) return fmi2Error;
+    unsigned long long mask = n == 0 ? ~0ULL : 0;
+    for (size_t k = 0; k < n; k++) {
+        int i = categories ? category_index(categories[k]) : -1;
+        if (i < 0) {
+            char known[LOADER_MAX_CATEGORIES * 66] = "";
+            for (int j = 0; j < g_cfg.n_categories; j++) report_add(known, sizeof known, "%s", g_cfg.categories[j]);
+            log_error(m, "fmi2SetDebugLogging: unknown log category '%s'; this FMU has %s",
+                      categories && categories[k] ? categories[k] : "(null)", known);
+            return fmi2Error;
+        }
+        mask |= 1ULL << i;
+    }
+    m->logging_on = on == fmi2True;
+    m->categories = mask;
+    return fmi2OK;
+}
+
+/* ---- FMI 2.0: initialization, termination, reset ------------------------------------------- */
+
+fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean tolerance_defined, fmi2Real tolerance,
+                               fmi2Real start, fmi2Boolean stop_defined, fmi2Real stop)
+{
+    Instance *m = checked(c, "fmi2SetupExperiment", M_SETUP);
+    if (!m) return fmi2Error;
+    return after(m, g_inner.SetupExperiment(m->inner, tolerance_defined, tolerance, start, stop_defined, stop), 0);
+}
+
+fmi2Status fmi2EnterInitializationMode(fmi2Component c)
+{
+    Instance *m = checked(c, "fmi2EnterInitializationMode", M_ENTER_INIT);
+    if (!m) return fmi2Error;
+    return after(m, g_inner.EnterInitializationMode(m->inner), S_INIT_MODE);
+}
+
+fmi2Status fmi2ExitInitializationMode(fmi2Component c)
+{
+    Instance *m = checked(c, "fmi2ExitInitializationMode", M_EXIT_INIT);
+    if (!m) return fmi2Error;
+    return after(m, g_inner.ExitInitializationMode(m->inner), S_STEP_COMPLETE);
+}
+
+fmi2Status fmi2Terminate(fmi2Component c)
+{
+    Instance *m = checked(c, "fmi2Terminate", M_TERMINATE);
+    if (!m) return fmi2Error;
+    return after(m, g_inner.Terminate(m->inner), S_TERMINATED);
+}
+
+fmi2Status fmi2Reset(fmi2Component c)
+{
+    Instance *m = checked(c, "fmi2Reset", M_RESET);
+    if (!m) return fmi2Error;
+    return after(m, g_inner.Reset(m->inner), S_INSTANTIATED);
+}
+
+/* ---- FMI 2.0: values ------------------------------------------------------------------------ */
+
+#define VALUE_CALL(function, mask, field, ...)                                                         \
+    Instance *m = checked(c, function, mask);                                                        \
+    if (!m) return fmi2Error;                                                                        \
+    if (nvr > 0 && (!vr || !value)) {                                                                \
+        log_error(m, "%s: %zu value references but a NULL array", function, nvr);                  \
+        return fmi2Error;                                                                            \
+    }                                                                                                \
+    return after(m, g_inner.field(m->inner, __VA_ARGS__), 0)
+
+fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[])
+{ VALUE_CALL("fmi2GetReal", M_GET, GetReal, vr, nvr, value); }
+
+fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Integer value[])
+{ VALUE_CALL("fmi2GetInteger", M_GET, GetInteger, vr, nvr, value); }
+
+fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Boolean value[])
+{ VALUE_CALL("fmi2GetBoolean", M_GET, GetBoolean, vr, nvr, value); }
+
+fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2String value[])
+{ VALUE_CALL("fmi2GetString", M_GET, GetString, vr, nvr, value); }
+
+fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Real value[])
+{ VALUE_CALL("fmi2SetReal", M_SET_REAL, SetReal, vr, nvr, value); }
+
+fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Integer value[])
+{ VALUE_CALL("fmi2SetInteger", M_SET_OTHER, SetInteger, vr, nvr, value); }
+
+fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Boolean value[])
+{ VALUE_CALL("fmi2SetBoolean", M_SET_OTHER, SetBoolean, vr, nvr, value); }
+
+fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2String value[])
+{ VALUE_CALL("fmi2SetString", M_SET_OTHER, SetString, vr, nvr, value); }
+
+/* ---- FMI 2.0: FMU states -------------------------------------------------------------------- */
+
+/* Serialized states begin with this tag and the instance's state, so that bytes of another FMU, or
+ * no state at all, are refused before pythonfmu reads them. */
+static const char TAG[4] = {'A', 'R', 'S', '1'};
+#define HEADER 8
+
+static Box *state_of(Instance *m, fmi2FMUstate state, const char *function)
+{
+    Box *b = find_box(m, state);
+    if (!b)
+        log_error(m, "%s: %p is not a live FMU state of the instance '%s' (freed, or of another instance)",
+                  function, (void *)state, m->name);
+    return b;
+}
+
+fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *state)
+{
+    Instance *m = checked(c, "fmi2GetFMUstate", M_FMU_STATE);
+    if (!m) return fmi2Error;
+    if (!state) {
+        log_error(m, "fmi2GetFMUstate: NULL pointer for the state");
+        return fmi2Error;
+    }
+    Box *b = NULL;
+    if (*state && !(b = state_of(m, *state, "fmi2GetFMUstate"))) return fmi2Error;
+    fmi2FMUstate fresh = NULL;
+    fmi2Status status = g_inner.GetFMUstate(m->inner, &fresh);
+    if (status > fmi2Warning) return after(m, status, 0);
+    if (!b) {
+        if (!(b = calloc(1, sizeof *b))) {
+            g_inner.FreeFMUstate(m->inner, &fresh);
+            log_error(m, "fmi2GetFMUstate: out of memory");
+            return fmi2Error;
+        }
+        b->next = m->boxes;
+        m->boxes = b;
+    } else {
+        g_inner.FreeFMUstate(m->inner, &b->inner);
+    }
+    b->inner = fresh;
+    b->machine = m->state;
+    *state = b;
+    return status;
+}
+
+fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate state)
+{
+    Instance *m = checked(c, "fmi2SetFMUstate", M_FMU_STATE);
+    if (!m) return fmi2Error;
+    Box *b = state_of(m, state, "fmi2SetFMUstate");
+    if (!b) return fmi2Error;
+    return after(m, g_inner.SetFMUstate(m->inner, b->inner), b->machine);
+}
+
+fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *state)
+{
+    Instance *m = checked(c, "fmi2FreeFMUstate", M_FMU_STATE);
+    if (!m) return fmi2Error;
+    if (!state || !*state) return fmi2OK; /* nothing to free: the call has no effect */
+    Box *b = state_of(m, *state, "fmi2FreeFMUstate");
+    if (!b) return fmi2Error;
+    for (Box **p = &m->boxes; *p; p = &(*p)->next) {
+        if (*p == b) {
+            *p = b->next;
+            break;
+        }
+    }
+    fmi2Status status = g_inner.FreeFMUstate(m->inner, &b->inner);
+    free(b);
+    *state = NULL;
+    return after(m, status, 0);
+}
+
+fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate state, size_t *size)
+{
+    Instance *m = checked(c, "fmi2SerializedFMUstateSize", M_FMU_STATE);
+    if (!m) return fmi2Error;
+    Box *b = state_of(m, state, "fmi2SerializedFMUstateSize");
+    if (!b || !size) return fmi2Error;
+    size_t inner = 0;
+    fmi2Status status = g_inner.SerializedFMUstateSize(m->inner, b->inner, &inner);
+    *size = inner + HEADER;
+    return after(m, status, 0);
+}
+
+fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate state, fmi2Byte bytes[], size_t size)
+{
+    Instance *m = checked(c, "fmi2SerializeFMUstate", M_FMU_STATE);
+    if (!m) return fmi2Error;
+    Box *b = state_of(m, state, "fmi2SerializeFMUstate");
+    if (!b) return fmi2Error;
+    if (!bytes || size < HEADER) {
+        log_error(m, "fmi2SerializeFMUstate: a buffer of %zu bytes is too small", size);
+        return fmi2Error;
+    }
+    memcpy(bytes, TAG, 4);
+    int machine = b->machine;
+    memcpy(bytes + 4, &machine, 4);
+    return after(m, g_inner.SerializeFMUstate(m->inner, b->inner, bytes + HEADER, size - HEADER), 0);
+}
+
+fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte bytes[], size_t size, fmi2FMUstate *state)
+{
+    Instance *m = checked(c, "fmi2DeSerializeFMUstate", M_FMU_STATE);
+    if (!m) return fmi2Error;
+    if (!state || !bytes || size < HEADER || memcmp(bytes, TAG, 4) != 0) {
+        log_error(m, "fmi2DeSerializeFMUstate: the %zu bytes are not a state serialized by this FMU", size);
+        return fmi2Error;
+    }
+    Box *b = NULL;
+    if (*state && !(b = state_of(m, *state, "fmi2DeSerializeFMUstate"))) return fmi2Error;
+    int machine;
+    memcpy(&machine, bytes + 4, 4);
+    if (!(machine & M_FMU_STATE)) machine = S_STEP_COMPLETE;
+    fmi2FMUstate fresh = NULL;
+    fmi2Status status = g_inner.DeSerializeFMUstate(m->inner, bytes + HEADER, size - HEADER, &fresh);
+    if (status > fmi2Warning) return after(m, status, 0);
+    if (!b) {
+        if (!(b = calloc(1, sizeof *b))) {
+            g_inner.FreeFMUstate(m->inner, &fresh);
+            log_error(m, "fmi2DeSerializeFMUstate: out of memory");
+            return fmi2Error;
+        }
+        b->next = m->boxes;
+        m->boxes = b;
+    } else {
+        g_inner.FreeFMUstate(m->inner, &b->inner);
+    }
+    b->inner = fresh;
+    b->machine = machine;
+    *state = b;
+    return status;
+}
+
+/* ---- FMI 2.0: derivatives, stepping, status ------------------------------------------------- */
+
+fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReference unknown[], size_t n_unknown,
+                                        const fmi2ValueReference known[], size_t n_known,
+                                        const fmi2Real dv_known[], fmi2Real dv_unknown[])
+{
+    Instance *m = checked(c, "fmi2GetDirectionalDerivative", M_DIRECTIONAL);
+    if (!m) return fmi2Error;
+    return after(m, g_inner.GetDirectionalDerivative(m->inner, unknown, n_unknown, known, n_known, dv_known,
+                                                     dv_unknown), 0);
+}
+
+fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
+                                       const fmi2Integer order[], const fmi2Real value[])
+{
+    Instance *m = checked(c, "fmi2SetRealInputDerivatives", M_INPUT_DERIVATIVES);
+    if (!m) return fmi2Error;
+    return after(m, g_inner.SetRealInputDerivatives(m->inner, vr, nvr, order, value), 0);
+}
+
+fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
+                                        const fmi2Integer order[], fmi2Real value[])
+{
+    Instance *m = checked(c, "fmi2GetRealOutputDerivatives", M_OUTPUT_DERIVATIVES);
+    if (!m) return fmi2Error;
+    return after(m, g_inner.GetRealOutputDerivatives(m->inner, vr, nvr, order, value), 0);
+}
+
+fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean no_set_prior)
+{
+    Instance *m = checked(c, "fmi2DoStep", M_DO_STEP);
+    if (!m) return fmi2Error;
+    fmi2Status status = g_inner.DoStep(m->inner, t, h, no_set_prior);
+    int next = status == fmi2Discard ? S_STEP_FAILED : status == fmi2Pending ? S_STEP_IN_PROGRESS : S_STEP_COMPLETE;
+    return after(m, status, next);
+}
+
+fmi2Status fmi2CancelStep(fmi2Component c)
+{
+    Instance *m = checked(c, "fmi2CancelStep", M_CANCEL_STEP);
+    if (!m) return fmi2Error;
+    return after(m, g_inner.CancelStep(m->inner), S_STEP_CANCELED);
+}
+
+#define STATUS_CALL(function, field, type)                                                             \
+    fmi2Status function(fmi2Component c, const fmi2StatusKind s, type *value)                         \
+    {                                                                                                \
+        Instance *m = checked(c, #function, M_STATUS);                                              \
+        if (!m) return fmi2Error;                                                                    \
+        if (!value) {                                                                                \
+            log_error(m, "%s: NULL pointer for the value", #function);                              \
+            return fmi2Error;                                                                        \
+        }                                                                                            \
+        return g_inner.field(m->inner, s, value);                                                    \
+    }
+
+STATUS_CALL(fmi2GetStatus, GetStatus, fmi2Status)
+STATUS_CALL(fmi2GetRealStatus, GetRealStatus, fmi2Real)
+STATUS_CALL(fmi2GetIntegerStatus, GetIntegerStatus, fmi2Integer)
+STATUS_CALL(fmi2GetBooleanStatus, GetBooleanStatus, fmi2Boolean)
+STATUS_CALL(fmi2GetStringStatus, GetStringStatus, fmi2String)

@@ -1,0 +1,46 @@
+/* The FMU loader: the binary an Ares-I FMU presents to its host, in front of pythonfmu's library.
+ *
+ * It finds and starts a CPython when the host runs none, loads pythonfmu's library (renamed inside
+ * binaries/<platform>/) and forwards each fmi2 call to it, after checking the call against the FMI
+ * 2.0 co-simulation state machine. Errors and warnings always reach the host's logger. See
+ * docs/fmu_loader.md for the design and the search order for Python.
+ */
+#ifndef ARESI_LOADER_H
+#define ARESI_LOADER_H
+
+#include <stddef.h>
+
+#define LOADER_PATH 4096
+#define LOADER_MAX_SITES 16
+#define LOADER_MAX_CATEGORIES 32
+#define LOADER_REPORT 4096
+
+/* What the build recorded in resources/aresi_loader.cfg (key=value lines). */
+typedef struct {
+    char guid[128];
+    char inner[256];                       /* pythonfmu's library, a file name in binaries/<platform> */
+    char python_executable[LOADER_PATH];   /* the interpreter that built the FMU */
+    char python_library[LOADER_PATH];      /* its libpython */
+    char python_version[32];               /* "3.11.7" */
+    int n_sites;
+    char sites[LOADER_MAX_SITES][LOADER_PATH];  /* its site-packages folders */
+    int n_categories;
+    char categories[LOADER_MAX_CATEGORIES][64]; /* the model description's LogCategories */
+} LoaderConfig;
+
+/* config.c */
+int loader_read_config(const char *path, LoaderConfig *cfg, char *err, size_t n);
+int loader_uri_to_path(const char *uri, char *path, size_t n);
+int loader_own_path(char *path, size_t n);
+void loader_dirname(char *path);
+
+/* python_runtime.c: 0 when a Python >= 3.11 runs in the process (started here if need be); otherwise
+ * -1 and `report` says what was tried and what to set. */
+int python_ensure(const LoaderConfig *cfg, char *report, size_t n);
+/* Flush the interpreter's standard streams if this loader started it (called at exit). */
+void python_flush(void);
+
+/* report.c */
+void report_add(char *report, size_t n, const char *fmt, ...) __attribute__((format(printf, 3, 4)));
+
+#endif

@@ -1,0 +1,142 @@
+"""The whole nominal Ares-I system as one FMU (AresISystem.fmu), for tools that take a single FMU.
+
+Made with fmu-manipulation-toolbox's FMU container: a C runtime that embeds the five role FMUs,
+steps them at 0.01 s with the nominal wiring (its default parallel schedule, the Jacobi scheme of
+our own master), and exposes, under "role.variable" names, the outputs a user plots and the
+parameters a user tunes. The container writes no units; they are copied into its model
+description from the embedded FMUs' own, so an importer can convert them.
+"""
+
+from __future__ import annotations
+
+import logging
+import shutil
+import tempfile
+import xml.etree.ElementTree as ET
+import zipfile
+from pathlib import Path
+
+from .aresi import WRAPPERS, aresi_wiring_for, get_scenario, scenario_parameters
+
+NAME = "AresISystem"
+
+OUTPUTS = {
+    "vehicle": ["r_eci_x", "r_eci_y", "r_eci_z", "v_eci_x", "v_eci_y", "v_eci_z", "altitude", "latitude",
+                "pos_pad_up", "pos_pad_east", "pos_pad_north", "q1", "q2", "q3", "q4", "p", "q", "r", "alpha",
+                "beta", "mach", "qbar", "v_rel", "thrust", "delta_y", "delta_z", "mass"],
+    "guidance": ["q1c", "q2c", "q3c", "q4c", "phase", "launch_azimuth"],
+    "controller": ["delta_y_cmd", "delta_z_cmd", "T_rcs_cmd", "q1e", "q2e", "q3e", "q4e"],
+    "rcs": ["T_rcs"],
+    "flex": ["theta_b_x", "theta_b_y", "theta_b_z", "eta_1", "eta_2", "eta_3", "pm", "qm", "rm"],
+}
+PARAMETERS = {
+    "vehicle": ["thrust_scale", "inertia_scale", "cn_alpha_scale", "cg_shift", "wind_peak_speed",
+                "wind_peak_altitude", "wind_shear_thickness", "wind_decay_thickness", "wind_surface_speed",
+                "wind_from_azimuth", "gust_speed", "gust_center_altitude", "gust_thickness"],
+    "controller": ["Kpx", "Kdx", "Kpy", "Kiy", "Kdy", "Kpz", "Kdz", "nmp_filters", "K_alpha"],
+    "rcs": ["T_max"],
+    "flex": ["modes_enabled", "zeta"],
+}
+INPUTS = {"rcs": ["T_disturbance"]}
+STEP = 0.01
+STOP = 120.0
+
+
+class SystemFmuError(RuntimeError):
+    """The container tool refused the system; the message says why."""
+
+
+def _complete(md_xml: bytes, embedded: dict) -> bytes:
+    """The container's model description with each Real's unit, and the units' definitions, taken
+    from the embedded FMUs (embedded: file name -> its modelDescription.xml root), our licence and
+    the nominal ascent's default experiment."""
+    root = ET.fromstring(md_xml)
+    unit_of, definitions = {}, {}
+    for fmu_file, md in embedded.items():
+        role = next(r for r, (_, name) in WRAPPERS.items() if f"{name}.fmu" == fmu_file)
+        for u in md.iter("Unit"):
+            definitions.setdefault(u.get("name"), u)
+        for sv in md.iter("ScalarVariable"):
+            real = sv.find("Real")
+            if real is not None and real.get("unit"):
+                unit_of[f"{role}.{sv.get('name')}"] = real.get("unit")
+                unit_of[f"{Path(fmu_file).stem.lower()}.{sv.get('name')}"] = real.get("unit")
+    used = set()
+    for sv in root.iter("ScalarVariable"):
+        real = sv.find("Real")
+        unit = unit_of.get(sv.get("name"))
+        if real is not None and unit:
+            real.set("unit", unit)
+            used.add(unit)
+    units = ET.Element("UnitDefinitions")
+    for name in sorted(used):
+        units.append(definitions[name])
+    cosim = root.find("CoSimulation")
+    root.insert(list(root).index(cosim) + 1, units)
+    experiment = root.find("DefaultExperiment")  # the container's stop time is not the ascent's
+    experiment.set("startTime", "0.0")
+    experiment.set("stopTime", repr(STOP))
+    experiment.set("stepSize", repr(STEP))
+    root.set("author", "aresi-cosim developers")
+    root.set("license", "BSD-3-Clause")
+    root.set("copyright", "Copyright (c) 2026, the aresi-cosim developers; see the embedded FMUs")
+    root.set("description", "The nominal Ares-I first-stage ascent: vehicle, guidance, flight controller, RCS and "
+                            "flex/sensor FMUs wired as in AresI.ssp, stepped at 0.01 s")
+    return ET.tostring(root, encoding="UTF-8", xml_declaration=True)
+
+
+def build_system_fmu(fmu_dir: Path, out: Path | None = None, quiet: bool = True) -> Path:
+    """Build AresISystem.fmu from the role FMUs in fmu_dir; return its path."""
+    from fmu_manipulation_toolbox.container import FMUContainer, FMUContainerError
+
+    fmu_dir = Path(fmu_dir)
+    out = Path(out) if out else fmu_dir / f"{NAME}.fmu"
+    files = {role: f"{name}.fmu" for role, (_, name) in WRAPPERS.items()}
+    params = scenario_parameters(get_scenario("nominal"))
+    tool_log = logging.getLogger("fmu_manipulation_toolbox")
+    level = tool_log.level
+    if quiet:
+        tool_log.setLevel(logging.ERROR)  # it lists every unconnected output at INFO
+    try:
+        with tempfile.TemporaryDirectory(prefix="aresi-system-") as tmp:
+            work = Path(tmp)
+            for f in files.values():
+                shutil.copy2(fmu_dir / f, work / f)
+            c = FMUContainer(NAME, work, fmi_version=2)
+            for f in files.values():
+                c.get_fmu(f)
+            wiring = aresi_wiring_for(lambda i, v: True)
+            for k in wiring.connections:
+                if (k.factor, k.offset) != (1.0, 0.0):
+                    raise SystemFmuError(f"{k}: the container has no linear transformation for a connection")
+                c.add_link(files[k.src], k.src_var, files[k.dst], k.dst_var)
+            for role, names in OUTPUTS.items():
+                for n in names:
+                    c.add_output(files[role], n, f"{role}.{n}")
+            for exposed in (PARAMETERS, INPUTS):
+                for role, names in exposed.items():
+                    for n in names:
+                        c.add_input(f"{role}.{n}", files[role], n)
+            for role, values in params.items():
+                for n, v in values.items():
+                    c.add_start_value(files[role], n, str(v))
+            for (role, n), v in wiring.held_inputs.items():
+                if n not in INPUTS.get(role, []):
+                    c.add_start_value(files[role], n, str(v))
+            c.make_fmu(f"{NAME}.fmu", step_size=STEP)
+            built = work / f"{NAME}.fmu"
+            embedded = {f: ET.fromstring(zipfile.ZipFile(work / f).read("modelDescription.xml"))
+                        for f in files.values()}
+            part = out.with_suffix(".fmu.part")
+            with zipfile.ZipFile(built) as src, zipfile.ZipFile(part, "w", zipfile.ZIP_DEFLATED) as dst:
+                for item in src.infolist():
+                    data = src.read(item)
+                    if item.filename == "modelDescription.xml":
+                        data = _complete(data, embedded)
+                    dst.writestr(item, data)
+            part.replace(out)
+    except FMUContainerError as exc:
+        raise SystemFmuError(f"{NAME}.fmu: fmu-manipulation-toolbox refused the system: {exc}") from None
+    finally:
+        tool_log.setLevel(level)
+    return out

@@ -1,0 +1,84 @@
+"""The C host of tests/fmu/hosts/fmi2_host.c: compiled once per test session, run on unpacked FMUs.
+
+It is a plain C program with no Python in it; run with an empty environment it is what a C/C++
+tool sees of our FMUs.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import subprocess
+import zipfile
+from dataclasses import dataclass
+from pathlib import Path
+
+from fmus.loader import find_compiler, fmi_headers
+
+SOURCE = Path(__file__).parent / "hosts" / "fmi2_host.c"
+
+
+def find_python(version: str) -> str | None:
+    """A real CPython X.Y executable (not a pyenv shim, which needs pyenv's environment)."""
+    import glob
+    import shutil
+
+    exe = shutil.which(f"python{version}")
+    if exe and "/shims/" not in exe:
+        return exe
+    root = Path(os.environ.get("PYENV_ROOT", Path.home() / ".pyenv"))
+    found = sorted(glob.glob(str(root / "versions" / f"{version}.*" / "bin" / f"python{version}")))
+    return found[-1] if found else None
+
+
+def compile_host(out: Path) -> Path:
+    compiler = find_compiler()
+    exe = out / "fmi2_host"
+    subprocess.run([*compiler.command, *compiler.flags, "-O1", "-Wall", "-Wextra", "-Wno-unused-parameter", "-I",
+                    str(fmi_headers()), str(SOURCE), "-o", str(exe), "-ldl"], check=True, capture_output=True)
+    return exe
+
+
+@dataclass
+class Unpacked:
+    dir: Path
+    id: str
+    guid: str
+    vr: dict  # name -> value reference
+    outputs: list  # names of the outputs, in value-reference order
+
+
+def unpack(fmu: Path, dest: Path) -> Unpacked:
+    from fmpy import read_model_description
+
+    dest.mkdir(parents=True, exist_ok=True)
+    with zipfile.ZipFile(fmu) as zf:
+        zf.extractall(dest)
+    for p in (dest / "binaries" / "linux64").iterdir():
+        p.chmod(0o755)
+    md = read_model_description(str(dest / "modelDescription.xml"))
+    return Unpacked(dest, md.coSimulation.modelIdentifier, md.guid,
+                    {v.name: v.valueReference for v in md.modelVariables},
+                    [v.name for v in md.modelVariables if v.causality == "output" and v.type == "Real"])
+
+
+@dataclass
+class HostRun:
+    returncode: int
+    lines: list
+    stderr: str
+
+    def calls(self, command: str) -> list:
+        """The statuses (or ok/null) printed for each `command` line, in order."""
+        return [ln.split()[2] for ln in self.lines if ln.split()[:1] == [command]]
+
+    def logs(self, pattern: str = "") -> list:
+        return [ln for ln in self.lines if ln.startswith("LOG ") and re.search(pattern, ln)]
+
+
+def run_host(exe: Path, script: list[str], tmp: Path, env: dict | None = None, timeout: float = 300) -> HostRun:
+    path = tmp / f"script-{abs(hash(tuple(script)))}.txt"
+    path.write_text("\n".join(script) + "\n")
+    done = subprocess.run([str(exe), str(path)], capture_output=True, text=True, timeout=timeout,
+                          env={} if env is None else env)
+    return HostRun(done.returncode, done.stdout.splitlines(), done.stderr)
