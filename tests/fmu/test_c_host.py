@@ -158,13 +158,23 @@ def test_twenty_instantiate_fatal_free_cycles_then_a_good_run_and_exit_0(host, u
     assert not run.logs("(null)")  # every message has a category
 
 
-def test_debug_messages_follow_set_debug_logging_and_unknown_categories_are_refused(host, unpacked, tmp_path):
+def test_debug_messages_follow_set_debug_logging_and_unknown_categories_are_refused(host, unpacked, fmu_dir,
+                                                                                    tmp_path):
+    """Each FMU logs 'initialized at t = 0 s' (status OK, category logAll) at the end of its
+    initialization: the host sees it only with debug logging on for logAll."""
     u = unpacked["AresiRCS"]
-    run = run_host(host, [*lifecycle(0, u, "r"), "debug 0 1 logBogus", "debug 0 1 logStatusError logAll",
-                          "debug 0 0", "free 0"], tmp_path)
-    assert run.calls("debug") == ["3", "0", "0"]
+    init = r"LOG r 0 logAll r: initialized at t = 0 s"
+    quiet = run_host(host, [*lifecycle(0, u, "r", logging=0), "free 0"], tmp_path)
+    loud = run_host(host, [*lifecycle(0, u, "r", logging=1), "free 0"], tmp_path)
+    assert not quiet.logs(init) and len(loud.logs(init)) == 1
+    run = run_host(host, [f"load 0 {u.dir} {u.id}", f"inst 0 r {u.guid} 1", "debug 0 1 logBogus",
+                          "debug 0 1 logStatusError", "setup 0 0", "enter 0", "exit 0", "reset 0",
+                          "debug 0 1 logAll", "setup 0 0", "enter 0", "exit 0", "reset 0", "debug 0 0",
+                          "setup 0 0", "enter 0", "exit 0", "free 0"], tmp_path)
+    assert run.calls("debug") == ["3", "0", "0", "0"]
     assert run.logs("unknown log category 'logBogus'; this FMU has logStatusWarning; logStatusDiscard; "
                     "logStatusError; logStatusFatal; logAll")
+    assert len(run.logs(init)) == 1  # only the initialization with logAll on
 
 
 def test_a_wrong_guid_is_refused_at_instantiation(host, unpacked, tmp_path):
