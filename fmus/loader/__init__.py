@@ -19,7 +19,7 @@ import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
-SOURCES = ("config.c", "python_runtime.c", "fmi2_guard.c")
+SOURCES = ("config.c", "python_runtime.c", "fmi2_guard.c", "fmu_state.c")
 HERE = Path(__file__).resolve().parent
 INNER_NAME = "libpythonfmu-export.so"  # pythonfmu's library, beside the loader in binaries/linux64
 CONFIG_NAME = "aresi_loader.cfg"  # in resources/
@@ -63,9 +63,12 @@ def compile_loader(compiler: Compiler | None = None) -> bytes:
     compiler = compiler or find_compiler()
     with tempfile.TemporaryDirectory(prefix="aresi-loader-") as tmp:
         out = Path(tmp) / "loader.so"
+        # hidden visibility: only the fmi2 functions are exported, so two of our FMUs loaded
+        # RTLD_GLOBAL into one host never bind to each other's internals
         cmd = [*compiler.command, *compiler.flags, "-shared", "-fPIC", "-O2", "-std=gnu11", "-Wall", "-Wextra",
-               "-Wno-unused-parameter", "-fvisibility=hidden", "-I", str(HERE), "-I", str(fmi_headers()),
-               *(str(HERE / s) for s in SOURCES), "-o", str(out), "-Wl,-z,defs", "-ldl", "-lpthread"]
+               "-Wno-unused-parameter", "-Wno-format-truncation", "-fvisibility=hidden", "-I", str(HERE),
+               "-I", str(fmi_headers()), *(str(HERE / s) for s in SOURCES), "-o", str(out), "-Wl,-z,defs",
+               "-ldl", "-lpthread"]
         proc = subprocess.run(cmd, capture_output=True, text=True)
         if proc.returncode != 0 or not out.exists():
             first = (proc.stderr.strip().splitlines() or ["(no output)"])[0]

@@ -20,42 +20,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "fmi2Functions.h"
-#include "loader.h"
-
-enum {
-    S_INSTANTIATED = 1 << 0,
-    S_INIT_MODE = 1 << 1,
-    S_STEP_COMPLETE = 1 << 2,
-    S_STEP_IN_PROGRESS = 1 << 3,
-    S_STEP_FAILED = 1 << 4,
-    S_STEP_CANCELED = 1 << 5,
-    S_TERMINATED = 1 << 6,
-    S_ERROR = 1 << 7,
-    S_FATAL = 1 << 8,
-};
-
-/* Where each call is allowed (the standard's table). fmi2FreeInstance is accepted in every state,
- * fatal included: the table leaves a fatal instance no way out, and a host must release it. */
-#define M_ANY_LIVE (S_INSTANTIATED | S_INIT_MODE | S_STEP_COMPLETE | S_STEP_IN_PROGRESS | S_STEP_FAILED | \
-                    S_STEP_CANCELED | S_TERMINATED | S_ERROR | S_FATAL)
-#define M_RESET (S_INSTANTIATED | S_INIT_MODE | S_STEP_COMPLETE | S_STEP_FAILED | S_STEP_CANCELED | \
-                 S_TERMINATED | S_ERROR)
-#define M_DEBUG_LOGGING (M_RESET | S_STEP_IN_PROGRESS)
-#define M_FMU_STATE M_RESET
-#define M_SETUP S_INSTANTIATED
-#define M_ENTER_INIT S_INSTANTIATED
-#define M_EXIT_INIT S_INIT_MODE
-#define M_TERMINATE (S_STEP_COMPLETE | S_STEP_FAILED)
-#define M_GET (S_INIT_MODE | S_STEP_COMPLETE | S_STEP_FAILED | S_STEP_CANCELED | S_TERMINATED | S_ERROR)
-#define M_SET_REAL (S_INSTANTIATED | S_INIT_MODE | S_STEP_COMPLETE)
-#define M_SET_OTHER (S_INSTANTIATED | S_INIT_MODE | S_STEP_COMPLETE)
-#define M_DIRECTIONAL M_GET
-#define M_INPUT_DERIVATIVES (S_INSTANTIATED | S_INIT_MODE | S_STEP_COMPLETE)
-#define M_OUTPUT_DERIVATIVES (S_STEP_COMPLETE | S_STEP_FAILED | S_STEP_CANCELED | S_TERMINATED | S_ERROR)
-#define M_DO_STEP S_STEP_COMPLETE
-#define M_CANCEL_STEP S_STEP_IN_PROGRESS
-#define M_STATUS (S_STEP_COMPLETE | S_STEP_IN_PROGRESS | S_STEP_FAILED | S_TERMINATED)
+#include "guard.h"
 
 static const char *state_name(int s)
 {
@@ -73,70 +38,11 @@ static const char *state_name(int s)
     }
 }
 
-/* pythonfmu's library, opened once. */
-typedef struct {
-    void *handle;
-    void (*finalize)(void);
-    fmi2InstantiateTYPE *Instantiate;
-    fmi2FreeInstanceTYPE *FreeInstance;
-    fmi2SetupExperimentTYPE *SetupExperiment;
-    fmi2EnterInitializationModeTYPE *EnterInitializationMode;
-    fmi2ExitInitializationModeTYPE *ExitInitializationMode;
-    fmi2TerminateTYPE *Terminate;
-    fmi2ResetTYPE *Reset;
-    fmi2GetRealTYPE *GetReal;
-    fmi2GetIntegerTYPE *GetInteger;
-    fmi2GetBooleanTYPE *GetBoolean;
-    fmi2GetStringTYPE *GetString;
-    fmi2SetRealTYPE *SetReal;
-    fmi2SetIntegerTYPE *SetInteger;
-    fmi2SetBooleanTYPE *SetBoolean;
-    fmi2SetStringTYPE *SetString;
-    fmi2GetFMUstateTYPE *GetFMUstate;
-    fmi2SetFMUstateTYPE *SetFMUstate;
-    fmi2FreeFMUstateTYPE *FreeFMUstate;
-    fmi2SerializedFMUstateSizeTYPE *SerializedFMUstateSize;
-    fmi2SerializeFMUstateTYPE *SerializeFMUstate;
-    fmi2DeSerializeFMUstateTYPE *DeSerializeFMUstate;
-    fmi2GetDirectionalDerivativeTYPE *GetDirectionalDerivative;
-    fmi2SetRealInputDerivativesTYPE *SetRealInputDerivatives;
-    fmi2GetRealOutputDerivativesTYPE *GetRealOutputDerivatives;
-    fmi2DoStepTYPE *DoStep;
-    fmi2CancelStepTYPE *CancelStep;
-    fmi2GetStatusTYPE *GetStatus;
-    fmi2GetRealStatusTYPE *GetRealStatus;
-    fmi2GetIntegerStatusTYPE *GetIntegerStatus;
-    fmi2GetBooleanStatusTYPE *GetBooleanStatus;
-    fmi2GetStringStatusTYPE *GetStringStatus;
-} Inner;
-
-typedef struct Box Box;
-typedef struct Instance Instance;
-
-struct Box { /* an FMU state handed to the host */
-    fmi2FMUstate inner;
-    int machine; /* the instance's state when it was taken */
-    Box *next;
-};
-
-struct Instance {
-    fmi2Component inner;
-    int state;
-    int logging_on;
-    unsigned long long categories; /* bit k: cfg category k on */
-    char *name;
-    fmi2CallbackLogger host_logger;
-    fmi2ComponentEnvironment host_env;
-    fmi2CallbackFunctions inner_callbacks; /* what pythonfmu's library holds on to */
-    Box *boxes;
-    Instance *next;
-};
-
 static pthread_mutex_t g_lock = PTHREAD_MUTEX_INITIALIZER;
 static int g_prepared;              /* 0 not yet, 1 ready, -1 failed (g_report says why) */
 static char g_report[LOADER_REPORT];
-static LoaderConfig g_cfg;
-static Inner g_inner;
+LoaderConfig g_cfg;
+Inner g_inner;
 static Instance *g_live;            /* instances not yet freed */
 static Instance *g_tombstones;      /* freed ones: their name and logger, for late calls */
 
@@ -194,8 +100,7 @@ static void emit(const Instance *m, fmi2Status status, const char *category, con
     if (on) deliver(m, status, category && *category ? category : "logAll", message);
 }
 
-static void log_error(const Instance *m, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
-static void log_error(const Instance *m, const char *fmt, ...)
+void log_error(const Instance *m, const char *fmt, ...)
 {
     char message[LOADER_REPORT + 256];
     va_list ap;
@@ -236,7 +141,7 @@ static Instance *find_in(Instance *list, const void *c)
 }
 
 /* The live instance c, if the call is allowed in its state; otherwise NULL, with a message. */
-static Instance *checked(fmi2Component c, const char *function, int allowed)
+Instance *checked(fmi2Component c, const char *function, int allowed)
 {
     pthread_mutex_lock(&g_lock);
     Instance *m = find_in(g_live, c);
@@ -260,19 +165,12 @@ static Instance *checked(fmi2Component c, const char *function, int allowed)
 }
 
 /* A call's outcome moves the instance on: to `next` when it succeeded. */
-static fmi2Status after(Instance *m, fmi2Status status, int next)
+fmi2Status after(Instance *m, fmi2Status status, int next)
 {
     if (status == fmi2Error) m->state = S_ERROR;
     else if (status == fmi2Fatal) m->state = S_FATAL;
     else if (next) m->state = next;
     return status;
-}
-
-static Box *find_box(Instance *m, const void *state)
-{
-    for (Box *b = m->boxes; b; b = b->next)
-        if ((const void *)b == state) return b;
-    return NULL;
 }
 
 /* ---- loading ------------------------------------------------------------------------------- */
@@ -564,141 +462,6 @@ fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t
 
 fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2String value[])
 { VALUE_CALL("fmi2SetString", M_SET_OTHER, SetString, vr, nvr, value); }
-
-/* ---- FMI 2.0: FMU states -------------------------------------------------------------------- */
-
-/* Serialized states begin with this tag and the instance's state, so that bytes of another FMU, or
- * no state at all, are refused before pythonfmu reads them. */
-static const char TAG[4] = {'A', 'R', 'S', '1'};
-#define HEADER 8
-
-static Box *state_of(Instance *m, fmi2FMUstate state, const char *function)
-{
-    Box *b = find_box(m, state);
-    if (!b)
-        log_error(m, "%s: %p is not a live FMU state of the instance '%s' (freed, or of another instance)",
-                  function, (void *)state, m->name);
-    return b;
-}
-
-fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *state)
-{
-    Instance *m = checked(c, "fmi2GetFMUstate", M_FMU_STATE);
-    if (!m) return fmi2Error;
-    if (!state) {
-        log_error(m, "fmi2GetFMUstate: NULL pointer for the state");
-        return fmi2Error;
-    }
-    Box *b = NULL;
-    if (*state && !(b = state_of(m, *state, "fmi2GetFMUstate"))) return fmi2Error;
-    fmi2FMUstate fresh = NULL;
-    fmi2Status status = g_inner.GetFMUstate(m->inner, &fresh);
-    if (status > fmi2Warning) return after(m, status, 0);
-    if (!b) {
-        if (!(b = calloc(1, sizeof *b))) {
-            g_inner.FreeFMUstate(m->inner, &fresh);
-            log_error(m, "fmi2GetFMUstate: out of memory");
-            return fmi2Error;
-        }
-        b->next = m->boxes;
-        m->boxes = b;
-    } else {
-        g_inner.FreeFMUstate(m->inner, &b->inner);
-    }
-    b->inner = fresh;
-    b->machine = m->state;
-    *state = b;
-    return status;
-}
-
-fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate state)
-{
-    Instance *m = checked(c, "fmi2SetFMUstate", M_FMU_STATE);
-    if (!m) return fmi2Error;
-    Box *b = state_of(m, state, "fmi2SetFMUstate");
-    if (!b) return fmi2Error;
-    return after(m, g_inner.SetFMUstate(m->inner, b->inner), b->machine);
-}
-
-fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *state)
-{
-    Instance *m = checked(c, "fmi2FreeFMUstate", M_FMU_STATE);
-    if (!m) return fmi2Error;
-    if (!state || !*state) return fmi2OK; /* nothing to free: the call has no effect */
-    Box *b = state_of(m, *state, "fmi2FreeFMUstate");
-    if (!b) return fmi2Error;
-    for (Box **p = &m->boxes; *p; p = &(*p)->next) {
-        if (*p == b) {
-            *p = b->next;
-            break;
-        }
-    }
-    fmi2Status status = g_inner.FreeFMUstate(m->inner, &b->inner);
-    free(b);
-    *state = NULL;
-    return after(m, status, 0);
-}
-
-fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate state, size_t *size)
-{
-    Instance *m = checked(c, "fmi2SerializedFMUstateSize", M_FMU_STATE);
-    if (!m) return fmi2Error;
-    Box *b = state_of(m, state, "fmi2SerializedFMUstateSize");
-    if (!b || !size) return fmi2Error;
-    size_t inner = 0;
-    fmi2Status status = g_inner.SerializedFMUstateSize(m->inner, b->inner, &inner);
-    *size = inner + HEADER;
-    return after(m, status, 0);
-}
-
-fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate state, fmi2Byte bytes[], size_t size)
-{
-    Instance *m = checked(c, "fmi2SerializeFMUstate", M_FMU_STATE);
-    if (!m) return fmi2Error;
-    Box *b = state_of(m, state, "fmi2SerializeFMUstate");
-    if (!b) return fmi2Error;
-    if (!bytes || size < HEADER) {
-        log_error(m, "fmi2SerializeFMUstate: a buffer of %zu bytes is too small", size);
-        return fmi2Error;
-    }
-    memcpy(bytes, TAG, 4);
-    int machine = b->machine;
-    memcpy(bytes + 4, &machine, 4);
-    return after(m, g_inner.SerializeFMUstate(m->inner, b->inner, bytes + HEADER, size - HEADER), 0);
-}
-
-fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte bytes[], size_t size, fmi2FMUstate *state)
-{
-    Instance *m = checked(c, "fmi2DeSerializeFMUstate", M_FMU_STATE);
-    if (!m) return fmi2Error;
-    if (!state || !bytes || size < HEADER || memcmp(bytes, TAG, 4) != 0) {
-        log_error(m, "fmi2DeSerializeFMUstate: the %zu bytes are not a state serialized by this FMU", size);
-        return fmi2Error;
-    }
-    Box *b = NULL;
-    if (*state && !(b = state_of(m, *state, "fmi2DeSerializeFMUstate"))) return fmi2Error;
-    int machine;
-    memcpy(&machine, bytes + 4, 4);
-    if (!(machine & M_FMU_STATE)) machine = S_STEP_COMPLETE;
-    fmi2FMUstate fresh = NULL;
-    fmi2Status status = g_inner.DeSerializeFMUstate(m->inner, bytes + HEADER, size - HEADER, &fresh);
-    if (status > fmi2Warning) return after(m, status, 0);
-    if (!b) {
-        if (!(b = calloc(1, sizeof *b))) {
-            g_inner.FreeFMUstate(m->inner, &fresh);
-            log_error(m, "fmi2DeSerializeFMUstate: out of memory");
-            return fmi2Error;
-        }
-        b->next = m->boxes;
-        m->boxes = b;
-    } else {
-        g_inner.FreeFMUstate(m->inner, &b->inner);
-    }
-    b->inner = fresh;
-    b->machine = machine;
-    *state = b;
-    return status;
-}
 
 /* ---- FMI 2.0: derivatives, stepping, status ------------------------------------------------- */
 

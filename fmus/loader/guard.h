@@ -1,0 +1,111 @@
+/* What the fmi2 functions of the loader share: instance states, the table of allowed calls,
+ * the instance and FMU-state records, pythonfmu's functions, and the checks every call makes. */
+#ifndef ARESI_GUARD_H
+#define ARESI_GUARD_H
+
+#include "fmi2Functions.h"
+#include "loader.h"
+
+enum {
+    S_INSTANTIATED = 1 << 0,
+    S_INIT_MODE = 1 << 1,
+    S_STEP_COMPLETE = 1 << 2,
+    S_STEP_IN_PROGRESS = 1 << 3,
+    S_STEP_FAILED = 1 << 4,
+    S_STEP_CANCELED = 1 << 5,
+    S_TERMINATED = 1 << 6,
+    S_ERROR = 1 << 7,
+    S_FATAL = 1 << 8,
+};
+
+/* Where each call is allowed (the standard's table). fmi2FreeInstance is accepted in every state,
+ * fatal included: the table leaves a fatal instance no way out, and a host must release it. */
+#define M_ANY_LIVE (S_INSTANTIATED | S_INIT_MODE | S_STEP_COMPLETE | S_STEP_IN_PROGRESS | S_STEP_FAILED | \
+                    S_STEP_CANCELED | S_TERMINATED | S_ERROR | S_FATAL)
+#define M_RESET (S_INSTANTIATED | S_INIT_MODE | S_STEP_COMPLETE | S_STEP_FAILED | S_STEP_CANCELED | \
+                 S_TERMINATED | S_ERROR)
+#define M_DEBUG_LOGGING (M_RESET | S_STEP_IN_PROGRESS)
+#define M_FMU_STATE M_RESET
+#define M_SETUP S_INSTANTIATED
+#define M_ENTER_INIT S_INSTANTIATED
+#define M_EXIT_INIT S_INIT_MODE
+#define M_TERMINATE (S_STEP_COMPLETE | S_STEP_FAILED)
+#define M_GET (S_INIT_MODE | S_STEP_COMPLETE | S_STEP_FAILED | S_STEP_CANCELED | S_TERMINATED | S_ERROR)
+#define M_SET_REAL (S_INSTANTIATED | S_INIT_MODE | S_STEP_COMPLETE)
+#define M_SET_OTHER (S_INSTANTIATED | S_INIT_MODE | S_STEP_COMPLETE)
+#define M_DIRECTIONAL M_GET
+#define M_INPUT_DERIVATIVES (S_INSTANTIATED | S_INIT_MODE | S_STEP_COMPLETE)
+#define M_OUTPUT_DERIVATIVES (S_STEP_COMPLETE | S_STEP_FAILED | S_STEP_CANCELED | S_TERMINATED | S_ERROR)
+#define M_DO_STEP S_STEP_COMPLETE
+#define M_CANCEL_STEP S_STEP_IN_PROGRESS
+#define M_STATUS (S_STEP_COMPLETE | S_STEP_IN_PROGRESS | S_STEP_FAILED | S_TERMINATED)
+
+/* pythonfmu's library, opened once. */
+typedef struct {
+    void *handle;
+    void (*finalize)(void);
+    fmi2InstantiateTYPE *Instantiate;
+    fmi2FreeInstanceTYPE *FreeInstance;
+    fmi2SetupExperimentTYPE *SetupExperiment;
+    fmi2EnterInitializationModeTYPE *EnterInitializationMode;
+    fmi2ExitInitializationModeTYPE *ExitInitializationMode;
+    fmi2TerminateTYPE *Terminate;
+    fmi2ResetTYPE *Reset;
+    fmi2GetRealTYPE *GetReal;
+    fmi2GetIntegerTYPE *GetInteger;
+    fmi2GetBooleanTYPE *GetBoolean;
+    fmi2GetStringTYPE *GetString;
+    fmi2SetRealTYPE *SetReal;
+    fmi2SetIntegerTYPE *SetInteger;
+    fmi2SetBooleanTYPE *SetBoolean;
+    fmi2SetStringTYPE *SetString;
+    fmi2GetFMUstateTYPE *GetFMUstate;
+    fmi2SetFMUstateTYPE *SetFMUstate;
+    fmi2FreeFMUstateTYPE *FreeFMUstate;
+    fmi2SerializedFMUstateSizeTYPE *SerializedFMUstateSize;
+    fmi2SerializeFMUstateTYPE *SerializeFMUstate;
+    fmi2DeSerializeFMUstateTYPE *DeSerializeFMUstate;
+    fmi2GetDirectionalDerivativeTYPE *GetDirectionalDerivative;
+    fmi2SetRealInputDerivativesTYPE *SetRealInputDerivatives;
+    fmi2GetRealOutputDerivativesTYPE *GetRealOutputDerivatives;
+    fmi2DoStepTYPE *DoStep;
+    fmi2CancelStepTYPE *CancelStep;
+    fmi2GetStatusTYPE *GetStatus;
+    fmi2GetRealStatusTYPE *GetRealStatus;
+    fmi2GetIntegerStatusTYPE *GetIntegerStatus;
+    fmi2GetBooleanStatusTYPE *GetBooleanStatus;
+    fmi2GetStringStatusTYPE *GetStringStatus;
+} Inner;
+
+typedef struct Box Box;
+typedef struct Instance Instance;
+
+struct Box { /* an FMU state handed to the host */
+    fmi2FMUstate inner;
+    int machine; /* the instance's state when it was taken */
+    Box *next;
+};
+
+struct Instance {
+    fmi2Component inner;
+    int state;
+    int logging_on;
+    unsigned long long categories; /* bit k: cfg category k on */
+    char *name;
+    fmi2CallbackLogger host_logger;
+    fmi2ComponentEnvironment host_env;
+    fmi2CallbackFunctions inner_callbacks; /* what pythonfmu's library holds on to */
+    Box *boxes;
+    Instance *next;
+};
+
+extern Inner g_inner;
+extern LoaderConfig g_cfg;
+
+/* The live instance c, if `function` is allowed in its state; otherwise NULL, with a message. */
+Instance *checked(fmi2Component c, const char *function, int allowed);
+/* A call's outcome moves the instance on: to `next` (if not 0) when it succeeded. */
+fmi2Status after(Instance *m, fmi2Status status, int next);
+void log_error(const Instance *m, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+
+#endif
