@@ -1,24 +1,27 @@
 """Drive the component set from a script: run the exported Ares-I SSP, swap a degraded RCS into
-the rcs role, and fail the RCS mid-flight with an event. Needs `python build_fmus.py` first.
+the rcs role, and fail the RCS mid-flight with an event. Builds the FMUs first if they are missing.
 
 Usage: python examples/ssp_swap_and_events.py
 """
 
 import numpy as np
 
-from orchestrator.aresi import FMU_DIR, SCENARIOS, run
+from orchestrator.aresi import SCENARIOS, export_ssp, run
+from orchestrator.fmu_build import fmus_ready
 from orchestrator.master import Event
 from orchestrator.system import System
 
 
 def main() -> None:
+    fmu_dir = fmus_ready()  # fmus/ of the checkout, built now if need be
+    ssp = export_ssp(fmu_dir / "AresI.ssp", fmu_dir=fmu_dir)
     # 1. any SSP system: here the Ares-I one that build_fmus.py writes
-    with System.from_ssp(FMU_DIR / "AresI.ssp") as system:
+    with System.from_ssp(ssp) as system:
         res = system.simulate(stop_time=20.0, step=0.01, record={"vehicle": ["altitude", "mach"]})
     print(f"SSP run: altitude {res['vehicle.altitude'][-1]:.0f} {res.units['vehicle.altitude']} at 20 s")
 
     # 2. a role swapped for another FMU, checked against the role before step 0
-    deg = run("nominal", backend="fmu", stop_time=20.0, swaps={"rcs": FMU_DIR / "AresiRCSDegraded.fmu"})
+    deg = run("nominal", backend="fmu", stop_time=20.0, swaps={"rcs": fmu_dir / "AresiRCSDegraded.fmu"})
     print(f"degraded RCS: largest roll torque {np.abs(deg['rcs.T_rcs']).max():.0f} ft*lbf")
 
     # 3. an event: the ideal RCS fails at 10 s, during the roll maneuver

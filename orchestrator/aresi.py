@@ -29,7 +29,6 @@ from .units import conversion
 from .wiring import Connection, Wiring, WiringError
 
 ROOT = Path(__file__).resolve().parents[1]
-FMU_DIR = ROOT / "fmus"
 
 
 class ScenarioError(ValueError):
@@ -307,10 +306,7 @@ def _component_source(role: str, comp: str | None, backend: str, fmu_dir: Path |
         raise ScenarioError(f"{role}: unknown component {comp!r}; built ones: {', '.join(specs)} (or a path to "
                             "an .fmu)")
     if backend == "fmu":
-        path = Path(fmu_dir or FMU_DIR) / f"{comp}.fmu"
-        if not path.is_file():
-            raise FileNotFoundError(f"{path}: FMU not built; run `python build_fmus.py` first")
-        return "fmu", path
+        return "fmu", Path(fmu_dir) / f"{comp}.fmu"
     spec = specs[comp]
     cls = spec.wrapper_class()
     if spec.defaults:
@@ -330,6 +326,12 @@ def make_slaves(backend: str = "inprocess", fmu_dir: Path | None = None, swaps: 
     bad = set(swaps) - set(ROLES)
     if bad:
         raise ScenarioError(f"--set {sorted(bad)[0]}=...: unknown role; the roles are {list(ROLES)}")
+    for role, path in swaps.items():  # the FMUs the user named first: before anything is built
+        if not Path(path).is_file():
+            raise FileNotFoundError(f"--set {role}={path}: no such FMU file")
+    if backend == "fmu":
+        from .fmu_build import fmus_ready
+        fmu_dir = fmus_ready(fmu_dir)
     slaves = {}
     try:
         # the FMUs the user named first: a mistake in them is reported before a missing build

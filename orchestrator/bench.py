@@ -167,10 +167,8 @@ def table(r: dict) -> str:
 
 
 def main(args) -> int:
-    from .aresi import FMU_DIR
-    fmu_dir = Path(args.fmu_dir) if args.fmu_dir else FMU_DIR
-    if not (fmu_dir / "AresiVehicle.fmu").is_file():
-        raise FileNotFoundError(f"{fmu_dir}: FMUs not built; run `python build_fmus.py` first")
+    from .fmu_build import fmus_ready
+    fmu_dir = fmus_ready(args.fmu_dir)
     quiet = args.quiet
     r = bench(fmu_dir, repeats=args.repeats, stop=args.stop_time,
               progress=(lambda m: None) if quiet else (lambda m: print(m, file=sys.stderr, flush=True)))

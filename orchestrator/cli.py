@@ -267,10 +267,10 @@ def _cmd_describe(args) -> int:
 
 def _cmd_build(args) -> int:
     from .aresi import ROOT
-    from .fmu_build import build_all, write_interface_docs
+    from .fmu_build import build_all, default_fmu_dir, write_interface_docs
     from .aresi import export_ssp
     from .system_fmu import build_system_fmu
-    out = Path(args.out) if args.out else ROOT / "fmus"
+    out = Path(args.out) if args.out else default_fmu_dir()
     build_all(out, quiet=args.quiet)
     ssp = export_ssp(out / "AresI.ssp", fmu_dir=out)
     if not args.quiet:

@@ -34,7 +34,7 @@ from xml.dom.minidom import parseString
 import pythonfmu
 
 from components.common.units import BASE, UNITS
-from fmus.loader import CONFIG_NAME, INNER_NAME, compile_loader, config_text
+from fmus.loader import CONFIG_NAME, HERE as LOADER_DIR, INNER_NAME, compile_loader, config_text
 
 ROOT = Path(__file__).resolve().parents[1]
 PYTHONFMU_DIR = Path(pythonfmu.__file__).parent
@@ -121,13 +121,75 @@ def privatize(content: bytes, pkg: str) -> bytes:
                           + m.group(4), content)
 
 
-def digest_of(files, spec: FmuSpec, name: str) -> str:
+def _sources_hash(files) -> "hashlib._Hash":
+    """Our bundled sources, the loader's C sources and pythonfmu's version: all an FMU is built of."""
     h = hashlib.sha256()
     for rel, data in files:
         h.update(rel.encode() + b"\0" + hashlib.sha256(data).digest())
-    h.update(repr((spec.wrapper, name, sorted(spec.defaults.items()))).encode())
+    for src in sorted(LOADER_DIR.glob("*.[ch]")):
+        h.update(src.name.encode() + b"\0" + hashlib.sha256(src.read_bytes()).digest())
     h.update(pythonfmu.__version__.encode())
+    return h
+
+
+def digest_of(files, spec: FmuSpec, name: str) -> str:
+    h = _sources_hash(files)
+    h.update(repr((spec.wrapper, name, sorted(spec.defaults.items()))).encode())
     return h.hexdigest()
+
+
+def guid_of(digest: str) -> str:
+    return "{" + str(uuid.uuid5(GUID_NAMESPACE, digest)) + "}"
+
+
+def default_fmu_dir() -> Path:
+    """Where the FMUs live unless told: fmus/ of a source checkout; for an installed package, a
+    per-user cache folder named by the sources' digest (site-packages may not be writable, and
+    two installed versions must not share FMUs)."""
+    if (ROOT / "build_fmus.py").is_file() and (ROOT / "pyproject.toml").is_file():
+        return ROOT / "fmus"
+    import platformdirs
+
+    digest = _sources_hash(bundled_sources()).hexdigest()
+    return Path(platformdirs.user_cache_dir("aresi-cosim")) / "fmus" / digest[:16]
+
+
+_GUID_RE = re.compile(rb'\sguid="([^"]*)"')
+
+
+def stale_specs(fmu_dir: Path, specs: list[FmuSpec] | None = None, sources: list | None = None) -> list[FmuSpec]:
+    """The specs whose FMU in fmu_dir is missing or was built from other sources (another GUID)."""
+    files = bundled_sources() if sources is None else sources
+    out = []
+    for spec in specs or default_specs():
+        name = spec.name or spec.wrapper_class().fmu_name
+        try:
+            with zipfile.ZipFile(Path(fmu_dir) / f"{name}.fmu") as zf:
+                found = _GUID_RE.search(zf.read("modelDescription.xml"))
+        except (OSError, KeyError, zipfile.BadZipFile):
+            found = None
+        if found is None or found.group(1).decode() != guid_of(digest_of(files, spec, name)):
+            out.append(spec)
+    return out
+
+
+def fmus_ready(fmu_dir: Path | None = None, quiet: bool = False) -> Path:
+    """The folder of the Ares-I FMUs (fmu_dir, else default_fmu_dir()), with any that is missing or
+    was built from other sources built now, saying so in one line on stderr."""
+    import sys
+
+    fmu_dir = Path(fmu_dir) if fmu_dir else default_fmu_dir()
+    if fmu_dir.exists() and not fmu_dir.is_dir():
+        raise ValueError(f"{fmu_dir}: not a folder (the FMU folder must be one, or not exist yet)")
+    sources = bundled_sources()
+    todo = stale_specs(fmu_dir, sources=sources)
+    if todo:
+        if not quiet:
+            names = ", ".join(s.name or s.wrapper_class().fmu_name for s in todo)
+            print(f"building {len(todo)} FMU(s) into {fmu_dir} (missing or from other sources): {names}",
+                  file=sys.stderr, flush=True)
+        build_all(fmu_dir, todo, quiet=True, sources=sources)
+    return fmu_dir
 
 
 def _fmt(x) -> str:
@@ -234,7 +296,7 @@ def build(spec: FmuSpec, out_dir: Path, sources: list | None = None, loader: byt
     loader = compile_loader() if loader is None else loader
     digest = digest_of(files, spec, name)
     pkg = f"aresi_{name.lower()}_{digest[:12]}"
-    guid = "{" + str(uuid.uuid5(GUID_NAMESPACE, digest)) + "}"
+    guid = guid_of(digest)
     date = datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")
     module, wrapper = spec.wrapper.split(":")
     module = module.split(".", 1)[1]
@@ -267,9 +329,10 @@ def build(spec: FmuSpec, out_dir: Path, sources: list | None = None, loader: byt
             "parameters": len(itf.parameters)}
 
 
-def build_all(out_dir: Path, specs: list[FmuSpec] | None = None, quiet: bool = False) -> list[dict]:
+def build_all(out_dir: Path, specs: list[FmuSpec] | None = None, quiet: bool = False,
+              sources: list | None = None) -> list[dict]:
     made = []
-    sources = bundled_sources()
+    sources = bundled_sources() if sources is None else sources
     loader = compile_loader()
     for spec in specs or default_specs():
         info = build(spec, Path(out_dir), sources, loader)

@@ -127,7 +127,7 @@ def run_campaign(spec_path, runs: int, out, seed: int = 0, workers: int | None =
     """Run (or resume) a campaign; returns the statistics. progress(done, failed, total, rate)."""
     from dask.distributed import Client, LocalCluster, as_completed
 
-    from ..aresi import FMU_DIR
+    from ..fmu_build import fmus_ready
     from .stats import statistics, write_outputs
 
     if runs < 1:
@@ -137,7 +137,7 @@ def run_campaign(spec_path, runs: int, out, seed: int = 0, workers: int | None =
     runs_dir = prepare_dir(out, spec, seed)
     done = _load_done(runs_dir)
     todo = [i for i in range(runs) if i not in done]
-    blobs = fmu_blobs(spec, Path(fmu_dir or FMU_DIR))
+    blobs = fmu_blobs(spec, fmus_ready(fmu_dir))
     own = client is None
     cluster = None
     if own:
@@ -188,7 +188,7 @@ def run_campaign(spec_path, runs: int, out, seed: int = 0, workers: int | None =
 
 def rerun(out, index: int, fmu_dir=None) -> tuple[dict, dict | None]:
     """Run `index` of the campaign in DIR again, alone, here; (new record, stored record or None)."""
-    from ..aresi import FMU_DIR
+    from ..fmu_build import fmus_ready
     out = Path(out)
     mpath = out / "campaign.json"
     if not mpath.is_file():
@@ -201,7 +201,7 @@ def rerun(out, index: int, fmu_dir=None) -> tuple[dict, dict | None]:
     finally:
         os.unlink(f.name)
     spec.file = Path(meta["spec_file"])
-    rec = run_one(spec, int(meta["seed"]), index, fmu_blobs(spec, Path(fmu_dir or FMU_DIR)))
+    rec = run_one(spec, int(meta["seed"]), index, fmu_blobs(spec, fmus_ready(fmu_dir)))
     stored = out / "runs" / f"run_{index:06d}.json"
     return rec, (json.loads(stored.read_text()) if stored.is_file() else None)
 

@@ -77,7 +77,7 @@ def _cases():
         ("stop-before-start", ["run", "nominal", "--stop-time", "-5"], r"--stop-time"),
         ("stop-nan", ["run", "nominal", "--stop-time", "nan"], r"--stop-time"),
         ("step-timeout-negative", run + ["--step-timeout", "-1"], r"step.timeout"),
-        ("missing-fmu-dir", run + ["--fmu-dir", "{dir}/nowhere"], r"nowhere"),
+        ("fmu-dir-is-a-file", run + ["--fmu-dir", "{rcs}"], r"AresiRCS\.fmu: not a folder"),
         ("ssp-missing", ["run", "--ssp", "{dir}/missing.ssp"], r"missing\.ssp"),
         ("ssp-malformed-ssd", ["run", "--ssp", "{dir}/bad.ssd"], r"bad\.ssd"),
         ("ssp-empty-archive", ["run", "--ssp", "{dir}/empty.ssp"], r"empty\.ssp.*SystemStructure\.ssd"),

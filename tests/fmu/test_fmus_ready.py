@@ -1,0 +1,68 @@
+"""FMUs built where a user can write, on first use: fmus/ of a checkout, else a per-user cache folder
+named by the sources' digest, or the folder given; what is missing or was built from other sources
+is built, with one line saying so, and nothing else is touched."""
+
+from __future__ import annotations
+
+import re
+import zipfile
+
+import pytest
+
+from orchestrator import fmu_build
+from orchestrator.fmu_build import default_fmu_dir, default_specs, fmus_ready
+
+NAMES = [spec.name or spec.wrapper_class().fmu_name for spec in default_specs()]
+
+
+def test_missing_fmus_are_built_once_and_then_left_alone(tmp_path, capsys):
+    d = tmp_path / "fmus"
+    assert fmus_ready(d) == d
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith(f"building {len(NAMES)} FMU(s) into {d}"), err
+    assert sorted(p.stem for p in d.glob("*.fmu")) == sorted(NAMES)
+    stamps = {p.name: p.stat().st_mtime_ns for p in d.glob("*.fmu")}
+    fmus_ready(d)
+    assert capsys.readouterr().err == ""
+    assert {p.name: p.stat().st_mtime_ns for p in d.glob("*.fmu")} == stamps
+
+
+def test_an_fmu_from_other_sources_is_rebuilt_alone(fmu_dir, tmp_path, capsys):
+    d = tmp_path / "fmus"
+    d.mkdir()
+    for n in NAMES:
+        (d / f"{n}.fmu").write_bytes((fmu_dir / f"{n}.fmu").read_bytes())
+    other = d / "AresiRCS.fmu"
+    with zipfile.ZipFile(fmu_dir / "AresiRCS.fmu") as src, zipfile.ZipFile(other, "w") as dst:
+        for item in src.infolist():
+            data = src.read(item)
+            if item.filename == "modelDescription.xml":
+                data = re.sub(rb'guid="[^"]*"', b'guid="{00000000-0000-0000-0000-000000000001}"', data)
+            dst.writestr(item, data)
+    before = {n: (d / f"{n}.fmu").stat().st_mtime_ns for n in NAMES if n != "AresiRCS"}
+    fmus_ready(d)
+    err = capsys.readouterr().err
+    assert "building 1 FMU(s)" in err and err.strip().endswith(": AresiRCS"), err
+    assert fmu_build.stale_specs(d) == []
+    assert {n: (d / f"{n}.fmu").stat().st_mtime_ns for n in before} == before
+
+
+def test_an_installed_package_keeps_its_fmus_in_the_user_cache(monkeypatch, tmp_path):
+    """Outside a checkout (no build_fmus.py beside the package) site-packages is not the place: the
+    FMUs go to the user's cache, in a folder named by the sources' digest."""
+    monkeypatch.setattr(fmu_build, "ROOT", tmp_path / "site-packages")
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
+    d = default_fmu_dir()
+    assert d.parent == tmp_path / "cache" / "aresi-cosim" / "fmus"
+    assert re.fullmatch(r"[0-9a-f]{16}", d.name)
+
+
+def test_in_a_checkout_the_fmus_go_to_its_fmus_folder():
+    assert default_fmu_dir() == fmu_build.ROOT / "fmus"
+
+
+def test_a_file_given_as_the_fmu_folder_is_refused(tmp_path):
+    f = tmp_path / "f.txt"
+    f.write_text("x")
+    with pytest.raises(ValueError, match=r"f\.txt: not a folder"):
+        fmus_ready(f)
