@@ -1,7 +1,7 @@
 """Run the nominal ascent and the design-wind case through the Python API and compare them.
 
 Usage: python examples/run_nominal_and_wind.py [--backend fmu|inprocess]
-(the fmu backend needs `python build_fmus.py` first)
+(the fmu backend builds the FMUs first if they are missing)
 """
 
 import argparse

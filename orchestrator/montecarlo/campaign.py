@@ -40,7 +40,7 @@ def fmu_blobs(spec: Spec, fmu_dir: Path) -> dict:
     for n in sorted(names):
         p = Path(n) if n.endswith(".fmu") else Path(fmu_dir) / f"{n}.fmu"
         if not p.is_file():
-            raise FileNotFoundError(f"{p}: FMU not built; run `python build_fmus.py` first")
+            raise FileNotFoundError(f"{p}: no such FMU (named by the scenario {spec.scenario!r})")
         out[p.name] = p.read_bytes()
     return out
 
