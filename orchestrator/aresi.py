@@ -306,7 +306,11 @@ def _component_source(role: str, comp: str | None, backend: str, fmu_dir: Path |
         raise ScenarioError(f"{role}: unknown component {comp!r}; built ones: {', '.join(specs)} (or a path to "
                             "an .fmu)")
     if backend == "fmu":
-        return "fmu", Path(fmu_dir) / f"{comp}.fmu"
+        from .fmu_build import default_fmu_dir
+        path = Path(fmu_dir or default_fmu_dir()) / f"{comp}.fmu"
+        if not path.is_file():
+            raise FileNotFoundError(f"{path}: no such FMU")
+        return "fmu", path
     spec = specs[comp]
     cls = spec.wrapper_class()
     if spec.defaults:
@@ -315,10 +319,11 @@ def _component_source(role: str, comp: str | None, backend: str, fmu_dir: Path |
 
 
 def make_slaves(backend: str = "inprocess", fmu_dir: Path | None = None, swaps: dict | None = None,
-                components: dict | None = None) -> dict:
+                components: dict | None = None, build_missing: bool = True) -> dict:
     """One slave per role: the wrapper class in-process, or the built FMU through fmpy.
     components: role -> FMU name or path chosen by the scenario; swaps: role -> path of another FMU
-    (the CLI's --set), always run through fmpy and checked against the role."""
+    (the CLI's --set), always run through fmpy and checked against the role. build_missing: build
+    the FMUs needed that are missing or from other sources first (fmu_build.fmus_ready)."""
     from .backends.fmu import FmuSlave
     if backend not in ("inprocess", "fmu"):
         raise ValueError(f"unknown backend {backend!r}: use 'inprocess' or 'fmu'")
@@ -329,9 +334,10 @@ def make_slaves(backend: str = "inprocess", fmu_dir: Path | None = None, swaps: 
     for role, path in swaps.items():  # the FMUs the user named first: before anything is built
         if not Path(path).is_file():
             raise FileNotFoundError(f"--set {role}={path}: no such FMU file")
-    if backend == "fmu":
+    if backend == "fmu" and build_missing:
         from .fmu_build import fmus_ready
-        fmu_dir = fmus_ready(fmu_dir)
+        names = {(components or {}).get(r) or WRAPPERS[r][1] for r in ROLES if r not in swaps}
+        fmu_dir = fmus_ready(fmu_dir, {n for n in names if not n.endswith(".fmu")})
     slaves = {}
     try:
         # the FMUs the user named first: a mistake in them is reported before a missing build
@@ -356,7 +362,7 @@ def run(name="nominal", overrides: dict | None = None, stop_time: float | None =
         step: float | None = None, algorithm: str = "jacobi", backend: str = "inprocess",
         fmu_dir: Path | None = None, swaps: dict | None = None, data=None, record: dict | None = None,
         sink=None, progress=None, rates: dict | None = None, keep: bool = True,
-        step_timeout: float | None = None) -> Results:
+        step_timeout: float | None = None, build_missing: bool = True) -> Results:
     """Run a scenario (a shipped name, a TOML path, or a Scenario) and return its recorded signals.
 
     sink: an object with header(names) and row(t, values), given every communication point as it
@@ -367,7 +373,7 @@ def run(name="nominal", overrides: dict | None = None, stop_time: float | None =
     """
     sc = get_scenario(name)
     params = scenario_parameters(sc, overrides)
-    slaves = make_slaves(backend, fmu_dir, swaps, sc.components)
+    slaves = make_slaves(backend, fmu_dir, swaps, sc.components, build_missing)
     system = System(slaves, aresi_wiring_for(lambda i, v: v in slaves[i].vr), name=sc.name,
                     rates={**sc.rates, **(rates or {})})
     try:

@@ -173,16 +173,18 @@ def stale_specs(fmu_dir: Path, specs: list[FmuSpec] | None = None, sources: list
     return out
 
 
-def fmus_ready(fmu_dir: Path | None = None, quiet: bool = False) -> Path:
-    """The folder of the Ares-I FMUs (fmu_dir, else default_fmu_dir()), with any that is missing or
-    was built from other sources built now, saying so in one line on stderr."""
+def fmus_ready(fmu_dir: Path | None = None, names=None, quiet: bool = False) -> Path:
+    """The folder of the Ares-I FMUs (fmu_dir, else default_fmu_dir()), with those of `names` (all
+    if None) that are missing or were built from other sources built now, saying so in one line on
+    stderr."""
     import sys
 
     fmu_dir = Path(fmu_dir) if fmu_dir else default_fmu_dir()
     if fmu_dir.exists() and not fmu_dir.is_dir():
         raise ValueError(f"{fmu_dir}: not a folder (the FMU folder must be one, or not exist yet)")
     sources = bundled_sources()
-    todo = stale_specs(fmu_dir, sources=sources)
+    specs = [s for s in default_specs() if names is None or (s.name or s.wrapper_class().fmu_name) in names]
+    todo = stale_specs(fmu_dir, specs, sources=sources)
     if todo:
         if not quiet:
             names = ", ".join(s.name or s.wrapper_class().fmu_name for s in todo)

@@ -70,7 +70,9 @@ def run_one(spec: Spec, seed: int, index: int, blobs: dict, timeseries_dir: str 
     t0 = time.perf_counter()
     try:
         fmu_dir = _worker_fmu_dir(blobs)
-        res = run(spec.scenario, overrides=params, stop_time=spec.stop_time, backend="fmu", fmu_dir=fmu_dir)
+        # the parent checked and sent these FMUs: a worker runs them as they are
+        res = run(spec.scenario, overrides=params, stop_time=spec.stop_time, backend="fmu", fmu_dir=fmu_dir,
+                  build_missing=False)
         s = summary_of(res)
         s.pop("units", None)
         rec["summary"] = s
