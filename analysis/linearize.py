@@ -22,7 +22,6 @@ the pitch-plane transfer function each one gives.
 
 from __future__ import annotations
 
-import functools
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -44,15 +43,13 @@ class OperatingPoint:
     x: np.ndarray  # the vehicle component's full state at t
     u: tuple  # (delta_y, delta_z, T_rcs) in the component's order
     info: dict = field(default_factory=dict)
+    scenario: str = ""  # the run it was taken from
 
 
-@functools.lru_cache(maxsize=8)
-def operating_point(t: float = 60.0, scenario: str = "rigid") -> OperatingPoint:
-    """The vehicle's state at time t of a scenario's run (in-process), in a fresh vehicle component.
-    Cached: `aresi validate` and the loci ask for the same point several times, and each asks for a
-    4 s run. The analyses only read it (the component's derivatives do not change its state)."""
-    from orchestrator.aresi import run
-    res = run(scenario, stop_time=t)
+def operating_point_from(res, t: float) -> OperatingPoint:
+    """The vehicle's state at the last recorded point (time t) of a run, in a fresh vehicle
+    component. res maps "vehicle.<name>" to the recorded arrays (a run's Results); the application
+    runs the scenario (orchestrator.aresi.operating_point)."""
     k = -1
     model = VehicleDynamics()
     model.initialize(0.0)
@@ -65,7 +62,7 @@ def operating_point(t: float = 60.0, scenario: str = "rigid") -> OperatingPoint:
     u = (float(x[DY]), float(x[DZ]), 0.0)
     info: dict = {}
     model.derivatives(t, x, u, out=info)
-    return OperatingPoint(t, model, x, u, info)
+    return OperatingPoint(t, model, x, u, info, getattr(res, "scenario", ""))
 
 
 def _omega_e_cross(r) -> np.ndarray:
@@ -277,7 +274,7 @@ def numerical_full(op: OperatingPoint):
     return np.hstack([nu[:, 0:6], nu[:, 6:9] @ np.linalg.pinv(t)]), bu
 
 
-def analyze(out_dir, t: float = 60.0, scenario: str = "rigid") -> list:
+def analyze(out_dir, op: OperatingPoint) -> list:
     """`aresi analyze linearize`: linearize.json (both models, their agreement, Table 3.1 through C.30,
     the pitch transfer functions) and linearize.png (their Bode plots against 3.35)."""
     import json
@@ -292,7 +289,6 @@ def analyze(out_dir, t: float = 60.0, scenario: str = "rigid") -> list:
 
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    op = operating_point(t, scenario)
     cmp = compare(op)
     an_full, _ = numerical_full(op)
     tfs = {"analytic": pitch_tf(cmp["A_analytic"], cmp["B_analytic"], cmp["C"]),
@@ -302,7 +298,7 @@ def analyze(out_dir, t: float = 60.0, scenario: str = "rigid") -> list:
         r = ct.poles(g) if kind == "poles" else ct.zeros(g)
         return [[float(v.real), float(v.imag)] for v in np.sort_complex(r)]
     summary = {
-        "time_s": t, "scenario": scenario, "states": STATE_NAMES, "inputs": INPUT_NAMES, "outputs": OUTPUT_NAMES,
+        "time_s": op.t, "scenario": op.scenario, "states": STATE_NAMES, "inputs": INPUT_NAMES, "outputs": OUTPUT_NAMES,
         "A_analytic": cmp["A_analytic"].tolist(), "B_analytic": cmp["B_analytic"].tolist(), "C": cmp["C"].tolist(),
         "A_numerical_theta_coordinates": cmp["A_numerical"].tolist(), "B_numerical": cmp["B_numerical"].tolist(),
         "agreement": {k: cmp[k] for k in ("A_relative_frobenius", "B_relative_frobenius", "A_max_scaled_difference",
@@ -325,7 +321,7 @@ def analyze(out_dir, t: float = 60.0, scenario: str = "rigid") -> list:
     a1.set_ylabel("|theta / delta_y| (dB)")
     a2.set_ylabel("phase (deg)")
     a2.set_xlabel("frequency (rad/s)")
-    a1.set_title(f"Rigid pitch transfer function at t = {t:g} s: Appendix C (analytic, numerical) and 3.35", fontsize=10)
+    a1.set_title(f"Rigid pitch transfer function at t = {op.t:g} s: Appendix C (analytic, numerical) and 3.35", fontsize=10)
     a1.legend(fontsize=8)
     for a in (a1, a2):
         a.grid(True, which="both", lw=0.3)

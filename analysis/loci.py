@@ -31,7 +31,8 @@ def locus(loop, gains) -> np.ndarray:
     return np.array([np.sort_complex(np.roots(den + k * n)) for k in gains])
 
 
-def analyze(out_dir: Path) -> list[Path]:
+def analyze(out_dir: Path, op) -> list[Path]:
+    """`aresi analyze loci`; op: the rigid vehicle's operating point at 60 s (linearize.OperatingPoint)."""
     import control as ct
     import matplotlib
     matplotlib.use("Agg")
@@ -73,7 +74,7 @@ def analyze(out_dir: Path) -> list[Path]:
                          "margins": pp.all_margins(loop),
                          "units": {"poles": "1/s (real, imaginary rad/s)", "gain_margins_db": "dB",
                                    "phase_margins_deg": "deg", "crossovers": "rad/s"}}
-    summary.update(_table43(out_dir, plt, paths))
+    summary.update(_table43(out_dir, plt, paths, op))
     p = out_dir / "loci.json"
     p.write_text(json.dumps(summary, indent=2) + "\n")
     paths.append(p)
@@ -105,12 +106,11 @@ def _locus_figure(plt, path: Path, poles, nominal, nominal_label: str, title: st
     return path
 
 
-def _table43(out_dir: Path, plt, paths: list) -> dict:
+def _table43(out_dir: Path, plt, paths: list, op) -> dict:
     """Figures 4.6-4.8 and 4.33: the roll-drift loci of Table 4.3 on E.7 (4.6 without aerodynamics),
     with the coefficients of our own rigid trajectory at 60 s."""
-    from . import linearize as lin
     from . import rolldrift as rd
-    par = rd.table43_params_from(lin.operating_point(60.0, "rigid"))
+    par = rd.table43_params_from(op)
     out = {}
     for gamma, figs in ((1.0, {1: "Figure 4.6", 2: "Figure 4.7", 3: "Figure 4.8"}), (4.0, {3: "Figure 4.33"})):
         res = rd.table43_loci(par, gamma=gamma)

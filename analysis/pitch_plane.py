@@ -2,7 +2,7 @@
 (3.38-3.41), the PD(+filters) loop, its closed-loop poles, margins and impulse responses.
 
 The bending data come from the flex component's own data file (components/flex/data), the rigid
-parameters from Table 3.1 (or from our trajectory, issue 7).
+parameters from Table 3.1 (or from our own trajectory).
 """
 
 from __future__ import annotations

@@ -6,10 +6,9 @@ Usage: python examples/ssp_swap_and_events.py
 
 import numpy as np
 
-from orchestrator.aresi import SCENARIOS, export_ssp, run
-from orchestrator.fmu_build import fmus_ready
-from orchestrator.master import Event
-from orchestrator.system import System
+from orchestrator.aresi import export_ssp, fmus_ready, get_scenario, run
+from orchestrator.cosim.master import Event
+from orchestrator.cosim.system import System
 
 
 def main() -> None:
@@ -25,7 +24,7 @@ def main() -> None:
     print(f"degraded RCS: largest roll torque {np.abs(deg['rcs.T_rcs']).max():.0f} ft*lbf")
 
     # 3. an event: the ideal RCS fails at 10 s, during the roll maneuver
-    sc = SCENARIOS["nominal"]
+    sc = get_scenario("nominal")
     sc = type(sc)(**{**sc.__dict__, "events": [Event(10.0, "rcs", "T_max", 0.0)], "stop_time": 20.0})
     fail = run(sc, backend="fmu")
     print(f"RCS failed at 10 s: roll maneuver reached {np.degrees(fail['vehicle.p']).max():.2f} deg/s peak rate, "

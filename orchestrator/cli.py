@@ -16,14 +16,13 @@ import sys
 from pathlib import Path
 
 
-class UserError(Exception):
-    """A mistake in the command line or its files: reported in one line, exit status 2."""
+from .cosim.errors import UserError
 
 
 def _cmd_scenarios(args) -> int:
-    from .aresi import SCENARIO_DIR, SCENARIOS
-    width = max(len(n) for n in SCENARIOS)
-    for name, sc in SCENARIOS.items():
+    from .aresi import SCENARIO_DIR, shipped
+    width = max(len(n) for n in shipped())
+    for name, sc in shipped().items():
         extra = []
         if sc.components:
             extra.append("components: " + ", ".join(f"{r}={c}" for r, c in sc.components.items()))
@@ -64,9 +63,9 @@ def _parse_params(items) -> dict:
 def _user_errors():
     from components.common.model import ModelError
 
-    from .archive import ArchiveError
-    from .backends.fmu import FmuError
-    from .wiring import WiringError
+    from .cosim.archive import ArchiveError
+    from .cosim.backends.fmu import FmuError
+    from .cosim.wiring import WiringError
     return (ModelError, ValueError, FileNotFoundError, FmuError, RuntimeError, ArchiveError, WiringError,
             KeyboardInterrupt)
 
@@ -79,8 +78,9 @@ def _cmd_run(args) -> int:
     if not args.scenario:
         raise UserError("run: give a scenario name (see `aresi scenarios`), a .toml file, or --ssp FILE")
     from .aresi import get_scenario, run
-    from .plots import plot_run
-    from .results import CsvSink, write_results
+    from .aresi.plots import plot_run
+    from .aresi.results import write_results
+    from .cosim.results import CsvSink
 
     try:
         sc = get_scenario(args.scenario)
@@ -152,8 +152,8 @@ def _keep_partial(exc, out: Path, write) -> None:
 
 
 def _run_ssp(args) -> int:
-    from .results import CsvSink, write_system_summary
-    from .system import System
+    from .cosim.results import CsvSink, write_system_summary
+    from .cosim.system import System
 
     if args.set or args.param or args.backend != "fmu":
         raise UserError("--set, --param and --backend apply to scenarios; an SSP system sets its own components "
@@ -186,7 +186,7 @@ def _run_ssp(args) -> int:
 
 
 def _cmd_bench(args) -> int:
-    from .bench import main as bench_main
+    from .aresi.bench import main as bench_main
     import math
     if args.repeats < 1:
         raise UserError(f"bench --repeats {args.repeats}: at least 1 repeat is needed")
@@ -199,11 +199,11 @@ def _cmd_bench(args) -> int:
 
 
 def _cmd_montecarlo(args) -> int:
-    from .montecarlo.campaign import CampaignError, rerun, run_campaign, same_result
-    from .montecarlo.spec import SpecError
+    from .aresi.montecarlo.campaign import CampaignError, rerun, run_campaign, same_result
+    from .aresi.montecarlo.spec import SpecError
     try:
         if args.target == "scaling":
-            from .montecarlo.scaling import main as scaling_main
+            from .aresi.montecarlo.scaling import main as scaling_main
             return scaling_main(args)
         if args.target == "rerun":
             if not args.dir or args.index is None:
@@ -244,7 +244,7 @@ def _cmd_montecarlo(args) -> int:
 
 
 def _cmd_validate(args) -> int:
-    from analysis.validate import validate
+    from orchestrator.aresi.validate import validate
     out = Path(args.out or "results/validation")
     checks = validate(out, progress=(lambda m: None) if args.quiet else (lambda m: print(m, file=sys.stderr)))
     n = {s: sum(c["status"] == s for c in checks) for s in ("pass", "fail", "reported", "not_implemented")}
@@ -257,7 +257,7 @@ def _cmd_validate(args) -> int:
 
 
 def _cmd_describe(args) -> int:
-    from .backends.fmu import describe
+    from .cosim.backends.fmu import describe
     try:
         print(describe(args.fmu))
     except (ValueError, FileNotFoundError) as exc:
@@ -266,12 +266,11 @@ def _cmd_describe(args) -> int:
 
 
 def _cmd_build(args) -> int:
-    from .aresi import ROOT
-    from .fmu_build import build_all, default_fmu_dir, write_interface_docs
-    from .aresi import export_ssp
-    from .system_fmu import build_system_fmu
+    from fmus.build import ROOT, build_all, default_fmu_dir, write_interface_docs
+    from .aresi import export_ssp, fmu_specs
+    from .aresi.system_fmu import build_system_fmu
     out = Path(args.out) if args.out else default_fmu_dir()
-    build_all(out, quiet=args.quiet)
+    build_all(out, fmu_specs(), quiet=args.quiet)
     ssp = export_ssp(out / "AresI.ssp", fmu_dir=out)
     if not args.quiet:
         print(f"wrote {ssp} (the nominal Ares-I system: the five role FMUs, wiring and parameters)")
@@ -279,7 +278,7 @@ def _cmd_build(args) -> int:
     if not args.quiet:
         print(f"built {system} (the nominal Ares-I system as one FMU, for tools that take a single FMU)")
     if (ROOT / "docs").is_dir():
-        write_interface_docs(ROOT / "docs" / "fmus")
+        write_interface_docs(ROOT / "docs" / "fmus", fmu_specs())
     return 0
 
 
@@ -290,10 +289,12 @@ def _cmd_analyze(args) -> int:
         paths = plot_impulse_responses(out)
     elif args.analysis == "loci":
         from analysis.loci import analyze
-        paths = analyze(out)
+        from .aresi.linear import operating_point
+        paths = analyze(out, operating_point(60.0, "rigid"))
     elif args.analysis == "linearize":
         from analysis.linearize import analyze
-        paths = analyze(out)
+        from .aresi.linear import operating_point
+        paths = analyze(out, operating_point(60.0, "rigid"))
     elif args.analysis == "rolldrift":
         from analysis.rolldrift import analyze
         paths = analyze(out)
@@ -335,6 +336,7 @@ class _Parser(argparse.ArgumentParser):
 
 
 def build_parser() -> argparse.ArgumentParser:
+    from .aresi.catalogue import NOMINAL_STOP_S
     p = _Parser(prog="aresi", description="Ares-I ascent co-simulation component set")
     p.add_argument("--debug", action="store_true", help="show tracebacks")
     sub = p.add_subparsers(dest="command", required=True)
@@ -362,10 +364,11 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--no-plots", action="store_true")
     r.add_argument("--quiet", action="store_true")
     r.set_defaults(func=_cmd_run)
-    be = sub.add_parser("bench", help="performance figures of issue 9 (takes minutes)")
+    be = sub.add_parser("bench", help="measure the performance figures against their targets (takes minutes)")
     be.add_argument("--out", help="write the figures as JSON here")
     be.add_argument("--repeats", type=int, default=3, help="repeats per measure; medians are reported")
-    be.add_argument("--stop-time", type=float, default=120.0, help="simulated seconds per run (default 120)")
+    be.add_argument("--stop-time", type=float, default=NOMINAL_STOP_S,
+                    help=f"simulated seconds per run (default {NOMINAL_STOP_S:g})")
     be.add_argument("--fmu-dir", help="folder of the built FMUs (default fmus/)")
     be.add_argument("--quiet", action="store_true")
     be.set_defaults(func=_cmd_bench)
@@ -401,7 +404,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
-    from . import interrupts
+    from .cosim import interrupts
     parser = build_parser()
     args = parser.parse_args(argv)
     old = interrupts.install()

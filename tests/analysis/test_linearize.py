@@ -9,11 +9,12 @@ import pytest
 
 from analysis import linearize as L
 from analysis import pitch_plane as pp
+from orchestrator.aresi.linear import operating_point
 
 
 @pytest.fixture(scope="module")
 def op():
-    return L.operating_point(60.0)
+    return operating_point(60.0)
 
 
 @pytest.fixture(scope="module")

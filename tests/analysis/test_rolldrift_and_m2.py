@@ -53,9 +53,9 @@ def test_table_43_loci_and_the_gamma_bound_on_e7():
 
     import numpy as np
 
-    from analysis import linearize as lin
     from analysis import rolldrift as rd
-    par = rd.table43_params_from(lin.operating_point(60.0, "rigid"))
+    from orchestrator.aresi.linear import operating_point
+    par = rd.table43_params_from(operating_point(60.0, "rigid"))
     res = rd.table43_loci(par, gains=np.array([1.0]))
     assert res[1]["max_real_k1"] < res[2]["max_real_k1"] < 0 < res[3]["max_real_k1"]
     assert rd.table43_loci(par, gains=np.array([1.0]), gamma=4.0)[3]["max_real_k1"] < 0

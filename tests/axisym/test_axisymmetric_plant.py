@@ -7,8 +7,8 @@ import pytest
 
 from components.axisym.plant import AxisymmetricBody
 from components.controller.baseline import BaselineController
-from orchestrator.master import Master
-from orchestrator.wiring import Connection, Wiring
+from orchestrator.cosim.master import Master
+from orchestrator.cosim.wiring import Connection, Wiring
 
 
 class _Slave:

@@ -14,8 +14,8 @@ import pytest
 
 from orchestrator.aresi import ROLES, ScenarioError, load_scenario, run
 from orchestrator.cli import main
-from orchestrator.system import System
-from orchestrator.wiring import WiringError
+from orchestrator.cosim.system import System
+from orchestrator.cosim.wiring import WiringError
 
 STATE = ["altitude", "v_rel", "q1", "q2", "q3", "q4", "r_eci_x", "r_eci_y", "r_eci_z", "v_eci_x", "v_eci_y",
          "v_eci_z"]
@@ -28,7 +28,7 @@ def test_exported_ssp_runs_in_libcosim_and_agrees_with_our_jacobi_run(fmu_dir):
     the quaternion. Bounds: 0.5 ft, 0.1 ft/s, 1e-3."""
     pytest.importorskip("libcosimpy")
     ssp = fmu_dir / "AresI.ssp"
-    out = subprocess.run([sys.executable, "-m", "orchestrator.libcosim_run", str(ssp), "--stop-time", "20",
+    out = subprocess.run([sys.executable, "-m", "orchestrator.cosim.libcosim_run", str(ssp), "--stop-time", "20",
                           "--get", ",".join(f"vehicle.{n}" for n in STATE)], capture_output=True, text=True,
                          timeout=300)
     assert out.returncode == 0, out.stderr[-2000:]

@@ -16,11 +16,11 @@ import numpy as np
 import pytest
 
 from fmus.loader import CONFIG_NAME
-from orchestrator.fmu_build import default_specs
+from orchestrator.aresi import fmu_specs
 
 from .c_host import compile_host, find_python, run_host, unpack
 
-NAMES = [spec.name or spec.wrapper_class().fmu_name for spec in default_specs()]
+NAMES = [spec.name or spec.wrapper_class().fmu_name for spec in fmu_specs()]
 ROLE_FMUS = ["AresiVehicle", "AresiGuidance", "AresiController", "AresiRCS", "AresiFlex"]
 STEPS, H = 100, 0.01
 

@@ -9,12 +9,12 @@ import pytest
 from fmpy.validation import validate_fmu
 
 from orchestrator.aresi import ROLES, WRAPPERS, run, wrapper_class
-from orchestrator.backends.fmu import FmuError, FmuSlave
-from orchestrator.fmu_build import FmuSpec, build, bundled_sources
+from orchestrator.cosim.backends.fmu import FmuError, FmuSlave
+from fmus.build import FmuSpec, build, bundled_sources
 
-from orchestrator.fmu_build import default_specs  # noqa: E402
+from orchestrator.aresi import fmu_specs  # noqa: E402
 
-NAMES = [spec.name or spec.wrapper_class().fmu_name for spec in default_specs()]
+NAMES = [spec.name or spec.wrapper_class().fmu_name for spec in fmu_specs()]
 
 
 @pytest.mark.parametrize("name", NAMES)
@@ -193,7 +193,8 @@ def test_a_build_from_modified_sources_runs_its_own_code(fmu_dir, tmp_path):
 
 def test_rebuild_gives_the_same_model_description_but_the_date(fmu_dir, tmp_path):
     import re
-    info = build(FmuSpec("fmus.guidance:GuidanceFMU"), tmp_path)
+    spec = next(s for s in fmu_specs() if s.wrapper == "fmus.guidance:GuidanceFMU" and not s.name)
+    info = build(spec, tmp_path)
     strip = lambda b: re.sub(rb'generationDateAndTime="[^"]*"', b"", b)  # noqa: E731
     with zipfile.ZipFile(fmu_dir / "AresiGuidance.fmu") as z1, zipfile.ZipFile(info["path"]) as z2:
         assert strip(z1.read("modelDescription.xml")) == strip(z2.read("modelDescription.xml"))

@@ -9,10 +9,11 @@ import zipfile
 
 import pytest
 
-from orchestrator import fmu_build
-from orchestrator.fmu_build import default_fmu_dir, default_specs, fmus_ready
+from fmus import build as fmu_build
+from fmus.build import default_fmu_dir
+from orchestrator.aresi import fmu_specs, fmus_ready
 
-NAMES = [spec.name or spec.wrapper_class().fmu_name for spec in default_specs()]
+NAMES = [spec.name or spec.wrapper_class().fmu_name for spec in fmu_specs()]
 
 
 def test_missing_fmus_are_built_once_and_then_left_alone(tmp_path, capsys):
@@ -43,7 +44,7 @@ def test_an_fmu_from_other_sources_is_rebuilt_alone(fmu_dir, tmp_path, capsys):
     fmus_ready(d)
     err = capsys.readouterr().err
     assert "building 1 FMU(s)" in err and err.strip().endswith(": AresiRCS"), err
-    assert fmu_build.stale_specs(d) == []
+    assert fmu_build.stale_specs(d, fmu_specs()) == []
     assert {n: (d / f"{n}.fmu").stat().st_mtime_ns for n in before} == before
 
 

@@ -13,12 +13,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from orchestrator.fmu_build import default_specs
-from orchestrator.system import System
+from orchestrator.aresi import fmu_specs
+from orchestrator.cosim.system import System
 
 from .c_host import find_python
 
-NAMES = [spec.name or spec.wrapper_class().fmu_name for spec in default_specs()]
+NAMES = [spec.name or spec.wrapper_class().fmu_name for spec in fmu_specs()]
 ROLE_FMUS = ["AresiVehicle", "AresiGuidance", "AresiController", "AresiRCS", "AresiFlex"]
 STATE = ["altitude", "v_rel", "q1", "q2", "q3", "q4", "r_eci_x", "r_eci_y", "r_eci_z"]
 

@@ -10,7 +10,7 @@ from fmpy import read_model_description, simulate_fmu
 from fmpy.validation import validate_fmu
 
 from orchestrator.aresi import run
-from orchestrator.system_fmu import INPUTS, OUTPUTS, PARAMETERS
+from orchestrator.aresi.system_fmu import INPUTS, OUTPUTS, PARAMETERS
 
 from .c_host import compile_host, run_host, unpack
 

@@ -12,9 +12,9 @@ import zipfile
 
 import pytest
 
-from orchestrator.master import StepTimeout
-from orchestrator.ssp import write_ssp
-from orchestrator.system import NonFiniteOutput, System
+from orchestrator.cosim.master import StepTimeout
+from orchestrator.cosim.ssp import write_ssp
+from orchestrator.cosim.system import NonFiniteOutput, System
 
 from . import foreign_fmus
 
@@ -78,8 +78,8 @@ def test_a_signal_keeps_a_valid_csv_and_an_incomplete_summary(tmp_path, sig, nam
 
 
 def test_an_fmu_with_a_zip_slip_entry_is_refused_before_extraction(fmu_dir, tmp_path):
-    from orchestrator.archive import ArchiveError
-    from orchestrator.backends.fmu import FmuSlave
+    from orchestrator.cosim.archive import ArchiveError
+    from orchestrator.cosim.backends.fmu import FmuSlave
     bad = tmp_path / "Evil.fmu"
     with zipfile.ZipFile(fmu_dir / "AresiRCS.fmu") as src, zipfile.ZipFile(bad, "w") as dst:
         for i in src.infolist():
@@ -102,7 +102,7 @@ def test_private_folders_are_removed_after_a_crash_and_after_a_kill(tmp_path, sl
     tmp.mkdir()
     ssp = write_ssp(tmp_path / "s.ssp", "S", [("s", sleeper, {})], [], 0.0, 1.0, 0.01)
     env = {**os.environ, "TMPDIR": str(tmp)}
-    opened = ("import sys; from orchestrator.system import System; s = System.from_ssp(sys.argv[1]); "
+    opened = ("import sys; from orchestrator.cosim.system import System; s = System.from_ssp(sys.argv[1]); "
               "import tempfile, pathlib; print(len(list(pathlib.Path(tempfile.gettempdir()).glob('aresi-*'))), "
               "flush=True); ")
     crash = subprocess.run([sys.executable, "-c", opened + "raise RuntimeError('crash')", str(ssp)], env=env,
@@ -138,8 +138,8 @@ def _copy_with(src, dst, extra):
     ("symlink", "is a symbolic link"),
 ])
 def test_absolute_and_symlink_entries_are_refused_before_extraction(fmu_dir, tmp_path, entry, message):
-    from orchestrator.archive import ArchiveError
-    from orchestrator.backends.fmu import FmuSlave
+    from orchestrator.cosim.archive import ArchiveError
+    from orchestrator.cosim.backends.fmu import FmuSlave
     if entry == "symlink":
         info = zipfile.ZipInfo("resources/link")
         info.external_attr = (0o120777 << 16)  # a symbolic link, pointing outside
@@ -154,7 +154,7 @@ def test_absolute_and_symlink_entries_are_refused_before_extraction(fmu_dir, tmp
 def test_an_oversized_archive_is_refused_before_anything_is_written(tmp_path):
     """A zip bomb in miniature: 20 MB of zeros compress to 20 kB. With a 10 MB limit it is refused
     from the sizes the archive declares, and the destination stays empty."""
-    from orchestrator.archive import ArchiveError, safe_extract
+    from orchestrator.cosim.archive import ArchiveError, safe_extract
     bomb = tmp_path / "bomb.zip"
     with zipfile.ZipFile(bomb, "w", zipfile.ZIP_DEFLATED) as z:
         z.writestr("modelDescription.xml", b"<x/>")

@@ -16,9 +16,9 @@ from scipy.optimize import brentq
 
 pytest.importorskip("dask.distributed")
 
-from orchestrator.montecarlo.campaign import rerun, run_campaign, same_result  # noqa: E402
-from orchestrator.montecarlo.spec import SpecError, load_spec  # noqa: E402
-from orchestrator.montecarlo.stats import wilson  # noqa: E402
+from orchestrator.aresi.montecarlo.campaign import rerun, run_campaign, same_result  # noqa: E402
+from orchestrator.aresi.montecarlo.spec import SpecError, load_spec  # noqa: E402
+from orchestrator.aresi.montecarlo.stats import wilson  # noqa: E402
 
 SPEC = """scenario = "nominal"
 stop_time = {stop}
@@ -184,7 +184,7 @@ def test_a_task_that_dies_is_retried_then_recorded_as_failed(tmp_path, fmu_dir, 
     function can be replaced here (no FMU is run)."""
     from dask.distributed import Client, LocalCluster
 
-    from orchestrator.montecarlo import campaign
+    from orchestrator.aresi.montecarlo import campaign
     log = tmp_path / "calls.txt"  # the task function reaches the workers as a copy: count in a file
 
     def fake(spec, seed, index, blobs, ts=None):

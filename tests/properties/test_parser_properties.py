@@ -14,9 +14,9 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from orchestrator.aresi import ScenarioError, load_scenario
-from orchestrator.montecarlo.spec import SpecError, load_spec
-from orchestrator.ssp import SspError, read_ssp
-from orchestrator.wiring import WiringError
+from orchestrator.aresi.montecarlo.spec import SpecError, load_spec
+from orchestrator.cosim.ssp import SspError, read_ssp
+from orchestrator.cosim.wiring import WiringError
 
 from ..orchestrator import foreign_fmus
 

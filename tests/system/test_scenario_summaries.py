@@ -6,7 +6,7 @@ import json
 
 import pytest
 
-from orchestrator.aresi import SCENARIOS
+from orchestrator.aresi import shipped
 from orchestrator.cli import main
 
 
@@ -24,7 +24,7 @@ def summary(tmp_path, name, stop=None):
 def test_every_required_scenario_ships():
     for name in ("nominal", "rigid", "no-nmp-filters", "roll-drift", "roll-drift-modified-command",
                  "roll-drift-gain-adjust", "wind"):
-        assert name in SCENARIOS and SCENARIOS[name].file.suffix == ".toml"
+        assert name in shipped() and shipped()[name].file.suffix == ".toml"
 
 
 def test_nominal_envelope(tmp_path):

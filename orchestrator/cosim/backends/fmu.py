@@ -63,7 +63,7 @@ _LOGGER = fmi2CallbackLoggerTYPE(_dispatch)
 def _close_live_instances() -> None:
     """Free every instance still alive while the interpreter is whole: left to the interpreter's
     teardown, __del__ would call into pythonfmu's binary (which runs Python in this interpreter)
-    with half of it gone. Registered after orchestrator.archive's folder cleanup, so it runs before
+    with half of it gone. Registered after orchestrator.cosim.archive's folder cleanup, so it runs before
     it (atexit is LIFO)."""
     for slave in list(_SLAVES.values()):
         try:

@@ -7,14 +7,14 @@ the FMU backend.
 
 from __future__ import annotations
 
-from components.common.units import si_signature
-
 from ..units import UnitDef
 from .base import SlaveBase
 
 
 class InProcessSlave(SlaveBase):
-    def __init__(self, wrapper_class, instance_name: str):
+    def __init__(self, wrapper_class, instance_name: str, unit_signature=None):
+        """unit_signature(unit name) -> (SI base-unit exponents, factor), for the unit conversions a
+        model description's unit definitions give an FMU; without it, units are compared by name."""
         self.name = instance_name
         self.slave = wrapper_class(instance_name=instance_name)
         self.model = self.slave.model
@@ -24,7 +24,8 @@ class InProcessSlave(SlaveBase):
         self.parameters = [v.name for v in itf.parameters]
         self.feedthrough_inputs = {d for v in itf.outputs for d in v.depends_on}
         self.units = {v.name: v.unit for v in itf.variables}
-        self.unit_defs = {u: UnitDef(u, *si_signature(u)) for u in set(self.units.values())}
+        self.unit_defs = {u: UnitDef(u, *unit_signature(u)) if unit_signature else UnitDef(u, None)
+                          for u in set(self.units.values())}
         self.variability = {v.name: v.variability for v in itf.variables}
         self.causality = {v.name: v.causality for v in itf.variables}
         self.vr = {v.name: v.value_reference for v in self.slave.vars.values()}

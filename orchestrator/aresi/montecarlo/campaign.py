@@ -9,10 +9,8 @@ workers as bytes (scattered once), so workers need the package installed, not th
 
 from __future__ import annotations
 
-import csv
 import hashlib
 import json
-import math
 import os
 import tempfile
 import time
@@ -33,7 +31,8 @@ def _atomic_json(path: Path, obj) -> None:
 
 def fmu_blobs(spec: Spec, fmu_dir: Path) -> dict:
     """{file name: bytes} of the FMUs the spec's scenario uses."""
-    from ..aresi import ROLES, WRAPPERS, get_scenario
+    from ..catalogue import ROLES, WRAPPERS
+    from ..scenarios import get_scenario
     sc = get_scenario(spec.scenario)
     names = {sc.components.get(r, WRAPPERS[r][1]) for r in ROLES}
     out = {}
@@ -63,7 +62,7 @@ def _worker_fmu_dir(blobs: dict) -> Path:
 
 def run_one(spec: Spec, seed: int, index: int, blobs: dict, timeseries_dir: str | None = None) -> dict:
     """Run `index` of the campaign; never raises for a failed simulation: it returns the record."""
-    from ..aresi import run
+    from ..runner import run
     from ..results import summary_of
     params = spec.draw(seed, index)
     rec = {"index": index, "seed": seed, "parameters": params, "status": "ok", "error": None, "summary": None}
@@ -129,7 +128,7 @@ def run_campaign(spec_path, runs: int, out, seed: int = 0, workers: int | None =
     """Run (or resume) a campaign; returns the statistics. progress(done, failed, total, rate)."""
     from dask.distributed import Client, LocalCluster, as_completed
 
-    from ..fmu_build import fmus_ready
+    from ..catalogue import fmus_ready
     from .stats import statistics, write_outputs
 
     if runs < 1:
@@ -190,7 +189,7 @@ def run_campaign(spec_path, runs: int, out, seed: int = 0, workers: int | None =
 
 def rerun(out, index: int, fmu_dir=None) -> tuple[dict, dict | None]:
     """Run `index` of the campaign in DIR again, alone, here; (new record, stored record or None)."""
-    from ..fmu_build import fmus_ready
+    from ..catalogue import fmus_ready
     out = Path(out)
     mpath = out / "campaign.json"
     if not mpath.is_file():
@@ -217,20 +216,3 @@ def same_result(a: dict, b: dict) -> bool:
             r["summary"].pop("wall_time_s", None)
         return r
     return strip(a) == strip(b)
-
-
-def runs_csv(records: list, path: Path) -> None:
-    params = sorted({f"{i}.{v}" for r in records for i, vs in r["parameters"].items() for v in vs})
-    outs = sorted({k for r in records if r["summary"] for k, v in r["summary"].items()
-                   if not isinstance(v, (dict, list, str))})
-    tmp = path.with_name(path.name + ".part")
-    with open(tmp, "w", newline="") as f:
-        w = csv.writer(f)
-        w.writerow(["index", "status", "error", *params, *outs])
-        for r in records:
-            flat = {f"{i}.{v}": x for i, vs in r["parameters"].items() for v, x in vs.items()}
-            s = r["summary"] or {}
-            w.writerow([r["index"], r["status"], r["error"] or "", *[repr(flat.get(p, math.nan)) for p in params],
-                        *["" if s.get(o) is None else s.get(o) for o in outs]])
-    os.replace(tmp, path)
-

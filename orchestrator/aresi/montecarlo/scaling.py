@@ -1,4 +1,4 @@
-"""The campaign scaling benchmark of issue 8: throughput with 1 and 2 local workers, same runs.
+"""The campaign scaling benchmark: throughput with 1 and 2 local workers, same runs.
 
   aresi montecarlo scaling [--runs N] [--stop-time T] [--out FILE]
 
@@ -14,6 +14,8 @@ import tempfile
 import time
 from pathlib import Path
 
+from ..catalogue import NOMINAL_STOP_S
+
 SPEC = Path(__file__).resolve().parent / "specs" / "table34.toml"
 
 
@@ -24,7 +26,7 @@ def scaling(runs: int = 8, stop: float | None = None, fmu_dir=None, progress=pri
     text = SPEC.read_text()
     if stop is not None:
         text = text.replace('scenario = "nominal"', f'scenario = "nominal"\nstop_time = {float(stop)!r}', 1)
-    out: dict = {"runs": runs, "stop_time_s": stop or 120.0, "spec": str(SPEC)}
+    out: dict = {"runs": runs, "stop_time_s": stop or NOMINAL_STOP_S, "spec": str(SPEC)}
     with tempfile.TemporaryDirectory(prefix="aresi-mc-scaling-") as tmp:
         spec = Path(tmp) / "spec.toml"
         spec.write_text(text)
@@ -47,7 +49,7 @@ def scaling(runs: int = 8, stop: float | None = None, fmu_dir=None, progress=pri
 
 def main(args) -> int:
     import math
-    from ..cli import UserError
+    from ...cosim.errors import UserError
     if args.stop_time is not None and not (math.isfinite(args.stop_time) and args.stop_time > 0):
         raise UserError(f"montecarlo scaling --stop-time {args.stop_time:g}: the stop time must be after the start (0 s)")
     if args.runs is not None and args.runs < 2:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import csv
 import json
 import math
 import os
@@ -58,8 +59,7 @@ def statistics(records: list, spec) -> dict:
 
 
 def write_outputs(out: Path, records: list, stats: dict, spec) -> None:
-    from ..results import json_safe
-    from .campaign import runs_csv
+    from ...cosim.results import json_safe
     runs_csv(records, out / "runs.csv")
     tmp = out / "statistics.json.part"
     tmp.write_text(json.dumps(json_safe(stats), indent=2) + "\n")
@@ -110,6 +110,22 @@ def plot(out: Path, records: list, spec) -> list[Path]:
 
 
 def _unit(d) -> str:
-    from ..aresi import MODEL_CLASSES
+    from ..catalogue import MODEL_CLASSES
     v = MODEL_CLASSES[d.instance].interface.by_name.get(d.variable)
     return v.unit if v else "?"
+
+
+def runs_csv(records: list, path: Path) -> None:
+    params = sorted({f"{i}.{v}" for r in records for i, vs in r["parameters"].items() for v in vs})
+    outs = sorted({k for r in records if r["summary"] for k, v in r["summary"].items()
+                   if not isinstance(v, (dict, list, str))})
+    tmp = path.with_name(path.name + ".part")
+    with open(tmp, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["index", "status", "error", *params, *outs])
+        for r in records:
+            flat = {f"{i}.{v}": x for i, vs in r["parameters"].items() for v, x in vs.items()}
+            s = r["summary"] or {}
+            w.writerow([r["index"], r["status"], r["error"] or "", *[repr(flat.get(p, math.nan)) for p in params],
+                        *["" if s.get(o) is None else s.get(o) for o in outs]])
+    os.replace(tmp, path)

@@ -77,12 +77,13 @@ class Spec:
 
 
 def _num(x, where):
-    from ..aresi import _number
-    return _number(x, where, SpecError)
+    from ..scenarios import number
+    return number(x, where, SpecError)
 
 
 def load_spec(path) -> Spec:
-    from ..aresi import MODEL_CLASSES, ROLES, get_scenario, read_toml
+    from ..catalogue import MODEL_CLASSES, ROLES
+    from ..scenarios import get_scenario, read_toml
 
     path = Path(path)
     d = read_toml(path, SpecError, "dispersion spec")

@@ -3,7 +3,7 @@
 Each check is an object with id, description, source (equation/table/figure), reference, value,
 tolerance, unit, status and note. status: "pass" / "fail" against the tolerance; "reported" where the
 reference states no number to meet or is itself inconsistent (both values are given, with which one is
-self-consistent); "not_implemented" for an analysis this version does not have yet (issue 7 lists them).
+self-consistent); "not_implemented" for an analysis this version does not have yet.
 """
 
 from __future__ import annotations
@@ -14,8 +14,10 @@ from pathlib import Path
 
 import numpy as np
 
-from . import pitch_plane as pp
-from . import rolldrift as rd
+from analysis import pitch_plane as pp
+from analysis import rolldrift as rd
+
+from .linear import operating_point
 
 
 def _check(id, description, source, reference, value, unit, tol=None, rel=True, status=None, note=""):
@@ -31,8 +33,8 @@ def _check(id, description, source, reference, value, unit, tol=None, rel=True, 
 
 def _our_b() -> float:
     """B of 4.10 with K = M_delta of the Appendix C linearisation of our rigid ascent at 60 s."""
-    from . import linearize as lin
-    t31 = lin.table31(lin.operating_point(60.0, "rigid"))
+    from analysis import linearize as lin
+    t31 = lin.table31(operating_point(60.0, "rigid"))
     return rd.criterion_B(t31["M_delta_per_s2"], 1.0, 1.0, rd.TABLE_4_1["Kp"], rd.TABLE_4_1["Kd"])
 
 
@@ -104,8 +106,8 @@ def linear_checks(progress=print, out_dir: Path | None = None) -> list:
                        "phase_margin_deg": m["phase_margins_deg"][pm0], "all": m}, "dB, deg", status="reported",
                       note="the stated +-6 dB / 30 deg requirement is not met by the Table 4.1 gains with these "
                            "filters on the Table 3.1 plant (DESIGN.md); the computed margins are reported"))
-    from . import hoelkner as hk
-    from . import robust as rb
+    from analysis import hoelkner as hk
+    from analysis import robust as rb
     wts = [c for *_, c in rb.bending_weights()]
     ref_w = [(-0.002111, -2.681), (0.003789, 11.31), (-0.01149, -65.53)]
     out.append(_check("bending_weights_3_51", "Bending-frequency weights W_i = w1 s + w0 of the three pitch modes",
@@ -149,8 +151,8 @@ def linear_checks(progress=print, out_dir: Path | None = None) -> list:
                       "eq 4.11", 0.6294, rd.q4e_critical(0.9595), "-", 2e-4,
                       note=f"with our B = {b:.4f}: {rd.q4e_critical(b):.4f}, a roll error of "
                            f"{2 * math.degrees(math.acos(rd.q4e_critical(b))):.1f} deg (reference: about 102 deg)"))
-    from . import linearize as lin
-    par = rd.table43_params_from(lin.operating_point(60.0, "rigid"))
+    from analysis import linearize as lin
+    par = rd.table43_params_from(operating_point(60.0, "rigid"))
     loci = rd.table43_loci(par, gains=np.array([1.0]))
     g4 = rd.table43_loci(par, gains=np.array([1.0]), gamma=4.0)[3]["max_real_k1"]
     ok = loci[1]["max_real_k1"] < 0 and loci[2]["max_real_k1"] < 0 and loci[3]["max_real_k1"] > 0 and g4 < 0
@@ -194,7 +196,7 @@ def _plot_onset(path: Path, t, q4e, crit, t_lin, t_nl) -> Path:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from orchestrator.plots import save_figure
+    from .plots import save_figure
     fig, ax = plt.subplots(figsize=(7, 4))
     ax.plot(t, q4e, label="|q4e| along the roll-drift run")
     ax.plot(t, crit, "--", label="4.11 bound, B(t) = K(t) Kd^2/Kp")
@@ -215,8 +217,8 @@ def _plot_fig432(path: Path, runs: dict, azimuth: float) -> Path:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from orchestrator.aresi import trajectory_distance
-    from orchestrator.plots import save_figure
+    from .outcomes import trajectory_distance
+    from .plots import save_figure
     fig, (a, b) = plt.subplots(1, 2, figsize=(11, 4))
     ref = None
     for label, r in runs.items():
@@ -239,7 +241,8 @@ def _plot_fig432(path: Path, runs: dict, azimuth: float) -> Path:
 
 
 def nonlinear_checks(progress=print, out_dir: Path | None = None) -> list:
-    from orchestrator.aresi import nominal_outcomes, run, trajectory_distance
+    from .outcomes import nominal_outcomes, trajectory_distance
+    from .runner import run
     out = []
     progress("nominal ascent (in-process) ...")
     nom = run("nominal")
@@ -251,8 +254,8 @@ def nonlinear_checks(progress=print, out_dir: Path | None = None) -> list:
     out.append(_check("initial_velocity_eci_ftps", "Initial ECI velocity (Earth rotation)", "Table 2.1",
                       [1340.65, -6.41, 0.0], v0, "ft/s", 0.01, rel=False))
     progress("Appendix C linearisation at 60 s of the rigid ascent ...")
-    from . import linearize as lin
-    op = lin.operating_point(60.0, "rigid")
+    from analysis import linearize as lin
+    op = operating_point(60.0, "rigid")
     t31 = lin.table31(op)
     ref31 = {"Iy_slugft2": 2.186e8, "m_slug": 38_901.0, "Tc_lbf": 2.361e6, "V_ftps": 1347.0,
              "C_N_alpha_per_rad": 0.1465 * 57.29578, "N_alpha_lbf_per_rad": 686_819.0, "M_alpha_per_s2": 0.3807,
@@ -304,7 +307,7 @@ def nonlinear_checks(progress=print, out_dir: Path | None = None) -> list:
                       note="the roll-drift scenario's drift profile sets this time (docs/decisions.md 15)"))
     out.append(_check("rolldrift_onset_nonlinear_s", "Time the nonlinear baseline diverges (pointing error past 5 deg)",
                       "Figures 4.1-4.3", t_lin, t_nl, "s", tol=5.0, rel=False,
-                      note="issue 4: within 5 s of the linear onset"))
+                      note="the reference: divergence within 5 s of the linear onset"))
     progress("roll drift with the modified command (in-process) ...")
     mc = run("roll-drift-modified-command")
     d = trajectory_distance(mc, nom)

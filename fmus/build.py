@@ -1,4 +1,5 @@
-"""Build the Ares-I FMUs: bundle the sources privately, write complete model descriptions.
+"""Building FMUs from our wrapper classes: the sources bundled privately, complete model
+descriptions, the loader as the binary. Which FMUs are built is the application's catalogue.
 
 Each FMU is a zip that runs in any FMI 2.0 host:
   binaries/linux64/<modelIdentifier>.so             our loader (fmus/loader): finds and starts
@@ -71,32 +72,12 @@ class FmuSpec:
     name: str = ""  # the model name and identifier; defaults to the wrapper's fmu_name
     description: str = ""
     defaults: dict = field(default_factory=dict)
-    default_stop_time: float = 120.0
-    default_step: float = 0.01
+    default_stop_time: float | None = None  # the DefaultExperiment, as the catalogue asking for the FMU says
+    default_step: float | None = None
 
     def wrapper_class(self):
         mod, cls = self.wrapper.split(":")
         return getattr(importlib.import_module(mod), cls)
-
-
-def default_specs() -> list[FmuSpec]:
-    return [
-        FmuSpec("fmus.vehicle:VehicleFMU"),
-        FmuSpec("fmus.guidance:GuidanceFMU"),
-        FmuSpec("fmus.controller:ControllerFMU"),
-        FmuSpec("fmus.rcs:RcsFMU"),
-        FmuSpec("fmus.flex:FlexFMU"),
-        # Parts to swap in. A user sees each as a distinct part, though each is a role FMU with
-        # other defaults: the controller that tolerates uncontrolled roll (4.22-4.28, the
-        # dissertation's recommendation), the pulsed-thruster RCS hardware, and that hardware at a
-        # quarter of its authority.
-        FmuSpec("fmus.controller:ControllerFMU", name="AresiRollDriftController", defaults={"mode": 1},
-                description="Flight controller for flight without roll control: the commanded quaternion is "
-                            "recomputed with the actual roll angle (4.22-4.28); NMP filters on."),
-        FmuSpec("fmus.rcs_pulsed:RcsPulsedFMU"),
-        FmuSpec("fmus.rcs_pulsed:RcsPulsedFMU", name="AresiRCSDegraded", defaults={"authority": 0.25},
-                description="Pulsed-thruster roll control system degraded to 25 % of its thrust."),
-    ]
 
 
 def bundled_sources() -> list[tuple[str, bytes]]:
@@ -105,7 +86,8 @@ def bundled_sources() -> list[tuple[str, bytes]]:
     for top, patterns in (("components", ("*.py", "*.toml", "*.csv")), ("fmus", ("*.py",))):
         for pat in patterns:
             for p in (ROOT / top).rglob(pat):
-                if "__pycache__" in p.parts or p.parent.name == "loader":  # the loader's build runs no FMU
+                # the build and the loader's sources run in no FMU; the axisymmetric plant serves tests
+                if "__pycache__" in p.parts or p.parent.name in ("loader", "axisym") or p == Path(__file__):
                     continue
                 files.append((p.relative_to(ROOT).as_posix(), p.read_bytes()))
     return sorted(files)
@@ -157,11 +139,11 @@ def default_fmu_dir() -> Path:
 _GUID_RE = re.compile(rb'\sguid="([^"]*)"')
 
 
-def stale_specs(fmu_dir: Path, specs: list[FmuSpec] | None = None, sources: list | None = None) -> list[FmuSpec]:
+def stale_specs(fmu_dir: Path, specs: list[FmuSpec], sources: list | None = None) -> list[FmuSpec]:
     """The specs whose FMU in fmu_dir is missing or was built from other sources (another GUID)."""
     files = bundled_sources() if sources is None else sources
     out = []
-    for spec in specs or default_specs():
+    for spec in specs:
         name = spec.name or spec.wrapper_class().fmu_name
         try:
             with zipfile.ZipFile(Path(fmu_dir) / f"{name}.fmu") as zf:
@@ -173,17 +155,17 @@ def stale_specs(fmu_dir: Path, specs: list[FmuSpec] | None = None, sources: list
     return out
 
 
-def fmus_ready(fmu_dir: Path | None = None, names=None, quiet: bool = False) -> Path:
-    """The folder of the Ares-I FMUs (fmu_dir, else default_fmu_dir()), with those of `names` (all
-    if None) that are missing or were built from other sources built now, saying so in one line on
-    stderr."""
+def fmus_ready(specs: list[FmuSpec], fmu_dir: Path | None = None, names=None, quiet: bool = False) -> Path:
+    """The folder of the FMUs of `specs` (fmu_dir, else default_fmu_dir()), with those of `names`
+    (all if None) that are missing or were built from other sources built now, saying so in one
+    line on stderr."""
     import sys
 
     fmu_dir = Path(fmu_dir) if fmu_dir else default_fmu_dir()
     if fmu_dir.exists() and not fmu_dir.is_dir():
         raise ValueError(f"{fmu_dir}: not a folder (the FMU folder must be one, or not exist yet)")
     sources = bundled_sources()
-    specs = [s for s in default_specs() if names is None or (s.name or s.wrapper_class().fmu_name) in names]
+    specs = [s for s in specs if names is None or (s.name or s.wrapper_class().fmu_name) in names]
     todo = stale_specs(fmu_dir, specs, sources=sources)
     if todo:
         if not quiet:
@@ -231,8 +213,12 @@ def model_description(cls, spec: FmuSpec, name: str, guid: str, date: str) -> by
     cats = SubElement(root, "LogCategories")
     for c, d in cls.log_categories.items():
         SubElement(cats, "Category", {"name": c, "description": d})
-    SubElement(root, "DefaultExperiment", {"startTime": "0.0", "stopTime": _fmt(spec.default_stop_time),
-                                           "stepSize": _fmt(spec.default_step)})
+    experiment = {"startTime": "0.0"}
+    if spec.default_stop_time is not None:
+        experiment["stopTime"] = _fmt(spec.default_stop_time)
+    if spec.default_step is not None:
+        experiment["stepSize"] = _fmt(spec.default_step)
+    SubElement(root, "DefaultExperiment", experiment)
     mv = SubElement(root, "ModelVariables")
     index = {v.name: k + 1 for k, v in enumerate(variables)}
     for k, v in enumerate(variables):
@@ -331,12 +317,11 @@ def build(spec: FmuSpec, out_dir: Path, sources: list | None = None, loader: byt
             "parameters": len(itf.parameters)}
 
 
-def build_all(out_dir: Path, specs: list[FmuSpec] | None = None, quiet: bool = False,
-              sources: list | None = None) -> list[dict]:
+def build_all(out_dir: Path, specs: list[FmuSpec], quiet: bool = False, sources: list | None = None) -> list[dict]:
     made = []
     sources = bundled_sources() if sources is None else sources
     loader = compile_loader()
-    for spec in specs or default_specs():
+    for spec in specs:
         info = build(spec, Path(out_dir), sources, loader)
         made.append(info)
         if not quiet:
@@ -345,10 +330,10 @@ def build_all(out_dir: Path, specs: list[FmuSpec] | None = None, quiet: bool = F
     return made
 
 
-def write_interface_docs(doc_dir: Path, specs: list[FmuSpec] | None = None) -> list[Path]:
+def write_interface_docs(doc_dir: Path, specs: list[FmuSpec]) -> list[Path]:
     doc_dir.mkdir(parents=True, exist_ok=True)
     paths = []
-    for spec in specs or default_specs():
+    for spec in specs:
         cls = spec.wrapper_class()
         name = spec.name or cls.fmu_name
         p = doc_dir / f"{name}.md"

@@ -16,7 +16,10 @@ import xml.etree.ElementTree as ET
 import zipfile
 from pathlib import Path
 
-from .aresi import WRAPPERS, aresi_wiring_for, get_scenario, scenario_parameters
+from .catalogue import NOMINAL_STEP_S as STEP, NOMINAL_STOP_S as STOP, WRAPPERS
+from .roles import aresi_wiring_for
+from .runner import scenario_parameters
+from .scenarios import get_scenario
 
 NAME = "AresISystem"
 
@@ -38,8 +41,6 @@ PARAMETERS = {
     "flex": ["modes_enabled", "zeta"],
 }
 INPUTS = {"rcs": ["T_disturbance"]}
-STEP = 0.01
-STOP = 120.0
 
 
 class SystemFmuError(RuntimeError):

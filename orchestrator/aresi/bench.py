@@ -1,4 +1,4 @@
-"""`aresi bench`: the performance figures of issue 9, measured in one run on this machine.
+"""`aresi bench`: the performance figures, measured in one run on this machine.
 
   1. the nominal scenario through the five FMUs, 120 s at 0.01 s: wall time, real-time factor
   2. the same through the in-process backend
@@ -20,6 +20,8 @@ import tempfile
 import time
 from pathlib import Path
 
+from .catalogue import NOMINAL_STEP_S, NOMINAL_STOP_S
+
 
 def _timed(fn, acc: list):
     def wrapper(*a, **k):
@@ -33,8 +35,8 @@ def _timed(fn, acc: list):
 
 def _run_fmu(fmu_dir, stop, swaps=None, breakdown=False):
     """One nominal run through fmpy; with breakdown, the time spent inside the FMI calls."""
-    from . import aresi
-    from .backends import fmu as fmu_backend
+    from . import runner as aresi
+    from ..cosim.backends import fmu as fmu_backend
 
     acc: dict = {}
     if breakdown:
@@ -72,17 +74,17 @@ def _child_peak_rss(fmu_dir, stop) -> float:
 def build_floor(out: Path) -> dict:
     from fmus.floor import FLOOR
 
-    from .fmu_build import FmuSpec, build
+    from fmus.build import FmuSpec, build
     return {role: Path(build(FmuSpec(f"fmus.floor:{cls.__name__}"), out)["path"]) for role, cls in FLOOR.items()}
 
 
-def bench(fmu_dir: Path, repeats: int = 3, stop: float = 120.0, progress=print) -> dict:
-    from . import aresi
-    from .aresi import export_ssp
+def bench(fmu_dir: Path, repeats: int = 3, stop: float = NOMINAL_STOP_S, progress=print) -> dict:
+    from . import runner as aresi
+    from .runner import export_ssp
 
     fmu_dir = Path(fmu_dir)
-    steps = int(round(stop / 0.01))
-    out: dict = {"stop_time_s": stop, "step_s": 0.01, "steps": steps, "repeats": repeats,
+    steps = int(round(stop / NOMINAL_STEP_S))
+    out: dict = {"stop_time_s": stop, "step_s": NOMINAL_STEP_S, "steps": steps, "repeats": repeats,
                  "python": sys.version.split()[0]}
     with tempfile.TemporaryDirectory(prefix="aresi-bench-") as tmp:
         floor = build_floor(Path(tmp))
@@ -104,7 +106,7 @@ def bench(fmu_dir: Path, repeats: int = 3, stop: float = 120.0, progress=print) 
             floor_w.append(w)
             floor_master.append(w - sum(s[0] + io[0] for s, io in acc.values()))
             progress(f"repeat {k + 1}/{repeats}: libcosim ...")
-            r = subprocess.run([sys.executable, "-m", "orchestrator.libcosim_run", str(ssp), "--stop-time", str(stop),
+            r = subprocess.run([sys.executable, "-m", "orchestrator.cosim.libcosim_run", str(ssp), "--stop-time", str(stop),
                                 "--get", "vehicle.altitude"], capture_output=True, text=True)
             if r.returncode == 0:
                 cosim_w.append(json.loads(r.stdout.strip().splitlines()[-1])["wall_time_s"])
@@ -167,7 +169,7 @@ def table(r: dict) -> str:
 
 
 def main(args) -> int:
-    from .fmu_build import fmus_ready
+    from .catalogue import fmus_ready
     fmu_dir = fmus_ready(args.fmu_dir)
     quiet = args.quiet
     r = bench(fmu_dir, repeats=args.repeats, stop=args.stop_time,

@@ -1,0 +1,61 @@
+"""The Ares-I run summary (summary.json): the outcomes a GNC engineer reads first."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+from ..cosim.results import atomic_write, json_safe, units_of, write_csv
+from ..cosim.system import Results
+from .outcomes import nominal_outcomes
+
+
+def summary_of(res: Results, complete: bool = True, error: str | None = None) -> dict:
+    """The run summary (what summary.json holds), JSON-ready: NaN as None."""
+    if len(res.time) == 0:
+        return json_safe({"scenario": res.scenario, "complete": False, "error": error, "stop_time_s": None,
+                       "events": [], "fmu_sha256": res.checksums,
+                          "fmu_log": res.fmu_log})
+    o = nominal_outcomes(res)
+    return json_safe({
+        "scenario": res.scenario,
+        "complete": complete,
+        "error": error,
+        "backend": getattr(res, "backend", "inprocess"),
+        "step_size_s": res.step,
+        "stop_time_s": float(res.time[-1]),
+        "wall_time_s": res.wall_time_s,
+        "max_qbar_psf": o["max_qbar_psf"],
+        "t_max_qbar_s": o["t_max_qbar_s"],
+        "max_q_alpha_psf_deg": float(np.max(res["vehicle.qbar"] * np.hypot(res["vehicle.alpha"], res["vehicle.beta"]))
+                                     * 180 / math.pi),
+        "mach_final": float(res["vehicle.mach"][-1]),
+        "altitude_final_ft": float(res["vehicle.altitude"][-1]),
+        "launch_azimuth_deg": o["launch_azimuth_deg"],
+        "roll_maneuver_deg": o["roll_maneuver_deg"],
+        "max_abs_gimbal_deg": o["max_abs_gimbal_deg"],
+        "max_abs_alpha_deg": math.degrees(float(np.max(np.abs(res["vehicle.alpha"])))),
+        "max_abs_beta_deg": math.degrees(float(np.max(np.abs(res["vehicle.beta"])))),
+        "loss_of_control": o["t_loss_of_control_s"] is not None,
+        "t_loss_of_control_s": o["t_loss_of_control_s"],
+        "max_bending_rotation_deg": o["max_bending_rotation_deg"],
+        "events": res.events,
+        "fmu_sha256": res.checksums,
+        "fmu_log": res.fmu_log,
+        "units": units_of(res),
+    })
+
+
+def write_results(res: Results, out_dir: Path, streamed: bool = False, complete: bool = True,
+                  error: str | None = None) -> dict:
+    """Write summary.json (and results.csv, unless it was streamed)."""
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    if not streamed:
+        write_csv(res, out_dir)
+    summary = summary_of(res, complete, error)
+    atomic_write(out_dir / "summary.json", json.dumps(summary, indent=2) + "\n")
+    return summary

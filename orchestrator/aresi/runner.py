@@ -1,0 +1,167 @@
+"""Running the Ares-I system: the slaves for its roles (FMUs or in-process wrappers), a scenario
+through the master, and the system exported as SSP."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+from fmpy import read_model_description
+
+from components.common.units import si_signature
+from fmus.build import default_fmu_dir
+
+from ..cosim.backends.fmu import FmuSlave
+from ..cosim.backends.inprocess import InProcessSlave
+from ..cosim.ssp import write_ssp
+from ..cosim.system import Results, System
+from .catalogue import ROLES, WRAPPERS, fmu_specs, fmus_ready
+from .roles import aresi_wiring_for, check_role
+from .scenarios import Scenario, ScenarioError, get_scenario
+
+RECORD = {
+    "vehicle": ["r_eci_x", "r_eci_y", "r_eci_z", "v_eci_x", "v_eci_y", "v_eci_z", "q1", "q2", "q3", "q4",
+                "p", "q", "r", "alpha", "beta", "mach", "qbar", "v_rel", "altitude", "thrust", "delta_y",
+                "delta_z", "mass", "cg_x", "x_cg", "x_cp", "Ixx", "Iyy", "Izz", "C_N_alpha", "pos_pad_up",
+                "pos_pad_east", "pos_pad_north", "T_rcs"],
+    "guidance": ["q1c", "q2c", "q3c", "q4c", "phase", "launch_azimuth", "roll_maneuver"],
+    "controller": ["delta_y_cmd", "delta_z_cmd", "T_rcs_cmd", "q1e", "q2e", "q3e", "q4e"],
+    "rcs": ["T_rcs"],
+    "flex": ["q1m", "q2m", "q3m", "q4m", "pm", "qm", "rm", "theta_b_x", "theta_b_y", "theta_b_z"]
+    + [f"eta_{i}" for i in range(1, 7)],
+}
+
+
+def scenario_parameters(scenario: Scenario, overrides: dict | None = None) -> dict:
+    params = {k: dict(v) for k, v in scenario.parameters.items()}
+    for inst, vals in (overrides or {}).items():
+        params.setdefault(inst, {}).update(vals)
+    unknown = set(params) - set(ROLES)
+    if unknown:
+        raise ValueError(f"unknown instance(s) {sorted(unknown)}: the roles are {list(ROLES)}")
+    for inst, vals in params.items():
+        for k, v in vals.items():
+            if not math.isfinite(float(v)):
+                raise ValueError(f"{inst}.{k} = {v}: not a finite number")
+    return params
+
+
+def _component_source(role: str, comp: str | None, backend: str, fmu_dir: Path | None):
+    """('fmu', path) or ('class', wrapper class) for a role's component name or path."""
+    if comp is None:
+        comp = WRAPPERS[role][1]
+    if comp.endswith(".fmu"):
+        return "fmu", Path(comp)
+    specs = {s.name or s.wrapper_class().fmu_name: s for s in fmu_specs()}
+    if comp not in specs:
+        raise ScenarioError(f"{role}: unknown component {comp!r}; built ones: {', '.join(specs)} (or a path to "
+                            "an .fmu)")
+    if backend == "fmu":
+        path = Path(fmu_dir or default_fmu_dir()) / f"{comp}.fmu"
+        if not path.is_file():
+            raise FileNotFoundError(f"{path}: no such FMU")
+        return "fmu", path
+    spec = specs[comp]
+    cls = spec.wrapper_class()
+    if spec.defaults:
+        cls = type(comp, (cls,), {"parameter_defaults": {**cls.parameter_defaults, **spec.defaults}})
+    return "class", cls
+
+
+def make_slaves(backend: str = "inprocess", fmu_dir: Path | None = None, swaps: dict | None = None,
+                components: dict | None = None, build_missing: bool = True) -> dict:
+    """One slave per role: the wrapper class in-process, or the built FMU through fmpy.
+    components: role -> FMU name or path chosen by the scenario; swaps: role -> path of another FMU
+    (the CLI's --set), always run through fmpy and checked against the role. build_missing: build
+    the FMUs needed that are missing or from other sources first (catalogue.fmus_ready)."""
+    if backend not in ("inprocess", "fmu"):
+        raise ValueError(f"unknown backend {backend!r}: use 'inprocess' or 'fmu'")
+    swaps = swaps or {}
+    bad = set(swaps) - set(ROLES)
+    if bad:
+        raise ScenarioError(f"--set {sorted(bad)[0]}=...: unknown role; the roles are {list(ROLES)}")
+    for role, path in swaps.items():  # the FMUs the user named first: before anything is built
+        if not Path(path).is_file():
+            raise FileNotFoundError(f"--set {role}={path}: no such FMU file")
+    if backend == "fmu" and build_missing:
+        names = {(components or {}).get(r) or WRAPPERS[r][1] for r in ROLES if r not in swaps}
+        fmu_dir = fmus_ready(fmu_dir, {n for n in names if not n.endswith(".fmu")})
+    slaves = {}
+    try:
+        # the FMUs the user named first: a mistake in them is reported before a missing build
+        for role in sorted(ROLES, key=lambda r: r not in swaps):
+            if role in swaps:
+                kind, src = "fmu", Path(swaps[role])
+            else:
+                kind, src = _component_source(role, (components or {}).get(role), backend, fmu_dir)
+            if kind == "fmu":
+                slaves[role] = FmuSlave(src, role)
+                check_role(slaves[role], role)
+            else:
+                slaves[role] = InProcessSlave(src, role, si_signature)
+    except BaseException:
+        for s in slaves.values():
+            s.close()
+        raise
+    return {role: slaves[role] for role in ROLES}
+
+
+def run(name="nominal", overrides: dict | None = None, stop_time: float | None = None,
+        step: float | None = None, algorithm: str = "jacobi", backend: str = "inprocess",
+        fmu_dir: Path | None = None, swaps: dict | None = None, data=None, record: dict | None = None,
+        sink=None, progress=None, rates: dict | None = None, keep: bool = True,
+        step_timeout: float | None = None, build_missing: bool = True) -> Results:
+    """Run a scenario (a shipped name, a TOML path, or a Scenario) and return its recorded signals.
+
+    sink: an object with header(names) and row(t, values), given every communication point as it
+    is reached (results/CsvSink streams them to disk). progress: callable(t, t_stop) or None.
+    rates: {role: m} to step a role every m base steps. keep=False keeps only the last point in
+    memory (stream the rest to a sink). If the run fails, the exception carries the partial Results
+    as `exc.partial_results`.
+    """
+    sc = get_scenario(name)
+    params = scenario_parameters(sc, overrides)
+    slaves = make_slaves(backend, fmu_dir, swaps, sc.components, build_missing)
+    system = System(slaves, aresi_wiring_for(lambda i, v: v in slaves[i].vr), name=sc.name,
+                    rates={**sc.rates, **(rates or {})})
+    try:
+        if data is not None:
+            slaves["vehicle"].model.data = data
+        for role, vals in params.items():
+            slaves[role].set_parameters(vals)
+        system.wiring.held_inputs.update(sc.held)
+        rec = record or sc.record or RECORD
+        # a replacement may lack a diagnostic the Ares-I parts have; record what it has
+        rec = {i: [v for v in vs if v in slaves[i].vr] for i, vs in rec.items()}
+        res = system.simulate(stop_time or sc.stop_time, step or sc.step, algorithm, record=rec,
+                              events=sc.events, sink=sink, progress=progress, label=sc.name, keep=keep,
+                              step_timeout=step_timeout)
+    finally:
+        system.close()
+    return res
+
+
+def run_inprocess(name: str = "nominal", **kw) -> Results:
+    return run(name, backend="inprocess", **kw)
+
+
+def export_ssp(path, fmu_dir: Path | None = None, scenario="nominal") -> Path:
+    """Write the Ares-I system as an SSP archive: the role FMUs of a scenario (not its events), the
+    wiring, the scenario's parameters and held inputs as per-component .ssv bindings, and its stop
+    time and step as the DefaultExperiment (with the OSP step annotation libcosim reads)."""
+    sc = get_scenario(scenario)
+    params = scenario_parameters(sc)
+    sources = {role: _component_source(role, sc.components.get(role), "fmu", fmu_dir)[1] for role in ROLES}
+    names = {role: {v.name for v in read_model_description(str(src)).modelVariables} for role, src in sources.items()}
+    wiring = aresi_wiring_for(lambda i, v: v in names[i])
+    wiring.held_inputs.update(sc.held)
+    comps = []
+    for role in ROLES:
+        src = sources[role]
+        vals = dict(params.get(role, {}))
+        vals.update({v: x for (i, v), x in wiring.held_inputs.items() if i == role})
+        # integers stay integers in the .ssv (an FMI Integer parameter refuses a Real)
+        types = {v.name: v.type for v in read_model_description(str(src)).modelVariables}
+        vals = {k: (int(v) if types.get(k) == "Integer" else float(v)) for k, v in vals.items()}
+        comps.append((role, src, vals))
+    return write_ssp(path, "AresI", comps, wiring.connections, 0.0, sc.stop_time, sc.step)
