@@ -64,6 +64,10 @@ class {fmu_name}(Fmi2Slave):
 '''
 
 
+class FmuBuildError(ValueError):
+    """The FMUs cannot be built as asked (a folder that is a file); the message says why."""
+
+
 @dataclass(frozen=True)
 class FmuSpec:
     """One FMU to build: a wrapper class, its name, and (for variants) other parameter defaults."""
@@ -163,7 +167,7 @@ def fmus_ready(specs: list[FmuSpec], fmu_dir: Path | None = None, names=None, qu
 
     fmu_dir = Path(fmu_dir) if fmu_dir else default_fmu_dir()
     if fmu_dir.exists() and not fmu_dir.is_dir():
-        raise ValueError(f"{fmu_dir}: not a folder (the FMU folder must be one, or not exist yet)")
+        raise FmuBuildError(f"{fmu_dir}: not a folder (the FMU folder must be one, or not exist yet)")
     sources = bundled_sources()
     specs = [s for s in specs if names is None or (s.name or s.wrapper_class().fmu_name) in names]
     todo = stale_specs(fmu_dir, specs, sources=sources)

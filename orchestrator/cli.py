@@ -61,13 +61,12 @@ def _parse_params(items) -> dict:
 
 
 def _user_errors():
+    """What a command reports in one line: the user's mistakes, the failures of the FMUs and models
+    they run, a build that cannot be done here, an interrupt. Anything else is a fault of ours."""
     from components.common.model import ModelError
-
-    from .cosim.archive import ArchiveError
-    from .cosim.backends.fmu import FmuError
-    from .cosim.wiring import WiringError
-    return (ModelError, ValueError, FileNotFoundError, FmuError, RuntimeError, ArchiveError, WiringError,
-            KeyboardInterrupt)
+    from fmus.build import FmuBuildError
+    from fmus.loader import LoaderBuildError
+    return (UserError, ModelError, FmuBuildError, LoaderBuildError, KeyboardInterrupt)
 
 
 def _cmd_run(args) -> int:
@@ -415,8 +414,32 @@ def main(argv=None) -> int:
             raise
         print(f"aresi: error: {exc}", file=sys.stderr)
         return 2
+    except Exception as exc:  # a fault of ours, not the user's: say so, and keep the traceback
+        if args.debug:
+            raise
+        where = _keep_traceback()
+        print(f"aresi: internal error: {type(exc).__name__}: {' '.join(str(exc).split())[:300]} -- a bug in "
+              f"aresi-cosim; the traceback is in {where} (--debug prints it here)", file=sys.stderr)
+        return 1
     finally:
         interrupts.restore(old)
+
+
+def _keep_traceback() -> str:
+    """The traceback of the exception being handled, in a file of the user's cache folder."""
+    import time
+    import traceback
+
+    import platformdirs
+
+    folder = Path(platformdirs.user_cache_dir("aresi-cosim")) / "logs"
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        path = folder / f"aresi-{time.strftime('%Y%m%d-%H%M%S')}-{__import__('os').getpid()}.log"
+        path.write_text(traceback.format_exc())
+        return str(path)
+    except OSError:
+        return "(not written: the cache folder is not writable)"
 
 
 if __name__ == "__main__":

@@ -18,6 +18,7 @@ from ..cosim.system import Results, System
 from .catalogue import ROLES, WRAPPERS, fmu_specs, fmus_ready
 from .roles import aresi_wiring_for, check_role
 from .scenarios import Scenario, ScenarioError, get_scenario
+from ..cosim.errors import InvalidInput, MissingFile
 
 RECORD = {
     "vehicle": ["r_eci_x", "r_eci_y", "r_eci_z", "v_eci_x", "v_eci_y", "v_eci_z", "q1", "q2", "q3", "q4",
@@ -38,11 +39,11 @@ def scenario_parameters(scenario: Scenario, overrides: dict | None = None) -> di
         params.setdefault(inst, {}).update(vals)
     unknown = set(params) - set(ROLES)
     if unknown:
-        raise ValueError(f"unknown instance(s) {sorted(unknown)}: the roles are {list(ROLES)}")
+        raise InvalidInput(f"unknown instance(s) {sorted(unknown)}: the roles are {list(ROLES)}")
     for inst, vals in params.items():
         for k, v in vals.items():
             if not math.isfinite(float(v)):
-                raise ValueError(f"{inst}.{k} = {v}: not a finite number")
+                raise InvalidInput(f"{inst}.{k} = {v}: not a finite number")
     return params
 
 
@@ -59,7 +60,7 @@ def _component_source(role: str, comp: str | None, backend: str, fmu_dir: Path |
     if backend == "fmu":
         path = Path(fmu_dir or default_fmu_dir()) / f"{comp}.fmu"
         if not path.is_file():
-            raise FileNotFoundError(f"{path}: no such FMU")
+            raise MissingFile(f"{path}: no such FMU")
         return "fmu", path
     spec = specs[comp]
     cls = spec.wrapper_class()
@@ -75,14 +76,14 @@ def make_slaves(backend: str = "inprocess", fmu_dir: Path | None = None, swaps: 
     (the CLI's --set), always run through fmpy and checked against the role. build_missing: build
     the FMUs needed that are missing or from other sources first (catalogue.fmus_ready)."""
     if backend not in ("inprocess", "fmu"):
-        raise ValueError(f"unknown backend {backend!r}: use 'inprocess' or 'fmu'")
+        raise InvalidInput(f"unknown backend {backend!r}: use 'inprocess' or 'fmu'")
     swaps = swaps or {}
     bad = set(swaps) - set(ROLES)
     if bad:
         raise ScenarioError(f"--set {sorted(bad)[0]}=...: unknown role; the roles are {list(ROLES)}")
     for role, path in swaps.items():  # the FMUs the user named first: before anything is built
         if not Path(path).is_file():
-            raise FileNotFoundError(f"--set {role}={path}: no such FMU file")
+            raise MissingFile(f"--set {role}={path}: no such FMU file")
     if backend == "fmu" and build_missing:
         names = {(components or {}).get(r) or WRAPPERS[r][1] for r in ROLES if r not in swaps}
         fmu_dir = fmus_ready(fmu_dir, {n for n in names if not n.endswith(".fmu")})

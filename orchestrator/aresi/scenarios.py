@@ -11,9 +11,10 @@ from pathlib import Path
 
 from ..cosim.master import Event
 from .catalogue import NOMINAL_STEP_S, NOMINAL_STOP_S, ROLES
+from ..cosim.errors import InvalidInput
 
 
-class ScenarioError(ValueError):
+class ScenarioError(InvalidInput):
     """A malformed scenario file or an unknown scenario; the message names the file and key."""
 
 

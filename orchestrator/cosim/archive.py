@@ -16,10 +16,12 @@ import tempfile
 import zipfile
 from pathlib import Path, PurePosixPath
 
+from .errors import InvalidInput
+
 MAX_UNCOMPRESSED_BYTES = 4 << 30  # 4 GiB: far above any FMU here, far below filling a disk
 
 
-class ArchiveError(ValueError):
+class ArchiveError(InvalidInput):
     pass
 
 

@@ -1,6 +1,19 @@
-"""The one exception type for a user's mistakes (an input, a file, an option): a command reports it
-in one line and exits with status 2. Anything else that escapes is a fault of the program."""
+"""The exception types for a user's mistakes and for the failures of the FMUs a user runs: a command
+reports them in one line and exits with status 2. Anything else that escapes is a fault of this
+program, and is reported as one (with its traceback kept)."""
 
 
 class UserError(Exception):
     """A mistake in what the user gave: the message names the file, option or variable at fault."""
+
+
+class InvalidInput(UserError, ValueError):
+    """A value, option or file content that cannot be used."""
+
+
+class MissingFile(UserError, FileNotFoundError):
+    """A file the user named that is not there."""
+
+
+class RunFailed(UserError, RuntimeError):
+    """A run that an FMU or model ended: it refused a step, hung, or gave a non-finite output."""

@@ -27,9 +27,10 @@ from dataclasses import dataclass
 
 from .units import conversion
 from .wiring import Wiring, WiringError, check_wiring, step_order
+from .errors import InvalidInput, RunFailed
 
 
-class StepTimeout(RuntimeError):
+class StepTimeout(RunFailed):
     """A component's step did not return within the configured wall-clock time."""
 
 
@@ -48,7 +49,7 @@ class Master:
     def __init__(self, slaves: dict, wiring: Wiring, algorithm: str = "jacobi", rates: dict | None = None,
                  events: list | None = None, step_timeout: float | None = None):
         if algorithm not in ("jacobi", "gauss-seidel"):
-            raise ValueError(f"unknown algorithm {algorithm!r}: use 'jacobi' or 'gauss-seidel'")
+            raise InvalidInput(f"unknown algorithm {algorithm!r}: use 'jacobi' or 'gauss-seidel'")
         check_wiring(wiring, slaves)
         self.slaves = slaves
         self.wiring = wiring
@@ -88,7 +89,7 @@ class Master:
             self._check_event(e, connected)
         self.applied_events: list[tuple[float, Event]] = []
         if step_timeout is not None and not (math.isfinite(step_timeout) and step_timeout > 0):
-            raise ValueError(f"step timeout must be a positive number of seconds, got {step_timeout}")
+            raise InvalidInput(f"step timeout must be a positive number of seconds, got {step_timeout}")
         self.step_timeout = step_timeout
 
     def _check_event(self, e: Event, connected) -> None:
@@ -138,21 +139,21 @@ class Master:
         Returns the number of steps taken. The observer may raise StopIteration to end the run.
         """
         if not h > 0 or not math.isfinite(h):
-            raise ValueError(f"step size must be a positive finite number of seconds, got {h}")
+            raise InvalidInput(f"step size must be a positive finite number of seconds, got {h}")
         if not math.isfinite(t_stop) or not t_stop > t0:
-            raise ValueError(f"stop time {t_stop} s must be after the start time {t0} s")
+            raise InvalidInput(f"stop time {t_stop} s must be after the start time {t0} s")
         n_steps = int(round((t_stop - t0) / h))
         if abs(t0 + n_steps * h - t_stop) > 1e-9 * max(1.0, abs(t_stop)):
-            raise ValueError(f"stop time {t_stop} s is not a whole number of {h} s steps after {t0} s")
+            raise InvalidInput(f"stop time {t_stop} s is not a whole number of {h} s steps after {t0} s")
         for name, m in self.rates.items():
             if n_steps % m:
-                raise ValueError(f"{name}: rate {m} does not divide the {n_steps} steps to the stop time")
+                raise InvalidInput(f"{name}: rate {m} does not divide the {n_steps} steps to the stop time")
         if self.step_timeout is None:
             return self._run(t0, t_stop, h, n_steps, observer)
         # The timeout interrupts the main thread with SIGALRM. It reaches FMUs that run Python
         # (pythonfmu) or return to the host; a compiled FMU stuck in C is beyond a signal's reach.
         if threading.current_thread() is not threading.main_thread():
-            raise ValueError("a step timeout needs the main thread (it uses SIGALRM); run without it here")
+            raise InvalidInput("a step timeout needs the main thread (it uses SIGALRM); run without it here")
         self._names = {id(s): n for n, s in self.slaves.items()}
         self._fired = False
 

@@ -17,6 +17,7 @@ from pathlib import Path
 
 from .archive import ArchiveError, PrivateDir, safe_extract
 from .wiring import Connection
+from .errors import InvalidInput
 
 NS = {
     "ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
@@ -27,7 +28,7 @@ NS = {
 FMU_TYPE = "application/x-fmu-sharedlibrary"
 
 
-class SspError(ValueError):
+class SspError(InvalidInput):
     """A malformed or unsupported SSP file; the message names the file and the element."""
 
 

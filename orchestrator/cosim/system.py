@@ -17,9 +17,10 @@ from .archive import sha256_of
 from .interrupts import enter, leave
 from .master import Event, Master
 from .wiring import Wiring, WiringError
+from .errors import InvalidInput, RunFailed
 
 
-class NonFiniteOutput(RuntimeError):
+class NonFiniteOutput(RunFailed):
     """A component returned NaN or infinity; the message names the variable, the time and the log."""
 
 
@@ -105,9 +106,9 @@ class System:
         h = step if step is not None else self.step
         t_stop = stop_time if stop_time is not None else self.stop_time
         if h is None:
-            raise ValueError(f"{self.name}: no step size given and none in the system's DefaultExperiment")
+            raise InvalidInput(f"{self.name}: no step size given and none in the system's DefaultExperiment")
         if t_stop is None:
-            raise ValueError(f"{self.name}: no stop time given and none in the system's DefaultExperiment")
+            raise InvalidInput(f"{self.name}: no stop time given and none in the system's DefaultExperiment")
         rec = record if record is not None else self.all_outputs()
         for inst, names in rec.items():
             if inst not in self.slaves:

@@ -4,8 +4,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from .errors import InvalidInput
 
-class WiringError(ValueError):
+
+class WiringError(InvalidInput):
     """A set-up error found before step 0; the message names the instance and variable."""
 
 

@@ -4,6 +4,7 @@ fault, exit status 2, no traceback, and no results left behind that look complet
 from __future__ import annotations
 
 import re
+from pathlib import Path
 import zipfile
 
 import pytest
@@ -138,3 +139,20 @@ def test_a_vehicle_that_comes_down_ends_the_run_with_the_altitude_named(backend,
     s = json.loads((out / "summary.json").read_text())
     assert s["complete"] is False and "below the ground" in s["error"]
     assert s["stop_time_s"] == pytest.approx(float(m.group(2)) - 0.01)
+
+
+def test_a_fault_of_ours_is_not_dressed_as_a_user_error(monkeypatch, tmp_path, capsys):
+    """A bug (here a ZeroDivisionError inside the runner) gives exit 1 and one line that calls it a
+    bug and names the file holding its traceback; a user error would give exit 2."""
+    from orchestrator.aresi import runner
+
+    def broken(*a, **k):
+        return 1 / 0
+    monkeypatch.setattr(runner, "make_slaves", broken)
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
+    rc = main(["run", "nominal", "--backend", "inprocess", "--out", str(tmp_path / "out"), "--no-plots"])
+    err = [ln for ln in capsys.readouterr().err.strip().splitlines() if not ln.startswith("running ")]
+    assert rc == 1 and len(err) == 1, err
+    assert err[0].startswith("aresi: internal error: ZeroDivisionError: division by zero -- a bug in aresi-cosim")
+    log = Path(re.search(r"the traceback is in (\S+)", err[0]).group(1))
+    assert log.is_file() and "ZeroDivisionError" in log.read_text() and "Traceback" in log.read_text()

@@ -17,9 +17,10 @@ import time
 from pathlib import Path
 
 from .spec import Spec, load_spec
+from ...cosim.errors import InvalidInput, MissingFile
 
 
-class CampaignError(ValueError):
+class CampaignError(InvalidInput):
     pass
 
 
@@ -39,7 +40,7 @@ def fmu_blobs(spec: Spec, fmu_dir: Path) -> dict:
     for n in sorted(names):
         p = Path(n) if n.endswith(".fmu") else Path(fmu_dir) / f"{n}.fmu"
         if not p.is_file():
-            raise FileNotFoundError(f"{p}: no such FMU (named by the scenario {spec.scenario!r})")
+            raise MissingFile(f"{p}: no such FMU (named by the scenario {spec.scenario!r})")
         out[p.name] = p.read_bytes()
     return out
 

@@ -22,8 +22,10 @@ from pathlib import Path
 
 import numpy as np
 
+from ...cosim.errors import InvalidInput
 
-class SpecError(ValueError):
+
+class SpecError(InvalidInput):
     """A malformed dispersion spec; the message names the file and the entry."""
 
 

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from ..errors import InvalidInput
+
 
 class SlaveBase:
     name: str
@@ -31,5 +33,5 @@ class SlaveBase:
     def set_parameters(self, values: dict) -> None:
         for n, v in values.items():
             if n not in self.vr:
-                raise ValueError(f"{self.name}: no variable named {n!r}")
+                raise InvalidInput(f"{self.name}: no variable named {n!r}")
             self.set([n], [v])

@@ -27,6 +27,7 @@ from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFr
 from ..archive import ArchiveError, PrivateDir, safe_extract, sha256_of
 from ..units import unit_defs_from_model_description
 from .base import SlaveBase
+from ..errors import InvalidInput, MissingFile, RunFailed
 
 _STATUS = {0: "ok", 1: "warning", 2: "discard", 3: "error", 4: "fatal", 5: "pending"}
 
@@ -34,7 +35,7 @@ _STATUS = {0: "ok", 1: "warning", 2: "discard", 3: "error", 4: "fatal", 5: "pend
 MAX_LOG = 200  # messages kept per instance (the first ones, and a count of the rest)
 
 
-class FmuError(RuntimeError):
+class FmuError(RunFailed):
     """An FMU call failed; the message names the FMU, the call, the time and its log."""
 
 
@@ -100,28 +101,28 @@ def read_checked_description(path: Path):
     3.0 too, and its schema errors for them would hide the plain reason the FMU is refused.
     """
     if not path.is_file():
-        raise FileNotFoundError(f"{path}: FMU file not found")
+        raise MissingFile(f"{path}: FMU file not found")
     try:
         with zipfile.ZipFile(path) as zf:
             root = ET.fromstring(zf.read("modelDescription.xml"))
     except KeyError:
-        raise ValueError(f"{path}: not an FMU (no modelDescription.xml in the archive)") from None
+        raise InvalidInput(f"{path}: not an FMU (no modelDescription.xml in the archive)") from None
     except (zipfile.BadZipFile, OSError) as exc:
-        raise ValueError(f"{path}: not a readable FMU archive ({exc})") from None
+        raise InvalidInput(f"{path}: not a readable FMU archive ({exc})") from None
     except ET.ParseError as exc:
-        raise ValueError(f"{path}: modelDescription.xml is not well-formed XML ({exc})") from None
+        raise InvalidInput(f"{path}: modelDescription.xml is not well-formed XML ({exc})") from None
     version = root.get("fmiVersion")
     if version is None:
-        raise ValueError(f"{path}: modelDescription.xml has no fmiVersion")
+        raise InvalidInput(f"{path}: modelDescription.xml has no fmiVersion")
     if version != "2.0":
-        raise ValueError(f"{path}: FMI {version} FMU; only FMI 2.0 co-simulation FMUs are supported")
+        raise InvalidInput(f"{path}: FMI {version} FMU; only FMI 2.0 co-simulation FMUs are supported")
     if root.find("CoSimulation") is None:
         kind = "model-exchange-only FMU" if root.find("ModelExchange") is not None else "FMU with no CoSimulation"
-        raise ValueError(f"{path}: {kind}; a co-simulation FMU is needed")
+        raise InvalidInput(f"{path}: {kind}; a co-simulation FMU is needed")
     try:
         return read_model_description(str(path), validate=True)
     except Exception as exc:
-        raise ValueError(f"{path}: invalid FMU ({' '.join(str(exc).split())})") from None
+        raise InvalidInput(f"{path}: invalid FMU ({' '.join(str(exc).split())})") from None
 
 
 class FmuSlave(SlaveBase):
@@ -445,11 +446,11 @@ def describe(path) -> str:
     """The interface table of an FMU, as text: what an engineer checks before wiring it."""
     path = Path(path)
     if not path.is_file():
-        raise FileNotFoundError(f"{path}: FMU file not found")
+        raise MissingFile(f"{path}: FMU file not found")
     try:
         md = read_model_description(str(path), validate=True)
     except Exception as exc:
-        raise ValueError(f"{path}: not a readable FMU ({' '.join(str(exc).split())})") from None
+        raise InvalidInput(f"{path}: not a readable FMU ({' '.join(str(exc).split())})") from None
     kinds = [k for k, x in (("co-simulation", md.coSimulation), ("model exchange", md.modelExchange)) if x]
     lines = [f"{md.modelName}  (FMI {md.fmiVersion}, {', '.join(kinds) or 'no interface type'})",
              f"  {md.description or ''}".rstrip(),

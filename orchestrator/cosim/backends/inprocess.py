@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from ..units import UnitDef
 from .base import SlaveBase
+from ..errors import RunFailed
 
 
 class InProcessSlave(SlaveBase):
@@ -69,7 +70,7 @@ class InProcessSlave(SlaveBase):
         self.time = t
         if not self.slave.do_step(t, h):
             msgs = "; ".join(m.msg for m in self.slave.log_queue[-3:])
-            raise RuntimeError(f"{self.name}: do_step at t = {t:g} s refused: {msgs}")
+            raise RunFailed(f"{self.name}: do_step at t = {t:g} s refused: {msgs}")
         self.time = t + h
 
     def get_state(self) -> bytes:
