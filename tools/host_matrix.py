@@ -3,7 +3,7 @@
 
 Usage: python3 tools/host_matrix.py [--fmu-dir fmus] [--steps 50]
 
-Hosts: a C host with no Python in it, started with an empty environment (tests/fmu/hosts); fmpy on
+Hosts: a C host with no Python in it, started with an empty environment (tests/fmus/hosts); fmpy on
 this Python and on CPython 3.12 and 3.13 (the test suite's venvs, made by its first run); libcosim
 and ecos on AresI.ssp (one process each for the five role FMUs together). Each cell is
 load/step/exit: the instantiation succeeded, the steps returned fmi2OK, the process exited with 0.
@@ -21,7 +21,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from tests.fmu.c_host import compile_host, run_host, unpack  # noqa: E402
+from tests.fmus.c_host import compile_host, run_host, unpack  # noqa: E402
 
 FMUS = ["AresiVehicle", "AresiGuidance", "AresiController", "AresiRCS", "AresiFlex", "AresiRollDriftController",
         "AresiRCSPulsed", "AresiRCSDegraded", "AresISystem"]

@@ -2,7 +2,7 @@
 
 The FMUs may depend on numpy and scipy only, and `ussa1976.compute` costs
 tens of milliseconds per call, so the vehicle model reads this table instead.
-`tests/vehicle/test_atmosphere.py` holds the table to the package and to
+`tests/components/vehicle/test_atmosphere.py` holds the table to the package and to
 published 1976 values.
 
 Usage: python tools/make_atmosphere_table.py  (rewrites the CSV in place)

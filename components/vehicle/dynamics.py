@@ -248,6 +248,3 @@ class VehicleDynamics(Model):
         ex, ey = ca * rx + sa * ry, -sa * rx + ca * ry
         dr = np.array([ex, ey, rz]) - self.pad_r0
         self.pos_pad_up, self.pos_pad_east, self.pos_pad_north = self.pad_axes @ dr
-
-    def earth_fixed_dcm(self, t: float) -> np.ndarray:
-        return earth.earth_rotation_dcm(t - self.t0, self.greenwich0)

@@ -23,7 +23,7 @@ def gravity_eci(x: float, y: float, z: float) -> tuple[float, float, float]:
     """Gravitational acceleration (ft/s^2, ECI) of the J2-J4 zonal field, eqs 2.32-2.34.
 
     Eq 2.33 as printed lacks the factor (Re/r)^2 in front of C2; without it the
-    field is not the gradient of the zonal potential (tests/vehicle/test_earth.py
+    field is not the gradient of the zonal potential (tests/components/vehicle/test_earth.py
     checks against that gradient). We use C2 with the factor.
     """
     r2 = x * x + y * y + z * z
@@ -42,17 +42,6 @@ def gravity_eci(x: float, y: float, z: float) -> tuple[float, float, float]:
     k = MU_FT3_S2 / r2
     a_r = k * (c1 + c2 * s) / r
     return a_r * x, a_r * y, a_r * z - k * c2
-
-
-def zonal_potential(x: float, y: float, z: float) -> float:
-    """Gravitational potential (ft^2/s^2) whose gradient is `gravity_eci`."""
-    r = math.sqrt(x * x + y * y + z * z)
-    s = z / r
-    rho = R_EQUATOR_FT / r
-    p2 = 0.5 * (3 * s * s - 1)
-    p3 = 0.5 * (5 * s**3 - 3 * s)
-    p4 = (35 * s**4 - 30 * s * s + 3) / 8
-    return MU_FT3_S2 / r * (1 - J2 * rho**2 * p2 - J3 * rho**3 * p3 - J4 * rho**4 * p4)
 
 
 def geodetic_altitude(x: float, y: float, z: float) -> tuple[float, float]:

@@ -13,6 +13,13 @@ from ..cosim.system import Results
 from .outcomes import nominal_outcomes
 
 
+# The unit of each number of the run summary (the Monte Carlo statistics use the same).
+SUMMARY_UNITS = {"max_qbar_psf": "psf", "t_max_qbar_s": "s", "max_q_alpha_psf_deg": "psf*deg", "mach_final": "1",
+         "altitude_final_ft": "ft", "launch_azimuth_deg": "deg", "roll_maneuver_deg": "deg",
+         "max_abs_gimbal_deg": "deg", "max_abs_alpha_deg": "deg", "max_abs_beta_deg": "deg",
+         "t_loss_of_control_s": "s", "max_bending_rotation_deg": "deg", "stop_time_s": "s"}
+
+
 def summary_of(res: Results, complete: bool = True, error: str | None = None) -> dict:
     """The run summary (what summary.json holds), JSON-ready: NaN as None."""
     if len(res.time) == 0:

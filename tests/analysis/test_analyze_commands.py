@@ -33,6 +33,7 @@ def test_analyze_command_writes_its_files(tmp_path, capsys, name, files):
         assert data["table_5_2"]["R"] == pytest.approx(0.05979, rel=1e-3)
 
 
+@pytest.mark.slow
 def test_analyze_mu_on_a_coarser_grid(tmp_path):
     """The command's own path with a 300-point grid (the refinement around the peak still finds it)."""
     from analysis.robust import analyze

@@ -8,6 +8,8 @@ import pytest
 from analysis import robust as R
 from analysis.pitch_plane import NMP_FILTERS, TABLE_3_1, TABLE_4_1_GAINS
 
+pytestmark = pytest.mark.slow  # the mu bounds on fine frequency grids
+
 
 def test_bending_weights_reproduce_3_51_with_the_squared_frequency():
     got = [c for *_, c in R.bending_weights()]

@@ -9,6 +9,8 @@ import pytest
 from orchestrator.aresi import shipped
 from orchestrator.cli import main
 
+pytestmark = pytest.mark.slow  # full ascents of the shipped scenarios
+
 
 def summary(tmp_path, name, stop=None):
     out = tmp_path / name

@@ -10,14 +10,11 @@ from pathlib import Path
 
 import numpy as np
 
+from ..results import SUMMARY_UNITS
+
 PERCENTILES = (1, 5, 50, 95, 99)
 HISTOGRAMS = [("max_q_alpha_psf_deg", "max Q-alpha (psf*deg)"), ("max_abs_gimbal_deg", "max |gimbal| (deg)"),
               ("mach_final", "final Mach (-)"), ("altitude_final_ft", "final altitude (ft)")]
-UNITS = {"max_qbar_psf": "psf", "t_max_qbar_s": "s", "max_q_alpha_psf_deg": "psf*deg", "mach_final": "1",
-         "altitude_final_ft": "ft", "launch_azimuth_deg": "deg", "roll_maneuver_deg": "deg",
-         "max_abs_gimbal_deg": "deg", "max_abs_alpha_deg": "deg", "max_abs_beta_deg": "deg",
-         "t_loss_of_control_s": "s", "max_bending_rotation_deg": "deg", "stop_time_s": "s"}
-
 
 def wilson(k: int, n: int, z: float = 1.959963984540054) -> tuple[float, float]:
     """95 % Wilson score interval of a proportion k/n (sound at k = 0 and small n)."""
@@ -51,7 +48,7 @@ def statistics(records: list, spec) -> dict:
         vals = np.array([r["summary"][name] for r in ok if r["summary"].get(name) is not None], dtype=float)
         if vals.size == 0:
             continue
-        out["outputs"][name] = {"unit": UNITS.get(name, ""), "n": int(vals.size), "mean": float(vals.mean()),
+        out["outputs"][name] = {"unit": SUMMARY_UNITS.get(name, ""), "n": int(vals.size), "mean": float(vals.mean()),
                                 "std": float(vals.std(ddof=1)) if vals.size > 1 else 0.0,
                                 "min": float(vals.min()), "max": float(vals.max()),
                                 **{f"p{q}": float(np.percentile(vals, q)) for q in PERCENTILES}}

@@ -1,4 +1,4 @@
-"""Our FMUs in a host with no Python in it: a plain C program (tests/fmu/hosts/fmi2_host.c), started
+"""Our FMUs in a host with no Python in it: a plain C program (tests/fmus/hosts/fmi2_host.c), started
 with an empty environment (no LD_PRELOAD, PYTHONPATH, PYTHONHOME, not even PATH), as a C/C++ tool
 would load them. The FMU's loader must find and start CPython itself, give the numbers fmpy gives,
 refuse what FMI 2.0 does not allow without crashing, pass its errors to the host's logger, and let

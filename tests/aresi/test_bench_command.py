@@ -1,9 +1,13 @@
-"""`aresi bench` runs end to end and reports every figure issue 9 names (a smoke test: the speed
-targets themselves are read from a full bench run, never asserted in a timed test)."""
+"""`aresi bench` runs end to end and reports every figure (a smoke test: the speed targets
+themselves are read from a full bench run, never asserted in a timed test)."""
 
 import json
 
+import pytest
+
 from orchestrator.cli import main
+
+pytestmark = pytest.mark.slow  # the benchmark flies the ascent several times
 
 
 def test_bench_reports_every_measure(fmu_dir, tmp_path, capsys):

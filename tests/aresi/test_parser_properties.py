@@ -18,7 +18,7 @@ from orchestrator.aresi.montecarlo.spec import SpecError, load_spec
 from orchestrator.cosim.ssp import SspError, read_ssp
 from orchestrator.cosim.wiring import WiringError
 
-from ..orchestrator import foreign_fmus
+from ..cosim import foreign_fmus
 
 VALUES = ["1", "0", "-1", "0.01", "1e400", "-1e400", "nan", "inf", "-inf", '"x"', '"nominal"', '"vehicle.thrust_scale"',
           "true", "[]", "[1, 2]", '["a"]', "{}", "{ a = 1 }", "{ time = 1.0, set = \"rcs.T_max\", value = 0.0 }",

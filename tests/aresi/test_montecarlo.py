@@ -20,6 +20,8 @@ from orchestrator.aresi.montecarlo.campaign import rerun, run_campaign, same_res
 from orchestrator.aresi.montecarlo.spec import SpecError, load_spec  # noqa: E402
 from orchestrator.aresi.montecarlo.stats import wilson  # noqa: E402
 
+pytestmark = pytest.mark.slow  # Monte Carlo campaigns of flights on Dask
+
 SPEC = """scenario = "nominal"
 stop_time = {stop}
 [[dispersion]]

@@ -15,7 +15,8 @@ import pytest
 
 from fmus.loader import INNER_NAME
 
-pytestmark = pytest.mark.skipif(shutil.which("valgrind") is None, reason="valgrind is not installed")
+pytestmark = [pytest.mark.slow,  # FMU runs under valgrind
+              pytest.mark.skipif(shutil.which("valgrind") is None, reason="valgrind is not installed")]
 
 SCRIPT = """
 import sys

@@ -1,8 +1,12 @@
-"""`aresi validate` writes every id issue 7 names, with the statuses its checks earn."""
+"""`aresi validate` writes every check id, with the statuses its checks earn."""
 
 import json
 
+import pytest
+
 from orchestrator.cli import main
+
+pytestmark = pytest.mark.slow  # aresi validate flies the reference ascents
 
 REQUIRED = ["initial_quaternion", "initial_velocity_eci_ftps", "table31_from_trajectory", "rigid_tf_t60_poles",
             "rigid_tf_t60_zeros", "rigid_tf_t60_gain", "flex_tf_t60_poles", "flex_tf_t60_zeros", "flex_tf_t60_gain",

@@ -1,4 +1,4 @@
-"""The C host of tests/fmu/hosts/fmi2_host.c: compiled once per test session, run on unpacked FMUs.
+"""The C host of tests/fmus/hosts/fmi2_host.c: compiled once per test session, run on unpacked FMUs.
 
 It is a plain C program with no Python in it; run with an empty environment it is what a C/C++
 tool sees of our FMUs.
