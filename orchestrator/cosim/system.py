@@ -1,27 +1,22 @@
 """A co-simulation system: slaves, their wiring, and a run that records chosen signals.
 
 This is the general Python API: `System.from_ssp("any.ssp")` runs any FMI 2.0
-co-simulation FMUs described by an SSP file; the Ares-I scenarios (aresi.py) build a
-System from their roles.
+co-simulation FMUs described by an SSP file; the Ares-I application (orchestrator.aresi)
+builds a System from its roles.
 """
 
 from __future__ import annotations
 
-import math
 import time
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from .archive import sha256_of
-from .interrupts import enter, leave
+from .errors import InvalidInput
 from .master import Event, Master
+from .recorder import NonFiniteOutput, Recorder  # noqa: F401 -- NonFiniteOutput is part of this API
 from .wiring import Wiring, WiringError
-from .errors import InvalidInput, RunFailed
-
-
-class NonFiniteOutput(RunFailed):
-    """A component returned NaN or infinity; the message names the variable, the time and the log."""
 
 
 @dataclass
@@ -109,89 +104,35 @@ class System:
             raise InvalidInput(f"{self.name}: no step size given and none in the system's DefaultExperiment")
         if t_stop is None:
             raise InvalidInput(f"{self.name}: no stop time given and none in the system's DefaultExperiment")
-        rec = record if record is not None else self.all_outputs()
-        for inst, names in rec.items():
-            if inst not in self.slaves:
-                raise WiringError(f"record: unknown instance {inst!r}")
-            for n in names:
-                if n not in self.slaves[inst].vr:
-                    raise WiringError(f"record: {inst} has no variable {n!r}")
+        record = record if record is not None else self.all_outputs()
+        Recorder.check(self.slaves, record)
         master = Master(self.slaves, self.wiring, algorithm, rates=self.rates, events=events or [],
                         step_timeout=step_timeout)
-        keys = [(inst, v) for inst, vs in rec.items() for v in vs]
-        getters = [self.slaves[inst].reader(list(vs)) for inst, vs in rec.items() if vs]
-        # Recorded points go into a preallocated float array (8 bytes a value; a list of Python
-        # floats takes about 4 times that), grown by doubling if the run is longer than planned.
-        n_cols = len(keys)
-        cap = int(round((t_stop - self.start_time) / h)) + 1 if keep and h > 0 and t_stop > self.start_time else 1
-        store = {"data": np.empty((max(1, min(cap, 50_000_000 // max(1, n_cols))), n_cols)), "times": [], "n": 0}
-        if sink is not None:
-            sink.header([f"{i}.{v}" for i, v in keys])
-
-        isfinite = math.isfinite
-
-        def observe(t, _m):
-            row = []
-            for read in getters:
-                row.extend(read())
-            if not all(map(isfinite, row)):
-                k = next(i for i, v in enumerate(row) if not isfinite(v))
-                inst, var = keys[k]
-                msgs = getattr(self.slaves[inst], "messages", [])
-                log = "; ".join(f"[{m[0]}] {m[2]}" if isinstance(m, tuple) else str(getattr(m, "msg", m))
-                                for m in list(msgs)[-3:])
-                raise NonFiniteOutput(f"{inst}.{var} = {row[k]} at t = {t:g} s (read by fmi2GetReal)"
-                                      + (f" -- FMU log: {log}" if log else ""))
-            enter()  # an interrupt now waits until this point is both stored and streamed
-            try:
-                record_point(t, row)
-            finally:
-                leave()
-            if progress is not None:
-                progress(t, t_stop)
-
-        def record_point(t, row):
-            k = store["n"] if keep else 0
-            data = store["data"]
-            if k >= data.shape[0]:
-                data = store["data"] = np.concatenate([data, np.empty_like(data)])
-            data[k] = row
-            if keep:
-                store["times"].append(t)
-                store["n"] = k + 1
-            else:
-                store["times"] = [t]
-                store["n"] = 1
-            if sink is not None:
-                sink.row(t, row)
-
+        planned = int(round((t_stop - self.start_time) / h)) + 1 if h > 0 and t_stop > self.start_time else 1
+        recorder = Recorder(self.slaves, record, planned, keep=keep, sink=sink, progress=progress, t_stop=t_stop)
         t0 = time.perf_counter()
-        backend = "fmu" if all(hasattr(s, "md") for s in self.slaves.values()) else (
-            "inprocess" if not any(hasattr(s, "md") for s in self.slaves.values()) else "mixed")
-
-        def results(wall):
-            n = store["n"]
-            res = _results(label or self.name, keys, store["times"][:n], store["data"][:n], wall, h, backend)
-            res.units = {f"{i}.{v}": self.slaves[i].units.get(v) or "" for i, v in keys}
-            res.events = [{"time_s": t, "target": f"{e.instance}.{e.variable}", "value": e.value}
-                          for t, e in master.applied_events]
-            res.checksums = {n: getattr(s, "sha256", None) or sha256_of(s.path) for n, s in self.slaves.items()
-                             if hasattr(s, "path")}
-            res.fmu_log = fmu_log_of(self.slaves)
-            return res
-
         try:
-            master.run(self.start_time, t_stop, h, observe)
+            master.run(self.start_time, t_stop, h, recorder)
         except BaseException as exc:
-            # An interrupt can land between storing a point and streaming it: stream what is
-            # missing, so results.csv and the summary end at the same point.
-            n_sink = getattr(sink, "n", None)
-            if keep and n_sink is not None:
-                for i in range(n_sink, store["n"]):
-                    sink.row(store["times"][i], store["data"][i].tolist())
-            exc.partial_results = results(time.perf_counter() - t0)
+            recorder.stream_the_rest()
+            exc.partial_results = self._results(label, recorder, master, time.perf_counter() - t0, h)
             raise
-        return results(time.perf_counter() - t0)
+        return self._results(label, recorder, master, time.perf_counter() - t0, h)
+
+    def _results(self, label, recorder: Recorder, master: Master, wall: float, h: float) -> Results:
+        keys = recorder.keys
+        res = _results(label or self.name, keys, recorder.times, recorder.rows, wall, h, self._backend())
+        res.units = {f"{i}.{v}": self.slaves[i].units.get(v) or "" for i, v in keys}
+        res.events = [{"time_s": t, "target": f"{e.instance}.{e.variable}", "value": e.value}
+                      for t, e in master.applied_events]
+        res.checksums = {n: getattr(s, "sha256", None) or sha256_of(s.path) for n, s in self.slaves.items()
+                         if hasattr(s, "path")}
+        res.fmu_log = fmu_log_of(self.slaves)
+        return res
+
+    def _backend(self) -> str:
+        fmu = [hasattr(s, "md") for s in self.slaves.values()]
+        return "fmu" if all(fmu) else "inprocess" if not any(fmu) else "mixed"
 
     def close(self) -> None:
         for s in self.slaves.values():

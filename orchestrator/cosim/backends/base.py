@@ -30,6 +30,12 @@ class SlaveBase:
         names = list(names)
         return lambda values: self.set(names, values)
 
+    def initialize(self, t0: float) -> None:
+        """Set up the experiment at t0, then enter and leave initialization mode (a master that wires
+        several slaves calls the two halves itself, reading outputs in between)."""
+        self.enter_initialization(t0)
+        self.exit_initialization()
+
     def set_parameters(self, values: dict) -> None:
         for n, v in values.items():
             if n not in self.vr:

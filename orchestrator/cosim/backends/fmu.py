@@ -364,10 +364,6 @@ class FmuSlave(SlaveBase):
     def exit_initialization(self) -> None:
         self._calls((("fmi2ExitInitializationMode", (self.fmu.component,)),))
 
-    def initialize(self, t0: float) -> None:
-        self.enter_initialization(t0)
-        self.exit_initialization()
-
     def evaluate(self) -> None:
         """Nothing to call: an FMU computes feedthrough outputs when they are read."""
 

@@ -59,10 +59,6 @@ class InProcessSlave(SlaveBase):
     def exit_initialization(self) -> None:
         self.slave.exit_initialization_mode()
 
-    def initialize(self, t0: float) -> None:
-        self.enter_initialization(t0)
-        self.exit_initialization()
-
     def evaluate(self) -> None:
         """Feedthrough outputs are computed when read, as in the FMU."""
 

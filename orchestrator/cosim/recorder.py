@@ -1,0 +1,108 @@
+"""The recorder of a run: an observer in the manner of libcosim's observers and fmpy's recorder.
+
+At every communication point the master calls it; it reads the chosen variables of each slave,
+refuses a non-finite value (naming the instance, the variable and the time), stores the row and
+streams it to a sink. Rows go into a preallocated float array (8 bytes a value; a list of Python
+floats takes about 4 times that), grown by doubling if the run is longer than planned; with
+keep=False only the last row is held, so a run of any length needs the memory of one row.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .errors import RunFailed
+from .interrupts import enter, leave
+from .wiring import WiringError
+
+
+class NonFiniteOutput(RunFailed):
+    """A recorded output that is NaN or infinite; the message names the instance, variable and time."""
+
+
+MAX_VALUES = 50_000_000  # the largest array preallocated for a run (400 MB)
+
+
+class Recorder:
+    @staticmethod
+    def check(slaves: dict, record: dict) -> None:
+        """Refuse, before anything runs, a recorded name that no slave has."""
+        for inst, names in record.items():
+            if inst not in slaves:
+                raise WiringError(f"record: unknown instance {inst!r}")
+            for n in names:
+                if n not in slaves[inst].vr:
+                    raise WiringError(f"record: {inst} has no variable {n!r}")
+
+    def __init__(self, slaves: dict, record: dict, planned_points: int, keep: bool = True, sink=None,
+                 progress=None, t_stop: float | None = None):
+        self.check(slaves, record)
+        self.slaves = slaves
+        self.keys = [(inst, v) for inst, vs in record.items() for v in vs]
+        self._getters = [slaves[inst].reader(list(vs)) for inst, vs in record.items() if vs]
+        self.keep = keep
+        self.sink = sink
+        self.progress = progress
+        self.t_stop = t_stop
+        n_cols = len(self.keys)
+        rows = planned_points if keep else 1
+        self._data = np.empty((max(1, min(rows, MAX_VALUES // max(1, n_cols))), n_cols))
+        self._times: list = []
+        self.n = 0
+        if sink is not None:
+            sink.header([f"{i}.{v}" for i, v in self.keys])
+
+    def __call__(self, t: float, _master) -> None:
+        row = []
+        for read in self._getters:
+            row.extend(read())
+        if not all(map(math.isfinite, row)):
+            self._refuse(t, row)
+        enter()  # an interrupt now waits until this point is both stored and streamed
+        try:
+            self._store(t, row)
+        finally:
+            leave()
+        if self.progress is not None:
+            self.progress(t, self.t_stop)
+
+    def _refuse(self, t: float, row: list) -> None:
+        k = next(i for i, v in enumerate(row) if not math.isfinite(v))
+        inst, var = self.keys[k]
+        msgs = getattr(self.slaves[inst], "messages", [])
+        log = "; ".join(f"[{m[0]}] {m[2]}" if isinstance(m, tuple) else str(getattr(m, "msg", m))
+                        for m in list(msgs)[-3:])
+        raise NonFiniteOutput(f"{inst}.{var} = {row[k]} at t = {t:g} s (read by fmi2GetReal)"
+                              + (f" -- FMU log: {log}" if log else ""))
+
+    def _store(self, t: float, row: list) -> None:
+        k = self.n if self.keep else 0
+        if k >= self._data.shape[0]:
+            self._data = np.concatenate([self._data, np.empty_like(self._data)])
+        self._data[k] = row
+        if self.keep:
+            self._times.append(t)
+            self.n = k + 1
+        else:
+            self._times = [t]
+            self.n = 1
+        if self.sink is not None:
+            self.sink.row(t, row)
+
+    def stream_the_rest(self) -> None:
+        """After an interrupt that landed between storing a point and streaming it: stream what is
+        missing, so that the sink and the stored rows end at the same point."""
+        n_sink = getattr(self.sink, "n", None)
+        if self.keep and n_sink is not None:
+            for i in range(n_sink, self.n):
+                self.sink.row(self._times[i], self._data[i].tolist())
+
+    @property
+    def times(self) -> list:
+        return self._times[:self.n]
+
+    @property
+    def rows(self) -> np.ndarray:
+        return self._data[:self.n]
