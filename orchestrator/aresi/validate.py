@@ -63,7 +63,8 @@ def _cplx(xs):
     return [float(x.real) if abs(x.imag) < 1e-12 else [float(x.real), float(x.imag)] for x in xs]
 
 
-def linear_checks(progress=print, out_dir: Path | None = None) -> list:
+def _rigid_tf_checks() -> list:
+    """The rigid pitch transfer function 3.35 from Table 3.1."""
     out = []
     z, p, k = _zpk(pp.rigid_pitch_tf())
     ref_p, ref_z = [-0.6330, 0.6005, 0.01942], [-0.04309]
@@ -73,6 +74,12 @@ def linear_checks(progress=print, out_dir: Path | None = None) -> list:
                       [float(v.real) for v in _matched(z, ref_z)], "1/s", 2e-3))
     out.append(_check("rigid_tf_t60_gain", "Rigid pitch transfer function gain", "eq 3.35", 0.5726, float(k),
                       "1/s^2", 1e-3))
+    return out
+
+
+def _flex_tf_and_loop_checks() -> list:
+    """The flexible transfer function 3.41, the PD loop with and without the NMP filters, margins."""
+    out = []
     g = pp.rigid_pitch_tf() + pp.flex_tf(pp.TABLE_3_1.Tc, "pitch")
     z, p, k = _zpk(g)
     ref_z = [-0.041, -3.68, 3.75, *np.roots([1, -35, 510]), *np.roots([1, 35, 512])]
@@ -106,6 +113,12 @@ def linear_checks(progress=print, out_dir: Path | None = None) -> list:
                        "phase_margin_deg": m["phase_margins_deg"][pm0], "all": m}, "dB, deg", status="reported",
                       note="the stated +-6 dB / 30 deg requirement is not met by the Table 4.1 gains with these "
                            "filters on the Table 3.1 plant (DESIGN.md); the computed margins are reported"))
+    return out
+
+
+def _robust_and_wind_checks(progress, out_dir: Path | None) -> list:
+    """The bending weights 3.51, mu, and Hoelkner's drift-minimum steady drift."""
+    out = []
     from analysis import hoelkner as hk
     from analysis import robust as rb
     wts = [c for *_, c in rb.bending_weights()]
@@ -138,6 +151,12 @@ def linear_checks(progress=print, out_dir: Path | None = None) -> list:
                            "printed gives -1/(1+C) = "
                            f"{-1 / (1 + hk.c_326((*pp.TABLE_4_1_GAINS, k3))):.5f}; its denominator should be "
                            "K2 (Tc M_alpha + M_delta N_alpha), which gives the simulated value"))
+    return out
+
+
+def _roll_drift_checks() -> list:
+    """The roll-drift criterion 4.10-4.11, the Table 4.3 loci and the 4.34 gamma bound."""
+    out = []
     t41 = rd.TABLE_4_1
     b = rd.criterion_B(t41["T"], t41["l"], t41["I"], t41["Kp"], t41["Kd"])
     our_b = _our_b()
@@ -151,7 +170,6 @@ def linear_checks(progress=print, out_dir: Path | None = None) -> list:
                       "eq 4.11", 0.6294, rd.q4e_critical(0.9595), "-", 2e-4,
                       note=f"with our B = {b:.4f}: {rd.q4e_critical(b):.4f}, a roll error of "
                            f"{2 * math.degrees(math.acos(rd.q4e_critical(b))):.1f} deg (reference: about 102 deg)"))
-    from analysis import linearize as lin
     par = rd.table43_params_from(operating_point(60.0, "rigid"))
     loci = rd.table43_loci(par, gains=np.array([1.0]))
     g4 = rd.table43_loci(par, gains=np.array([1.0]), gamma=4.0)[3]["max_real_k1"]
@@ -176,6 +194,12 @@ def linear_checks(progress=print, out_dir: Path | None = None) -> list:
                            f"With the aerodynamics of case 3 the bound is higher, {g3:.4f}, and gamma = 4 "
                            "(Figure 4.33) is above it. Along the nonlinear roll-drift run the bound is checked in "
                            "tests/system/test_roll_drift.py (gamma 1.5 fails, 4 holds)"))
+    return out
+
+
+def _oscillation_checks() -> list:
+    """The steady oscillation M2 of Table 5.2."""
+    out = []
     t51 = rd.TABLE_5_1
     m2 = rd.oscillation_m2(t51["a"], t51["p"], t51["Kp_hat"], t51["Kd_hat"])
     ref = {"c1": 0.7768, "omega": 0.6994, "tau": -1.3963, "R": 0.05979, "R_hat": 0.08348}
@@ -189,6 +213,11 @@ def linear_checks(progress=print, out_dir: Path | None = None) -> list:
                            f"sqrt(1 - c1^2 - R^2) = {math.sqrt(1 - m2['c1']**2 - m2['R']**2):.4f}, the q4 of Table "
                            f"5.3) and theta = {m2['theta_deg']:.2f} deg are the self-consistent values"))
     return out
+
+
+def linear_checks(progress=print, out_dir: Path | None = None) -> list:
+    return [*_rigid_tf_checks(), *_flex_tf_and_loop_checks(), *_robust_and_wind_checks(progress, out_dir),
+            *_roll_drift_checks(), *_oscillation_checks()]
 
 
 def _plot_onset(path: Path, t, q4e, crit, t_lin, t_nl) -> Path:
