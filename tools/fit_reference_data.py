@@ -3,7 +3,7 @@
 The dissertation publishes the vehicle's aerodynamic, thrust, mass and inertia
 histories only as figures. This script builds the tables from (a) the
 dissertation's numbers (eq 2.59, Table 2.1, Table 3.1, Table 4.1, the
-nomenclature), (b) public facts (../shared/reference/public-facts.md), and
+nomenclature), (b) public facts (docs/public-facts.md), and
 (c) a few shape parameters chosen so that the nominal closed-loop ascent meets
 the dissertation's published outcomes. Every table in the output says which.
 `python tools/fit_reference_data.py --check` runs the nominal ascent and prints
