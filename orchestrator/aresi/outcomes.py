@@ -30,6 +30,18 @@ def loss_of_control(res: Results) -> float | None:
     return float(res.time[idx[0]]) if idx.size else None
 
 
+# The aerodynamic angles mean something only once the air loads do: on the pad the air speed is the
+# wind (about 1 ft/s), and alpha and beta take any value up to 90 deg. A summary's extremes of
+# alpha, beta and Q-alpha count the points where the dynamic pressure is at least this; the nominal
+# ascent reaches it 6.9 s after liftoff, at about 90 ft/s.
+IN_FLIGHT_QBAR_PSF = 10.0
+
+
+def in_flight(res: Results) -> np.ndarray:
+    """The recorded points at which the vehicle flies: dynamic pressure >= IN_FLIGHT_QBAR_PSF."""
+    return res["vehicle.qbar"] >= IN_FLIGHT_QBAR_PSF
+
+
 def _max_abs_deg(x) -> float:
     return math.degrees(float(np.max(np.abs(x)))) if len(x) else float("nan")
 

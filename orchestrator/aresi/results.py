@@ -10,7 +10,7 @@ import numpy as np
 
 from ..cosim.results import atomic_write, json_safe, units_of, write_csv
 from ..cosim.system import Results
-from .outcomes import nominal_outcomes
+from .outcomes import in_flight, nominal_outcomes
 
 
 # The unit of each number of the run summary (the Monte Carlo statistics use the same).
@@ -20,6 +20,11 @@ SUMMARY_UNITS = {"max_qbar_psf": "psf", "t_max_qbar_s": "s", "max_q_alpha_psf_de
          "t_loss_of_control_s": "s", "max_bending_rotation_deg": "deg", "stop_time_s": "s"}
 
 
+def _max_in_flight(x: np.ndarray, flying: np.ndarray) -> float:
+    """The largest value, in degrees, over the points in flight (NaN if there are none)."""
+    return math.degrees(float(np.max(x[flying]))) if flying.any() else float("nan")
+
+
 def summary_of(res: Results, complete: bool = True, error: str | None = None) -> dict:
     """The run summary (what summary.json holds), JSON-ready: NaN as None."""
     if len(res.time) == 0:
@@ -27,6 +32,7 @@ def summary_of(res: Results, complete: bool = True, error: str | None = None) ->
                        "events": [], "fmu_sha256": res.checksums,
                           "fmu_log": res.fmu_log})
     o = nominal_outcomes(res)
+    flying = in_flight(res)
     return json_safe({
         "scenario": res.scenario,
         "complete": complete,
@@ -37,15 +43,16 @@ def summary_of(res: Results, complete: bool = True, error: str | None = None) ->
         "wall_time_s": res.wall_time_s,
         "max_qbar_psf": o["max_qbar_psf"],
         "t_max_qbar_s": o["t_max_qbar_s"],
-        "max_q_alpha_psf_deg": float(np.max(res["vehicle.qbar"] * np.hypot(res["vehicle.alpha"], res["vehicle.beta"]))
-                                     * 180 / math.pi),
+        # alpha, beta and Q-alpha extremes over the points in flight only (outcomes.in_flight)
+        "max_q_alpha_psf_deg": _max_in_flight(res["vehicle.qbar"] * np.hypot(res["vehicle.alpha"],
+                                                                              res["vehicle.beta"]), flying),
         "mach_final": float(res["vehicle.mach"][-1]),
         "altitude_final_ft": float(res["vehicle.altitude"][-1]),
         "launch_azimuth_deg": o["launch_azimuth_deg"],
         "roll_maneuver_deg": o["roll_maneuver_deg"],
         "max_abs_gimbal_deg": o["max_abs_gimbal_deg"],
-        "max_abs_alpha_deg": math.degrees(float(np.max(np.abs(res["vehicle.alpha"])))),
-        "max_abs_beta_deg": math.degrees(float(np.max(np.abs(res["vehicle.beta"])))),
+        "max_abs_alpha_deg": _max_in_flight(np.abs(res["vehicle.alpha"]), flying),
+        "max_abs_beta_deg": _max_in_flight(np.abs(res["vehicle.beta"]), flying),
         "loss_of_control": o["t_loss_of_control_s"] is not None,
         "t_loss_of_control_s": o["t_loss_of_control_s"],
         "max_bending_rotation_deg": o["max_bending_rotation_deg"],

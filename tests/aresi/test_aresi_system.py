@@ -182,3 +182,26 @@ def test_cli_runs_an_ssp(fmu_dir, tmp_path):
     assert s["system"] == "AresI" and s["complete"] and s["stop_time_s"] == pytest.approx(0.5)
     assert set(s["fmu_sha256"]) == set(ROLES)
     assert s["final_values"]["vehicle.altitude"] > 300.0 and s["units"]["vehicle.altitude"] == "ft"
+
+
+@pytest.mark.slow
+def test_aerodynamic_extremes_count_only_the_points_in_flight():
+    """On the pad the air speed is the wind's (about 1 ft/s) and alpha reads up to 90 deg: the
+    summary's alpha, beta and Q-alpha extremes count only the points with at least 10 psf of dynamic
+    pressure. Checked on the design-wind run against the arrays themselves."""
+    import math
+
+    from orchestrator.aresi.outcomes import IN_FLIGHT_QBAR_PSF
+    from orchestrator.aresi.results import summary_of
+
+    res = run("wind")
+    s = summary_of(res)
+    q, alpha, beta = res["vehicle.qbar"], res["vehicle.alpha"], res["vehicle.beta"]
+    flying = q >= IN_FLIGHT_QBAR_PSF
+    assert math.degrees(np.max(np.abs(alpha))) > 80.0  # what counting from t = 0 would report
+    assert 6.0 < res.time[np.argmax(flying)] < 8.0  # in flight from about 7 s on
+    assert s["max_abs_alpha_deg"] == pytest.approx(math.degrees(np.max(np.abs(alpha[flying]))), rel=1e-12)
+    assert s["max_abs_beta_deg"] == pytest.approx(math.degrees(np.max(np.abs(beta[flying]))), rel=1e-12)
+    assert s["max_abs_alpha_deg"] < 10.0 and s["max_abs_beta_deg"] < 10.0  # the design wind's few degrees
+    qa = q * np.hypot(alpha, beta)
+    assert s["max_q_alpha_psf_deg"] == pytest.approx(math.degrees(np.max(qa[flying])), rel=1e-12)
