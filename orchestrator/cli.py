@@ -334,14 +334,42 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message} (see `{self.prog} --help`)\n")
 
 
+class _Help(argparse.HelpFormatter):
+    """Help that shows each option's default, where it has one worth showing."""
+
+    def _get_help_string(self, action):
+        text = action.help or ""
+        if "%(default)" not in text and "(default" not in text and action.default not in (None, False,
+                                                                                          argparse.SUPPRESS):
+            text += " (default: %(default)s)"
+        return text
+
+
+def _version() -> str:
+    from importlib.metadata import PackageNotFoundError, version
+    try:
+        return version("aresi-cosim")
+    except PackageNotFoundError:
+        return "(not installed)"
+
+
 def build_parser() -> argparse.ArgumentParser:
     from .aresi.catalogue import NOMINAL_STOP_S
-    p = _Parser(prog="aresi", description="Ares-I ascent co-simulation component set")
+    p = _Parser(prog="aresi", description="Ares-I ascent co-simulation component set", formatter_class=_Help)
     p.add_argument("--debug", action="store_true", help="show tracebacks")
-    sub = p.add_subparsers(dest="command", required=True)
+    p.add_argument("--version", action="version", version=f"aresi-cosim {_version()}")
+    # --debug is also taken after the command; SUPPRESS keeps a --debug before it from being reset
+    common = argparse.ArgumentParser(add_help=False)
+    common.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help="show tracebacks")
+    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    _add = sub.add_parser
+
+    def add_parser(name, **kw):
+        return _add(name, parents=[common], formatter_class=_Help, **kw)
+    sub.add_parser = add_parser
     b = sub.add_parser("build", help="build the FMUs (same as python build_fmus.py)")
-    b.add_argument("--out", help="output folder (default fmus/)")
-    b.add_argument("--quiet", action="store_true")
+    b.add_argument("--out", help="output folder (default: fmus/ of a checkout, else the user's cache)")
+    b.add_argument("--quiet", action="store_true", help="print nothing but errors")
     b.set_defaults(func=_cmd_build)
     s = sub.add_parser("scenarios", help="list the scenarios")
     s.set_defaults(func=_cmd_scenarios)
@@ -353,26 +381,28 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--out", help="output folder (default results/SCENARIO)")
     r.add_argument("--backend", default="fmu", choices=["fmu", "inprocess"],
                    help="fmu: the built FMUs through fmpy (default); inprocess: the same wrapper classes directly")
-    r.add_argument("--fmu-dir", help="folder of the built FMUs (default fmus/ of the checkout)")
+    r.add_argument("--fmu-dir", help="folder of the FMUs, built there if missing (default: fmus/ of a checkout, "
+                   "else the user's cache)")
     r.add_argument("--param", action="append", metavar="INSTANCE.VAR=VALUE", help="override a parameter")
-    r.add_argument("--step", type=float, help="communication step (s)")
-    r.add_argument("--stop-time", type=float, help="stop time (s)")
-    r.add_argument("--algorithm", default="jacobi", choices=["jacobi", "gauss-seidel"])
+    r.add_argument("--step", type=float, help="communication step in s (default: the scenario's, 0.01 for the shipped ones)")
+    r.add_argument("--stop-time", type=float, help="stop time in s (default: the scenario's, 120 for most shipped ones)")
+    r.add_argument("--algorithm", default="jacobi", choices=["jacobi", "gauss-seidel"],
+                   help="the master: all FMUs step from the same inputs (jacobi), or in dependency order, each "
+                        "with the outputs of those before it (gauss-seidel)")
     r.add_argument("--step-timeout", type=float, metavar="S",
                    help="end the run if one component's step takes longer than S seconds of wall time (off by default)")
-    r.add_argument("--no-plots", action="store_true")
-    r.add_argument("--quiet", action="store_true")
+    r.add_argument("--no-plots", action="store_true", help="write no figures")
+    r.add_argument("--quiet", action="store_true", help="print nothing but errors and FMU warnings")
     r.set_defaults(func=_cmd_run)
     be = sub.add_parser("bench", help="measure the performance figures against their targets (takes minutes)")
     be.add_argument("--out", help="write the figures as JSON here")
     be.add_argument("--repeats", type=int, default=3, help="repeats per measure; medians are reported")
-    be.add_argument("--stop-time", type=float, default=NOMINAL_STOP_S,
-                    help=f"simulated seconds per run (default {NOMINAL_STOP_S:g})")
-    be.add_argument("--fmu-dir", help="folder of the built FMUs (default fmus/)")
-    be.add_argument("--quiet", action="store_true")
+    be.add_argument("--stop-time", type=float, default=NOMINAL_STOP_S, help="simulated seconds per run")
+    be.add_argument("--fmu-dir", help="folder of the FMUs (default: as for run)")
+    be.add_argument("--quiet", action="store_true", help="print only the table")
     be.set_defaults(func=_cmd_bench)
     mc = sub.add_parser("montecarlo", help="a dispersion campaign on Dask (or `montecarlo rerun DIR --index I`)")
-    mc.add_argument("target", help="the dispersion spec (.toml; orchestrator/montecarlo/specs/table34.toml is "
+    mc.add_argument("target", help="the dispersion spec (.toml; orchestrator/aresi/montecarlo/specs/table34.toml is "
                     "Table 3.4), or `rerun`, or `scaling` (the 1- vs 2-worker benchmark)")
     mc.add_argument("dir", nargs="?", help="with rerun: the campaign folder")
     mc.add_argument("--runs", type=int, help="number of runs")
@@ -381,16 +411,16 @@ def build_parser() -> argparse.ArgumentParser:
     mc.add_argument("--workers", type=int, help="local Dask workers (default: one per core)")
     mc.add_argument("--scheduler", help="address of an existing Dask scheduler, e.g. tcp://host:8786")
     mc.add_argument("--index", type=int, help="with rerun: the run to repeat")
-    mc.add_argument("--fmu-dir", help="folder of the built FMUs (default fmus/)")
-    mc.add_argument("--stop-time", type=float, help="with scaling: simulated seconds per run (default 120)")
-    mc.add_argument("--quiet", action="store_true")
+    mc.add_argument("--fmu-dir", help="folder of the FMUs (default: as for run)")
+    mc.add_argument("--stop-time", type=float, help=f"with scaling: simulated seconds per run (default {NOMINAL_STOP_S:g})")
+    mc.add_argument("--quiet", action="store_true", help="print no progress")
     mc.set_defaults(func=_cmd_montecarlo)
     v = sub.add_parser("validate", help="every check against the dissertation: validation.json and .md")
     v.add_argument("--out", help="output folder (default results/validation)")
-    v.add_argument("--quiet", action="store_true")
+    v.add_argument("--quiet", action="store_true", help="print no progress")
     v.set_defaults(func=_cmd_validate)
     d = sub.add_parser("describe", help="show an FMU's interface: variables, causality, units, start values")
-    d.add_argument("fmu")
+    d.add_argument("fmu", help="the .fmu file")
     d.set_defaults(func=_cmd_describe)
     a = sub.add_parser("analyze", help="linear analyses of the dissertation (JSON + PNG)")
     a.add_argument("analysis", choices=["impulse", "loci", "linearize", "hoelkner", "rolldrift", "mu"],

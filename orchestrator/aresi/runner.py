@@ -18,7 +18,7 @@ from ..cosim.system import Results, System
 from .catalogue import ROLES, WRAPPERS, fmu_specs, fmus_ready
 from .roles import aresi_wiring_for, check_role
 from .scenarios import Scenario, ScenarioError, get_scenario
-from ..cosim.errors import InvalidInput, MissingFile
+from ..cosim.errors import InvalidInput, MissingFile, did_you_mean
 
 RECORD = {
     "vehicle": ["r_eci_x", "r_eci_y", "r_eci_z", "v_eci_x", "v_eci_y", "v_eci_z", "q1", "q2", "q3", "q4",
@@ -39,7 +39,8 @@ def scenario_parameters(scenario: Scenario, overrides: dict | None = None) -> di
         params.setdefault(inst, {}).update(vals)
     unknown = set(params) - set(ROLES)
     if unknown:
-        raise InvalidInput(f"unknown instance(s) {sorted(unknown)}: the roles are {list(ROLES)}")
+        first = sorted(unknown)[0]
+        raise InvalidInput(f"unknown instance {first!r}{did_you_mean(first, ROLES)}: the roles are {list(ROLES)}")
     for inst, vals in params.items():
         for k, v in vals.items():
             if not math.isfinite(float(v)):
@@ -80,7 +81,8 @@ def make_slaves(backend: str = "inprocess", fmu_dir: Path | None = None, swaps: 
     swaps = swaps or {}
     bad = set(swaps) - set(ROLES)
     if bad:
-        raise ScenarioError(f"--set {sorted(bad)[0]}=...: unknown role; the roles are {list(ROLES)}")
+        first = sorted(bad)[0]
+        raise ScenarioError(f"--set {first}=...: unknown role{did_you_mean(first, ROLES)}; the roles are {list(ROLES)}")
     for role, path in swaps.items():  # the FMUs the user named first: before anything is built
         if not Path(path).is_file():
             raise MissingFile(f"--set {role}={path}: no such FMU file")

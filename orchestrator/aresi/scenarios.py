@@ -11,7 +11,7 @@ from pathlib import Path
 
 from ..cosim.master import Event
 from .catalogue import NOMINAL_STEP_S, NOMINAL_STOP_S, ROLES
-from ..cosim.errors import InvalidInput
+from ..cosim.errors import InvalidInput, did_you_mean
 
 
 class ScenarioError(InvalidInput):
@@ -146,4 +146,5 @@ def get_scenario(name_or_path) -> Scenario:
         return shipped()[s]
     if s.endswith(".toml"):
         return load_scenario(s)
-    raise ScenarioError(f"unknown scenario {s!r}; known: {', '.join(shipped())} (or a path to a .toml file)")
+    raise ScenarioError(f"unknown scenario {s!r}{did_you_mean(s, shipped())}; known: {', '.join(shipped())} (or a "
+                        "path to a .toml file)")

@@ -3,6 +3,14 @@ reports them in one line and exits with status 2. Anything else that escapes is 
 program, and is reported as one (with its traceback kept)."""
 
 
+def did_you_mean(name: str, known) -> str:
+    """' (did you mean 'x'?)' for the known name closest to a misspelt one, or ''."""
+    import difflib
+
+    close = difflib.get_close_matches(str(name), [str(k) for k in known], n=1, cutoff=0.6)
+    return f" (did you mean {close[0]!r}?)" if close else ""
+
+
 class UserError(Exception):
     """A mistake in what the user gave: the message names the file, option or variable at fault."""
 

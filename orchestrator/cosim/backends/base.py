@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from ..errors import InvalidInput
+from ..errors import InvalidInput, did_you_mean
 
 
 class SlaveBase:
@@ -39,5 +39,5 @@ class SlaveBase:
     def set_parameters(self, values: dict) -> None:
         for n, v in values.items():
             if n not in self.vr:
-                raise InvalidInput(f"{self.name}: no variable named {n!r}")
+                raise InvalidInput(f"{self.name}: no variable named {n!r}{did_you_mean(n, self.vr)}")
             self.set([n], [v])
