@@ -205,3 +205,24 @@ def test_a_task_that_dies_is_retried_then_recorded_as_failed(tmp_path, fmu_dir, 
     assert rec[1]["parameters"] == load_spec(spec_file(tmp_path)).draw(1, 1)
     assert rec[0]["status"] == rec[2]["status"] == "ok" and stats["failed"] == 1
     assert log.read_text().split().count("1") == 2  # tried, then retried once
+
+
+def test_a_workers_fmu_copies_are_removed_at_its_exit_and_swept_after_a_kill(tmp_path):
+    """Each worker writes the campaign's FMUs once into a private folder: gone when the worker exits,
+    and swept by the next process if the worker was killed."""
+    code = ("import os, sys\n"
+            "from orchestrator.aresi.montecarlo.campaign import _worker_fmu_dir\n"
+            "d = _worker_fmu_dir({'A.fmu': b'x' * 1000})\n"
+            "print(d, flush=True)\n"
+            "os._exit(0) if sys.argv[1] == 'killed' else sys.exit(0)\n")
+    from orchestrator.cosim.archive import sweep_stale
+    for mode in ("exits", "killed"):
+        done = subprocess.run([sys.executable, "-c", code, mode], capture_output=True, text=True, timeout=120)
+        d = Path(done.stdout.strip())
+        assert done.returncode == 0 and d.name.startswith("aresi-mcfmus-"), done.stderr
+        if mode == "exits":
+            assert not d.exists()
+        else:
+            assert (d / "A.fmu").is_file()  # os._exit runs no exit handler, as a killed worker
+            assert str(d) in sweep_stale(force=True)
+            assert not d.exists()

@@ -16,8 +16,9 @@ import tempfile
 import time
 from pathlib import Path
 
-from .spec import Spec, load_spec
+from ...cosim.archive import PrivateDir
 from ...cosim.errors import InvalidInput, MissingFile
+from .spec import Spec, load_spec
 
 
 class CampaignError(InvalidInput):
@@ -49,12 +50,12 @@ _CACHE: dict = {}
 
 
 def _worker_fmu_dir(blobs: dict) -> Path:
-    """The FMUs written once per worker process, into a folder named by their content."""
+    """The FMUs written once per worker process (per set of FMU contents), into a private folder
+    that the process removes at exit and the next one sweeps if the process was killed."""
     key = hashlib.sha256(b"".join(hashlib.sha256(b).digest() for _, b in sorted(blobs.items()))).hexdigest()[:16]
     d = _CACHE.get(key)
     if d is None:
-        d = Path(tempfile.gettempdir()) / f"aresi-mc-fmus-{key}-{os.getpid()}"
-        d.mkdir(exist_ok=True)
+        d = Path(PrivateDir("mcfmus").name)
         for name, data in blobs.items():
             (d / name).write_bytes(data)
         _CACHE[key] = d
