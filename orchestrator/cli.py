@@ -60,6 +60,23 @@ def _parse_params(items) -> dict:
     return out
 
 
+def _default_out(name: str, swaps: dict, overrides: dict) -> Path:
+    """results/SCENARIO, with each swapped role and a digest of the parameter overrides in the name:
+    a variant of a scenario never writes over the scenario's own results."""
+    import hashlib
+    parts = [name, *(f"{role}-{Path(p).stem}" for role, p in sorted(swaps.items()))]
+    if overrides:
+        parts.append("params-" + hashlib.sha256(json.dumps(overrides, sort_keys=True).encode()).hexdigest()[:8])
+    return Path("results") / "+".join(parts)
+
+
+def _variant(swaps: dict, overrides: dict) -> dict:
+    """How a run differs from its scenario, for its summary: swapped FMUs by role, file and digest."""
+    from .cosim.archive import sha256_of
+    return {"swaps": {role: {"file": Path(p).name, "sha256": sha256_of(p) if Path(p).is_file() else None}
+                      for role, p in sorted(swaps.items())}, "overrides": overrides}
+
+
 def _user_errors():
     """What a command reports in one line: the user's mistakes, the failures of the FMUs and models
     they run, a build that cannot be done here, an interrupt. Anything else is a fault of ours."""
@@ -88,7 +105,8 @@ def _cmd_run(args) -> int:
     overrides = _parse_params(args.param)
     swaps = _parse_sets(args.set)
     _check_times(args)
-    out = Path(args.out or f"results/{sc.name}")
+    out = Path(args.out) if args.out else _default_out(sc.name, swaps, overrides)
+    variant = _variant(swaps, overrides)
     if not args.quiet:
         print(f"running {sc.name} ({args.backend}) ...", file=sys.stderr)
     sink = CsvSink(out)
@@ -100,12 +118,13 @@ def _cmd_run(args) -> int:
                   step_timeout=args.step_timeout)
     except _user_errors() as exc:
         sink.close()
-        _keep_partial(exc, out, lambda p, msg: write_results(p, out, streamed=True, complete=False, error=msg))
+        _keep_partial(exc, out, lambda p, msg: write_results(p, out, streamed=True, complete=False, error=msg,
+                                                             variant=variant))
     finally:
         sink.close()
         if progress is not None:
             print(file=sys.stderr)
-    summary = write_results(res, out, streamed=True)
+    summary = write_results(res, out, streamed=True, variant=variant)
     figs = [] if args.no_plots else plot_run(res, out)
     _print_fmu_log(res)
     if not args.quiet:

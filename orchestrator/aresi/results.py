@@ -25,16 +25,17 @@ def _max_in_flight(x: np.ndarray, flying: np.ndarray) -> float:
     return math.degrees(float(np.max(x[flying]))) if flying.any() else float("nan")
 
 
-def summary_of(res: Results, complete: bool = True, error: str | None = None) -> dict:
-    """The run summary (what summary.json holds), JSON-ready: NaN as None."""
+def summary_of(res: Results, complete: bool = True, error: str | None = None, variant: dict | None = None) -> dict:
+    """The run summary (what summary.json holds), JSON-ready: NaN as None. variant: how the run
+    differs from its scenario ({"swaps": {role: {"file", "sha256"}}, "overrides": {...}})."""
     if len(res.time) == 0:
-        return json_safe({"scenario": res.scenario, "complete": False, "error": error, "stop_time_s": None,
-                       "events": [], "fmu_sha256": res.checksums,
-                          "fmu_log": res.fmu_log})
+        return json_safe({"scenario": res.scenario, "variant": variant or {}, "complete": False, "error": error,
+                          "stop_time_s": None, "events": [], "fmu_sha256": res.checksums, "fmu_log": res.fmu_log})
     o = nominal_outcomes(res)
     flying = in_flight(res)
     return json_safe({
         "scenario": res.scenario,
+        "variant": variant or {},
         "complete": complete,
         "error": error,
         "backend": getattr(res, "backend", "inprocess"),
@@ -64,12 +65,12 @@ def summary_of(res: Results, complete: bool = True, error: str | None = None) ->
 
 
 def write_results(res: Results, out_dir: Path, streamed: bool = False, complete: bool = True,
-                  error: str | None = None) -> dict:
+                  error: str | None = None, variant: dict | None = None) -> dict:
     """Write summary.json (and results.csv, unless it was streamed)."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     if not streamed:
         write_csv(res, out_dir)
-    summary = summary_of(res, complete, error)
+    summary = summary_of(res, complete, error, variant)
     atomic_write(out_dir / "summary.json", json.dumps(summary, indent=2) + "\n")
     return summary

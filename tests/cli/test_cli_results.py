@@ -49,3 +49,28 @@ def test_a_run_that_fails_keeps_its_results_and_says_so(tmp_path, monkeypatch, c
     assert all(len(x) == len(r[0]) for x in r)
     s = json.loads((out / "summary.json").read_text())
     assert s["complete"] is False and "injected failure" in s["error"]
+
+
+def test_a_swap_or_an_override_gets_its_own_folder_and_says_so(fmu_dir, tmp_path, monkeypatch):
+    """`aresi run nominal --set rcs=...` must not write over results/nominal: the default folder names
+    the swapped role and FMU, and a digest of the overrides; summary.json records the swap by role,
+    file name and sha256, and the overrides."""
+    import hashlib
+    import json as js
+
+    from orchestrator.cli import main as cli_main
+
+    monkeypatch.chdir(tmp_path)
+    degraded = fmu_dir / "AresiRCSDegraded.fmu"
+    common = ["--stop-time", "1", "--no-plots", "--quiet", "--fmu-dir", str(fmu_dir)]
+    assert cli_main(["run", "nominal", *common]) == 0
+    assert cli_main(["run", "nominal", "--set", f"rcs={degraded}", *common]) == 0
+    assert cli_main(["run", "nominal", "--param", "vehicle.thrust_scale=1.01", *common]) == 0
+    folders = sorted(p.name for p in (tmp_path / "results").iterdir())
+    digest = hashlib.sha256(js.dumps({"vehicle": {"thrust_scale": 1.01}}, sort_keys=True).encode()).hexdigest()[:8]
+    assert folders == ["nominal", f"nominal+params-{digest}", "nominal+rcs-AresiRCSDegraded"]
+    swapped = js.loads((tmp_path / "results" / "nominal+rcs-AresiRCSDegraded" / "summary.json").read_text())
+    assert swapped["variant"]["swaps"] == {"rcs": {"file": "AresiRCSDegraded.fmu",
+                                                   "sha256": hashlib.sha256(degraded.read_bytes()).hexdigest()}}
+    plain = js.loads((tmp_path / "results" / "nominal" / "summary.json").read_text())
+    assert plain["variant"] == {"swaps": {}, "overrides": {}}
