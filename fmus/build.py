@@ -118,8 +118,10 @@ def _sources_hash(files) -> "hashlib._Hash":
     return h
 
 
-def digest_of(files, spec: FmuSpec, name: str) -> str:
-    h = _sources_hash(files)
+def digest_of(files, spec: FmuSpec, name: str, sources_hash=None) -> str:
+    """The digest an FMU's GUID and private package name come from; sources_hash: _sources_hash(files),
+    if already computed (it reads and hashes every source)."""
+    h = (sources_hash or _sources_hash(files)).copy()
     h.update(repr((spec.wrapper, name, sorted(spec.defaults.items()))).encode())
     return h.hexdigest()
 
@@ -146,6 +148,7 @@ _GUID_RE = re.compile(rb'\sguid="([^"]*)"')
 def stale_specs(fmu_dir: Path, specs: list[FmuSpec], sources: list | None = None) -> list[FmuSpec]:
     """The specs whose FMU in fmu_dir is missing or was built from other sources (another GUID)."""
     files = bundled_sources() if sources is None else sources
+    base = _sources_hash(files)
     out = []
     for spec in specs:
         name = spec.name or spec.wrapper_class().fmu_name
@@ -154,7 +157,7 @@ def stale_specs(fmu_dir: Path, specs: list[FmuSpec], sources: list | None = None
                 found = _GUID_RE.search(zf.read("modelDescription.xml"))
         except (OSError, KeyError, zipfile.BadZipFile):
             found = None
-        if found is None or found.group(1).decode() != guid_of(digest_of(files, spec, name)):
+        if found is None or found.group(1).decode() != guid_of(digest_of(files, spec, name, base)):
             out.append(spec)
     return out
 

@@ -15,7 +15,6 @@ import json
 import sys
 from pathlib import Path
 
-
 from .cosim.errors import UserError
 
 
@@ -70,10 +69,10 @@ def _default_out(name: str, swaps: dict, overrides: dict) -> Path:
     return Path("results") / "+".join(parts)
 
 
-def _variant(swaps: dict, overrides: dict) -> dict:
-    """How a run differs from its scenario, for its summary: swapped FMUs by role, file and digest."""
-    from .cosim.archive import sha256_of
-    return {"swaps": {role: {"file": Path(p).name, "sha256": sha256_of(p) if Path(p).is_file() else None}
+def _variant(swaps: dict, overrides: dict, res) -> dict:
+    """How a run differs from its scenario, for its summary: swapped FMUs by role, file name and the
+    digest the run computed when it loaded them."""
+    return {"swaps": {role: {"file": Path(p).name, "sha256": res.checksums.get(role)}
                       for role, p in sorted(swaps.items())}, "overrides": overrides}
 
 
@@ -106,7 +105,6 @@ def _cmd_run(args) -> int:
     swaps = _parse_sets(args.set)
     _check_times(args)
     out = Path(args.out) if args.out else _default_out(sc.name, swaps, overrides)
-    variant = _variant(swaps, overrides)
     if not args.quiet:
         print(f"running {sc.name} ({args.backend}) ...", file=sys.stderr)
     sink = CsvSink(out)
@@ -119,12 +117,12 @@ def _cmd_run(args) -> int:
     except _user_errors() as exc:
         sink.close()
         _keep_partial(exc, out, lambda p, msg: write_results(p, out, streamed=True, complete=False, error=msg,
-                                                             variant=variant))
+                                                             variant=_variant(swaps, overrides, p)))
     finally:
         sink.close()
         if progress is not None:
             print(file=sys.stderr)
-    summary = write_results(res, out, streamed=True, variant=variant)
+    summary = write_results(res, out, streamed=True, variant=_variant(swaps, overrides, res))
     figs = [] if args.no_plots else plot_run(res, out)
     _print_fmu_log(res)
     if not args.quiet:
@@ -262,7 +260,7 @@ def _cmd_montecarlo(args) -> int:
 
 
 def _cmd_validate(args) -> int:
-    from orchestrator.aresi.validate import validate
+    from .aresi.validate import validate
     out = Path(args.out or "results/validation")
     checks = validate(out, progress=(lambda m: None) if args.quiet else (lambda m: print(m, file=sys.stderr)))
     n = {s: sum(c["status"] == s for c in checks) for s in ("pass", "fail", "reported", "not_implemented")}
@@ -476,6 +474,7 @@ def main(argv=None) -> int:
 
 def _keep_traceback() -> str:
     """The traceback of the exception being handled, in a file of the user's cache folder."""
+    import os
     import time
     import traceback
 
@@ -484,7 +483,7 @@ def _keep_traceback() -> str:
     folder = Path(platformdirs.user_cache_dir("aresi-cosim")) / "logs"
     try:
         folder.mkdir(parents=True, exist_ok=True)
-        path = folder / f"aresi-{time.strftime('%Y%m%d-%H%M%S')}-{__import__('os').getpid()}.log"
+        path = folder / f"aresi-{time.strftime('%Y%m%d-%H%M%S')}-{os.getpid()}.log"
         path.write_text(traceback.format_exc())
         return str(path)
     except OSError:

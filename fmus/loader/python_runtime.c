@@ -254,12 +254,13 @@ static int take_listed(Candidate *c, char *report, size_t n)
             if (is_file(exe)) snprintf(tried[n_tried++], LOADER_PATH, "%s", exe);
         }
     }
+    int on_path = n_tried; /* tried[0 .. on_path - 1] came from PATH, the rest are the fixed places */
     for (size_t k = 0; k < sizeof fixed / sizeof *fixed; k++) snprintf(tried[n_tried++], LOADER_PATH, "%s", fixed[k]);
     for (int k = 0; k < n_tried; k++) {
         int seen = 0;
         for (int j = 0; j < k; j++) seen |= !strcmp(tried[j], tried[k]);
         if (seen) continue;
-        c->origin = k < n_tried - 2 ? "python3 on PATH" : "python3";
+        c->origin = k < on_path ? "python3 on PATH" : "python3";
         snprintf(c->exe, sizeof c->exe, "%s", tried[k]);
         if (probe_executable(c, report, n) == 0) return 0;
     }

@@ -5,13 +5,12 @@ The instance names of the system are the role names."""
 
 from __future__ import annotations
 
-import importlib
-
 from components.controller.baseline import BaselineController
 from components.flex.sensors import FlexSensors
 from components.guidance.ascent import AscentGuidance
 from components.rcs.ideal import IdealRCS
 from components.vehicle.dynamics import VehicleDynamics
+from fmus import build as fmu_build
 from fmus.build import FmuSpec
 
 # The nominal ascent: first-stage flight to 120 s, communicated every 0.01 s. Every default of the
@@ -32,8 +31,7 @@ WRAPPERS = {
 
 
 def wrapper_class(role: str):
-    mod, cls = WRAPPERS[role][0].split(":")
-    return getattr(importlib.import_module(mod), cls)
+    return FmuSpec(WRAPPERS[role][0]).wrapper_class()
 
 
 MODEL_CLASSES = {
@@ -66,6 +64,4 @@ def fmu_specs() -> list[FmuSpec]:
 def fmus_ready(fmu_dir=None, names=None, quiet: bool = False):
     """The folder of the Ares-I FMUs, with those of `names` (all if None) that are missing or were
     built from other sources built now (fmus.build.fmus_ready)."""
-    from fmus import build
-
-    return build.fmus_ready(fmu_specs(), fmu_dir, names, quiet)
+    return fmu_build.fmus_ready(fmu_specs(), fmu_dir, names, quiet)
