@@ -32,12 +32,12 @@ def _cmd_scenarios(args) -> int:
     return 0
 
 
-def _parse_sets(items) -> dict:
+def _parse_sets(items, what: str = "ROLE") -> dict:
     out: dict = {}
     for item in items or []:
         role, sep, path = item.partition("=")
         if not sep or not role or not path:
-            raise UserError(f"--set {item!r}: expected ROLE=PATH.fmu")
+            raise UserError(f"--set {item!r}: expected {what}=PATH.fmu")
         if role in out:
             raise UserError(f"--set {item!r}: role {role!r} is set twice")
         out[role] = path
@@ -51,10 +51,15 @@ def _parse_params(items) -> dict:
         inst, dot, var = key.partition(".")
         if not sep or not dot or not var:
             raise UserError(f"--param {item!r}: expected INSTANCE.VARIABLE=VALUE")
-        try:
-            value = float(val)
-        except ValueError:
-            raise UserError(f"--param {item!r}: {val!r} is not a number") from None
+        if val.strip().lower() in ("true", "false"):
+            value = val.strip().lower() == "true"  # for Boolean variables; a Real refuses it
+        else:
+            try:
+                value = float(val)
+            except ValueError:
+                raise UserError(f"--param {item!r}: {val!r} is not a number (or true or false)") from None
+            if value.is_integer() and abs(value) < 2 ** 53 and "." not in val and "e" not in val.lower():
+                value = int(value)  # 3 stays 3 for an Integer; a Real takes it as 3.0
         out.setdefault(inst, {})[var] = value
     return out
 
@@ -93,9 +98,8 @@ def _cmd_run(args) -> int:
     if not args.scenario:
         raise UserError("run: give a scenario name (see `aresi scenarios`), a .toml file, or --ssp FILE")
     from .aresi import get_scenario, run
-    from .aresi.plots import plot_run
+    from .aresi.plots import PLOT_NAMES, plot_run
     from .aresi.results import write_results
-    from .cosim.results import CsvSink
 
     try:
         sc = get_scenario(args.scenario)
@@ -105,32 +109,92 @@ def _cmd_run(args) -> int:
     swaps = _parse_sets(args.set)
     _check_times(args)
     out = Path(args.out) if args.out else _default_out(sc.name, swaps, overrides)
+
+    def simulate(sink, progress):
+        return run(sc, overrides=overrides, stop_time=args.stop_time, step=args.step,
+                   algorithm=args.algorithm, backend=args.backend, swaps=swaps,
+                   fmu_dir=Path(args.fmu_dir) if args.fmu_dir else None, sink=sink, progress=progress,
+                   step_timeout=args.step_timeout, overrides_from="--param")
+
+    def summarize(res, folder, **kw):
+        return write_results(res, folder, streamed=True, variant=_variant(swaps, overrides, res), **kw)
+
     if not args.quiet:
         print(f"running {sc.name} ({args.backend}) ...", file=sys.stderr)
-    sink = CsvSink(out)
-    progress = _progress_bar() if (sys.stderr.isatty() and not args.quiet) else None
-    try:
-        res = run(sc, overrides=overrides, stop_time=args.stop_time, step=args.step,
-                  algorithm=args.algorithm, backend=args.backend, swaps=swaps,
-                  fmu_dir=Path(args.fmu_dir) if args.fmu_dir else None, sink=sink, progress=progress,
-                  step_timeout=args.step_timeout)
-    except _user_errors() as exc:
-        sink.close()
-        _keep_partial(exc, out, lambda p, msg: write_results(p, out, streamed=True, complete=False, error=msg,
-                                                             variant=_variant(swaps, overrides, p)))
-    finally:
-        sink.close()
-        if progress is not None:
-            print(file=sys.stderr)
-    summary = write_results(res, out, streamed=True, variant=_variant(swaps, overrides, res))
-    figs = [] if args.no_plots else plot_run(res, out)
+    res, summary, figs = _run_into(out, args, simulate, summarize, None if args.no_plots else plot_run,
+                                   ["results.csv", "summary.json", *PLOT_NAMES])
     _print_fmu_log(res)
     if not args.quiet:
-        keep = {k: v for k, v in summary.items() if k != "units"}
+        keep = {k: v for k, v in summary.items() if k not in ("units", "files")}
         print(json.dumps(keep, indent=2))
         print(f"wrote {out}/results.csv, summary.json" + (f" and {len(figs)} plots" if figs else ""),
               file=sys.stderr)
     return 0
+
+
+def _run_into(out: Path, args, simulate, summarize, plot, previous: list):
+    """Run into an owned output folder (cosim.outdir): the CSV streamed into its staging folder,
+    then the figures, then the summary (with the run id and the digest of every file it wrote),
+    then all of them moved in at once. A run that fails keeps what it computed, marked
+    incomplete; one that fails before its first point changes nothing on disk.
+    Returns (results, summary, figure paths)."""
+    from .cosim.outdir import OutputDir, OutputError
+    from .cosim.results import CsvSink, OutputWriteFailed, files_of
+
+    outdir = OutputDir(out, "--out" if args.out else "output folder")
+    staging = outdir.open()
+    try:
+        try:
+            sink = CsvSink(staging / "results.csv")
+        except OSError as exc:
+            raise OutputError(f"{out}: cannot write results.csv ({exc.strerror})") from None
+        progress = _progress_bar() if (sys.stderr.isatty() and not args.quiet) else None
+        res, error = None, None
+        try:
+            res = simulate(sink, progress)
+        except _user_errors() as exc:
+            error = exc
+        finally:
+            if progress is not None:
+                print(file=sys.stderr)
+        try:
+            sink.close()
+        except OutputWriteFailed as exc:
+            error = error or exc
+        if error is not None:
+            partial = getattr(error, "partial_results", None) or res
+            msg = _message(error)
+            if partial is None or not len(partial.time):
+                raise UserError(msg) from None  # nothing computed: the folder is left as it was
+            if sink.failed and isinstance(error, OutputWriteFailed):
+                msg = f"{out}/{sink.failed}"
+            summarize(partial, staging, complete=False, error=msg, extra=_run_fields(outdir, files_of(staging)))
+            outdir.commit(previous)
+            raise UserError(f"{msg} (results up to t = {partial.time[-1]:g} s kept in {out})") from None
+        figs = []
+        try:
+            if plot is not None:
+                figs = [Path(f).name for f in plot(res, staging)]
+        finally:  # the results are kept even if a figure cannot be drawn
+            try:
+                summary = summarize(res, staging, extra=_run_fields(outdir, files_of(staging)))
+            except OSError as exc:
+                outdir.commit(previous)
+                raise OutputError(f"{out}/summary.json: cannot write ({exc.strerror})") from None
+            outdir.commit(previous)
+        return res, summary, [out / f for f in figs]
+    finally:
+        outdir.close()
+
+
+def _run_fields(outdir, files: dict) -> dict:
+    return {"run_id": outdir.run_id, "files": files}
+
+
+def _message(exc) -> str:
+    if isinstance(exc, KeyboardInterrupt):
+        return str(exc) or "interrupted"
+    return str(exc)
 
 
 def _check_times(args) -> None:
@@ -154,49 +218,31 @@ def _print_fmu_log(res, limit: int = 10) -> None:
         print(f"... {len(log) - limit} more FMU messages in summary.json", file=sys.stderr)
 
 
-def _keep_partial(exc, out: Path, write) -> None:
-    """Write what a failed run computed, marked incomplete, and raise the one-line error."""
-    partial = getattr(exc, "partial_results", None)
-    msg = (str(exc) or "interrupted") if isinstance(exc, KeyboardInterrupt) else str(exc)
-    if partial is not None and len(partial.time):
-        write(partial, msg)
-        msg += f" (results up to t = {partial.time[-1]:g} s kept in {out})"
-    else:  # failed at set-up or initialisation: nothing was computed, so leave no files that look like results
-        for name in ("results.csv", "summary.json"):
-            (out / name).unlink(missing_ok=True)
-    raise UserError(msg) from None
-
-
 def _run_ssp(args) -> int:
-    from .cosim.results import CsvSink, write_system_summary
+    from .cosim.results import write_system_summary
     from .cosim.system import System
 
-    if args.set or args.param or args.backend != "fmu":
-        raise UserError("--set, --param and --backend apply to scenarios; an SSP system sets its own components "
-                        "and parameter bindings")
+    if args.param or args.backend != "fmu":
+        raise UserError("--param and --backend apply to scenarios; an SSP system has its own parameter bindings "
+                        "and runs its FMUs")
     _check_times(args)
     out = Path(args.out or f"results/{Path(args.ssp).stem}")
     try:
-        system = System.from_ssp(args.ssp)
+        system = System.from_ssp(args.ssp, sources=_parse_sets(args.set, "COMPONENT"))
     except _user_errors() as exc:
         raise UserError(str(exc)) from None
-    sink = CsvSink(out)
-    progress = _progress_bar() if (sys.stderr.isatty() and not args.quiet) else None
+
+    def simulate(sink, progress):
+        return system.simulate(args.stop_time, args.step, args.algorithm, sink=sink, progress=progress,
+                               step_timeout=args.step_timeout)
+
     try:
-        res = system.simulate(args.stop_time, args.step, args.algorithm, sink=sink, progress=progress,
-                              step_timeout=args.step_timeout)
-    except _user_errors() as exc:
-        sink.close()
-        _keep_partial(exc, out, lambda p, msg: write_system_summary(p, out, complete=False, error=msg))
+        res, summary, _ = _run_into(out, args, simulate, write_system_summary, None, ["results.csv", "summary.json"])
     finally:
-        sink.close()
         system.close()
-        if progress is not None:
-            print(file=sys.stderr)
-    summary = write_system_summary(res, out)
     _print_fmu_log(res)
     if not args.quiet:
-        print(json.dumps({k: v for k, v in summary.items() if k not in ("units", "final_values")}, indent=2))
+        print(json.dumps({k: v for k, v in summary.items() if k not in ("units", "final_values", "files")}, indent=2))
         print(f"wrote {out}/results.csv and summary.json", file=sys.stderr)
     return 0
 
@@ -394,7 +440,8 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("scenario", nargs="?", help="a scenario name (aresi scenarios) or a scenario .toml file")
     r.add_argument("--ssp", metavar="FILE", help="run an SSP system (.ssp or .ssd) instead of a scenario")
     r.add_argument("--set", action="append", metavar="ROLE=FMU",
-                   help="put another FMU in a role (vehicle, guidance, controller, rcs, flex); checked first")
+                   help="put another FMU in a role (vehicle, guidance, controller, rcs, flex); checked first. With --ssp: "
+                        "COMPONENT=FMU, the FMU of a component (also one whose source lies outside the archive)")
     r.add_argument("--out", help="output folder (default results/SCENARIO)")
     r.add_argument("--backend", default="fmu", choices=["fmu", "inprocess"],
                    help="fmu: the built FMUs through fmpy (default); inprocess: the same wrapper classes directly")

@@ -14,6 +14,9 @@ import numpy as np  # noqa: E402
 from components.common.quaternion import euler123_from_quat  # noqa: E402
 
 DEG = 180.0 / math.pi
+# the figures plot_run writes (a new run into a folder replaces all of them)
+PLOT_NAMES = ("trajectory.png", "envelope.png", "aero_angles.png", "controls.png", "rates_euler.png",
+              "quaternions.png", "mass_thrust.png")
 
 
 def save_figure(fig, path: Path) -> Path:

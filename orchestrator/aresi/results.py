@@ -65,12 +65,13 @@ def summary_of(res: Results, complete: bool = True, error: str | None = None, va
 
 
 def write_results(res: Results, out_dir: Path, streamed: bool = False, complete: bool = True,
-                  error: str | None = None, variant: dict | None = None) -> dict:
-    """Write summary.json (and results.csv, unless it was streamed)."""
+                  error: str | None = None, variant: dict | None = None, extra: dict | None = None) -> dict:
+    """Write summary.json (and results.csv, unless it was streamed). extra: more fields (the run id
+    and the files the run wrote)."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     if not streamed:
         write_csv(res, out_dir)
-    summary = summary_of(res, complete, error, variant)
+    summary = {**summary_of(res, complete, error, variant), **(extra or {})}
     atomic_write(out_dir / "summary.json", json.dumps(summary, indent=2) + "\n")
     return summary

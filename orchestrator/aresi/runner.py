@@ -3,7 +3,6 @@ through the master, and the system exported as SSP."""
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 
 from fmpy import read_model_description
@@ -34,6 +33,8 @@ RECORD = {
 
 
 def scenario_parameters(scenario: Scenario, overrides: dict | None = None) -> dict:
+    """The scenario's parameters with the overrides on top, by role (values as given: each is
+    checked where it is set)."""
     params = {k: dict(v) for k, v in scenario.parameters.items()}
     for inst, vals in (overrides or {}).items():
         params.setdefault(inst, {}).update(vals)
@@ -41,11 +42,16 @@ def scenario_parameters(scenario: Scenario, overrides: dict | None = None) -> di
     if unknown:
         first = sorted(unknown)[0]
         raise InvalidInput(f"unknown instance {first!r}{did_you_mean(first, ROLES)}: the roles are {list(ROLES)}")
-    for inst, vals in params.items():
-        for k, v in vals.items():
-            if not math.isfinite(float(v)):
-                raise InvalidInput(f"{inst}.{k} = {v}: not a finite number")
     return params
+
+
+def _origins(sc: Scenario, overrides: dict | None, overrides_from: str):
+    """where(role, variable) -> how the user wrote the value set there, for messages."""
+    def where(role, var):
+        if var in (overrides or {}).get(role, {}):
+            return f"{overrides_from} {role}.{var}={overrides[role][var]!r}"
+        return f"{sc.origin}: parameters.{role}.{var}"
+    return where
 
 
 def _component_source(role: str, comp: str | None, backend: str, fmu_dir: Path | None):
@@ -113,14 +119,20 @@ def run(name="nominal", overrides: dict | None = None, stop_time: float | None =
         step: float | None = None, algorithm: str = "jacobi", backend: str = "inprocess",
         fmu_dir: Path | None = None, swaps: dict | None = None, data=None, record: dict | None = None,
         sink=None, progress=None, rates: dict | None = None, keep: bool = True,
-        step_timeout: float | None = None, build_missing: bool = True) -> Results:
+        step_timeout: float | None = None, build_missing: bool = True,
+        overrides_from: str = "overrides") -> Results:
     """Run a scenario (a shipped name, a TOML path, or a Scenario) and return its recorded signals.
 
     sink: an object with header(names) and row(t, values), given every communication point as it
     is reached (results/CsvSink streams them to disk). progress: callable(t, t_stop) or None.
     rates: {role: m} to step a role every m base steps. keep=False keeps only the last point in
     memory (stream the rest to a sink). If the run fails, the exception carries the partial Results
-    as `exc.partial_results`.
+    as `exc.partial_results`. overrides_from: how messages name where the overrides came from
+    (the CLI says "--param").
+
+    Every value set (parameters, overrides, held inputs, events) passes cosim.values.check_value:
+    a value its variable's declaration or its route refuses ends the set-up with a message naming
+    its origin, before anything runs.
     """
     sc = get_scenario(name)
     params = scenario_parameters(sc, overrides)
@@ -130,18 +142,32 @@ def run(name="nominal", overrides: dict | None = None, stop_time: float | None =
     try:
         if data is not None:
             slaves["vehicle"].model.data = data
+        where = _origins(sc, overrides, overrides_from)
         for role, vals in params.items():
-            slaves[role].set_parameters(vals)
-        system.wiring.held_inputs.update(sc.held)
-        rec = record or sc.record or RECORD
-        # a replacement may lack a diagnostic the Ares-I parts have; record what it has
-        rec = {i: [v for v in vs if v in slaves[i].vr] for i, vs in rec.items()}
+            system.set_start_values(role, vals, lambda var, role=role: where(role, var))
+        for (inst, var), value in sc.held.items():
+            system.hold(inst, var, value, f"{sc.origin}: held.{inst}.{var}")
+        if record or sc.record:  # asked for by name: every name must exist
+            rec = record or sc.record
+            _check_record(rec, slaves, "record" if record else f"{sc.origin}: record")
+        else:  # a replacement may lack a diagnostic the Ares-I parts have; record what it has
+            rec = {i: [v for v in vs if v in slaves[i].vr] for i, vs in RECORD.items()}
         res = system.simulate(stop_time or sc.stop_time, step or sc.step, algorithm, record=rec,
                               events=sc.events, sink=sink, progress=progress, label=sc.name, keep=keep,
                               step_timeout=step_timeout)
     finally:
         system.close()
     return res
+
+
+def _check_record(rec: dict, slaves: dict, where: str) -> None:
+    for inst, names in rec.items():
+        if inst not in slaves:
+            raise InvalidInput(f"{where}.{inst}: unknown instance{did_you_mean(inst, slaves)}; the roles are "
+                               f"{list(slaves)}")
+        for n in names:
+            if n not in slaves[inst].vr:
+                raise InvalidInput(f"{where}.{inst}: {inst} has no variable {n!r}{did_you_mean(n, slaves[inst].vr)}")
 
 
 def run_inprocess(name: str = "nominal", **kw) -> Results:

@@ -32,6 +32,11 @@ class Scenario:
     rates: dict = field(default_factory=dict)  # {role: m}: step the role every m base steps
     file: Path | None = None
 
+    @property
+    def origin(self) -> str:
+        """How messages name the scenario: its file, or its name."""
+        return str(self.file) if self.file else f"scenario {self.name!r}"
+
 
 SCENARIO_DIR = Path(__file__).resolve().parent / "scenarios"
 _SCENARIO_KEYS = {"description", "stop_time", "step", "parameters", "held", "components", "events", "record",
@@ -43,6 +48,14 @@ def number(x, where: str, error=ScenarioError) -> float:
     if isinstance(x, bool) or not isinstance(x, (int, float)) or not math.isfinite(x):
         raise error(f"{where}: {x!r} is not a finite number")
     return float(x)
+
+
+def setting(x, where: str, error=ScenarioError):
+    """A value for a variable read from a TOML file, kept as written (a boolean stays a boolean and
+    an integer an integer): whether it suits its variable is decided where it is set (cosim.values)."""
+    if isinstance(x, bool):
+        return x
+    return int(x) if isinstance(x, int) else number(x, where, error)
 
 
 def read_toml(path: Path, error, what: str) -> dict:
@@ -81,7 +94,7 @@ def load_scenario(path) -> Scenario:
             raise ScenarioError(f"{where}: [parameters.{inst}]: unknown instance; the roles are {list(ROLES)}")
         if not isinstance(vals, dict):
             raise ScenarioError(f"{where}: [parameters.{inst}] must be a table of VARIABLE = VALUE")
-        sc.parameters[inst] = {k: number(v, f"{where}: parameters.{inst}.{k}") for k, v in vals.items()}
+        sc.parameters[inst] = {k: setting(v, f"{where}: parameters.{inst}.{k}") for k, v in vals.items()}
     for role, comp in d.get("components", {}).items():
         if role not in ROLES:
             raise ScenarioError(f"{where}: [components] {role!r}: unknown role; the roles are {list(ROLES)}")
@@ -92,7 +105,7 @@ def load_scenario(path) -> Scenario:
         inst, _, var = key.partition(".")
         if inst not in ROLES or not var:
             raise ScenarioError(f"{where}: held {key!r}: expected ROLE.INPUT with a role of {list(ROLES)}")
-        sc.held[(inst, var)] = number(v, f"{where}: held.{key}")
+        sc.held[(inst, var)] = setting(v, f"{where}: held.{key}")
     events = d.get("events", [])
     if not isinstance(events, list):
         raise ScenarioError(f"{where}: events must be an array of tables ([[events]])")
@@ -106,7 +119,7 @@ def load_scenario(path) -> Scenario:
         t = number(e["time"], f"{w}.time")
         if not 0.0 <= t <= sc.stop_time:
             raise ScenarioError(f"{w}: time {t:g} s is outside the run (0 to {sc.stop_time:g} s)")
-        sc.events.append(Event(t, inst, var, number(e["value"], f"{w}.value")))
+        sc.events.append(Event(t, inst, var, setting(e["value"], f"{w}.value"), where=f"{w} (set {e['set']})"))
     for role, m in d.get("rates", {}).items():
         if role not in ROLES:
             raise ScenarioError(f"{where}: [rates] {role!r}: unknown role; the roles are {list(ROLES)}")

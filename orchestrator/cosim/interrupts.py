@@ -1,8 +1,12 @@
-"""Ctrl-C and SIGTERM that never split a communication point.
+"""Ctrl-C and SIGTERM that never split a communication point, nor land inside an FMU's call.
 
-The CLI installs these handlers. While a point is being recorded (stored and streamed), an
-interrupt is held and raised as soon as the point is complete, so results.csv and the summary
-always end at the same point.
+The CLI installs these handlers. While a run steps (`deferred`), the first interrupt is only
+noted: the master ends the run at the next communication point, after the point is recorded, and
+the run reports "interrupted by SIGTERM at t = ... s". Raised where it lands, an interrupt would
+often come inside an FMU's call (pythonfmu runs the model's Python in this process), and the FMU
+would report it as its own fatal error, blaming the guidance or the vehicle. A second interrupt
+is raised at once (for a step that does not return); if it lands inside an FMU's call the master
+still reports it as the interrupt it is (`raised_during`).
 """
 
 from __future__ import annotations
@@ -16,25 +20,32 @@ class Terminated(KeyboardInterrupt):
 
 
 class _State:
-    critical = False
+    deferred = 0  # > 0: inside a run or a point being recorded; an interrupt waits for check()
     pending: BaseException | None = None
+    raised: BaseException | None = None  # the last interrupt raised at once, wherever it landed
 
 
 STATE = _State()
 
 
+def _interrupt(signum) -> BaseException:
+    return Terminated("interrupted by SIGTERM") if signum == signal.SIGTERM else KeyboardInterrupt("interrupted")
+
+
 def _handler(signum, frame):
-    exc = Terminated("interrupted by SIGTERM") if signum == signal.SIGTERM else KeyboardInterrupt("interrupted")
-    if STATE.critical:
+    exc = _interrupt(signum)
+    if STATE.deferred and STATE.pending is None:
         STATE.pending = exc
-    else:
-        raise exc
+        return
+    STATE.raised = exc
+    raise exc
 
 
 def install() -> dict:
     """Install the handlers (main thread only); returns the previous ones for restore()."""
     if threading.current_thread() is not threading.main_thread():
         return {}
+    STATE.deferred, STATE.pending, STATE.raised = 0, None, None
     return {s: signal.signal(s, _handler) for s in (signal.SIGINT, signal.SIGTERM)}
 
 
@@ -44,11 +55,24 @@ def restore(old: dict) -> None:
 
 
 def enter() -> None:
-    STATE.critical = True
+    STATE.deferred += 1
 
 
 def leave() -> None:
-    STATE.critical = False
-    if STATE.pending is not None:
+    STATE.deferred = max(0, STATE.deferred - 1)
+    if STATE.deferred == 0 and STATE.pending is not None:
         exc, STATE.pending = STATE.pending, None
         raise exc
+
+
+def check(t: float) -> None:
+    """At a communication point: raise the interrupt that arrived since the last one, with the time."""
+    if STATE.pending is not None:
+        exc, STATE.pending = STATE.pending, None
+        raise type(exc)(f"{exc} at t = {t:g} s")
+
+
+def raised_during() -> BaseException | None:
+    """The interrupt raised at once since the last call (a second Ctrl-C), or None; clears it."""
+    exc, STATE.raised = STATE.raised, None
+    return exc

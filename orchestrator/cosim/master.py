@@ -23,11 +23,13 @@ from __future__ import annotations
 import math
 import signal
 import threading
-from dataclasses import dataclass
+from dataclasses import dataclass, field, replace
 
+from . import interrupts
 from .units import conversion
 from .wiring import Wiring, WiringError, check_wiring, step_order
-from .errors import InvalidInput, RunFailed
+from .errors import InvalidInput, RunFailed, did_you_mean
+from .values import check_value
 
 
 class StepTimeout(RunFailed):
@@ -40,6 +42,7 @@ class Event:
     instance: str
     variable: str
     value: float
+    where: str = field(default="", compare=False)  # the origin as the user wrote it, e.g. "run.toml: events[2]"
 
     def __str__(self):
         return f"t = {self.time:g} s: {self.instance}.{self.variable} = {self.value:g}"
@@ -50,9 +53,10 @@ class Master:
                  events: list | None = None, step_timeout: float | None = None):
         if algorithm not in ("jacobi", "gauss-seidel"):
             raise InvalidInput(f"unknown algorithm {algorithm!r}: use 'jacobi' or 'gauss-seidel'")
-        check_wiring(wiring, slaves)
         self.slaves = slaves
         self.wiring = wiring
+        self._check_held({(c.dst, c.dst_var) for c in wiring.connections})
+        check_wiring(wiring, slaves)
         self.algorithm = algorithm
         self.warnings: list[str] = []
         self.order = step_order(wiring, slaves, self.warnings)
@@ -85,30 +89,31 @@ class Master:
         self._late_pos = [pos[n] for n in self.late]
         self.events = sorted(events or [], key=lambda e: e.time)
         connected = {(c.dst, c.dst_var) for c in wiring.connections}
-        for e in self.events:
-            self._check_event(e, connected)
+        self.events = [self._check_event(e, connected) for e in self.events]
         self.applied_events: list[tuple[float, Event]] = []
         if step_timeout is not None and not (math.isfinite(step_timeout) and step_timeout > 0):
             raise InvalidInput(f"step timeout must be a positive number of seconds, got {step_timeout}")
         self.step_timeout = step_timeout
 
-    def _check_event(self, e: Event, connected) -> None:
+    def _check_event(self, e: Event, connected) -> Event:
+        """The event with its value checked for the route 'event' (values.check_value)."""
+        where = e.where or f"event ({e})"
         if e.instance not in self.slaves:
-            raise WiringError(f"event ({e}): unknown instance {e.instance!r}")
-        s = self.slaves[e.instance]
-        if e.variable not in s.vr:
-            raise WiringError(f"event ({e}): {e.instance} has no variable {e.variable!r}")
-        if not math.isfinite(e.time) or not math.isfinite(e.value):
-            raise WiringError(f"event ({e}): time and value must be finite numbers")
-        if (e.instance, e.variable) in connected:
-            raise WiringError(f"event ({e}): {e.instance}.{e.variable} is a connected input; its source would "
-                              "overwrite the value")
-        if e.variable in s.inputs:
-            return
-        if s.variability.get(e.variable) != "tunable":
-            raise WiringError(f"event ({e}): {e.instance}.{e.variable} is neither an input nor a tunable "
-                              f"parameter (variability {s.variability.get(e.variable)!r}); FMI forbids setting "
-                              "it after initialisation")
+            raise WiringError(f"{where}: unknown instance {e.instance!r}{did_you_mean(e.instance, self.slaves)}")
+        if not math.isfinite(e.time):
+            raise WiringError(f"{where}: the time must be a finite number of seconds, got {e.time}")
+        value = check_value(self.slaves[e.instance], e.variable, e.value, "event", where,
+                            connected=(e.instance, e.variable) in connected, instance=e.instance)
+        return replace(e, value=value)
+
+    def _check_held(self, connected) -> None:
+        """Each held input's value checked for the route 'held' (values.check_value)."""
+        for (inst, var), value in list(self.wiring.held_inputs.items()):
+            where = self.wiring.origins.get((inst, var)) or f"held input {inst}.{var}"
+            if inst not in self.slaves:
+                raise WiringError(f"{where}: unknown instance {inst!r}{did_you_mean(inst, self.slaves)}")
+            self.wiring.held_inputs[(inst, var)] = check_value(self.slaves[inst], var, value, "held", where,
+                                                               connected=(inst, var) in connected, instance=inst)
 
     def _pull_inputs(self, name: str) -> None:
         for read, write, lin in self.routes[name]:
@@ -184,6 +189,22 @@ class Master:
             signal.setitimer(signal.ITIMER_REAL, 0)
 
     def _run(self, t0, t_stop, h, n_steps, observer) -> int:
+        interrupts.raised_during()
+        interrupts.enter()
+        try:
+            return self._steps(t0, t_stop, h, n_steps, observer)
+        except RunFailed as exc:
+            # an interrupt raised inside an FMU's call comes back as that FMU's failure
+            signal_exc = interrupts.raised_during()
+            if signal_exc is not None:
+                raise type(signal_exc)(f"{signal_exc} (inside a component's call: {exc})") from None
+            raise
+        finally:
+            interrupts.STATE.deferred = max(0, interrupts.STATE.deferred - 1)
+            interrupts.STATE.pending = None
+
+    def _steps(self, t0, t_stop, h, n_steps, observer) -> int:
+        check = interrupts.check
         pending = list(self.events)
         self._event_tol = 1e-9 * h  # an event due at t0 + n*h is applied at that point, not the next
         step = self._step if self.step_timeout is not None else (lambda s, t, h: s.step(t, h))
@@ -194,6 +215,8 @@ class Master:
         multirate = any(m != 1 for m in rates)
         for n in range(n_steps):
             t = t0 + n * h
+            if n:
+                check(t)  # an interrupt ends the run here, once the previous point is recorded
             if pending and pending[0].time <= t + self._event_tol:
                 pending = self._apply_events(pending, t)
             due = [n % m == 0 for m in rates] if multirate else None

@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .errors import UserError
 from .system import Results
 
 
@@ -34,34 +35,68 @@ def atomic_write(path: Path, text: str) -> None:
     os.replace(tmp, path)
 
 
-class CsvSink:
-    """Streams results.csv as the run goes: a valid CSV up to the last completed communication
-    point, whatever stops the run. Flushed every `flush_every` rows and at close."""
+class OutputWriteFailed(UserError):
+    """A result file that could not be written (a full disk, a file-size limit, an I/O error)."""
 
-    def __init__(self, out_dir: Path, flush_every: int = 100):
-        self.out_dir = Path(out_dir)
-        self.out_dir.mkdir(parents=True, exist_ok=True)
-        for stale in ("results.csv", "summary.json"):  # never leave a previous run's files looking current
-            (self.out_dir / stale).unlink(missing_ok=True)
-        self.f = open(self.out_dir / "results.csv", "w", buffering=1 << 16)
-        self.n = 0
+
+class CsvSink:
+    """Streams a CSV of the run as it goes: a valid CSV up to the last completed communication
+    point, whatever stops the run. Rows are written in blocks of `flush_every`; a block that cannot
+    be written whole (a full disk) is cut off at the last whole row and the run ends with
+    OutputWriteFailed, so the file always ends on a whole row."""
+
+    def __init__(self, path: Path, flush_every: int = 100):
+        self.path = Path(path)
+        if self.path.is_dir() or not self.path.suffix:  # a folder: results.csv in it
+            self.path.mkdir(parents=True, exist_ok=True)
+            self.path = self.path / "results.csv"
+        self.fd = os.open(self.path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o644)
+        self.n = 0  # rows taken (the recorder compares it with its own count)
+        self.written = 0  # rows on disk
+        self.good = 0  # bytes of the file that end on a whole row
+        self.failed: str | None = None
+        self._rows: list[str] = []
+        self._pending = 0
         self.flush_every = flush_every
 
     def header(self, names) -> None:
-        self.f.write(",".join(["time", *names]) + "\n")
-        self.f.flush()
+        self._write(",".join(["time", *names]) + "\n", 0)
 
     def row(self, t: float, values) -> None:
-        line = ",".join(f"{v:.10g}" for v in (t, *values)) + "\n"
+        self._rows.append(",".join(f"{v:.10g}" for v in (t, *values)) + "\n")
         self.n += 1
-        self.f.write(line)
-        if self.n % self.flush_every == 0:
-            self.f.flush()
+        if len(self._rows) >= self.flush_every:
+            self.flush()
+
+    def flush(self) -> None:
+        if self._rows:
+            rows, self._rows = self._rows, []
+            self._write("".join(rows), len(rows))
+
+    def _write(self, text: str, rows: int) -> None:
+        if self.failed is not None or self.fd is None:
+            return
+        data = memoryview(text.encode())
+        nbytes = len(data)
+        try:
+            while data:
+                k = os.write(self.fd, data)
+                data = data[k:]
+        except OSError as exc:
+            os.ftruncate(self.fd, self.good)
+            os.lseek(self.fd, self.good, os.SEEK_SET)
+            self.failed = f"{self.path.name}: cannot write ({exc.strerror or exc}); it ends at its last whole row"
+            raise OutputWriteFailed(self.failed) from None
+        self.good += nbytes
+        self.written += rows
 
     def close(self) -> None:
-        if not self.f.closed:
-            self.f.flush()
-            self.f.close()
+        if self.fd is not None:
+            try:
+                self.flush()
+            finally:
+                os.close(self.fd)
+                self.fd = None
 
 
 def write_csv(res: Results, out_dir: Path) -> None:
@@ -73,8 +108,17 @@ def write_csv(res: Results, out_dir: Path) -> None:
     os.replace(tmp, Path(out_dir) / "results.csv")
 
 
-def write_system_summary(res: Results, out_dir: Path, complete: bool = True, error: str | None = None) -> dict:
-    """summary.json of a general (SSP) system: the run's set-up and each recorded signal's final value."""
+def files_of(folder: Path) -> dict:
+    """{file name: {"bytes", "sha256"}} of the files in a folder: what a summary says its run wrote."""
+    from .archive import sha256_of
+    return {p.name: {"bytes": p.stat().st_size, "sha256": sha256_of(p)}
+            for p in sorted(Path(folder).iterdir()) if p.is_file() and p.name != "summary.json"}
+
+
+def write_system_summary(res: Results, out_dir: Path, complete: bool = True, error: str | None = None,
+                         extra: dict | None = None) -> dict:
+    """summary.json of a general (SSP) system: the run's set-up and each recorded signal's final value.
+    extra: more fields (the run id and the files the run wrote)."""
     out_dir = Path(out_dir)
     n = len(res.time)
     summary = json_safe({
@@ -90,6 +134,7 @@ def write_system_summary(res: Results, out_dir: Path, complete: bool = True, err
         "fmu_log": res.fmu_log,
         "final_values": {k: float(v[-1]) for k, v in res.columns.items()} if n else {},
         "units": units_of(res),
+        **(extra or {}),
     })
     atomic_write(out_dir / "summary.json", json.dumps(summary, indent=2) + "\n")
     return summary

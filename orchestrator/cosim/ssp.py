@@ -17,7 +17,7 @@ from pathlib import Path
 
 from .archive import ArchiveError, PrivateDir, safe_extract
 from .wiring import Connection
-from .errors import InvalidInput
+from .errors import InvalidInput, did_you_mean
 
 NS = {
     "ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
@@ -38,6 +38,8 @@ class SspComponent:
     source: str
     path: Path
     parameters: dict = field(default_factory=dict)  # variable -> value (float, int, bool or str)
+    label: str = ""  # how messages name the FMU: the user's file and the entry, not a private copy
+    binding_label: str = ""  # how messages name the parameter binding's origin
 
 
 @dataclass
@@ -110,17 +112,22 @@ def _parameter_set(el, label: str) -> dict:
     return out
 
 
-def _parse_xml(path: Path, what: str):
+def _parse_xml(path: Path, what: str, label: str | None = None):
+    """label: how to name the file (an archive's file and entry, not its private copy)."""
     try:
         return ET.parse(path).getroot()
     except ET.ParseError as exc:
-        raise SspError(f"{path}: malformed {what} ({exc})") from None
+        raise SspError(f"{label or path}: malformed {what} ({exc})") from None
     except OSError as exc:
-        raise SspError(f"{path}: cannot read {what} ({exc.strerror})") from None
+        raise SspError(f"{label or path}: cannot read {what} ({exc.strerror})") from None
 
 
-def read_ssp(path) -> SspSystem:
-    """Read an .ssp archive (extracted into a private temporary folder) or an .ssd file."""
+def read_ssp(path, sources: dict | None = None) -> SspSystem:
+    """Read an .ssp archive (extracted into a private temporary folder) or an .ssd file.
+
+    A component's FMU and parameter files must lie inside the archive (or the .ssd's folder): a
+    source that is absolute or climbs out with '..' is refused, unless `sources` names the
+    component's FMU explicitly ({component: path})."""
     path = Path(path)
     if not path.exists():
         raise SspError(f"{path}: file not found")
@@ -139,7 +146,7 @@ def read_ssp(path) -> SspSystem:
     else:
         ssd = path
     try:
-        system = _read_ssd(ssd, label=str(path) if workdir else str(ssd))
+        system = _read_ssd(ssd, label=str(path) if workdir else str(ssd), sources=dict(sources or {}))
     except BaseException:
         if workdir is not None:
             workdir.cleanup()
@@ -149,8 +156,18 @@ def read_ssp(path) -> SspSystem:
     return system
 
 
-def _read_ssd(ssd: Path, label: str) -> SspSystem:
-    root = _parse_xml(ssd, "system structure description")
+def _inside(base: Path, rel: str, where: str, what: str) -> Path:
+    """base/rel, refused if it lies outside base (absolute, or '..' out of it)."""
+    p = (base / rel).resolve()
+    if Path(rel).is_absolute() or not p.is_relative_to(base.resolve()):
+        raise SspError(f"{where}: {what} {rel!r} lies outside the archive; refused (name the FMU with "
+                       "--set COMPONENT=PATH.fmu to use a file outside it)")
+    return p
+
+
+def _read_ssd(ssd: Path, label: str, sources: dict | None = None) -> SspSystem:
+    sources = {} if sources is None else sources
+    root = _parse_xml(ssd, "system structure description", f"{label}: SystemStructure.ssd" if label != str(ssd) else None)
     if root.tag != _q("ssd:SystemStructureDescription"):
         raise SspError(f"{label}: root element is {root.tag}, not ssd:SystemStructureDescription")
     sys_el = root.find("ssd:System", NS)
@@ -172,20 +189,28 @@ def _read_ssd(ssd: Path, label: str) -> SspSystem:
         typ = el.get("type", FMU_TYPE)
         if typ != FMU_TYPE:
             raise SspError(f"{label}: component {name!r} has type {typ!r}; only FMUs ({FMU_TYPE}) are supported")
-        if "://" in source and not source.startswith("file:"):
-            raise SspError(f"{label}: component {name!r}: source {source!r} is not a local file")
-        src_path = (base / source.removeprefix("file:")).resolve()
-        if not src_path.is_file():
-            raise SspError(f"{label}: component {name!r}: FMU {source!r} not found")
+        if name in sources:
+            src_path, comp_label = Path(sources.pop(name)), None
+            if not src_path.is_file():
+                raise SspError(f"--set {name}={src_path}: no such FMU file")
+        else:
+            if "://" in source and not source.startswith("file:"):
+                raise SspError(f"{label}: component {name!r}: source {source!r} is not a local file")
+            src_path = _inside(base, source.removeprefix("file:"), f"{label}: component {name!r}", "source")
+            if not src_path.is_file():
+                raise SspError(f"{label}: component {name!r}: FMU {source!r} not found")
+            comp_label = f"{label}: {source.removeprefix('file:')}"
+        binding = f"{label}: component {name!r}"
         params: dict = {}
         pb = el.find("ssd:ParameterBindings", NS)
         for b in ([] if pb is None else pb.findall("ssd:ParameterBinding", NS)):
             prefix = b.get("prefix", "")
             if b.get("source"):
-                ssv = (base / b.get("source")).resolve()
+                ssv = _inside(base, b.get("source"), f"{label}: component {name!r}", "parameter file")
                 if not ssv.is_file():
                     raise SspError(f"{label}: component {name!r}: parameter file {b.get('source')!r} not found")
-                pset = _parameter_set(_parse_xml(ssv, "parameter values"), str(ssv))
+                binding = f"{label}: {b.get('source')}"
+                pset = _parameter_set(_parse_xml(ssv, "parameter values", binding), binding)
             else:
                 pv = b.find("ssd:ParameterValues", NS)
                 pset_el = None if pv is None else pv.find("ssv:ParameterSet", NS)
@@ -195,7 +220,11 @@ def _read_ssd(ssd: Path, label: str) -> SspSystem:
                 pset = _parameter_set(pset_el, f"{label}: component {name!r}")
             for k, v in pset.items():
                 params[k.removeprefix(prefix) if prefix else k] = v
-        comps[name] = SspComponent(name, source, src_path, params)
+        comps[name] = SspComponent(name, source, src_path, params, comp_label or str(src_path), binding)
+    if sources:
+        first = sorted(sources)[0]
+        raise SspError(f"--set {first}=...: {label} has no component {first!r}{did_you_mean(first, comps)}; its "
+                       f"components are {', '.join(comps)}")
     conns = []
     cel = sys_el.find("ssd:Connections", NS)
     for c in ([] if cel is None else cel.findall("ssd:Connection", NS)):

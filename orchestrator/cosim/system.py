@@ -13,7 +13,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .archive import sha256_of
-from .errors import InvalidInput
+from .errors import InvalidInput, did_you_mean
+from .values import check_value
 from .master import Event, Master
 from .recorder import NonFiniteOutput, Recorder  # noqa: F401 -- NonFiniteOutput is part of this API
 from .wiring import Wiring, WiringError
@@ -55,38 +56,67 @@ class System:
         self._on_close = on_close
 
     @classmethod
-    def from_ssp(cls, path) -> "System":
+    def from_ssp(cls, path, sources: dict | None = None) -> "System":
         """Load an SSP system through fmpy. Inputs left unconnected must be given a value by a
-        parameter binding (they are then held at it); otherwise the set-up is refused."""
+        parameter binding (they are then held at it); otherwise the set-up is refused.
+        sources: {component: FMU path} for components whose FMU is not in the archive (an SSP
+        source outside the archive is refused unless named here)."""
         from .backends.fmu import FmuSlave
         from .ssp import read_ssp
 
-        ssp = read_ssp(path)
+        ssp = read_ssp(path, sources)
         slaves: dict = {}
         try:
             for name, comp in ssp.components.items():
-                slaves[name] = FmuSlave(comp.path, name)
-            connected = {(c.dst, c.dst_var) for c in ssp.connections}
-            held = {}
-            for name, comp in ssp.components.items():
-                s = slaves[name]
-                for var, value in comp.parameters.items():
-                    if var not in s.vr:
-                        raise WiringError(f"{ssp.file}: component {name!r} has no variable {var!r} "
-                                          "(from its parameter binding)")
-                    if var in s.inputs and (name, var) not in connected:
-                        held[(name, var)] = value
-            for name, comp in ssp.components.items():
-                vals = {k: v for k, v in comp.parameters.items() if (name, k) not in held}
-                slaves[name].set_parameters(vals)
-            system = cls(slaves, Wiring(list(ssp.connections), held), name=ssp.name, start_time=ssp.start_time,
+                slaves[name] = FmuSlave(comp.path, name, label=comp.label)
+            system = cls(slaves, Wiring(list(ssp.connections)), name=ssp.name, start_time=ssp.start_time,
                          stop_time=ssp.stop_time, step=ssp.step, on_close=ssp.close)
+            for name, comp in ssp.components.items():
+                system.bind(name, comp.parameters, lambda var, c=comp: f"{c.binding_label}: parameter {var!r}")
         except BaseException:
             for s in slaves.values():
                 s.close()
             ssp.close()
             raise
         return system
+
+    def _connected(self, instance: str) -> set:
+        return {c.dst_var for c in self.wiring.connections if c.dst == instance}
+
+    def _slave(self, instance: str, where: str):
+        if instance not in self.slaves:
+            raise InvalidInput(f"{where}: unknown instance {instance!r}{did_you_mean(instance, self.slaves)}; "
+                               f"the instances are {', '.join(self.slaves)}")
+        return self.slaves[instance]
+
+    def set_start_values(self, instance: str, values: dict, where=None) -> None:
+        """Set start values (parameters, or unconnected inputs) before the run, each checked for the
+        route 'start' (values.check_value). where(variable) -> the origin the user wrote, for messages."""
+        slave = self._slave(instance, where(next(iter(values))) if where and values else instance)
+        connected = self._connected(instance)
+        for var, value in values.items():
+            origin = where(var) if where else f"{instance}.{var}"
+            slave.set([var], [check_value(slave, var, value, "start", origin, connected=var in connected,
+                                          instance=instance)])
+
+    def hold(self, instance: str, variable: str, value, where: str | None = None) -> None:
+        """Hold an unconnected input at a value for the whole run (checked for the route 'held')."""
+        where = where or f"held input {instance}.{variable}"
+        slave = self._slave(instance, where)
+        value = check_value(slave, variable, value, "held", where, connected=variable in self._connected(instance),
+                            instance=instance)
+        self.wiring.held_inputs[(instance, variable)] = value
+        self.wiring.origins[(instance, variable)] = where
+
+    def bind(self, instance: str, values: dict, where) -> None:
+        """An SSP-style parameter binding: values for the component's parameters are start values,
+        values for its unconnected inputs hold them for the run."""
+        slave = self._slave(instance, where(next(iter(values))) if values else instance)
+        for var, value in values.items():
+            if slave.causality.get(var) == "input":
+                self.hold(instance, var, value, where(var))
+            else:
+                self.set_start_values(instance, {var: value}, where)
 
     def all_outputs(self) -> dict:
         return {n: list(s.outputs) for n, s in self.slaves.items()}

@@ -29,6 +29,8 @@ class Wiring:
     connections: list[Connection]
     # inputs deliberately left unconnected, held at these values
     held_inputs: dict[tuple[str, str], float] = field(default_factory=dict)
+    # (instance, input) -> where its held value came from, as the user wrote it (for messages)
+    origins: dict[tuple[str, str], str] = field(default_factory=dict)
 
 
 def check_wiring(wiring: Wiring, interfaces: dict) -> None:

@@ -16,6 +16,7 @@ from orchestrator.aresi import ROLES, ScenarioError, load_scenario, run
 from orchestrator.cli import main
 from orchestrator.cosim.system import System
 from orchestrator.cosim.wiring import WiringError
+from orchestrator.cosim.errors import InvalidInput
 
 STATE = ["altitude", "v_rel", "q1", "q2", "q3", "q4", "r_eci_x", "r_eci_y", "r_eci_z", "v_eci_x", "v_eci_y",
          "v_eci_z"]
@@ -161,7 +162,8 @@ def test_bad_scenario_files_are_named(tmp_path, text, message):
 def test_event_on_a_fixed_parameter_is_refused_before_step_0(tmp_path):
     p = tmp_path / "fixed.toml"
     p.write_text('stop_time = 1.0\n[[events]]\ntime = 0.5\nset = "vehicle.thrust_scale"\nvalue = 0.5\n')
-    with pytest.raises(WiringError, match=r"vehicle.thrust_scale is neither an input nor a tunable parameter"):
+    with pytest.raises(InvalidInput, match=r"fixed.toml: events\[0\] \(set vehicle.thrust_scale\): vehicle.thrust_scale "
+                                           r"cannot be set: it is a fixed parameter"):
         run(load_scenario(p))
 
 

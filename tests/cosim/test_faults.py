@@ -52,22 +52,29 @@ def test_a_nan_output_is_reported_with_variable_and_time_and_results_kept(tmp_pa
     assert ei.value.partial_results.time[-1] == pytest.approx(0.09)
 
 
-@pytest.mark.parametrize("sig, name", [(signal.SIGTERM, "SIGTERM"), (signal.SIGINT, "interrupt")])
-def test_a_signal_keeps_a_valid_csv_and_an_incomplete_summary(tmp_path, sig, name):
+@pytest.mark.parametrize("backend", ["inprocess", "fmu"])
+@pytest.mark.parametrize("sig, name", [(signal.SIGTERM, "interrupted by SIGTERM at t = "),
+                                       (signal.SIGINT, "interrupted at t = ")])
+def test_a_signal_is_reported_as_an_interrupt_and_keeps_a_valid_csv(tmp_path, sig, name, backend, fmu_dir):
+    """Sent while the run steps, a signal lands (with the FMU backend, nearly always) inside an FMU's
+    call; it must end the run as an interrupt at a communication point, never as a component's
+    failure, with a CSV of whole rows and a summary that ends where the CSV ends."""
     out = tmp_path / "run"
-    proc = subprocess.Popen([sys.executable, "-m", "orchestrator", "run", "nominal", "--backend", "inprocess",
-                             "--stop-time", "100", "--out", str(out), "--no-plots", "--quiet"],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    csv_path = out / "results.csv"
+    proc = subprocess.Popen([sys.executable, "-m", "orchestrator", "run", "nominal", "--backend", backend,
+                             "--fmu-dir", str(fmu_dir), "--stop-time", "100", "--out", str(out), "--no-plots",
+                             "--quiet"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     deadline = time.time() + 120
     while time.time() < deadline and proc.poll() is None:
-        if csv_path.exists() and csv_path.stat().st_size > 200_000:
+        staged = list(out.glob(".incoming-*/results.csv"))  # streamed there, moved in at the end
+        if staged and staged[0].stat().st_size > 200_000:
             break
         time.sleep(0.1)
     proc.send_signal(sig)
     _, err = proc.communicate(timeout=60)
-    assert proc.returncode == 2 and "Traceback" not in err and name in err, err[-500:]
-    with open(csv_path, newline="") as f:
+    lines = err.strip().splitlines()
+    assert proc.returncode == 2 and "Traceback" not in err and len(lines) == 1, err[-800:]
+    assert name in lines[0] and "fatal" not in lines[0] and "fmi2" not in lines[0], lines[0]
+    with open(out / "results.csv", newline="") as f:
         rows = list(csv.reader(f))
     assert rows[0][0] == "time" and len(rows) > 10
     assert all(len(r) == len(rows[0]) for r in rows)
@@ -75,6 +82,7 @@ def test_a_signal_keeps_a_valid_csv_and_an_incomplete_summary(tmp_path, sig, nam
     s = json.loads((out / "summary.json").read_text())
     assert s["complete"] is False and name in s["error"]
     assert s["stop_time_s"] == pytest.approx(float(rows[-1][0]))
+    assert not list(out.glob(".incoming-*"))
 
 
 def test_an_fmu_with_a_zip_slip_entry_is_refused_before_extraction(fmu_dir, tmp_path):

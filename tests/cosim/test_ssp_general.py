@@ -10,6 +10,8 @@ import zipfile
 import numpy as np
 import pytest
 
+from orchestrator.cosim.errors import InvalidInput
+
 from orchestrator.cosim.ssp import SspError, read_ssp, write_ssp
 from orchestrator.cosim.system import System
 from orchestrator.cosim.wiring import Connection, WiringError
@@ -130,7 +132,8 @@ def test_unknown_variable_refused(osc_ssd):
 
 def test_unknown_parameter_binding_refused(osc_ssd):
     _ssd_variant(osc_ssd, 'name="x0"', 'name="x00"')
-    with pytest.raises(WiringError, match="component 'pos' has no variable 'x00'"):
+    with pytest.raises(InvalidInput, match=r"SystemStructure.ssd: component 'pos': parameter 'x00': pos has no "
+                                           r"variable 'x00' \(did you mean 'x0'\?\)"):
         System.from_ssp(osc_ssd)
 
 

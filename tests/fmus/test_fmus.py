@@ -202,10 +202,14 @@ def test_rebuild_gives_the_same_model_description_but_the_date(fmu_dir, tmp_path
 
 
 def test_invalid_parameter_is_refused_with_its_name(fmu_dir):
-    """A parameter below its declared minimum: fmi2ExitInitializationMode fails, the message names it."""
+    """A parameter below its declared minimum: the master's gate refuses it before it is set, and an
+    FMU given it directly (as any host may) fails fmi2ExitInitializationMode with its name."""
+    from orchestrator.cosim.values import RefusedValue
     s = FmuSlave(fmu_dir / "AresiVehicle.fmu", "v")
     try:
-        s.set_parameters({"inertia_scale": -1.0})
+        with pytest.raises(RefusedValue, match=r"v.inertia_scale = -1.0: below its declared minimum 0"):
+            s.set_parameters({"inertia_scale": -1.0})
+        s.set(["inertia_scale"], [-1.0])
         with pytest.raises(FmuError, match=r"inertia_scale = -1.0"):
             s.initialize(0.0)
     finally:
@@ -291,7 +295,7 @@ def test_the_host_process_survives_refused_fmus(fmu_dir):
     import gc
     for _ in range(3):
         bad = FmuSlave(fmu_dir / "AresiVehicle.fmu", "bad")
-        bad.set_parameters({"thrust_scale": -1.0})
+        bad.set(["thrust_scale"], [-1.0])  # past the master's gate, as another host may
         with pytest.raises(FmuError):
             bad.initialize(0.0)
         bad.close()

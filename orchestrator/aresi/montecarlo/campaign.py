@@ -73,7 +73,7 @@ def run_one(spec: Spec, seed: int, index: int, blobs: dict, timeseries_dir: str 
         fmu_dir = _worker_fmu_dir(blobs)
         # the parent checked and sent these FMUs: a worker runs them as they are
         res = run(spec.scenario, overrides=params, stop_time=spec.stop_time, backend="fmu", fmu_dir=fmu_dir,
-                  build_missing=False)
+                  build_missing=False, overrides_from=f"{spec.file}: run {index}'s draw of")
         s = summary_of(res)
         s.pop("units", None)
         rec["summary"] = s
@@ -102,18 +102,44 @@ def _load_done(runs_dir: Path) -> dict:
     for p in runs_dir.glob("run_*.json"):
         try:
             r = json.loads(p.read_text())
+            if not isinstance(r, dict) or r.get("status") not in ("ok", "failed") or \
+                    p.name != f"run_{int(r['index']):06d}.json" or (r["status"] == "ok") != isinstance(r.get("summary"), dict):
+                raise ValueError("not a run record")
             done[int(r["index"])] = r
-        except (ValueError, KeyError, OSError):
+        except (ValueError, KeyError, TypeError, OSError):
             p.unlink(missing_ok=True)  # a damaged record is run again, never half-read
     return done
 
 
+def read_campaign(out: Path) -> dict:
+    """campaign.json of a campaign folder, checked; CampaignError names the file otherwise."""
+    mpath = out / "campaign.json"
+    if not mpath.is_file():
+        raise CampaignError(f"{out}: no campaign.json; not a campaign folder")
+    try:
+        meta = json.loads(mpath.read_text())
+        if not isinstance(meta, dict) or not isinstance(meta.get("spec"), str) or \
+                not isinstance(meta.get("seed"), int) or not isinstance(meta.get("spec_digest"), str):
+            raise ValueError("expected spec, seed and spec_digest")
+    except (ValueError, UnicodeDecodeError) as exc:
+        raise CampaignError(f"{mpath}: damaged ({' '.join(str(exc).split())[:120]}); it describes the campaign "
+                            "in this folder: restore it, or start the campaign in a new --out") from None
+    except OSError as exc:
+        raise CampaignError(f"{mpath}: cannot read ({exc.strerror})") from None
+    return meta
+
+
 def prepare_dir(out: Path, spec: Spec, seed: int) -> Path:
-    out.mkdir(parents=True, exist_ok=True)
+    if out.exists() and not out.is_dir():
+        raise CampaignError(f"--out {out}: is a file, not a folder")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise CampaignError(f"--out {out}: cannot create the folder ({exc.strerror})") from None
     meta = {"spec_file": str(spec.file), "spec_digest": spec.digest, "seed": seed, "spec": spec.text}
     mpath = out / "campaign.json"
     if mpath.exists():
-        old = json.loads(mpath.read_text())
+        old = read_campaign(out)
         if old.get("spec_digest") != spec.digest or old.get("seed") != seed:
             raise CampaignError(f"{out}: holds a campaign with another spec or seed (seed {old.get('seed')}); "
                                 "use another --out, or the same spec and --seed to resume")
@@ -123,6 +149,20 @@ def prepare_dir(out: Path, spec: Spec, seed: int) -> Path:
     if spec.timeseries:
         (out / "timeseries").mkdir(exist_ok=True)
     return out / "runs"
+
+
+def check_seed(seed) -> int:
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        raise CampaignError(f"--seed {seed}: a whole number >= 0")
+    return seed
+
+
+def check_scheduler(address: str) -> str:
+    """A Dask scheduler address with its port: tcp://HOST:PORT (or HOST:PORT, or tls://...)."""
+    import re
+    if not re.fullmatch(r"((tcp|tls|ucx)://)?\[?[\w.:-]*[\w\]]:\d{1,5}", address or ""):
+        raise CampaignError(f"--scheduler {address!r}: expected an address with a port, e.g. tcp://host:8786")
+    return address
 
 
 def run_campaign(spec_path, runs: int, out, seed: int = 0, workers: int | None = None, scheduler: str | None = None,
@@ -135,6 +175,11 @@ def run_campaign(spec_path, runs: int, out, seed: int = 0, workers: int | None =
 
     if runs < 1:
         raise CampaignError(f"--runs {runs}: at least one run")
+    check_seed(seed)
+    if workers is not None and workers < 1:
+        raise CampaignError(f"--workers {workers}: at least one worker (leave it out for one per core)")
+    if scheduler is not None:
+        check_scheduler(scheduler)
     spec = load_spec(spec_path)
     out = Path(out)
     runs_dir = prepare_dir(out, spec, seed)
@@ -145,7 +190,11 @@ def run_campaign(spec_path, runs: int, out, seed: int = 0, workers: int | None =
     cluster = None
     if own:
         if scheduler:
-            client = Client(scheduler)
+            try:
+                client = Client(scheduler, timeout=10)
+            except (OSError, TimeoutError) as exc:
+                raise CampaignError(f"--scheduler {scheduler}: cannot reach it ({' '.join(str(exc).split())[:160]})") \
+                    from None
         else:
             n = workers or os.cpu_count() or 1
             cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0")
@@ -193,10 +242,9 @@ def rerun(out, index: int, fmu_dir=None) -> tuple[dict, dict | None]:
     """Run `index` of the campaign in DIR again, alone, here; (new record, stored record or None)."""
     from ..catalogue import fmus_ready
     out = Path(out)
-    mpath = out / "campaign.json"
-    if not mpath.is_file():
-        raise CampaignError(f"{out}: no campaign.json; not a campaign folder")
-    meta = json.loads(mpath.read_text())
+    if isinstance(index, bool) or not isinstance(index, int) or index < 0:
+        raise CampaignError(f"--index {index}: a run index >= 0")
+    meta = read_campaign(out)
     with tempfile.NamedTemporaryFile("w", suffix=".toml", delete=False) as f:
         f.write(meta["spec"])
     try:
@@ -205,8 +253,8 @@ def rerun(out, index: int, fmu_dir=None) -> tuple[dict, dict | None]:
         os.unlink(f.name)
     spec.file = Path(meta["spec_file"])
     rec = run_one(spec, int(meta["seed"]), index, fmu_blobs(spec, fmus_ready(fmu_dir)))
-    stored = out / "runs" / f"run_{index:06d}.json"
-    return rec, (json.loads(stored.read_text()) if stored.is_file() else None)
+    stored = _load_done(out / "runs").get(index) if (out / "runs").is_dir() else None
+    return rec, stored
 
 
 def same_result(a: dict, b: dict) -> bool:

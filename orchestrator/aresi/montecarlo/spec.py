@@ -83,6 +83,36 @@ def _num(x, where):
     return number(x, where, SpecError)
 
 
+def _flag(e: dict, key: str, where: str) -> bool:
+    """A TOML boolean: the string "false" is true to Python, so only true and false are taken."""
+    v = e.get(key, False)
+    if not isinstance(v, bool):
+        raise SpecError(f"{where}.{key} = {v!r}: expected true or false")
+    return v
+
+
+def _check_target(disp: Dispersion, var, where: str) -> None:
+    """A draw is a real number anywhere in its distribution's support: the target must be a Real
+    that the start route may set, and (for draws that are not offsets) the support must lie
+    within its declared min and max, so that no run is refused for its draw."""
+    if var is None:
+        return  # a swapped component's parameter: checked by the FMU's own declaration at run time
+    if var.causality not in ("parameter", "input"):
+        raise SpecError(f"{where}: {disp.target} is an {var.causality}, not a parameter; it cannot be dispersed")
+    if var.type != "Real":
+        raise SpecError(f"{where}: {disp.target} is an {var.type}; a {disp.dist} draw gives real numbers, so "
+                        "only Real parameters can be dispersed")
+    if disp.offset:
+        return
+    lo, hi = (disp.a, disp.b) if disp.dist == "uniform" else (disp.low, disp.high)
+    if var.min is not None and lo < var.min:
+        raise SpecError(f"{where}: draws as low as {lo:g} go below {disp.target}'s declared minimum {var.min:g}"
+                        + (" (truncate the normal with low)" if disp.dist == "normal" else ""))
+    if var.max is not None and hi > var.max:
+        raise SpecError(f"{where}: draws as high as {hi:g} go above {disp.target}'s declared maximum {var.max:g}"
+                        + (" (truncate the normal with high)" if disp.dist == "normal" else ""))
+
+
 def load_spec(path) -> Spec:
     from ..catalogue import MODEL_CLASSES, ROLES
     from ..scenarios import get_scenario, read_toml
@@ -104,16 +134,27 @@ def load_spec(path) -> Spec:
         if spec.stop_time <= 0:
             raise SpecError(f"{path}: stop_time must be positive")
     if "keep" in d:
+        from ..results import SUMMARY_UNITS
+        known_out = sorted({*SUMMARY_UNITS, "loss_of_control"})
         if not isinstance(d["keep"], list) or not all(isinstance(k, str) for k in d["keep"]):
             raise SpecError(f"{path}: keep must be a list of summary output names")
+        for k in d["keep"]:
+            if k not in known_out:
+                from ...cosim.errors import did_you_mean
+                raise SpecError(f"{path}: keep: {k!r} is not a summary output{did_you_mean(k, known_out)}; "
+                                f"known: {', '.join(known_out)}")
         spec.keep = d["keep"]
-    spec.timeseries = bool(d.get("timeseries", False))
+    spec.timeseries = _flag(d, "timeseries", str(path))
     seen = set()
+    if not isinstance(d.get("dispersion", []), list):
+        raise SpecError(f"{path}: dispersion must be an array of tables ([[dispersion]])")
     for k, e in enumerate(d.get("dispersion", [])):
         w = f"{path}: dispersion[{k}]"
         if not isinstance(e, dict) or "set" not in e or "dist" not in e:
             raise SpecError(f"{w}: needs set = \"ROLE.PARAMETER\" and dist = \"uniform\" or \"normal\"")
-        inst, _, var = str(e["set"]).partition(".")
+        if not isinstance(e["set"], str):
+            raise SpecError(f"{w}: set {e['set']!r}: expected \"ROLE.PARAMETER\"")
+        inst, _, var = e["set"].partition(".")
         if inst not in ROLES or not var:
             raise SpecError(f"{w}: set {e['set']!r}: expected ROLE.PARAMETER with a role of {list(ROLES)}")
         itf = MODEL_CLASSES[inst].interface.by_name
@@ -126,7 +167,9 @@ def load_spec(path) -> Spec:
         extra = set(e) - {"set", "dist", "low", "high", "mean", "std", "offset", "note"}
         if extra:
             raise SpecError(f"{w}: unknown key(s) {sorted(extra)}")
-        offset = bool(e.get("offset", False))
+        if not isinstance(e["dist"], str):
+            raise SpecError(f"{w}: dist {e['dist']!r}: use 'uniform' or 'normal'")
+        offset = _flag(e, "offset", w)
         if e["dist"] == "uniform":
             lo, hi = _num(e.get("low"), f"{w}.low"), _num(e.get("high"), f"{w}.high")
             if not lo < hi:
@@ -143,6 +186,7 @@ def load_spec(path) -> Spec:
             disp = Dispersion(inst, var, "normal", mu, sd, lo, hi, offset)
         else:
             raise SpecError(f"{w}: dist {e['dist']!r}: use 'uniform' or 'normal'")
+        _check_target(disp, itf.get(var), w)
         spec.dispersions.append(disp)
         if offset:
             base = sc.parameters.get(inst, {}).get(var, itf[var].start if var in itf else 0.0)

@@ -114,8 +114,9 @@ def _unit(d) -> str:
 
 def runs_csv(records: list, path: Path) -> None:
     params = sorted({f"{i}.{v}" for r in records for i, vs in r["parameters"].items() for v in vs})
+    # the summary's numbers only: its "error" and "complete" are the record's own columns already
     outs = sorted({k for r in records if r["summary"] for k, v in r["summary"].items()
-                   if not isinstance(v, (dict, list, str))})
+                   if (v is None or isinstance(v, (int, float))) and k not in ("index", "status", "error", "complete")})
     tmp = path.with_name(path.name + ".part")
     with open(tmp, "w", newline="") as f:
         w = csv.writer(f)

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from ..errors import InvalidInput, did_you_mean
+from ..values import check_value
 
 
 class SlaveBase:
@@ -36,8 +36,9 @@ class SlaveBase:
         self.enter_initialization(t0)
         self.exit_initialization()
 
-    def set_parameters(self, values: dict) -> None:
+    def set_parameters(self, values: dict, where: str | None = None) -> None:
+        """Set start values before initialisation, each checked (values.check_value) for the
+        route 'start'. where: {variable: origin} or a callable(variable) -> origin, for messages."""
         for n, v in values.items():
-            if n not in self.vr:
-                raise InvalidInput(f"{self.name}: no variable named {n!r}{did_you_mean(n, self.vr)}")
-            self.set([n], [v])
+            origin = (where(n) if callable(where) else (where or {}).get(n)) or f"{self.name}.{n}"
+            self.set([n], [check_value(self, n, v, "start", origin)])

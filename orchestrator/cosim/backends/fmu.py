@@ -26,6 +26,7 @@ from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFr
 
 from ..archive import ArchiveError, PrivateDir, safe_extract, sha256_of
 from ..units import unit_defs_from_model_description
+from ..values import declared_from_model_description
 from .base import SlaveBase
 from ..errors import InvalidInput, MissingFile, RunFailed
 
@@ -94,46 +95,58 @@ def _callbacks_for(slave, formats: bool) -> fmi2CallbackFunctions:
     return cb
 
 
-def read_checked_description(path: Path):
-    """The model description of an FMI 2.0 co-simulation FMU, or a one-line ValueError naming the file.
+def read_checked_description(path: Path, label: str | None = None):
+    """The model description of an FMI 2.0 co-simulation FMU, or a one-line InvalidInput naming the
+    file (label: how to name it, e.g. an SSP archive and its entry rather than a private copy).
 
     The FMI version and interface type are read from the XML root first: fmpy reads FMI 1.0 and
     3.0 too, and its schema errors for them would hide the plain reason the FMU is refused.
     """
+    label = label or str(path)
     if not path.is_file():
-        raise MissingFile(f"{path}: FMU file not found")
+        raise MissingFile(f"{label}: FMU file not found")
     try:
         with zipfile.ZipFile(path) as zf:
             root = ET.fromstring(zf.read("modelDescription.xml"))
     except KeyError:
-        raise InvalidInput(f"{path}: not an FMU (no modelDescription.xml in the archive)") from None
+        raise InvalidInput(f"{label}: not an FMU (no modelDescription.xml in the archive)") from None
     except (zipfile.BadZipFile, OSError) as exc:
-        raise InvalidInput(f"{path}: not a readable FMU archive ({exc})") from None
+        raise InvalidInput(f"{label}: not a readable FMU archive ({exc})") from None
     except ET.ParseError as exc:
-        raise InvalidInput(f"{path}: modelDescription.xml is not well-formed XML ({exc})") from None
+        raise InvalidInput(f"{label}: modelDescription.xml is not well-formed XML ({exc})") from None
     version = root.get("fmiVersion")
     if version is None:
-        raise InvalidInput(f"{path}: modelDescription.xml has no fmiVersion")
+        raise InvalidInput(f"{label}: modelDescription.xml has no fmiVersion")
     if version != "2.0":
-        raise InvalidInput(f"{path}: FMI {version} FMU; only FMI 2.0 co-simulation FMUs are supported")
+        raise InvalidInput(f"{label}: FMI {version} FMU; only FMI 2.0 co-simulation FMUs are supported")
     if root.find("CoSimulation") is None:
         kind = "model-exchange-only FMU" if root.find("ModelExchange") is not None else "FMU with no CoSimulation"
-        raise InvalidInput(f"{path}: {kind}; a co-simulation FMU is needed")
+        raise InvalidInput(f"{label}: {kind}; only FMI 2.0 co-simulation FMUs are supported")
     try:
         return read_model_description(str(path), validate=True)
     except Exception as exc:
-        raise InvalidInput(f"{path}: invalid FMU ({' '.join(str(exc).split())})") from None
+        raise InvalidInput(f"{label}: invalid modelDescription.xml ({_first_problem(exc)})") from None
+
+
+def _first_problem(exc: Exception, limit: int = 240) -> str:
+    """The first problem of a schema validation (fmpy lists them all, each with the XSD's wording)."""
+    problems = getattr(exc, "problems", None) or [str(exc)]
+    text = " ".join(str(problems[0]).split()).removeprefix("- ")
+    more = f"; {len(problems) - 1} more problem(s)" if len(problems) > 1 else ""
+    return (text if len(text) <= limit else text[:limit - 3] + "...") + more
 
 
 class FmuSlave(SlaveBase):
-    def __init__(self, path, instance_name: str):
+    def __init__(self, path, instance_name: str, label: str | None = None):
+        """label: how messages name the FMU file (default: its path)."""
         self.path = Path(path)
-        md = read_checked_description(self.path)
+        md = read_checked_description(self.path, label)
         self.md = md
         self.name = instance_name
         self.vars = {v.name: v for v in md.modelVariables}
         self.vr = {v.name: v.valueReference for v in md.modelVariables}
         self.types = {v.name: v.type for v in md.modelVariables}
+        self.declared = declared_from_model_description(md)
         self.inputs = [v.name for v in md.modelVariables if v.causality == "input"]
         self.outputs = [v.name for v in md.modelVariables if v.causality == "output"]
         self.parameters = [v.name for v in md.modelVariables if v.causality == "parameter"]
@@ -440,13 +453,7 @@ class FmuSlave(SlaveBase):
 
 def describe(path) -> str:
     """The interface table of an FMU, as text: what an engineer checks before wiring it."""
-    path = Path(path)
-    if not path.is_file():
-        raise MissingFile(f"{path}: FMU file not found")
-    try:
-        md = read_model_description(str(path), validate=True)
-    except Exception as exc:
-        raise InvalidInput(f"{path}: not a readable FMU ({' '.join(str(exc).split())})") from None
+    md = read_checked_description(Path(path))
     kinds = [k for k, x in (("co-simulation", md.coSimulation), ("model exchange", md.modelExchange)) if x]
     lines = [f"{md.modelName}  (FMI {md.fmiVersion}, {', '.join(kinds) or 'no interface type'})",
              f"  {md.description or ''}".rstrip(),

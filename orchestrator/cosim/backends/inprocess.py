@@ -8,6 +8,7 @@ the FMU backend.
 from __future__ import annotations
 
 from ..units import UnitDef
+from ..values import declared_from_interface
 from .base import SlaveBase
 from ..errors import RunFailed
 
@@ -31,6 +32,7 @@ class InProcessSlave(SlaveBase):
         self.causality = {v.name: v.causality for v in itf.variables}
         self.vr = {v.name: v.value_reference for v in self.slave.vars.values()}
         self.types = {v.name: v.type for v in itf.variables}
+        self.declared = declared_from_interface(itf)
         self._cache: dict = {}
         self.time = 0.0
         self.messages = self.slave.log_queue

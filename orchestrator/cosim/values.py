@@ -1,0 +1,152 @@
+"""The one gate for every value a user sends to an FMU, whichever way it comes.
+
+A value reaches a variable by one of three routes, each allowed by FMI 2.0 for some variables only:
+
+  start   set before initialisation (--param, a scenario's [parameters], an SSP parameter binding,
+          a Monte Carlo draw): a parameter (fixed or tunable), or an input no connection feeds;
+  held    an unconnected input held at a value for the whole run (a scenario's [held], an SSP
+          binding on an input);
+  event   set during the run (a scenario's [[events]]): an unconnected input or a tunable parameter.
+
+Outputs, locals, calculated parameters, constants and connected inputs are refused on every route:
+setting them either breaks the FMI state machine or has no effect, and a run that ignores a
+user's value silently is worse than one that does not start. The value must then suit the
+variable's declared type (an Integer an integral number in the 32-bit range, a Boolean true or
+false, a Real a finite number) and its declared min and max. A refusal names where the value
+came from (the caller's `where`: a file and key, or an option), the variable, the value and the
+rule it breaks.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from .errors import InvalidInput, did_you_mean
+
+ROUTES = ("start", "held", "event")
+_INT32 = (-(2 ** 31), 2 ** 31 - 1)
+
+
+class RefusedValue(InvalidInput):
+    """A value that its route may not set, or that its variable's declaration refuses."""
+
+
+@dataclass(frozen=True)
+class Declared:
+    """What a model description (or a component interface) declares of one variable."""
+
+    type: str  # Real, Integer, Boolean, String, Enumeration
+    causality: str
+    variability: str
+    initial: str | None = None
+    min: float | None = None
+    max: float | None = None
+
+
+def declared_from_model_description(md) -> dict:
+    """{name: Declared} of an FMI 2.0 model description read by fmpy (which keeps min and max as text)."""
+    def num(x):
+        return None if x in (None, "") else float(x)
+    return {v.name: Declared(v.type, v.causality or "local", v.variability or "continuous", v.initial,
+                             num(v.min), num(v.max)) for v in md.modelVariables}
+
+
+def declared_from_interface(itf) -> dict:
+    """{name: Declared} of a component interface (components.common.interface)."""
+    initial = {"parameter": "exact", "input": None, "output": "calculated", "local": "calculated"}
+    return {v.name: Declared(v.type, v.causality, v.variability, initial[v.causality], v.min, v.max)
+            for v in itf.variables}
+
+
+def _route_rule(d: Declared, route: str, connected: bool) -> str | None:
+    """Why `route` may not set a variable declared `d`, or None when it may."""
+    if d.causality == "input":
+        if connected:
+            return "a connected input (its source overwrites the value at every step)"
+        return None
+    if d.causality == "parameter":
+        if d.variability == "constant":
+            return "a constant"
+        if route == "held":
+            return "a parameter, not an input (set it as a parameter)"
+        if route == "event" and d.variability != "tunable":
+            return (f"a {d.variability} parameter: FMI forbids setting it after initialisation (only tunable "
+                    "parameters and inputs can change during a run)")
+        return None
+    if d.causality == "calculatedParameter":
+        return "a calculated parameter (the FMU computes it; it cannot be set)"
+    what = {"output": "an output", "local": "a local variable", "independent": "the independent variable"}
+    if d.causality in what:
+        return what[d.causality] + " (the FMU computes it)"
+    return f"of causality {d.causality!r}"
+
+
+def coerce(d: Declared, value):
+    """The value as the Python type its variable's set call takes, or (None, rule) when the
+    declared type refuses it."""
+    if d.type == "Boolean":
+        if isinstance(value, bool):
+            return value, None
+        if isinstance(value, (int, float)) and value in (0, 1):
+            return bool(value), None
+        return None, "a Boolean takes true or false (or 1 or 0)"
+    if isinstance(value, bool):
+        return None, f"a {d.type} does not take a Boolean"
+    if d.type == "String":
+        return (value, None) if isinstance(value, str) else (None, "a String takes text")
+    if isinstance(value, str) or not isinstance(value, (int, float)):
+        return None, f"a {d.type} takes a number"
+    if not math.isfinite(value):
+        return None, "not a finite number"
+    if d.type in ("Integer", "Enumeration"):
+        if float(value) != int(value):
+            return None, f"an {d.type} takes a whole number"
+        v = int(value)
+        if not _INT32[0] <= v <= _INT32[1]:
+            return None, f"outside the 32-bit range of an FMI {d.type}"
+        return v, None
+    return float(value), None
+
+
+def check_value(slave, variable: str, value, route: str, where: str, connected: bool = False,
+                instance: str | None = None):
+    """The value to set `slave.variable` to by `route`, checked; RefusedValue otherwise.
+
+    where: the origin of the value as the user wrote it, e.g. "--param rcs.T_max=-5" or
+    "run.toml: parameters.rcs.T_max".
+    """
+    if route not in ROUTES:
+        raise ValueError(f"unknown route {route!r}")
+    name = instance or getattr(slave, "name", "?")
+    label = f"{name}.{variable}"
+    declared = getattr(slave, "declared", None)
+    if declared is None:  # a component of the slave protocol that declares nothing: only finiteness
+        if isinstance(value, float) and not math.isfinite(value):
+            raise RefusedValue(f"{where}: {label} = {value!r}: not a finite number")
+        return value
+    if variable not in declared:
+        raise RefusedValue(f"{where}: {name} has no variable {variable!r}{did_you_mean(variable, declared)}")
+    d = declared[variable]
+    rule = _route_rule(d, route, connected)
+    if rule is not None:
+        raise RefusedValue(f"{where}: {label} cannot be set: it is {rule}" + _hint(route, d))
+    v, rule = coerce(d, value)
+    if rule is not None:
+        raise RefusedValue(f"{where}: {label} = {value!r}: {rule}")
+    if d.type in ("Real", "Integer"):
+        if d.min is not None and v < d.min:
+            raise RefusedValue(f"{where}: {label} = {value!r}: below its declared minimum {d.min:g}")
+        if d.max is not None and v > d.max:
+            raise RefusedValue(f"{where}: {label} = {value!r}: above its declared maximum {d.max:g}")
+    return v
+
+
+def _hint(route: str, d: Declared) -> str:
+    if d.causality in ("output", "local", "calculatedParameter"):
+        return " (`aresi describe FMU` lists the parameters and inputs)"
+    return ""
+
+
+__all__ = ["ROUTES", "Declared", "RefusedValue", "check_value", "coerce", "declared_from_interface",
+           "declared_from_model_description"]
