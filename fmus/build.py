@@ -35,7 +35,7 @@ from xml.dom.minidom import parseString
 import pythonfmu
 
 from components.common.units import BASE, UNITS
-from fmus.loader import CONFIG_NAME, HERE as LOADER_DIR, INNER_NAME, compile_loader, config_text
+from fmus.loader import CONFIG_NAME, HERE as LOADER_DIR, INNER_NAME, compile_loader, config_text, variable_lines
 
 ROOT = Path(__file__).resolve().parents[1]
 PYTHONFMU_DIR = Path(pythonfmu.__file__).parent
@@ -302,12 +302,13 @@ def build(spec: FmuSpec, out_dir: Path, sources: list | None = None, loader: byt
     path = out_dir / f"{name}.fmu"
     tmp = path.with_suffix(".fmu.part")
     with zipfile.ZipFile(tmp, "w") as zf:
-        _zip_write(zf, "modelDescription.xml", model_description(cls, spec, name, guid, date))
+        md = model_description(cls, spec, name, guid, date)
+        _zip_write(zf, "modelDescription.xml", md)
         _zip_write(zf, f"binaries/linux64/{name}.so", loader, executable=True)
         _zip_write(zf, f"binaries/linux64/{INNER_NAME}", PYTHONFMU_LINUX64.read_bytes(), executable=True)
         for lib in sorted((PYTHONFMU_DIR / "resources" / "binaries" / "win64").glob("*.dll")):
             _zip_write(zf, f"binaries/win64/{name}.dll", lib.read_bytes())
-        _zip_write(zf, f"resources/{CONFIG_NAME}", config_text(guid, cls.log_categories).encode())
+        _zip_write(zf, f"resources/{CONFIG_NAME}", config_text(guid, cls.log_categories, variables=variable_lines(md)).encode())
         for p in sorted(PYTHONFMU_DIR.glob("*.py")):
             _zip_write(zf, f"resources/pythonfmu/{p.name}", p.read_bytes())
         _zip_write(zf, "resources/slavemodule.txt", stub_name.encode())

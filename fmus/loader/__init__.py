@@ -19,7 +19,7 @@ import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
-SOURCES = ("config.c", "python_runtime.c", "fmi2_guard.c", "fmu_state.c")
+SOURCES = ("config.c", "python_runtime.c", "fmi2_guard.c", "fmu_state.c", "values.c")
 HERE = Path(__file__).resolve().parent
 INNER_NAME = "libpythonfmu-export.so"  # pythonfmu's library, beside the loader in binaries/linux64
 CONFIG_NAME = "aresi_loader.cfg"  # in resources/
@@ -92,8 +92,26 @@ def python_record() -> dict:
             "python_version": "%d.%d.%d" % sys.version_info[:3], "sites": sites}
 
 
-def config_text(guid: str, categories, record: dict | None = None) -> str:
-    """resources/aresi_loader.cfg: what the loader needs to know of the FMU and of its build."""
+def variable_lines(model_description: bytes) -> list[str]:
+    """The "var=" lines of the loader's config: each ScalarVariable's value reference, type,
+    causality, variability, min and max ("-" for none) and name, read from the model description
+    the build wrote, so the loader checks against exactly what the host reads."""
+    import xml.etree.ElementTree as ET
+    codes = {"parameter": "p", "calculatedParameter": "c", "input": "i", "output": "o", "local": "l",
+             "independent": "x", "constant": "k", "fixed": "f", "tunable": "t", "discrete": "d", "continuous": "c"}
+    out = []
+    for sv in ET.fromstring(model_description).iter("ScalarVariable"):
+        el = next(iter(sv))
+        typ = {"Real": "R", "Integer": "I", "Boolean": "B", "String": "S", "Enumeration": "I"}[el.tag]
+        out.append(f"var={sv.get('valueReference')} {typ} {codes[sv.get('causality', 'local')]} "
+                   f"{codes[sv.get('variability', 'continuous')]} {el.get('min', '-')} {el.get('max', '-')} "
+                   f"{sv.get('name')}")
+    return out
+
+
+def config_text(guid: str, categories, record: dict | None = None, variables: list | None = None) -> str:
+    """resources/aresi_loader.cfg: what the loader needs to know of the FMU and of its build.
+    variables: the "var=" lines (variable_lines)."""
     record = record or python_record()
     lines = ["# Read by the FMU's loader (binaries/linux64): written by the FMU build, do not edit.",
              f"guid={guid}", f"inner={INNER_NAME}",
@@ -101,4 +119,5 @@ def config_text(guid: str, categories, record: dict | None = None) -> str:
              f"python_library={record['python_library']}", f"python_version={record['python_version']}"]
     lines += [f"site={p}" for p in record["sites"]]
     lines += [f"category={c}" for c in categories]
+    lines += list(variables or [])
     return "\n".join(lines) + "\n"

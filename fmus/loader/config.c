@@ -56,6 +56,11 @@ int loader_read_config(const char *path, LoaderConfig *cfg, char *err, size_t n)
             copy_value(cfg->sites[cfg->n_sites++], LOADER_PATH, value);
         else if (!strcmp(key, "category") && cfg->n_categories < LOADER_MAX_CATEGORIES)
             copy_value(cfg->categories[cfg->n_categories++], 64, value);
+        else if (!strcmp(key, "var") && loader_add_variable(cfg, value) != 0) {
+            report_add(err, n, "%s: malformed variable line 'var=%s' (rebuild the FMU)", path, value);
+            fclose(f);
+            return -1;
+        }
     }
     fclose(f);
     if (!cfg->inner[0]) {

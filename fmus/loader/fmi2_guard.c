@@ -22,7 +22,7 @@
 
 #include "guard.h"
 
-static const char *state_name(int s)
+const char *loader_state_name(int s)
 {
     switch (s) {
     case S_INSTANTIATED: return "instantiated";
@@ -158,7 +158,7 @@ Instance *checked(fmi2Component c, const char *function, int allowed)
     }
     if (!(m->state & allowed)) {
         log_error(m, "%s is not allowed in the state '%s' (FMI 2.0, section 4.2.4)", function,
-                  state_name(m->state));
+                  loader_state_name(m->state));
         return NULL;
     }
     return m;
@@ -430,38 +430,41 @@ fmi2Status fmi2Reset(fmi2Component c)
 
 /* ---- FMI 2.0: values ------------------------------------------------------------------------ */
 
-#define VALUE_CALL(function, mask, field, ...)                                                         \
+/* A refused value reference or value is the caller's error: fmi2Error, and the instance's state is
+ * left as it was (the call changed nothing), so a host may correct the call and go on. */
+#define VALUE_CALL(function, mask, field, type, set, ...)                                              \
     Instance *m = checked(c, function, mask);                                                        \
     if (!m) return fmi2Error;                                                                        \
     if (nvr > 0 && (!vr || !value)) {                                                                \
         log_error(m, "%s: %zu value references but a NULL array", function, nvr);                  \
         return fmi2Error;                                                                            \
     }                                                                                                \
+    if (loader_values_refused(m, function, type, set, vr, nvr, value)) return fmi2Error;            \
     return after(m, g_inner.field(m->inner, __VA_ARGS__), 0)
 
 fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[])
-{ VALUE_CALL("fmi2GetReal", M_GET, GetReal, vr, nvr, value); }
+{ VALUE_CALL("fmi2GetReal", M_GET, GetReal, 'R', 0, vr, nvr, value); }
 
 fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Integer value[])
-{ VALUE_CALL("fmi2GetInteger", M_GET, GetInteger, vr, nvr, value); }
+{ VALUE_CALL("fmi2GetInteger", M_GET, GetInteger, 'I', 0, vr, nvr, value); }
 
 fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Boolean value[])
-{ VALUE_CALL("fmi2GetBoolean", M_GET, GetBoolean, vr, nvr, value); }
+{ VALUE_CALL("fmi2GetBoolean", M_GET, GetBoolean, 'B', 0, vr, nvr, value); }
 
 fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2String value[])
-{ VALUE_CALL("fmi2GetString", M_GET, GetString, vr, nvr, value); }
+{ VALUE_CALL("fmi2GetString", M_GET, GetString, 'S', 0, vr, nvr, value); }
 
 fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Real value[])
-{ VALUE_CALL("fmi2SetReal", M_SET_REAL, SetReal, vr, nvr, value); }
+{ VALUE_CALL("fmi2SetReal", M_SET_REAL, SetReal, 'R', 1, vr, nvr, value); }
 
 fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Integer value[])
-{ VALUE_CALL("fmi2SetInteger", M_SET_OTHER, SetInteger, vr, nvr, value); }
+{ VALUE_CALL("fmi2SetInteger", M_SET_OTHER, SetInteger, 'I', 1, vr, nvr, value); }
 
 fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Boolean value[])
-{ VALUE_CALL("fmi2SetBoolean", M_SET_OTHER, SetBoolean, vr, nvr, value); }
+{ VALUE_CALL("fmi2SetBoolean", M_SET_OTHER, SetBoolean, 'B', 1, vr, nvr, value); }
 
 fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2String value[])
-{ VALUE_CALL("fmi2SetString", M_SET_OTHER, SetString, vr, nvr, value); }
+{ VALUE_CALL("fmi2SetString", M_SET_OTHER, SetString, 'S', 1, vr, nvr, value); }
 
 /* ---- FMI 2.0: derivatives, stepping, status ------------------------------------------------- */
 

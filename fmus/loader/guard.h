@@ -107,5 +107,9 @@ Instance *checked(fmi2Component c, const char *function, int allowed);
 /* A call's outcome moves the instance on: to `next` (if not 0) when it succeeded. */
 fmi2Status after(Instance *m, fmi2Status status, int next);
 void log_error(const Instance *m, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+const char *loader_state_name(int state);
+/* values.c: 1 (with a message) when a value reference, or a value set, breaks the model description. */
+int loader_values_refused(Instance *m, const char *function, char type, int set,
+                          const fmi2ValueReference vr[], size_t nvr, const void *values);
 
 #endif

@@ -15,6 +15,17 @@
 #define LOADER_MAX_CATEGORIES 32
 #define LOADER_REPORT 4096
 
+/* One variable of the model description, as the build recorded it ("var=" lines). */
+typedef struct {
+    unsigned int vr;
+    char type;         /* R Real, I Integer, B Boolean, S String */
+    char causality;    /* p parameter, c calculatedParameter, i input, o output, l local, x independent */
+    char variability;  /* k constant, f fixed, t tunable, d discrete, c continuous */
+    int has_min, has_max;
+    double min, max;
+    char name[256];
+} LoaderVar;
+
 /* What the build recorded in resources/aresi_loader.cfg (key=value lines). */
 typedef struct {
     char guid[128];
@@ -26,6 +37,8 @@ typedef struct {
     char sites[LOADER_MAX_SITES][LOADER_PATH];  /* its site-packages folders */
     int n_categories;
     char categories[LOADER_MAX_CATEGORIES][64]; /* the model description's LogCategories */
+    int n_vars;
+    LoaderVar *vars;                       /* the model description's variables */
 } LoaderConfig;
 
 /* config.c */
@@ -33,6 +46,9 @@ int loader_read_config(const char *path, LoaderConfig *cfg, char *err, size_t n)
 int loader_uri_to_path(const char *uri, char *path, size_t n);
 int loader_own_path(char *path, size_t n);
 void loader_dirname(char *path);
+
+/* values.c: a "var=" line of the config added to cfg; 0, or -1 if malformed. */
+int loader_add_variable(LoaderConfig *cfg, const char *line);
 
 /* python_runtime.c: 0 when a Python >= 3.11 runs in the process (started here if need be); otherwise
  * -1 and `report` says what was tried and what to set. */

@@ -5,7 +5,8 @@ lock dies with its process, so a crash leaves none behind) and writes every file
 folder inside it (DIR/.incoming-RUNID). Only when the run has something to keep does `commit`
 remove the previous run's files and move the new ones in. So:
 
-- a set-up error, or anything that ends a run before its first point, changes nothing on disk;
+- a set-up error, or anything that ends a run before its first point, changes nothing on disk (a
+  folder the run created is removed again);
 - a folder never holds the CSV of one run beside the summary or the plots of another;
 - the summary names its run id and the sha256 of the CSV it belongs to.
 
@@ -42,6 +43,8 @@ class OutputDir:
         self.run_id = uuid.uuid4().hex[:16]
         self.staging: Path | None = None
         self._lock_fd: int | None = None
+        self._created: list[Path] = []
+        self.committed = False
 
     def __enter__(self) -> "OutputDir":
         self.open()
@@ -59,8 +62,10 @@ class OutputDir:
             if p.exists() and not p.is_dir():
                 what = "is a file" if p == self.path else f"lies under {p}, which is a file"
                 raise OutputError(f"{self._name()}: {what}, not a folder")
+        missing = [p for p in (self.path, *self.path.parents) if not p.exists()]
         try:
             self.path.mkdir(parents=True, exist_ok=True)
+            self._created = missing  # removed again if the run keeps nothing
             fd = os.open(self.path / LOCK_NAME, os.O_RDWR | os.O_CREAT, 0o644)
         except OSError as exc:
             raise OutputError(f"{self._name()}: cannot write there ({_reason(exc)})") from None
@@ -100,6 +105,7 @@ class OutputDir:
                               f"in {self.staging}") from None
         self.staging.rmdir()
         self.staging = None
+        self.committed = True
         return [self.path / p.name for p in staged]
 
     def abort(self) -> None:
@@ -111,6 +117,13 @@ class OutputDir:
     def close(self) -> None:
         self.abort()
         if self._lock_fd is not None:
+            if not self.committed and self._created:  # folders this run made and left empty
+                (self.path / LOCK_NAME).unlink(missing_ok=True)
+                for p in self._created:
+                    try:
+                        p.rmdir()
+                    except OSError:
+                        break
             os.close(self._lock_fd)
             self._lock_fd = None
 

@@ -7,6 +7,7 @@ builds a System from its roles.
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass, field
 
@@ -134,6 +135,7 @@ class System:
             raise InvalidInput(f"{self.name}: no step size given and none in the system's DefaultExperiment")
         if t_stop is None:
             raise InvalidInput(f"{self.name}: no stop time given and none in the system's DefaultExperiment")
+        check_steps(self.start_time, t_stop, h)
         record = record if record is not None else self.all_outputs()
         Recorder.check(self.slaves, record)
         master = Master(self.slaves, self.wiring, algorithm, rates=self.rates, events=events or [],
@@ -176,6 +178,23 @@ class System:
 
     def __exit__(self, *exc):
         self.close()
+
+
+MAX_STEPS = 10 ** 9  # far beyond any run here (120 s at 0.01 s is 12,000), far below an overflow
+
+
+def check_steps(t0: float, t_stop: float, h: float) -> int:
+    """The number of steps from t0 to t_stop at h; InvalidInput for a step, stop time or count that
+    cannot be run."""
+    if not (isinstance(h, (int, float)) and math.isfinite(h) and h > 0):
+        raise InvalidInput(f"step {h} s: the step must be a positive finite number of seconds")
+    if not (isinstance(t_stop, (int, float)) and math.isfinite(t_stop) and t_stop > t0):
+        raise InvalidInput(f"stop time {t_stop} s: it must be a finite time after the start ({t0:g} s)")
+    n = (t_stop - t0) / h
+    if not n <= MAX_STEPS:
+        raise InvalidInput(f"stop time {t_stop:g} s at a step of {h:g} s is {n:.3g} steps, more than the "
+                           f"{MAX_STEPS:,} a run may take; use a larger step or an earlier stop time")
+    return int(round(n))
 
 
 def fmu_log_of(slaves: dict) -> list:

@@ -68,6 +68,8 @@ def _route_rule(d: Declared, route: str, connected: bool) -> str | None:
     if d.causality == "parameter":
         if d.variability == "constant":
             return "a constant"
+        if d.variability not in ("fixed", "tunable"):  # FMI 2.0 allows no other for a parameter
+            return f"a parameter declared {d.variability!r} (FMI 2.0 parameters are fixed or tunable)"
         if route == "held":
             return "a parameter, not an input (set it as a parameter)"
         if route == "event" and d.variability != "tunable":
@@ -92,11 +94,11 @@ def coerce(d: Declared, value):
             return bool(value), None
         return None, "a Boolean takes true or false (or 1 or 0)"
     if isinstance(value, bool):
-        return None, f"a {d.type} does not take a Boolean"
+        return None, f"{_a(d.type)} does not take a Boolean"
     if d.type == "String":
         return (value, None) if isinstance(value, str) else (None, "a String takes text")
     if isinstance(value, str) or not isinstance(value, (int, float)):
-        return None, f"a {d.type} takes a number"
+        return None, f"{_a(d.type)} takes a number"
     if not math.isfinite(value):
         return None, "not a finite number"
     if d.type in ("Integer", "Enumeration"):
@@ -107,6 +109,10 @@ def coerce(d: Declared, value):
             return None, f"outside the 32-bit range of an FMI {d.type}"
         return v, None
     return float(value), None
+
+
+def _a(word: str) -> str:
+    return f"{'an' if word[0] in 'AEIOU' else 'a'} {word}"
 
 
 def check_value(slave, variable: str, value, route: str, where: str, connected: bool = False,

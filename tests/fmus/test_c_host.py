@@ -141,19 +141,19 @@ def test_reset_returns_to_instantiated_and_the_instance_runs_again(host, unpacke
 
 
 def test_twenty_instantiate_fatal_free_cycles_then_a_good_run_and_exit_0(host, unpacked, tmp_path):
-    """A parameter below its minimum makes fmi2ExitInitializationMode fatal. With logging off (fmpy's
-    default) the host still sees why, under FMI's status categories."""
+    """An initial position at the Earth's centre (each coordinate within its declaration, the whole
+    not) makes fmi2ExitInitializationMode fatal. With logging off (fmpy's default) the host still
+    sees why, under FMI's status categories."""
     u = unpacked["AresiVehicle"]
-    vr = u.vr["max_substep"]
     script = [f"load 0 {u.dir} {u.id}"]
     for k in range(20):
-        script += [f"inst 0 v{k} {u.guid} 0", f"setr 0 {vr} -5", "setup 0 0", "enter 0", "exit 0", "step 0 0 0.01",
-                   "free 0"]
+        script += [f"inst 0 v{k} {u.guid} 0", *(f"setr 0 {u.vr[f'r0_eci_{a}']} 0" for a in "xyz"), "setup 0 0",
+                   "enter 0", "exit 0", "step 0 0 0.01", "free 0"]
     script += lifecycle(0, u, "good")[1:] + ["step 0 0 0.01", "free 0"]
     run = run_host(host, script, tmp_path)
     assert run.returncode == 0, run.stderr[-2000:]
     assert run.calls("exit") == ["4"] * 20 + ["0"] and run.calls("step") == ["3"] * 20 + ["0"]
-    assert len(run.logs(r"3 logStatusError v\d+: vehicle.max_substep = -5.0: below its minimum")) == 20
+    assert len(run.logs(r"3 logStatusError v\d+: vehicle: initial position \|r0\| = 0 ft is inside the Earth")) == 20
     assert len(run.logs(r"4 logStatusFatal ")) == 20
     assert not run.logs("(null)")  # every message has a category
 

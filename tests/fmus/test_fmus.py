@@ -202,15 +202,22 @@ def test_rebuild_gives_the_same_model_description_but_the_date(fmu_dir, tmp_path
 
 
 def test_invalid_parameter_is_refused_with_its_name(fmu_dir):
-    """A parameter below its declared minimum: the master's gate refuses it before it is set, and an
-    FMU given it directly (as any host may) fails fmi2ExitInitializationMode with its name."""
+    """A parameter below its declared minimum: the master's gate refuses it before it is set, and
+    set directly (as any host may) the FMU's loader refuses it with fmi2Error and its name. Values
+    each within their declaration whose whole the model refuses end fmi2ExitInitializationMode."""
     from orchestrator.cosim.values import RefusedValue
     s = FmuSlave(fmu_dir / "AresiVehicle.fmu", "v")
     try:
         with pytest.raises(RefusedValue, match=r"v.inertia_scale = -1.0: below its declared minimum 0"):
             s.set_parameters({"inertia_scale": -1.0})
-        s.set(["inertia_scale"], [-1.0])
-        with pytest.raises(FmuError, match=r"inertia_scale = -1.0"):
+        with pytest.raises(FmuError, match=r"fmi2SetReal: v.inertia_scale = -1: below its declared minimum 0"):
+            s.set(["inertia_scale"], [-1.0])
+    finally:
+        s.close()
+    s = FmuSlave(fmu_dir / "AresiVehicle.fmu", "v")
+    try:
+        s.set(["r0_eci_x", "r0_eci_y", "r0_eci_z"], [0.0, 0.0, 0.0])
+        with pytest.raises(FmuError, match=r"fmi2ExitInitializationMode .*initial position \|r0\| = 0 ft is inside"):
             s.initialize(0.0)
     finally:
         s.close()
@@ -221,9 +228,9 @@ def test_non_finite_input_is_refused_with_its_name(fmu_dir, bad):
     s = FmuSlave(fmu_dir / "AresiVehicle.fmu", "v")
     try:
         s.initialize(0.0)
-        s.set(["delta_y_cmd"], [bad])
-        with pytest.raises(FmuError, match=r"delta_y_cmd = (nan|inf)"):
-            s.step(0.0, 0.01)
+        with pytest.raises(FmuError, match=r"v.delta_y_cmd = (nan|inf): not a finite number"):
+            s.set(["delta_y_cmd"], [bad])
+        s.step(0.0, 0.01)  # refused, the value changed nothing: the instance goes on
     finally:
         s.close()
 
@@ -295,15 +302,16 @@ def test_the_host_process_survives_refused_fmus(fmu_dir):
     import gc
     for _ in range(3):
         bad = FmuSlave(fmu_dir / "AresiVehicle.fmu", "bad")
-        bad.set(["thrust_scale"], [-1.0])  # past the master's gate, as another host may
+        bad.set(["r0_eci_x", "r0_eci_y", "r0_eci_z"], [0.0, 0.0, 0.0])  # the model refuses it at initialisation
         with pytest.raises(FmuError):
             bad.initialize(0.0)
         bad.close()
         nan = FmuSlave(fmu_dir / "AresiRCS.fmu", "nan")
         nan.initialize(0.0)
-        nan.set(["T_rcs_cmd"], [float("nan")])
         with pytest.raises(FmuError):
-            nan.step(0.0, 0.01)
+            nan.set(["T_rcs_cmd"], [float("nan")])
+        with pytest.raises(FmuError):
+            nan.step(0.0, -0.01)
         nan.close()
         del bad, nan
         gc.collect()

@@ -170,6 +170,10 @@ def load_spec(path) -> Spec:
         if not isinstance(e["dist"], str):
             raise SpecError(f"{w}: dist {e['dist']!r}: use 'uniform' or 'normal'")
         offset = _flag(e, "offset", w)
+        need = {"uniform": ("low", "high"), "normal": ("std",)}.get(e["dist"], ())
+        missing = [k for k in need if k not in e]
+        if missing:
+            raise SpecError(f"{w}: a {e['dist']} dispersion needs {' and '.join(need)}; {', '.join(missing)} missing")
         if e["dist"] == "uniform":
             lo, hi = _num(e.get("low"), f"{w}.low"), _num(e.get("high"), f"{w}.high")
             if not lo < hi:

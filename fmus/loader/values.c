@@ -1,0 +1,109 @@
+/* Values a host sets or gets, checked against the model description before pythonfmu sees them.
+ *
+ * The build records every variable in resources/aresi_loader.cfg ("var=VR TYPE CAUSALITY
+ * VARIABILITY MIN MAX NAME"). pythonfmu accepts a set on an output, a fixed parameter mid-run or a
+ * value outside the declared range, and answers an unknown value reference or a wrong type with
+ * fmi2Fatal; FMI 2.0 (sections 2.1.7 and 4.2.4) makes each of these an error of the caller. Here they
+ * get fmi2Error and one message naming the call, the variable and the rule, as the Python master's
+ * gate (orchestrator/cosim/values.py) gives for the same mistakes. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "guard.h"
+
+static const char *type_name(char t)
+{
+    return t == 'R' ? "Real" : t == 'I' ? "Integer" : t == 'B' ? "Boolean" : "String";
+}
+
+int loader_add_variable(LoaderConfig *cfg, const char *line)
+{
+    LoaderVar v;
+    char min[64], max[64];
+    memset(&v, 0, sizeof v);
+    if (sscanf(line, "%u %c %c %c %63s %63s %255s", &v.vr, &v.type, &v.causality, &v.variability, min, max,
+               v.name) != 7)
+        return -1;
+    v.has_min = strcmp(min, "-") != 0;
+    v.has_max = strcmp(max, "-") != 0;
+    v.min = v.has_min ? strtod(min, NULL) : 0.0;
+    v.max = v.has_max ? strtod(max, NULL) : 0.0;
+    LoaderVar *grown = realloc(cfg->vars, (cfg->n_vars + 1) * sizeof *grown);
+    if (!grown) return -1;
+    cfg->vars = grown;
+    cfg->vars[cfg->n_vars++] = v;
+    return 0;
+}
+
+static const LoaderVar *find(char type, fmi2ValueReference vr)
+{
+    /* value references are 0..n-1 in the build's order: try the direct slot first */
+    if (vr < (fmi2ValueReference)g_cfg.n_vars && g_cfg.vars[vr].vr == vr && g_cfg.vars[vr].type == type)
+        return &g_cfg.vars[vr];
+    for (int k = 0; k < g_cfg.n_vars; k++)
+        if (g_cfg.vars[k].vr == vr && g_cfg.vars[k].type == type) return &g_cfg.vars[k];
+    return NULL;
+}
+
+/* Why this state forbids setting v, or NULL (FMI 2.0, section 4.2.4: before and in initialization,
+ * inputs and non-constant parameters; once stepping, inputs and tunable parameters only). */
+static const char *set_rule(const LoaderVar *v, int state)
+{
+    switch (v->causality) {
+    case 'i': return NULL;
+    case 'p':
+        if (v->variability == 'k') return "it is a constant";
+        if (state & (S_INSTANTIATED | S_INIT_MODE)) return NULL;
+        return v->variability == 't' ? NULL : "it is a fixed parameter, which only changes before initialization ends";
+    case 'o': return "it is an output (the FMU computes it)";
+    case 'c': return "it is a calculated parameter (the FMU computes it)";
+    case 'l': return "it is a local variable (the FMU computes it)";
+    default: return "it is not a parameter or an input";
+    }
+}
+
+static void show(char *buf, size_t n, char type, const void *values, size_t k)
+{
+    if (type == 'R') snprintf(buf, n, "%.17g", ((const fmi2Real *)values)[k]);
+    else if (type == 'I') snprintf(buf, n, "%d", ((const fmi2Integer *)values)[k]);
+    else if (type == 'B') snprintf(buf, n, "%d", ((const fmi2Boolean *)values)[k]);
+    else snprintf(buf, n, "a string");
+}
+
+int loader_values_refused(Instance *m, const char *function, char type, int set,
+                          const fmi2ValueReference vr[], size_t nvr, const void *values)
+{
+    if (g_cfg.n_vars == 0) return 0; /* an FMU built before variables were recorded */
+    for (size_t k = 0; k < nvr; k++) {
+        const LoaderVar *v = find(type, vr[k]);
+        if (!v) {
+            log_error(m, "%s: no %s variable has the value reference %u", function, type_name(type), vr[k]);
+            return 1;
+        }
+        if (!set) continue;
+        const char *rule = set_rule(v, m->state);
+        if (rule) {
+            log_error(m, "%s: %s.%s cannot be set in the state '%s': %s", function, m->name, v->name,
+                      loader_state_name(m->state), rule);
+            return 1;
+        }
+        char shown[64];
+        show(shown, sizeof shown, type, values, k);
+        double x = type == 'R' ? ((const fmi2Real *)values)[k] : type == 'I' ? ((const fmi2Integer *)values)[k] : 0.0;
+        if (type == 'R' && !isfinite(x)) {
+            log_error(m, "%s: %s.%s = %s: not a finite number", function, m->name, v->name, shown);
+            return 1;
+        }
+        if ((type == 'R' || type == 'I') && v->has_min && x < v->min) {
+            log_error(m, "%s: %s.%s = %s: below its declared minimum %g", function, m->name, v->name, shown, v->min);
+            return 1;
+        }
+        if ((type == 'R' || type == 'I') && v->has_max && x > v->max) {
+            log_error(m, "%s: %s.%s = %s: above its declared maximum %g", function, m->name, v->name, shown, v->max);
+            return 1;
+        }
+    }
+    return 0;
+}

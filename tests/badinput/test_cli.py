@@ -1,0 +1,210 @@
+"""The bad-input matrix, command line: options, output folders, the FMUs named on it."""
+
+from __future__ import annotations
+
+import fcntl
+import os
+import re
+import subprocess
+import sys
+import zipfile
+from pathlib import Path
+
+import pytest
+
+from .conftest import check_partial, one_line, previous_run, snapshot
+
+RUN = ["run", "nominal", "--backend", "inprocess", "--stop-time", "1", "--no-plots", "--out", "{out}"]
+
+
+def _variant(src: Path, dst: Path, edit) -> Path:
+    with zipfile.ZipFile(src) as a, zipfile.ZipFile(dst, "w") as b:
+        for i in a.infolist():
+            data = a.read(i.filename)
+            if i.filename == "modelDescription.xml":
+                data = edit(data)
+            b.writestr(i, data)
+    return dst
+
+
+@pytest.fixture(scope="module")
+def bad_fmus(fmu_dir, tmp_path_factory):
+    d = tmp_path_factory.mktemp("badfmus")
+    rcs = fmu_dir / "AresiRCS.fmu"
+    f = {"rcs": rcs, "fmu_dir": fmu_dir, "guidance": fmu_dir / "AresiGuidance.fmu"}
+    f["fmi1"] = _variant(rcs, d / "Fmi1.fmu", lambda x: x.replace(b'fmiVersion="2.0"', b'fmiVersion="1.0"'))
+    f["fmi3"] = _variant(rcs, d / "Fmi3.fmu", lambda x: x.replace(b'fmiVersion="2.0"', b'fmiVersion="3.0"'))
+    f["me"] = _variant(rcs, d / "ModelExchange.fmu",
+                       lambda x: re.sub(rb"<CoSimulation[^>]*>", b'<ModelExchange modelIdentifier="AresiRCS"/>', x)
+                       .replace(b"</CoSimulation>", b""))
+    f["schema"] = _variant(rcs, d / "Schema.fmu", lambda x: x.replace(b'causality="output"', b'causality="outpt"', 1))
+    f["noversion"] = _variant(rcs, d / "NoVersion.fmu", lambda x: x.replace(b'fmiVersion="2.0"', b""))
+    f["badxml"] = _variant(rcs, d / "BadXml.fmu", lambda x: x[: len(x) // 2])
+    (d / "NotZip.fmu").write_text("this is not an FMU")
+    f["notzip"] = d / "NotZip.fmu"
+    with zipfile.ZipFile(d / "NoDescription.fmu", "w") as z:
+        z.writestr("binaries/linux64/x.so", b"")
+    f["nomd"] = d / "NoDescription.fmu"
+    f["dir"] = d
+    (d / "afile").write_text("x")
+    return f
+
+
+OPTION_CASES = [
+    # (id, extra argv, pattern)
+    ("unknown-scenario", ["run", "no-such-scenario", "--out", "{out}"], r"unknown scenario 'no-such-scenario'"),
+    ("misspelt-scenario", ["run", "nominl", "--out", "{out}"], r"did you mean 'nominal'"),
+    ("missing-toml", ["run", "/nonexistent/x.toml", "--out", "{out}"], r"x\.toml: scenario file not found"),
+    ("no-scenario", ["run", "--out", "{out}"], r"give a scenario name"),
+    ("scenario-and-ssp", ["run", "nominal", "--ssp", "x.ssp", "--out", "{out}"], r"not both"),
+    ("unknown-option", RUN + ["--bogus"], r"unrecognized arguments: --bogus"),
+    ("bad-algorithm", RUN + ["--algorithm", "euler"], r"--algorithm.*euler"),
+    ("bad-backend", RUN + ["--backend", "gpu"], r"--backend.*gpu"),
+    ("step-not-a-number", RUN + ["--step", "fast"], r"--step.*fast"),
+    ("step-zero", RUN + ["--step", "0"], r"--step 0: the step must be a positive"),
+    ("step-negative", RUN + ["--step", "-0.01"], r"--step -0.01"),
+    ("step-nan", RUN + ["--step", "nan"], r"--step nan"),
+    ("step-inf", RUN + ["--step", "inf"], r"--step inf"),
+    ("stop-negative", RUN + ["--stop-time", "-5"], r"--stop-time -5"),
+    ("stop-zero", RUN + ["--stop-time", "0"], r"--stop-time 0"),
+    ("stop-nan", RUN + ["--stop-time", "nan"], r"--stop-time nan"),
+    ("stop-inf", RUN + ["--stop-time", "inf"], r"--stop-time inf"),
+    ("step-count-overflows", RUN + ["--stop-time", "1e300", "--step", "1e-300"], r"steps.*more than"),
+    ("step-count-huge", RUN + ["--stop-time", "1e12", "--step", "0.01"], r"steps.*more than"),
+    ("stop-not-whole-steps", RUN + ["--stop-time", "1.005", "--step", "0.01"], r"not a whole number of 0.01 s steps"),
+    ("timeout-negative", RUN + ["--step-timeout", "-1"], r"--step-timeout -1"),
+    ("timeout-nan", RUN + ["--step-timeout", "nan"], r"--step-timeout nan"),
+    ("set-no-equals", RUN + ["--set", "rcs"], r"--set 'rcs': expected ROLE=PATH\.fmu"),
+    ("set-twice", RUN + ["--set", "rcs=a.fmu", "--set", "rcs=b.fmu"], r"role 'rcs' is set twice"),
+    ("set-unknown-role", RUN + ["--set", "engine=x.fmu"], r"--set engine=\.\.\.: unknown role"),
+    ("set-misspelt-role", RUN + ["--set", "rsc=x.fmu"], r"did you mean 'rcs'"),
+    ("set-missing-fmu", RUN + ["--set", "rcs=/nonexistent/R.fmu"], r"R\.fmu: no such FMU file"),
+    ("param-no-equals", RUN + ["--param", "vehicle.thrust_scale"], r"expected INSTANCE\.VARIABLE=VALUE"),
+    ("param-no-dot", RUN + ["--param", "thrust_scale=1"], r"expected INSTANCE\.VARIABLE=VALUE"),
+    ("param-not-a-number", RUN + ["--param", "vehicle.thrust_scale=abc"], r"'abc' is not a number"),
+    ("param-unknown-instance", RUN + ["--param", "engine.x=1"], r"unknown instance 'engine'"),
+    ("analyze-unknown", ["analyze", "nosuch"], r"invalid choice: 'nosuch'"),
+    ("unknown-command", ["frobnicate"], r"invalid choice: 'frobnicate'"),
+    ("bench-zero-repeats", ["bench", "--repeats", "0"], r"--repeats 0"),
+    ("bench-stop-negative", ["bench", "--stop-time", "-1"], r"--stop-time -1"),
+    ("describe-missing", ["describe", "/nonexistent/x.fmu"], r"x\.fmu: FMU file not found"),
+]
+
+
+@pytest.mark.parametrize("case", OPTION_CASES, ids=lambda c: c[0])
+def test_a_bad_option_is_one_line_and_leaves_the_folder_as_it_was(case, refused):
+    _, argv, pattern = case
+    refused(argv, pattern, "untouched")
+
+
+FMU_CASES = [
+    # (id, role swapped or the describe command, file key, pattern)
+    ("swap-fmi1", "{fmi1}", r"Fmi1\.fmu: FMI 1\.0 FMU; only FMI 2\.0 co-simulation FMUs are supported"),
+    ("swap-fmi3", "{fmi3}", r"Fmi3\.fmu: FMI 3\.0 FMU; only FMI 2\.0 co-simulation FMUs are supported"),
+    ("swap-model-exchange", "{me}", r"ModelExchange\.fmu: model-exchange-only FMU; only FMI 2\.0 co-simulation"),
+    ("swap-schema-error", "{schema}", r"Schema\.fmu: invalid modelDescription\.xml \(.*'outpt'"),
+    ("swap-no-version", "{noversion}", r"NoVersion\.fmu: modelDescription\.xml has no fmiVersion"),
+    ("swap-bad-xml", "{badxml}", r"BadXml\.fmu: modelDescription\.xml is not well-formed XML"),
+    ("swap-not-a-zip", "{notzip}", r"NotZip\.fmu: not a readable FMU archive"),
+    ("swap-no-description", "{nomd}", r"NoDescription\.fmu: not an FMU \(no modelDescription\.xml"),
+    ("swap-wrong-role", "{guidance}", r"AresiGuidance\.fmu cannot be the rcs: no variable"),
+]
+
+
+@pytest.mark.parametrize("case", FMU_CASES, ids=lambda c: c[0])
+def test_a_bad_fmu_named_on_the_command_line_is_one_line(case, refused, bad_fmus):
+    _, key, pattern = case
+    fmu = key.format(**{k: str(v) for k, v in bad_fmus.items()})
+    refused(["run", "nominal", "--set", f"rcs={fmu}", "--fmu-dir", str(bad_fmus["fmu_dir"]), "--stop-time", "1",
+             "--no-plots", "--out", "{out}"], pattern, "untouched")
+
+
+@pytest.mark.parametrize("case", [c for c in FMU_CASES if c[0] != "swap-wrong-role"], ids=lambda c: c[0])
+def test_describe_refuses_what_run_refuses(case, refused, bad_fmus):
+    _, key, pattern = case
+    refused(["describe", key.format(**{k: str(v) for k, v in bad_fmus.items()})], pattern, "absent")
+
+
+# ---- the output folder -------------------------------------------------------------------------
+
+def test_out_naming_a_file(refused, bad_fmus):
+    f = bad_fmus["dir"] / "afile"
+    refused(RUN[:-1] + [str(f)], r"--out .*afile: is a file, not a folder", "absent", out=f.parent / "unused")
+    assert f.read_text() == "x"
+
+
+def test_out_under_a_file(refused, bad_fmus):
+    f = bad_fmus["dir"] / "afile"
+    refused(RUN[:-1] + [str(f / "sub")], r"--out .*afile/sub: lies under .*afile, which is a file", "absent",
+            out=f.parent / "unused")
+
+
+def test_out_where_nothing_may_be_written(refused, tmp_path):
+    target = Path("/sys/aresi-test-out")
+    try:
+        target.mkdir()
+    except OSError:
+        pass
+    else:
+        target.rmdir()
+        pytest.skip("/sys is writable here")
+    refused(RUN[:-1] + [str(target)], r"--out /sys/aresi-test-out: cannot write there \(", "absent",
+            out=tmp_path / "unused")
+
+
+def test_a_second_writer_is_refused_and_the_first_runs_keep_theirs(refused, tmp_path):
+    out = tmp_path / "out"
+    before = previous_run(out)
+    fd = os.open(out / ".aresi.lock", os.O_RDWR | os.O_CREAT)
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)  # as a run in another process holds it
+        refused(RUN, r"another run is writing to this folder", "untouched", out=out)
+    finally:
+        os.close(fd)
+    assert snapshot(out) == before
+
+
+def test_a_run_into_an_old_folder_leaves_no_stale_files(tmp_path, capsys):
+    """A run replaces the previous run's files (those its summary listed and the standard ones) and
+    leaves the user's own; the new summary's run id and digests describe the files beside it."""
+    import hashlib
+    import json
+
+    from orchestrator.cli import main
+    out = tmp_path / "out"
+    previous_run(out)
+    (out / "summary.json").write_text('{"complete": true, "files": {"old_extra.png": {}}}\n')
+    (out / "old_extra.png").write_text("a figure of the previous run")
+    assert main(RUN[:-1] + [str(out), "--quiet"]) == 0
+    names = sorted(p.name for p in out.iterdir())
+    assert names == [".aresi.lock", "notes.txt", "results.csv", "summary.json"], names
+    s = json.loads((out / "summary.json").read_text())
+    assert len(s["run_id"]) == 16 and s["complete"] is True
+    assert s["files"]["results.csv"]["sha256"] == hashlib.sha256((out / "results.csv").read_bytes()).hexdigest()
+
+
+FULL_DISK = """
+import resource, signal, sys
+signal.signal(signal.SIGXFSZ, signal.SIG_IGN)  # a write past the limit then fails with EFBIG, as on a full disk
+resource.setrlimit(resource.RLIMIT_FSIZE, (200_000, 200_000))
+from orchestrator.cli import main
+sys.exit(main(sys.argv[1:]))
+"""
+
+
+def test_a_full_disk_ends_the_csv_on_a_whole_row_and_marks_the_summary(tmp_path):
+    out = tmp_path / "out"
+    proc = subprocess.run([sys.executable, "-c", FULL_DISK, *[a.format(out=out) for a in RUN[:-3]], "--stop-time",
+                           "5", "--no-plots", "--out", str(out)], capture_output=True, text=True, timeout=300)
+    line = one_line(proc.returncode, proc.stderr, r"results\.csv: cannot write \(File too large\); it ends at its "
+                    r"last whole row \(results up to t = [\d.]+ s kept in ")
+    s = check_partial(out)
+    assert "cannot write" in s["error"]
+    assert (out / "results.csv").stat().st_size <= 200_000
+    assert line
+
+
+def test_a_set_up_error_in_a_new_folder_leaves_no_folder(refused, tmp_path):
+    refused(RUN[:-1] + [str(tmp_path / "new" / "deeper")] + ["--param", "vehicle.thrust_scale=-1"],
+            r"--param vehicle\.thrust_scale=-1: vehicle\.thrust_scale = -1: below its declared minimum 0", "absent",
+            out=tmp_path / "new")
