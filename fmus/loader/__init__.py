@@ -61,7 +61,8 @@ def find_compiler() -> Compiler:
 def compile_loader(compiler: Compiler | None = None) -> bytes:
     """The loader shared library for linux64, as bytes."""
     compiler = compiler or find_compiler()
-    with tempfile.TemporaryDirectory(prefix="aresi-loader-") as tmp:
+    # named as orchestrator.cosim.archive names private folders, so a killed build's is swept
+    with tempfile.TemporaryDirectory(prefix=f"aresi-loader-{os.getpid()}-") as tmp:
         out = Path(tmp) / "loader.so"
         # hidden visibility: only the fmi2 functions are exported, so two of our FMUs loaded
         # RTLD_GLOBAL into one host never bind to each other's internals

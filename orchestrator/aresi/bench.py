@@ -16,10 +16,10 @@ import resource
 import statistics
 import subprocess
 import sys
-import tempfile
 import time
 from pathlib import Path
 
+from ..cosim.archive import PrivateDir
 from .catalogue import NOMINAL_STEP_S, NOMINAL_STOP_S
 
 
@@ -86,7 +86,7 @@ def bench(fmu_dir: Path, repeats: int = 3, stop: float = NOMINAL_STOP_S, progres
     steps = int(round(stop / NOMINAL_STEP_S))
     out: dict = {"stop_time_s": stop, "step_s": NOMINAL_STEP_S, "steps": steps, "repeats": repeats,
                  "python": sys.version.split()[0]}
-    with tempfile.TemporaryDirectory(prefix="aresi-bench-") as tmp:
+    with PrivateDir("bench") as tmp:
         floor = build_floor(Path(tmp))
         ssp = fmu_dir / "AresI.ssp"
         if not ssp.is_file():

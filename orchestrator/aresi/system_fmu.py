@@ -11,11 +11,11 @@ from __future__ import annotations
 
 import logging
 import shutil
-import tempfile
 import xml.etree.ElementTree as ET
 import zipfile
 from pathlib import Path
 
+from ..cosim.archive import PrivateDir
 from .catalogue import NOMINAL_STEP_S as STEP, NOMINAL_STOP_S as STOP, WRAPPERS
 from .roles import aresi_wiring_for
 from .runner import scenario_parameters
@@ -99,7 +99,7 @@ def build_system_fmu(fmu_dir: Path, out: Path | None = None, quiet: bool = True)
     if quiet:
         tool_log.setLevel(logging.ERROR)  # it lists every unconnected output at INFO
     try:
-        with tempfile.TemporaryDirectory(prefix="aresi-system-") as tmp:
+        with PrivateDir("system") as tmp:
             work = Path(tmp)
             for f in files.values():
                 shutil.copy2(fmu_dir / f, work / f)

@@ -62,7 +62,8 @@ def safe_extract(path: Path, dest: Path, max_bytes: int = MAX_UNCOMPRESSED_BYTES
     return Path(dest)
 
 
-# Private folders are named aresi-<kind>-<pid>-<random>. This process removes its own when they
+# Private folders are named aresi-<kind>-<pid>-<random> (every temporary folder of this package,
+# fmus/loader's too, which keeps the convention without importing this module). This process removes its own when they
 # are closed and at exit; a process that was killed (SIGKILL, a crashed Dask worker) cannot, so
 # the next process that makes one removes every folder whose process is gone.
 _LIVE: set = set()
@@ -80,6 +81,12 @@ class PrivateDir:
     def cleanup(self) -> None:
         shutil.rmtree(self.name, ignore_errors=True)
         _LIVE.discard(self.name)
+
+    def __enter__(self) -> str:
+        return self.name
+
+    def __exit__(self, *exc) -> None:
+        self.cleanup()
 
 
 def _pid_alive(pid: int) -> bool:

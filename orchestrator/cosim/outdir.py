@@ -36,6 +36,28 @@ def _reason(exc: OSError) -> str:
     return exc.strerror or str(exc)
 
 
+def lock(fd: int, name: str) -> None:
+    """An exclusive advisory lock on an open file, or OutputError if another process holds it."""
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except OSError as exc:
+        os.close(fd)
+        if exc.errno in (errno.EWOULDBLOCK, errno.EACCES):
+            raise OutputError(f"{name}: another run is writing to this folder; wait for it, or choose another "
+                              "--out") from None
+        raise OutputError(f"{name}: cannot lock the folder ({_reason(exc)})") from None
+
+
+def lock_folder(path: Path, option: str = "--out") -> int:
+    """Lock an existing folder for this process (its .aresi.lock); the descriptor to close to unlock."""
+    try:
+        fd = os.open(Path(path) / LOCK_NAME, os.O_RDWR | os.O_CREAT, 0o644)
+    except OSError as exc:
+        raise OutputError(f"{option} {path}: cannot write there ({_reason(exc)})") from None
+    lock(fd, f"{option} {path}")
+    return fd
+
+
 class OutputDir:
     def __init__(self, path, option: str = "--out"):
         self.path = Path(path)
@@ -69,14 +91,7 @@ class OutputDir:
             fd = os.open(self.path / LOCK_NAME, os.O_RDWR | os.O_CREAT, 0o644)
         except OSError as exc:
             raise OutputError(f"{self._name()}: cannot write there ({_reason(exc)})") from None
-        try:
-            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except OSError as exc:
-            os.close(fd)
-            if exc.errno in (errno.EWOULDBLOCK, errno.EACCES):
-                raise OutputError(f"{self._name()}: another run is writing to this folder; wait for it, or "
-                                  "choose another --out") from None
-            raise OutputError(f"{self._name()}: cannot lock the folder ({_reason(exc)})") from None
+        lock(fd, self._name())
         self._lock_fd = fd
         for stale in self.path.glob(STAGING_PREFIX + "*"):  # left by a run that was killed
             shutil.rmtree(stale, ignore_errors=True)

@@ -18,7 +18,7 @@ from .errors import InvalidInput, did_you_mean
 from .values import check_value
 from .master import Event, Master
 from .recorder import NonFiniteOutput, Recorder  # noqa: F401 -- NonFiniteOutput is part of this API
-from .wiring import Wiring, WiringError
+from .wiring import Wiring
 
 
 @dataclass

@@ -99,6 +99,21 @@ def test_out_naming_a_file(refused, tmp_path):
     assert f.read_text() == "x"
 
 
+def test_a_campaign_folder_in_use_is_refused(refused, tmp_path):
+    import fcntl
+    import os
+    out = tmp_path / "campaign"
+    out.mkdir()
+    fd = os.open(out / ".aresi.lock", os.O_RDWR | os.O_CREAT)
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        refused(["montecarlo", _spec(tmp_path), "--runs", "2", "--out", str(out)],
+                r"another run is writing to this folder", "none", out=out)
+    finally:
+        os.close(fd)
+    assert sorted(p.name for p in out.iterdir()) == [".aresi.lock"]  # no campaign.json written
+
+
 DAMAGED = [
     ("not-json", "{ this is not json"),
     ("a-list", "[1, 2, 3]"),

@@ -173,3 +173,44 @@ def test_an_oversized_archive_is_refused_before_anything_is_written(tmp_path):
     with pytest.raises(ArchiveError, match=r"bomb.zip: more than 0.00931323 GiB uncompressed; refused"):
         safe_extract(bomb, dest, max_bytes=10_000_000)
     assert list(dest.iterdir()) == []
+
+
+KINDS = ("fmu", "ssp", "mcfmus", "bench", "system", "scaling", "spec")
+
+
+def test_every_kind_of_private_folder_is_swept_after_a_kill(tmp_path):
+    """Each kind of temporary folder the package makes (FMU and SSP extractions, Monte Carlo worker
+    FMUs, the bench, the system FMU build, the scaling benchmark, a rerun's spec, the loader's
+    compile) is named aresi-KIND-PID-...: a process killed with all of them open leaves them, and the
+    next process's sweep removes every one."""
+    import os
+    tmp = tmp_path / "tmp"
+    tmp.mkdir()
+    env = {**os.environ, "TMPDIR": str(tmp)}
+    make = ("import os, signal, tempfile; from orchestrator.cosim.archive import PrivateDir; "
+            f"dirs = [PrivateDir(k) for k in {KINDS!r}]; "
+            "tempfile.mkdtemp(prefix=f'aresi-loader-{os.getpid()}-'); os.kill(os.getpid(), signal.SIGKILL)")
+    killed = subprocess.run([sys.executable, "-c", make], env=env, capture_output=True, text=True, timeout=60)
+    assert killed.returncode == -9
+    left = sorted(p.name.split("-")[1] for p in tmp.glob("aresi-*"))
+    assert left == sorted([*KINDS, "loader"])
+    sweep = subprocess.run([sys.executable, "-c", "from orchestrator.cosim.archive import sweep_stale; "
+                            "print(len(sweep_stale()))"], env=env, capture_output=True, text=True, timeout=60)
+    assert sweep.stdout.strip() == str(len(KINDS) + 1) and not list(tmp.glob("aresi-*"))
+
+
+def test_the_package_makes_temporary_folders_only_by_the_swept_convention():
+    """A new tempfile call elsewhere would make folders that no sweep knows."""
+    import re
+    from pathlib import Path
+    root = Path(__file__).resolve().parents[2]
+    allowed = {"orchestrator/cosim/archive.py", "fmus/loader/__init__.py"}
+    found = []
+    for p in [*root.glob("orchestrator/**/*.py"), *root.glob("fmus/**/*.py"), *root.glob("analysis/**/*.py"),
+              *root.glob("components/**/*.py")]:
+        rel = str(p.relative_to(root))
+        if rel not in allowed and re.search(r"\btempfile\.(mkdtemp|TemporaryDirectory|NamedTemporaryFile|mkstemp)",
+                                            p.read_text()):
+            found.append(rel)
+    assert found == []
+    assert 'prefix=f"aresi-loader-{os.getpid()}-"' in (root / "fmus/loader/__init__.py").read_text()

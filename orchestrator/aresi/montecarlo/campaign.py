@@ -12,11 +12,11 @@ from __future__ import annotations
 import hashlib
 import json
 import os
-import tempfile
 import time
 from pathlib import Path
 
 from ...cosim.archive import PrivateDir
+from ...cosim.outdir import lock_folder
 from ...cosim.errors import InvalidInput, MissingFile
 from .spec import Spec, load_spec
 
@@ -129,13 +129,18 @@ def read_campaign(out: Path) -> dict:
     return meta
 
 
-def prepare_dir(out: Path, spec: Spec, seed: int) -> Path:
+def make_dir(out: Path) -> Path:
     if out.exists() and not out.is_dir():
         raise CampaignError(f"--out {out}: is a file, not a folder")
     try:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise CampaignError(f"--out {out}: cannot create the folder ({exc.strerror})") from None
+    return out
+
+
+def prepare_dir(out: Path, spec: Spec, seed: int) -> Path:
+    make_dir(out)
     meta = {"spec_file": str(spec.file), "spec_digest": spec.digest, "seed": seed, "spec": spec.text}
     mpath = out / "campaign.json"
     if mpath.exists():
@@ -168,11 +173,6 @@ def check_scheduler(address: str) -> str:
 def run_campaign(spec_path, runs: int, out, seed: int = 0, workers: int | None = None, scheduler: str | None = None,
                  fmu_dir=None, progress=None, client=None) -> dict:
     """Run (or resume) a campaign; returns the statistics. progress(done, failed, total, rate)."""
-    from dask.distributed import Client, LocalCluster, as_completed
-
-    from ..catalogue import fmus_ready
-    from .stats import statistics, write_outputs
-
     if runs < 1:
         raise CampaignError(f"--runs {runs}: at least one run")
     check_seed(seed)
@@ -182,7 +182,20 @@ def run_campaign(spec_path, runs: int, out, seed: int = 0, workers: int | None =
         check_scheduler(scheduler)
     spec = load_spec(spec_path)
     out = Path(out)
-    runs_dir = prepare_dir(out, spec, seed)
+    lock_fd = lock_folder(make_dir(out))  # one campaign writes a folder at a time
+    try:
+        runs_dir = prepare_dir(out, spec, seed)
+        return _campaign(spec, runs, out, runs_dir, seed, workers, scheduler, fmu_dir, progress, client)
+    finally:
+        os.close(lock_fd)
+
+
+def _campaign(spec, runs, out, runs_dir, seed, workers, scheduler, fmu_dir, progress, client) -> dict:
+    from dask.distributed import Client, LocalCluster, as_completed
+
+    from ..catalogue import fmus_ready
+    from .stats import statistics, write_outputs
+
     done = _load_done(runs_dir)
     todo = [i for i in range(runs) if i not in done]
     blobs = fmu_blobs(spec, fmus_ready(fmu_dir))
@@ -245,12 +258,9 @@ def rerun(out, index: int, fmu_dir=None) -> tuple[dict, dict | None]:
     if isinstance(index, bool) or not isinstance(index, int) or index < 0:
         raise CampaignError(f"--index {index}: a run index >= 0")
     meta = read_campaign(out)
-    with tempfile.NamedTemporaryFile("w", suffix=".toml", delete=False) as f:
-        f.write(meta["spec"])
-    try:
-        spec = load_spec(f.name)
-    finally:
-        os.unlink(f.name)
+    with PrivateDir("spec") as tmp:
+        (Path(tmp) / "spec.toml").write_text(meta["spec"])
+        spec = load_spec(Path(tmp) / "spec.toml")
     spec.file = Path(meta["spec_file"])
     rec = run_one(spec, int(meta["seed"]), index, fmu_blobs(spec, fmus_ready(fmu_dir)))
     stored = _load_done(out / "runs").get(index) if (out / "runs").is_dir() else None

@@ -10,10 +10,10 @@ the clock), and the parallel efficiency at 2 workers is throughput(2) / (2 * thr
 from __future__ import annotations
 
 import json
-import tempfile
 import time
 from pathlib import Path
 
+from ...cosim.archive import PrivateDir
 from ..catalogue import NOMINAL_STOP_S
 
 SPEC = Path(__file__).resolve().parent / "specs" / "table34.toml"
@@ -27,7 +27,7 @@ def scaling(runs: int = 8, stop: float | None = None, fmu_dir=None, progress=pri
     if stop is not None:
         text = text.replace('scenario = "nominal"', f'scenario = "nominal"\nstop_time = {float(stop)!r}', 1)
     out: dict = {"runs": runs, "stop_time_s": stop or NOMINAL_STOP_S, "spec": str(SPEC)}
-    with tempfile.TemporaryDirectory(prefix="aresi-mc-scaling-") as tmp:
+    with PrivateDir("scaling") as tmp:
         spec = Path(tmp) / "spec.toml"
         spec.write_text(text)
         for k in (1, 2):
