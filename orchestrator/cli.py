@@ -100,6 +100,7 @@ def _cmd_run(args) -> int:
     from .aresi import get_scenario, run
     from .aresi.plots import PLOT_NAMES, plot_run
     from .aresi.results import write_results
+    from .cosim.formats import parse_formats, write_formats
 
     try:
         sc = get_scenario(args.scenario)
@@ -110,26 +111,61 @@ def _cmd_run(args) -> int:
     _check_times(args)
     out = Path(args.out) if args.out else _default_out(sc.name, swaps, overrides)
 
+    formats = parse_formats(args.format)
+    interval = _output_interval(args)
+
     def simulate(sink, progress):
         return run(sc, overrides=overrides, stop_time=args.stop_time, step=args.step,
                    algorithm=args.algorithm, backend=args.backend, swaps=swaps,
                    fmu_dir=Path(args.fmu_dir) if args.fmu_dir else None, sink=sink, progress=progress,
-                   step_timeout=args.step_timeout, overrides_from="--param")
+                   step_timeout=args.step_timeout, overrides_from="--param", record_patterns=args.record,
+                   output_interval=interval)
 
     def summarize(res, folder, **kw):
         return write_results(res, folder, streamed=True, variant=_variant(swaps, overrides, res), **kw)
 
+    def products(res, folder):
+        files = write_formats(res, folder, formats)
+        if not args.no_plots and not args.record:  # the standard figures need the standard signals
+            files += plot_run(res, folder, fmt=args.plot_format, label=_label(sc.name, swaps, overrides))
+        return files
+
     if not args.quiet:
         print(f"running {sc.name} ({args.backend}) ...", file=sys.stderr)
-    res, summary, figs = _run_into(out, args, simulate, summarize, None if args.no_plots else plot_run,
-                                   ["results.csv", "summary.json", *PLOT_NAMES])
+    res, summary, files = _run_into(out, args, simulate, summarize, products,
+                                    ["results.csv", "results.mat", "results.parquet", "summary.json", *PLOT_NAMES])
     _print_fmu_log(res)
-    if not args.quiet:
-        keep = {k: v for k, v in summary.items() if k not in ("units", "files")}
-        print(json.dumps(keep, indent=2))
-        print(f"wrote {out}/results.csv, summary.json" + (f" and {len(figs)} plots" if figs else ""),
-              file=sys.stderr)
+    _report(args, summary, out, files)
     return 0
+
+
+def _label(name: str, swaps: dict, overrides: dict) -> str:
+    """What a figure's title says the run was: the scenario, its swapped parts and overridden parameters."""
+    parts = [name, *(f"{r}={Path(p).stem}" for r, p in sorted(swaps.items()))]
+    parts += [f"{i}.{k}={v:g}" if isinstance(v, float) else f"{i}.{k}={v}"
+              for i, vs in sorted(overrides.items()) for k, v in sorted(vs.items())]
+    return ", ".join(parts)
+
+
+def _output_interval(args):
+    import math
+    v = getattr(args, "output_interval", None)
+    if v is not None and not (math.isfinite(v) and v > 0):
+        raise UserError(f"--output-interval {v:g}: a positive number of seconds (a whole number of steps)")
+    return v
+
+
+def _report(args, summary: dict, out: Path, files: list) -> None:
+    """The outcome table (or, with --json, the summary) on stdout; what was written on stderr."""
+    if args.quiet:
+        return
+    if args.json:
+        print(json.dumps({k: v for k, v in summary.items() if k not in ("units", "files")}, indent=2))
+    else:
+        from .terminal import outcome_table
+        print(outcome_table(summary, out))
+    names = ["results.csv", *[Path(f).name for f in files], "summary.json"]
+    print(f"wrote {out}/: {', '.join(names)}", file=sys.stderr)
 
 
 def _run_into(out: Path, args, simulate, summarize, plot, previous: list):
@@ -148,15 +184,15 @@ def _run_into(out: Path, args, simulate, summarize, plot, previous: list):
             sink = CsvSink(staging / "results.csv")
         except OSError as exc:
             raise OutputError(f"{out}: cannot write results.csv ({exc.strerror})") from None
-        progress = _progress_bar() if (sys.stderr.isatty() and not args.quiet) else None
+        from .terminal import progress as make_progress
+        progress, stop_progress = make_progress(args.quiet)
         res, error = None, None
         try:
             res = simulate(sink, progress)
         except _user_errors() as exc:
             error = exc
         finally:
-            if progress is not None:
-                print(file=sys.stderr)
+            stop_progress()
         try:
             sink.close()
         except OutputWriteFailed as exc:
@@ -175,6 +211,8 @@ def _run_into(out: Path, args, simulate, summarize, plot, previous: list):
         try:
             if plot is not None:
                 figs = [Path(f).name for f in plot(res, staging)]
+        except (ValueError, TypeError) as exc:  # a figure the run's signals cannot make: keep the results
+            print(f"aresi: warning: figures not written ({exc})", file=sys.stderr)
         finally:  # the results are kept even if a figure cannot be drawn
             try:
                 summary = summarize(res, staging, extra=_run_fields(outdir, files_of(staging)))
@@ -219,6 +257,7 @@ def _print_fmu_log(res, limit: int = 10) -> None:
 
 
 def _run_ssp(args) -> int:
+    from .cosim.formats import parse_formats, write_formats
     from .cosim.results import write_system_summary
     from .cosim.system import System
 
@@ -232,18 +271,25 @@ def _run_ssp(args) -> int:
     except _user_errors() as exc:
         raise UserError(str(exc)) from None
 
+    formats = parse_formats(args.format)
+    interval = _output_interval(args)
+
     def simulate(sink, progress):
+        record = system.select(args.record, "--record") if args.record else None
         return system.simulate(args.stop_time, args.step, args.algorithm, sink=sink, progress=progress,
-                               step_timeout=args.step_timeout)
+                               step_timeout=args.step_timeout, record=record, output_interval=interval)
 
     try:
-        res, summary, _ = _run_into(out, args, simulate, write_system_summary, None, ["results.csv", "summary.json"])
+        res, summary, files = _run_into(out, args, simulate, write_system_summary,
+                                        lambda res, folder: write_formats(res, folder, formats),
+                                        ["results.csv", "results.mat", "results.parquet", "summary.json"])
     finally:
         system.close()
     _print_fmu_log(res)
     if not args.quiet:
         print(json.dumps({k: v for k, v in summary.items() if k not in ("units", "final_values", "files")}, indent=2))
-        print(f"wrote {out}/results.csv and summary.json", file=sys.stderr)
+        print(f"wrote {out}/: {', '.join(['results.csv', *[Path(f).name for f in files], 'summary.json'])}",
+              file=sys.stderr)
     return 0
 
 
@@ -283,14 +329,14 @@ def _cmd_montecarlo(args) -> int:
             raise UserError(f"montecarlo: unexpected argument {args.dir!r}")
         if args.runs is None or args.out is None:
             raise UserError("montecarlo: give --runs N and --out DIR")
-        def show(done, failed, total, rate):
-            print(f"\r{done}/{total} runs done, {failed} failed, {rate * 60:.1f} runs/min   ", end="",
-                  file=sys.stderr, flush=True)
-        progress = show if (sys.stderr.isatty() and not args.quiet) else None
-        stats = run_campaign(args.target, args.runs, args.out, seed=args.seed, workers=args.workers,
-                             scheduler=args.scheduler, fmu_dir=args.fmu_dir, progress=progress)
-        if progress is not None:
-            print(file=sys.stderr)
+        from .terminal import campaign_progress
+        progress, stop_progress = campaign_progress(args.quiet)
+        try:
+            stats = run_campaign(args.target, args.runs, args.out, seed=args.seed, workers=args.workers,
+                                 scheduler=args.scheduler, fmu_dir=args.fmu_dir, progress=progress,
+                                 on_client=None if args.quiet else _say_dashboard)
+        finally:
+            stop_progress()
     except (SpecError, CampaignError, FileNotFoundError, OSError) as exc:
         raise UserError(str(exc)) from None
     except KeyboardInterrupt:
@@ -305,6 +351,12 @@ def _cmd_montecarlo(args) -> int:
     return 0
 
 
+def _say_dashboard(client) -> None:
+    link = getattr(client, "dashboard_link", None)
+    if link:
+        print(f"Dask dashboard: {link}", file=sys.stderr, flush=True)
+
+
 def _cmd_validate(args) -> int:
     from .aresi.validate import validate
     out = Path(args.out or "results/validation")
@@ -316,6 +368,34 @@ def _cmd_validate(args) -> int:
     print(f"{n['pass']} pass, {n['fail']} fail, {n['reported']} reported, {n['not_implemented']} not implemented; "
           f"wrote {out}/validation.json and validation.md")
     return 1 if n["fail"] else 0
+
+
+def _cmd_plot(args) -> int:
+    from .cosim.compare import plot_signals
+    path = plot_signals(args.dir, args.var, args.out)
+    if not args.quiet:
+        print(f"wrote {path}", file=sys.stderr)
+    return 0
+
+
+def _cmd_compare(args) -> int:
+    from .cosim.compare import compare, summary_line
+    out = Path(args.out or "results/comparison")
+    report = compare(args.dirs, out)
+    if not args.quiet:
+        for line in summary_line(report):
+            print(line)
+        print(f"wrote {out}/comparison.json" + (f" and {len(report['figures'])} figure(s)" if report["figures"] else ""),
+              file=sys.stderr)
+    return 0
+
+
+def _cmd_report(args) -> int:
+    from .aresi.report import write_report
+    path = write_report(Path(args.dir))
+    if not args.quiet:
+        print(f"wrote {path}", file=sys.stderr)
+    return 0
 
 
 def _cmd_describe(args) -> int:
@@ -371,22 +451,6 @@ def _cmd_analyze(args) -> int:
     for p in paths:
         print(p)
     return 0
-
-
-def _progress_bar():
-    import time as _time
-    start = _time.perf_counter()
-    last = [0.0]
-
-    def show(t: float, t_stop: float) -> None:
-        now = _time.perf_counter()
-        if now - last[0] < 0.2 and t < t_stop:
-            return
-        last[0] = now
-        frac = t / t_stop if t_stop > 0 else 1.0
-        bar = "#" * int(30 * frac)
-        print(f"\r[{bar:<30}] t = {t:6.1f} / {t_stop:g} s  {now - start:5.1f} s wall", end="", file=sys.stderr)
-    return show
 
 
 class _Parser(argparse.ArgumentParser):
@@ -455,6 +519,16 @@ def build_parser() -> argparse.ArgumentParser:
                         "with the outputs of those before it (gauss-seidel)")
     r.add_argument("--step-timeout", type=float, metavar="S",
                    help="end the run if one component's step takes longer than S seconds of wall time (off by default)")
+    r.add_argument("--format", default="csv", metavar="FORMATS",
+                   help="result files, comma-separated: csv (always written, streamed as the run goes), mat "
+                        "(MATLAB v5), parquet")
+    r.add_argument("--record", nargs="+", metavar="PATTERN",
+                   help="record only the variables matching these globs over INSTANCE.VARIABLE, e.g. 'vehicle.*' "
+                        "'controller.delta_?_cmd' (default: the scenario's signals)")
+    r.add_argument("--output-interval", type=float, metavar="S",
+                   help="record every S seconds, a whole number of steps (default: every step)")
+    r.add_argument("--plot-format", default="png", choices=["png", "svg", "pdf"], help="format of the figures")
+    r.add_argument("--json", action="store_true", help="print the whole summary as JSON instead of the outcome table")
     r.add_argument("--no-plots", action="store_true", help="write no figures")
     r.add_argument("--quiet", action="store_true", help="print nothing but errors and FMU warnings")
     r.set_defaults(func=_cmd_run)
@@ -483,6 +557,21 @@ def build_parser() -> argparse.ArgumentParser:
     v.add_argument("--out", help="output folder (default results/validation)")
     v.add_argument("--quiet", action="store_true", help="print no progress")
     v.set_defaults(func=_cmd_validate)
+    pl = sub.add_parser("plot", help="plot chosen signals of a results folder against time")
+    pl.add_argument("dir", help="a results folder (written by aresi run)")
+    pl.add_argument("var", nargs="+", metavar="VAR", help="signals, INSTANCE.VARIABLE, globs allowed ('vehicle.q?')")
+    pl.add_argument("--out", required=True, help="the figure file; its suffix (.png, .svg, .pdf) sets the format")
+    pl.add_argument("--quiet", action="store_true", help="print nothing but errors")
+    pl.set_defaults(func=_cmd_plot)
+    cm = sub.add_parser("compare", help="compare results folders: comparison.json and overlays of the largest differences")
+    cm.add_argument("dirs", nargs="+", metavar="DIR", help="two or more results folders; the first is the reference")
+    cm.add_argument("--out", help="output folder (default results/comparison)")
+    cm.add_argument("--quiet", action="store_true", help="print nothing but errors")
+    cm.set_defaults(func=_cmd_compare)
+    rp = sub.add_parser("report", help="a self-contained report.html of a run, Monte Carlo or validation folder")
+    rp.add_argument("dir", help="the folder (of aresi run, aresi montecarlo or aresi validate)")
+    rp.add_argument("--quiet", action="store_true", help="print nothing but errors")
+    rp.set_defaults(func=_cmd_report)
     d = sub.add_parser("describe", help="show an FMU's interface: variables, causality, units, start values")
     d.add_argument("fmu", help="the .fmu file")
     d.set_defaults(func=_cmd_describe)

@@ -16,6 +16,14 @@ LOC_BODY_RATE_DEG_S = 15.0
 LOC_BENDING_ROTATION_DEG = 0.5
 
 
+# the signals the outcomes are computed from (a run that records fewer has a summary without them)
+OUTCOME_SIGNALS = ("vehicle.qbar", "vehicle.alpha", "vehicle.beta", "vehicle.mach", "vehicle.altitude",
+                   "vehicle.delta_y", "vehicle.delta_z", "vehicle.p", "vehicle.q", "vehicle.r",
+                   *(f"vehicle.q{k}" for k in (1, 2, 3, 4)), *(f"controller.q{k}e" for k in (1, 2, 3, 4)),
+                   "guidance.launch_azimuth", "guidance.roll_maneuver",
+                   *(f"flex.theta_b_{a}" for a in "xyz"))
+
+
 def loss_of_control(res: Results) -> float | None:
     """Time (s) of the first loss-of-control sign, or None: the body axis more than 30 deg from the
     commanded axis, a body rate above 15 deg/s, or a bending rotation at the IU above 0.5 deg. The

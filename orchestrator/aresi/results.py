@@ -10,7 +10,7 @@ import numpy as np
 
 from ..cosim.results import atomic_write, json_safe, units_of, write_csv
 from ..cosim.system import Results
-from .outcomes import in_flight, nominal_outcomes
+from .outcomes import OUTCOME_SIGNALS, in_flight, nominal_outcomes
 
 
 # The unit of each number of the run summary (the Monte Carlo statistics use the same).
@@ -28,6 +28,15 @@ def _max_in_flight(x: np.ndarray, flying: np.ndarray) -> float:
 def summary_of(res: Results, complete: bool = True, error: str | None = None, variant: dict | None = None) -> dict:
     """The run summary (what summary.json holds), JSON-ready: NaN as None. variant: how the run
     differs from its scenario ({"swaps": {role: {"file", "sha256"}}, "overrides": {...}})."""
+    missing = [k for k in OUTCOME_SIGNALS if k not in res.columns]
+    if missing and len(res.time):
+        return json_safe({"scenario": res.scenario, "variant": variant or {}, "complete": complete, "error": error,
+                          "backend": getattr(res, "backend", "inprocess"), "step_size_s": res.step,
+                          "stop_time_s": float(res.time[-1]), "wall_time_s": res.wall_time_s,
+                          "outcomes": f"not computed: the run did not record {', '.join(missing[:3])}"
+                                      + (f" and {len(missing) - 3} more" if len(missing) > 3 else ""),
+                          "events": res.events, "fmu_sha256": res.checksums, "fmu_log": res.fmu_log,
+                          "units": units_of(res)})
     if len(res.time) == 0:
         return json_safe({"scenario": res.scenario, "variant": variant or {}, "complete": False, "error": error,
                           "stop_time_s": None, "events": [], "fmu_sha256": res.checksums, "fmu_log": res.fmu_log})

@@ -120,7 +120,8 @@ def run(name="nominal", overrides: dict | None = None, stop_time: float | None =
         fmu_dir: Path | None = None, swaps: dict | None = None, data=None, record: dict | None = None,
         sink=None, progress=None, rates: dict | None = None, keep: bool = True,
         step_timeout: float | None = None, build_missing: bool = True,
-        overrides_from: str = "overrides") -> Results:
+        overrides_from: str = "overrides", record_patterns: list | None = None,
+        output_interval: float | None = None) -> Results:
     """Run a scenario (a shipped name, a TOML path, or a Scenario) and return its recorded signals.
 
     sink: an object with header(names) and row(t, values), given every communication point as it
@@ -128,7 +129,8 @@ def run(name="nominal", overrides: dict | None = None, stop_time: float | None =
     rates: {role: m} to step a role every m base steps. keep=False keeps only the last point in
     memory (stream the rest to a sink). If the run fails, the exception carries the partial Results
     as `exc.partial_results`. overrides_from: how messages name where the overrides came from
-    (the CLI says "--param").
+    (the CLI says "--param"). record_patterns: globs over "instance.variable" to record instead
+    (the CLI's --record). output_interval: record every so many seconds (a whole number of steps).
 
     Every value set (parameters, overrides, held inputs, events) passes cosim.values.check_value:
     a value its variable's declaration or its route refuses ends the set-up with a message naming
@@ -147,14 +149,16 @@ def run(name="nominal", overrides: dict | None = None, stop_time: float | None =
             system.set_start_values(role, vals, lambda var, role=role: where(role, var))
         for (inst, var), value in sc.held.items():
             system.hold(inst, var, value, f"{sc.origin}: held.{inst}.{var}")
-        if record or sc.record:  # asked for by name: every name must exist
+        if record_patterns:
+            rec = system.select(record_patterns, "--record")
+        elif record or sc.record:  # asked for by name: every name must exist
             rec = record or sc.record
             _check_record(rec, slaves, "record" if record else f"{sc.origin}: record")
         else:  # a replacement may lack a diagnostic the Ares-I parts have; record what it has
             rec = {i: [v for v in vs if v in slaves[i].vr] for i, vs in RECORD.items()}
         res = system.simulate(stop_time or sc.stop_time, step or sc.step, algorithm, record=rec,
                               events=sc.events, sink=sink, progress=progress, label=sc.name, keep=keep,
-                              step_timeout=step_timeout)
+                              step_timeout=step_timeout, output_interval=output_interval)
     finally:
         system.close()
     return res

@@ -37,7 +37,9 @@ class Recorder:
                     raise WiringError(f"record: {inst} has no variable {n!r}")
 
     def __init__(self, slaves: dict, record: dict, planned_points: int, keep: bool = True, sink=None,
-                 progress=None, t_stop: float | None = None):
+                 progress=None, t_stop: float | None = None, every: int = 1, step: float | None = None):
+        """every: record one communication point in `every` (the first and the last always); step:
+        the communication step, to know the last point (t_stop - step/2 or later)."""
         self.check(slaves, record)
         self.slaves = slaves
         self.keys = [(inst, v) for inst, vs in record.items() for v in vs]
@@ -46,6 +48,9 @@ class Recorder:
         self.sink = sink
         self.progress = progress
         self.t_stop = t_stop
+        self.every = max(1, int(every))
+        self._last_from = (t_stop - 0.5 * step) if (t_stop is not None and step) else float("inf")
+        self._seen = 0
         n_cols = len(self.keys)
         rows = planned_points if keep else 1
         self._data = np.empty((max(1, min(rows, MAX_VALUES // max(1, n_cols))), n_cols))
@@ -55,6 +60,11 @@ class Recorder:
             sink.header([f"{i}.{v}" for i, v in self.keys])
 
     def __call__(self, t: float, _master) -> None:
+        k, self._seen = self._seen, self._seen + 1
+        if self.every > 1 and k % self.every and t < self._last_from:
+            if self.progress is not None:
+                self.progress(t, self.t_stop)
+            return
         row = []
         for read in self._getters:
             row.extend(read())

@@ -38,6 +38,22 @@ class Results:
     def __getitem__(self, key: str) -> np.ndarray:
         return self.columns[key]
 
+    def to_pandas(self):
+        """A pandas DataFrame indexed by time (s), one column per signal; units in df.attrs["units"]."""
+        import pandas as pd
+        df = pd.DataFrame({k: np.asarray(v) for k, v in self.columns.items()},
+                          index=pd.Index(np.asarray(self.time), name="time"))
+        df.attrs["units"] = {"time": "s", **{k: self.units.get(k, "") for k in self.columns}}
+        return df
+
+    def to_structured(self) -> np.ndarray:
+        """A numpy structured array, as fmpy's simulate_fmu returns: a field 'time' and one per signal."""
+        out = np.empty(len(self.time), dtype=[("time", float)] + [(k, float) for k in self.columns])
+        out["time"] = self.time
+        for k, v in self.columns.items():
+            out[k] = v
+        return out
+
     def at(self, key: str, t: float) -> float:
         """The signal interpolated at t; NaN outside the run (never a clamped end value)."""
         if len(self.time) == 0 or not (self.time[0] - 1e-9 <= t <= self.time[-1] + 1e-9):
@@ -119,16 +135,34 @@ class System:
             else:
                 self.set_start_values(instance, {var: value}, where)
 
+    def select(self, patterns, origin: str = "record") -> dict:
+        """{instance: [variables]} matching glob patterns over "instance.variable" (fnmatch: * ? [..]),
+        in each instance's declaration order; InvalidInput for a pattern that matches nothing."""
+        from fnmatch import fnmatchcase
+        names = [(i, v) for i, s in self.slaves.items() for v in s.vr]
+        chosen: dict = {}
+        for pat in patterns:
+            hits = [(i, v) for i, v in names if fnmatchcase(f"{i}.{v}", pat)]
+            if not hits:
+                raise InvalidInput(f"{origin} {pat}: matches no variable{did_you_mean(pat, [f'{i}.{v}' for i, v in names])}"
+                                   " (patterns are globs over INSTANCE.VARIABLE, e.g. 'vehicle.*' or '*.q?')")
+            for i, v in hits:
+                if v not in chosen.setdefault(i, []):
+                    chosen[i].append(v)
+        return {i: [v for v in self.slaves[i].vr if v in vs] for i, vs in chosen.items()}
+
     def all_outputs(self) -> dict:
         return {n: list(s.outputs) for n, s in self.slaves.items()}
 
     def simulate(self, stop_time: float | None = None, step: float | None = None, algorithm: str = "jacobi",
                  record: dict | None = None, events: list | None = None, sink=None, progress=None,
-                 label: str | None = None, keep: bool = True, step_timeout: float | None = None) -> Results:
+                 label: str | None = None, keep: bool = True, step_timeout: float | None = None,
+                 output_interval: float | None = None) -> Results:
         """Run from the start time to stop_time at a fixed step; record {instance: [variables]}
         (default: every output). If the run fails, the exception carries the partial Results as
         `exc.partial_results`. keep=False holds only the last point in memory (give a sink to
-        have the rest): a run of any length then needs the memory of one row."""
+        have the rest): a run of any length then needs the memory of one row. output_interval:
+        record every so many seconds (a whole number of steps; the last point always)."""
         h = step if step is not None else self.step
         t_stop = stop_time if stop_time is not None else self.stop_time
         if h is None:
@@ -141,7 +175,9 @@ class System:
         master = Master(self.slaves, self.wiring, algorithm, rates=self.rates, events=events or [],
                         step_timeout=step_timeout)
         planned = int(round((t_stop - self.start_time) / h)) + 1 if h > 0 and t_stop > self.start_time else 1
-        recorder = Recorder(self.slaves, record, planned, keep=keep, sink=sink, progress=progress, t_stop=t_stop)
+        every = output_every(output_interval, h)
+        recorder = Recorder(self.slaves, record, planned // every + 2 if every > 1 else planned, keep=keep, sink=sink,
+                            progress=progress, t_stop=t_stop, every=every, step=h)
         t0 = time.perf_counter()
         try:
             master.run(self.start_time, t_stop, h, recorder)
@@ -195,6 +231,16 @@ def check_steps(t0: float, t_stop: float, h: float) -> int:
         raise InvalidInput(f"stop time {t_stop:g} s at a step of {h:g} s is {n:.3g} steps, more than the "
                            f"{MAX_STEPS:,} a run may take; use a larger step or an earlier stop time")
     return int(round(n))
+
+
+def output_every(interval: float | None, h: float) -> int:
+    """How many steps an output interval spans; InvalidInput unless it is a whole number of steps."""
+    if interval is None:
+        return 1
+    k = interval / h if isinstance(interval, (int, float)) and math.isfinite(interval) and interval > 0 else 0
+    if k < 1 - 1e-9 or abs(k - round(k)) > 1e-6 * max(1.0, k):
+        raise InvalidInput(f"output interval {interval:g} s: a whole number of {h:g} s steps (at least one)")
+    return int(round(k))
 
 
 def fmu_log_of(slaves: dict) -> list:

@@ -171,8 +171,9 @@ def check_scheduler(address: str) -> str:
 
 
 def run_campaign(spec_path, runs: int, out, seed: int = 0, workers: int | None = None, scheduler: str | None = None,
-                 fmu_dir=None, progress=None, client=None) -> dict:
-    """Run (or resume) a campaign; returns the statistics. progress(done, failed, total, rate)."""
+                 fmu_dir=None, progress=None, client=None, on_client=None) -> dict:
+    """Run (or resume) a campaign; returns the statistics. progress(done, failed, total, rate);
+    on_client(client) once the Dask client is up (the CLI prints its dashboard address)."""
     if runs < 1:
         raise CampaignError(f"--runs {runs}: at least one run")
     check_seed(seed)
@@ -185,12 +186,12 @@ def run_campaign(spec_path, runs: int, out, seed: int = 0, workers: int | None =
     lock_fd = lock_folder(make_dir(out))  # one campaign writes a folder at a time
     try:
         runs_dir = prepare_dir(out, spec, seed)
-        return _campaign(spec, runs, out, runs_dir, seed, workers, scheduler, fmu_dir, progress, client)
+        return _campaign(spec, runs, out, runs_dir, seed, workers, scheduler, fmu_dir, progress, client, on_client)
     finally:
         os.close(lock_fd)
 
 
-def _campaign(spec, runs, out, runs_dir, seed, workers, scheduler, fmu_dir, progress, client) -> dict:
+def _campaign(spec, runs, out, runs_dir, seed, workers, scheduler, fmu_dir, progress, client, on_client) -> dict:
     from dask.distributed import Client, LocalCluster, as_completed
 
     from ..catalogue import fmus_ready
@@ -212,6 +213,8 @@ def _campaign(spec, runs, out, runs_dir, seed, workers, scheduler, fmu_dir, prog
             n = workers or os.cpu_count() or 1
             cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0")
             client = Client(cluster)
+    if on_client is not None and todo:
+        on_client(client)
     t0 = time.perf_counter()
     failed = sum(1 for r in done.values() if r["status"] != "ok")
     try:

@@ -67,11 +67,9 @@ class Spec:
         for d in self.dispersions:
             if d.dist == "uniform":
                 x = float(rng.uniform(d.a, d.b))
-            else:  # truncated normal by inverse CDF: one draw per dispersion, so the stream is fixed
-                from scipy.stats import norm
-                lo = norm.cdf((d.low - d.a) / d.b) if math.isfinite(d.low) else 0.0
-                hi = norm.cdf((d.high - d.a) / d.b) if math.isfinite(d.high) else 1.0
-                x = float(d.a + d.b * norm.ppf(lo + (hi - lo) * rng.uniform()))
+            else:  # truncated normal by inverse CDF (scipy): one uniform per dispersion, so the stream is fixed
+                from scipy.stats import truncnorm
+                x = float(truncnorm.ppf(rng.uniform(), (d.low - d.a) / d.b, (d.high - d.a) / d.b, loc=d.a, scale=d.b))
             if d.offset:
                 x += self.nominal[d.target]
             out.setdefault(d.instance, {})[d.variable] = x

@@ -16,15 +16,37 @@ PERCENTILES = (1, 5, 50, 95, 99)
 HISTOGRAMS = [("max_q_alpha_psf_deg", "max Q-alpha (psf*deg)"), ("max_abs_gimbal_deg", "max |gimbal| (deg)"),
               ("mach_final", "final Mach (-)"), ("altitude_final_ft", "final altitude (ft)")]
 
-def wilson(k: int, n: int, z: float = 1.959963984540054) -> tuple[float, float]:
-    """95 % Wilson score interval of a proportion k/n (sound at k = 0 and small n)."""
+MAX_SCATTER_INPUTS = 6  # the scatter figure shows the inputs with the largest rank correlations
+
+
+def wilson(k: int, n: int) -> tuple[float, float]:
+    """95 % Wilson score interval of a proportion k/n (sound at k = 0 and small n), by scipy."""
     if n == 0:
         return (math.nan, math.nan)
-    p = k / n
-    den = 1 + z * z / n
-    c = (p + z * z / (2 * n)) / den
-    h = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / den
-    return (max(0.0, c - h), min(1.0, c + h))
+    from scipy.stats import binomtest
+    ci = binomtest(k, n).proportion_ci(confidence_level=0.95, method="wilson")
+    return (float(ci.low), float(ci.high))
+
+
+def sensitivity(records: list, spec, outputs: list) -> list:
+    """Spearman rank correlation of each dispersed input with each output over the runs that
+    completed, largest magnitude first: which inputs matter."""
+    from scipy.stats import spearmanr
+    ok = [r for r in records if r["status"] == "ok"]
+    out = []
+    if len(ok) < 3:
+        return out
+    for d in spec.dispersions:
+        x = np.array([r["parameters"][d.instance][d.variable] for r in ok], dtype=float)
+        for name in outputs:
+            y = np.array([np.nan if r["summary"].get(name) is None else r["summary"][name] for r in ok], dtype=float)
+            good = np.isfinite(x) & np.isfinite(y)
+            if good.sum() < 3 or np.ptp(x[good]) == 0 or np.ptp(y[good]) == 0:
+                continue
+            rho = float(spearmanr(x[good], y[good]).statistic)
+            if math.isfinite(rho):
+                out.append({"input": d.target, "output": name, "rho": rho})
+    return sorted(out, key=lambda r: -abs(r["rho"]))
 
 
 def outputs_of(records, spec) -> list[str]:
@@ -52,6 +74,7 @@ def statistics(records: list, spec) -> dict:
                                 "std": float(vals.std(ddof=1)) if vals.size > 1 else 0.0,
                                 "min": float(vals.min()), "max": float(vals.max()),
                                 **{f"p{q}": float(np.percentile(vals, q)) for q in PERCENTILES}}
+    out["sensitivity"] = sensitivity(records, spec, [k for k, _ in HISTOGRAMS])
     return out
 
 
@@ -73,20 +96,27 @@ def plot(out: Path, records: list, spec) -> list[Path]:
     if not ok:
         return []
     paths = []
+    from matplotlib.ticker import MaxNLocator
     fig, axes = plt.subplots(2, 2, figsize=(10, 7))
     for ax, (key, label) in zip(axes.flat, HISTOGRAMS):
         v = [r["summary"][key] for r in ok if r["summary"].get(key) is not None]
         ax.hist(v, bins=max(5, min(40, len(v) // 3)), color="tab:blue", alpha=0.8)
         ax.set_xlabel(label)
         ax.set_ylabel("runs (-)")
+        ax.yaxis.set_major_locator(MaxNLocator(integer=True))  # a count of runs is a whole number
         ax.grid(True, alpha=0.3)
     fig.suptitle(f"{len(ok)} runs of {spec.scenario}, {len(records) - len(ok)} failed")
     fig.tight_layout()
     fig.savefig(out / "histograms.png", dpi=100)
     plt.close(fig)
     paths.append(out / "histograms.png")
-    disp = spec.dispersions
-    fig, axes = plt.subplots(len(HISTOGRAMS), len(disp), figsize=(2.6 * len(disp) + 1, 2.3 * len(HISTOGRAMS)),
+    # the inputs that matter most (largest rank correlation with any plotted output), at a readable size
+    rank = sensitivity(records, spec, [k for k, _ in HISTOGRAMS])
+    order = list(dict.fromkeys(r["input"] for r in rank))
+    by_target = {d.target: d for d in spec.dispersions}
+    disp = [by_target[t] for t in order[:MAX_SCATTER_INPUTS]] or spec.dispersions[:MAX_SCATTER_INPUTS]
+    rho = {(r["input"], r["output"]): r["rho"] for r in rank}
+    fig, axes = plt.subplots(len(HISTOGRAMS), len(disp), figsize=(2.8 * len(disp) + 1.2, 2.4 * len(HISTOGRAMS)),
                              squeeze=False)
     for j, d in enumerate(disp):
         x = [r["parameters"][d.instance][d.variable] for r in ok]
@@ -94,11 +124,15 @@ def plot(out: Path, records: list, spec) -> list[Path]:
             y = [r["summary"].get(key) for r in ok]
             ax = axes[i, j]
             ax.scatter(x, [np.nan if v is None else v for v in y], s=6)
+            if (d.target, key) in rho:
+                ax.set_title(f"rho = {rho[(d.target, key)]:+.2f}", fontsize=7)
             if i == len(HISTOGRAMS) - 1:
                 ax.set_xlabel(f"{d.target} ({_unit(d)})", fontsize=7)
             if j == 0:
                 ax.set_ylabel(label, fontsize=7)
             ax.tick_params(labelsize=6)
+    fig.suptitle(f"The {len(disp)} inputs with the largest rank correlation (Spearman rho), {len(ok)} runs of "
+                 f"{spec.scenario}", fontsize=9)
     fig.tight_layout()
     fig.savefig(out / "scatter.png", dpi=90)
     plt.close(fig)

@@ -1,0 +1,193 @@
+"""`aresi report DIR`: one self-contained HTML page of a run, a Monte Carlo campaign or a validation.
+
+The page needs nothing but itself: the figures are embedded as data URIs, the style is inline, and
+nothing is fetched from a network, so it can be mailed, archived or opened on an air-gapped machine.
+"""
+
+from __future__ import annotations
+
+import base64
+import html
+import json
+import math
+from pathlib import Path
+
+from ..cosim.errors import InvalidInput, MissingFile
+from ..cosim.results import atomic_write
+from .results import SUMMARY_UNITS
+
+STYLE = """
+body { font-family: system-ui, sans-serif; margin: 2em auto; max-width: 1100px; color: #222; }
+h1 { font-size: 1.5em; } h2 { font-size: 1.2em; margin-top: 1.6em; border-bottom: 1px solid #ccc; }
+table { border-collapse: collapse; margin: 0.6em 0; } td, th { padding: 0.2em 0.8em; border-bottom: 1px solid #eee; }
+th { text-align: left; background: #f4f4f4; } td.num { text-align: right; font-variant-numeric: tabular-nums; }
+.pass { color: #17702a; font-weight: 600; } .fail { color: #b00020; font-weight: 600; }
+.reported, .not_implemented { color: #666; } img { max-width: 100%; border: 1px solid #ddd; margin: 0.5em 0; }
+.meta { color: #555; font-size: 0.9em; } code { background: #f4f4f4; padding: 0 0.2em; }
+"""
+
+
+def _e(x) -> str:
+    return html.escape(str(x))
+
+
+def _num(x) -> str:
+    if isinstance(x, bool):
+        return "yes" if x else "no"
+    if isinstance(x, float):
+        if not math.isfinite(x):
+            return "-"
+        return f"{x:,.6g}" if abs(x) < 1e6 else f"{x:,.0f}"
+    return _e(x)
+
+
+def _table(head, rows, num_cols=()) -> str:
+    out = ["<table><tr>" + "".join(f"<th>{_e(h)}</th>" for h in head) + "</tr>"]
+    for r in rows:
+        cells = []
+        for k, c in enumerate(r):
+            cls = ' class="num"' if k in num_cols else ""
+            cells.append(f"<td{cls}>{c}</td>")
+        out.append("<tr>" + "".join(cells) + "</tr>")
+    return "\n".join(out) + "</table>"
+
+
+def _image(path: Path, alt: str) -> str:
+    mime = {".png": "image/png", ".svg": "image/svg+xml"}.get(path.suffix.lower())
+    if mime is None:
+        return ""
+    data = base64.b64encode(path.read_bytes()).decode()
+    return f'<figure><img alt="{_e(alt)}" src="data:{mime};base64,{data}"><figcaption>{_e(alt)}</figcaption></figure>'
+
+
+def _page(title: str, body: list[str]) -> str:
+    return ("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
+            f"<title>{_e(title)}</title><style>{STYLE}</style></head><body>\n<h1>{_e(title)}</h1>\n"
+            + "\n".join(body) + "\n<p class=\"meta\">Written by aresi-cosim (aresi report).</p></body></html>\n")
+
+
+def _read_json(path: Path):
+    try:
+        return json.loads(path.read_text())
+    except (OSError, ValueError) as exc:
+        raise InvalidInput(f"{path}: cannot be read as JSON ({exc})") from None
+
+
+def _run_page(folder: Path) -> str:
+    s = _read_json(folder / "summary.json")
+    name = s.get("scenario") or s.get("system") or folder.name
+    status = "complete" if s.get("complete") else f"incomplete: {s.get('error')}"
+    body = [f"<p class=\"meta\">{_e(folder)} &middot; {_e(s.get('backend', ''))} &middot; {_e(status)} &middot; "
+            f"{_num(s.get('stop_time_s'))} s simulated at {_num(s.get('step_size_s'))} s steps in "
+            f"{_num(s.get('wall_time_s'))} s &middot; run {_e(s.get('run_id', '-'))}</p>"]
+    rows = [(_e(k), _num(s[k]), _e(SUMMARY_UNITS.get(k, "-" if k != "loss_of_control" else "")))
+            for k in SUMMARY_UNITS if k in s and k != "stop_time_s"]
+    if "loss_of_control" in s:
+        rows.append(("loss_of_control", _num(s["loss_of_control"]), ""))
+    if rows:
+        body += ["<h2>Outcomes</h2>", _table(["outcome", "value", "unit"], rows, num_cols=(1,))]
+    if isinstance(s.get("outcomes"), str):
+        body.append(f"<p>Outcomes {_e(s['outcomes'])}.</p>")
+    if s.get("final_values"):
+        units = s.get("units", {})
+        body += ["<h2>Final values</h2>", _table(["signal", "value", "unit"],
+                 [(_e(k), _num(v), _e(units.get(k, ""))) for k, v in s["final_values"].items()], num_cols=(1,))]
+    v = s.get("variant") or {}
+    body.append("<h2>What ran</h2>")
+    swaps = v.get("swaps") or {}
+    body.append(_table(["role", "swapped FMU", "sha256"], [(_e(r), _e(w.get("file")), f"<code>{_e(w.get('sha256'))}</code>")
+                                                          for r, w in swaps.items()]) if swaps else
+                "<p>No part swapped: the scenario's own FMUs.</p>")
+    over = [(_e(f"{i}.{k}"), _num(x)) for i, xs in (v.get("overrides") or {}).items() for k, x in xs.items()]
+    body.append(_table(["parameter", "value"], over, num_cols=(1,)) if over else "<p>No parameter overridden.</p>")
+    if s.get("events"):
+        body.append(_table(["time (s)", "set", "value"], [(_num(e["time_s"]), _e(e["target"]), _num(e["value"]))
+                                                           for e in s["events"]], num_cols=(0, 2)))
+    body.append(_table(["instance", "FMU sha256"], [(_e(i), f"<code>{_e(h)}</code>")
+                                                   for i, h in (s.get("fmu_sha256") or {}).items()]))
+    if s.get("fmu_log"):
+        body += ["<h2>FMU messages</h2>", _table(["instance", "time (s)", "status", "message"],
+                 [(_e(e["instance"]), _num(e.get("time_s")), _e(e["status"]), _e(e["message"]))
+                  for e in s["fmu_log"][:50]])]
+    figs = [p for p in sorted(folder.iterdir()) if p.suffix.lower() in (".png", ".svg")]
+    if figs:
+        body.append("<h2>Figures</h2>")
+        body += [_image(p, p.stem.replace("_", " ")) for p in figs]
+    return _page(f"Run: {name}", body)
+
+
+def _montecarlo_page(folder: Path) -> str:
+    meta = _read_json(folder / "campaign.json")
+    st = _read_json(folder / "statistics.json") if (folder / "statistics.json").is_file() else None
+    if st is None:
+        raise MissingFile(f"{folder}: no statistics.json (the campaign has not finished: run it again to finish it)")
+    loc = st["loss_of_control"]
+    ci = loc.get("ci95") or [None, None]
+    body = [f"<p class=\"meta\">{_e(folder)} &middot; spec {_e(meta.get('spec_file'))} &middot; seed "
+            f"{_e(meta.get('seed'))} &middot; {st['runs']} runs, {st['ok']} ok, {st['failed']} failed</p>",
+            "<h2>Loss of control</h2>",
+            f"<p>{loc['count']} of {st['ok']} runs ({_num(100 * (loc['rate'] or 0))} %, 95 % Wilson interval "
+            f"{_num(100 * (ci[0] or 0))} to {_num(100 * (ci[1] or 0))} %).</p>",
+            "<h2>Statistics</h2>",
+            _table(["output", "unit", "n", "mean", "std", "p1", "p5", "p50", "p95", "p99", "min", "max"],
+                   [(_e(k), _e(o["unit"]), _num(o["n"]), *(_num(o[q]) for q in ("mean", "std", "p1", "p5", "p50",
+                                                                              "p95", "p99", "min", "max")))
+                    for k, o in st["outputs"].items()], num_cols=tuple(range(2, 12)))]
+    if st.get("sensitivity"):
+        body += ["<h2>The inputs that matter most</h2>",
+                 "<p>Spearman rank correlation of each dispersed input with each output, largest first.</p>",
+                 _table(["input", "output", "rank correlation"],
+                        [(_e(r["input"]), _e(r["output"]), _num(r["rho"])) for r in st["sensitivity"][:15]],
+                        num_cols=(2,))]
+    if st.get("failed_runs"):
+        body += ["<h2>Failed runs</h2>", _table(["run", "error"], [(_num(r["index"]), _e(r["error"]))
+                                                                   for r in st["failed_runs"][:50]])]
+    figs = [p for p in (folder / "histograms.png", folder / "scatter.png") if p.is_file()]
+    if figs:
+        body.append("<h2>Figures</h2>")
+        body += [_image(p, p.stem) for p in figs]
+    return _page(f"Monte Carlo campaign: {folder.name}", body)
+
+
+def _validation_page(folder: Path) -> str:
+    checks = _read_json(folder / "validation.json")
+    count = {s: sum(c["status"] == s for c in checks) for s in ("pass", "fail", "reported", "not_implemented")}
+    body = [f"<p class=\"meta\">{_e(folder)} &middot; {count['pass']} pass, {count['fail']} fail, "
+            f"{count['reported']} reported, {count['not_implemented']} not implemented</p>",
+            _table(["status", "check", "source", "reference", "value", "tolerance", "unit"],
+                   [(f"<span class=\"{_e(c['status'])}\">{_e(c['status'])}</span>",
+                     f"<b>{_e(c['id'])}</b><br>{_e(c.get('description', ''))}", _e(c.get("source", "")),
+                     _e(_short(c.get("reference"))), _e(_short(c.get("value"))), _e(c.get("tolerance") or ""),
+                     _e(c.get("unit", ""))) for c in checks])]
+    figs = [p for p in sorted(folder.iterdir()) if p.suffix.lower() in (".png", ".svg")]
+    if figs:
+        body.append("<h2>Figures</h2>")
+        body += [_image(p, p.stem.replace("_", " ")) for p in figs]
+    return _page("Validation against the dissertation", body)
+
+
+def _short(x) -> str:
+    if isinstance(x, float):
+        return f"{x:.6g}"
+    if isinstance(x, list):
+        inner = ", ".join(_short(v) for v in x[:6])
+        return f"[{inner}{', ...' if len(x) > 6 else ''}]"
+    return "" if x is None else str(x)
+
+
+def write_report(folder: Path) -> Path:
+    """DIR/report.html for a run, Monte Carlo or validation folder; InvalidInput for another folder."""
+    folder = Path(folder)
+    if not folder.is_dir():
+        raise MissingFile(f"{folder}: no such folder")
+    if (folder / "campaign.json").is_file():
+        page = _montecarlo_page(folder)
+    elif (folder / "validation.json").is_file():
+        page = _validation_page(folder)
+    elif (folder / "summary.json").is_file():
+        page = _run_page(folder)
+    else:
+        raise InvalidInput(f"{folder}: not a results folder (no summary.json, campaign.json or validation.json)")
+    path = folder / "report.html"
+    atomic_write(path, page)
+    return path

@@ -1,0 +1,180 @@
+"""After a run: figures of chosen signals, and the comparison of two or more results folders.
+
+Both work on any results folder (formats.load_results), whatever system wrote it.
+"""
+
+from __future__ import annotations
+
+import json
+from fnmatch import fnmatchcase
+from pathlib import Path
+
+import numpy as np
+
+from .errors import InvalidInput, did_you_mean
+from .formats import load_results
+from .results import atomic_write, json_safe
+
+FIGURE_FORMATS = (".png", ".svg", ".pdf")
+
+
+def chosen(res, patterns, origin: str = "VAR") -> list[str]:
+    """The signals of a run that match glob patterns, in the run's order; InvalidInput for a pattern
+    that matches nothing."""
+    names = list(res.columns)
+    out = []
+    for pat in patterns:
+        hits = [n for n in names if fnmatchcase(n, pat)]
+        if not hits:
+            raise InvalidInput(f"{origin} {pat}: no such signal in the results{did_you_mean(pat, names)} "
+                               "(signals are INSTANCE.VARIABLE; globs such as 'vehicle.q?' work)")
+        out += [n for n in hits if n not in out]
+    return out
+
+
+def _figure_path(path: Path) -> Path:
+    path = Path(path)
+    if path.suffix.lower() not in FIGURE_FORMATS:
+        raise InvalidInput(f"--out {path}: the figure's format comes from its suffix: {', '.join(FIGURE_FORMATS)}")
+    if path.is_dir():
+        raise InvalidInput(f"--out {path}: is a folder; name the figure file")
+    return path
+
+
+def run_label(folder: Path) -> str:
+    """What a results folder holds, for titles: the scenario and its variant (swaps, overrides)."""
+    try:
+        s = json.loads((Path(folder) / "summary.json").read_text())
+    except (OSError, ValueError):
+        return Path(folder).name
+    v = s.get("variant") or {}
+    parts = [str(s.get("scenario") or s.get("system") or Path(folder).name)]
+    parts += [f"{r}={w.get('file', '?')}" for r, w in (v.get("swaps") or {}).items()]
+    parts += [f"{i}.{k}={x}" for i, xs in (v.get("overrides") or {}).items() for k, x in xs.items()]
+    return ", ".join(parts)
+
+
+def plot_signals(folder, patterns, out) -> Path:
+    """One figure of the chosen signals against time: one axis per unit (never two quantities on one
+    axis), the run named in the title."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    out = _figure_path(out)
+    res = load_results(folder)
+    names = chosen(res, patterns)
+    by_unit: dict = {}
+    for n in names:
+        by_unit.setdefault(res.units.get(n, "") or "-", []).append(n)
+    fig, axes = plt.subplots(len(by_unit), 1, figsize=(9, 2.6 * len(by_unit) + 0.8), sharex=True, squeeze=False)
+    for ax, (unit, ns) in zip(axes[:, 0], by_unit.items()):
+        for n in ns:
+            ax.plot(res.time, res[n], label=n)
+        ax.set_ylabel("(-)" if unit == "1" else f"({unit})")
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=8)
+    axes[-1, 0].set_xlabel("time (s)")
+    fig.suptitle(run_label(folder), fontsize=10)
+    fig.tight_layout()
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+    return out
+
+
+def differences(a, b) -> dict:
+    """Per signal both runs hold: the largest absolute difference and when, and the largest
+    difference relative to the signal's largest magnitude in either run. The second run is
+    interpolated onto the first's time points where they overlap (identical grids compare point by
+    point)."""
+    lo, hi = max(a.time[0], b.time[0]), min(a.time[-1], b.time[-1])
+    keep = (a.time >= lo - 1e-9) & (a.time <= hi + 1e-9)
+    t = a.time[keep]
+    same_grid = len(a.time) == len(b.time) and np.allclose(a.time, b.time, rtol=0, atol=1e-9)
+    out = {}
+    for name in a.columns:
+        if name not in b.columns:
+            continue
+        ya = np.asarray(a[name], dtype=float)[keep]
+        yb = np.asarray(b[name], dtype=float) if same_grid else np.interp(t, b.time, b[name])
+        if same_grid:
+            yb = yb[keep]
+        d = np.abs(ya - yb)
+        if not len(d) or not np.isfinite(d).any():
+            continue
+        k = int(np.nanargmax(d))
+        scale = float(max(np.nanmax(np.abs(ya)), np.nanmax(np.abs(yb))))
+        out[name] = {"unit": a.units.get(name, ""), "max_abs_diff": float(d[k]), "t_max_abs_diff_s": float(t[k]),
+                     "max_rel_diff": float(d[k] / scale) if scale > 0 else 0.0,
+                     "a_at_max": float(ya[k]), "b_at_max": float(yb[k])}
+    return out
+
+
+def compare(folders, out) -> dict:
+    """Compare results folders, the first the reference: DIR/comparison.json and overlay figures of
+    the signals that differ most. Returns what comparison.json holds."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    if len(folders) < 2:
+        raise InvalidInput("compare: give at least two results folders (the first is the reference)")
+    runs = [load_results(f) for f in folders]
+    out = Path(out)
+    if out.exists() and not out.is_dir():
+        raise InvalidInput(f"--out {out}: is a file, not a folder")
+    out.mkdir(parents=True, exist_ok=True)
+    ref = runs[0]
+    report = {"reference": str(folders[0]), "reference_label": run_label(folders[0]), "compared": []}
+    figures = []
+    for folder, other in zip(folders[1:], runs[1:]):
+        diffs = differences(ref, other)
+        common = len(diffs)
+        only_a = sorted(set(ref.columns) - set(other.columns))
+        only_b = sorted(set(other.columns) - set(ref.columns))
+        ranked = sorted(diffs, key=lambda n: -diffs[n]["max_rel_diff"])
+        entry = {"folder": str(folder), "label": run_label(folder), "common_signals": common,
+                 "only_in_reference": only_a, "only_in_this": only_b,
+                 "identical": all(d["max_abs_diff"] == 0.0 for d in diffs.values()),
+                 "most_different": ranked[:10], "signals": diffs}
+        report["compared"].append(entry)
+        top = [n for n in ranked[:6] if diffs[n]["max_abs_diff"] > 0]
+        if top:
+            fig, axes = plt.subplots(len(top), 1, figsize=(9, 2.4 * len(top) + 0.8), sharex=True, squeeze=False)
+            for ax, n in zip(axes[:, 0], top):
+                ax.plot(ref.time, ref[n], label=run_label(folders[0]))
+                ax.plot(other.time, other[n], "--", label=run_label(folder))
+                ax.set_ylabel(f"{n}\n({diffs[n]['unit'] or '-'})", fontsize=8)
+                ax.axvline(diffs[n]["t_max_abs_diff_s"], color="0.6", linestyle=":", linewidth=1)
+                ax.grid(True, alpha=0.3)
+            axes[0, 0].legend(fontsize=8)
+            axes[-1, 0].set_xlabel("time (s)")
+            fig.suptitle(f"Largest differences: {run_label(folder)} against {run_label(folders[0])}", fontsize=9)
+            fig.tight_layout()
+            path = out / f"overlay_{len(figures) + 1}.png"
+            fig.savefig(path, dpi=100)
+            plt.close(fig)
+            figures.append(path.name)
+            entry["figure"] = path.name
+    report["figures"] = figures
+    atomic_write(out / "comparison.json", json.dumps(json_safe(report), indent=2) + "\n")
+    return report
+
+
+def summary_line(report: dict) -> list[str]:
+    lines = []
+    for e in report["compared"]:
+        if e["identical"]:
+            lines.append(f"{e['label']}: identical to {report['reference_label']} in all {e['common_signals']} "
+                         "common signals")
+            continue
+        top = e["most_different"][0]
+        d = e["signals"][top]
+        lines.append(f"{e['label']} against {report['reference_label']}: {e['common_signals']} common signals; "
+                     f"largest relative difference {top} {d['max_rel_diff']:.3g} ({d['max_abs_diff']:.4g} "
+                     f"{d['unit']} at t = {d['t_max_abs_diff_s']:g} s)")
+    return lines
+
+
+__all__ = ["chosen", "compare", "differences", "plot_signals", "run_label", "summary_line"]

@@ -1,0 +1,155 @@
+"""Result files beside results.csv, and reading a results folder back.
+
+results.mat   MATLAB v5 (scipy.io.savemat): `time`, one variable per signal named as MATLAB allows
+              (vehicle.altitude -> vehicle_altitude), `units` (a struct of the same fields) and
+              `signals` (a struct: field -> the signal's own name).
+results.parquet  one column per signal (and `time`), each field's unit in its metadata
+              (b"unit"), the run's summary as the schema's metadata (b"aresi_summary").
+
+load_results(DIR) reads a folder written by `aresi run` (parquet if there, else the CSV) with the
+units of its summary, as a Results.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+from pathlib import Path
+
+import numpy as np
+
+from .errors import InvalidInput, MissingFile
+from .system import Results
+
+FORMATS = ("csv", "mat", "parquet")
+
+
+def parse_formats(text: str) -> list[str]:
+    """'csv,mat' -> ['csv', 'mat']; InvalidInput naming an unknown format."""
+    out = []
+    for f in (s.strip().lower() for s in text.split(",")):
+        if f not in FORMATS:
+            from .errors import did_you_mean
+            raise InvalidInput(f"--format {text}: unknown format {f!r}{did_you_mean(f, FORMATS)}; use any of "
+                               f"{', '.join(FORMATS)}, comma-separated")
+        if f not in out:
+            out.append(f)
+    return out
+
+
+def matlab_name(signal: str, taken: set) -> str:
+    """A MATLAB identifier for a signal name: letters, digits and _, starting with a letter, at most 63."""
+    name = re.sub(r"\W", "_", signal)
+    if not name or not name[0].isalpha():
+        name = "s_" + name
+    name = name[:63]
+    base, k = name, 2
+    while name in taken:
+        suffix = f"_{k}"
+        name = base[:63 - len(suffix)] + suffix
+        k += 1
+    taken.add(name)
+    return name
+
+
+def write_mat(res: Results, path: Path) -> Path:
+    from scipy.io import savemat
+    taken = {"time", "units", "signals"}
+    data = {"time": np.asarray(res.time, dtype=float).reshape(-1, 1)}
+    units, signals = {"time": "s"}, {"time": "time"}
+    for key, col in res.columns.items():
+        name = matlab_name(key, taken)
+        data[name] = np.asarray(col, dtype=float).reshape(-1, 1)
+        units[name] = res.units.get(key, "") or ""
+        signals[name] = key
+    data["units"], data["signals"] = units, signals
+    tmp = Path(path).with_name(Path(path).name + ".part")
+    savemat(tmp, data, format="5", long_field_names=True, do_compression=True, oned_as="column")
+    os.replace(tmp, path)
+    return Path(path)
+
+
+def write_parquet(res: Results, path: Path, summary: dict | None = None) -> Path:
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+    fields = [pa.field("time", pa.float64(), metadata={b"unit": b"s"})]
+    arrays = [pa.array(np.asarray(res.time, dtype=float))]
+    for key, col in res.columns.items():
+        fields.append(pa.field(key, pa.float64(), metadata={b"unit": (res.units.get(key, "") or "").encode()}))
+        arrays.append(pa.array(np.asarray(col, dtype=float)))
+    meta = {b"aresi_summary": json.dumps(summary or {}).encode()}
+    table = pa.Table.from_arrays(arrays, schema=pa.schema(fields, metadata=meta))
+    tmp = Path(path).with_name(Path(path).name + ".part")
+    pq.write_table(table, tmp)
+    os.replace(tmp, path)
+    return Path(path)
+
+
+def write_formats(res: Results, folder: Path, formats, summary: dict | None = None) -> list[Path]:
+    """The files of `formats` other than csv (which a run streams as it goes)."""
+    out = []
+    if "mat" in formats:
+        out.append(write_mat(res, Path(folder) / "results.mat"))
+    if "parquet" in formats:
+        out.append(write_parquet(res, Path(folder) / "results.parquet", summary))
+    return out
+
+
+def load_results(folder) -> Results:
+    """A results folder written by `aresi run` (or `run --ssp`), read back: the signals, their units,
+    the step, the scenario (or system) and the FMU log of its summary."""
+    folder = Path(folder)
+    if not folder.is_dir():
+        raise MissingFile(f"{folder}: no such results folder")
+    summary = {}
+    if (folder / "summary.json").is_file():
+        try:
+            summary = json.loads((folder / "summary.json").read_text())
+        except ValueError as exc:
+            raise InvalidInput(f"{folder / 'summary.json'}: not valid JSON ({exc})") from None
+    units = summary.get("units", {}) if isinstance(summary, dict) else {}
+    if (folder / "results.parquet").is_file():
+        time, columns, file_units = _read_parquet(folder / "results.parquet")
+        units = {**file_units, **units}
+    elif (folder / "results.csv").is_file():
+        time, columns = _read_csv(folder / "results.csv")
+    else:
+        raise MissingFile(f"{folder}: holds no results.csv or results.parquet")
+    res = Results(summary.get("scenario") or summary.get("system") or folder.name, time, columns,
+                  summary.get("wall_time_s") or 0.0, summary.get("step_size_s") or
+                  (float(time[1] - time[0]) if len(time) > 1 else 0.0), summary.get("backend", ""))
+    res.units = {k: units.get(k, "") for k in columns}
+    res.events = summary.get("events", [])
+    res.checksums = summary.get("fmu_sha256", {})
+    res.fmu_log = summary.get("fmu_log", [])
+    return res
+
+
+def _read_csv(path: Path):
+    import csv
+    with open(path, newline="") as f:
+        reader = csv.reader(f)
+        try:
+            head = next(reader)
+        except StopIteration:
+            raise InvalidInput(f"{path}: empty") from None
+        rows = [r for r in reader if r]
+    if not head or head[0] != "time":
+        raise InvalidInput(f"{path}: the first column is not time")
+    try:
+        data = np.array(rows, dtype=float).reshape(len(rows), len(head))
+    except ValueError:
+        raise InvalidInput(f"{path}: not a table of numbers with {len(head)} columns") from None
+    return data[:, 0], {k: data[:, i] for i, k in enumerate(head) if i}
+
+
+def _read_parquet(path: Path):
+    import pyarrow.parquet as pq
+    table = pq.read_table(path)
+    units = {f.name: (f.metadata or {}).get(b"unit", b"").decode() for f in table.schema}
+    cols = {n: table.column(n).to_numpy() for n in table.column_names}
+    return cols.pop("time"), cols, units
+
+
+__all__ = ["FORMATS", "load_results", "parse_formats", "write_formats", "write_mat", "write_parquet"]

@@ -1,0 +1,132 @@
+"""What the command line prints: the outcome table of a run, and progress, on a terminal or in a log.
+
+Tables and the terminal's progress bar are rich's. On a terminal the bar redraws in place; in a log
+(stderr not a terminal: CI, a batch job, `2> run.log`) a line is printed every `LOG_EVERY_S` seconds
+with the simulated time, the share done and an estimate of the time left, since a bar redrawn with
+carriage returns is unreadable there.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+
+LOG_EVERY_S = 5.0
+
+# (summary key, label, unit, format) of the outcome table, in the order a GNC engineer reads them
+OUTCOMES = [
+    ("max_qbar_psf", "max dynamic pressure", "psf", "{:,.1f}"),
+    ("t_max_qbar_s", "  at", "s", "{:.2f}"),
+    ("max_q_alpha_psf_deg", "max Q-alpha (in flight)", "psf*deg", "{:,.0f}"),
+    ("max_abs_alpha_deg", "max |alpha| (in flight)", "deg", "{:.2f}"),
+    ("max_abs_beta_deg", "max |beta| (in flight)", "deg", "{:.2f}"),
+    ("max_abs_gimbal_deg", "max |gimbal|", "deg", "{:.2f}"),
+    ("mach_final", "final Mach", "-", "{:.3f}"),
+    ("altitude_final_ft", "final altitude", "ft", "{:,.0f}"),
+    ("launch_azimuth_deg", "launch azimuth", "deg", "{:.3f}"),
+    ("roll_maneuver_deg", "roll maneuver", "deg", "{:.2f}"),
+    ("max_bending_rotation_deg", "max bending rotation", "deg", "{:.3f}"),
+    ("t_loss_of_control_s", "loss of control at", "s", "{:.2f}"),
+]
+
+
+def outcome_table(summary: dict, out) -> str:
+    """The run's outcomes as a short table (text, no colour)."""
+    from rich.console import Console
+    from rich.table import Table
+
+    status = "complete" if summary.get("complete") else "incomplete"
+    variant = summary.get("variant") or {}
+    swaps = ", ".join(f"{r}={v['file']}" for r, v in (variant.get("swaps") or {}).items())
+    params = ", ".join(f"{i}.{k}={v}" for i, vs in (variant.get("overrides") or {}).items() for k, v in vs.items())
+    title = f"{summary.get('scenario') or summary.get('system')} ({summary.get('backend', '')}), {status}: " \
+            f"{summary.get('stop_time_s') or 0:g} s simulated at {summary.get('step_size_s') or 0:g} s steps in " \
+            f"{summary.get('wall_time_s') or 0:.1f} s"
+    table = Table(show_edge=False, box=None, pad_edge=False)
+    table.add_column("outcome")
+    table.add_column("value", justify="right")
+    table.add_column("unit")
+    if isinstance(summary.get("outcomes"), str):
+        table.add_row("outcomes", summary["outcomes"], "")
+    for key, label, unit, fmt in OUTCOMES:
+        if key not in summary:
+            continue
+        v = summary[key]
+        if key == "t_loss_of_control_s" and v is None:
+            table.add_row("loss of control", "none", "")
+            continue
+        table.add_row(label, "-" if v is None else fmt.format(v), unit)
+    lines = []
+    if swaps:
+        lines.append(f"swapped: {swaps}")
+    if params:
+        lines.append(f"parameters: {params}")
+    import io
+    buf = io.StringIO()
+    Console(file=buf, width=100, color_system=None, force_terminal=False).print(table)
+    return "\n".join([title, buf.getvalue().rstrip(), *lines, f"results in {out} (summary.json has every field; "
+                      "--json prints it)"])
+
+
+def progress(quiet: bool, label: str = "simulating"):
+    """A progress(t, t_stop) callback for a run, and a close() to call at its end; (None, noop) if quiet."""
+    if quiet:
+        return None, lambda: None
+    if sys.stderr.isatty():
+        return _bar(label)
+    return _log_lines(label)
+
+
+def _bar(label):
+    from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
+    bar = Progress(TextColumn(label), BarColumn(), TextColumn("t = {task.completed:6.1f} / {task.total:g} s"),
+                   TimeElapsedColumn(), TimeRemainingColumn(), transient=True)
+    state = {"task": None}
+
+    def show(t: float, t_stop: float) -> None:
+        if state["task"] is None:
+            bar.start()
+            state["task"] = bar.add_task(label, total=t_stop)
+        bar.update(state["task"], completed=t)
+
+    return show, bar.stop
+
+
+def _log_lines(label):
+    start = time.perf_counter()
+    last = [start]
+
+    def show(t: float, t_stop: float) -> None:
+        now = time.perf_counter()
+        if now - last[0] < LOG_EVERY_S:
+            return
+        last[0] = now
+        frac = t / t_stop if t_stop > 0 else 1.0
+        eta = (now - start) * (1 - frac) / frac if frac > 0 else float("nan")
+        print(f"{label}: t = {t:.1f} of {t_stop:g} s ({100 * frac:.0f} %), {now - start:.0f} s so far, about "
+              f"{eta:.0f} s left", file=sys.stderr, flush=True)
+
+    return show, lambda: None
+
+
+def campaign_progress(quiet: bool, total_label: str = "runs"):
+    """A progress(done, failed, total, rate) callback for a Monte Carlo campaign, and its close()."""
+    if quiet:
+        return None, lambda: None
+    last = [0.0]
+    tty = sys.stderr.isatty()
+
+    def show(done: int, failed: int, total: int, rate: float) -> None:
+        now = time.perf_counter()
+        if not tty and now - last[0] < LOG_EVERY_S and done < total:
+            return
+        last[0] = now
+        left = (total - done) / rate if rate > 0 else float("nan")
+        text = f"{done}/{total} {total_label} done, {failed} failed, {rate * 60:.1f} runs/min, about {left:.0f} s left"
+        print(("\r" + text + "   ") if tty else text, end="" if tty else "\n", file=sys.stderr, flush=True)
+
+    def close():
+        if tty:
+            print(file=sys.stderr)
+
+    return show, close

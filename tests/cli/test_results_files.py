@@ -1,0 +1,233 @@
+"""What comes after a run: its files in CSV, MATLAB and Parquet read back by scipy and pyarrow, the
+API's view of a results folder, chosen signals and output intervals, the terminal's table, and the
+plot, compare and report commands."""
+
+from __future__ import annotations
+
+import json
+import re
+from html.parser import HTMLParser
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from orchestrator.cli import main
+from orchestrator.cosim.formats import load_results
+
+RUN = ["run", "nominal", "--backend", "inprocess", "--stop-time", "2"]
+
+
+@pytest.fixture(scope="module")
+def three_formats(tmp_path_factory):
+    out = tmp_path_factory.mktemp("formats") / "run"
+    assert main(RUN + ["--format", "csv,mat,parquet", "--out", str(out), "--quiet"]) == 0
+    return out
+
+
+def _csv(path):
+    with open(path) as f:
+        head = f.readline().strip().split(",")
+    return head, np.loadtxt(path, delimiter=",", skiprows=1)
+
+
+def test_matlab_file_holds_time_each_signal_and_the_units(three_formats):
+    from scipy.io import loadmat
+    head, data = _csv(three_formats / "results.csv")
+    m = loadmat(three_formats / "results.mat", simplify_cells=True)
+    np.testing.assert_allclose(m["time"], data[:, 0], rtol=1e-9, atol=1e-12)  # the CSV keeps 10 digits
+    alt = head.index("vehicle.altitude")
+    np.testing.assert_allclose(m["vehicle_altitude"], data[:, alt], rtol=1e-9)  # the CSV keeps 10 digits
+    assert m["units"]["vehicle_altitude"] == "ft" and m["units"]["time"] == "s"
+    assert m["units"]["vehicle_q"] == "rad/s" and m["signals"]["vehicle_q"] == "vehicle.q"
+    assert len([k for k in m if not k.startswith("__")]) == len(head) + 2  # time, the signals, units, signals
+
+
+def test_parquet_file_holds_each_signal_with_its_unit(three_formats):
+    import pyarrow.parquet as pq
+    head, data = _csv(three_formats / "results.csv")
+    table = pq.read_table(three_formats / "results.parquet")
+    assert table.column_names == head
+    units = {f.name: f.metadata[b"unit"].decode() for f in table.schema}
+    assert units["time"] == "s" and units["vehicle.mass"] == "slug" and units["vehicle.mach"] == "1"
+    np.testing.assert_allclose(table.column("vehicle.mass").to_numpy(), data[:, head.index("vehicle.mass")], rtol=1e-9)
+    s = json.loads((three_formats / "summary.json").read_text())
+    assert set(s["files"]) >= {"results.csv", "results.mat", "results.parquet"}
+
+
+def test_a_folder_loads_back_as_results_a_dataframe_and_a_structured_array(three_formats):
+    res = load_results(three_formats)
+    head, data = _csv(three_formats / "results.csv")
+    assert res.scenario == "nominal" and list(res.columns) == head[1:]
+    # read from the parquet file (full precision); the CSV keeps 10 digits
+    np.testing.assert_allclose(res["vehicle.altitude"], data[:, head.index("vehicle.altitude")], rtol=1e-9)
+    assert res.units["vehicle.altitude"] == "ft" and res.step == pytest.approx(0.01)
+    df = res.to_pandas()
+    assert df.index.name == "time" and len(df) == len(data) and df.attrs["units"]["vehicle.altitude"] == "ft"
+    assert df["vehicle.mach"].iloc[-1] == pytest.approx(data[-1, head.index("vehicle.mach")], rel=1e-9)
+    arr = res.to_structured()
+    assert arr.dtype.names[0] == "time" and arr["vehicle.q1"][-1] == res["vehicle.q1"][-1]
+
+
+def test_record_patterns_and_an_output_interval(tmp_path):
+    out = tmp_path / "chosen"
+    assert main(RUN + ["--record", "vehicle.q?", "controller.delta_*_cmd", "--output-interval", "0.05", "--out",
+                       str(out), "--quiet"]) == 0
+    head, data = _csv(out / "results.csv")
+    assert head == ["time", "vehicle.q1", "vehicle.q2", "vehicle.q3", "vehicle.q4", "controller.delta_y_cmd",
+                    "controller.delta_z_cmd"]
+    np.testing.assert_allclose(data[:, 0], np.arange(41) * 0.05, atol=1e-9)  # 0 to 2 s, every 5 steps
+    s = json.loads((out / "summary.json").read_text())
+    assert s["complete"] is True and s["outcomes"].startswith("not computed: the run did not record vehicle.qbar")
+    assert not list(out.glob("*.png"))  # the standard figures need the standard signals
+
+
+def test_the_outcome_table_by_default_and_the_summary_with_json(tmp_path, capsys):
+    assert main(RUN + ["--out", str(tmp_path / "t"), "--no-plots"]) == 0
+    table = capsys.readouterr().out
+    assert table.startswith("nominal (inprocess), complete: 2 s simulated at 0.01 s steps in ")
+    row = next(ln for ln in table.splitlines() if ln.startswith("final altitude"))
+    assert row.split()[-1] == "ft" and float(row.split()[-2].replace(",", "")) > 322
+    assert main(RUN + ["--out", str(tmp_path / "j"), "--no-plots", "--json"]) == 0
+    s = json.loads(capsys.readouterr().out)
+    assert s["scenario"] == "nominal" and s["altitude_final_ft"] == pytest.approx(float(row.split()[-2].replace(",", "")),
+                                                                                  abs=0.5)
+
+
+def test_progress_in_a_log_is_a_line_every_few_seconds_with_what_is_left(monkeypatch, capsys):
+    from orchestrator import terminal
+    clock = iter([0.0, 1.0, 5.5, 7.0, 11.0])
+    monkeypatch.setattr(terminal.time, "perf_counter", lambda: next(clock))
+    show, close = terminal._log_lines("simulating")
+    for t in (10.0, 30.0, 40.0, 60.0):
+        show(t, 120.0)
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert lines == ["simulating: t = 30.0 of 120 s (25 %), 6 s so far, about 16 s left",
+                     "simulating: t = 60.0 of 120 s (50 %), 11 s so far, about 11 s left"]
+
+
+def test_plot_writes_the_chosen_signals_in_the_format_of_its_suffix(three_formats, tmp_path):
+    png, svg = tmp_path / "a.png", tmp_path / "b.svg"
+    assert main(["plot", str(three_formats), "vehicle.altitude", "vehicle.q?", "--out", str(png), "--quiet"]) == 0
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert main(["plot", str(three_formats), "vehicle.mach", "--out", str(svg), "--quiet"]) == 0
+    assert b"<svg" in svg.read_bytes()[:2000]
+
+
+def test_compare_names_the_signals_that_differ_most_and_when(tmp_path):
+    a, b = tmp_path / "a", tmp_path / "b"
+    assert main(RUN + ["--out", str(a), "--no-plots", "--quiet"]) == 0
+    assert main(RUN + ["--param", "vehicle.thrust_scale=1.05", "--out", str(b), "--no-plots", "--quiet"]) == 0
+    assert main(["compare", str(a), str(a), str(b), "--out", str(tmp_path / "cmp"), "--quiet"]) == 0
+    rep = json.loads((tmp_path / "cmp" / "comparison.json").read_text())
+    same, diff = rep["compared"]
+    assert same["identical"] is True and "figure" not in same
+    assert diff["identical"] is False and (tmp_path / "cmp" / diff["figure"]).is_file()
+    # 5 % more thrust: the altitude differs most at the end, by an amount the test computes itself
+    alt = diff["signals"]["vehicle.altitude"]
+    ra, rb = load_results(a), load_results(b)
+    assert alt["max_abs_diff"] == pytest.approx(np.max(np.abs(ra["vehicle.altitude"] - rb["vehicle.altitude"])))
+    assert alt["t_max_abs_diff_s"] == pytest.approx(2.0) and alt["unit"] == "ft" and alt["max_abs_diff"] > 1.0
+    # 5 % more vacuum thrust: the delivered thrust (vacuum less the nozzle's back-pressure term) rises a
+    # little more than 5 %, so relative to the larger thrust the difference is just above 0.05 / 1.05
+    ta, tb = ra["vehicle.thrust"], rb["vehicle.thrust"]
+    thrust = diff["signals"]["vehicle.thrust"]
+    assert thrust["max_rel_diff"] == pytest.approx(np.max(np.abs(ta - tb)) / max(np.max(ta), np.max(tb)))
+    assert 0.05 / 1.05 < thrust["max_rel_diff"] < 0.06
+    rel = [diff["signals"][n]["max_rel_diff"] for n in diff["most_different"]]
+    assert rel == sorted(rel, reverse=True)
+
+
+class _Page(HTMLParser):
+    def __init__(self):
+        super().__init__()
+        self.tags, self.srcs, self.links, self.cells, self._cell = [], [], [], [], None
+
+    def handle_starttag(self, tag, attrs):
+        a = dict(attrs)
+        self.tags.append(tag)
+        if "src" in a:
+            self.srcs.append(a["src"])
+        if "href" in a:
+            self.links.append(a["href"])
+        if tag == "td":
+            self._cell = ""
+
+    def handle_data(self, data):
+        if self._cell is not None:
+            self._cell += data
+
+    def handle_endtag(self, tag):
+        if tag == "td":
+            self.cells.append(self._cell.strip())
+            self._cell = None
+
+
+def _parse(path: Path) -> _Page:
+    p = _Page()
+    p.feed(path.read_text())
+    assert p.tags[0] == "html" and not p.links and not any(s.startswith(("http", "//")) for s in p.srcs)
+    return p
+
+
+def test_the_report_of_a_run_is_one_self_contained_page(tmp_path):
+    out = tmp_path / "run"
+    assert main(RUN + ["--out", str(out), "--quiet"]) == 0
+    assert main(["report", str(out), "--quiet"]) == 0
+    page = _parse(out / "report.html")
+    s = json.loads((out / "summary.json").read_text())
+    assert len(page.srcs) == len(list(out.glob("*.png"))) == 7 and all(x.startswith("data:image/png;base64,")
+                                                                      for x in page.srcs)
+    k = page.cells.index("altitude_final_ft")
+    assert float(page.cells[k + 1].replace(",", "")) == pytest.approx(s["altitude_final_ft"], rel=1e-5)
+    assert page.cells[k + 2] == "ft"
+
+
+def test_the_report_of_a_monte_carlo_folder_and_of_a_validation_folder(tmp_path):
+    from orchestrator.aresi.montecarlo.spec import load_spec
+    from orchestrator.aresi.montecarlo.stats import statistics, write_outputs
+    spec_path = tmp_path / "spec.toml"
+    spec_path.write_text('[[dispersion]]\nset = "vehicle.thrust_scale"\ndist = "uniform"\nlow = 0.9\nhigh = 1.1\n')
+    spec = load_spec(spec_path)
+    rng = np.random.default_rng(0)
+    records = []
+    for i in range(30):  # records as runs write them: the output rises with the input, plus noise
+        x = spec.draw(0, i)["vehicle"]["thrust_scale"]
+        summ = {"max_q_alpha_psf_deg": 1000 * x + rng.normal(0, 5), "max_abs_gimbal_deg": 1.0 + rng.normal(0, 0.1),
+                "mach_final": 4.5 * x, "altitude_final_ft": 1.3e5 * x, "loss_of_control": i % 10 == 0}
+        records.append({"index": i, "seed": 0, "parameters": {"vehicle": {"thrust_scale": x}}, "status": "ok",
+                        "error": None, "summary": summ})
+    mc = tmp_path / "mc"
+    mc.mkdir()
+    (mc / "campaign.json").write_text(json.dumps({"spec_file": str(spec_path), "seed": 0, "spec_digest": "x",
+                                                  "spec": spec.text}))
+    stats = statistics(records, spec)
+    write_outputs(mc, records, stats, spec)
+    assert stats["sensitivity"][0]["input"] == "vehicle.thrust_scale" and stats["sensitivity"][0]["rho"] > 0.9
+    assert main(["report", str(mc), "--quiet"]) == 0
+    page = _parse(mc / "report.html")
+    assert len(page.srcs) == 2 and "vehicle.thrust_scale" in page.cells
+    v = tmp_path / "val"
+    v.mkdir()
+    (v / "validation.json").write_text(json.dumps([
+        {"id": "a", "description": "one", "source": "Table 1", "reference": 1.0, "value": 1.0, "tolerance": "absolute 0",
+         "unit": "s", "status": "pass", "note": ""},
+        {"id": "b", "description": "two", "source": "Fig. 2", "reference": [1, 2], "value": [1, 3], "tolerance": None,
+         "unit": "", "status": "fail", "note": ""}]))
+    assert main(["report", str(v), "--quiet"]) == 0
+    page = _parse(v / "report.html")
+    assert page.cells[0::7] == ["pass", "fail"]
+
+
+def test_report_refuses_a_folder_that_is_not_a_results_folder(tmp_path, capsys):
+    assert main(["report", str(tmp_path)]) == 2
+    assert re.search(r"not a results folder", capsys.readouterr().err)
+
+
+def test_euler_angles_are_unwrapped_through_a_full_roll():
+    from components.common.quaternion import quat_from_euler123
+    from orchestrator.aresi.plots import euler_unwrapped_deg
+    roll = np.radians(np.linspace(0.0, 350.0, 71))
+    q = np.array([quat_from_euler123(r, 0.1, 0.2) for r in roll])
+    eul = euler_unwrapped_deg(q)
+    np.testing.assert_allclose(eul[:, 0], np.degrees(roll), atol=1e-6)  # no jump at 180 deg
