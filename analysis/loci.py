@@ -20,6 +20,11 @@ CASES = {
                         lambda: pp.loop_tf(pp.rigid_pitch_tf() + pp.flex_tf(pp.TABLE_3_1.Tc), filters=False)),
     "flex_nmp_filters": ("Figure 3.10", "flexible vehicle, PD with the NMP filters 3.42-3.43",
                          lambda: pp.loop_tf(pp.rigid_pitch_tf() + pp.flex_tf(pp.TABLE_3_1.Tc), filters=True)),
+    # the loop every flight runs: the same filters and PD gains plus the pitch integral of 2.47b
+    "flex_nmp_filters_flown": ("Figure 3.10, eq 2.47b", "flexible vehicle, the loop as flown (PD, NMP filters and "
+                               "the pitch integral)",
+                               lambda: pp.loop_tf(pp.rigid_pitch_tf() + pp.flex_tf(pp.TABLE_3_1.Tc), filters=True,
+                                                  ki=pp.flown_pitch_integral_gain())),
 }
 
 

@@ -32,6 +32,13 @@ class PitchParameters:
 
 TABLE_3_1 = PitchParameters()
 TABLE_4_1_GAINS = (1.3484, 1.5023)  # Kp (rad/rad), Kd (rad s/rad), pitch and yaw
+
+
+def flown_pitch_integral_gain() -> float:
+    """Kiy of the controller as every flight runs it (1/s; docs/decisions.md 3): the chapter-3
+    analyses use the PD law alone, the flights add this integral of the pitch error."""
+    from components.controller.interface import CONTROLLER
+    return float(CONTROLLER.by_name["Kiy"].start)
 S = ct.tf("s")
 
 
@@ -80,10 +87,11 @@ def nmp_filter_tf() -> ct.TransferFunction:
     return f
 
 
-def loop_tf(plant, gains=TABLE_4_1_GAINS, filters: bool = True):
-    """Open loop L = (Kp + Kd s) F(s) G(s): the PD law acts on the measured error and rate."""
+def loop_tf(plant, gains=TABLE_4_1_GAINS, filters: bool = True, ki: float = 0.0):
+    """Open loop L = (Kp + Ki/s + Kd s) F(s) G(s): the law acts on the measured error and rate; ki = 0
+    is the dissertation's PD loop, ki = flown_pitch_integral_gain() the loop every flight runs."""
     kp, kd = gains
-    c = kp + kd * S
+    c = kp + kd * S + (ki / S if ki else 0)
     return c * (nmp_filter_tf() if filters else 1) * plant
 
 

@@ -492,7 +492,8 @@ def build_parser() -> argparse.ArgumentParser:
     _add = sub.add_parser
 
     def add_parser(name, **kw):
-        return _add(name, parents=[common], formatter_class=_Help, **kw)
+        kw.setdefault("formatter_class", _Help)
+        return _add(name, parents=[common], **kw)
     sub.add_parser = add_parser
     b = sub.add_parser("build", help="build the FMUs (same as python build_fmus.py)")
     b.add_argument("--out", help="output folder (default: fmus/ of a checkout, else the user's cache)")
@@ -539,7 +540,15 @@ def build_parser() -> argparse.ArgumentParser:
     be.add_argument("--fmu-dir", help="folder of the FMUs (default: as for run)")
     be.add_argument("--quiet", action="store_true", help="print only the table")
     be.set_defaults(func=_cmd_bench)
-    mc = sub.add_parser("montecarlo", help="a dispersion campaign on Dask (or `montecarlo rerun DIR --index I`)")
+    mc = sub.add_parser("montecarlo", help="a dispersion campaign on Dask (or `montecarlo rerun DIR --index I`)",
+                        description="Three forms:\n"
+                                    "  aresi montecarlo SPEC.toml --runs N --out DIR [--seed S] [--workers W | --scheduler ADDR]\n"
+                                    "      run (or resume) a campaign\n"
+                                    "  aresi montecarlo rerun DIR --index I\n"
+                                    "      run one run of the campaign in DIR again, here, and say if it is identical\n"
+                                    "  aresi montecarlo scaling [--runs N] [--stop-time S] [--out FILE]\n"
+                                    "      throughput with 1 and 2 local workers",
+                        formatter_class=type("_RawHelp", (argparse.RawDescriptionHelpFormatter, _Help), {}))
     mc.add_argument("target", help="the dispersion spec (.toml; orchestrator/aresi/montecarlo/specs/table34.toml is "
                     "Table 3.4), or `rerun`, or `scaling` (the 1- vs 2-worker benchmark)")
     mc.add_argument("dir", nargs="?", help="with rerun: the campaign folder")

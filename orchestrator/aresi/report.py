@@ -32,6 +32,8 @@ def _e(x) -> str:
 
 
 def _num(x) -> str:
+    if x is None:
+        return "-"
     if isinstance(x, bool):
         return "yes" if x else "no"
     if isinstance(x, float):
@@ -79,8 +81,8 @@ def _run_page(folder: Path) -> str:
     status = "complete" if s.get("complete") else f"incomplete: {s.get('error')}"
     body = [f"<p class=\"meta\">{_e(folder)} &middot; {_e(s.get('backend', ''))} &middot; {_e(status)} &middot; "
             f"{_num(s.get('stop_time_s'))} s simulated at {_num(s.get('step_size_s'))} s steps in "
-            f"{_num(s.get('wall_time_s'))} s &middot; run {_e(s.get('run_id', '-'))}</p>"]
-    rows = [(_e(k), _num(s[k]), _e(SUMMARY_UNITS.get(k, "-" if k != "loss_of_control" else "")))
+            f"{(s.get('wall_time_s') or 0):.1f} s &middot; run {_e(s.get('run_id', '-'))}</p>"]
+    rows = [(_e(k), _num(s[k]), _e({"1": "-"}.get(SUMMARY_UNITS[k], SUMMARY_UNITS[k])))
             for k in SUMMARY_UNITS if k in s and k != "stop_time_s"]
     if "loss_of_control" in s:
         rows.append(("loss_of_control", _num(s["loss_of_control"]), ""))
@@ -103,8 +105,9 @@ def _run_page(folder: Path) -> str:
     if s.get("events"):
         body.append(_table(["time (s)", "set", "value"], [(_num(e["time_s"]), _e(e["target"]), _num(e["value"]))
                                                            for e in s["events"]], num_cols=(0, 2)))
-    body.append(_table(["instance", "FMU sha256"], [(_e(i), f"<code>{_e(h)}</code>")
-                                                   for i, h in (s.get("fmu_sha256") or {}).items()]))
+    if s.get("fmu_sha256"):
+        body.append(_table(["instance", "FMU sha256"], [(_e(i), f"<code>{_e(h)}</code>")
+                                                       for i, h in s["fmu_sha256"].items()]))
     if s.get("fmu_log"):
         body += ["<h2>FMU messages</h2>", _table(["instance", "time (s)", "status", "message"],
                  [(_e(e["instance"]), _num(e.get("time_s")), _e(e["status"]), _e(e["message"]))

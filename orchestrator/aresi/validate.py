@@ -113,6 +113,25 @@ def _flex_tf_and_loop_checks() -> list:
                        "phase_margin_deg": m["phase_margins_deg"][pm0], "all": m}, "dB, deg", status="reported",
                       note="the stated +-6 dB / 30 deg requirement is not met by the Table 4.1 gains with these "
                            "filters on the Table 3.1 plant (DESIGN.md); the computed margins are reported"))
+    # the loop every flight runs: the same PD law and filters plus the pitch integral (Kiy)
+    ki = pp.flown_pitch_integral_gain()
+    flown = pp.loop_tf(g, filters=True, ki=ki)
+    mf = pp.all_margins(flown)
+    lowf = int(np.argmin(mf["phase_crossover_rad_s"]))
+    pmf = int(np.argmin(mf["gain_crossover_rad_s"]))
+    polesf = pp.closed_loop_poles(flown)
+    slow = lambda poles: float(max(v.real for v in poles if v.real < 0 and abs(v.imag) < 1.0))  # noqa: E731
+    out.append(_check("margins_flown_loop_t60", f"Gain and phase margins of the loop as flown (PD, filters and the "
+                      f"pitch integral Kiy = {ki:g} /s) beside the dissertation's PD loop", "section 3.5, eq 2.47b",
+                      {"gain_margin_db": m["gain_margins_db"][low], "phase_margin_deg": m["phase_margins_deg"][pm0],
+                       "slowest_real_part_1_s": slow(withf)},
+                      {"gain_margin_db": mf["gain_margins_db"][lowf], "at_rad_s": mf["phase_crossover_rad_s"][lowf],
+                       "phase_margin_deg": mf["phase_margins_deg"][pmf], "slowest_real_part_1_s": slow(polesf),
+                       "max_real_part_1_s": float(max(polesf.real)), "all": mf}, "dB, deg, 1/s",
+                      status="pass" if max(polesf.real) < 0 else "fail",
+                      note="the reference column is the PD loop the dissertation analyses; the flown loop must be "
+                           "stable (pass) and its margins are reported: the integral lowers the low-frequency gain "
+                           "margin and the phase margin and slows the slowest real pole"))
     return out
 
 

@@ -19,6 +19,7 @@ def test_loci_json_and_figures(tmp_path):
     bad = sorted(round(abs(im)) for re, im in d["flex_no_filters"]["unstable_poles_k1"])
     assert len(bad) == 4 and bad[0] == bad[1] and 4 <= bad[0] <= 8 and 24 <= bad[2] <= 30  # modes 1 and 3
     assert d["flex_nmp_filters"]["unstable_poles_k1"] == [] and d["rigid"]["unstable_poles_k1"] == []
+    assert d["flex_nmp_filters_flown"]["unstable_poles_k1"] == []  # the loop as flown, with the pitch integral
 
 
 def test_locus_at_unit_gain_is_python_controls_closed_loop():

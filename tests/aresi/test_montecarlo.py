@@ -114,8 +114,13 @@ def test_interrupted_campaign_resumes_with_every_run_exactly_once(tmp_path, fmu_
         assert allr[i] == r
 
 
-def test_a_run_failing_inside_an_fmu_is_recorded_and_the_campaign_finishes(tmp_path, fmu_dir, client):
-    spec = spec_file(tmp_path, stop=1.0, lo=-1.0)  # thrust_scale below its minimum 0 in some runs
+def test_a_run_whose_fmu_refuses_its_draw_is_recorded_and_the_campaign_finishes(tmp_path, fmu_dir, client):
+    """The pulsed RCS's own parameter `authority` (declared 0 to 1) is known only to its FMU, so the spec
+    cannot check a draw up to 1.5 when it is read: each run whose draw is above 1 is refused before it
+    starts (naming the run and the rule), is recorded as failed, and the campaign goes on."""
+    spec = tmp_path / "spec.toml"
+    spec.write_text('scenario = "degraded-rcs"\nstop_time = 1.0\n[[dispersion]]\nset = "rcs.authority"\n'
+                    'dist = "uniform"\nlow = 0.5\nhigh = 1.5\n')
     stats = run_campaign(spec, 6, tmp_path / "f", seed=3, fmu_dir=fmu_dir, client=client)
     rec = records(tmp_path / "f")
     assert sorted(rec) == list(range(6))
@@ -123,8 +128,10 @@ def test_a_run_failing_inside_an_fmu_is_recorded_and_the_campaign_finishes(tmp_p
     good = [r for r in rec.values() if r["status"] == "ok"]
     assert bad and good
     for r in bad:
-        assert r["parameters"]["vehicle"]["thrust_scale"] < 0
-        assert "thrust_scale" in r["error"] and r["summary"] is None
+        assert r["parameters"]["rcs"]["authority"] > 1.0 and r["summary"] is None
+        assert f"run {r['index']}'s draw of rcs.authority=" in r["error"] and "above its declared maximum 1" in r["error"]
+    for r in good:
+        assert r["parameters"]["rcs"]["authority"] <= 1.0
     assert stats["failed"] == len(bad) and {f["index"] for f in stats["failed_runs"]} == {r["index"] for r in bad}
 
 

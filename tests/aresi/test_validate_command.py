@@ -35,6 +35,12 @@ def test_validate_writes_every_id(tmp_path):
     assert by_id["mu_peak"]["status"] == "reported" and 1.0 < by_id["mu_peak"]["value"] < 1.05
     for i in ("drift_minimum_steady_drift_ratio", "bending_weights_3_51", "modified_command_vs_rcs_ft"):
         assert by_id[i]["status"] == "pass", by_id[i]
+    # the loop as flown (with the pitch integral): stable, and its margins below the PD loop's, as the
+    # integral's phase lag makes them
+    flown, pd = by_id["margins_flown_loop_t60"]["value"], by_id["margins_flown_loop_t60"]["reference"]
+    assert by_id["margins_flown_loop_t60"]["status"] == "pass" and flown["max_real_part_1_s"] < 0
+    assert flown["phase_margin_deg"] < pd["phase_margin_deg"] and pd["gain_margin_db"] < flown["gain_margin_db"] < 0
+    assert pd["slowest_real_part_1_s"] < flown["slowest_real_part_1_s"] < 0
     assert not [c["id"] for c in checks if c["status"] == "not_implemented"]
     failed = [c["id"] for c in checks if c["status"] == "fail"]
     assert code == (1 if failed else 0)

@@ -60,3 +60,18 @@ def test_a_misspelt_name_gets_a_suggestion(argv, suggestion, tmp_path, capsys):
     rc = main([*argv, "--out", str(tmp_path / "out"), "--no-plots"])
     err = [ln for ln in capsys.readouterr().err.strip().splitlines() if not ln.startswith("running ")]
     assert rc == 2 and len(err) == 1 and suggestion in err[0], err
+
+
+def test_the_readme_names_every_shipped_scenario_and_command():
+    """Docs that match the code: a scenario or a command added without a word in the README fails."""
+    import re
+    from pathlib import Path
+
+    from orchestrator.aresi import shipped
+    from orchestrator.cli import build_parser
+    readme = (Path(__file__).resolve().parents[2] / "README.md").read_text()
+    missing = [n for n in shipped() if f"`{n}`" not in readme and f"`-{n.split('-', 2)[-1]}`" not in readme]
+    assert missing == []
+    sub = next(a for a in build_parser()._actions if a.dest == "command")
+    commands = [c for c in sub.choices if not re.search(rf"aresi {c}\b", readme)]
+    assert commands == []
