@@ -9,7 +9,6 @@ A maintainer's tool, not part of the package: it needs `pip install weasyprint p
 from __future__ import annotations
 
 import sys
-from pathlib import Path
 
 
 def main(src: str, dst: str, scale: float = 1.4) -> None:
