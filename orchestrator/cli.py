@@ -133,7 +133,8 @@ def _cmd_run(args) -> int:
     if not args.quiet:
         print(f"running {sc.name} ({args.backend}) ...", file=sys.stderr)
     res, summary, files = _run_into(out, args, simulate, summarize, products,
-                                    ["results.csv", "results.mat", "results.parquet", "summary.json", *PLOT_NAMES])
+                                    ["results.csv", "results.mat", "results.parquet", "summary.json", "report.html",
+                                     *PLOT_NAMES])
     _print_fmu_log(res)
     _report(args, summary, out, files)
     return 0
@@ -282,7 +283,7 @@ def _run_ssp(args) -> int:
     try:
         res, summary, files = _run_into(out, args, simulate, write_system_summary,
                                         lambda res, folder: write_formats(res, folder, formats),
-                                        ["results.csv", "results.mat", "results.parquet", "summary.json"])
+                                        ["results.csv", "results.mat", "results.parquet", "summary.json", "report.html"])
     finally:
         system.close()
     _print_fmu_log(res)

@@ -171,9 +171,10 @@ def summary_line(report: dict) -> list[str]:
             continue
         top = e["most_different"][0]
         d = e["signals"][top]
+        unit = "" if d["unit"] in ("1", "") else f" {d['unit']}"
         lines.append(f"{e['label']} against {report['reference_label']}: {e['common_signals']} common signals; "
-                     f"largest relative difference {top} {d['max_rel_diff']:.3g} ({d['max_abs_diff']:.4g} "
-                     f"{d['unit']} at t = {d['t_max_abs_diff_s']:g} s)")
+                     f"largest relative difference {top} {d['max_rel_diff']:.3g} ({d['max_abs_diff']:.4g}{unit} "
+                     f"at t = {d['t_max_abs_diff_s']:g} s)")
     return lines
 
 

@@ -175,6 +175,7 @@ def test_a_run_into_an_old_folder_leaves_no_stale_files(tmp_path, capsys):
     previous_run(out)
     (out / "summary.json").write_text('{"complete": true, "files": {"old_extra.png": {}}}\n')
     (out / "old_extra.png").write_text("a figure of the previous run")
+    (out / "report.html").write_text("the report of the previous run")
     assert main(RUN[:-1] + [str(out), "--quiet"]) == 0
     names = sorted(p.name for p in out.iterdir())
     assert names == [".aresi.lock", "notes.txt", "results.csv", "summary.json"], names
