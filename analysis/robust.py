@@ -120,12 +120,13 @@ def bending_weights(thrust: float = TABLE_3_1.Tc, r: float = R_OMEGA):
 
 
 def interconnection(w: np.ndarray, w_i=w_i_printed, gains=TABLE_4_1_GAINS, loop_scale: float = 1.0,
-                    p: PitchParameters = TABLE_3_1) -> np.ndarray:
-    """M(jw) for every frequency (len(w) x 4 x 4), block order (Delta_I, Delta_1, Delta_2, Delta_3)."""
+                    p: PitchParameters = TABLE_3_1, ki: float = 0.0) -> np.ndarray:
+    """M(jw) for every frequency (len(w) x 4 x 4), block order (Delta_I, Delta_1, Delta_2, Delta_3).
+    ki: the pitch integral gain (0: the dissertation's PD law; the flights run 0.1 /s)."""
     from .pitch_plane import NMP_FILTERS
     s = 1j * np.asarray(w, dtype=float)
     kp, kd = gains
-    k = loop_scale * (kp + kd * s)
+    k = loop_scale * (kp + kd * s + ki / s)
     for sec in NMP_FILTERS:
         k = k * sec.k * (s**2 + sec.b1 * s + sec.b0) / (s**2 + sec.a1 * s + sec.a0)
     gr = rigid_response(p, s)
@@ -213,13 +214,13 @@ def mu_lower(mk: np.ndarray, reals=(-1.0, 1.0), k_grid: np.ndarray | None = None
 
 
 def mu_analysis(w: np.ndarray | None = None, w_i=w_i_printed, loop_scale: float = 1.0, refine: int = 30,
-                peaks: int = 4) -> dict:
+                peaks: int = 4, ki: float = 0.0) -> dict:
     """Upper and lower bounds over a log grid (0.01-100 rad/s), refined with finer linear grids around
     the `peaks` highest local maxima of the upper bound; the lower bound is searched at the vertices
     everywhere and at interior real values at the `refine` highest points."""
     if w is None:
         w = np.geomspace(0.01, 100.0, 3000)
-    m = interconnection(w, w_i, loop_scale=loop_scale)
+    m = interconnection(w, w_i, loop_scale=loop_scale, ki=ki)
     up = mu_upper(m)
     # The mixed bound is peaky (a real-parameter peak can be 0.01 rad/s wide): refine around each of
     # the highest local maxima of the grid, not only the highest point, so that a coarse grid that
@@ -231,7 +232,7 @@ def mu_analysis(w: np.ndarray | None = None, w_i=w_i_printed, loop_scale: float 
     for k in tops:
         wf = np.linspace(w[max(k - 3, 0)], w[min(k + 3, len(w) - 1)], 400 // len(tops) + 50)
         extra_w.append(wf)
-        extra_up.append(mu_upper(interconnection(wf, w_i, loop_scale=loop_scale)))
+        extra_up.append(mu_upper(interconnection(wf, w_i, loop_scale=loop_scale, ki=ki)))
     w_all = np.concatenate([w, *extra_w])
     up_all = np.concatenate([up, *extra_up])
     order = np.argsort(w_all)
@@ -240,10 +241,10 @@ def mu_analysis(w: np.ndarray | None = None, w_i=w_i_printed, loop_scale: float 
     k = int(np.argmax(up_all))
     wf = np.linspace(w_all[max(k - 2, 0)], w_all[min(k + 2, len(w_all) - 1)], 400)
     w_all = np.concatenate([w_all, wf])
-    up_all = np.concatenate([up_all, mu_upper(interconnection(wf, w_i, loop_scale=loop_scale))])
+    up_all = np.concatenate([up_all, mu_upper(interconnection(wf, w_i, loop_scale=loop_scale, ki=ki))])
     order = np.argsort(w_all)
     w_all, up_all = w_all[order], up_all[order]
-    m_all = interconnection(w_all, w_i, loop_scale=loop_scale)
+    m_all = interconnection(w_all, w_i, loop_scale=loop_scale, ki=ki)
     low = np.array([mu_lower(mk) for mk in m_all])
     near = np.argsort(up_all)[-refine:]
     interior = np.linspace(-1.0, 1.0, 5)
@@ -338,3 +339,60 @@ def analyze(out_dir, progress=print, points: int = 3000) -> list:
     fig.savefig(p2, dpi=120)
     plt.close(fig)
     return [out_dir / "mu.json", p1, p2]
+
+
+def _poly_loop_poles(p: PitchParameters, freq_factor, damp_factor, gains=TABLE_4_1_GAINS, ki: float = 0.0):
+    """Closed-loop poles of u = -(Kp + Ki/s + Kd s) F1 F3 y on G_rigid + sum G_i, each mode's
+    denominator s^2 + 2 zeta w_i d_i s + (w_i f_i)^2, in numpy polynomials (a grid of a thousand
+    loops in well under a second; python-control's transfer-function algebra takes minutes)."""
+    from .pitch_plane import NMP_FILTERS
+    P = np.polynomial.polynomial
+    a = p.N_alpha / (p.m * p.V)
+    rn = [p.M_delta * a + p.M_alpha * p.Tc / (p.m * p.V), p.M_delta]            # ascending powers
+    rd = [p.M_alpha * p.F_minus_D_over_m / p.V, -p.M_alpha, a, 1.0]
+    num, den = np.array(rn), np.array(rd)
+    for (gain, wi, zeta, _), f, d in zip(bending_weights(p.Tc), freq_factor, damp_factor):
+        md = np.array([(wi * f) ** 2, 2 * zeta * wi * d, 1.0])
+        num, den = P.polyadd(P.polymul(num, md), P.polymul([gain], den)), P.polymul(den, md)
+    kp, kd = gains
+    cn, cd = np.array([ki, kp, kd]) if ki else np.array([kp, kd]), np.array([0.0, 1.0]) if ki else np.array([1.0])
+    for sec in NMP_FILTERS:
+        cn = P.polymul(cn, sec.k * np.array([sec.b0, sec.b1, 1.0]))
+        cd = P.polymul(cd, np.array([sec.a0, sec.a1, 1.0]))
+    char = P.polyadd(P.polymul(cd, den), P.polymul(cn, num))
+    return P.polyroots(char)
+
+
+def exact_frequency_shifts(n: int = 11, r: float = R_OMEGA, ki: float = 0.0, rigid_samples: int = 50) -> dict:
+    """The loop's worst closed-loop real part when the bending frequencies really move by up to
+    +-r: omega_i (1 + r d_i), d_i on an n^3 grid over [-1, 1] (its 8 vertices included), beside the
+    shifts of 3.48 as written, whose W_i (3.49) make the squared frequency omega_i^2 (1 + (2r + r^2) d_i):
+    at d = -1 the frequency drops by 1 - sqrt(1 - 2r - r^2), 11.1 % for r = 0.1, not 10 %. With the
+    rigid uncertainty: the vertices again on `rigid_samples` Table 3.4 dispersions of the rigid plant."""
+    import itertools
+    grid = np.linspace(-1.0, 1.0, n)
+    worst = {"real": -np.inf}
+    for d in itertools.product(grid, repeat=3):
+        poles = _poly_loop_poles(TABLE_3_1, [1 + r * x for x in d], [1 + r * x for x in d], ki=ki)
+        k = int(np.argmax(poles.real))
+        if poles[k].real > worst["real"]:
+            worst = {"real": float(poles[k].real), "at": [float(x) for x in d], "rad_s": float(abs(poles[k].imag))}
+    vertices = list(itertools.product((-1.0, 1.0), repeat=3))
+    as_written = []
+    for d in vertices:
+        poles = _poly_loop_poles(TABLE_3_1, [math.sqrt(1 + (2 * r + r * r) * x) for x in d], [1 + r * x for x in d],
+                                 ki=ki)
+        k = int(np.argmax(poles.real))
+        as_written.append({"at": list(d), "real": float(poles[k].real), "rad_s": float(abs(poles[k].imag))})
+    worst_written = max(as_written, key=lambda v: v["real"])
+    with_rigid = -np.inf
+    for f in samples(rigid_samples):
+        p = dispersed(TABLE_3_1, f)
+        for d in vertices:
+            poles = _poly_loop_poles(p, [1 + r * x for x in d], [1 + r * x for x in d], ki=ki)
+            with_rigid = max(with_rigid, float(max(poles.real)))
+    return {"grid_points": n ** 3, "exact_worst_real_part_1_s": worst["real"], "exact_worst_at": worst["at"],
+            "exact_worst_rad_s": worst["rad_s"], "as_written_worst_real_part_1_s": worst_written["real"],
+            "as_written_worst_at": worst_written["at"], "as_written_worst_rad_s": worst_written["rad_s"],
+            "as_written_frequency_drop_at_minus_1": 1 - math.sqrt(1 - 2 * r - r * r),
+            "exact_with_rigid_samples_worst_real_part_1_s": with_rigid, "rigid_samples": rigid_samples}

@@ -160,7 +160,34 @@ def _robust_and_wind_checks(progress, out_dir: Path | None) -> list:
                            "and checked by the determinant identity (tests/analysis/test_robust.py); the peak is "
                            "from the bending part (a W_I fitted here from 50 Table 3.4 samples moves it to 1.028). "
                            "With 10 % less loop gain the peak is 0.933. The reference's controller for this "
-                           "analysis may differ from Table 4.1 (DESIGN.md). `aresi analyze mu` draws Figure 3.21."))
+                           "analysis may differ from Table 4.1 (DESIGN.md). `aresi analyze mu` draws Figure 3.21. "
+                           "mu above 1 comes from 3.48 as written: its W_i (3.49) move a frequency by "
+                           "sqrt(1 - 0.21) at Delta = -1, 11.1 % rather than 10 %, and at the vertex (-1, +1, -1) that "
+                           "alone destabilises the loop near 21.9 rad/s; with exact +-10 % shifts the loop is stable "
+                           "everywhere (mu_exact_frequency_shifts). The reference's statement (mu < 1, robustly "
+                           "stable) holds for the +-10 % frequencies it means, not for 3.48 as written."))
+    ki = pp.flown_pitch_integral_gain()
+    progress("mu of the loop as flown (about 45 s) ...")
+    muf = rb.mu_analysis(ki=ki)
+    out.append(_check("mu_peak_flown_loop", f"Peak of mixed mu of the loop as flown (the PD law, the NMP filters and "
+                      f"the pitch integral Kiy = {ki:g} /s), the uncertainty of mu_peak", "eqs 3.44-3.53, 2.47b",
+                      mu["peak_upper"], muf["peak_upper"], "-", status="reported",
+                      note=f"reference column: the PD loop's upper bound; the flown loop's upper bound "
+                           f"{muf['peak_upper']:.4f} at {muf['w_peak_upper']:.3f} rad/s, lower bound "
+                           f"{muf['peak_lower']:.4f} at {muf['w_peak_lower']:.3f} rad/s: the same bending peak, the "
+                           "integral acts far below it"))
+    shifts = {"pd": rb.exact_frequency_shifts(), "flown": rb.exact_frequency_shifts(ki=ki)}
+    stable = all(v["exact_worst_real_part_1_s"] < 0 and v["exact_with_rigid_samples_worst_real_part_1_s"] < 0
+                 for v in shifts.values())
+    out.append(_check("mu_exact_frequency_shifts", "Worst closed-loop real part with the bending frequencies moved "
+                      "exactly +-10 % (an 11^3 grid with its vertices; and the vertices on 50 Table 3.4 dispersions "
+                      "of the rigid plant), beside the shifts of 3.48 as written", "eqs 3.46-3.50, section 3.6.2",
+                      {"as_written_worst_real_part_1_s": shifts["pd"]["as_written_worst_real_part_1_s"],
+                       "at": shifts["pd"]["as_written_worst_at"], "rad_s": shifts["pd"]["as_written_worst_rad_s"]},
+                      shifts, "1/s", status="pass" if stable else "fail",
+                      note="pass: every exact +-10 % point is stable, for the PD loop and the loop as flown, with "
+                           "and without the rigid dispersions; the reference column is 3.48 as written, whose "
+                           "11.1 % drop at Delta = -1 makes the vertex (-1, +1, -1) unstable"))
     k3 = hk.drift_minimum_k3(pp.TABLE_4_1_GAINS[0])
     ratio = hk.steady_drift_ratio((*pp.TABLE_4_1_GAINS, k3))
     out.append(_check("drift_minimum_steady_drift_ratio", "Steady drift ratio Z_dot/V_w for a step wind with the "

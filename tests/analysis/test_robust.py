@@ -84,3 +84,24 @@ def test_mu_peaks_above_one_near_22_rad_s_and_a_destabilising_delta_proves_it(mu
     assert abs(delta[0, 0]) == pytest.approx(1.0) and all(abs(delta[i, i]) <= 1.0 for i in (1, 2, 3))
     cl_p, _, _ = _perturbed_loop(1j * w, np.diag(delta) / bound)
     assert abs(cl_p) < 1e-6  # 1 + K G_p = 0 at s = j w: a closed-loop pole on the imaginary axis
+
+
+def test_exact_bending_shifts_keep_the_loop_stable_where_3_48_as_written_does_not():
+    """The polynomial loop of exact_frequency_shifts is python-control's closed loop (checked at a shifted
+    point); with every frequency moved exactly +-10 % the filtered PD loop stays stable, while the shifts
+    of 3.48 as written (a squared frequency of w^2 (1 + 0.21 Delta), 11.1 % down at -1) destabilise it at
+    the vertex (-1, +1, -1), with a pole near 21.9 rad/s."""
+    import control as ct
+
+    from analysis import pitch_plane as pp
+    from analysis import robust as rb
+    f = [0.9, 1.1, 0.95]
+    ours = np.sort_complex(rb._poly_loop_poles(pp.TABLE_3_1, f, f, ki=0.1))
+    plant = pp.rigid_pitch_tf() + pp.flex_tf(pp.TABLE_3_1.Tc, omega_scale=f)
+    theirs = np.sort_complex(ct.poles(ct.feedback(pp.loop_tf(plant, filters=True, ki=0.1), 1)))
+    np.testing.assert_allclose(ours, theirs, rtol=1e-7, atol=1e-9)
+    r = rb.exact_frequency_shifts(n=5, rigid_samples=5)
+    assert r["exact_worst_real_part_1_s"] < -0.05
+    assert r["as_written_worst_real_part_1_s"] > 0 and r["as_written_worst_at"] == [-1.0, 1.0, -1.0]
+    assert 21.0 < r["as_written_worst_rad_s"] < 23.0
+    assert r["as_written_frequency_drop_at_minus_1"] == pytest.approx(1 - np.sqrt(0.79))

@@ -41,6 +41,11 @@ def test_validate_writes_every_id(tmp_path):
     assert by_id["margins_flown_loop_t60"]["status"] == "pass" and flown["max_real_part_1_s"] < 0
     assert flown["phase_margin_deg"] < pd["phase_margin_deg"] and pd["gain_margin_db"] < flown["gain_margin_db"] < 0
     assert pd["slowest_real_part_1_s"] < flown["slowest_real_part_1_s"] < 0
+    # exact +-10 % bending shifts are stable where 3.48 as written is not; mu of the flown loop is reported
+    shifts = by_id["mu_exact_frequency_shifts"]
+    assert shifts["status"] == "pass" and shifts["reference"]["as_written_worst_real_part_1_s"] > 0
+    assert shifts["value"]["flown"]["exact_worst_real_part_1_s"] < 0
+    assert by_id["mu_peak_flown_loop"]["status"] == "reported" and 0.9 < by_id["mu_peak_flown_loop"]["value"] < 1.1
     assert not [c["id"] for c in checks if c["status"] == "not_implemented"]
     failed = [c["id"] for c in checks if c["status"] == "fail"]
     assert code == (1 if failed else 0)
