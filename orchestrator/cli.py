@@ -100,6 +100,7 @@ def _cmd_run(args) -> int:
     from .aresi import get_scenario, run
     from .aresi.plots import PLOT_NAMES, plot_run
     from .aresi.results import write_results
+    from .cosim.compare import variant_label
     from .cosim.formats import parse_formats, write_formats
 
     try:
@@ -127,7 +128,8 @@ def _cmd_run(args) -> int:
     def products(res, folder):
         files = write_formats(res, folder, formats)
         if not args.no_plots and not args.record:  # the standard figures need the standard signals
-            files += plot_run(res, folder, fmt=args.plot_format, label=_label(sc.name, swaps, overrides))
+            label = variant_label(sc.name, _variant(swaps, overrides, res))
+            files += plot_run(res, folder, fmt=args.plot_format, label=label)
         return files
 
     if not args.quiet:
@@ -140,14 +142,6 @@ def _cmd_run(args) -> int:
     return 0
 
 
-def _label(name: str, swaps: dict, overrides: dict) -> str:
-    """What a figure's title says the run was: the scenario, its swapped parts and overridden parameters."""
-    parts = [name, *(f"{r}={Path(p).stem}" for r, p in sorted(swaps.items()))]
-    parts += [f"{i}.{k}={v:g}" if isinstance(v, float) else f"{i}.{k}={v}"
-              for i, vs in sorted(overrides.items()) for k, v in sorted(vs.items())]
-    return ", ".join(parts)
-
-
 def _output_interval(args):
     import math
     v = getattr(args, "output_interval", None)
@@ -156,12 +150,13 @@ def _output_interval(args):
     return v
 
 
-def _report(args, summary: dict, out: Path, files: list) -> None:
-    """The outcome table (or, with --json, the summary) on stdout; what was written on stderr."""
+def _report(args, summary: dict, out: Path, files: list, table: bool = True) -> None:
+    """The outcome table (or, with --json or for a system that has no outcomes, the summary) on
+    stdout; what was written on stderr."""
     if args.quiet:
         return
-    if args.json:
-        print(json.dumps({k: v for k, v in summary.items() if k not in ("units", "files")}, indent=2))
+    if args.json or not table:
+        print(json.dumps({k: v for k, v in summary.items() if k not in ("units", "files", "final_values")}, indent=2))
     else:
         from .terminal import outcome_table
         print(outcome_table(summary, out))
@@ -169,12 +164,12 @@ def _report(args, summary: dict, out: Path, files: list) -> None:
     print(f"wrote {out}/: {', '.join(names)}", file=sys.stderr)
 
 
-def _run_into(out: Path, args, simulate, summarize, plot, previous: list):
+def _run_into(out: Path, args, simulate, summarize, products, previous: list):
     """Run into an owned output folder (cosim.outdir): the CSV streamed into its staging folder,
-    then the figures, then the summary (with the run id and the digest of every file it wrote),
-    then all of them moved in at once. A run that fails keeps what it computed, marked
-    incomplete; one that fails before its first point changes nothing on disk.
-    Returns (results, summary, figure paths)."""
+    then the other files (products(res, folder) -> paths: other formats, figures), then the
+    summary (with the run id and the digest of every file it wrote), then all of them moved in
+    at once. A run that fails keeps what it computed, marked incomplete; one that fails before
+    its first point changes nothing on disk. Returns (results, summary, the products' paths)."""
     from .cosim.outdir import OutputDir, OutputError
     from .cosim.results import CsvSink, OutputWriteFailed, files_of
 
@@ -203,25 +198,22 @@ def _run_into(out: Path, args, simulate, summarize, plot, previous: list):
             msg = _message(error)
             if partial is None or not len(partial.time):
                 raise UserError(msg) from None  # nothing computed: the folder is left as it was
-            if sink.failed and isinstance(error, OutputWriteFailed):
-                msg = f"{out}/{sink.failed}"
+            if isinstance(error, OutputWriteFailed):  # it names the staged file: name the user's
+                msg = f"{out}/{msg}"
             summarize(partial, staging, complete=False, error=msg, extra=_run_fields(outdir, files_of(staging)))
             outdir.commit(previous)
             raise UserError(f"{msg} (results up to t = {partial.time[-1]:g} s kept in {out})") from None
-        figs = []
+        names = []
         try:
-            if plot is not None:
-                figs = [Path(f).name for f in plot(res, staging)]
-        except (ValueError, TypeError) as exc:  # a figure the run's signals cannot make: keep the results
-            print(f"aresi: warning: figures not written ({exc})", file=sys.stderr)
-        finally:  # the results are kept even if a figure cannot be drawn
+            names = [Path(f).name for f in products(res, staging)]
+        finally:  # the results are kept whatever stops a product (a fault of ours ends the command after)
             try:
                 summary = summarize(res, staging, extra=_run_fields(outdir, files_of(staging)))
             except OSError as exc:
-                outdir.commit(previous)
                 raise OutputError(f"{out}/summary.json: cannot write ({exc.strerror})") from None
-            outdir.commit(previous)
-        return res, summary, [out / f for f in figs]
+            finally:
+                outdir.commit(previous)
+        return res, summary, [out / f for f in names]
     finally:
         outdir.close()
 
@@ -287,10 +279,7 @@ def _run_ssp(args) -> int:
     finally:
         system.close()
     _print_fmu_log(res)
-    if not args.quiet:
-        print(json.dumps({k: v for k, v in summary.items() if k not in ("units", "final_values", "files")}, indent=2))
-        print(f"wrote {out}/: {', '.join(['results.csv', *[Path(f).name for f in files], 'summary.json'])}",
-              file=sys.stderr)
+    _report(args, summary, out, files, table=False)
     return 0
 
 

@@ -28,29 +28,22 @@ def _max_in_flight(x: np.ndarray, flying: np.ndarray) -> float:
 def summary_of(res: Results, complete: bool = True, error: str | None = None, variant: dict | None = None) -> dict:
     """The run summary (what summary.json holds), JSON-ready: NaN as None. variant: how the run
     differs from its scenario ({"swaps": {role: {"file", "sha256"}}, "overrides": {...}})."""
-    missing = [k for k in OUTCOME_SIGNALS if k not in res.columns]
-    if missing and len(res.time):
-        return json_safe({"scenario": res.scenario, "variant": variant or {}, "complete": complete, "error": error,
-                          "backend": getattr(res, "backend", "inprocess"), "step_size_s": res.step,
-                          "stop_time_s": float(res.time[-1]), "wall_time_s": res.wall_time_s,
-                          "outcomes": f"not computed: the run did not record {', '.join(missing[:3])}"
-                                      + (f" and {len(missing) - 3} more" if len(missing) > 3 else ""),
-                          "events": res.events, "fmu_sha256": res.checksums, "fmu_log": res.fmu_log,
-                          "units": units_of(res)})
     if len(res.time) == 0:
         return json_safe({"scenario": res.scenario, "variant": variant or {}, "complete": False, "error": error,
                           "stop_time_s": None, "events": [], "fmu_sha256": res.checksums, "fmu_log": res.fmu_log})
+    head = {"scenario": res.scenario, "variant": variant or {}, "complete": complete, "error": error,
+            "backend": getattr(res, "backend", "inprocess"), "step_size_s": res.step,
+            "stop_time_s": float(res.time[-1]), "wall_time_s": res.wall_time_s}
+    tail = {"events": res.events, "fmu_sha256": res.checksums, "fmu_log": res.fmu_log, "units": units_of(res)}
+    missing = [k for k in OUTCOME_SIGNALS if k not in res.columns]
+    if missing:  # a run that recorded chosen signals only (--record)
+        more = f" and {len(missing) - 3} more" if len(missing) > 3 else ""
+        return json_safe({**head, "outcomes": f"not computed: the run did not record {', '.join(missing[:3])}{more}",
+                          **tail})
     o = nominal_outcomes(res)
     flying = in_flight(res)
     return json_safe({
-        "scenario": res.scenario,
-        "variant": variant or {},
-        "complete": complete,
-        "error": error,
-        "backend": getattr(res, "backend", "inprocess"),
-        "step_size_s": res.step,
-        "stop_time_s": float(res.time[-1]),
-        "wall_time_s": res.wall_time_s,
+        **head,
         "max_qbar_psf": o["max_qbar_psf"],
         "t_max_qbar_s": o["t_max_qbar_s"],
         # alpha, beta and Q-alpha extremes over the points in flight only (outcomes.in_flight)
@@ -66,10 +59,7 @@ def summary_of(res: Results, complete: bool = True, error: str | None = None, va
         "loss_of_control": o["t_loss_of_control_s"] is not None,
         "t_loss_of_control_s": o["t_loss_of_control_s"],
         "max_bending_rotation_deg": o["max_bending_rotation_deg"],
-        "events": res.events,
-        "fmu_sha256": res.checksums,
-        "fmu_log": res.fmu_log,
-        "units": units_of(res),
+        **tail,
     })
 
 

@@ -13,6 +13,7 @@ from fmus.build import default_fmu_dir
 from ..cosim.backends.fmu import FmuSlave
 from ..cosim.backends.inprocess import InProcessSlave
 from ..cosim.ssp import write_ssp
+from ..cosim.recorder import Recorder
 from ..cosim.system import Results, System
 from .catalogue import ROLES, WRAPPERS, fmu_specs, fmus_ready
 from .roles import aresi_wiring_for, check_role
@@ -153,7 +154,7 @@ def run(name="nominal", overrides: dict | None = None, stop_time: float | None =
             rec = system.select(record_patterns, "--record")
         elif record or sc.record:  # asked for by name: every name must exist
             rec = record or sc.record
-            _check_record(rec, slaves, "record" if record else f"{sc.origin}: record")
+            Recorder.check(slaves, rec, "record" if record else f"{sc.origin}: record")
         else:  # a replacement may lack a diagnostic the Ares-I parts have; record what it has
             rec = {i: [v for v in vs if v in slaves[i].vr] for i, vs in RECORD.items()}
         res = system.simulate(stop_time or sc.stop_time, step or sc.step, algorithm, record=rec,
@@ -162,16 +163,6 @@ def run(name="nominal", overrides: dict | None = None, stop_time: float | None =
     finally:
         system.close()
     return res
-
-
-def _check_record(rec: dict, slaves: dict, where: str) -> None:
-    for inst, names in rec.items():
-        if inst not in slaves:
-            raise InvalidInput(f"{where}.{inst}: unknown instance{did_you_mean(inst, slaves)}; the roles are "
-                               f"{list(slaves)}")
-        for n in names:
-            if n not in slaves[inst].vr:
-                raise InvalidInput(f"{where}.{inst}: {inst} has no variable {n!r}{did_you_mean(n, slaves[inst].vr)}")
 
 
 def run_inprocess(name: str = "nominal", **kw) -> Results:

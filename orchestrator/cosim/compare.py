@@ -41,17 +41,24 @@ def _figure_path(path: Path) -> Path:
     return path
 
 
+def variant_label(name: str, variant: dict | None) -> str:
+    """What a run was, for titles: its scenario (or system) and the variant a summary records
+    ({"swaps": {role: {"file", ...}}, "overrides": {instance: {variable: value}}})."""
+    v = variant or {}
+    parts = [str(name)]
+    parts += [f"{r}={w.get('file', '?')}" for r, w in (v.get("swaps") or {}).items()]
+    parts += [f"{i}.{k}={x:g}" if isinstance(x, float) else f"{i}.{k}={x}"
+              for i, xs in (v.get("overrides") or {}).items() for k, x in xs.items()]
+    return ", ".join(parts)
+
+
 def run_label(folder: Path) -> str:
-    """What a results folder holds, for titles: the scenario and its variant (swaps, overrides)."""
+    """What a results folder holds, for titles (variant_label of its summary)."""
     try:
         s = json.loads((Path(folder) / "summary.json").read_text())
     except (OSError, ValueError):
         return Path(folder).name
-    v = s.get("variant") or {}
-    parts = [str(s.get("scenario") or s.get("system") or Path(folder).name)]
-    parts += [f"{r}={w.get('file', '?')}" for r, w in (v.get("swaps") or {}).items()]
-    parts += [f"{i}.{k}={x}" for i, xs in (v.get("overrides") or {}).items() for k, x in xs.items()]
-    return ", ".join(parts)
+    return variant_label(s.get("scenario") or s.get("system") or Path(folder).name, s.get("variant"))
 
 
 def plot_signals(folder, patterns, out) -> Path:
@@ -178,4 +185,4 @@ def summary_line(report: dict) -> list[str]:
     return lines
 
 
-__all__ = ["chosen", "compare", "differences", "plot_signals", "run_label", "summary_line"]
+__all__ = ["chosen", "compare", "differences", "plot_signals", "run_label", "summary_line", "variant_label"]

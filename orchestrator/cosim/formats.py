@@ -4,7 +4,7 @@ results.mat   MATLAB v5 (scipy.io.savemat): `time`, one variable per signal name
               (vehicle.altitude -> vehicle_altitude), `units` (a struct of the same fields) and
               `signals` (a struct: field -> the signal's own name).
 results.parquet  one column per signal (and `time`), each field's unit in its metadata
-              (b"unit"), the run's summary as the schema's metadata (b"aresi_summary").
+              (b"unit").
 
 load_results(DIR) reads a folder written by `aresi run` (parquet if there, else the CSV) with the
 units of its summary, as a Results.
@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import InvalidInput, MissingFile
+from .errors import InvalidInput, MissingFile, did_you_mean
 from .system import Results
 
 FORMATS = ("csv", "mat", "parquet")
@@ -30,7 +30,6 @@ def parse_formats(text: str) -> list[str]:
     out = []
     for f in (s.strip().lower() for s in text.split(",")):
         if f not in FORMATS:
-            from .errors import did_you_mean
             raise InvalidInput(f"--format {text}: unknown format {f!r}{did_you_mean(f, FORMATS)}; use any of "
                                f"{', '.join(FORMATS)}, comma-separated")
         if f not in out:
@@ -70,7 +69,7 @@ def write_mat(res: Results, path: Path) -> Path:
     return Path(path)
 
 
-def write_parquet(res: Results, path: Path, summary: dict | None = None) -> Path:
+def write_parquet(res: Results, path: Path) -> Path:
     import pyarrow as pa
     import pyarrow.parquet as pq
     fields = [pa.field("time", pa.float64(), metadata={b"unit": b"s"})]
@@ -78,21 +77,20 @@ def write_parquet(res: Results, path: Path, summary: dict | None = None) -> Path
     for key, col in res.columns.items():
         fields.append(pa.field(key, pa.float64(), metadata={b"unit": (res.units.get(key, "") or "").encode()}))
         arrays.append(pa.array(np.asarray(col, dtype=float)))
-    meta = {b"aresi_summary": json.dumps(summary or {}).encode()}
-    table = pa.Table.from_arrays(arrays, schema=pa.schema(fields, metadata=meta))
+    table = pa.Table.from_arrays(arrays, schema=pa.schema(fields))
     tmp = Path(path).with_name(Path(path).name + ".part")
     pq.write_table(table, tmp)
     os.replace(tmp, path)
     return Path(path)
 
 
-def write_formats(res: Results, folder: Path, formats, summary: dict | None = None) -> list[Path]:
+def write_formats(res: Results, folder: Path, formats) -> list[Path]:
     """The files of `formats` other than csv (which a run streams as it goes)."""
     out = []
     if "mat" in formats:
         out.append(write_mat(res, Path(folder) / "results.mat"))
     if "parquet" in formats:
-        out.append(write_parquet(res, Path(folder) / "results.parquet", summary))
+        out.append(write_parquet(res, Path(folder) / "results.parquet"))
     return out
 
 

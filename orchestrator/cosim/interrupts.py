@@ -65,6 +65,13 @@ def leave() -> None:
         raise exc
 
 
+def end_run() -> None:
+    """A run is over: leave the deferred section; an interrupt noted after its last point is dropped
+    (the run finished; nothing is left to stop)."""
+    STATE.deferred = max(0, STATE.deferred - 1)
+    STATE.pending = None
+
+
 def check(t: float) -> None:
     """At a communication point: raise the interrupt that arrived since the last one, with the time."""
     if STATE.pending is not None:

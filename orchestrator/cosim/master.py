@@ -200,8 +200,7 @@ class Master:
                 raise type(signal_exc)(f"{signal_exc} (inside a component's call: {exc})") from None
             raise
         finally:
-            interrupts.STATE.deferred = max(0, interrupts.STATE.deferred - 1)
-            interrupts.STATE.pending = None
+            interrupts.end_run()
 
     def _steps(self, t0, t_stop, h, n_steps, observer) -> int:
         check = interrupts.check

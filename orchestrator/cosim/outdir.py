@@ -68,13 +68,6 @@ class OutputDir:
         self._created: list[Path] = []
         self.committed = False
 
-    def __enter__(self) -> "OutputDir":
-        self.open()
-        return self
-
-    def __exit__(self, *exc) -> None:
-        self.close()
-
     def _name(self) -> str:
         return f"{self.option} {self.path}"
 
@@ -87,12 +80,14 @@ class OutputDir:
         missing = [p for p in (self.path, *self.path.parents) if not p.exists()]
         try:
             self.path.mkdir(parents=True, exist_ok=True)
-            self._created = missing  # removed again if the run keeps nothing
-            fd = os.open(self.path / LOCK_NAME, os.O_RDWR | os.O_CREAT, 0o644)
         except OSError as exc:
             raise OutputError(f"{self._name()}: cannot write there ({_reason(exc)})") from None
-        lock(fd, self._name())
-        self._lock_fd = fd
+        self._created = missing  # removed again if the run keeps nothing
+        try:
+            self._lock_fd = lock_folder(self.path, self.option)
+        except OutputError:
+            self._remove_created()
+            raise
         for stale in self.path.glob(STAGING_PREFIX + "*"):  # left by a run that was killed
             shutil.rmtree(stale, ignore_errors=True)
         self.staging = self.path / f"{STAGING_PREFIX}{self.run_id}"
@@ -132,15 +127,20 @@ class OutputDir:
     def close(self) -> None:
         self.abort()
         if self._lock_fd is not None:
-            if not self.committed and self._created:  # folders this run made and left empty
-                (self.path / LOCK_NAME).unlink(missing_ok=True)
-                for p in self._created:
-                    try:
-                        p.rmdir()
-                    except OSError:
-                        break
+            if not self.committed:
+                self._remove_created()
             os.close(self._lock_fd)
             self._lock_fd = None
+
+    def _remove_created(self) -> None:
+        """The folders this run made, if it leaves them empty."""
+        if self._created:
+            (self.path / LOCK_NAME).unlink(missing_ok=True)
+            for p in self._created:
+                try:
+                    p.rmdir()
+                except OSError:
+                    break
 
 
 def _files_of_previous_summary(path: Path) -> list[str]:

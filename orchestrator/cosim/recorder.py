@@ -13,7 +13,7 @@ import math
 
 import numpy as np
 
-from .errors import RunFailed
+from .errors import RunFailed, did_you_mean
 from .interrupts import enter, leave
 from .wiring import WiringError
 
@@ -27,14 +27,17 @@ MAX_VALUES = 50_000_000  # the largest array preallocated for a run (400 MB)
 
 class Recorder:
     @staticmethod
-    def check(slaves: dict, record: dict) -> None:
-        """Refuse, before anything runs, a recorded name that no slave has."""
+    def check(slaves: dict, record: dict, origin: str = "record") -> None:
+        """Refuse, before anything runs, a recorded name that no slave has; origin: where the names
+        came from, for the message (e.g. "run.toml: record")."""
         for inst, names in record.items():
             if inst not in slaves:
-                raise WiringError(f"record: unknown instance {inst!r}")
+                raise WiringError(f"{origin}.{inst}: unknown instance{did_you_mean(inst, slaves)}; the instances "
+                                  f"are {', '.join(slaves)}")
             for n in names:
                 if n not in slaves[inst].vr:
-                    raise WiringError(f"record: {inst} has no variable {n!r}")
+                    raise WiringError(f"{origin}.{inst}: {inst} has no variable {n!r}"
+                                      f"{did_you_mean(n, slaves[inst].vr)}")
 
     def __init__(self, slaves: dict, record: dict, planned_points: int, keep: bool = True, sink=None,
                  progress=None, t_stop: float | None = None, every: int = 1, step: float | None = None):

@@ -47,20 +47,15 @@ class CsvSink:
 
     def __init__(self, path: Path, flush_every: int = 100):
         self.path = Path(path)
-        if self.path.is_dir() or not self.path.suffix:  # a folder: results.csv in it
-            self.path.mkdir(parents=True, exist_ok=True)
-            self.path = self.path / "results.csv"
         self.fd = os.open(self.path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o644)
         self.n = 0  # rows taken (the recorder compares it with its own count)
-        self.written = 0  # rows on disk
         self.good = 0  # bytes of the file that end on a whole row
         self.failed: str | None = None
         self._rows: list[str] = []
-        self._pending = 0
         self.flush_every = flush_every
 
     def header(self, names) -> None:
-        self._write(",".join(["time", *names]) + "\n", 0)
+        self._write(",".join(["time", *names]) + "\n")
 
     def row(self, t: float, values) -> None:
         self._rows.append(",".join(f"{v:.10g}" for v in (t, *values)) + "\n")
@@ -71,9 +66,9 @@ class CsvSink:
     def flush(self) -> None:
         if self._rows:
             rows, self._rows = self._rows, []
-            self._write("".join(rows), len(rows))
+            self._write("".join(rows))
 
-    def _write(self, text: str, rows: int) -> None:
+    def _write(self, text: str) -> None:
         if self.failed is not None or self.fd is None:
             return
         data = memoryview(text.encode())
@@ -88,7 +83,6 @@ class CsvSink:
             self.failed = f"{self.path.name}: cannot write ({exc.strerror or exc}); it ends at its last whole row"
             raise OutputWriteFailed(self.failed) from None
         self.good += nbytes
-        self.written += rows
 
     def close(self) -> None:
         if self.fd is not None:

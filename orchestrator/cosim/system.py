@@ -109,27 +109,24 @@ class System:
     def set_start_values(self, instance: str, values: dict, where=None) -> None:
         """Set start values (parameters, or unconnected inputs) before the run, each checked for the
         route 'start' (values.check_value). where(variable) -> the origin the user wrote, for messages."""
-        slave = self._slave(instance, where(next(iter(values))) if where and values else instance)
+        where = where or (lambda var: f"{instance}.{var}")
         connected = self._connected(instance)
         for var, value in values.items():
-            origin = where(var) if where else f"{instance}.{var}"
-            slave.set([var], [check_value(slave, var, value, "start", origin, connected=var in connected,
+            slave = self._slave(instance, where(var))
+            slave.set([var], [check_value(slave, var, value, "start", where(var), connected=var in connected,
                                           instance=instance)])
 
     def hold(self, instance: str, variable: str, value, where: str | None = None) -> None:
-        """Hold an unconnected input at a value for the whole run (checked for the route 'held')."""
-        where = where or f"held input {instance}.{variable}"
-        slave = self._slave(instance, where)
-        value = check_value(slave, variable, value, "held", where, connected=variable in self._connected(instance),
-                            instance=instance)
+        """Hold an unconnected input at a value for the whole run; the master checks it for the route
+        'held' (values.check_value) before step 0, naming `where`."""
         self.wiring.held_inputs[(instance, variable)] = value
-        self.wiring.origins[(instance, variable)] = where
+        self.wiring.origins[(instance, variable)] = where or f"held input {instance}.{variable}"
 
     def bind(self, instance: str, values: dict, where) -> None:
         """An SSP-style parameter binding: values for the component's parameters are start values,
         values for its unconnected inputs hold them for the run."""
-        slave = self._slave(instance, where(next(iter(values))) if values else instance)
         for var, value in values.items():
+            slave = self._slave(instance, where(var))
             if slave.causality.get(var) == "input":
                 self.hold(instance, var, value, where(var))
             else:
@@ -169,12 +166,11 @@ class System:
             raise InvalidInput(f"{self.name}: no step size given and none in the system's DefaultExperiment")
         if t_stop is None:
             raise InvalidInput(f"{self.name}: no stop time given and none in the system's DefaultExperiment")
-        check_steps(self.start_time, t_stop, h)
+        planned = check_steps(self.start_time, t_stop, h) + 1
         record = record if record is not None else self.all_outputs()
         Recorder.check(self.slaves, record)
         master = Master(self.slaves, self.wiring, algorithm, rates=self.rates, events=events or [],
                         step_timeout=step_timeout)
-        planned = int(round((t_stop - self.start_time) / h)) + 1 if h > 0 and t_stop > self.start_time else 1
         every = output_every(output_interval, h)
         recorder = Recorder(self.slaves, record, planned // every + 2 if every > 1 else planned, keep=keep, sink=sink,
                             progress=progress, t_stop=t_stop, every=every, step=h)

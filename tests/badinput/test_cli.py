@@ -13,18 +13,9 @@ from pathlib import Path
 import pytest
 
 from .conftest import check_partial, one_line, previous_run, snapshot
+from .variants import fmu_variant
 
 RUN = ["run", "nominal", "--backend", "inprocess", "--stop-time", "1", "--no-plots", "--out", "{out}"]
-
-
-def _variant(src: Path, dst: Path, edit) -> Path:
-    with zipfile.ZipFile(src) as a, zipfile.ZipFile(dst, "w") as b:
-        for i in a.infolist():
-            data = a.read(i.filename)
-            if i.filename == "modelDescription.xml":
-                data = edit(data)
-            b.writestr(i, data)
-    return dst
 
 
 @pytest.fixture(scope="module")
@@ -32,14 +23,14 @@ def bad_fmus(fmu_dir, tmp_path_factory):
     d = tmp_path_factory.mktemp("badfmus")
     rcs = fmu_dir / "AresiRCS.fmu"
     f = {"rcs": rcs, "fmu_dir": fmu_dir, "guidance": fmu_dir / "AresiGuidance.fmu"}
-    f["fmi1"] = _variant(rcs, d / "Fmi1.fmu", lambda x: x.replace(b'fmiVersion="2.0"', b'fmiVersion="1.0"'))
-    f["fmi3"] = _variant(rcs, d / "Fmi3.fmu", lambda x: x.replace(b'fmiVersion="2.0"', b'fmiVersion="3.0"'))
-    f["me"] = _variant(rcs, d / "ModelExchange.fmu",
+    f["fmi1"] = fmu_variant(rcs, d / "Fmi1.fmu", lambda x: x.replace(b'fmiVersion="2.0"', b'fmiVersion="1.0"'))
+    f["fmi3"] = fmu_variant(rcs, d / "Fmi3.fmu", lambda x: x.replace(b'fmiVersion="2.0"', b'fmiVersion="3.0"'))
+    f["me"] = fmu_variant(rcs, d / "ModelExchange.fmu",
                        lambda x: re.sub(rb"<CoSimulation[^>]*>", b'<ModelExchange modelIdentifier="AresiRCS"/>', x)
                        .replace(b"</CoSimulation>", b""))
-    f["schema"] = _variant(rcs, d / "Schema.fmu", lambda x: x.replace(b'causality="output"', b'causality="outpt"', 1))
-    f["noversion"] = _variant(rcs, d / "NoVersion.fmu", lambda x: x.replace(b'fmiVersion="2.0"', b""))
-    f["badxml"] = _variant(rcs, d / "BadXml.fmu", lambda x: x[: len(x) // 2])
+    f["schema"] = fmu_variant(rcs, d / "Schema.fmu", lambda x: x.replace(b'causality="output"', b'causality="outpt"', 1))
+    f["noversion"] = fmu_variant(rcs, d / "NoVersion.fmu", lambda x: x.replace(b'fmiVersion="2.0"', b""))
+    f["badxml"] = fmu_variant(rcs, d / "BadXml.fmu", lambda x: x[: len(x) // 2])
     (d / "NotZip.fmu").write_text("this is not an FMU")
     f["notzip"] = d / "NotZip.fmu"
     with zipfile.ZipFile(d / "NoDescription.fmu", "w") as z:

@@ -10,6 +10,8 @@ from pathlib import Path
 
 import pytest
 
+from .variants import edited_fmu_bytes
+
 SSV = ('<?xml version="1.0"?>\n<ssv:ParameterSet xmlns:ssv="http://ssp-standard.org/SSP1/SystemStructureParameterValues"'
        ' version="1.0" name="p"><ssv:Parameters>{}</ssv:Parameters></ssv:ParameterSet>\n')
 RCS_SOURCE = 'name="rcs" source="resources/AresiRCS.fmu"'
@@ -98,16 +100,6 @@ CASES = [
 ]
 
 
-def _edit_fmu(data: bytes, edit) -> bytes:
-    import io
-    src, out = zipfile.ZipFile(io.BytesIO(data)), io.BytesIO()
-    with zipfile.ZipFile(out, "w") as dst:
-        for i in src.infolist():
-            b = src.read(i.filename)
-            dst.writestr(i, edit(b) if i.filename == "modelDescription.xml" else b)
-    return out.getvalue()
-
-
 def edited_ssp(src: Path, dst: Path, edits: dict, fmu_dir: Path) -> Path:
     with zipfile.ZipFile(src) as a, zipfile.ZipFile(dst, "w") as b:
         names = a.namelist()
@@ -118,7 +110,7 @@ def edited_ssp(src: Path, dst: Path, edits: dict, fmu_dir: Path) -> Path:
                 if e is None:
                     continue
                 if isinstance(e, tuple):
-                    data = _edit_fmu(data, e[1])
+                    data = edited_fmu_bytes(data, e[1])
                 elif callable(e):
                     data = e(data.decode()).replace("{fmu_dir}", str(fmu_dir)).encode()
                 else:

@@ -10,16 +10,7 @@ import zipfile
 import pytest
 
 from orchestrator.cli import main
-
-
-def _variant(src, dst, edit):
-    with zipfile.ZipFile(src) as a, zipfile.ZipFile(dst, "w") as b:
-        for i in a.infolist():
-            data = a.read(i.filename)
-            if i.filename == "modelDescription.xml":
-                data = edit(data)
-            b.writestr(i, data)
-    return dst
+from tests.badinput.variants import fmu_variant
 
 
 @pytest.fixture(scope="module")
@@ -27,9 +18,9 @@ def files(fmu_dir, tmp_path_factory):
     d = tmp_path_factory.mktemp("bad")
     rcs = fmu_dir / "AresiRCS.fmu"
     f = {"dir": d, "rcs": rcs, "ssp": fmu_dir / "AresI.ssp", "fmu_dir": fmu_dir}
-    f["fmi1"] = _variant(rcs, d / "Fmi1.fmu", lambda x: x.replace(b'fmiVersion="2.0"', b'fmiVersion="1.0"'))
-    f["fmi3"] = _variant(rcs, d / "Fmi3.fmu", lambda x: x.replace(b'fmiVersion="2.0"', b'fmiVersion="3.0"'))
-    f["me"] = _variant(rcs, d / "ModelExchange.fmu", 
+    f["fmi1"] = fmu_variant(rcs, d / "Fmi1.fmu", lambda x: x.replace(b'fmiVersion="2.0"', b'fmiVersion="1.0"'))
+    f["fmi3"] = fmu_variant(rcs, d / "Fmi3.fmu", lambda x: x.replace(b'fmiVersion="2.0"', b'fmiVersion="3.0"'))
+    f["me"] = fmu_variant(rcs, d / "ModelExchange.fmu", 
                       lambda x: re.sub(rb"<CoSimulation[^>]*>", b'<ModelExchange modelIdentifier="AresiRCS"/>', x))
     (d / "NotZip.fmu").write_text("this is not an FMU")
     f["notzip"] = d / "NotZip.fmu"

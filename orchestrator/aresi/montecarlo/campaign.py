@@ -97,17 +97,26 @@ def run_one(spec: Spec, seed: int, index: int, blobs: dict, timeseries_dir: str 
     return rec
 
 
+def _read_record(p: Path) -> dict | None:
+    """A run record, or None if it is damaged: not whole JSON, or not a record of the run its name says."""
+    try:
+        r = json.loads(p.read_text())
+        if not isinstance(r, dict) or r.get("status") not in ("ok", "failed") or \
+                p.name != f"run_{int(r['index']):06d}.json" or (r["status"] == "ok") != isinstance(r.get("summary"), dict):
+            return None
+        return r
+    except (ValueError, KeyError, TypeError, OSError):
+        return None
+
+
 def _load_done(runs_dir: Path) -> dict:
     done = {}
     for p in runs_dir.glob("run_*.json"):
-        try:
-            r = json.loads(p.read_text())
-            if not isinstance(r, dict) or r.get("status") not in ("ok", "failed") or \
-                    p.name != f"run_{int(r['index']):06d}.json" or (r["status"] == "ok") != isinstance(r.get("summary"), dict):
-                raise ValueError("not a run record")
-            done[int(r["index"])] = r
-        except (ValueError, KeyError, TypeError, OSError):
+        r = _read_record(p)
+        if r is None:
             p.unlink(missing_ok=True)  # a damaged record is run again, never half-read
+        else:
+            done[int(r["index"])] = r
     return done
 
 
@@ -266,8 +275,8 @@ def rerun(out, index: int, fmu_dir=None) -> tuple[dict, dict | None]:
         spec = load_spec(Path(tmp) / "spec.toml")
     spec.file = Path(meta["spec_file"])
     rec = run_one(spec, int(meta["seed"]), index, fmu_blobs(spec, fmus_ready(fmu_dir)))
-    stored = _load_done(out / "runs").get(index) if (out / "runs").is_dir() else None
-    return rec, stored
+    stored = out / "runs" / f"run_{index:06d}.json"
+    return rec, (_read_record(stored) if stored.is_file() else None)  # read only: rerun changes nothing
 
 
 def same_result(a: dict, b: dict) -> bool:

@@ -36,9 +36,8 @@ class SlaveBase:
         self.enter_initialization(t0)
         self.exit_initialization()
 
-    def set_parameters(self, values: dict, where: str | None = None) -> None:
-        """Set start values before initialisation, each checked (values.check_value) for the
-        route 'start'. where: {variable: origin} or a callable(variable) -> origin, for messages."""
+    def set_parameters(self, values: dict) -> None:
+        """Set start values before initialisation, each checked (values.check_value) for the route
+        'start'. A System also knows the connections (System.set_start_values)."""
         for n, v in values.items():
-            origin = (where(n) if callable(where) else (where or {}).get(n)) or f"{self.name}.{n}"
-            self.set([n], [check_value(self, n, v, "start", origin)])
+            self.set([n], [check_value(self, n, v, "start", f"{self.name}.{n}")])
