@@ -46,8 +46,6 @@ def outcome_table(summary: dict, out) -> str:
     table.add_column("outcome")
     table.add_column("value", justify="right")
     table.add_column("unit")
-    if isinstance(summary.get("outcomes"), str):
-        table.add_row("outcomes", summary["outcomes"], "")
     for key, label, unit, fmt in OUTCOMES:
         if key not in summary:
             continue
@@ -56,7 +54,7 @@ def outcome_table(summary: dict, out) -> str:
             table.add_row("loss of control", "none", "")
             continue
         table.add_row(label, "-" if v is None else fmt.format(v), unit)
-    lines = []
+    lines = [f"outcomes {summary['outcomes']}"] if isinstance(summary.get("outcomes"), str) else []
     if swaps:
         lines.append(f"swapped: {swaps}")
     if params:
@@ -64,7 +62,8 @@ def outcome_table(summary: dict, out) -> str:
     import io
     buf = io.StringIO()
     Console(file=buf, width=100, color_system=None, force_terminal=False).print(table)
-    return "\n".join([title, buf.getvalue().rstrip(), *lines, f"results in {out} (summary.json has every field; "
+    rows = [buf.getvalue().rstrip()] if table.row_count else []
+    return "\n".join([title, *rows, *lines, f"results in {out} (summary.json has every field; "
                       "--json prints it)"])
 
 
