@@ -109,18 +109,39 @@ def table43_params_from(op) -> dict:
             "m_beta": -t31["M_alpha_per_s2"], "m_delta": t31["M_delta_per_s2"], "t_over_m": t31["Tc_lbf"] / t31["m_slug"]}
 
 
+def critical_roll_error_deg(params: dict, aero: bool = True, kp: float = 1.3484, kd: float = 1.5023) -> float:
+    """The smallest roll error theta1e (deg) at which E.7 (4.6 without the aerodynamics) is unstable at
+    the nominal loop gain, by bisection; without the aerodynamics it is the 4.11 bound 2 acos(q4e)."""
+    kmat = np.zeros((2, 6))
+    kmat[0, 2], kmat[0, 4] = kd, 2 * kp
+    kmat[1, 3], kmat[1, 5] = kd, 2 * kp
+
+    def unstable(th1):
+        a, b = e7_matrices(math.sin(math.radians(th1) / 2), math.cos(math.radians(th1) / 2), aero, **params)
+        ev = np.linalg.eigvals(a - b @ kmat).real
+        # without aerodynamics v and w are driven but do not feed back (poles at 0): the attitude loop
+        return (ev.max() if aero else np.sort(ev)[-3]) >= 0
+    return _first_true(unstable, 0.0, 179.0, 1e-4)
+
+
+def _first_true(pred, lo: float, hi: float, tol: float) -> float:
+    """The smallest x in [lo, hi] with pred(x), to tol, for a pred false below a point and true above
+    it (bisection: stability flips at an eigenvalue crossing, not at a root of a smooth function);
+    nan if pred does not flip over the interval."""
+    if pred(lo) or not pred(hi):
+        return float("nan")
+    while hi - lo > tol:
+        mid = 0.5 * (lo + hi)
+        lo, hi = (lo, mid) if pred(mid) else (mid, hi)
+    return hi
+
+
 def smallest_stabilising_gamma(params: dict, case: int = 3, kp: float = 1.3484, kd: float = 1.5023) -> float:
     """The smallest gamma (4.30) at which the Table 4.3 case is stable at the nominal loop gain, by
     bisection on E.7 (the bound 4.34 comes from 4.6, without the aerodynamics)."""
-    def unstable(g):
-        return table43_loci(params, gains=np.array([1.0]), kp=kp, kd=kd, gamma=g)[case]["max_real_k1"] >= 0
-    lo, hi = 0.1, 20.0
-    if unstable(hi) or not unstable(lo):
-        return float("nan")
-    while hi - lo > 1e-6:
-        mid = 0.5 * (lo + hi)
-        lo, hi = (mid, hi) if unstable(mid) else (lo, mid)
-    return hi
+    def stable(g):
+        return table43_loci(params, gains=np.array([1.0]), kp=kp, kd=kd, gamma=g)[case]["max_real_k1"] < 0
+    return _first_true(stable, 0.1, 20.0, 1e-6)
 
 
 def analyze(out_dir) -> list:

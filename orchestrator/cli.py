@@ -5,7 +5,9 @@
   aresi run SCENARIO [--out DIR] ...   run one (a name or a .toml file): results.csv, summary.json, plots
   aresi run --ssp FILE [--out DIR]     run any SSP system of FMI 2.0 co-simulation FMUs
   aresi describe FMU                   the FMU's interface table
-  aresi analyze impulse|loci|mu        the dissertation's linear analyses (JSON + PNG)
+  aresi analyze impulse|loci|mu|...    the dissertation's analyses (JSON + PNG)
+  aresi figures [--out DIR]            every result figure of the dissertation, with figures.json
+  aresi validate                       every check against the dissertation
 """
 
 from __future__ import annotations
@@ -290,6 +292,8 @@ def _cmd_bench(args) -> int:
         raise UserError(f"bench --repeats {args.repeats}: at least 1 repeat is needed")
     if not (math.isfinite(args.stop_time) and args.stop_time > 0):
         raise UserError(f"bench --stop-time {args.stop_time:g}: the stop time must be after the start (0 s)")
+    if args.mc_runs != 0 and args.mc_runs < 2:
+        raise UserError(f"bench --mc-runs {args.mc_runs}: 0 (skip), or at least 2 runs to compare 1 and 2 workers")
     try:
         return bench_main(args)
     except FileNotFoundError as exc:
@@ -348,7 +352,7 @@ def _say_dashboard(client) -> None:
 
 
 def _cmd_validate(args) -> int:
-    from .aresi.validate import validate
+    from .aresi.validation import validate
     out = Path(args.out or "results/validation")
     checks = validate(out, progress=(lambda m: None) if args.quiet else (lambda m: print(m, file=sys.stderr)))
     n = {s: sum(c["status"] == s for c in checks) for s in ("pass", "fail", "reported", "not_implemented")}
@@ -358,6 +362,18 @@ def _cmd_validate(args) -> int:
     print(f"{n['pass']} pass, {n['fail']} fail, {n['reported']} reported, {n['not_implemented']} not implemented; "
           f"wrote {out}/validation.json and validation.md")
     return 1 if n["fail"] else 0
+
+
+def _cmd_figures(args) -> int:
+    from .aresi.figures import write_figures
+    out = Path(args.out or "results/figures")
+    only = [x for item in args.only or [] for x in item.split(",") if x]
+    say = (lambda m: None) if args.quiet else (lambda m: print(m, file=sys.stderr, flush=True))
+    entries = write_figures(out, only or None, say)
+    made = [e for e in entries if e.get("made")]
+    print(f"{len(made)} of {len(entries)} figures of the dissertation in {out} ({sum('why' in e for e in entries)} "
+          f"cannot be made: diagrams, photographs, a profile the text does not hold); figures.json lists them all")
+    return 0
 
 
 def _cmd_plot(args) -> int:
@@ -435,6 +451,9 @@ def _cmd_analyze(args) -> int:
         paths = analyze(out)
     elif args.analysis == "mu":
         from analysis.robust import analyze
+        paths = analyze(out, progress=lambda m: print(m, file=sys.stderr))
+    elif args.analysis == "axisym":
+        from .aresi.axisym_analysis import analyze
         paths = analyze(out, progress=lambda m: print(m, file=sys.stderr))
     else:  # argparse restricts the choices
         raise UserError(f"unknown analysis {args.analysis!r}")
@@ -528,6 +547,8 @@ def build_parser() -> argparse.ArgumentParser:
     be.add_argument("--repeats", type=int, default=3, help="repeats per measure; medians are reported")
     be.add_argument("--stop-time", type=float, default=NOMINAL_STOP_S, help="simulated seconds per run")
     be.add_argument("--fmu-dir", help="folder of the FMUs (default: as for run)")
+    be.add_argument("--mc-runs", type=int, default=8, help="Monte Carlo runs per worker count for the throughput "
+                    "and the 2-worker efficiency (0: skip that measure)")
     be.add_argument("--quiet", action="store_true", help="print only the table")
     be.set_defaults(func=_cmd_bench)
     mc = sub.add_parser("montecarlo", help="a dispersion campaign on Dask (or `montecarlo rerun DIR --index I`)",
@@ -556,6 +577,12 @@ def build_parser() -> argparse.ArgumentParser:
     v.add_argument("--out", help="output folder (default results/validation)")
     v.add_argument("--quiet", action="store_true", help="print no progress")
     v.set_defaults(func=_cmd_validate)
+    fg = sub.add_parser("figures", help="every result figure of the dissertation the model can make, with figures.json")
+    fg.add_argument("--out", help="output folder (default results/figures)")
+    fg.add_argument("--only", nargs="+", metavar="ID", help="figure ids (2.12, B.7) or chapters (2, 3, 4, 5, B), "
+                    "space- or comma-separated; default: all (several minutes: it flies the ascents it draws)")
+    fg.add_argument("--quiet", action="store_true", help="print no progress")
+    fg.set_defaults(func=_cmd_figures)
     pl = sub.add_parser("plot", help="plot chosen signals of a results folder against time")
     pl.add_argument("dir", help="a results folder (written by aresi run)")
     pl.add_argument("var", nargs="+", metavar="VAR", help="signals, INSTANCE.VARIABLE, globs allowed ('vehicle.q?')")
@@ -575,10 +602,11 @@ def build_parser() -> argparse.ArgumentParser:
     d.add_argument("fmu", help="the .fmu file")
     d.set_defaults(func=_cmd_describe)
     a = sub.add_parser("analyze", help="linear analyses of the dissertation (JSON + PNG)")
-    a.add_argument("analysis", choices=["impulse", "loci", "linearize", "hoelkner", "rolldrift", "mu"],
+    a.add_argument("analysis", choices=["impulse", "loci", "linearize", "hoelkner", "rolldrift", "mu", "axisym"],
                    help="impulse: Figures 3.11-3.12; loci: root loci 3.4, 3.9, 3.10, Bode plots and margins (JSON); "
                         "linearize: Appendix C at 60 s, analytic and numerical; hoelkner: drift- and load-minimum "
-                        "gains and LQR (3.16-3.34); rolldrift: the criterion 4.10-4.13 (Figure 4.5), 4.34 and Table 5.2; mu: robust stability bounds (Figure 3.21) and the weights")
+                        "gains and LQR (3.16-3.34); rolldrift: the criterion 4.10-4.13 (Figure 4.5), 4.34 and Table 5.2; mu: robust stability bounds (Figure 3.21) and the weights; "
+                        "axisym: Tables 4.4 and 5.3 flown on the axisymmetric body (Figures 4.9-4.25, 5.1-5.24)")
     a.add_argument("--out", help="output folder (default results/analysis-ANALYSIS)")
     a.set_defaults(func=_cmd_analyze)
     return p

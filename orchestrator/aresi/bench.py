@@ -6,6 +6,8 @@
   4. the exported AresI.ssp stepped by libcosim (in its own process)
   5. per step: time inside each FMU's doStep, inside get/set, and in the master itself
   6. peak memory (max RSS) of a nominal run through the FMUs, in a fresh process
+  7. the FMU run recording every 0.1 s (--output-interval 0.1) instead of every step
+  8. Monte Carlo throughput with 1 and 2 local Dask workers, and the parallel efficiency at 2
 Medians over --repeats. Writes JSON (--out) and prints a table.
 """
 
@@ -33,7 +35,7 @@ def _timed(fn, acc: list):
     return wrapper
 
 
-def _run_fmu(fmu_dir, stop, swaps=None, breakdown=False):
+def _run_fmu(fmu_dir, stop, swaps=None, breakdown=False, output_interval=None):
     """One nominal run through fmpy; with breakdown, the time spent inside the FMI calls."""
     from . import runner as aresi
     from ..cosim.backends import fmu as fmu_backend
@@ -53,7 +55,8 @@ def _run_fmu(fmu_dir, stop, swaps=None, breakdown=False):
         fmu_backend.FmuSlave.__init__ = init
     try:
         t0 = time.perf_counter()
-        aresi.run("nominal", stop_time=stop, backend="fmu", fmu_dir=fmu_dir, swaps=swaps)
+        aresi.run("nominal", stop_time=stop, backend="fmu", fmu_dir=fmu_dir, swaps=swaps,
+                  output_interval=output_interval)
         wall = time.perf_counter() - t0
     finally:
         if breakdown:
@@ -78,7 +81,11 @@ def build_floor(out: Path) -> dict:
     return {role: Path(build(FmuSpec(f"fmus.floor:{cls.__name__}"), out)["path"]) for role, cls in FLOOR.items()}
 
 
-def bench(fmu_dir: Path, repeats: int = 3, stop: float = NOMINAL_STOP_S, progress=print) -> dict:
+OUTPUT_INTERVAL_S = 0.1
+
+
+def bench(fmu_dir: Path, repeats: int = 3, stop: float = NOMINAL_STOP_S, progress=print, mc_runs: int = 8) -> dict:
+    """mc_runs: runs of the Monte Carlo throughput measurement per worker count (0: not measured)."""
     from . import runner as aresi
     from .runner import export_ssp
 
@@ -91,12 +98,16 @@ def bench(fmu_dir: Path, repeats: int = 3, stop: float = NOMINAL_STOP_S, progres
         ssp = fmu_dir / "AresI.ssp"
         if not ssp.is_file():
             export_ssp(ssp, fmu_dir=fmu_dir)
-        fmu_w, inproc_w, floor_w, cosim_w, floor_master, fmu_master = [], [], [], [], [], []
+        fmu_w, inproc_w, floor_w, cosim_w, floor_master, fmu_master, sparse_w = [], [], [], [], [], [], []
         breakdown = None
         for k in range(repeats):
             progress(f"repeat {k + 1}/{repeats}: FMUs ...")
             w, _ = _run_fmu(fmu_dir, stop)
             fmu_w.append(w)
+            progress(f"repeat {k + 1}/{repeats}: FMUs, recording every {OUTPUT_INTERVAL_S:g} s ...")
+            # an interval longer than the run records its two ends only
+            w, _ = _run_fmu(fmu_dir, stop, output_interval=OUTPUT_INTERVAL_S if stop >= OUTPUT_INTERVAL_S else None)
+            sparse_w.append(w)
             progress(f"repeat {k + 1}/{repeats}: in-process ...")
             t0 = time.perf_counter()
             aresi.run("nominal", stop_time=stop, backend="inprocess")
@@ -119,6 +130,11 @@ def bench(fmu_dir: Path, repeats: int = 3, stop: float = NOMINAL_STOP_S, progres
                 breakdown = (w, acc)
         progress("peak memory of a run in a fresh process ...")
         rss = _child_peak_rss(fmu_dir, stop)
+    mc = None
+    if mc_runs:
+        from .montecarlo.scaling import scaling
+        progress(f"Monte Carlo: {mc_runs} runs on 1 and on 2 workers ...")
+        mc = scaling(mc_runs, stop, fmu_dir=fmu_dir, progress=progress)
     med = statistics.median
     us = 1e6 / steps
     out.update({
@@ -126,6 +142,8 @@ def bench(fmu_dir: Path, repeats: int = 3, stop: float = NOMINAL_STOP_S, progres
         "inprocess_wall_s": med(inproc_w), "floor_wall_s": med(floor_w),
         "libcosim_wall_s": med(cosim_w) if cosim_w else None,
         "ratio_fmu_to_inprocess": med(fmu_w) / med(inproc_w),
+        "ratio_fmu_to_floor": med(fmu_w) / med(floor_w),
+        "fmu_output_interval_s": OUTPUT_INTERVAL_S, "fmu_sparse_output_wall_s": med(sparse_w),
         "ratio_libcosim_to_fmu": (med(cosim_w) / med(fmu_w)) if cosim_w else None,
         "master_us_per_step_aresi": med(fmu_master) * us, "master_us_per_step_floor": med(floor_master) * us,
         "ratio_master_aresi_to_floor": med(fmu_master) / med(floor_master),
@@ -133,17 +151,22 @@ def bench(fmu_dir: Path, repeats: int = 3, stop: float = NOMINAL_STOP_S, progres
         "breakdown_run_wall_s": breakdown[0],
         "peak_rss_mb": rss,
         "samples": {"fmu_wall_s": fmu_w, "inprocess_wall_s": inproc_w, "floor_wall_s": floor_w,
-                    "libcosim_wall_s": cosim_w},
+                    "libcosim_wall_s": cosim_w, "fmu_sparse_output_wall_s": sparse_w},
     })
+    if mc is not None:
+        out.update({"montecarlo": mc, "mc_runs_per_min_per_worker": mc["workers_1"]["runs_per_min"],
+                    "mc_parallel_efficiency_2": mc["parallel_efficiency_2"]})
     return out
 
 
 TARGETS = [  # (key, comparison, bound, what the issue asks)
     ("fmu_wall_s", "<=", 3.0, "(1) nominal through the FMUs at most 3 s"),
+    ("ratio_fmu_to_floor", "<=", 2.0, "(1)/(3) within 2 x the floor of trivial FMUs"),
     ("ratio_fmu_to_inprocess", "<=", 1.6, "(1)/(2) at most 1.6"),
     ("ratio_libcosim_to_fmu", ">=", 1.5, "(1) at least 1.5 times faster than libcosim (4)"),
     ("ratio_master_aresi_to_floor", "<=", 1.25, "master time per step within 1.25 x the floor's"),
     ("peak_rss_mb", "<", 400.0, "peak memory under 400 MB"),
+    ("mc_parallel_efficiency_2", ">=", 0.85, "(8) Monte Carlo parallel efficiency on 2 workers at least 85 %"),
 ]
 
 
@@ -160,6 +183,13 @@ def table(r: dict) -> str:
     for n, d in r["per_step_us"].items():
         lines.append(f"{'    ' + n + ': do_step / get+set (us/step)':44s} {d['do_step']:7.0f} / {d['get_set']:.0f}")
     lines.append(f"{'(6) peak memory of a run (MB)':44s} {r['peak_rss_mb']:12.0f}")
+    lines.append(f"{'(7) FMUs, recording every %g s (s)' % r['fmu_output_interval_s']:44s} "
+                 f"{r['fmu_sparse_output_wall_s']:12.2f}")
+    if "montecarlo" in r:
+        mc = r["montecarlo"]
+        lines.append(f"{'(8) Monte Carlo, runs/min: 1 / 2 workers':44s} {mc['workers_1']['runs_per_min']:7.2f} / "
+                     f"{mc['workers_2']['runs_per_min']:.2f}")
+        lines.append(f"{'    parallel efficiency on 2 workers':44s} {100 * mc['parallel_efficiency_2']:11.0f}%")
     lines.append("")
     for key, op, bound, text in TARGETS:
         v = r.get(key)
@@ -172,7 +202,7 @@ def main(args) -> int:
     from .catalogue import fmus_ready
     fmu_dir = fmus_ready(args.fmu_dir)
     quiet = args.quiet
-    r = bench(fmu_dir, repeats=args.repeats, stop=args.stop_time,
+    r = bench(fmu_dir, repeats=args.repeats, stop=args.stop_time, mc_runs=args.mc_runs,
               progress=(lambda m: None) if quiet else (lambda m: print(m, file=sys.stderr, flush=True)))
     r["peak_rss_self_mb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
     print(table(r))

@@ -32,7 +32,7 @@ def save_figure(fig, path: Path, label: str | None = None) -> Path:
     return path
 
 
-def _panel(ax, t, series, ylabel, title, t_loc=None):
+def panel(ax, t, series, ylabel, title, t_loc=None):
     """series: (y, label) or (y, label, style); a style "--" marks a command against its measurement."""
     for item in series:
         y, lab = item[0], item[1]
@@ -91,10 +91,10 @@ def plot_run(res, out_dir: Path, fmt: str = "png", label: str | None = None) -> 
     save(fig, "trajectory")
 
     fig, axs = plt.subplots(2, 2, figsize=(11, 7))
-    _panel(axs[0, 0], t, [(c["vehicle.altitude"] / 1e3, "altitude")], "altitude (kft)", "Altitude (Fig. 2.13)")
-    _panel(axs[0, 1], t, [(c["vehicle.mach"], "Mach")], "Mach (-)", "Mach number (Fig. 2.14)")
-    _panel(axs[1, 0], t, [(c["vehicle.qbar"], "Q")], "dynamic pressure (psf)", "Dynamic pressure")
-    _panel(axs[1, 1], t, [(c["vehicle.v_rel"], "V_rel")], "relative speed (ft/s)", "Relative velocity (Fig. 2.12)")
+    panel(axs[0, 0], t, [(c["vehicle.altitude"] / 1e3, "altitude")], "altitude (kft)", "Altitude (Fig. 2.13)")
+    panel(axs[0, 1], t, [(c["vehicle.mach"], "Mach")], "Mach (-)", "Mach number (Fig. 2.14)")
+    panel(axs[1, 0], t, [(c["vehicle.qbar"], "Q")], "dynamic pressure (psf)", "Dynamic pressure")
+    panel(axs[1, 1], t, [(c["vehicle.v_rel"], "V_rel")], "relative speed (ft/s)", "Relative velocity (Fig. 2.12)")
     save(fig, "envelope")
 
     # alpha and beta in flight only (dynamic pressure >= IN_FLIGHT_QBAR_PSF): on the pad the air speed is
@@ -102,11 +102,11 @@ def plot_run(res, out_dir: Path, fmt: str = "png", label: str | None = None) -> 
     from .outcomes import in_flight
     flying = in_flight(res)
     fig, axs = plt.subplots(1, 2, figsize=(11, 4))
-    _panel(axs[0], t, [(np.where(flying, c["vehicle.alpha"] * DEG, np.nan), "alpha"),
+    panel(axs[0], t, [(np.where(flying, c["vehicle.alpha"] * DEG, np.nan), "alpha"),
                        (np.where(flying, c["vehicle.beta"] * DEG, np.nan), "beta")], "angle (deg)",
            "Angle of attack and sideslip, in flight (Fig. 2.16)", t_loc)
     qa = c["vehicle.qbar"] * np.hypot(c["vehicle.alpha"], c["vehicle.beta"]) * DEG
-    _panel(axs[1], t, [(qa, "Q alpha_total")], "Q alpha (psf deg)", "Bending load (Fig. 2.17)", t_loc)
+    panel(axs[1], t, [(qa, "Q alpha_total")], "Q alpha (psf deg)", "Bending load (Fig. 2.17)", t_loc)
     save(fig, "aero_angles")
 
     fig, axs = plt.subplots(1, 2, figsize=(11, 4))
@@ -115,35 +115,35 @@ def plot_run(res, out_dir: Path, fmt: str = "png", label: str | None = None) -> 
     if "controller.delta_y_cmd" in c:
         series += [(c["controller.delta_y_cmd"] * DEG, "delta_y command", "--", "tab:blue"),
                    (c["controller.delta_z_cmd"] * DEG, "delta_z command", "--", "tab:orange")]
-    _panel(axs[0], t, series, "gimbal angle (deg)", "Gimbal angles (Fig. 2.23)", t_loc)
+    panel(axs[0], t, series, "gimbal angle (deg)", "Gimbal angles (Fig. 2.23)", t_loc)
     series = [(c["vehicle.T_rcs"] / 1e3, "T_rcs delivered", "-", "tab:blue")]
     if "controller.T_rcs_cmd" in c:
         series.append((c["controller.T_rcs_cmd"] / 1e3, "T_rcs command", "--", "tab:blue"))
-    _panel(axs[1], t, series, "roll torque (1000 ft lbf)", "RCS torque (Fig. 2.18)", t_loc)
+    panel(axs[1], t, series, "roll torque (1000 ft lbf)", "RCS torque (Fig. 2.18)", t_loc)
     save(fig, "controls")
 
     fig, axs = plt.subplots(1, 2, figsize=(11, 4))
-    _panel(axs[0], t, [(c[f"vehicle.{n}"] * DEG, n) for n in ("p", "q", "r")], "body rate (deg/s)",
+    panel(axs[0], t, [(c[f"vehicle.{n}"] * DEG, n) for n in ("p", "q", "r")], "body rate (deg/s)",
            "Angular velocity (Fig. 2.19)", t_loc)
     q = np.column_stack([c[f"vehicle.q{k}"] for k in (1, 2, 3, 4)])
     eul = euler_unwrapped_deg(q)
-    _panel(axs[1], t, [(eul[:, k], f"theta{k + 1}") for k in range(3)], "Euler angle, unwrapped (deg)",
+    panel(axs[1], t, [(eul[:, k], f"theta{k + 1}") for k in range(3)], "Euler angle, unwrapped (deg)",
            "Euler angles C1<-C2<-C3 (Fig. 2.20)", t_loc)
     save(fig, "rates_euler")
 
     fig, axs = plt.subplots(1, 2, figsize=(11, 4))
     colors = ("tab:blue", "tab:orange", "tab:green", "tab:red")
-    _panel(axs[0], t, [(c[f"vehicle.q{k}"], f"q{k}", "-", colors[k - 1]) for k in (1, 2, 3, 4)]
+    panel(axs[0], t, [(c[f"vehicle.q{k}"], f"q{k}", "-", colors[k - 1]) for k in (1, 2, 3, 4)]
            + [(c[f"guidance.q{k}c"], f"q{k}c (command)", "--", colors[k - 1]) for k in (1, 2, 3, 4)],
            "quaternion (-)", "Attitude quaternion and command (Fig. 2.21)", t_loc)
-    _panel(axs[1], t, [(c[f"controller.q{k}e"], f"q{k}e") for k in (1, 2, 3)], "error quaternion (-)",
+    panel(axs[1], t, [(c[f"controller.q{k}e"], f"q{k}e") for k in (1, 2, 3)], "error quaternion (-)",
            "Attitude-error quaternion (Fig. 2.22)", t_loc)
     save(fig, "quaternions")
 
     fig, axs = plt.subplots(1, 3, figsize=(14, 4))
-    _panel(axs[0], t, [(c["vehicle.cg_x"], "cg station"), (c["vehicle.cg_x"] - c["vehicle.x_cp"], "cp station")],
+    panel(axs[0], t, [(c["vehicle.cg_x"], "cg station"), (c["vehicle.cg_x"] - c["vehicle.x_cp"], "cp station")],
            "station aft of top (ft)", "Centre of pressure and gravity (Fig. 2.10)")
-    _panel(axs[1], t, [(c["vehicle.thrust"] / 1e6, "thrust")], "thrust (Mlbf)", "Thrust (Fig. B.10)")
-    _panel(axs[2], t, [(c["vehicle.mass"] / 1e3, "mass")], "mass (1000 slug)", "Mass (Fig. B.11)")
+    panel(axs[1], t, [(c["vehicle.thrust"] / 1e6, "thrust")], "thrust (Mlbf)", "Thrust (Fig. B.11)")
+    panel(axs[2], t, [(c["vehicle.mass"] / 1e3, "mass")], "mass (1000 slug)", "Mass (Fig. B.10)")
     save(fig, "mass_thrust")
     return paths

@@ -71,3 +71,16 @@ def test_table_43_loci_and_the_gamma_bound_on_e7():
     att = np.sort_complex(np.linalg.eigvals((a - b @ kmat)[2:, 2:]))
     ref = np.sort_complex(rd.char_poly_roots(q4e, par["m_delta"], 1.3484, 1.5023))
     np.testing.assert_allclose(att, ref, rtol=1e-8)
+
+
+def test_the_critical_roll_error_without_aerodynamics_is_the_4_11_bound():
+    """E.7 without its aerodynamic terms is 4.6, whose stability bound is 4.11: the bisection on E.7's
+    eigenvalues must land on 2 acos(q4e_critical(B)), B = K Kd^2/Kp with K = M_delta."""
+    t = rd.TABLE_4_1
+    k = t["T"] * t["l"] / t["I"]
+    par = {"u0": 1347.0, "g_x": -20.0, "z_w": 0.0131, "y_v": -0.0131, "m_alpha": 0.38, "m_beta": -0.38,
+           "m_delta": k, "t_over_m": 60.7}
+    bound = 2 * math.degrees(math.acos(rd.q4e_critical(rd.criterion_B(t["T"], t["l"], t["I"], t["Kp"], t["Kd"]))))
+    assert rd.critical_roll_error_deg(par, aero=False) == pytest.approx(bound, abs=1e-3)
+    # the aerodynamic moment (M_alpha > 0: unstable) lowers the critical roll error
+    assert rd.critical_roll_error_deg(par, aero=True) < bound

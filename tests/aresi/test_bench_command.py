@@ -13,12 +13,19 @@ pytestmark = pytest.mark.slow  # the benchmark flies the ascent several times
 def test_bench_reports_every_measure(fmu_dir, tmp_path, capsys):
     out = tmp_path / "bench.json"
     assert main(["bench", "--repeats", "1", "--stop-time", "0.5", "--fmu-dir", str(fmu_dir), "--out", str(out),
-                 "--quiet"]) == 0
+                 "--mc-runs", "2", "--quiet"]) == 0
     r = json.loads(out.read_text())
     for key in ("fmu_wall_s", "fmu_real_time_factor", "inprocess_wall_s", "floor_wall_s", "libcosim_wall_s",
-                "ratio_fmu_to_inprocess", "master_us_per_step_aresi", "master_us_per_step_floor", "peak_rss_mb"):
+                "ratio_fmu_to_inprocess", "master_us_per_step_aresi", "master_us_per_step_floor", "peak_rss_mb",
+                "ratio_fmu_to_floor", "fmu_sparse_output_wall_s", "mc_runs_per_min_per_worker",
+                "mc_parallel_efficiency_2"):
         assert isinstance(r[key], float) and r[key] > 0, key
     assert set(r["per_step_us"]) == {"vehicle", "guidance", "controller", "rcs", "flex"}
     # the breakdown accounts for time inside the FMUs: the vehicle steps cost more than the trivial RCS's
     assert r["per_step_us"]["vehicle"]["do_step"] > r["per_step_us"]["rcs"]["do_step"]
-    assert "real-time factor" in capsys.readouterr().out
+    assert r["ratio_fmu_to_floor"] == pytest.approx(r["fmu_wall_s"] / r["floor_wall_s"])
+    mc = r["montecarlo"]
+    assert mc["workers_1"]["failed"] == 0 and mc["workers_2"]["failed"] == 0
+    assert r["mc_parallel_efficiency_2"] == pytest.approx(mc["workers_1"]["wall_s"] / (2 * mc["workers_2"]["wall_s"]))
+    text = capsys.readouterr().out
+    assert "real-time factor" in text and "parallel efficiency on 2 workers" in text

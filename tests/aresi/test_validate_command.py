@@ -14,7 +14,10 @@ REQUIRED = ["initial_quaternion", "initial_velocity_eci_ftps", "table31_from_tra
             "rolldrift_B_t60", "rolldrift_q4e_critical_t60", "rolldrift_onset_linear_s",
             "rolldrift_onset_nonlinear_s", "oscillation_m2", "nominal_max_qbar_psf", "nominal_mach_120s",
             "nominal_altitude_120s_ft", "nominal_launch_azimuth_deg", "nominal_roll_maneuver_deg",
-            "modified_command_max_deviation_ft", "modified_command_vs_rcs_ft", "drift_minimum_steady_drift_ratio"]
+            "modified_command_max_deviation_ft", "modified_command_vs_rcs_ft", "drift_minimum_steady_drift_ratio",
+            "margins_flown_loop_t60", "mu_peak_flown_loop", "rigid_tf_from_vehicle_t60", "mu_exact_frequency_shifts",
+            "vehicle_liftoff_thrust_to_weight", "vehicle_peak_thrust_lbf", "vehicle_burnout_mass_lb",
+            "vehicle_public_mass_budget", "axisym_table44", "axisym_table53", "rolldrift_onset_profiles"]
 FIELDS = {"id", "description", "source", "reference", "value", "tolerance", "unit", "status", "note"}
 
 
@@ -28,7 +31,8 @@ def test_validate_writes_every_id(tmp_path):
     must_pass = ["initial_quaternion", "initial_velocity_eci_ftps", "rigid_tf_t60_poles", "rigid_tf_t60_zeros",
                  "rigid_tf_t60_gain", "flex_tf_t60_gain", "pd_no_filters_max_real_pole", "pd_nmp_max_real_pole",
                  "rolldrift_B_t60", "rolldrift_q4e_critical_t60", "oscillation_m2", "nominal_mach_120s",
-                 "nominal_altitude_120s_ft", "rolldrift_onset_nonlinear_s", "table31_from_trajectory"]
+                 "nominal_altitude_120s_ft", "table31_from_trajectory", "rigid_tf_from_vehicle_t60", "axisym_table44",
+                 "axisym_table53"]
     for i in must_pass:
         assert by_id[i]["status"] == "pass", by_id[i]
     # the reference's 0.8858 is not reproduced by its stated data (DESIGN.md): reported, with both bounds
@@ -46,6 +50,20 @@ def test_validate_writes_every_id(tmp_path):
     assert shifts["status"] == "pass" and shifts["reference"]["as_written_worst_real_part_1_s"] > 0
     assert shifts["value"]["flown"]["exact_worst_real_part_1_s"] < 0
     assert by_id["mu_peak_flown_loop"]["status"] == "reported" and 0.9 < by_id["mu_peak_flown_loop"]["value"] < 1.1
+    # our vehicle's own transfer function: the short-period pair and the gain as 3.35, the slow pair apart
+    ours = by_id["rigid_tf_from_vehicle_t60"]["value"]["analytic"]
+    assert ours["slow_pole"] == pytest.approx(0.0217, rel=0.02) and ours["zero"] == pytest.approx(-0.0366, rel=0.02)
+    # the public figures: reported against ours, and the budget that rules the public masses out
+    assert by_id["vehicle_peak_thrust_lbf"]["reference"] == 3.6e6 and by_id["vehicle_peak_thrust_lbf"]["status"] == "reported"
+    budget = by_id["vehicle_public_mass_budget"]["value"]
+    assert budget["ideal_gain_ftps"] - budget["speed_60s_ftps"] == pytest.approx(budget["losses_ftps"])
+    assert budget["drag_factor_needed"] > 5 and budget["public_isp_needed_s"] < 0.9 * budget["isp_vacuum_s"]
+    # the scenario's onset is reported (chosen profile); the family decides, on rows from real runs
+    assert by_id["rolldrift_onset_nonlinear_s"]["status"] == "reported"
+    rows = by_id["rolldrift_onset_profiles"]["value"]
+    assert len(rows) >= 6 and all(r["verdict"] in ("holds", "fails", "open") for r in rows)
+    assert by_id["rolldrift_onset_profiles"]["status"] == ("pass" if all(r["verdict"] != "fails" for r in rows)
+                                                           else "fail")
     assert not [c["id"] for c in checks if c["status"] == "not_implemented"]
     failed = [c["id"] for c in checks if c["status"] == "fail"]
     assert code == (1 if failed else 0)

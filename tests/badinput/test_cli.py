@@ -78,6 +78,7 @@ OPTION_CASES = [
     ("unknown-command", ["frobnicate"], r"invalid choice: 'frobnicate'"),
     ("bench-zero-repeats", ["bench", "--repeats", "0"], r"--repeats 0"),
     ("bench-stop-negative", ["bench", "--stop-time", "-1"], r"--stop-time -1"),
+    ("bench-one-mc-run", ["bench", "--mc-runs", "1"], r"--mc-runs 1: 0 \(skip\), or at least 2"),
     ("describe-missing", ["describe", "/nonexistent/x.fmu"], r"x\.fmu: FMU file not found"),
 ]
 

@@ -1,4 +1,5 @@
-"""The same flight-controller component driven against the axisymmetric plant (chapters 4.3.3, 5):
+"""The same flight-controller component driven against the axisymmetric plant (chapters 4.3.3, 5), through
+the runs of orchestrator.aresi.axisym:
 Table 4.4 (p = 0) and Table 5.3 (p = 0.005 rad/s), original and modified laws, Lyapunov 5.17."""
 
 
@@ -7,59 +8,13 @@ import pytest
 
 from components.axisym.plant import AxisymmetricBody
 from components.controller.baseline import BaselineController
-from orchestrator.cosim.master import Master
-from orchestrator.cosim.wiring import Connection, Wiring
-
-
-class _Slave:
-    """Minimal in-process slave around a component model (the plant has no FMU wrapper)."""
-
-    def __init__(self, model):
-        self.model = model
-        itf = model.interface
-        self.inputs = [v.name for v in itf.inputs]
-        self.outputs = [v.name for v in itf.outputs]
-        self.feedthrough_inputs = {d for v in itf.outputs for d in v.depends_on}
-
-    def set(self, names, values):
-        for n, v in zip(names, values):
-            setattr(self.model, n, v)
-
-    def get(self, names):
-        return [getattr(self.model, n) for n in names]
-
-    def enter_initialization(self, t0):
-        self.t0 = t0
-
-    def exit_initialization(self):
-        self.model.initialize(self.t0)
-
-    def evaluate(self):
-        self.model.evaluate()
-
-    def step(self, t, h):
-        self.model.step(t, h)
+from orchestrator.aresi import axisym
 
 
 def run_case(q0, p0, mode, t_end=200.0, h=0.01):
-    plant = AxisymmetricBody(q1_0=q0[0], q2_0=q0[1], q3_0=q0[2], q4_0=q0[3], p_0=p0)
-    ctrl = BaselineController(mode=mode, nmp_filters=0, Kiy=0.0, Kpx=0.0, Kdx=0.0)
-    conns = [Connection("plant", n, "controller", m) for n, m in
-             (("q1", "q1m"), ("q2", "q2m"), ("q3", "q3m"), ("q4", "q4m"), ("p", "pm"), ("q", "qm"), ("r", "rm"))]
-    conns += [Connection("controller", "delta_y_cmd", "plant", "delta_y_cmd"),
-              Connection("controller", "delta_z_cmd", "plant", "delta_z_cmd")]
-    held = {("controller", "q1c"): 0.0, ("controller", "q2c"): 0.0, ("controller", "q3c"): 0.0,
-            ("controller", "q4c"): 1.0, ("plant", "T_rcs"): 0.0,
-            # the air-data inputs of the angle-of-attack option (off: K_alpha = 0); this plant has no air
-            ("controller", "alpha_m"): 0.0, ("controller", "beta_m"): 0.0, ("controller", "v_rel_m"): 0.0}
-    slaves = {"plant": _Slave(plant), "controller": _Slave(ctrl)}
-    rows = []
-
-    def obs(t, m):
-        rows.append([t, plant.q1, plant.q2, plant.q3, plant.q4, plant.p, plant.q, plant.r, ctrl.lam])
-
-    Master(slaves, Wiring(conns, held), "jacobi").run(0.0, t_end, h, obs)
-    return np.array(rows)
+    """Columns: time, q1..q4, p, q, r, and the controller's lambda (5.15)."""
+    r = axisym.run_case(q0, p0, mode, t_end, h)
+    return np.column_stack([r[c] for c in ("time", "q1", "q2", "q3", "q4", "p", "q", "r", "lambda")])
 
 
 def test_gains_give_table_51():

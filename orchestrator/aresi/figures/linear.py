@@ -1,0 +1,166 @@
+"""Chapter 3: poles and zeros, root loci, impulse responses, the uncertainty models and mu, all at the
+Table 3.1 point (t = 60 s) with the Table 4.1 gains."""
+
+from __future__ import annotations
+
+import control as ct
+import numpy as np
+
+from analysis import loci
+from analysis import pitch_plane as pp
+from analysis import robust as rb
+
+from .registry import figure
+
+GAINS = np.logspace(-2, 1, 400)
+T31 = "Table 3.1 plant, Table 4.1 gains"
+
+
+def _locus(fig, loop, xlim, ylim):
+    ax = fig.add_subplot(1, 1, 1)
+    poles = loci.locus(loop, GAINS)
+    nominal = pp.closed_loop_poles(loop)
+    ax.plot(poles.real.ravel(), poles.imag.ravel(), ".", ms=1.5, color="tab:blue", label="locus, k = 0.01 to 10")
+    ax.plot(nominal.real, nominal.imag, "s", mfc="none", color="tab:red", label="k = 1 (Table 4.1 gains)")
+    ol = np.roots(np.asarray(loop.den[0][0], dtype=float))
+    zeros = np.roots(np.trim_zeros(np.asarray(loop.num[0][0], dtype=float), "f"))
+    ax.plot(ol.real, ol.imag, "x", color="k", label="open-loop poles")
+    ax.plot(zeros.real, zeros.imag, "o", mfc="none", color="k", label="zeros")
+    _plane(ax, xlim, ylim)
+
+
+def _plane(ax, xlim, ylim):
+    ax.axvline(0.0, color="0.5", lw=0.6)
+    ax.set_xlim(*xlim)
+    ax.set_ylim(*ylim)
+    ax.set_xlabel("real part (1/s)")
+    ax.set_ylabel("imaginary part (rad/s)")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8, loc="lower left")
+
+
+def _flex_plant():
+    return pp.rigid_pitch_tf() + pp.flex_tf(pp.TABLE_3_1.Tc, "pitch")
+
+
+@figure("3.3", "the rigid pitch transfer function 3.35 from Table 3.1 (analysis.pitch_plane.rigid_pitch_tf)", (7, 5))
+def _f3_3(ctx, fig):
+    g = pp.rigid_pitch_tf()
+    p = np.roots(np.asarray(g.den[0][0], dtype=float))
+    z = np.roots(np.trim_zeros(np.asarray(g.num[0][0], dtype=float), "f"))
+    ax = fig.add_subplot(1, 1, 1)
+    ax.plot(p.real, p.imag, "x", ms=9, color="k", label="poles " + ", ".join(f"{v.real:.4f}" for v in np.sort(p.real)))
+    ax.plot(z.real, z.imag, "o", ms=9, mfc="none", color="k", label="zero " + ", ".join(f"{v.real:.4f}" for v in z))
+    _plane(ax, (-1.0, 1.0), (-0.5, 0.5))
+
+
+@figure("3.4", f"the rigid PD loop over the loop gain factor k ({T31}; analysis.loci)", (7, 6))
+def _f3_4(ctx, fig):
+    _locus(fig, loci.CASES["rigid"][2](), (-3, 1.5), (-3, 3))
+
+
+@figure("3.9", f"the flexible loop 3.41 without the NMP filters ({T31}; analysis.loci)", (7, 6))
+def _f3_9(ctx, fig):
+    _locus(fig, loci.CASES["flex_no_filters"][2](), (-8, 4), (-32, 32))
+
+
+@figure("3.10", f"the flexible loop with the NMP filters 3.42-3.43 ({T31}; analysis.loci)", (7, 6))
+def _f3_10(ctx, fig):
+    _locus(fig, loci.CASES["flex_nmp_filters"][2](), (-8, 4), (-32, 32))
+
+
+def _impulse(fig, k, ylabel):
+    t, resp = pp.impulse_responses(_flex_plant(), t_end=10.0)
+    ax = fig.add_subplot(1, 1, 1)
+    lim = 5 * np.max(np.abs(resp["with_filters"][k]))
+    ax.plot(t, np.clip(resp["without_filters"][k], -lim, lim), "--", label="without the filters (unstable; clipped)")
+    ax.plot(t, resp["with_filters"][k], label="with the NMP filters")
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel(ylabel)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+
+
+@figure("3.11", f"closed-loop response to a 1 deg s gimbal impulse, flexible plant 3.41 ({T31})")
+def _f3_11(ctx, fig):
+    _impulse(fig, 0, "pitch attitude theta (deg)")
+
+
+@figure("3.12", f"closed-loop response to a 1 deg s gimbal impulse, flexible plant 3.41 ({T31})")
+def _f3_12(ctx, fig):
+    _impulse(fig, 1, "pitch gimbal angle delta (deg)")
+
+
+@figure("3.16", "the rigid plant 3.12-3.15 at Table 3.1 and 50 samples of the Table 3.4 dispersions "
+                "(analysis.robust.samples, seed 0)", (8, 6))
+def _f3_16(ctx, fig):
+    w = np.geomspace(1e-3, 100.0, 500)
+    a1, a2 = fig.subplots(2, 1, sharex=True)
+    for f in rb.samples():
+        g = rb.rigid_response(rb.dispersed(pp.TABLE_3_1, f), 1j * w)
+        a1.semilogx(w, 20 * np.log10(np.abs(g)), color="0.75", lw=0.5)
+        a2.semilogx(w, np.degrees(np.unwrap(np.angle(g))), color="0.75", lw=0.5)
+    g = rb.rigid_response(pp.TABLE_3_1, 1j * w)
+    a1.semilogx(w, 20 * np.log10(np.abs(g)), color="k", label="nominal (Table 3.1)")
+    a2.semilogx(w, np.degrees(np.unwrap(np.angle(g))), color="k")
+    a1.set_ylabel("|theta / delta| (dB)")
+    a2.set_ylabel("phase (deg)")
+    a2.set_xlabel("frequency (rad/s)")
+    a1.legend(fontsize=8)
+    for a in (a1, a2):
+        a.grid(True, which="both", lw=0.3)
+
+
+@figure("3.17", "the relative errors |G_k/G - 1| of the 50 dispersed rigid plants, their envelope and |W_I| of 3.45 "
+                "(analysis.robust)")
+def _f3_17(ctx, fig):
+    w = np.geomspace(1e-3, 100.0, 400)
+    errs = rb.relative_errors(w)
+    ax = fig.add_subplot(1, 1, 1)
+    ax.loglog(w, errs.T, color="0.75", lw=0.5)
+    ax.loglog(w, errs.max(axis=0), color="k", label="envelope of the 50 samples")
+    ax.loglog(w, np.abs(rb.w_i_printed(1j * w)), color="tab:red", label="|W_I| of 3.45")
+    ax.set_xlabel("frequency (rad/s)")
+    ax.set_ylabel("relative plant error (-)")
+    ax.grid(True, which="both", lw=0.3)
+    ax.legend(fontsize=8)
+
+
+@figure("3.19", "G_flex of 3.39 (three pitch modes, Table 3.1 thrust) with each bending frequency drawn uniformly "
+                "within +-10 % (40 samples, seed 0), and the models with all three at -10 % and +10 %", (8, 6))
+def _f3_19(ctx, fig):
+    w = np.geomspace(1.0, 100.0, 800)
+    rng = np.random.default_rng(0)
+    a1, a2 = fig.subplots(2, 1, sharex=True)
+
+    def draw(scale, **kw):
+        g = np.asarray(ct.frequency_response(pp.flex_tf(pp.TABLE_3_1.Tc, "pitch", omega_scale=scale), w).complex)
+        a1.semilogx(w, 20 * np.log10(np.abs(g)), **kw)
+        a2.semilogx(w, np.degrees(np.unwrap(np.angle(g))), **kw)
+    for _ in range(40):
+        draw(tuple(1.0 + 0.1 * rng.uniform(-1, 1, 3)), color="0.75", lw=0.5)
+    draw((1.0, 1.0, 1.0), color="k", label="nominal frequencies")
+    draw((0.9, 0.9, 0.9), color="tab:blue", ls="--", label="all -10 %")
+    draw((1.1, 1.1, 1.1), color="tab:red", ls="--", label="all +10 %")
+    a1.set_ylabel("|G_flex| (dB)")
+    a2.set_ylabel("phase (deg)")
+    a2.set_xlabel("frequency (rad/s)")
+    a1.legend(fontsize=8)
+    for a in (a1, a2):
+        a.grid(True, which="both", lw=0.3)
+
+
+@figure("3.21", "mixed mu of the PD loop with the NMP filters (W_I of 3.45 complex, bending frequencies +-10 % "
+                "real, 3.44-3.53): upper bound by SLICOT AB13MD, lower bound by a destabilising Delta (analysis.robust)")
+def _f3_21(ctx, fig):
+    m = ctx.mu
+    ax = fig.add_subplot(1, 1, 1)
+    ax.semilogx(m["w"], m["upper"], color="tab:blue", label=f"upper bound, peak {m['peak_upper']:.4f} at "
+                                                            f"{m['w_peak_upper']:.2f} rad/s")
+    ax.semilogx(m["w"], m["lower"], "--", color="tab:orange", label="lower bound")
+    ax.axhline(1.0, color="k", lw=0.7)
+    ax.axhline(rb.MU_REFERENCE, color="tab:red", lw=0.7, ls="-.", label=f"the reference's peak {rb.MU_REFERENCE}")
+    ax.set_xlabel("frequency (rad/s)")
+    ax.set_ylabel("mu (-)")
+    ax.grid(True, which="both", lw=0.3)
+    ax.legend(fontsize=8)

@@ -1,0 +1,218 @@
+"""The checks that fly the nonlinear ascent: initial state, Table 3.1 from the trajectory, the envelope,
+roll drift and the modified command."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from analysis import rolldrift as rd
+
+from ..linear import operating_point
+from .common import check, matched, zpk
+from .vehicle import vehicle_checks
+
+
+def _distance_flown(res) -> float:
+    """Straight-line distance from the pad at the end of a run (ft)."""
+    return float(np.sqrt(sum(res[f"vehicle.pos_pad_{a}"][-1] ** 2 for a in ("up", "east", "north"))))
+
+
+
+def _plot_onset(path: Path, t, q4e, crit, t_lin, t_nl) -> Path:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from ..plots import save_figure
+    fig, ax = plt.subplots(figsize=(7, 4))
+    ax.plot(t, q4e, label="|q4e| along the roll-drift run")
+    ax.plot(t, crit, "--", label="4.11 bound, B(t) = K(t) Kd^2/Kp")
+    for x, lab, c in ((t_lin, "4.11 crossed", "tab:orange"), (t_nl, "nonlinear divergence", "tab:red")):
+        if x is not None:
+            ax.axvline(x, color=c, lw=0.8, label=f"{lab}: {x:.1f} s")
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel("q4e (-)")
+    ax.set_title("Roll drift: linear criterion 4.11 against the nonlinear run (Figures 4.1-4.5)")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    return save_figure(fig, path)
+
+
+def _plot_fig432(path: Path, runs: dict, azimuth: float) -> Path:
+    """Figure 4.32: altitude against downrange for each run, and each run's distance from the first."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from ..outcomes import trajectory_distance
+    from ..plots import save_figure
+    fig, (a, b) = plt.subplots(1, 2, figsize=(11, 4))
+    ref = None
+    for label, r in runs.items():
+        down = r["vehicle.pos_pad_north"] * np.cos(azimuth) + r["vehicle.pos_pad_east"] * np.sin(azimuth)
+        line, = a.plot(down / 1000.0, r["vehicle.pos_pad_up"] / 1000.0, label=label)
+        if ref is None:
+            ref = r
+            continue
+        b.plot(r.time, trajectory_distance(r, ref), label=label, color=line.get_color())
+    a.set_xlabel("downrange along the launch azimuth (kft)")
+    a.set_ylabel("height above the pad (kft)")
+    a.set_title("Ascent trajectories (Figure 4.32)")
+    b.set_xlabel("time (s)")
+    b.set_ylabel(f"distance from '{next(iter(runs))}' (ft)")
+    b.set_title("Distance between the trajectories")
+    for ax in (a, b):
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=8)
+    return save_figure(fig, path)
+
+
+def _rigid_tf_from_vehicle(op, cmp) -> dict:
+    """The pitch transfer function theta/delta_y of our own vehicle at 60 s (the Appendix C linearisation
+    of the rigid ascent, analytic and numerical) against 3.35, root by root."""
+    from analysis import linearize as lin
+    tfs = {"analytic": lin.pitch_tf(cmp["A_analytic"], cmp["B_analytic"], cmp["C"]),
+           "numerical": lin.pitch_tf(lin.numerical_full(op)[0], cmp["B_numerical"], cmp["C"])}
+    ref = {"short_period_stable": -0.6330, "short_period_unstable": 0.6005, "slow_pole": 0.01942, "zero": -0.04309,
+           "gain": 0.5726}
+    got = {}
+    for name, g in tfs.items():
+        z, p, k = zpk(g)
+        poles = [float(v.real) for v in matched(p, [ref["short_period_stable"], ref["short_period_unstable"],
+                                                   ref["slow_pole"]])]
+        got[name] = {"short_period_stable": poles[0], "short_period_unstable": poles[1], "slow_pole": poles[2],
+                     "zero": float(matched(z, [ref["zero"]])[0].real), "gain": float(k)}
+    a = got["analytic"]
+    diff = {key: a[key] / ref[key] - 1.0 for key in ref}
+    ok = all(abs(diff[key]) <= 0.01 for key in ("short_period_stable", "short_period_unstable", "gain"))
+    return check("rigid_tf_from_vehicle_t60", "Rigid pitch transfer function of our own vehicle at 60 s (Appendix C "
+                 "linearisation of the rigid ascent) against 3.35", "eq 3.35, Appendix C", ref, got, "1/s, 1/s^2",
+                 status="pass" if ok else "fail",
+                 note="pass: the short-period poles and the gain within 1 % of 3.35 (analytic: "
+                      + ", ".join(f"{key} {100 * diff[key]:+.2f} %" for key in ref)
+                      + "). The slow pole and the zero are reported: 3.35 comes from 3.11, which drops the gravity "
+                        "and trajectory terms that the full model keeps, and these two roots are where they act")
+
+
+def _onset_checks(progress, out_dir: Path | None) -> list:
+    """The roll-drift onset: the scenario's profile, and a family of profiles for the claim that does
+    not depend on the profile."""
+    from ..rolldrift_onset import PROFILES, profile_runs, verdict
+    within = 5.0
+    rows, series = profile_runs(progress=progress)
+    mine = series[[p[1:] for p in PROFILES].index((-600.0, 0.0))]
+    t_lin, t_nl = mine["t_linear_s"], mine["t_nonlinear_s"]
+    if out_dir is not None:
+        _plot_onset(Path(out_dir) / "rolldrift_onset.png", mine["time"], mine["q4e"], mine["critical"], t_lin, t_nl)
+    out = [check("rolldrift_onset_linear_s", "Time q4e first falls below the 4.11 bound (B from the model), the "
+                 "roll-drift scenario's profile", "eqs 4.11, Figures 4.1-4.3", "slightly after 60 s", t_lin, "s",
+                 status="reported", note="the roll-drift scenario's drift profile sets this time (docs/decisions.md "
+                                         "15); rolldrift_onset_profiles holds the profile-free check"),
+           check("rolldrift_onset_nonlinear_s", "Time the nonlinear baseline diverges (pointing error past 5 deg), "
+                 "the roll-drift scenario's profile", "Figures 4.1-4.3", t_lin, t_nl, "s", status="reported",
+                 note=f"{t_nl - t_lin:+.2f} s from the linear onset; reported, not checked: the profile was chosen "
+                      "to cross 4.11 near 60 s, so agreement here is by construction")]
+    verdicts = [verdict(r, within) for r in rows]
+    for r, v in zip(rows, verdicts):
+        r["verdict"] = v
+    par = rd.table43_params_from(operating_point(60.0, "rigid"))
+    aero, no_aero = rd.critical_roll_error_deg(par, True), rd.critical_roll_error_deg(par, False)
+    div = [r["roll_error_at_divergence_deg"] for r in rows if r["roll_error_at_divergence_deg"] is not None]
+    early = [r["profile"] for r, v in zip(rows, verdicts) if v == "fails" and (r["lag_s"] or 0) < 0]
+    late = [r["profile"] for r, v in zip(rows, verdicts) if v == "fails" and (r["lag_s"] or 0) > 0]
+    out.append(check(
+        "rolldrift_onset_profiles", f"Linear (4.11) and nonlinear onset of roll-drift instability over {len(rows)} "
+        "drift profiles (disturbance torques and initial roll rates, the RCS failed)", "eq 4.11, section 4.2, "
+        "Figures 4.1-4.8", f"the nonlinear divergence follows the 4.11 crossing within {within:g} s, for every "
+        "profile", rows, "s, deg", status="pass" if all(v in ("holds", "open") for v in verdicts) else "fail",
+        note=f"holds for {verdicts.count('holds')} of {len(rows)} profiles ({verdicts.count('open')} cross too late "
+             f"to tell). Diverged before the 4.11 crossing: {', '.join(early) or 'none'}; more than {within:g} s "
+             f"after: {', '.join(late) or 'none'}. The roll error at divergence spans "
+             f"{min(div):.0f}-{max(div):.0f} deg; at 60 s E.7 with the aerodynamics (Table 4.3 case 3) is unstable "
+             f"from a roll error of {aero:.1f} deg, 4.11 (no aerodynamics) from {no_aero:.1f} deg. So 4.11 is not "
+             "an onset predictor: a slow drift diverges earlier, where the aerodynamic moment the criterion leaves "
+             "out (and the dissertation's Figure 4.8 shows) already destabilises the loop, and a fast one passes "
+             "the bound before the divergence has grown to 5 deg" if div else "no profile diverged"))
+    return out
+
+
+def nonlinear_checks(progress=print, out_dir: Path | None = None) -> list:
+    from ..outcomes import nominal_outcomes, trajectory_distance
+    from ..runner import run
+    out = []
+    progress("nominal ascent (in-process) ...")
+    nom = run("nominal")
+    o = nominal_outcomes(nom)
+    out += vehicle_checks(nom)
+    q0 = [float(nom[f"vehicle.q{k}"][0]) for k in (1, 2, 3, 4)]
+    out.append(check("initial_quaternion", "Initial attitude quaternion on the pad", "section 2.2.7, Table 2.1",
+                      [0.3594, -0.6089, -0.3625, 0.6072], q0, "-", 1e-4, rel=False))
+    v0 = [float(nom[f"vehicle.v_eci_{a}"][0]) for a in "xyz"]
+    out.append(check("initial_velocity_eci_ftps", "Initial ECI velocity (Earth rotation)", "Table 2.1",
+                      [1340.65, -6.41, 0.0], v0, "ft/s", 0.01, rel=False))
+    progress("Appendix C linearisation at 60 s of the rigid ascent ...")
+    from analysis import linearize as lin
+    op = operating_point(60.0, "rigid")
+    t31 = lin.table31(op)
+    ref31 = {"Iy_slugft2": 2.186e8, "m_slug": 38_901.0, "Tc_lbf": 2.361e6, "V_ftps": 1347.0,
+             "C_N_alpha_per_rad": 0.1465 * 57.29578, "N_alpha_lbf_per_rad": 686_819.0, "M_alpha_per_s2": 0.3807,
+             "M_delta_per_s2": 0.5726, "x_cg_ft": 53.19, "x_cp_ft": 121.2}
+    got31 = {k: t31[k] for k in ref31}
+    worst_k = max(ref31, key=lambda k: abs(got31[k] - ref31[k]) / abs(ref31[k]))
+    worst = abs(got31[worst_k] - ref31[worst_k]) / abs(ref31[worst_k])
+    out.append(check("table31_from_trajectory", "Table 3.1 at 60 s from our own rigid trajectory, through the "
+                      "reduced pitch model C.30 of the Appendix C linearisation", "Table 3.1, eq C.30", ref31, got31,
+                      "slug*ft^2, slug, lbf, ft/s, 1/rad, lbf/rad, 1/s^2, 1/s^2, ft, ft",
+                      status="pass" if worst <= 0.03 else "fail",
+                      note=f"largest relative difference {worst:.4f} ({worst_k}); tolerance 0.03, as the reference "
+                           "trajectory is itself fitted (docs/reference_data.md). C_N_alpha: Table 3.1's 0.1465 is "
+                           "per degree"))
+    cmp = lin.compare(op)
+    out.append(check("linearization_analytic_vs_numerical", "Appendix C analytic linearisation (C.18-C.29) against "
+                      "central differences of the vehicle component, at 60 s", "Appendix C", "agree",
+                      {"A_relative_frobenius": cmp["A_relative_frobenius"],
+                       "B_relative_frobenius": cmp["B_relative_frobenius"],
+                       "A_max_scaled_difference": cmp["A_max_scaled_difference"],
+                       "A_worst_entry": list(cmp["A_worst_entry"])}, "-",
+                      status="pass" if max(cmp["A_relative_frobenius"], cmp["B_relative_frobenius"]) < 1e-3 else "fail",
+                      note="bound 1e-3 on the relative Frobenius norm of the difference; the largest single "
+                           "difference is du/dt by u (drag against speed), which Appendix C leaves out"))
+    out.append(_rigid_tf_from_vehicle(op, cmp))
+    out.append(check("nominal_max_qbar_psf", "Maximum dynamic pressure of the nominal ascent", "section 1.3",
+                      800.0, o["max_qbar_psf"], "psf", 0.15, note=f"at {o['t_max_qbar_s']:.1f} s; the reference says "
+                      "'approximately 800 psf'"))
+    out.append(check("nominal_mach_120s", "Mach number at 120 s", "section 1.3", 4.5, o["mach_120s"], "-", 0.03))
+    out.append(check("nominal_altitude_120s_ft", "Altitude at 120 s", "section 1.3", 130_000.0, o["altitude_120s_ft"],
+                      "ft", 0.03))
+    out.append(check("nominal_launch_azimuth_deg", "Launch azimuth for the 51.6 deg ISS orbit", "section 2.4, Fig 2.6",
+                      42.0, o["launch_azimuth_deg"], "deg", 0.03, note="the reference says 'about 42 deg'"))
+    out.append(check("nominal_roll_maneuver_deg", "Roll maneuver of the transition turn", "section 2.4, Fig 2.8",
+                      48.0, o["roll_maneuver_deg"], "deg", 0.03, note="the reference says '48 deg'; 90 - azimuth"))
+    out += _onset_checks(progress, out_dir)
+    progress("roll drift with the modified command (in-process) ...")
+    mc = run("roll-drift-modified-command")
+    d = trajectory_distance(mc, nom)
+    out.append(check("modified_command_max_deviation_ft", "Largest distance of the modified-command trajectory "
+                      "(no roll control) from the nominal one (baseline law, with RCS)", "Figure 4.32",
+                      "a few hundred ft", float(d.max()), "ft", status="reported",
+                      note=f"{float(d[np.searchsorted(nom.time, 60.0)]):.0f} ft at 60 s, "
+                           f"{100 * float(d.max()) / _distance_flown(nom):.2f} % of the distance flown from the pad: "
+                           "'identical' at the scale of Figure 4.32, but more than a few hundred ft read strictly. "
+                           "docs/decisions.md 29 accounts for it: the nominal's 47 deg roll maneuver with the "
+                           "body-axis pitch integral, and the 0.02 ft lateral cg offset of the reference data"))
+    progress("the same law with the RCS working (in-process) ...")
+    same = run("nominal", overrides={"controller": {"mode": 1}})
+    d1 = trajectory_distance(mc, same)
+    out.append(check("modified_command_vs_rcs_ft", "Largest distance of the modified-command trajectory with the "
+                      "RCS failed from the same law's with the RCS working", "Figure 4.32", "a few hundred ft",
+                      float(d1.max()), "ft", status="pass" if d1.max() < 500 else "fail",
+                      note="what the uncontrolled roll itself does to the trajectory; bound 500 ft"))
+    if out_dir is not None:
+        _plot_fig432(Path(out_dir) / "fig432_trajectories.png",
+                     {"nominal, baseline law, RCS": nom, "modified command, RCS failed": mc,
+                      "modified command, RCS working": same}, float(nom["guidance.launch_azimuth"][-1]))
+    return out
+
+
