@@ -153,6 +153,7 @@ def _montecarlo_page(folder: Path) -> str:
 
 
 def _validation_page(folder: Path) -> str:
+    from .validation.common import short
     checks = _read_json(folder / "validation.json")
     count = {s: sum(c["status"] == s for c in checks) for s in ("pass", "fail", "reported", "not_implemented")}
     body = [f"<p class=\"meta\">{_e(folder)} &middot; {count['pass']} pass, {count['fail']} fail, "
@@ -160,22 +161,13 @@ def _validation_page(folder: Path) -> str:
             _table(["status", "check", "source", "reference", "value", "tolerance", "unit"],
                    [(f"<span class=\"{_e(c['status'])}\">{_e(c['status'])}</span>",
                      f"<b>{_e(c['id'])}</b><br>{_e(c.get('description', ''))}", _e(c.get("source", "")),
-                     _e(_short(c.get("reference"))), _e(_short(c.get("value"))), _e(c.get("tolerance") or ""),
+                     _e(short(c.get("reference"))), _e(short(c.get("value"))), _e(c.get("tolerance") or ""),
                      _e(c.get("unit", ""))) for c in checks])]
     figs = [p for p in sorted(folder.iterdir()) if p.suffix.lower() in (".png", ".svg")]
     if figs:
         body.append("<h2>Figures</h2>")
         body += [_image(p, p.stem.replace("_", " ")) for p in figs]
     return _page("Validation against the dissertation", body)
-
-
-def _short(x) -> str:
-    if isinstance(x, float):
-        return f"{x:.6g}"
-    if isinstance(x, list):
-        inner = ", ".join(_short(v) for v in x[:6])
-        return f"[{inner}{', ...' if len(x) > 6 else ''}]"
-    return "" if x is None else str(x)
 
 
 def write_report(folder: Path) -> Path:

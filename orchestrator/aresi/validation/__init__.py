@@ -12,6 +12,7 @@ import json
 from pathlib import Path
 
 from .axisym import axisym_checks
+from .common import short
 from .flights import nonlinear_checks
 from .linear import linear_checks
 
@@ -34,7 +35,7 @@ def markdown(checks: list) -> str:
              f"{count['not_implemented']} not implemented.", "",
              "| id | source | reference | value | unit | tolerance | status |", "|---|---|---|---|---|---|---|"]
     for c in checks:
-        lines.append(f"| `{c['id']}` | {c['source']} | {_short(c['reference'])} | {_short(c['value'])} | {c['unit']} | "
+        lines.append(f"| `{c['id']}` | {c['source']} | {short(c['reference'])} | {short(c['value'])} | {c['unit']} | "
                      f"{c['tolerance'] or ''} | **{c['status']}** |")
     lines += ["", "![roll drift onset](rolldrift_onset.png)", "",
               "![trajectories with and without roll control, Figure 4.32](fig432_trajectories.png)", "",
@@ -43,15 +44,3 @@ def markdown(checks: list) -> str:
               "", "## Notes", ""]
     lines += [f"- `{c['id']}`: {c['description']}. {c['note']}" for c in checks if c["note"]]
     return "\n".join(lines) + "\n"
-
-
-def _short(x) -> str:
-    if x is None:
-        return ""
-    if isinstance(x, float):
-        return f"{x:.6g}"
-    if isinstance(x, dict):
-        return ", ".join(f"{k}: {_short(v)}" for k, v in x.items() if k != "all")
-    if isinstance(x, list):
-        return "[" + ", ".join(_short(v) for v in x) + "]"
-    return str(x)

@@ -36,3 +36,16 @@ def zpk(tf):
 def cplx(xs):
     return [float(x.real) if abs(x.imag) < 1e-12 else [float(x.real), float(x.imag)] for x in xs]
 
+
+def short(x) -> str:
+    """A check's reference or value in one line: floats to 6 digits, dicts as key: value (without the
+    bulky "all"), lists in brackets."""
+    if x is None:
+        return ""
+    if isinstance(x, float):
+        return f"{x:.6g}"
+    if isinstance(x, dict):
+        return ", ".join(f"{k}: {short(v)}" for k, v in x.items() if k != "all")
+    if isinstance(x, list):
+        return "[" + ", ".join("{" + short(v) + "}" if isinstance(v, dict) else short(v) for v in x) + "]"
+    return str(x)
