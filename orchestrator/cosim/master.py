@@ -50,7 +50,9 @@ class Event:
 
 class Master:
     def __init__(self, slaves: dict, wiring: Wiring, algorithm: str = "jacobi", rates: dict | None = None,
-                 events: list | None = None, step_timeout: float | None = None):
+                 events: list | None = None, step_timeout: float | None = None, reads: dict | None = None):
+        """reads: {instance: [variables]} an observer will ask for through read() (a recorder), read with
+        the connections' outputs in one call."""
         if algorithm not in ("jacobi", "gauss-seidel"):
             raise InvalidInput(f"unknown algorithm {algorithm!r}: use 'jacobi' or 'gauss-seidel'")
         self.slaves = slaves
@@ -67,11 +69,25 @@ class Master:
             if int(m) != m or m < 1:
                 raise WiringError(f"{n}: rate must be a whole number of base steps >= 1, got {m}")
             self.rates[n] = int(m)
-        # Per destination, the connected inputs grouped by source, prepared once.
-        self.routes: dict[str, list] = {n: [] for n in slaves}
+        # One reader per source of every output any connection takes from it, and one writer per
+        # destination of all its connected inputs, prepared once. A source's values are read once and
+        # kept until it changes (its inputs are set, it is evaluated or steps, an event sets it): a
+        # point costs one get per source and one set per pull, not one of each per connection pair,
+        # and every value is the one a fresh read would give.
+        src_vars: dict[str, list] = {}
+        wanted = [(c.src, c.src_var) for c in wiring.connections]
+        wanted += [(inst, v) for inst, names in (reads or {}).items() for v in names]
+        for inst, var in wanted:
+            if var not in src_vars.setdefault(inst, []):
+                src_vars[inst].append(var)
+        self._read_pos = {inst: {v: k for k, v in enumerate(names)} for inst, names in src_vars.items()}
+        self._readers = {src: _reader(slaves[src], names) for src, names in src_vars.items()}
+        self._values: dict[str, list] = {}
+        self.routes: dict[str, tuple | None] = {n: None for n in slaves}
         by_pair: dict[tuple[str, str], list] = {}
         for c in wiring.connections:
             by_pair.setdefault((c.dst, c.src), []).append(c)
+        parts: dict[str, list] = {}
         for (dst, src), cs in by_pair.items():
             ks, bs = [], []
             for c in cs:
@@ -80,8 +96,11 @@ class Master:
                 ks.append(float(c.factor) * k)
                 bs.append(float(c.factor) * b + float(c.offset))
             identity = all(k == 1.0 and b == 0.0 for k, b in zip(ks, bs))
-            self.routes[dst].append((_reader(slaves[src], [c.src_var for c in cs]),
-                                     _writer(slaves[dst], [c.dst_var for c in cs]), None if identity else (ks, bs)))
+            parts.setdefault(dst, []).append((src, [src_vars[src].index(c.src_var) for c in cs],
+                                              None if identity else (ks, bs), [c.dst_var for c in cs]))
+        for dst, ps in parts.items():
+            self.routes[dst] = (_writer(slaves[dst], [v for *_, names in ps for v in names]),
+                                [(src, idx, lin) for src, idx, lin, _ in ps])
         # Components fed by a component later in the order (e.g. the vehicle, fed by the controller):
         # their inputs are pulled again once every output of the point is final.
         pos = {n: k for k, n in enumerate(self.order)}
@@ -116,13 +135,40 @@ class Master:
                                                                connected=(inst, var) in connected, instance=inst)
 
     def _pull_inputs(self, name: str) -> None:
-        for read, write, lin in self.routes[name]:
-            vals = read()
-            if lin is not None:
-                vals = [v * k + b for v, k, b in zip(vals, *lin)]
-            write(vals)
+        """Set a component's connected inputs from its sources' present outputs, in one call."""
+        route = self.routes[name]
+        if route is None:
+            return
+        write, parts = route
+        values = []
+        for src, idx, lin in parts:
+            got = self.read(src)
+            if lin is None:
+                values += [got[i] for i in idx]
+            else:
+                values += [got[i] * k + b for i, k, b in zip(idx, *lin)]
+        write(values)
+        self._values.pop(name, None)  # its feedthrough outputs follow its new inputs
+
+    def read(self, name: str) -> list:
+        """The present values of a component's outputs that connections or `reads` take, in the order of
+        positions(); read once per change of the component."""
+        got = self._values.get(name)
+        if got is None:
+            got = self._values[name] = list(self._readers[name]())
+        return got
+
+    def positions(self, name: str, variables) -> list[int] | None:
+        """Where each variable is in read(name), or None if one was not asked for at construction."""
+        pos = self._read_pos.get(name, {})
+        return [pos[v] for v in variables] if all(v in pos for v in variables) else None
+
+    def _changed(self, name: str) -> None:
+        """A component stepped, was evaluated or had a value set: its outputs must be read again."""
+        self._values.pop(name, None)
 
     def initialize(self, t0: float) -> None:
+        self._values.clear()
         for (inst, var), value in self.wiring.held_inputs.items():
             self.slaves[inst].set([var], [value])
         # Every FMU enters initialization mode before any output is read: FMI 2.0 allows fmi2GetReal
@@ -132,9 +178,11 @@ class Master:
         for name in self.order:
             self._pull_inputs(name)
             self.slaves[name].exit_initialization()
+            self._changed(name)
         for name in self.order:  # a second pass settles outputs that depend on later initialisations
             self._pull_inputs(name)
             self.slaves[name].evaluate()
+            self._changed(name)
         for name in self.late:
             self._pull_inputs(name)
 
@@ -228,6 +276,9 @@ class Master:
                         step(s, t, h)
                     elif due[k]:
                         step(s, t, h * rates[k])
+                    else:
+                        continue
+                    self._changed(names[k])
             else:
                 if not self._observe(observer, t):
                     return n
@@ -237,6 +288,7 @@ class Master:
                     self._pull_inputs(name)
                     s.evaluate()
                     step(s, t, h * rates[k])
+                    self._changed(name)
         self._resolve_outputs(order, None)
         self._observe(observer, t0 + n_steps * h)
         return n_steps
@@ -246,6 +298,7 @@ class Master:
         while k < len(pending) and pending[k].time <= t + self._event_tol:
             e = pending[k]
             self.slaves[e.instance].set([e.variable], [e.value])
+            self._changed(e.instance)
             self.applied_events.append((t, e))
             k += 1
         return pending[k:]
@@ -257,6 +310,7 @@ class Master:
             if due is None or due[k]:
                 self._pull_inputs(name)
                 s.evaluate()
+                self._changed(name)
         for name, k in zip(self.late, self._late_pos):
             if due is None or due[k]:
                 self._pull_inputs(name)

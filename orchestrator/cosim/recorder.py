@@ -40,13 +40,16 @@ class Recorder:
                                       f"{did_you_mean(n, slaves[inst].vr)}")
 
     def __init__(self, slaves: dict, record: dict, planned_points: int, keep: bool = True, sink=None,
-                 progress=None, t_stop: float | None = None, every: int = 1, step: float | None = None):
+                 progress=None, t_stop: float | None = None, every: int = 1, step: float | None = None,
+                 master=None):
         """every: record one communication point in `every` (the first and the last always); step:
-        the communication step, to know the last point (t_stop - step/2 or later)."""
+        the communication step, to know the last point (t_stop - step/2 or later). master: the
+        Master built with reads=record, whose values of the point it shares (a component the
+        connections have just read is not read again)."""
         self.check(slaves, record)
         self.slaves = slaves
         self.keys = [(inst, v) for inst, vs in record.items() for v in vs]
-        self._getters = [slaves[inst].reader(list(vs)) for inst, vs in record.items() if vs]
+        self._getters = [self._getter(slaves[inst], inst, list(vs), master) for inst, vs in record.items() if vs]
         self.keep = keep
         self.sink = sink
         self.progress = progress
@@ -61,6 +64,18 @@ class Recorder:
         self.n = 0
         if sink is not None:
             sink.header([f"{i}.{v}" for i, v in self.keys])
+
+    @staticmethod
+    def _getter(slave, inst: str, names: list, master):
+        pos = master.positions(inst, names) if master is not None else None
+        if pos is None:
+            return slave.reader(names)
+        read = master.read
+
+        def get():
+            got = read(inst)
+            return [got[k] for k in pos]
+        return get
 
     def __call__(self, t: float, _master) -> None:
         k, self._seen = self._seen, self._seen + 1

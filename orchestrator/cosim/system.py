@@ -169,11 +169,13 @@ class System:
         planned = check_steps(self.start_time, t_stop, h) + 1
         record = record if record is not None else self.all_outputs()
         Recorder.check(self.slaves, record)
-        master = Master(self.slaves, self.wiring, algorithm, rates=self.rates, events=events or [],
-                        step_timeout=step_timeout)
         every = output_every(output_interval, h)
+        # recording every point, the recorder shares the connections' reads; recording fewer, it reads
+        # on its own at its points rather than widen every connection read
+        master = Master(self.slaves, self.wiring, algorithm, rates=self.rates, events=events or [],
+                        step_timeout=step_timeout, reads=record if every == 1 else None)
         recorder = Recorder(self.slaves, record, planned // every + 2 if every > 1 else planned, keep=keep, sink=sink,
-                            progress=progress, t_stop=t_stop, every=every, step=h)
+                            progress=progress, t_stop=t_stop, every=every, step=h, master=master)
         t0 = time.perf_counter()
         try:
             master.run(self.start_time, t_stop, h, recorder)

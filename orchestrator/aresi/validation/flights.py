@@ -127,8 +127,8 @@ def _onset_checks(progress, out_dir: Path | None) -> list:
         "drift profiles (disturbance torques and initial roll rates, the RCS failed)", "eq 4.11, section 4.2, "
         "Figures 4.1-4.8", f"the nonlinear divergence follows the 4.11 crossing within {within:g} s, for every "
         "profile", rows, "s, deg", status="pass" if all(v in ("holds", "open") for v in verdicts) else "fail",
-        note=f"holds for {verdicts.count('holds')} of {len(rows)} profiles ({verdicts.count('open')} cross too late "
-             f"to tell). Diverged before the 4.11 crossing: {', '.join(early) or 'none'}; more than {within:g} s "
+        note=f"holds for {verdicts.count('holds')} of {len(rows)} profiles; {verdicts.count('open')} crossed too "
+             f"late to tell. Diverged before the 4.11 crossing: {', '.join(early) or 'none'}; more than {within:g} s "
              f"after: {', '.join(late) or 'none'}. The roll error at divergence spans "
              f"{min(div):.0f}-{max(div):.0f} deg; at 60 s E.7 with the aerodynamics (Table 4.3 case 3) is unstable "
              f"from a roll error of {aero:.1f} deg, 4.11 (no aerodynamics) from {no_aero:.1f} deg. So 4.11 is not "

@@ -1,0 +1,118 @@
+"""The master's calls per communication point: one set per pull of a component's inputs, one read of a
+source until it changes; and the values it passes are the ones a fresh read gives at every point."""
+
+from __future__ import annotations
+
+from orchestrator.cosim.master import Master
+from orchestrator.cosim.recorder import Recorder
+from orchestrator.cosim.wiring import Connection, Wiring
+
+
+class Slave:
+    """y = k * u + x (feedthrough when k != 0), x' = 1 (x = time); counts its get and set calls."""
+
+    def __init__(self, inputs, outputs, k=0.0):
+        self.inputs, self.outputs, self.k = list(inputs), list(outputs), k
+        self.feedthrough_inputs = set(self.inputs) if k else set()
+        self.u = dict.fromkeys(self.inputs, 0.0)
+        self.x = 0.0
+        self.gets = self.sets = 0
+
+    def set(self, names, values):
+        self.sets += 1
+        self.u.update(zip(names, values))
+
+    @property
+    def vr(self):
+        return {n: k for k, n in enumerate(self.inputs + self.outputs)}
+
+    def reader(self, names):
+        return lambda: self.get(names)
+
+    def get(self, names):
+        self.gets += 1
+        s = sum(self.u.values())
+        return [self.k * s + self.x + i for i, _ in enumerate(names)]
+
+    def enter_initialization(self, t0):
+        self.x = t0
+
+    def exit_initialization(self):
+        pass
+
+    def evaluate(self):
+        pass
+
+    def step(self, t, h):
+        self.x = t + h
+
+
+def system():
+    """a feeds b and c (two outputs each); b and c both feed d, which feeds a back (late); e, which has
+    no inputs (so only its steps change it), feeds b too."""
+    s = {"a": Slave(["fb"], ["y1", "y2"]), "b": Slave(["u", "w"], ["y"], k=2.0), "c": Slave(["u1", "u2"], ["y"], k=3.0),
+         "d": Slave(["p", "q"], ["y"], k=1.0), "e": Slave([], ["y"])}
+    conns = [Connection("a", "y1", "b", "u"), Connection("a", "y1", "c", "u1"), Connection("a", "y2", "c", "u2"),
+             Connection("b", "y", "d", "p"), Connection("c", "y", "d", "q"), Connection("d", "y", "a", "fb"),
+             Connection("e", "y", "b", "w")]
+    return s, conns
+
+
+def test_one_set_per_pull_and_one_read_per_source_until_it_changes():
+    s, conns = system()
+    m = Master(s, Wiring(conns, {}), "jacobi")
+    seen = []
+    m.run(0.0, 1.0, 0.1, lambda t, _m: seen.append(t))
+    # per point a is pulled twice (early, and late once d is final), b, c and d once; initialisation
+    # adds two passes over all and the late pull of a. d's two sources are set in one call, not two
+    n = len(seen)
+    assert n == 11
+    assert [s[k].sets for k in "abcde"] == [2 * n + 3, n + 2, n + 2, n + 2, 0]
+    # a is read once per point though b and c both take it (3 connections); d twice: before its own
+    # update (a's early pull) and after it (the late pull); e, never set, once after each of its steps
+    assert [s[k].gets for k in "abcde"] == [n + 2, n + 2, n + 2, 2 * n + 2, n + 2]
+
+
+def test_the_values_passed_are_those_of_a_fresh_read():
+    """The same system with every cache bypassed (each pull reads its sources afresh) gives the same inputs
+    at every point; with the reads kept across steps (the invalidation removed) it does not, as e
+    shows."""
+    def inputs_over_run(fresh: bool):
+        s, conns = system()
+        m = Master(s, Wiring(conns, {}), "jacobi")
+        if fresh is None:  # the control: values kept across steps
+            m._changed = lambda name: None
+        elif fresh:
+            m._changed = lambda name: m._values.clear()
+            original = m._pull_inputs
+
+            def pull(name):
+                m._values.clear()
+                original(name)
+            m._pull_inputs = pull
+        rows = []
+        m.run(0.0, 1.0, 0.1, lambda t, _m: rows.append((t, *(v for k in "abcd" for v in s[k].u.values()))))
+        return rows
+    cached, fresh = inputs_over_run(False), inputs_over_run(True)
+    assert cached == fresh
+    assert inputs_over_run(None) != cached
+    assert all(v > 0 for v in cached[-1][1:])  # every input carries a value that moved off its start
+
+
+def test_the_recorder_shares_the_reads_of_the_point():
+    """Recording every output: a component the connections read after its last change is not read
+    again (b, c, d, e), one whose inputs the late pull has just set is (a); the rows are those of a
+    recorder reading on its own."""
+    def recorded(shared: bool):
+        s, conns = system()
+        record = {k: list(v.outputs) for k, v in s.items()}
+        m = Master(s, Wiring(conns, {}), "jacobi", reads=record if shared else None)
+        rec = Recorder(s, record, 11, master=m if shared else None)
+        m.run(0.0, 1.0, 0.1, rec)
+        return rec.rows.tolist(), [s[k].gets for k in "abcde"]
+    rows, gets = recorded(True)
+    alone_rows, alone_gets = recorded(False)
+    n = 11
+    assert rows == alone_rows
+    assert gets == [2 * n + 2, n + 2, n + 2, 2 * n + 2, n + 2]
+    assert alone_gets == [gets[0], *(g + n for g in gets[1:])]  # reading alone: one more get per point each
