@@ -265,11 +265,13 @@ def compare(op: OperatingPoint) -> dict:
             "B_relative_frobenius": float(np.linalg.norm(bn - bu) / np.linalg.norm(bu))}
 
 
-def numerical_full(op: OperatingPoint):
+def numerical_full(op: OperatingPoint, nu=None, bu=None):
     """The numerical model in Appendix C's 10 coordinates, for transfer functions: the attitude
     columns spread over the quaternion with the pseudo-inverse of dq/dtheta (the quaternion norm
-    direction gets no dynamics, as in C.25 at zero rates)."""
-    nu, bu = numerical(op)
+    direction gets no dynamics, as in C.25 at zero rates). nu, bu: numerical(op) if already made
+    (compare returns them as A_numerical, B_numerical)."""
+    if nu is None:
+        nu, bu = numerical(op)
     t = _tangent(op.x[Q1:Q1 + 4])
     return np.hstack([nu[:, 0:6], nu[:, 6:9] @ np.linalg.pinv(t)]), bu
 
@@ -290,7 +292,7 @@ def analyze(out_dir, op: OperatingPoint) -> list:
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     cmp = compare(op)
-    an_full, _ = numerical_full(op)
+    an_full, _ = numerical_full(op, cmp["A_numerical"], cmp["B_numerical"])
     tfs = {"analytic": pitch_tf(cmp["A_analytic"], cmp["B_analytic"], cmp["C"]),
            "numerical": pitch_tf(an_full, cmp["B_numerical"], cmp["C"]), "eq_3_35": rigid_pitch_tf()}
 

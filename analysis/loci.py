@@ -88,10 +88,21 @@ def analyze(out_dir: Path, op) -> list[Path]:
 
 def _locus_figure(plt, path: Path, poles, nominal, nominal_label: str, title: str, xlim, ylim, open_loop=None,
                   zeros=None) -> Path:
-    """One root-locus figure: the locus over k = 0.01 to 10, the k = 1 poles, and the open-loop
-    poles and zeros when given."""
+    """One root-locus figure written to path (see draw_locus)."""
     fig, ax = plt.subplots(figsize=(7, 6))
-    ax.plot(poles.real.ravel(), poles.imag.ravel(), ".", ms=1.5, color="tab:blue", label="locus, k = 0.01 to 10")
+    draw_locus(ax, poles, nominal, nominal_label, xlim, ylim, open_loop, zeros)
+    ax.set_title(title, fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def draw_locus(ax, poles, nominal, nominal_label: str, xlim, ylim, open_loop=None, zeros=None, locus_label=None):
+    """A root locus on an axis: the locus over k = 0.01 to 10, the k = 1 poles, and the open-loop
+    poles and zeros when given."""
+    ax.plot(poles.real.ravel(), poles.imag.ravel(), ".", ms=1.5, color="tab:blue",
+            label=locus_label or "locus, k = 0.01 to 10")
     ax.plot(nominal.real, nominal.imag, "s", mfc="none", color="tab:red", label=nominal_label)
     if open_loop is not None:
         ax.plot(open_loop.real, open_loop.imag, "x", color="k", label="open-loop poles")
@@ -102,13 +113,8 @@ def _locus_figure(plt, path: Path, poles, nominal, nominal_label: str, title: st
     ax.set_ylim(*ylim)
     ax.set_xlabel("real part (1/s)")
     ax.set_ylabel("imaginary part (rad/s)")
-    ax.set_title(title, fontsize=9)
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8, loc="lower left")
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
 
 
 def _table43(out_dir: Path, plt, paths: list, op) -> dict:

@@ -1,2 +1,2 @@
-"""Roll-control-system role. `ideal` delivers the commanded torque up to a limit; the thruster
-hardware model comes in its own issue."""
+"""Roll-control-system role. `ideal` delivers the commanded torque up to a limit; `thrusters` is the
+pulsed-thruster hardware model (interface_hw)."""

@@ -193,8 +193,11 @@ def table(r: dict) -> str:
     lines.append("")
     for key, op, bound, text in TARGETS:
         v = r.get(key)
-        ok = v is not None and (v <= bound if op == "<=" else v >= bound if op == ">=" else v < bound)
-        lines.append(f"{'met ' if ok else 'NOT '} {text}: {v if v is None else round(v, 3)}")
+        if v is None:
+            lines.append(f"n/a  {text}: not measured")
+            continue
+        ok = v <= bound if op == "<=" else v >= bound if op == ">=" else v < bound
+        lines.append(f"{'met ' if ok else 'NOT '} {text}: {round(v, 3)}")
     return "\n".join(lines)
 
 

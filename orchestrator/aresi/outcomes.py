@@ -24,13 +24,18 @@ OUTCOME_SIGNALS = ("vehicle.qbar", "vehicle.alpha", "vehicle.beta", "vehicle.mac
                    *(f"flex.theta_b_{a}" for a in "xyz"))
 
 
+def pointing_error_deg(res: Results) -> np.ndarray:
+    """The angle between the body x axis and the commanded one (deg), at each point:
+    cos = C(q_e)[0, 0] = 1 - 2 (q2e^2 + q3e^2)."""
+    q2e, q3e = res["controller.q2e"], res["controller.q3e"]
+    return np.degrees(np.arccos(np.clip(1.0 - 2.0 * (q2e**2 + q3e**2), -1.0, 1.0)))
+
+
 def loss_of_control(res: Results) -> float | None:
     """Time (s) of the first loss-of-control sign, or None: the body axis more than 30 deg from the
     commanded axis, a body rate above 15 deg/s, or a bending rotation at the IU above 0.5 deg. The
     roll error alone is not a loss of control (it grows by design in the roll-drift scenarios)."""
-    q2e, q3e = res["controller.q2e"], res["controller.q3e"]
-    # angle between body x and commanded x: cos = C(q_e)[0, 0] = 1 - 2 (q2e^2 + q3e^2)
-    err = np.degrees(np.arccos(np.clip(1.0 - 2.0 * (q2e**2 + q3e**2), -1.0, 1.0)))
+    err = pointing_error_deg(res)
     rate = np.degrees(np.sqrt(sum(res[f"vehicle.{n}"] ** 2 for n in "pqr")))
     bend = np.degrees(np.sqrt(sum(res[f"flex.theta_b_{a}"] ** 2 for a in "xyz")))
     bad = (err > LOC_ATTITUDE_ERROR_DEG) | (rate > LOC_BODY_RATE_DEG_S) | (bend > LOC_BENDING_ROTATION_DEG)

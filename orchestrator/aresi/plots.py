@@ -103,8 +103,8 @@ def plot_run(res, out_dir: Path, fmt: str = "png", label: str | None = None) -> 
     flying = in_flight(res)
     fig, axs = plt.subplots(1, 2, figsize=(11, 4))
     panel(axs[0], t, [(np.where(flying, c["vehicle.alpha"] * DEG, np.nan), "alpha"),
-                       (np.where(flying, c["vehicle.beta"] * DEG, np.nan), "beta")], "angle (deg)",
-           "Angle of attack and sideslip, in flight (Fig. 2.16)", t_loc)
+                      (np.where(flying, c["vehicle.beta"] * DEG, np.nan), "beta")], "angle (deg)",
+          "Angle of attack and sideslip, in flight (Fig. 2.16)", t_loc)
     qa = c["vehicle.qbar"] * np.hypot(c["vehicle.alpha"], c["vehicle.beta"]) * DEG
     panel(axs[1], t, [(qa, "Q alpha_total")], "Q alpha (psf deg)", "Bending load (Fig. 2.17)", t_loc)
     save(fig, "aero_angles")
@@ -124,25 +124,25 @@ def plot_run(res, out_dir: Path, fmt: str = "png", label: str | None = None) -> 
 
     fig, axs = plt.subplots(1, 2, figsize=(11, 4))
     panel(axs[0], t, [(c[f"vehicle.{n}"] * DEG, n) for n in ("p", "q", "r")], "body rate (deg/s)",
-           "Angular velocity (Fig. 2.19)", t_loc)
+          "Angular velocity (Fig. 2.19)", t_loc)
     q = np.column_stack([c[f"vehicle.q{k}"] for k in (1, 2, 3, 4)])
     eul = euler_unwrapped_deg(q)
     panel(axs[1], t, [(eul[:, k], f"theta{k + 1}") for k in range(3)], "Euler angle, unwrapped (deg)",
-           "Euler angles C1<-C2<-C3 (Fig. 2.20)", t_loc)
+          "Euler angles C1<-C2<-C3 (Fig. 2.20)", t_loc)
     save(fig, "rates_euler")
 
     fig, axs = plt.subplots(1, 2, figsize=(11, 4))
     colors = ("tab:blue", "tab:orange", "tab:green", "tab:red")
     panel(axs[0], t, [(c[f"vehicle.q{k}"], f"q{k}", "-", colors[k - 1]) for k in (1, 2, 3, 4)]
-           + [(c[f"guidance.q{k}c"], f"q{k}c (command)", "--", colors[k - 1]) for k in (1, 2, 3, 4)],
-           "quaternion (-)", "Attitude quaternion and command (Fig. 2.21)", t_loc)
+          + [(c[f"guidance.q{k}c"], f"q{k}c (command)", "--", colors[k - 1]) for k in (1, 2, 3, 4)],
+          "quaternion (-)", "Attitude quaternion and command (Fig. 2.21)", t_loc)
     panel(axs[1], t, [(c[f"controller.q{k}e"], f"q{k}e") for k in (1, 2, 3)], "error quaternion (-)",
-           "Attitude-error quaternion (Fig. 2.22)", t_loc)
+          "Attitude-error quaternion (Fig. 2.22)", t_loc)
     save(fig, "quaternions")
 
     fig, axs = plt.subplots(1, 3, figsize=(14, 4))
     panel(axs[0], t, [(c["vehicle.cg_x"], "cg station"), (c["vehicle.cg_x"] - c["vehicle.x_cp"], "cp station")],
-           "station aft of top (ft)", "Centre of pressure and gravity (Fig. 2.10)")
+          "station aft of top (ft)", "Centre of pressure and gravity (Fig. 2.10)")
     panel(axs[1], t, [(c["vehicle.thrust"] / 1e6, "thrust")], "thrust (Mlbf)", "Thrust (Fig. B.11)")
     panel(axs[2], t, [(c["vehicle.mass"] / 1e3, "mass")], "mass (1000 slug)", "Mass (Fig. B.10)")
     save(fig, "mass_thrust")

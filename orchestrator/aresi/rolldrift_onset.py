@@ -16,6 +16,7 @@ import numpy as np
 from analysis import rolldrift as rd
 
 from ..cosim.errors import RunFailed
+from .outcomes import pointing_error_deg
 from .scenarios import get_scenario
 
 POINTING_LIMIT_DEG = 5.0
@@ -37,8 +38,7 @@ def onset(res) -> dict:
     q4e = np.abs(res["controller.q4e"])
     after = res.time > T_FROM_S
     bad = (q4e < crit) & after
-    q2e, q3e = res["controller.q2e"], res["controller.q3e"]
-    pointing = np.degrees(np.arccos(np.clip(1 - 2 * (q2e**2 + q3e**2), -1, 1)))
+    pointing = pointing_error_deg(res)
     dv = (pointing > POINTING_LIMIT_DEG) & after
     roll_error = 2.0 * np.degrees(np.arccos(np.clip(q4e, 0.0, 1.0)))
     i_nl = int(np.flatnonzero(dv)[0]) if dv.any() else None

@@ -125,6 +125,14 @@ def test_out_naming_a_file(refused, bad_fmus):
     assert f.read_text() == "x"
 
 
+@pytest.mark.parametrize("argv", [["figures", "--only", "4.5"], ["validate", "--quiet"], ["analyze", "rolldrift"]],
+                         ids=["figures", "validate", "analyze"])
+def test_the_other_commands_refuse_an_out_naming_a_file(refused, bad_fmus, argv):
+    f = bad_fmus["dir"] / "afile"
+    refused([*argv, "--out", str(f)], r"--out .*afile: is a file, not a folder", "absent", out=f.parent / "unused")
+    assert f.read_text() == "x"
+
+
 def test_out_under_a_file(refused, bad_fmus):
     f = bad_fmus["dir"] / "afile"
     refused(RUN[:-1] + [str(f / "sub")], r"--out .*afile/sub: lies under .*afile, which is a file", "absent",

@@ -17,16 +17,10 @@ T31 = "Table 3.1 plant, Table 4.1 gains"
 
 
 def _locus(fig, loop, xlim, ylim):
-    ax = fig.add_subplot(1, 1, 1)
-    poles = loci.locus(loop, GAINS)
-    nominal = pp.closed_loop_poles(loop)
-    ax.plot(poles.real.ravel(), poles.imag.ravel(), ".", ms=1.5, color="tab:blue", label="locus, k = 0.01 to 10")
-    ax.plot(nominal.real, nominal.imag, "s", mfc="none", color="tab:red", label="k = 1 (Table 4.1 gains)")
     ol = np.roots(np.asarray(loop.den[0][0], dtype=float))
     zeros = np.roots(np.trim_zeros(np.asarray(loop.num[0][0], dtype=float), "f"))
-    ax.plot(ol.real, ol.imag, "x", color="k", label="open-loop poles")
-    ax.plot(zeros.real, zeros.imag, "o", mfc="none", color="k", label="zeros")
-    _plane(ax, xlim, ylim)
+    loci.draw_locus(fig.add_subplot(1, 1, 1), loci.locus(loop, GAINS), pp.closed_loop_poles(loop),
+                    "k = 1 (Table 4.1 gains)", xlim, ylim, ol, zeros)
 
 
 def _plane(ax, xlim, ylim):

@@ -49,20 +49,12 @@ def _f4_5(ctx, fig):
 
 
 def _table43(ctx, fig, case: int, gamma: float = 1.0):
+    from analysis.loci import draw_locus
     par = rd.table43_params_from(ctx.operating_point)
     r = rd.table43_loci(par, gamma=gamma)[case]
-    ax = fig.add_subplot(1, 1, 1)
-    ax.plot(r["poles"].real.ravel(), r["poles"].imag.ravel(), ".", ms=1.5, color="tab:blue",
-            label="locus, loop gain factor k = 0.01 to 10")
-    ax.plot(r["poles_k1"].real, r["poles_k1"].imag, "s", mfc="none", color="tab:red",
-            label=f"k = 1: largest real part {r['max_real_k1']:+.4f} 1/s")
-    ax.axvline(0.0, color="0.5", lw=0.6)
-    ax.set_xlim(-2.0, 0.5)
-    ax.set_ylim(-1.5, 1.5)
-    ax.set_xlabel("real part (1/s)")
-    ax.set_ylabel("imaginary part (rad/s)")
-    ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=8, loc="lower left")
+    draw_locus(fig.add_subplot(1, 1, 1), r["poles"], r["poles_k1"],
+               f"k = 1: largest real part {r['max_real_k1']:+.4f} 1/s", (-2.0, 0.5), (-1.5, 1.5),
+               locus_label="locus, loop gain factor k = 0.01 to 10")
 
 
 LOCI = "E.7 at the rigid ascent's state at 60 s (analysis.rolldrift.table43_loci)"

@@ -74,7 +74,8 @@ def _rigid_tf_from_vehicle(op, cmp) -> dict:
     of the rigid ascent, analytic and numerical) against 3.35, root by root."""
     from analysis import linearize as lin
     tfs = {"analytic": lin.pitch_tf(cmp["A_analytic"], cmp["B_analytic"], cmp["C"]),
-           "numerical": lin.pitch_tf(lin.numerical_full(op)[0], cmp["B_numerical"], cmp["C"])}
+           "numerical": lin.pitch_tf(lin.numerical_full(op, cmp["A_numerical"], cmp["B_numerical"])[0], cmp["B_numerical"],
+                                        cmp["C"])}
     ref = {"short_period_stable": -0.6330, "short_period_unstable": 0.6005, "slow_pole": 0.01942, "zero": -0.04309,
            "gain": 0.5726}
     got = {}
