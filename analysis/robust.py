@@ -159,58 +159,86 @@ def mu_upper(m: np.ndarray) -> np.ndarray:
     return out
 
 
-def _first_root(kk: np.ndarray, g, gk: np.ndarray):
-    """Smallest k where g (sampled as gk on the grid kk) goes from negative to non-negative, bisected
-    to the upper end of a 1e-10 bracket (so 1/k stays a lower bound); None if it never does."""
-    idx = np.nonzero((gk[:-1] < 0) & (gk[1:] >= 0))[0]
-    if len(idx) == 0:
-        return None
-    lo, hi = kk[idx[0]], kk[idx[0] + 1]
-    while hi - lo > 1e-10 * hi:
-        mid = 0.5 * (lo + hi)
-        if g(mid) < 0:
-            lo = mid
-        else:
-            hi = mid
+def _first_roots(kk: np.ndarray, g, gk: np.ndarray) -> np.ndarray:
+    """For each row of gk (g sampled on the grid kk): the smallest k where g goes from negative to
+    non-negative, bisected to the upper end of a 1e-10 bracket (so 1/k stays a lower bound); NaN where
+    it never does. g(k, rows) evaluates g at k (one value per row) for the given rows; every row is
+    bisected alongside the others, each with its own bracket."""
+    up = (gk[:, :-1] < 0) & (gk[:, 1:] >= 0)
+    found = up.any(axis=1)
+    idx = np.argmax(up, axis=1)
+    lo, hi = kk[idx].astype(float), kk[np.minimum(idx + 1, len(kk) - 1)].astype(float)
+    hi[~found] = np.nan
+    active = found & (hi - lo > 1e-10 * hi)
+    while active.any():
+        rows = np.flatnonzero(active)
+        mid = 0.5 * (lo[rows] + hi[rows])
+        neg = g(mid, rows) < 0
+        lo[rows[neg]] = mid[neg]
+        hi[rows[~neg]] = mid[~neg]
+        active[rows] = hi[rows] - lo[rows] > 1e-10 * hi[rows]
     return hi
 
 
-def mu_lower(mk: np.ndarray, reals=(-1.0, 1.0), k_grid: np.ndarray | None = None, return_delta: bool = False):
-    """A lower bound of mixed mu for one matrix: the largest 1/k over the searched Delta.
+# The lower bound searches every frequency at once: one batched solve per vertex and bisection step
+# instead of one per frequency (12 ms a frequency in a Python loop, most of a mu analysis). numpy's
+# batched solve and eigvals call LAPACK on each matrix as a single call does, so the bounds are the
+# same to the last bit.
+def mu_lower_many(m: np.ndarray, reals=(-1.0, 1.0), k_grid: np.ndarray | None = None, return_delta: bool = False,
+                  chunk: int = 64):
+    """A lower bound of mixed mu for each matrix of m (n x 4 x 4): the largest 1/k over the searched Delta.
 
     For real deltas d (each in `reals`) and |Delta_I| = 1 with a free phase, det(I - k M Delta) = 0
     either at a real eigenvalue of M D_r (k = 1/lambda), or, since the complex block is rank one,
     where k |h(k)| = 1 with h(k) = e1' (I - k M D_r)^-1 M e1: then Delta_I = 1 / (k h(k)) makes the
     determinant vanish. Every Delta found has largest singular value 1, so mu >= 1/k.
-    With return_delta, also the Delta (4 x 4) that attains the bound (None if none was found).
+    With return_delta, also the Deltas (n x 4 x 4) that attain the bounds (a zero matrix where none
+    was found).
     """
     if k_grid is None:
         # fine enough not to step over the first root where k|h(k)| touches 1 in a narrow dip
         # (200 points lost 0.7 % of the peak); the root is then bisected
         k_grid = np.geomspace(0.05, 50.0, 600)
-    best, best_delta = 0.0, None
-    for d1 in reals:
-        for d2 in reals:
-            for d3 in reals:
-                dr = np.diag([0.0, d1, d2, d3])
-                md = mk @ dr
-                lam = np.linalg.eigvals(md)
-                real_pos = lam[(np.abs(lam.imag) < 1e-9 * np.maximum(1.0, np.abs(lam))) & (lam.real > 0)]
-                if len(real_pos) and real_pos.real.max() > best:
-                    best = float(real_pos.real.max())
-                    best_delta = np.diag([0j, d1, d2, d3])  # the complex block plays no part here
-                a = np.eye(4)[None, :, :] - k_grid[:, None, None] * md[None, :, :]
-                h = np.linalg.solve(a, np.broadcast_to(mk[:, 0], (len(k_grid), 4))[..., None])[:, 0, 0]
+    m = np.asarray(m)
+    best, deltas = np.zeros(len(m)), np.zeros((len(m), 4, 4), dtype=complex)
+    for c0 in range(0, len(m), chunk):
+        mc = m[c0:c0 + chunk]
+        b = mc[:, :, 0]
+        bc, dc = best[c0:c0 + chunk], deltas[c0:c0 + chunk]
+        for d1 in reals:
+            for d2 in reals:
+                for d3 in reals:
+                    md = mc @ np.diag([0.0, d1, d2, d3])
+                    lam = np.linalg.eigvals(md)
+                    real_pos = (np.abs(lam.imag) < 1e-9 * np.maximum(1.0, np.abs(lam))) & (lam.real > 0)
+                    top = np.where(real_pos, lam.real, -np.inf).max(axis=1)
+                    better = real_pos.any(axis=1) & (top > bc)
+                    bc[better] = top[better]
+                    dc[better] = np.diag([0j, d1, d2, d3])  # the complex block plays no part here
+                    a = np.eye(4) - k_grid[None, :, None, None] * md[:, None, :, :]
+                    h = np.linalg.solve(a, np.broadcast_to(b[:, None, :, None], a.shape[:-1] + (1,)))[..., 0, 0]
 
-                def g(k, md=md):
-                    return k * abs(np.linalg.solve(np.eye(4) - k * md, mk[:, 0])[0]) - 1.0
-                kroot = _first_root(k_grid, g, k_grid * np.abs(h) - 1.0)
-                if kroot is not None and 1.0 / kroot > best:
-                    best = 1.0 / kroot
-                    hk = np.linalg.solve(np.eye(4) - kroot * md, mk[:, 0])[0]
-                    dI = 1.0 / (kroot * hk)
-                    best_delta = np.diag([dI / abs(dI), d1, d2, d3])
-    return (best, best_delta) if return_delta else best
+                    def g(k, rows, md=md):
+                        return k * np.abs(np.linalg.solve(np.eye(4) - k[:, None, None] * md[rows],
+                                                          b[rows][..., None])[:, 0, 0]) - 1.0
+                    kroot = _first_roots(k_grid, g, k_grid * np.abs(h) - 1.0)
+                    with np.errstate(invalid="ignore"):
+                        better = np.isfinite(kroot) & (1.0 / kroot > bc)
+                    for i in np.flatnonzero(better):
+                        bc[i] = 1.0 / kroot[i]
+                        hk = np.linalg.solve(np.eye(4) - kroot[i] * md[i], b[i])[0]
+                        di = 1.0 / (kroot[i] * hk)
+                        dc[i] = np.diag([di / abs(di), d1, d2, d3])
+    return (best, deltas) if return_delta else best
+
+
+def mu_lower(mk: np.ndarray, reals=(-1.0, 1.0), k_grid: np.ndarray | None = None, return_delta: bool = False):
+    """mu_lower_many for one matrix; with return_delta, the Delta that attains the bound (None if none
+    was found)."""
+    best, deltas = mu_lower_many(np.asarray(mk)[None], reals, k_grid, return_delta=True)
+    if return_delta:
+        return float(best[0]), (deltas[0] if best[0] > 0 else None)
+    return float(best[0])
 
 
 def mu_analysis(w: np.ndarray | None = None, w_i=w_i_printed, loop_scale: float = 1.0, refine: int = 30,
@@ -245,11 +273,9 @@ def mu_analysis(w: np.ndarray | None = None, w_i=w_i_printed, loop_scale: float 
     order = np.argsort(w_all)
     w_all, up_all = w_all[order], up_all[order]
     m_all = interconnection(w_all, w_i, loop_scale=loop_scale, ki=ki)
-    low = np.array([mu_lower(mk) for mk in m_all])
+    low = mu_lower_many(m_all)
     near = np.argsort(up_all)[-refine:]
-    interior = np.linspace(-1.0, 1.0, 5)
-    for i in near:
-        low[i] = max(low[i], mu_lower(m_all[i], reals=interior))
+    low[near] = np.maximum(low[near], mu_lower_many(m_all[near], reals=np.linspace(-1.0, 1.0, 5)))
     kp = int(np.argmax(up_all))
     kl = int(np.argmax(low))
     return {"w": w_all, "upper": up_all, "lower": low, "peak_upper": float(up_all[kp]), "w_peak_upper": float(w_all[kp]),

@@ -10,6 +10,7 @@ left at the start of the step.
 
 from __future__ import annotations
 
+import operator
 import pickle
 import re
 from pathlib import Path
@@ -73,7 +74,7 @@ class AresiSlave(Fmi2Slave):
         self._feedthrough = feedthrough
         for v in itf.variables:
             cls = Integer if v.type == "Integer" else Real
-            getter = self._output_getter(v.name, feedthrough) if v.causality == "output" else \
+            getter = self._output_getter(v.name) if v.causality == "output" else \
                 (lambda n=v.name: getattr(model, n))
             setter = self._input_setter(v.name) if v.causality in ("input", "parameter") else \
                 (lambda x, n=v.name: setattr(model, n, x))
@@ -82,15 +83,30 @@ class AresiSlave(Fmi2Slave):
                                        getter=getter, setter=setter))
 
         reals = [v for v in self.vars.values() if isinstance(v, Real)]
-        self._real_getters = {v.value_reference: v.getter for v in reals}
+        self._real_names = {v.value_reference: v.name for v in reals}
+        self._output_refs = frozenset(v.value_reference for v in reals if v.causality == Fmi2Causality.output)
         self._real_setters = {v.value_reference: v.setter for v in reals}
+        self._get_plans: dict = {}
 
     # pythonfmu's get_real/set_real check each variable's type and convert each value on every call;
-    # `aresi bench` showed that loop as a large part of the time inside get/set. These keep the
-    # check (a KeyError for a non-Real reference) in a dict lookup.
+    # `aresi bench` showed that loop as a large part of the time inside get/set. A master asks for the
+    # same list of references at every step, so each list's reads are planned once: one attrgetter
+    # over the model (a KeyError for a non-Real reference when planned), the outputs brought up to
+    # date first if the list holds any.
     def get_real(self, vrs):
-        g = self._real_getters
-        return [g[vr]() for vr in vrs]
+        key = tuple(vrs)
+        plan = self._get_plans.get(key)
+        if plan is None:
+            names = [self._real_names[vr] for vr in key]
+            getter = operator.attrgetter(*names) if names else (lambda model: ())
+            if len(self._get_plans) > 256:  # a host that never asks for the same list twice
+                self._get_plans.clear()
+            plan = self._get_plans[key] = (getter, len(names) == 1, not self._output_refs.isdisjoint(key))
+        getter, single, outputs = plan
+        if outputs:
+            self._refresh_outputs()
+        got = getter(self.model)
+        return [got] if single else list(got)
 
     def set_real(self, vrs, values):
         s = self._real_setters
@@ -101,16 +117,19 @@ class AresiSlave(Fmi2Slave):
     # initialization mode every output is computed by a provisional initialisation from the inputs
     # and parameters set so far, so that a master that propagates values between FMUs before
     # fmi2ExitInitializationMode (libcosim iterates so) sees consistent outputs.
-    def _output_getter(self, name, feedthrough: bool):
+    def _refresh_outputs(self):
+        if self._in_init:
+            if self._init_dirty:
+                self._provisional_init()
+        elif self._feedthrough and self._dirty and self.model.initialized:
+            self.model.evaluate()
+            self._dirty = False
+
+    def _output_getter(self, name):
         model = self.model
 
         def get():
-            if self._in_init:
-                if self._init_dirty:
-                    self._provisional_init()
-            elif feedthrough and self._dirty and model.initialized:
-                model.evaluate()
-                self._dirty = False
+            self._refresh_outputs()
             return getattr(model, name)
         return get
 

@@ -1,3 +1,7 @@
+import os
+import shutil
+import tempfile
+
 import pytest
 
 from orchestrator.aresi import export_ssp
@@ -16,3 +20,19 @@ def fmu_dir(tmp_path_factory):
     build_system_fmu(out)
     return out
 
+
+# The ascents many tests read are flown once per test session and read back by the others
+# (orchestrator/aresi/run_cache.py): the controller makes a fresh folder before the xdist workers
+# start, and they inherit it through the environment.
+def pytest_configure(config):
+    from orchestrator.aresi import run_cache
+    if hasattr(config, "workerinput"):
+        return  # an xdist worker: the controller's folder is in the inherited environment
+    config._aresi_runs = tempfile.mkdtemp(prefix="aresi-test-runs-")
+    os.environ[run_cache.ENV] = config._aresi_runs
+
+
+def pytest_unconfigure(config):
+    folder = getattr(config, "_aresi_runs", None)
+    if folder:
+        shutil.rmtree(folder, ignore_errors=True)

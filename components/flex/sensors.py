@@ -58,9 +58,9 @@ class FlexSensors(Model):
         self.pm = self.p + float(rate_b[0])
         self.qm = self.q + float(rate_b[1])
         self.rm = self.r + float(rate_b[2])
-        for i in range(6):
-            setattr(self, f"eta_{i + 1}", float(m.eta[i]))
-            setattr(self, f"eta_dot_{i + 1}", float(m.eta_dot[i]))
+        (self.eta_1, self.eta_2, self.eta_3, self.eta_4, self.eta_5, self.eta_6) = m.eta.tolist()
+        (self.eta_dot_1, self.eta_dot_2, self.eta_dot_3, self.eta_dot_4, self.eta_dot_5,
+         self.eta_dot_6) = m.eta_dot.tolist()
 
     def _step(self, t: float, h: float) -> None:
         if self.modes_enabled:

@@ -64,6 +64,7 @@ class VehicleDynamics(Model):
     # ----------------------------------------------------------------- set-up
     def _initialize(self, t0: float) -> None:
         self._time_cache = {}
+        self._env_key, self._env = None, None
         d = self.data
         g = d.geometry
         self.s_ref, self.b_ref = g.reference_area_ft2, g.reference_length_ft
@@ -122,6 +123,49 @@ class VehicleDynamics(Model):
             lim = self.act.limit
             dy, dz = min(lim, max(-lim, x_dy)), min(lim, max(-lim, x_dz))
 
+        # What depends on time, position, velocity and attitude alone (mass properties, air data,
+        # aerodynamics, thrust, gravity) is kept from the last evaluation: the outputs at the end of a
+        # step and the first RK4 stage of the next are taken at the same time and state.
+        key = (t, rx, ry, rz, vx, vy, vz, q1, q2, q3, q4)
+        if key != self._env_key:
+            self._env = self._environment(t, rx, ry, rz, vx, vy, vz, q1, q2, q3, q4)
+            self._env_key = key
+        (ms, h, lat, c00, c01, c02, c10, c11, c12, c20, c21, c22, vm, mach, qbar, alpha, beta, coef, f_aero, m_aero,
+         thrust, lever_g, gx, gy, gz) = self._env
+        m = ms.mass
+        f_rkt = thrust_force_body(thrust, dy, dz)
+        m_rkt = cross(lever_g, f_rkt)
+
+        fbx = f_aero[0] + f_rkt[0]
+        fby = f_aero[1] + f_rkt[1]
+        fbz = f_aero[2] + f_rkt[2]
+        # A.2-A.3: C^{I/B} = C^T
+        ax = (c00 * fbx + c10 * fby + c20 * fbz) / m + gx
+        ay = (c01 * fbx + c11 * fby + c21 * fbz) / m + gy
+        az = (c02 * fbx + c12 * fby + c22 * fbz) / m + gz
+
+        inertia = ms.inertia_rows
+        wdot = body_rate_derivative(inertia, (p, q, r),
+                                    (m_aero[0] + m_rkt[0] + t_rcs, m_aero[1] + m_rkt[1], m_aero[2] + m_rkt[2]),
+                                    ms.inertia_inv)
+        qd = quat_derivative(quat, p, q, r)
+
+        dx = np.empty(N_STATE)
+        dx[RX], dx[RY], dx[RZ] = vx, vy, vz
+        dx[VX], dx[VY], dx[VZ] = ax, ay, az
+        dx[Q1], dx[Q2], dx[Q3], dx[Q4] = qd
+        dx[WP], dx[WQ], dx[WR] = wdot
+        if self.act.order == 0:
+            dx[DY:] = 0.0
+        else:
+            dx[DY], dx[DYD] = actuator_rates(self.act, dcmd_y, x_dy, x_dyd)
+            dx[DZ], dx[DZD] = actuator_rates(self.act, dcmd_z, x_dz, x_dzd)
+        if out is not None:
+            out.update(h=h, lat=lat, mach=mach, qbar=qbar, alpha=alpha, beta=beta, vm=vm, thrust=thrust,
+                       f_rkt=f_rkt, mass=m, cg=ms.cg_s, inertia=inertia, coef=coef, dy=dy, dz=dz)
+        return dx
+
+    def _environment(self, t, rx, ry, rz, vx, vy, vz, q1, q2, q3, q4) -> tuple:
         # RK4 evaluates at t, t + dt/2 twice and t + dt, and the outputs at t + dt again: the
         # properties that depend on time alone are computed once per distinct time.
         cache = self._time_cache
@@ -132,8 +176,7 @@ class VehicleDynamics(Model):
             if len(cache) > 4:
                 cache.clear()
             cache[t] = hit
-        consumed, ms = hit
-        m = ms.mass
+        ms = hit[1]
         h, lat = earth.geodetic_altitude(rx, ry, rz)
         rho, p0, a = self.atm(h)
         # C^{B/I} of eq 2.14, element by element
@@ -160,39 +203,10 @@ class VehicleDynamics(Model):
         f_aero, m_aero = aero_force_moment(coef, qbar, alpha, beta, self.aero.base_force(h), self.s_ref,
                                            self.b_ref, lever_a)
         thrust = self.motor.thrust(t, p0)
-        f_rkt = thrust_force_body(thrust, dy, dz)
         lever_g = lever_arm_body((self.x_g, 0.0, 0.0), ms.cg_s)
-        m_rkt = cross(lever_g, f_rkt)
-
-        fbx = f_aero[0] + f_rkt[0]
-        fby = f_aero[1] + f_rkt[1]
-        fbz = f_aero[2] + f_rkt[2]
         gx, gy, gz = earth.gravity_eci(rx, ry, rz)
-        # A.2-A.3: C^{I/B} = C^T
-        ax = (c00 * fbx + c10 * fby + c20 * fbz) / m + gx
-        ay = (c01 * fbx + c11 * fby + c21 * fbz) / m + gy
-        az = (c02 * fbx + c12 * fby + c22 * fbz) / m + gz
-
-        inertia = ms.inertia_rows
-        wdot = body_rate_derivative(inertia, (p, q, r),
-                                    (m_aero[0] + m_rkt[0] + t_rcs, m_aero[1] + m_rkt[1], m_aero[2] + m_rkt[2]),
-                                    ms.inertia_inv)
-        qd = quat_derivative(quat, p, q, r)
-
-        dx = np.empty(N_STATE)
-        dx[RX], dx[RY], dx[RZ] = vx, vy, vz
-        dx[VX], dx[VY], dx[VZ] = ax, ay, az
-        dx[Q1], dx[Q2], dx[Q3], dx[Q4] = qd
-        dx[WP], dx[WQ], dx[WR] = wdot
-        if self.act.order == 0:
-            dx[DY:] = 0.0
-        else:
-            dx[DY], dx[DYD] = actuator_rates(self.act, dcmd_y, x_dy, x_dyd)
-            dx[DZ], dx[DZD] = actuator_rates(self.act, dcmd_z, x_dz, x_dzd)
-        if out is not None:
-            out.update(h=h, lat=lat, mach=mach, qbar=qbar, alpha=alpha, beta=beta, vm=vm, thrust=thrust,
-                       f_rkt=f_rkt, mass=m, cg=ms.cg_s, inertia=inertia, coef=coef, dy=dy, dz=dz)
-        return dx
+        return (ms, h, lat, c00, c01, c02, c10, c11, c12, c20, c21, c22, vm, mach, qbar, alpha, beta, coef, f_aero,
+                m_aero, thrust, lever_g, gx, gy, gz)
 
     def _step(self, t: float, h: float) -> None:
         n = max(1, math.ceil(h / self.max_substep - 1e-9))
@@ -223,9 +237,10 @@ class VehicleDynamics(Model):
 
     # --------------------------------------------------------------- outputs
     def _update_outputs(self, t: float) -> None:
-        x = self.x
         d: dict = {}
-        self.derivatives(t, x, (self.delta_y_cmd, self.delta_z_cmd, self.T_rcs), out=d)
+        self.derivatives(t, self.x, (self.delta_y_cmd, self.delta_z_cmd, self.T_rcs), out=d)
+        # Python floats, not numpy scalars: every reader of an output computes with them
+        x = self.x.tolist()
         self.r_eci_x, self.r_eci_y, self.r_eci_z = x[RX], x[RY], x[RZ]
         self.v_eci_x, self.v_eci_y, self.v_eci_z = x[VX], x[VY], x[VZ]
         self.q1, self.q2, self.q3, self.q4 = x[Q1], x[Q2], x[Q3], x[Q4]

@@ -16,6 +16,7 @@ from components.axisym.plant import AxisymmetricBody
 from components.controller.baseline import BaselineController
 
 from ..cosim.master import Master
+from . import run_cache
 from ..cosim.wiring import Connection, Wiring
 
 # Table 4.4: initial (q1, q2, q3, q4), p = 0, the original law
@@ -71,7 +72,14 @@ class Run:
 
 def run_case(q0, p0: float = 0.0, mode: int = 0, t_end: float = 300.0, h: float = 0.01, label: str = "") -> Run:
     """Fly the plant from quaternion q0 and spin p0 (rad/s) with the controller's law `mode` (0: the
-    original law 4.2, 3: the modified law 5.15), the command the identity quaternion."""
+    original law 4.2, 3: the modified law 5.15), the command the identity quaternion. With
+    ARESI_RUN_CACHE set, an identical run flown before is read back (run_cache)."""
+    parts = {"q0": [float(x) for x in q0], "p0": float(p0), "mode": int(mode), "t_end": float(t_end), "h": float(h)}
+    run = run_cache.cached("axisym", parts, lambda: _fly(q0, p0, mode, t_end, h))
+    return Run(run.data, label)
+
+
+def _fly(q0, p0, mode, t_end, h) -> Run:
     plant = AxisymmetricBody(q1_0=q0[0], q2_0=q0[1], q3_0=q0[2], q4_0=q0[3], p_0=p0)
     ctrl = BaselineController(mode=mode, nmp_filters=0, Kiy=0.0, Kpx=0.0, Kdx=0.0)
     conns = [Connection("plant", n, "controller", m) for n, m in
@@ -90,7 +98,7 @@ def run_case(q0, p0: float = 0.0, mode: int = 0, t_end: float = 300.0, h: float 
 
     Master({"plant": _Slave(plant), "controller": _Slave(ctrl)}, Wiring(conns, held), "jacobi").run(
         0.0, t_end, h, observe)
-    return Run(np.array(rows), label)
+    return Run(np.array(rows), "")
 
 
 def table44_runs(t_end: float = 300.0) -> dict:

@@ -110,7 +110,7 @@ def bench(fmu_dir: Path, repeats: int = 3, stop: float = NOMINAL_STOP_S, progres
             sparse_w.append(w)
             progress(f"repeat {k + 1}/{repeats}: in-process ...")
             t0 = time.perf_counter()
-            aresi.run("nominal", stop_time=stop, backend="inprocess")
+            aresi.run("nominal", stop_time=stop, backend="inprocess", reuse=False)  # timed: always flown
             inproc_w.append(time.perf_counter() - t0)
             progress(f"repeat {k + 1}/{repeats}: floor ...")
             w, acc = _run_fmu(fmu_dir, stop, swaps=floor, breakdown=True)

@@ -15,6 +15,7 @@ from ..cosim.backends.inprocess import InProcessSlave
 from ..cosim.ssp import write_ssp
 from ..cosim.recorder import Recorder
 from ..cosim.system import Results, System
+from . import run_cache
 from .catalogue import ROLES, WRAPPERS, fmu_specs, fmus_ready
 from .roles import aresi_wiring_for, check_role
 from .scenarios import Scenario, ScenarioError, get_scenario
@@ -122,7 +123,7 @@ def run(name="nominal", overrides: dict | None = None, stop_time: float | None =
         sink=None, progress=None, rates: dict | None = None, keep: bool = True,
         step_timeout: float | None = None, build_missing: bool = True,
         overrides_from: str = "overrides", record_patterns: list | None = None,
-        output_interval: float | None = None) -> Results:
+        output_interval: float | None = None, reuse: bool = True) -> Results:
     """Run a scenario (a shipped name, a TOML path, or a Scenario) and return its recorded signals.
 
     sink: an object with header(names) and row(t, values), given every communication point as it
@@ -136,8 +137,22 @@ def run(name="nominal", overrides: dict | None = None, stop_time: float | None =
     Every value set (parameters, overrides, held inputs, events) passes cosim.values.check_value:
     a value its variable's declaration or its route refuses ends the set-up with a message naming
     its origin, before anything runs.
+
+    reuse: with ARESI_RUN_CACHE set (run_cache), an in-process run that streams nothing, reports no
+    progress and uses the shipped reference data may be read back from an earlier identical run;
+    reuse=False always flies (the benchmark's timings).
     """
     sc = get_scenario(name)
+    if (reuse and backend == "inprocess" and not swaps and data is None and sink is None and progress is None
+            and keep and step_timeout is None and run_cache.folder() is not None):
+        parts = {"scenario": repr(sc), "overrides": overrides, "stop_time": stop_time, "step": step,
+                 "algorithm": algorithm, "components": sc.components, "record": record, "rates": rates,
+                 "overrides_from": overrides_from, "record_patterns": record_patterns,
+                 "output_interval": output_interval}
+        return run_cache.cached("run", parts, lambda: run(
+            sc, overrides=overrides, stop_time=stop_time, step=step, algorithm=algorithm, backend=backend,
+            record=record, rates=rates, overrides_from=overrides_from, record_patterns=record_patterns,
+            output_interval=output_interval, reuse=False))
     params = scenario_parameters(sc, overrides)
     slaves = make_slaves(backend, fmu_dir, swaps, sc.components, build_missing)
     system = System(slaves, aresi_wiring_for(lambda i, v: v in slaves[i].vr), name=sc.name,

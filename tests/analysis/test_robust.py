@@ -105,3 +105,14 @@ def test_exact_bending_shifts_keep_the_loop_stable_where_3_48_as_written_does_no
     assert r["as_written_worst_real_part_1_s"] > 0 and r["as_written_worst_at"] == [-1.0, 1.0, -1.0]
     assert 21.0 < r["as_written_worst_rad_s"] < 23.0
     assert r["as_written_frequency_drop_at_minus_1"] == pytest.approx(1 - np.sqrt(0.79))
+
+
+def test_the_batched_lower_bound_is_the_per_frequency_one_to_the_last_bit():
+    """mu_lower_many searches every frequency at once, each bisection with its own bracket: the same
+    bound as one frequency at a time, whatever the batch (chunks of 7 here, of 64 by default)."""
+    w = np.concatenate([np.geomspace(0.05, 80.0, 30), np.linspace(21.6, 22.4, 10)])
+    m = R.interconnection(w)
+    one_by_one = np.array([R.mu_lower(mk) for mk in m])
+    assert np.array_equal(R.mu_lower_many(m), one_by_one)
+    assert np.array_equal(R.mu_lower_many(m, chunk=7), one_by_one)
+    assert one_by_one.max() > 1.0  # the peak near 22 rad/s, found by the batched search too

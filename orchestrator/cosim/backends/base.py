@@ -20,6 +20,18 @@ class SlaveBase:
             self._cache[key] = r
         return r
 
+    def _groups(self, names):
+        """[(type, positions, value references)] of a list of names, one entry per type, cached: a
+        list of mixed types is read with one call per type, not one per variable."""
+        key = ("groups", tuple(names))
+        r = self._cache.get(key)
+        if r is None:
+            vrs, types = self._refs(names)
+            r = [(t, [i for i, u in enumerate(types) if u == t], [vr for vr, u in zip(vrs, types) if u == t])
+                 for t in dict.fromkeys(types)]
+            self._cache[key] = r
+        return r
+
     def reader(self, names):
         """A callable returning the present values of `names`, prepared once for the hot loop."""
         names = list(names)

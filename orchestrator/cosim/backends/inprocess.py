@@ -47,11 +47,14 @@ class InProcessSlave(SlaveBase):
                                                                                     else int(v)])
 
     def get(self, names) -> list:
-        vrs, types = self._refs(names)
-        if all(t == "Real" for t in types):
-            return self.slave.get_real(vrs)
-        return [(self.slave.get_real if t == "Real" else self.slave.get_integer)([vr])[0]
-                for vr, t in zip(vrs, types)]
+        groups = self._groups(names)
+        if len(groups) == 1 and groups[0][0] == "Real":
+            return self.slave.get_real(groups[0][2])
+        out = [None] * len(names)
+        for t, positions, vrs in groups:
+            for i, v in zip(positions, (self.slave.get_real if t == "Real" else self.slave.get_integer)(vrs)):
+                out[i] = v
+        return out
 
     def enter_initialization(self, t0: float) -> None:
         self.time = t0

@@ -1,0 +1,57 @@
+"""Runs kept for reuse (ARESI_RUN_CACHE): read back only for the same inputs and code, identical to a
+run flown afresh, and never for a run that streams, reports progress or is timed."""
+
+import numpy as np
+import pytest
+
+from orchestrator.aresi import run, run_cache
+
+
+@pytest.fixture
+def cache(tmp_path, monkeypatch):
+    monkeypatch.setenv(run_cache.ENV, str(tmp_path / "runs"))
+    return tmp_path / "runs"
+
+
+def kept(folder):
+    return sorted(p.name for p in folder.glob("*.pickle"))
+
+
+def test_a_run_asked_for_again_is_read_back_and_equals_one_flown_afresh(cache):
+    first = run("nominal", stop_time=1.0)
+    assert len(kept(cache)) == 1
+    again = run("nominal", stop_time=1.0)
+    assert len(kept(cache)) == 1
+    assert again.wall_time_s == first.wall_time_s  # read back, not flown: a flight has its own wall time
+    fresh = run("nominal", stop_time=1.0, reuse=False)
+    assert fresh.wall_time_s != first.wall_time_s
+    assert set(fresh.columns) == set(again.columns)
+    for k in fresh.columns:
+        assert np.array_equal(fresh[k], again[k]), k
+    assert np.array_equal(fresh.time, again.time)
+
+
+def test_other_inputs_or_other_code_are_another_run(cache, monkeypatch):
+    run("nominal", stop_time=0.5)
+    run("nominal", stop_time=0.5, overrides={"controller": {"Kiy": 0.0}})
+    run("rigid", stop_time=0.5)
+    assert len(kept(cache)) == 3
+    monkeypatch.setattr(run_cache, "source_digest", lambda: "another version of the code")
+    run("nominal", stop_time=0.5)
+    assert len(kept(cache)) == 4
+
+
+def test_streamed_timed_or_reported_runs_are_always_flown(cache):
+    seen = []
+    run("nominal", stop_time=0.2, progress=lambda t, t_stop: seen.append(t))
+    run("nominal", stop_time=0.2, reuse=False)
+    run("nominal", stop_time=0.2, keep=False)
+    assert kept(cache) == [] and seen
+
+
+def test_without_the_variable_nothing_is_kept(tmp_path, monkeypatch):
+    monkeypatch.delenv(run_cache.ENV, raising=False)
+    assert run_cache.folder() is None
+    calls = []
+    assert run_cache.cached("x", {}, lambda: calls.append(1) or 7) == 7
+    assert run_cache.cached("x", {}, lambda: calls.append(1) or 7) == 7 and calls == [1, 1]
