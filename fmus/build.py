@@ -24,6 +24,7 @@ from __future__ import annotations
 import datetime
 import hashlib
 import importlib
+import os
 import re
 import uuid
 import zipfile
@@ -173,13 +174,21 @@ def fmus_ready(specs: list[FmuSpec], fmu_dir: Path | None = None, names=None, qu
         raise FmuBuildError(f"{fmu_dir}: not a folder (the FMU folder must be one, or not exist yet)")
     sources = bundled_sources()
     specs = [s for s in specs if names is None or (s.name or s.wrapper_class().fmu_name) in names]
-    todo = stale_specs(fmu_dir, specs, sources=sources)
-    if todo:
-        if not quiet:
-            names = ", ".join(s.name or s.wrapper_class().fmu_name for s in todo)
-            print(f"building {len(todo)} FMU(s) into {fmu_dir} (missing or from other sources): {names}",
-                  file=sys.stderr, flush=True)
-        build_all(fmu_dir, todo, quiet=True, sources=sources)
+    if not stale_specs(fmu_dir, specs, sources=sources):
+        return fmu_dir
+    # Two processes starting on a fresh folder (two runs at once, parallel tests) build it once: the
+    # second waits for the first, then finds the FMUs current.
+    import fcntl
+    fmu_dir.mkdir(parents=True, exist_ok=True)
+    with open(fmu_dir / ".build.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        todo = stale_specs(fmu_dir, specs, sources=sources)
+        if todo:
+            if not quiet:
+                names = ", ".join(s.name or s.wrapper_class().fmu_name for s in todo)
+                print(f"building {len(todo)} FMU(s) into {fmu_dir} (missing or from other sources): {names}",
+                      file=sys.stderr, flush=True)
+            build_all(fmu_dir, todo, quiet=True, sources=sources)
     return fmu_dir
 
 
@@ -300,7 +309,7 @@ def build(spec: FmuSpec, out_dir: Path, sources: list | None = None, loader: byt
                        guid=guid)
     out_dir.mkdir(parents=True, exist_ok=True)
     path = out_dir / f"{name}.fmu"
-    tmp = path.with_suffix(".fmu.part")
+    tmp = path.with_suffix(f".fmu.{os.getpid()}.part")  # a build of another process writes its own
     with zipfile.ZipFile(tmp, "w") as zf:
         md = model_description(cls, spec, name, guid, date)
         _zip_write(zf, "modelDescription.xml", md)

@@ -117,21 +117,9 @@ class VehicleDynamics(Model):
         rx, ry, rz, vx, vy, vz, q1, q2, q3, q4, p, q, r, x_dy, x_dz, x_dyd, x_dzd = x.tolist()
         quat = (q1, q2, q3, q4)
         dcmd_y, dcmd_z, t_rcs = u
-        if self.act.order == 0:
-            dy, dz = x_dy, x_dz
-        else:
-            lim = self.act.limit
-            dy, dz = min(lim, max(-lim, x_dy)), min(lim, max(-lim, x_dz))
-
-        # What depends on time, position, velocity and attitude alone (mass properties, air data,
-        # aerodynamics, thrust, gravity) is kept from the last evaluation: the outputs at the end of a
-        # step and the first RK4 stage of the next are taken at the same time and state.
-        key = (t, rx, ry, rz, vx, vy, vz, q1, q2, q3, q4)
-        if key != self._env_key:
-            self._env = self._environment(t, rx, ry, rz, vx, vy, vz, q1, q2, q3, q4)
-            self._env_key = key
+        dy, dz = self._gimbal(x_dy, x_dz)
         (ms, h, lat, c00, c01, c02, c10, c11, c12, c20, c21, c22, vm, mach, qbar, alpha, beta, coef, f_aero, m_aero,
-         thrust, lever_g, gx, gy, gz) = self._env
+         thrust, lever_g, gx, gy, gz) = self._env_at(t, rx, ry, rz, vx, vy, vz, q1, q2, q3, q4)
         m = ms.mass
         f_rkt = thrust_force_body(thrust, dy, dz)
         m_rkt = cross(lever_g, f_rkt)
@@ -164,6 +152,23 @@ class VehicleDynamics(Model):
             out.update(h=h, lat=lat, mach=mach, qbar=qbar, alpha=alpha, beta=beta, vm=vm, thrust=thrust,
                        f_rkt=f_rkt, mass=m, cg=ms.cg_s, inertia=inertia, coef=coef, dy=dy, dz=dz)
         return dx
+
+    def _gimbal(self, x_dy: float, x_dz: float) -> tuple[float, float]:
+        """The gimbal angles the forces use: the actuator states, within the limit for a lagged actuator."""
+        if self.act.order == 0:
+            return x_dy, x_dz
+        lim = self.act.limit
+        return min(lim, max(-lim, x_dy)), min(lim, max(-lim, x_dz))
+
+    def _env_at(self, t, rx, ry, rz, vx, vy, vz, q1, q2, q3, q4) -> tuple:
+        # What depends on time, position, velocity and attitude alone (mass properties, air data,
+        # aerodynamics, thrust, gravity) is kept from the last evaluation: the outputs at the end of a
+        # step and the first RK4 stage of the next are taken at the same time and state.
+        key = (t, rx, ry, rz, vx, vy, vz, q1, q2, q3, q4)
+        if key != self._env_key:
+            self._env = self._environment(t, rx, ry, rz, vx, vy, vz, q1, q2, q3, q4)
+            self._env_key = key
+        return self._env
 
     def _environment(self, t, rx, ry, rz, vx, vy, vz, q1, q2, q3, q4) -> tuple:
         # RK4 evaluates at t, t + dt/2 twice and t + dt, and the outputs at t + dt again: the
@@ -237,24 +242,26 @@ class VehicleDynamics(Model):
 
     # --------------------------------------------------------------- outputs
     def _update_outputs(self, t: float) -> None:
-        d: dict = {}
-        self.derivatives(t, self.x, (self.delta_y_cmd, self.delta_z_cmd, self.T_rcs), out=d)
         # Python floats, not numpy scalars: every reader of an output computes with them
         x = self.x.tolist()
+        # the outputs need the environment and the thrust force, not the derivatives
+        (ms, h, lat, *_, vm, mach, qbar, alpha, beta, coef, f_aero, m_aero, thrust, lever_g, gx, gy, gz) = \
+            self._env_at(t, *x[RX:Q4 + 1])
+        dy, dz = self._gimbal(x[DY], x[DZ])
         self.r_eci_x, self.r_eci_y, self.r_eci_z = x[RX], x[RY], x[RZ]
         self.v_eci_x, self.v_eci_y, self.v_eci_z = x[VX], x[VY], x[VZ]
         self.q1, self.q2, self.q3, self.q4 = x[Q1], x[Q2], x[Q3], x[Q4]
         self.p, self.q, self.r = x[WP], x[WQ], x[WR]
-        self.alpha, self.beta, self.mach, self.qbar, self.v_rel = d["alpha"], d["beta"], d["mach"], d["qbar"], d["vm"]
-        self.altitude, self.latitude, self.thrust = d["h"], d["lat"], d["thrust"]
-        self.F_rkt_x, self.F_rkt_y, self.F_rkt_z = d["f_rkt"]
-        self.delta_y, self.delta_z = d["dy"], d["dz"]
-        self.mass = d["mass"]
-        self.cg_x = d["cg"][0]
-        self.x_cg = self.x_g - d["cg"][0]
-        self.x_cp = d["cg"][0] - center_of_pressure_station(d["coef"], 0.0, self.x_a, self.b_ref)
-        self.Ixx, self.Iyy, self.Izz = d["inertia"][0], d["inertia"][4], d["inertia"][8]
-        self.C_N_alpha = d["coef"].C_N_alpha
+        self.alpha, self.beta, self.mach, self.qbar, self.v_rel = alpha, beta, mach, qbar, vm
+        self.altitude, self.latitude, self.thrust = h, lat, thrust
+        self.F_rkt_x, self.F_rkt_y, self.F_rkt_z = thrust_force_body(thrust, dy, dz)
+        self.delta_y, self.delta_z = dy, dz
+        self.mass = ms.mass
+        self.cg_x = ms.cg_s[0]
+        self.x_cg = self.x_g - ms.cg_s[0]
+        self.x_cp = ms.cg_s[0] - center_of_pressure_station(coef, 0.0, self.x_a, self.b_ref)
+        self.Ixx, self.Iyy, self.Izz = ms.inertia_rows[0], ms.inertia_rows[4], ms.inertia_rows[8]
+        self.C_N_alpha = coef.C_N_alpha
         # Launch-pad frame: rotate the displacement into the Earth-fixed axes of the pad.
         ang = earth.OMEGA_EARTH_RAD_S * (t - self.t0)
         ca, sa = math.cos(ang), math.sin(ang)

@@ -67,3 +67,20 @@ def test_a_file_given_as_the_fmu_folder_is_refused(tmp_path):
     f.write_text("x")
     with pytest.raises(ValueError, match=r"f\.txt: not a folder"):
         fmus_ready(f)
+
+
+def test_two_processes_starting_on_a_fresh_folder_build_it_once(tmp_path):
+    """Two runs started at once on a fresh folder: one builds while the other waits for it, then finds
+    the FMU current; both go on, and the FMU is a whole archive."""
+    import subprocess
+    import sys
+    d = tmp_path / "fmus"
+    code = f"from orchestrator.aresi import fmus_ready; fmus_ready({str(d)!r}, {{'AresiRCS'}})"
+    procs = [subprocess.Popen([sys.executable, "-c", code], stderr=subprocess.PIPE, text=True) for _ in range(2)]
+    errs = [p.communicate(timeout=300)[1] for p in procs]
+    assert [p.returncode for p in procs] == [0, 0], errs
+    assert sum("building 1 FMU(s)" in e for e in errs) == 1, errs
+    with zipfile.ZipFile(d / "AresiRCS.fmu") as z:
+        assert z.testzip() is None and "modelDescription.xml" in z.namelist()
+    assert fmu_build.stale_specs(d, [s for s in fmu_specs() if (s.name or s.wrapper_class().fmu_name) == "AresiRCS"]) == []
+    assert not list(d.glob("*.part"))
