@@ -23,6 +23,8 @@ import os
 import pickle
 from pathlib import Path
 
+from ..cosim.errors import InvalidInput
+
 ENV = "ARESI_RUN_CACHE"
 _PACKAGES = ("components", "fmus", "analysis", "orchestrator")
 _SUFFIXES = {".py", ".toml", ".csv", ".c", ".h"}
@@ -57,7 +59,11 @@ def cached(kind: str, parts, compute):
     root = folder()
     if root is None:
         return compute()
-    root.mkdir(parents=True, exist_ok=True)
+    try:
+        root.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InvalidInput(f"{ENV}={root}: cannot keep runs there ({exc.strerror or exc}); name a folder, or "
+                           f"unset {ENV}") from None
     key = _key(kind, parts)
     path = root / f"{kind}-{key}.pickle"
     with open(root / f"{kind}-{key}.lock", "w") as lock:

@@ -55,3 +55,13 @@ def test_without_the_variable_nothing_is_kept(tmp_path, monkeypatch):
     calls = []
     assert run_cache.cached("x", {}, lambda: calls.append(1) or 7) == 7
     assert run_cache.cached("x", {}, lambda: calls.append(1) or 7) == 7 and calls == [1, 1]
+
+
+def test_a_file_named_as_the_folder_is_one_clear_error(tmp_path, monkeypatch):
+    f = tmp_path / "afile"
+    f.write_text("mine")
+    monkeypatch.setenv(run_cache.ENV, str(f))
+    from orchestrator.cosim.errors import InvalidInput
+    with pytest.raises(InvalidInput, match=r"ARESI_RUN_CACHE=.*afile: cannot keep runs there"):
+        run("nominal", stop_time=0.1)
+    assert f.read_text() == "mine"

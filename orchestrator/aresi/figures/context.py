@@ -62,5 +62,5 @@ class Context:
     @cached_property
     def mu(self) -> dict:
         from analysis import robust as rb
-        self.progress("mu bounds (about 45 s) ...")
+        self.progress("mu bounds (under a minute) ...")
         return rb.mu_analysis()

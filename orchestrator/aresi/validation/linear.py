@@ -105,7 +105,7 @@ def _robust_and_wind_checks(progress, out_dir: Path | None) -> list:
                       "eqs 3.49, 3.51a-c", ref_w, [list(c) for c in wts], "s, 1", 2e-3,
                       note="3.49 needs the squared nominal frequency in its constant term (DESIGN.md); with it "
                            "3.51a-c are reproduced"))
-    progress("mu bounds (about 45 s) ...")
+    progress("mu bounds (under a minute) ...")
     mu = rb.mu_analysis()
     if out_dir is not None:
         rb.plot_mu(mu, Path(out_dir) / "mu.png")
@@ -126,7 +126,7 @@ def _robust_and_wind_checks(progress, out_dir: Path | None) -> list:
                            "everywhere (mu_exact_frequency_shifts). The reference's statement (mu < 1, robustly "
                            "stable) holds for the +-10 % frequencies it means, not for 3.48 as written."))
     ki = pp.flown_pitch_integral_gain()
-    progress("mu of the loop as flown (about 45 s) ...")
+    progress("mu of the loop as flown (under a minute) ...")
     muf = rb.mu_analysis(ki=ki)
     out.append(check("mu_peak_flown_loop", f"Peak of mixed mu of the loop as flown (the PD law, the NMP filters and "
                       f"the pitch integral Kiy = {ki:g} /s), the uncertainty of mu_peak", "eqs 3.44-3.53, 2.47b",
