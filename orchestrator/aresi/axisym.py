@@ -16,8 +16,8 @@ from components.axisym.plant import AxisymmetricBody
 from components.controller.baseline import BaselineController
 
 from ..cosim.master import Master
-from . import run_cache
 from ..cosim.wiring import Connection, Wiring
+from . import run_cache
 
 # Table 4.4: initial (q1, q2, q3, q4), p = 0, the original law
 TABLE_4_4 = {1: (0.0, 0.01, 0.01, 0.9999), 2: (0.5, 0.01, 0.01, 0.8659), 3: (0.85, 0.01, 0.01, 0.5266)}

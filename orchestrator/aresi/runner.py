@@ -138,13 +138,15 @@ def run(name="nominal", overrides: dict | None = None, stop_time: float | None =
     a value its variable's declaration or its route refuses ends the set-up with a message naming
     its origin, before anything runs.
 
-    reuse: with ARESI_RUN_CACHE set (run_cache), an in-process run that streams nothing, reports no
-    progress and uses the shipped reference data may be read back from an earlier identical run;
-    reuse=False always flies (the benchmark's timings).
+    reuse: with ARESI_RUN_CACHE set (run_cache), an in-process run of the package's own components
+    that streams nothing, reports no progress and uses the shipped reference data may be read back
+    from an earlier identical run; reuse=False always flies (the benchmark's timings).
     """
     sc = get_scenario(name)
-    if (reuse and backend == "inprocess" and not swaps and data is None and sink is None and progress is None
-            and keep and step_timeout is None and run_cache.folder() is not None):
+    # a component given as an .fmu file runs its own binary, which the key's code digest does not cover
+    fmu_files = any(str(c).endswith(".fmu") for c in sc.components.values())
+    if (reuse and backend == "inprocess" and not swaps and not fmu_files and data is None and sink is None
+            and progress is None and keep and step_timeout is None and run_cache.folder() is not None):
         parts = {"scenario": repr(sc), "overrides": overrides, "stop_time": stop_time, "step": step,
                  "algorithm": algorithm, "components": sc.components, "record": record, "rates": rates,
                  "overrides_from": overrides_from, "record_patterns": record_patterns,

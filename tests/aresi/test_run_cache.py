@@ -65,3 +65,14 @@ def test_a_file_named_as_the_folder_is_one_clear_error(tmp_path, monkeypatch):
     with pytest.raises(InvalidInput, match=r"ARESI_RUN_CACHE=.*afile: cannot keep runs there"):
         run("nominal", stop_time=0.1)
     assert f.read_text() == "mine"
+
+
+def test_a_component_given_as_an_fmu_file_is_always_flown(cache, tmp_path, fmu_dir):
+    """The code digest covers the package's own components, not a binary a scenario names."""
+    sc = tmp_path / "own_rcs.toml"
+    sc.write_text(f'description = "the RCS from a file"\nstop_time = 0.2\n\n[components]\n'
+                  f'rcs = "{fmu_dir / "AresiRCS.fmu"}"\n')
+    run(str(sc))
+    assert kept(cache) == []
+    run("nominal", stop_time=0.2)
+    assert len(kept(cache)) == 1
