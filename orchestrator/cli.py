@@ -18,19 +18,7 @@ import sys
 from pathlib import Path
 
 from .cosim.errors import UserError
-
-
-def _output_folder(path: str, option: str = "--out") -> Path:
-    """The folder a command writes into, created if need be; a path that is a file, or a folder that
-    cannot be made, is the user's error, named with its option."""
-    out = Path(path)
-    if out.exists() and not out.is_dir():
-        raise UserError(f"{option} {out}: is a file, not a folder")
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise UserError(f"{option} {out}: cannot create the folder ({exc.strerror or exc})") from None
-    return out
+from .cosim.outdir import make_folder
 
 
 def _cmd_scenarios(args) -> int:
@@ -366,7 +354,7 @@ def _say_dashboard(client) -> None:
 
 def _cmd_validate(args) -> int:
     from .aresi.validation import validate
-    out = _output_folder(args.out or "results/validation")
+    out = make_folder(args.out or "results/validation")
     checks = validate(out, progress=(lambda m: None) if args.quiet else (lambda m: print(m, file=sys.stderr)))
     n = {s: sum(c["status"] == s for c in checks) for s in ("pass", "fail", "reported", "not_implemented")}
     for c in checks:
@@ -382,7 +370,7 @@ def _cmd_figures(args) -> int:
     from .aresi.figures import select
     only = [x for item in args.only or [] for x in item.split(",") if x]
     select(only or None)  # a wrong id is refused before any folder is made
-    out = _output_folder(args.out or "results/figures")
+    out = make_folder(args.out or "results/figures")
     say = (lambda m: None) if args.quiet else (lambda m: print(m, file=sys.stderr, flush=True))
     entries = write_figures(out, only or None, say)
     made = [e for e in entries if e.get("made")]
@@ -446,7 +434,7 @@ def _cmd_build(args) -> int:
 
 
 def _cmd_analyze(args) -> int:
-    out = _output_folder(args.out or f"results/analysis-{args.analysis}")
+    out = make_folder(args.out or f"results/analysis-{args.analysis}")
     if args.analysis == "impulse":
         from analysis.plots import plot_impulse_responses
         paths = plot_impulse_responses(out)

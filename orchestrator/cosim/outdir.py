@@ -48,6 +48,19 @@ def lock(fd: int, name: str) -> None:
         raise OutputError(f"{name}: cannot lock the folder ({_reason(exc)})") from None
 
 
+def make_folder(path, option: str = "--out", error=OutputError) -> Path:
+    """The folder a command writes into, created if need be; a path that is a file, or a folder that
+    cannot be made, is the user's error (`error`), named with its option."""
+    out = Path(path)
+    if out.exists() and not out.is_dir():
+        raise error(f"{option} {out}: is a file, not a folder")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise error(f"{option} {out}: cannot create the folder ({_reason(exc)})") from None
+    return out
+
+
 def lock_folder(path: Path, option: str = "--out") -> int:
     """Lock an existing folder for this process (its .aresi.lock); the descriptor to close to unlock."""
     try:

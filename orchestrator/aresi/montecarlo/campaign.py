@@ -16,7 +16,7 @@ import time
 from pathlib import Path
 
 from ...cosim.archive import PrivateDir
-from ...cosim.outdir import lock_folder
+from ...cosim.outdir import lock_folder, make_folder
 from ...cosim.errors import InvalidInput, MissingFile
 from .spec import Spec, load_spec
 
@@ -138,18 +138,8 @@ def read_campaign(out: Path) -> dict:
     return meta
 
 
-def make_dir(out: Path) -> Path:
-    if out.exists() and not out.is_dir():
-        raise CampaignError(f"--out {out}: is a file, not a folder")
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise CampaignError(f"--out {out}: cannot create the folder ({exc.strerror})") from None
-    return out
-
-
 def prepare_dir(out: Path, spec: Spec, seed: int) -> Path:
-    make_dir(out)
+    make_folder(out, error=CampaignError)
     meta = {"spec_file": str(spec.file), "spec_digest": spec.digest, "seed": seed, "spec": spec.text}
     mpath = out / "campaign.json"
     if mpath.exists():
@@ -192,7 +182,7 @@ def run_campaign(spec_path, runs: int, out, seed: int = 0, workers: int | None =
         check_scheduler(scheduler)
     spec = load_spec(spec_path)
     out = Path(out)
-    lock_fd = lock_folder(make_dir(out))  # one campaign writes a folder at a time
+    lock_fd = lock_folder(make_folder(out, error=CampaignError))  # one campaign writes a folder at a time
     try:
         runs_dir = prepare_dir(out, spec, seed)
         return _campaign(spec, runs, out, runs_dir, seed, workers, scheduler, fmu_dir, progress, client, on_client)
