@@ -166,6 +166,8 @@ class AresiSlave(Fmi2Slave):
         self._dirty = False
         # shown only to a host that turned debug logging on (for logAll)
         self.log(f"{self.instance_name}: initialized at t = {self.start_time:g} s", Fmi2Status.ok, "logAll")
+        for note in self.model.notes():
+            self.log(f"{self.instance_name}: {note}", Fmi2Status.ok, "logAll")
 
     def do_step(self, current_time, step_size):
         # Outputs that feed inputs through are computed when read, from the inputs then set: a step

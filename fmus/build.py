@@ -88,7 +88,9 @@ class FmuSpec:
 def bundled_sources() -> list[tuple[str, bytes]]:
     """(relative path, content) of every file of ours an FMU carries, in a fixed order."""
     files = []
-    for top, patterns in (("components", ("*.py", "*.toml", "*.csv")), ("fmus", ("*.py",))):
+    # the vehicle's compiled step, where it is built, with the C source it checks itself against
+    for top, patterns in (("components", ("*.py", "*.toml", "*.csv", "*.c", "_compiled_step*.so")),
+                          ("fmus", ("*.py",))):
         for pat in patterns:
             for p in (ROOT / top).rglob(pat):
                 # the build and the loader's sources run in no FMU; the axisymmetric plant serves tests

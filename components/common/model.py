@@ -86,6 +86,11 @@ class Model:
     def evaluate(self) -> None:
         """Update outputs that depend directly on inputs (default: none)."""
 
+    def notes(self) -> list[str]:
+        """What a host may want to know of how this instance runs, once initialized (an FMU logs it
+        for a host that asked for every message)."""
+        return []
+
     # State save/restore: the whole internal state (integrator states, filter memory, latched
     # flags, random generators), not only the variables. Objects named in `shared_attributes`
     # are read-only data shared between instances: referenced, not copied.

@@ -48,6 +48,8 @@ class Table1D:
         x = self.x
         if xq <= x[0]:
             return self.y[0]
+        if xq != xq:  # NaN: passed on, for the caller's check of its state to name
+            return xq
         if xq >= x[-1]:
             return self.y[-1]
         i = self._i = _bracket(x, self._i, self._n, xq)
@@ -79,6 +81,8 @@ class MultiTable:
         x = self.x
         if xq <= x[0]:
             return [c[0] for c in self.cols]
+        if xq != xq:
+            return [xq] * len(self.cols)
         if xq >= x[-1]:
             return [c[-1] for c in self.cols]
         i = self._i = _bracket(x, self._i, self._n, xq)
@@ -103,6 +107,8 @@ class UniformTable:
         u = (xq - self.x0) / self.dx
         if u <= 0.0:
             return 0, 0.0
+        if u != u:
+            return 0, u
         i = int(u)
         if i >= self.n - 1:
             return self.n - 2, 1.0

@@ -7,6 +7,9 @@ accuracy depends on max_substep, not on the caller's step. Inputs are held
 over the step (zero-order hold). The quaternion is renormalised after each
 sub-step (the RK4 drift is ~1e-12 per step; the renormalisation keeps the
 norm at 1 to round-off over any run length).
+
+Where it is built, a step runs in compiled_step.c, which repeats this module's arithmetic to the
+last bit about ten times faster; `derivatives` and everything else stay here (compiled_step.py).
 """
 
 from __future__ import annotations
@@ -17,8 +20,8 @@ import numpy as np
 
 from ..common.model import Model, ModelError
 from ..common.quaternion import dcm_from_euler123, quat_derivative, quat_from_euler123
-from . import earth
-from .aerodynamics import aero_force_moment, air_data, center_of_pressure_station
+from . import compiled_step, earth
+from .aerodynamics import AeroCoefficients, aero_force_moment, air_data, center_of_pressure_station
 from .atmosphere import StandardAtmosphere
 from .interface import VEHICLE
 from .mass_properties import lever_arm_body
@@ -54,7 +57,7 @@ GROUND_ALTITUDE_FT = 0.0  # sea level: the reference model has no terrain; the p
 
 class VehicleDynamics(Model):
     interface = VEHICLE
-    shared_attributes = ("data", "atm")
+    shared_attributes = ("data", "atm", "_compiled")
 
     def __init__(self, data: ReferenceData | None = None, **values):
         self.data = data or shared_reference_data()
@@ -107,7 +110,16 @@ class VehicleDynamics(Model):
         self.pad_r0 = r0.copy()
         self.greenwich0 = self.pad_lon_inertial0 - d.initial.pad_longitude_rad
         self.t0 = t0
+        try:
+            self._step_in = compiled_step.status()
+        except compiled_step.CompiledStepError as exc:
+            raise ModelError(f"vehicle: {exc}") from None
+        self._compiled = compiled_step.for_model(self) if self._step_in[0] == "compiled" else None
         self._update_outputs(t0)
+
+    def notes(self) -> list[str]:
+        kind, why = self._step_in
+        return [f"the vehicle steps in {'C' if kind == 'compiled' else 'Python'} ({why})"]
 
     # ------------------------------------------------------------- dynamics
     def derivatives(self, t: float, x: np.ndarray, u: tuple[float, float, float], out: dict | None = None):
@@ -215,10 +227,30 @@ class VehicleDynamics(Model):
 
     def _step(self, t: float, h: float) -> None:
         n = max(1, math.ceil(h / self.max_substep - 1e-9))
+        x_start = self.x
+        if self._compiled is not None:
+            x = x_start.copy()
+            failed_at = self._compiled.step(x, t, h, n, self.delta_y_cmd, self.delta_z_cmd, self.T_rcs)
+            if failed_at is not None:
+                raise ModelError(f"vehicle: state became non-finite at t = {failed_at:g} s")
+            self.x = x
+            self._outputs_from_compiled(t + h)
+        else:
+            self.x = self._python_step(t, h, n, x_start.copy())
+            self._update_outputs(t + h)
+        if self.altitude < GROUND_ALTITUDE_FT:
+            # The model has no ground: what follows would be a vehicle flying through the Earth.
+            below = self.altitude
+            self.x = x_start  # the step is refused, the state left at its start
+            self._update_outputs(t)
+            raise ModelError(f"altitude = {below:.1f} ft at t = {t + h:g} s is below the ground "
+                             f"({GROUND_ALTITUDE_FT:g} ft geodetic): the vehicle has come down and the run "
+                             "cannot go on")
+
+    def _python_step(self, t: float, h: float, n: int, x: np.ndarray) -> np.ndarray:
+        """n RK4 sub-steps from t (compiled_step.c repeats this)."""
         dt = h / n
         u = (self.delta_y_cmd, self.delta_z_cmd, self.T_rcs)
-        x = self.x
-        x_start = x.copy()
         f = self.derivatives
         for k in range(n):
             ts = t + k * dt
@@ -229,24 +261,26 @@ class VehicleDynamics(Model):
             x[Q1:Q4 + 1] /= math.sqrt(x[Q1] ** 2 + x[Q2] ** 2 + x[Q3] ** 2 + x[Q4] ** 2)
             if not np.all(np.isfinite(x)):
                 raise ModelError(f"vehicle: state became non-finite at t = {ts:g} s")
-        self.x = x
-        self._update_outputs(t + h)
-        if self.altitude < GROUND_ALTITUDE_FT:
-            # The model has no ground: what follows would be a vehicle flying through the Earth.
-            below = self.altitude
-            self.x = x_start  # the step is refused, the state left at its start
-            self._update_outputs(t)
-            raise ModelError(f"altitude = {below:.1f} ft at t = {t + h:g} s is below the ground "
-                             f"({GROUND_ALTITUDE_FT:g} ft geodetic): the vehicle has come down and the run "
-                             "cannot go on")
+        return x
 
     # --------------------------------------------------------------- outputs
     def _update_outputs(self, t: float) -> None:
-        # Python floats, not numpy scalars: every reader of an output computes with them
         x = self.x.tolist()
         # the outputs need the environment and the thrust force, not the derivatives
         (ms, h, lat, *_, vm, mach, qbar, alpha, beta, coef, f_aero, m_aero, thrust, lever_g, gx, gy, gz) = \
             self._env_at(t, *x[RX:Q4 + 1])
+        self._set_outputs(t, x, h, lat, vm, mach, qbar, alpha, beta, coef, thrust, ms.mass, ms.cg_s[0],
+                          ms.inertia_rows[0], ms.inertia_rows[4], ms.inertia_rows[8])
+
+    def _outputs_from_compiled(self, t: float) -> None:
+        (h, lat, vm, mach, qbar, alpha, beta, *coef, thrust, mass, cg_x, _, _, ixx, iyy, izz) = \
+            self._compiled.out.tolist()
+        self._set_outputs(t, self.x.tolist(), h, lat, vm, mach, qbar, alpha, beta, AeroCoefficients(*coef), thrust,
+                          mass, cg_x, ixx, iyy, izz)
+
+    def _set_outputs(self, t, x, h, lat, vm, mach, qbar, alpha, beta, coef, thrust, mass, cg_x, ixx, iyy,
+                     izz) -> None:
+        # Python floats, not numpy scalars: every reader of an output computes with them
         dy, dz = self._gimbal(x[DY], x[DZ])
         self.r_eci_x, self.r_eci_y, self.r_eci_z = x[RX], x[RY], x[RZ]
         self.v_eci_x, self.v_eci_y, self.v_eci_z = x[VX], x[VY], x[VZ]
@@ -256,11 +290,11 @@ class VehicleDynamics(Model):
         self.altitude, self.latitude, self.thrust = h, lat, thrust
         self.F_rkt_x, self.F_rkt_y, self.F_rkt_z = thrust_force_body(thrust, dy, dz)
         self.delta_y, self.delta_z = dy, dz
-        self.mass = ms.mass
-        self.cg_x = ms.cg_s[0]
-        self.x_cg = self.x_g - ms.cg_s[0]
-        self.x_cp = ms.cg_s[0] - center_of_pressure_station(coef, 0.0, self.x_a, self.b_ref)
-        self.Ixx, self.Iyy, self.Izz = ms.inertia_rows[0], ms.inertia_rows[4], ms.inertia_rows[8]
+        self.mass = mass
+        self.cg_x = cg_x
+        self.x_cg = self.x_g - cg_x
+        self.x_cp = cg_x - center_of_pressure_station(coef, 0.0, self.x_a, self.b_ref)
+        self.Ixx, self.Iyy, self.Izz = ixx, iyy, izz
         self.C_N_alpha = coef.C_N_alpha
         # Launch-pad frame: rotate the displacement into the Earth-fixed axes of the pad.
         ang = earth.OMEGA_EARTH_RAD_S * (t - self.t0)

@@ -17,6 +17,7 @@ J3 = -2.55e-6
 J4 = -1.61e-6
 OMEGA_EARTH_RAD_S = 7.2921e-5  # 360 deg per sidereal day (section 2.2.1)
 FLATTENING = 1.0 / 298.257  # eq 2.35
+FLATTENING_FACTOR = (1.0 - FLATTENING) ** 2  # (1 - f)^2 of eq 2.36
 
 
 def gravity_eci(x: float, y: float, z: float) -> tuple[float, float, float]:
@@ -53,9 +54,12 @@ def geodetic_altitude(x: float, y: float, z: float) -> tuple[float, float]:
     through the geodetic-latitude estimate 2.36, and agrees with an exact
     geodetic conversion to well under a foot below 300,000 ft.
     """
-    rxy = math.hypot(x, y)
+    # sqrt(x^2 + y^2), not math.hypot: CPython's hypot is its own algorithm, which a compiled twin of
+    # this function (compiled_step.c) could not repeat to the last bit; well inside the Earth's
+    # size the two differ by an ulp at most
+    rxy = math.sqrt(x * x + y * y)
     phi = math.atan2(z, rxy)  # geocentric latitude
-    big_phi = math.atan(math.tan(phi) / (1.0 - FLATTENING) ** 2)  # eq 2.36
+    big_phi = math.atan(math.tan(phi) / FLATTENING_FACTOR)  # eq 2.36
     cp, sp = math.cos(big_phi), math.sin(big_phi)
     a = (cp / R_EQUATOR_FT) ** 2 + (sp / R_POLAR_FT) ** 2  # 2.37
     b = -rxy * cp / R_EQUATOR_FT**2 - z * sp / R_POLAR_FT**2  # 2.38

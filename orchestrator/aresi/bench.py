@@ -19,6 +19,7 @@ import statistics
 import subprocess
 import sys
 import time
+import zipfile
 from pathlib import Path
 
 from ..cosim.archive import PrivateDir
@@ -84,6 +85,20 @@ def build_floor(out: Path) -> dict:
 OUTPUT_INTERVAL_S = 0.1
 
 
+def vehicle_step(fmu_dir: Path) -> dict:
+    """What the vehicle steps in: in this process (C or Python, and why) and in the vehicle FMU,
+    which carries the compiled step if it was built where that was built."""
+    from components.vehicle import compiled_step
+
+    kind, why = compiled_step.status()
+    try:
+        with zipfile.ZipFile(Path(fmu_dir) / "AresiVehicle.fmu") as z:
+            carried = any("/_compiled_step" in n and n.endswith(".so") for n in z.namelist())
+    except (OSError, zipfile.BadZipFile):
+        carried = False
+    return {"in_process": kind, "why": why, "fmu_carries_compiled_step": carried}
+
+
 def bench(fmu_dir: Path, repeats: int = 3, stop: float = NOMINAL_STOP_S, progress=print, mc_runs: int = 8) -> dict:
     """mc_runs: runs of the Monte Carlo throughput measurement per worker count (0: not measured)."""
     from . import runner as aresi
@@ -92,7 +107,7 @@ def bench(fmu_dir: Path, repeats: int = 3, stop: float = NOMINAL_STOP_S, progres
     fmu_dir = Path(fmu_dir)
     steps = int(round(stop / NOMINAL_STEP_S))
     out: dict = {"stop_time_s": stop, "step_s": NOMINAL_STEP_S, "steps": steps, "repeats": repeats,
-                 "python": sys.version.split()[0]}
+                 "python": sys.version.split()[0], "vehicle_step": vehicle_step(fmu_dir)}
     with PrivateDir("bench") as tmp:
         floor = build_floor(Path(tmp))
         ssp = fmu_dir / "AresI.ssp"
@@ -171,7 +186,11 @@ TARGETS = [  # (key, comparison, bound, what the issue asks)
 
 
 def table(r: dict) -> str:
-    lines = [f"{'measure':44s} {'value':>12s}",
+    vs = r.get("vehicle_step", {})
+    where = {"compiled": "C", "python": "Python"}.get(vs.get("in_process"), "?")
+    lines = [f"the vehicle steps in {where} in-process ({vs.get('why', '?')}); the vehicle FMU "
+             + ("carries the compiled step" if vs.get("fmu_carries_compiled_step") else "steps in Python"),
+             f"{'measure':44s} {'value':>12s}",
              f"{'(1) nominal, 5 FMUs (s wall)':44s} {r['fmu_wall_s']:12.2f}",
              f"{'    real-time factor':44s} {r['fmu_real_time_factor']:12.1f}",
              f"{'(2) in-process (s)':44s} {r['inprocess_wall_s']:12.2f}",

@@ -1,0 +1,23 @@
+"""A whole nominal ascent with the vehicle stepping in C is the ascent with it stepping in Python,
+every recorded signal at every communication point, to the last bit."""
+
+import numpy as np
+import pytest
+
+from components.vehicle import compiled_step
+from orchestrator.aresi import run
+
+pytestmark = pytest.mark.slow
+
+
+def test_the_nominal_ascent_is_the_same_in_c_and_in_python(monkeypatch):
+    flown = {}
+    for choice in ("python", "compiled"):
+        monkeypatch.setenv(compiled_step.ENV_VAR, choice)
+        flown[choice] = run("nominal", backend="inprocess", reuse=False)
+    py, c = flown["python"], flown["compiled"]
+    assert len(py.time) == 12001 and np.array_equal(py.time, c.time)
+    assert set(py.columns) == set(c.columns)
+    for k in py.columns:
+        assert np.array_equal(py[k], c[k]), k
+    assert 716.0 < float(np.max(c["vehicle.qbar"])) < 718.0  # the nominal max Q, 716.9 psf
