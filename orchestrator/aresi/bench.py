@@ -86,8 +86,9 @@ OUTPUT_INTERVAL_S = 0.1
 
 
 def vehicle_step(fmu_dir: Path) -> dict:
-    """What the vehicle steps in: in this process (C or Python, and why) and in the vehicle FMU,
-    which carries the compiled step if it was built where that was built."""
+    """What the vehicle steps in, C ("compiled") or Python: in-process (and why), and in the vehicle
+    FMU, which carries the compiled step if it was built where that was built and, loaded into this
+    process, obeys the same ARESI_VEHICLE_STEP."""
     from components.vehicle import compiled_step
 
     kind, why = compiled_step.status()
@@ -96,7 +97,9 @@ def vehicle_step(fmu_dir: Path) -> dict:
             carried = any("/_compiled_step" in n and n.endswith(".so") for n in z.namelist())
     except (OSError, zipfile.BadZipFile):
         carried = False
-    return {"in_process": kind, "why": why, "fmu_carries_compiled_step": carried}
+    forced_python = why == f"{compiled_step.ENV_VAR}=python"
+    return {"in_process": kind, "why": why, "fmu": "compiled" if carried and not forced_python else "python",
+            "fmu_carries_compiled_step": carried}
 
 
 def bench(fmu_dir: Path, repeats: int = 3, stop: float = NOMINAL_STOP_S, progress=print, mc_runs: int = 8) -> dict:
@@ -187,9 +190,9 @@ TARGETS = [  # (key, comparison, bound, what the issue asks)
 
 def table(r: dict) -> str:
     vs = r.get("vehicle_step", {})
-    where = {"compiled": "C", "python": "Python"}.get(vs.get("in_process"), "?")
-    lines = [f"the vehicle steps in {where} in-process ({vs.get('why', '?')}); the vehicle FMU "
-             + ("carries the compiled step" if vs.get("fmu_carries_compiled_step") else "steps in Python"),
+    lang = {"compiled": "C", "python": "Python"}
+    lines = [f"the vehicle steps in {lang.get(vs.get('in_process'), '?')} in-process ({vs.get('why', '?')}) "
+             f"and in {lang.get(vs.get('fmu'), '?')} in its FMU",
              f"{'measure':44s} {'value':>12s}",
              f"{'(1) nominal, 5 FMUs (s wall)':44s} {r['fmu_wall_s']:12.2f}",
              f"{'    real-time factor':44s} {r['fmu_real_time_factor']:12.1f}",

@@ -27,8 +27,8 @@ def test_bench_reports_every_measure(fmu_dir, tmp_path, capsys):
     mc = r["montecarlo"]
     assert mc["workers_1"]["failed"] == 0 and mc["workers_2"]["failed"] == 0
     assert r["mc_parallel_efficiency_2"] == pytest.approx(mc["workers_1"]["wall_s"] / (2 * mc["workers_2"]["wall_s"]))
-    assert r["vehicle_step"] == {"in_process": "compiled", "why": "_compiled_step.abi3.so",
+    assert r["vehicle_step"] == {"in_process": "compiled", "why": "_compiled_step.abi3.so", "fmu": "compiled",
                                  "fmu_carries_compiled_step": True}
     text = capsys.readouterr().out
-    assert "the vehicle steps in C in-process (_compiled_step.abi3.so); the vehicle FMU carries the compiled step" in text
+    assert "the vehicle steps in C in-process (_compiled_step.abi3.so) and in C in its FMU" in text
     assert "real-time factor" in text and "parallel efficiency on 2 workers" in text
