@@ -19,7 +19,6 @@ import numpy as np
 from ..common.interface import Interface, Var
 from ..common.model import Model
 from ..common.quaternion import quat_derivative
-from ..vehicle.rigid_body import rk4_step
 
 AXISYM = Interface(
     role="plant",
@@ -59,6 +58,7 @@ class AxisymmetricBody(Model):
         self._publish()
 
     def _rhs(self, t, x, u):
+        """dx/dt of 4.14-4.15 and 2.12 (the statement _step integrates in floats)."""
         dy, dz, t_rcs = u
         p, q, r = x[4], x[5], x[6]
         ix, i = self.Ix, self.I
@@ -68,14 +68,32 @@ class AxisymmetricBody(Model):
                          (ix - i) / i * p * q + self.T_l * dz / i])
 
     def _step(self, t: float, h: float) -> None:
+        # The RK4 step of rigid_body.rk4_step over _rhs, written out in Python floats: the same
+        # operations in the same order (so the same numbers to the last bit), without the numpy
+        # call on a 7-element array at every stage; the tables of chapters 4 and 5 fly 240,000
+        # of these steps. The quaternion's norm stays numpy's dot, whose summation order is BLAS's.
         n = max(1, math.ceil(h / self.max_substep - 1e-9))
         dt = h / n
-        u = (self.delta_y_cmd, self.delta_z_cmd, self.T_rcs)
-        x = self.x
-        for k in range(n):
-            x = rk4_step(self._rhs, t + k * dt, x, dt, u)
-            x[:4] /= math.sqrt(float(x[:4] @ x[:4]))
-        self.x = x
+        ix, i = self.Ix, self.I
+        c_p = self.T_rcs / ix
+        a_q, b_q = (i - ix) / i, self.T_l * self.delta_y_cmd / i
+        a_r, b_r = (ix - i) / i, self.T_l * self.delta_z_cmd / i
+
+        def f(q1, q2, q3, q4, p, q, r):
+            return (*quat_derivative((q1, q2, q3, q4), p, q, r), c_p, a_q * r * p + b_q, a_r * p * q + b_r)
+
+        x = tuple(self.x.tolist())
+        half, sixth = 0.5 * dt, dt / 6.0
+        for _ in range(n):
+            k1 = f(*x)
+            k2 = f(*[xi + half * ki for xi, ki in zip(x, k1)])
+            k3 = f(*[xi + half * ki for xi, ki in zip(x, k2)])
+            k4 = f(*[xi + dt * ki for xi, ki in zip(x, k3)])
+            x = [xi + sixth * (a + 2.0 * b + 2.0 * c + d) for xi, a, b, c, d in zip(x, k1, k2, k3, k4)]
+            quat = np.array(x[:4])
+            norm = math.sqrt(float(quat @ quat))
+            x = (*(v / norm for v in x[:4]), *x[4:])
+        self.x = np.array(x)
         self._publish()
 
     def _publish(self) -> None:

@@ -1,9 +1,10 @@
 """The vehicle's communication step through its C twin, compiled_step.c, where that is built.
 
 The C step repeats dynamics.py's RK4 sub-steps and the environment its outputs read, operation for
-operation, so a run gives the same numbers to the last bit either way; it is about ten times faster
-(`aresi bench`). `pip install` builds it (setup.py) when a C compiler is at hand; without one, or
-when the binary was built from another version of compiled_step.c, the vehicle steps in Python.
+operation, so a run gives the same numbers to the last bit either way; the vehicle's doStep takes a
+fifth of the time (`aresi bench`), and a whole run in-process about half. `pip install` builds it
+(setup.py) when a C compiler is at hand; without one, or when the binary was built from another
+version of compiled_step.c, the vehicle steps in Python.
 
 ARESI_VEHICLE_STEP chooses: `auto` (the default: compiled where it is built and current), `python`,
 or `compiled` (an error where it is not built: for checks that must measure the compiled step).

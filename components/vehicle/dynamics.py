@@ -9,7 +9,7 @@ sub-step (the RK4 drift is ~1e-12 per step; the renormalisation keeps the
 norm at 1 to round-off over any run length).
 
 Where it is built, a step runs in compiled_step.c, which repeats this module's arithmetic to the
-last bit about ten times faster; `derivatives` and everything else stay here (compiled_step.py).
+last bit in a fifth of the time; `derivatives` and everything else stay here (compiled_step.py).
 """
 
 from __future__ import annotations

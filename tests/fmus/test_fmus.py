@@ -339,16 +339,19 @@ def test_swapping_in_the_degraded_rcs_and_the_roll_drift_controller(fmu_dir):
     assert np.all(np.isfinite(alt["vehicle.altitude"]))
 
 
-@pytest.mark.parametrize("choice, says", [("auto", b"the vehicle steps in C (_compiled_step"),
-                                          ("python", b"the vehicle steps in Python (ARESI_VEHICLE_STEP=python)")])
+@pytest.mark.parametrize("choice, says", [("auto", "the vehicle steps in C (_compiled_step"),
+                                          ("python", "the vehicle steps in Python (ARESI_VEHICLE_STEP=python)")])
 def test_the_vehicle_fmu_carries_its_compiled_step_and_says_which_it_uses(fmu_dir, monkeypatch, choice, says):
-    import fmpy
     with zipfile.ZipFile(fmu_dir / "AresiVehicle.fmu") as z:
         names = z.namelist()
     assert any(n.endswith("/components/vehicle/compiled_step.c") for n in names)
     assert any("/components/vehicle/_compiled_step" in n and n.endswith(".so") for n in names)
     monkeypatch.setenv("ARESI_VEHICLE_STEP", choice)
-    messages = []
-    fmpy.simulate_fmu(str(fmu_dir / "AresiVehicle.fmu"), stop_time=0.05, step_size=0.01, debug_logging=True,
-                      logger=lambda *args: messages.append(args[-1]))
-    assert any(says in m for m in messages), messages
+    # our master instantiates with logging on and keeps the FMU's messages (fmpy's simulate_fmu with a
+    # logger of the caller's would leave fmpy's process-wide logger pointing at it once it is freed)
+    s = FmuSlave(fmu_dir / "AresiVehicle.fmu", "v")
+    try:
+        s.initialize(0.0)
+        assert any(says in m for _, _, m in s.messages), s.messages
+    finally:
+        s.close()

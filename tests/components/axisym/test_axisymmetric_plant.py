@@ -6,8 +6,11 @@ Table 4.4 (p = 0) and Table 5.3 (p = 0.005 rad/s), original and modified laws, L
 import numpy as np
 import pytest
 
+import math
+
 from components.axisym.plant import AxisymmetricBody
 from components.controller.baseline import BaselineController
+from components.vehicle.rigid_body import rk4_step
 from orchestrator.aresi import axisym
 
 
@@ -15,6 +18,27 @@ def run_case(q0, p0, mode, t_end=200.0, h=0.01):
     """Columns: time, q1..q4, p, q, r, and the controller's lambda (5.15)."""
     r = axisym.run_case(q0, p0, mode, t_end, h)
     return np.column_stack([r[c] for c in ("time", "q1", "q2", "q3", "q4", "p", "q", "r", "lambda")])
+
+
+def test_the_step_in_floats_is_rk4_over_the_equations_to_the_last_bit():
+    """The plant integrates 4.14-4.15 in Python floats; against the generic RK4 over its right-hand
+    side with numpy, the state is the same to the last bit, sub-steps and torques included."""
+    rng = np.random.default_rng(2)
+    for _ in range(40):
+        q = rng.normal(size=4)
+        plant = AxisymmetricBody(q1_0=q[0], q2_0=q[1], q3_0=q[2], q4_0=q[3], p_0=rng.normal(0.0, 0.01),
+                                 max_substep=float(rng.choice([0.01, 0.004])))
+        plant.initialize(0.0)
+        plant.delta_y_cmd, plant.delta_z_cmd = rng.uniform(-0.2, 0.2, 2)
+        plant.T_rcs = float(rng.normal(0.0, 1e4))
+        x = plant.x.copy()
+        u = (plant.delta_y_cmd, plant.delta_z_cmd, plant.T_rcs)
+        n = max(1, math.ceil(0.02 / plant.max_substep - 1e-9))
+        for k in range(n):
+            x = rk4_step(plant._rhs, k * 0.02 / n, x, 0.02 / n, u)
+            x[:4] /= math.sqrt(float(x[:4] @ x[:4]))
+        plant.step(0.0, 0.02)
+        assert np.array_equal(plant.x, x)
 
 
 def test_gains_give_table_51():
