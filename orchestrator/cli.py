@@ -621,6 +621,7 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
     old = interrupts.install()
     try:
+        _check_environment()
         return args.func(args)
     except UserError as exc:
         if args.debug:
@@ -636,6 +637,16 @@ def main(argv=None) -> int:
         return 1
     finally:
         interrupts.restore(old)
+
+
+def _check_environment() -> None:
+    """A bad ARESI_VEHICLE_STEP is named before anything runs (an FMU would meet it only at its
+    initialization, and say so through its log)."""
+    from components.vehicle import compiled_step
+    try:
+        compiled_step.status()
+    except compiled_step.CompiledStepError as exc:
+        raise UserError(str(exc)) from None
 
 
 def _keep_traceback() -> str:

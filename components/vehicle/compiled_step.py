@@ -43,7 +43,10 @@ def _extension():
         try:
             from . import _compiled_step as mod
         except ImportError as exc:
-            _why_not = f"not built ({exc}); `pip install .` builds it where a C compiler is at hand"
+            if any(SOURCE.parent.glob("_compiled_step*.so")):
+                _why_not = f"built but cannot be loaded here ({exc})"
+            else:
+                _why_not = "not built: `pip install .` builds it where a C compiler is at hand"
         else:
             try:
                 digest = hashlib.sha256(SOURCE.read_bytes()).hexdigest()

@@ -117,6 +117,12 @@ def test_describe_refuses_what_run_refuses(case, refused, bad_fmus):
     refused(["describe", key.format(**{k: str(v) for k, v in bad_fmus.items()})], pattern, "absent")
 
 
+@pytest.mark.parametrize("value", ["fortran", "Compiled-C"])
+def test_a_bad_vehicle_step_choice_is_one_line_before_anything_runs(refused, monkeypatch, value):
+    monkeypatch.setenv("ARESI_VEHICLE_STEP", value)
+    refused(RUN, rf"ARESI_VEHICLE_STEP='{value}': must be one of auto, python, compiled", "untouched")
+
+
 # ---- the output folder -------------------------------------------------------------------------
 
 def test_out_naming_a_file(refused, bad_fmus):

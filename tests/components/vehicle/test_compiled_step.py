@@ -6,6 +6,7 @@ and a clear error for a bad ARESI_VEHICLE_STEP."""
 import copy
 import math
 import pickle
+import sys
 
 import numpy as np
 import pytest
@@ -135,3 +136,35 @@ def test_python_on_request(monkeypatch):
     m = VehicleDynamics()
     m.initialize(0.0)
     assert m._compiled is None
+
+
+@pytest.fixture
+def fresh_lookup(monkeypatch):
+    """compiled_step as in a new process, its binary looked up again."""
+    monkeypatch.setattr(compiled_step, "_module", None)
+    monkeypatch.setattr(compiled_step, "_why_not", None)
+    monkeypatch.delenv(compiled_step.ENV_VAR, raising=False)
+    return monkeypatch
+
+
+def test_without_the_binary_the_vehicle_steps_in_python_and_says_why(fresh_lookup, tmp_path):
+    import components.vehicle
+    fresh_lookup.delattr(components.vehicle, "_compiled_step", raising=False)
+    fresh_lookup.setitem(sys.modules, "components.vehicle._compiled_step", None)  # cannot be imported
+    fresh_lookup.setattr(compiled_step, "SOURCE", tmp_path / "compiled_step.c")  # and no binary beside it
+    why = "the compiled step is not built: `pip install .` builds it where a C compiler is at hand"
+    assert compiled_step.status() == ("python", why)
+    m = VehicleDynamics()
+    m.initialize(0.0)
+    assert m._compiled is None and m.notes() == [f"the vehicle steps in Python ({why})"]
+    fresh_lookup.setenv(compiled_step.ENV_VAR, "compiled")
+    with pytest.raises(ModelError, match=r"ARESI_VEHICLE_STEP=compiled: the compiled vehicle step is not built"):
+        VehicleDynamics().initialize(0.0)
+
+
+def test_a_binary_of_another_version_of_the_source_is_not_used(fresh_lookup, tmp_path):
+    other = tmp_path / "compiled_step.c"
+    other.write_text(compiled_step.SOURCE.read_text() + "/* changed */\n")
+    fresh_lookup.setattr(compiled_step, "SOURCE", other)
+    kind, why = compiled_step.status()
+    assert kind == "python" and "was built from another version of compiled_step.c" in why
