@@ -60,24 +60,31 @@ def _extension():
     return _module, _why_not
 
 
+def choice() -> str:
+    """ARESI_VEHICLE_STEP, checked: one of CHOICES."""
+    value = os.environ.get(ENV_VAR, "auto").strip().lower() or "auto"
+    if value not in CHOICES:
+        raise CompiledStepError(f"{ENV_VAR}={os.environ[ENV_VAR]!r}: must be one of {', '.join(CHOICES)}")
+    return value
+
+
 def status() -> tuple[str, str]:
     """("compiled" or "python", why), for what the vehicle's step runs in under ARESI_VEHICLE_STEP."""
-    choice = os.environ.get(ENV_VAR, "auto").strip().lower() or "auto"
-    if choice not in CHOICES:
-        raise CompiledStepError(f"{ENV_VAR}={os.environ[ENV_VAR]!r}: must be one of {', '.join(CHOICES)}")
-    if choice == "python":
+    choice_ = choice()
+    if choice_ == "python":
         return "python", f"{ENV_VAR}=python"
     mod, why = _extension()
     if mod is None:
-        if choice == "compiled":
+        if choice_ == "compiled":
             raise CompiledStepError(f"{ENV_VAR}=compiled: the compiled vehicle step is {why}")
         return "python", f"the compiled step is {why}"
     return "compiled", str(Path(mod.__file__).name)
 
 
 class CompiledStep:
-    """One vehicle's tables and parameters, packed once for the C step; immutable, so instances of
-    a model and its saved states share it. It pickles as its packed array."""
+    """One vehicle's tables and parameters, packed once for the C step. They never change, so a
+    model and its saved states share one (only `out`, written and read within a step, is
+    scratch). It pickles as its packed array."""
 
     def __init__(self, blob: np.ndarray, sizes: tuple[int, ...]):
         mod, why = _extension()
@@ -85,6 +92,8 @@ class CompiledStep:
             raise CompiledStepError(f"the compiled vehicle step is {why}")
         self._blob, self._sizes = blob, sizes
         self._step = mod.step
+        if mod.N_OUT != len(OUT_NAMES):  # the two files disagree: a fault of ours, not the user's
+            raise RuntimeError(f"{SOURCE.name} writes {mod.N_OUT} outputs, compiled_step.py reads {len(OUT_NAMES)}")
         self._core = mod.new(blob, sizes)
         self.out = np.empty(mod.N_OUT)
 

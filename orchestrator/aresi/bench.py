@@ -97,7 +97,7 @@ def vehicle_step(fmu_dir: Path) -> dict:
             carried = any("/_compiled_step" in n and n.endswith(".so") for n in z.namelist())
     except (OSError, zipfile.BadZipFile):
         carried = False
-    forced_python = why == f"{compiled_step.ENV_VAR}=python"
+    forced_python = compiled_step.choice() == "python"
     return {"in_process": kind, "why": why, "fmu": "compiled" if carried and not forced_python else "python",
             "fmu_carries_compiled_step": carried}
 
