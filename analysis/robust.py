@@ -180,6 +180,31 @@ def _first_roots(kk: np.ndarray, g, gk: np.ndarray) -> np.ndarray:
     return hi
 
 
+def _grid_signs(md: np.ndarray, b: np.ndarray, kk: np.ndarray, guard: float = 1e-6) -> np.ndarray:
+    """k |h(k)| - 1 on the grid kk for each matrix of md (n x 4 x 4), h(k) = e1' (I - k md)^-1 b, good
+    for its sign, which is all `_first_roots` reads of it.
+
+    With md = V diag(lam) V^-1, h(k) = sum_i c_i / (1 - k lam_i), c = (e1' V) * (V^-1 b): four terms a
+    grid point instead of a 4 x 4 solve (the solves at 600 points were most of a mu analysis). Its
+    rounding differs from the solve's, so every point where the value is within `guard` of zero
+    relative to the size of its terms, or whose V is ill-conditioned, is solved exactly as before: the
+    signs, and so the bounds, are the solve's at every point.
+    """
+    lam, v = np.linalg.eig(md)
+    c = v[:, 0, :] * np.linalg.solve(v, b[..., None])[..., 0]
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        terms = c[:, None, :] / (1.0 - kk[None, :, None] * lam[:, None, :])
+        g = kk * np.abs(terms.sum(axis=-1)) - 1.0
+        scale = 1.0 + kk * np.abs(terms).sum(axis=-1)
+        sure = np.isfinite(g) & np.isfinite(scale) & (np.abs(g) > guard * scale)
+    sure &= (np.linalg.cond(v) < 1e6)[:, None]
+    rows, cols = np.nonzero(~sure)
+    if rows.size:
+        a = np.eye(4) - kk[cols][:, None, None] * md[rows]
+        g[rows, cols] = kk[cols] * np.abs(np.linalg.solve(a, b[rows][..., None])[:, 0, 0]) - 1.0
+    return g
+
+
 # The lower bound searches every frequency at once: one batched solve per vertex and bisection step
 # instead of one per frequency (12 ms a frequency in a Python loop, most of a mu analysis). numpy's
 # batched solve and eigvals call LAPACK on each matrix as a single call does, so the bounds are the
@@ -215,13 +240,11 @@ def mu_lower_many(m: np.ndarray, reals=(-1.0, 1.0), k_grid: np.ndarray | None = 
                     better = real_pos.any(axis=1) & (top > bc)
                     bc[better] = top[better]
                     dc[better] = np.diag([0j, d1, d2, d3])  # the complex block plays no part here
-                    a = np.eye(4) - k_grid[None, :, None, None] * md[:, None, :, :]
-                    h = np.linalg.solve(a, np.broadcast_to(b[:, None, :, None], a.shape[:-1] + (1,)))[..., 0, 0]
 
                     def g(k, rows, md=md):
                         return k * np.abs(np.linalg.solve(np.eye(4) - k[:, None, None] * md[rows],
                                                           b[rows][..., None])[:, 0, 0]) - 1.0
-                    kroot = _first_roots(k_grid, g, k_grid * np.abs(h) - 1.0)
+                    kroot = _first_roots(k_grid, g, _grid_signs(md, b, k_grid))
                     with np.errstate(invalid="ignore"):
                         better = np.isfinite(kroot) & (1.0 / kroot > bc)
                     for i in np.flatnonzero(better):

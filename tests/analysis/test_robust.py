@@ -116,3 +116,40 @@ def test_the_batched_lower_bound_is_the_per_frequency_one_to_the_last_bit():
     assert np.array_equal(R.mu_lower_many(m), one_by_one)
     assert np.array_equal(R.mu_lower_many(m, chunk=7), one_by_one)
     assert one_by_one.max() > 1.0  # the peak near 22 rad/s, found by the batched search too
+
+
+def _solved_grid(md, b, kk):
+    """k |h(k)| - 1 by a 4 x 4 solve at every grid point, as the lower bound's search once computed it."""
+    a = np.eye(4) - kk[None, :, None, None] * md[:, None, :, :]
+    h = np.linalg.solve(a, np.broadcast_to(b[:, None, :, None], a.shape[:-1] + (1,)))[..., 0, 0]
+    return kk * np.abs(h) - 1.0
+
+
+@pytest.mark.parametrize("loop", [{}, {"ki": 0.1}, {"loop_scale": 0.9}])
+def test_the_lower_bounds_grid_has_the_signs_of_a_solve_at_every_point(loop):
+    """The search reads only where k |h(k)| - 1 changes sign on its grid; the eigen-decomposition that
+    computes it must give the solve's sign at every point and vertex, interior reals included, over
+    the frequencies of a mu analysis (a log grid and the peak's neighbourhood)."""
+    w = np.concatenate([np.geomspace(0.01, 100.0, 120), np.linspace(21.0, 23.0, 40)])
+    m = R.interconnection(w, **loop)
+    kk = np.geomspace(0.05, 50.0, 600)
+    b = m[:, :, 0]
+    crossings = 0
+    for d in [(1, 1, 1), (-1, 1, -1), (1, -1, -1), (-1, -1, -1), (0.5, 0.0, -0.5), (0.0, 0.0, 0.0)]:
+        md = m @ np.diag([0.0, *d])
+        fast, solved = R._grid_signs(md, b, kk), _solved_grid(md, b, kk)
+        assert np.array_equal(fast < 0, solved < 0), d
+        np.testing.assert_allclose(fast, solved, rtol=1e-9, atol=1e-9)
+        crossings += int(np.sum((solved[:, :-1] < 0) & (solved[:, 1:] >= 0)))
+    assert crossings > 100  # the search has roots to find on this grid
+
+
+def test_a_defective_matrix_falls_back_to_the_solve():
+    """A Jordan block has no eigenvector basis: the grid is then solved, point by point, as before."""
+    md = np.zeros((1, 4, 4), dtype=complex)
+    md[0, 1, 1] = md[0, 2, 2] = 0.5
+    md[0, 1, 2] = 1.0
+    md[0, 0, 1] = md[0, 0, 2] = 0.3
+    b = np.array([[0.2, 0.1, 1.0, 0.0]], dtype=complex)
+    kk = np.geomspace(0.05, 50.0, 600)
+    assert np.array_equal(R._grid_signs(md, b, kk), _solved_grid(md, b, kk))
