@@ -113,6 +113,49 @@ class AresiSlave(Fmi2Slave):
         for vr, value in zip(vrs, values):
             s[vr](value)
 
+    # A host in this process (the in-process backend) reads and writes the same lists at every step:
+    # it takes get_real and set_real prepared once for a list, with the effects of the calls above.
+    def real_reader(self, vrs):
+        """get_real(vrs) as a callable of no arguments."""
+        vrs = list(vrs)
+        names = [self._real_names[vr] for vr in vrs]
+        if not names:
+            return list
+        getter, model = operator.attrgetter(*names), self.model
+        refresh = self._refresh_outputs if not self._output_refs.isdisjoint(vrs) else None
+        if len(names) == 1:
+            def read():
+                if refresh is not None:
+                    refresh()
+                return [getter(model)]
+        else:
+            def read():
+                if refresh is not None:
+                    refresh()
+                return list(getter(model))
+        return read
+
+    def real_writer(self, vrs):
+        """set_real(vrs, values) as a callable of the values."""
+        vrs = list(vrs)
+        names = [self._real_names[vr] for vr in vrs]
+        causality = {v.value_reference: v.causality for v in self.vars.values()}
+        if not all(causality[vr] in (Fmi2Causality.input, Fmi2Causality.parameter) for vr in vrs):
+            setters = [self._real_setters[vr] for vr in vrs]
+
+            def write_each(values):
+                for setter, value in zip(setters, values):
+                    setter(value)
+            return write_each
+        model = self.model
+
+        def write(values):  # what each input's setter does, its flags set once for the list
+            for name, value in zip(names, values):
+                setattr(model, name, value)
+            self._dirty = True
+            self._init_dirty = True
+        return write
+
     # Outputs with direct feedthrough are recomputed from the present inputs when read. In
     # initialization mode every output is computed by a provisional initialisation from the inputs
     # and parameters set so far, so that a master that propagates values between FMUs before

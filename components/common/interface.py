@@ -7,6 +7,7 @@ the docs are generated from these declarations; nothing else lists variables.
 
 from __future__ import annotations
 
+import operator
 from dataclasses import dataclass, field
 
 CAUSALITIES = ("parameter", "input", "output", "local")
@@ -54,6 +55,7 @@ class Interface:
     by_name: dict = field(init=False, repr=False, compare=False)
     _of: dict = field(init=False, repr=False, compare=False)
     input_names: tuple = field(init=False, repr=False, compare=False)
+    read_inputs: object = field(init=False, repr=False, compare=False)
 
     def __post_init__(self):
         names = [v.name for v in self.variables]
@@ -70,6 +72,10 @@ class Interface:
         # computed once: models check their inputs at every step
         object.__setattr__(self, "_of", {c: tuple(v for v in self.variables if v.causality == c) for c in CAUSALITIES})
         object.__setattr__(self, "input_names", tuple(v.name for v in self._of["input"]))
+        # every input read in one C call (a model checks them at every step): a tuple of them for
+        # two or more, the value itself for one, None for none
+        n = self.input_names
+        object.__setattr__(self, "read_inputs", operator.attrgetter(*n) if n else None)
 
     def of(self, causality: str) -> tuple[Var, ...]:
         return self._of[causality]

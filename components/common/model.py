@@ -52,11 +52,16 @@ class Model:
                 raise ModelError(f"{self.interface.role}.{v.name} = {val}: above its maximum {v.max}")
 
     def check_inputs(self) -> None:
-        isfinite = math.isfinite
-        for n in self.interface.input_names:
+        itf = self.interface
+        if itf.read_inputs is None:
+            return
+        got = itf.read_inputs(self)
+        if math.isfinite(got) if len(itf.input_names) == 1 else all(map(math.isfinite, got)):
+            return
+        for n in itf.input_names:
             val = getattr(self, n)
-            if not isfinite(val):
-                raise ModelError(f"{self.interface.role}.{n} = {val} at t = {self.time:g} s: not finite")
+            if not math.isfinite(val):
+                raise ModelError(f"{itf.role}.{n} = {val} at t = {self.time:g} s: not finite")
 
     def initialize(self, t0: float = 0.0) -> None:
         self.check_parameters()

@@ -140,15 +140,18 @@ class Master:
         if route is None:
             return
         write, parts = route
+        known = self._values
         values = []
         for src, idx, lin in parts:
-            got = self.read(src)
+            got = known.get(src)  # read(src), inlined: this runs for every component at every point
+            if got is None:
+                got = known[src] = list(self._readers[src]())
             if lin is None:
                 values += [got[i] for i in idx]
             else:
                 values += [got[i] * k + b for i, k, b in zip(idx, *lin)]
         write(values)
-        self._values.pop(name, None)  # its feedthrough outputs follow its new inputs
+        known.pop(name, None)  # its feedthrough outputs follow its new inputs
 
     def read(self, name: str) -> list:
         """The present values of a component's outputs that connections or `reads` take, in the order of

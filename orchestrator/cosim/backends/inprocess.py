@@ -56,6 +56,21 @@ class InProcessSlave(SlaveBase):
                 out[i] = v
         return out
 
+    def reader(self, names):
+        """get(names) prepared once: one call into the wrapper's prepared get_real for Reals."""
+        vrs, types = self._refs(list(names))
+        if not all(t == "Real" for t in types):
+            return super().reader(names)
+        return self.slave.real_reader(vrs)
+
+    def writer(self, names):
+        """set(names, values) prepared once: one call into the wrapper's prepared set_real for Reals."""
+        vrs, types = self._refs(list(names))
+        if not all(t == "Real" for t in types):
+            return super().writer(names)
+        write = self.slave.real_writer(vrs)
+        return lambda values: write([float(v) for v in values])
+
     def enter_initialization(self, t0: float) -> None:
         self.time = t0
         self.slave.setup_experiment(t0)
