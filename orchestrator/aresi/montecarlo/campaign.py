@@ -170,9 +170,10 @@ def check_scheduler(address: str) -> str:
 
 
 def run_campaign(spec_path, runs: int, out, seed: int = 0, workers: int | None = None, scheduler: str | None = None,
-                 fmu_dir=None, progress=None, client=None, on_client=None) -> dict:
+                 fmu_dir=None, progress=None, client=None, on_client=None, plots: bool = True) -> dict:
     """Run (or resume) a campaign; returns the statistics. progress(done, failed, total, rate);
-    on_client(client) once the Dask client is up (the CLI prints its dashboard address)."""
+    on_client(client) once the Dask client is up (the CLI prints its dashboard address); plots=False
+    writes runs.csv and statistics.json without the figures."""
     if runs < 1:
         raise CampaignError(f"--runs {runs}: at least one run")
     check_seed(seed)
@@ -185,12 +186,14 @@ def run_campaign(spec_path, runs: int, out, seed: int = 0, workers: int | None =
     lock_fd = lock_folder(make_folder(out, error=CampaignError))  # one campaign writes a folder at a time
     try:
         runs_dir = prepare_dir(out, spec, seed)
-        return _campaign(spec, runs, out, runs_dir, seed, workers, scheduler, fmu_dir, progress, client, on_client)
+        return _campaign(spec, runs, out, runs_dir, seed, workers, scheduler, fmu_dir, progress, client, on_client,
+                         plots)
     finally:
         os.close(lock_fd)
 
 
-def _campaign(spec, runs, out, runs_dir, seed, workers, scheduler, fmu_dir, progress, client, on_client) -> dict:
+def _campaign(spec, runs, out, runs_dir, seed, workers, scheduler, fmu_dir, progress, client, on_client,
+              plots=True) -> dict:
     from dask.distributed import Client, LocalCluster, as_completed
 
     from ..catalogue import fmus_ready
@@ -249,7 +252,7 @@ def _campaign(spec, runs, out, runs_dir, seed, workers, scheduler, fmu_dir, prog
     stats = statistics(records, spec)
     stats["wall_time_s"] = time.perf_counter() - t0
     stats["ran_now"] = len(todo)
-    write_outputs(out, records, stats, spec)
+    write_outputs(out, records, stats, spec, plots=plots)
     return stats
 
 

@@ -4,7 +4,8 @@
 
 Each configuration runs the same N runs of the shipped Table 3.4 spec into a fresh folder; the
 throughput is N over the campaign's wall time (cluster start-up excluded: it is started before
-the clock), and the parallel efficiency at 2 workers is throughput(2) / (2 * throughput(1)).
+the clock; the campaign's figures are not drawn, being no part of running the runs), and the
+parallel efficiency at 2 workers is throughput(2) / (2 * throughput(1)).
 """
 
 from __future__ import annotations
@@ -36,7 +37,8 @@ def scaling(runs: int = 8, stop: float | None = None, fmu_dir=None, progress=pri
                     Client(cl) as client:
                 client.wait_for_workers(k)
                 t0 = time.perf_counter()
-                stats = run_campaign(spec, runs, Path(tmp) / f"w{k}", seed=7, fmu_dir=fmu_dir, client=client)
+                stats = run_campaign(spec, runs, Path(tmp) / f"w{k}", seed=7, fmu_dir=fmu_dir, client=client,
+                                     plots=False)
                 wall = time.perf_counter() - t0
             per_run = sorted(json.loads(p.read_text())["wall_time_s"] for p in (Path(tmp) / f"w{k}" / "runs").glob("*.json"))
             out[f"workers_{k}"] = {"wall_s": wall, "runs_per_min": 60.0 * runs / wall, "failed": stats["failed"],

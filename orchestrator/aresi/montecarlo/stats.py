@@ -78,13 +78,14 @@ def statistics(records: list, spec) -> dict:
     return out
 
 
-def write_outputs(out: Path, records: list, stats: dict, spec) -> None:
+def write_outputs(out: Path, records: list, stats: dict, spec, plots: bool = True) -> None:
     from ...cosim.results import json_safe
     runs_csv(records, out / "runs.csv")
     tmp = out / "statistics.json.part"
     tmp.write_text(json.dumps(json_safe(stats), indent=2) + "\n")
     os.replace(tmp, out / "statistics.json")
-    plot(out, records, spec)
+    if plots:
+        plot(out, records, spec)
 
 
 def plot(out: Path, records: list, spec) -> list[Path]:
