@@ -7,6 +7,7 @@ parameters from Table 3.1 (or from our own trajectory).
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import control as ct
@@ -50,10 +51,17 @@ def rigid_pitch_tf(p: PitchParameters = TABLE_3_1) -> ct.TransferFunction:
     return num / den
 
 
+@functools.lru_cache(maxsize=1)
+def _modes():
+    # parsed once: the exact-shift grid of the mu analysis builds a thousand loops, each asking again
+    return load_modes()
+
+
 def bending_modes(plane: str = "pitch"):
     """(frequency rad/s, Phi, Psi) of the three modes of a plane, from the flex component's data:
-    pitch modes are driven by F_z (Phi row z) and sensed in pitch (Psi row y); yaw by F_y and yaw."""
-    d = load_modes()
+    pitch modes are driven by F_z (Phi row z) and sensed in pitch (Psi row y); yaw by F_y and yaw.
+    The arrays are copies (indexed by a list): the data read once stays as read."""
+    d = _modes()
     idx = [i for i, pl in enumerate(d.plane) if pl == plane]
     force_row, sense_row = (2, 1) if plane == "pitch" else (1, 2)
     return d.frequency[idx], d.phi[force_row, idx], d.psi[sense_row, idx], d.zeta

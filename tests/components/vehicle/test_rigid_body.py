@@ -19,12 +19,14 @@ def f(t, x):
 
 def test_torque_free_motion_conserves_momentum_and_energy():
     """A tumbling body with the liftoff inertia (a near-axisymmetric, strongly prolate body) for 200 s:
-    the inertial angular momentum C^T I w and the kinetic energy w.I w / 2 stay constant."""
+    the inertial angular momentum C^T I w and the kinetic energy w.I w / 2 stay constant. RK4 at
+    0.02 s keeps them to 2.4e-10 and 2.3e-11 of their values, far inside the bounds below, which an
+    error in the equations of motion breaks whatever the step."""
     x = np.concatenate([normalize([0.1, -0.3, 0.2, 0.9]), [0.4, 0.02, -0.03]])
     h0 = dcm_from_quat(x[:4]).T @ (INERTIA @ x[4:])
     e0 = 0.5 * x[4:] @ INERTIA @ x[4:]
-    dt = 0.005
-    for k in range(40_000):
+    dt = 0.02
+    for k in range(10_000):
         x = rk4_step(f, k * dt, x, dt)
         x[:4] /= np.linalg.norm(x[:4])
     h1 = dcm_from_quat(x[:4]).T @ (INERTIA @ x[4:])
