@@ -47,8 +47,11 @@ def test_the_exit_leaves_pythonfmu_state_released_once(tmp_path, fmu_dir, mode):
         fmu = without_loader(fmu, tmp_path / "AresiRCS.fmu")
     log = tmp_path / "valgrind.log"
     env = {**os.environ, "PYTHONMALLOC": "malloc"}  # so valgrind sees Python's blocks too
-    done = subprocess.run(["valgrind", "--error-limit=no", f"--log-file={log}", sys.executable, "-c", SCRIPT,
-                           str(fmu)], capture_output=True, text=True, timeout=900, env=env, check=False)
+    # The fault is a read of freed memory, which valgrind reports without tracking which bytes are
+    # defined; that tracking is a third of its time here and 1,500 reports of CPython's own reads.
+    done = subprocess.run(["valgrind", "--error-limit=no", "--undef-value-errors=no", f"--log-file={log}",
+                           sys.executable, "-c", SCRIPT, str(fmu)],
+                          capture_output=True, text=True, timeout=900, env=env, check=False)
     text = log.read_text()
     assert "ERROR SUMMARY" in text  # valgrind ran the interpreter, not a wrapper script
     assert done.stdout.strip().endswith("exiting"), done.stderr[-2000:]
