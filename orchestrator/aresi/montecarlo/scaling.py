@@ -63,7 +63,7 @@ def main(args) -> int:
         print(f"{k} worker(s): {w['runs_per_min']:.2f} runs/min ({w['wall_s']:.1f} s for {r['runs']} runs; median run "
               f"{w['median_run_wall_s']:.1f} s)")
     print(f"speed-up {r['speedup_2']:.2f}, parallel efficiency {100 * r['parallel_efficiency_2']:.0f} % "
-          f"(target >= 80 %)")
+          f"(target >= 85 %)")
     if args.out:
         Path(args.out).write_text(json.dumps(r, indent=2) + "\n")
     return 0
