@@ -205,10 +205,10 @@ def _grid_signs(md: np.ndarray, b: np.ndarray, kk: np.ndarray, guard: float = 1e
     return g
 
 
-# The lower bound searches every frequency at once: one batched solve per vertex and bisection step
-# instead of one per frequency (12 ms a frequency in a Python loop, most of a mu analysis). numpy's
-# batched solve and eigvals call LAPACK on each matrix as a single call does, so the bounds are the
-# same to the last bit.
+# The lower bound searches every frequency at once: per vertex, one eigen-decomposition for the gain
+# grid's signs (_grid_signs) and one batched solve per bisection step, instead of a loop over
+# frequencies (12 ms a frequency, most of a mu analysis). numpy's batched solve and eigvals call
+# LAPACK on each matrix as a single call does, so the bounds are the same to the last bit.
 def mu_lower_many(m: np.ndarray, reals=(-1.0, 1.0), k_grid: np.ndarray | None = None, return_delta: bool = False,
                   chunk: int = 64):
     """A lower bound of mixed mu for each matrix of m (n x 4 x 4): the largest 1/k over the searched Delta.

@@ -90,33 +90,27 @@ class AresiSlave(Fmi2Slave):
 
     # pythonfmu's get_real/set_real check each variable's type and convert each value on every call;
     # `aresi bench` showed that loop as a large part of the time inside get/set. A master asks for the
-    # same list of references at every step, so each list's reads are planned once: one attrgetter
-    # over the model (a KeyError for a non-Real reference when planned), the outputs brought up to
-    # date first if the list holds any.
+    # same list of references at every step, so each list's read is planned once (real_reader) and
+    # kept by the list.
     def get_real(self, vrs):
         key = tuple(vrs)
-        plan = self._get_plans.get(key)
-        if plan is None:
-            names = [self._real_names[vr] for vr in key]
-            getter = operator.attrgetter(*names) if names else (lambda model: ())
+        read = self._get_plans.get(key)
+        if read is None:
             if len(self._get_plans) > 256:  # a host that never asks for the same list twice
                 self._get_plans.clear()
-            plan = self._get_plans[key] = (getter, len(names) == 1, not self._output_refs.isdisjoint(key))
-        getter, single, outputs = plan
-        if outputs:
-            self._refresh_outputs()
-        got = getter(self.model)
-        return [got] if single else list(got)
+            read = self._get_plans[key] = self.real_reader(key)
+        return read()
 
     def set_real(self, vrs, values):
         s = self._real_setters
         for vr, value in zip(vrs, values):
             s[vr](value)
 
-    # A host in this process (the in-process backend) reads and writes the same lists at every step:
-    # it takes get_real and set_real prepared once for a list, with the effects of the calls above.
+    # A host in this process (the in-process backend) takes the planned read and write of a list
+    # itself, instead of handing the list over at every call.
     def real_reader(self, vrs):
-        """get_real(vrs) as a callable of no arguments."""
+        """get_real(vrs) as a callable of no arguments: one attrgetter over the model (a KeyError for a
+        non-Real reference), the outputs brought up to date first if the list holds any."""
         vrs = list(vrs)
         names = [self._real_names[vr] for vr in vrs]
         if not names:
@@ -136,24 +130,12 @@ class AresiSlave(Fmi2Slave):
         return read
 
     def real_writer(self, vrs):
-        """set_real(vrs, values) as a callable of the values."""
-        vrs = list(vrs)
-        names = [self._real_names[vr] for vr in vrs]
-        causality = {v.value_reference: v.causality for v in self.vars.values()}
-        if not all(causality[vr] in (Fmi2Causality.input, Fmi2Causality.parameter) for vr in vrs):
-            setters = [self._real_setters[vr] for vr in vrs]
+        """set_real(vrs, values) as a callable of the values: each variable's setter, looked up once."""
+        setters = [self._real_setters[vr] for vr in vrs]
 
-            def write_each(values):
-                for setter, value in zip(setters, values):
-                    setter(value)
-            return write_each
-        model = self.model
-
-        def write(values):  # what each input's setter does, its flags set once for the list
-            for name, value in zip(names, values):
-                setattr(model, name, value)
-            self._dirty = True
-            self._init_dirty = True
+        def write(values):
+            for setter, value in zip(setters, values):
+                setter(value)
         return write
 
     # Outputs with direct feedthrough are recomputed from the present inputs when read. In
