@@ -50,14 +50,16 @@ class FlexSensors(Model):
             return
         m = self.modes
         on = bool(self.modes_enabled)
-        theta = (self.psi @ m.eta if on else np.zeros(3)) + self.att_noise
-        rate_b = (self.psi_rate @ m.eta_dot if on else np.zeros(3)) + self.rate_noise_now
-        self.theta_b_x, self.theta_b_y, self.theta_b_z = (float(v) for v in theta)
+        # Python floats from here on: the quaternion arithmetic below costs several times as much on
+        # numpy scalars, for the same IEEE operations
+        theta = ((self.psi @ m.eta if on else np.zeros(3)) + self.att_noise).tolist()
+        rate_b = ((self.psi_rate @ m.eta_dot if on else np.zeros(3)) + self.rate_noise_now).tolist()
+        self.theta_b_x, self.theta_b_y, self.theta_b_z = theta
         qm = compose(small_rotation(theta), (self.q1, self.q2, self.q3, self.q4))
         self.q1m, self.q2m, self.q3m, self.q4m = qm
-        self.pm = self.p + float(rate_b[0])
-        self.qm = self.q + float(rate_b[1])
-        self.rm = self.r + float(rate_b[2])
+        self.pm = self.p + rate_b[0]
+        self.qm = self.q + rate_b[1]
+        self.rm = self.r + rate_b[2]
         (self.eta_1, self.eta_2, self.eta_3, self.eta_4, self.eta_5, self.eta_6) = m.eta.tolist()
         (self.eta_dot_1, self.eta_dot_2, self.eta_dot_3, self.eta_dot_4, self.eta_dot_5,
          self.eta_dot_6) = m.eta_dot.tolist()

@@ -1,6 +1,6 @@
 """Runs kept for reuse: with ARESI_RUN_CACHE naming a folder, an in-process run (or an axisymmetric-body
-run) asked for again with the same inputs and the same code is read back from that folder instead of
-flown again.
+run, or the mu bounds of mu.py) asked for again with the same inputs and the same code is read back
+from that folder instead of computed again.
 
 The key is everything the run depends on: the scenario as resolved (its parameters, events, components
 and file), the arguments of the call, and a digest of every source and data file of the packages

@@ -66,7 +66,9 @@ def test_the_interconnection_satisfies_the_determinant_identity(w):
 
 @pytest.fixture(scope="module")
 def mu():
-    return R.mu_analysis(w=np.geomspace(0.01, 100.0, 1500), refine=10)
+    """The analysis on its default grid, the one `aresi validate` reports (computed once per session)."""
+    from orchestrator.aresi.mu import mu_bounds
+    return mu_bounds()
 
 
 def test_lower_bound_never_above_the_upper_and_they_meet_at_the_peak(mu):

@@ -61,6 +61,6 @@ class Context:
 
     @cached_property
     def mu(self) -> dict:
-        from analysis import robust as rb
+        from ..mu import mu_bounds
         self.progress("mu bounds (under a minute) ...")
-        return rb.mu_analysis()
+        return mu_bounds()

@@ -11,6 +11,7 @@ from analysis import pitch_plane as pp
 from analysis import rolldrift as rd
 
 from ..linear import operating_point
+from ..mu import mu_bounds
 from .common import check, cplx, matched, zpk
 
 
@@ -106,7 +107,7 @@ def _robust_and_wind_checks(progress, out_dir: Path | None) -> list:
                       note="3.49 needs the squared nominal frequency in its constant term (DESIGN.md); with it "
                            "3.51a-c are reproduced"))
     progress("mu bounds (under a minute) ...")
-    mu = rb.mu_analysis()
+    mu = mu_bounds()
     if out_dir is not None:
         rb.plot_mu(mu, Path(out_dir) / "mu.png")
     out.append(check("mu_peak", "Peak of mixed mu (rigid multiplicative W_I of 3.45, complex; bending frequencies "
@@ -127,7 +128,7 @@ def _robust_and_wind_checks(progress, out_dir: Path | None) -> list:
                            "stable) holds for the +-10 % frequencies it means, not for 3.48 as written."))
     ki = pp.flown_pitch_integral_gain()
     progress("mu of the loop as flown (under a minute) ...")
-    muf = rb.mu_analysis(ki=ki)
+    muf = mu_bounds(ki)
     out.append(check("mu_peak_flown_loop", f"Peak of mixed mu of the loop as flown (the PD law, the NMP filters and "
                       f"the pitch integral Kiy = {ki:g} /s), the uncertainty of mu_peak", "eqs 3.44-3.53, 2.47b",
                       mu["peak_upper"], muf["peak_upper"], "-", status="reported",
