@@ -3,6 +3,7 @@ through the master, and the system exported as SSP."""
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 from fmpy import read_model_description
@@ -150,7 +151,7 @@ def run(name="nominal", overrides: dict | None = None, stop_time: float | None =
         parts = {"scenario": repr(sc), "overrides": overrides, "stop_time": stop_time, "step": step,
                  "algorithm": algorithm, "components": sc.components, "record": record, "rates": rates,
                  "overrides_from": overrides_from, "record_patterns": record_patterns,
-                 "output_interval": output_interval}
+                 "output_interval": output_interval, "vehicle_step": _vehicle_step()}
         return run_cache.cached("run", parts, lambda: run(
             sc, overrides=overrides, stop_time=stop_time, step=step, algorithm=algorithm, backend=backend,
             record=record, rates=rates, overrides_from=overrides_from, record_patterns=record_patterns,
@@ -180,6 +181,17 @@ def run(name="nominal", overrides: dict | None = None, stop_time: float | None =
     finally:
         system.close()
     return res
+
+
+def _vehicle_step() -> str:
+    """What the vehicle steps in under ARESI_VEHICLE_STEP ("compiled" or "python"), for the run cache's
+    key: a run asked for in Python is not read back from one flown in C, though the numbers agree to
+    the bit. A value the vehicle will refuse is keyed as it is written; the run then fails as usual."""
+    from components.vehicle import compiled_step
+    try:
+        return compiled_step.status()[0]
+    except compiled_step.CompiledStepError:
+        return os.environ.get(compiled_step.ENV_VAR, "")
 
 
 def run_inprocess(name: str = "nominal", **kw) -> Results:

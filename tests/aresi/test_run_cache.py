@@ -41,6 +41,18 @@ def test_other_inputs_or_other_code_are_another_run(cache, monkeypatch):
     assert len(kept(cache)) == 4
 
 
+def test_a_run_asked_for_in_python_is_not_read_back_from_one_flown_in_c(cache, monkeypatch):
+    from components.vehicle import compiled_step
+    monkeypatch.delenv(compiled_step.ENV_VAR, raising=False)
+    auto = compiled_step.status()[0]  # "compiled" where the C step is built, else "python"
+    run("nominal", stop_time=0.2)
+    monkeypatch.setenv(compiled_step.ENV_VAR, "python")
+    run("nominal", stop_time=0.2)
+    assert len(kept(cache)) == (2 if auto == "compiled" else 1)
+    run("nominal", stop_time=0.2)
+    assert len(kept(cache)) == (2 if auto == "compiled" else 1)
+
+
 def test_streamed_timed_or_reported_runs_are_always_flown(cache):
     seen = []
     run("nominal", stop_time=0.2, progress=lambda t, t_stop: seen.append(t))

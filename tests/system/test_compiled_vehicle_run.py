@@ -11,10 +11,12 @@ pytestmark = pytest.mark.slow
 
 
 def test_the_nominal_ascent_is_the_same_in_c_and_in_python(monkeypatch):
+    # the run cache keys a run by the step it was flown with: the C run may be another test's, flown
+    # in this session with this code; the Python one is flown here
     flown = {}
     for choice in ("python", "compiled"):
         monkeypatch.setenv(compiled_step.ENV_VAR, choice)
-        flown[choice] = run("nominal", backend="inprocess", reuse=False)
+        flown[choice] = run("nominal", backend="inprocess")
     py, c = flown["python"], flown["compiled"]
     assert len(py.time) == 12001 and np.array_equal(py.time, c.time)
     assert set(py.columns) == set(c.columns)
