@@ -3,12 +3,12 @@ run, or the mu bounds of mu.py) asked for again with the same inputs and the sam
 from that folder instead of computed again.
 
 The key is everything the run depends on: the scenario as resolved (its parameters, events, components
-and file), the arguments of the call, what the vehicle steps in (ARESI_VEHICLE_STEP), and a digest of every source and data file of the packages
-(components, fmus, analysis, orchestrator). A change to any of them is a new key, so a result is never
-read back for code or data it did not come from. Runs that stream to a sink, report progress, keep only
-their last point or carry their own reference data are always flown. Several processes may share one
-folder: each key is computed by one of them while the others wait for it (a file lock), and every file
-is written whole before it is renamed into place.
+and file), the arguments of the call, what the vehicle steps in (ARESI_VEHICLE_STEP), and a digest of
+every source and data file of the packages (components, fmus, analysis, orchestrator). A change to any
+of them is a new key, so a result is never read back for code or data it did not come from. Runs that
+stream to a sink, report progress, keep only their last point or carry their own reference data are
+always flown. Several processes may share one folder: each key is computed by one of them while the
+others wait for it (a file lock), and every file is written whole before it is renamed into place.
 
 The test suite sets it for its session so that the ascents many tests read are flown once.
 """
