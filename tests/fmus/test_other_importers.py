@@ -111,8 +111,10 @@ def host_venv(version: str) -> Path:
     py = cache / "bin" / "python"
     if not (cache / ".complete").exists():
         subprocess.run([exe, "-m", "venv", "--clear", str(cache)], check=True, capture_output=True)
-        pip = subprocess.run([str(py), "-m", "pip", "install", "--quiet", "--disable-pip-version-check", "fmpy",
-                              "numpy", "scipy"], capture_output=True, text=True, timeout=900)
+        # --no-compile: byte-compiling every module of scipy is a third of the install's CPU; the run
+        # below compiles only what it imports
+        pip = subprocess.run([str(py), "-m", "pip", "install", "--quiet", "--disable-pip-version-check",
+                              "--no-compile", "fmpy", "numpy", "scipy"], capture_output=True, text=True, timeout=900)
         if pip.returncode != 0:
             pytest.skip(f"cannot install fmpy, numpy and scipy for python{version}: {pip.stderr.strip()[-300:]}")
         (cache / ".complete").write_text("fmpy numpy scipy\n")
