@@ -84,8 +84,16 @@ class AresiSlave(Fmi2Slave):
 
         reals = [v for v in self.vars.values() if isinstance(v, Real)]
         self._real_names = {v.value_reference: v.name for v in reals}
-        self._output_refs = frozenset(v.value_reference for v in reals if v.causality == Fmi2Causality.output)
+        self._output_refs = frozenset(v.value_reference for v in self.vars.values()
+                                      if v.causality == Fmi2Causality.output)
         self._real_setters = {v.value_reference: v.setter for v in reals}
+        # Inputs and parameters that are plain attributes of the model (no property in between): a
+        # prepared write may set them all at once, as their setters would one by one.
+        cls = type(model)
+        self._plain_inputs = frozenset(
+            v.value_reference for v in reals
+            if v.causality in (Fmi2Causality.input, Fmi2Causality.parameter)
+            and not hasattr(getattr(cls, v.name, None), "__set__"))
         self._get_plans: dict = {}
 
     # pythonfmu's get_real/set_real check each variable's type and convert each value on every call;
@@ -129,9 +137,46 @@ class AresiSlave(Fmi2Slave):
                 return list(getter(model))
         return read
 
+    def value_reader(self, vrs):
+        """get_real and get_integer of a list that holds both, as one callable of no arguments: the
+        values in the list's order, Integers as int, the outputs brought up to date first."""
+        vrs = list(vrs)
+        if not vrs:
+            return list
+        kinds = [self.vars[vr] for vr in vrs]  # a KeyError for an unknown reference
+        if not all(isinstance(v, (Real, Integer)) for v in kinds):
+            raise TypeError("value_reader takes Real and Integer variables only")
+        ints = [k for k, v in enumerate(kinds) if isinstance(v, Integer)]
+        getter, model = operator.attrgetter(*(v.name for v in kinds)), self.model
+        refresh = self._refresh_outputs if not self._output_refs.isdisjoint(vrs) else None
+        one = len(vrs) == 1
+
+        def read():
+            if refresh is not None:
+                refresh()
+            got = [getter(model)] if one else list(getter(model))
+            for k in ints:
+                got[k] = int(got[k])
+            return got
+        return read
+
     def real_writer(self, vrs):
-        """set_real(vrs, values) as a callable of the values: each variable's setter, looked up once."""
-        setters = [self._real_setters[vr] for vr in vrs]
+        """set_real(vrs, values) as a callable of the values (any iterable). Inputs and parameters that
+        are plain attributes are set in one update of the model's attributes, with the flags their
+        setters raise; other variables through their setters, looked up once."""
+        vrs = list(vrs)
+        setters = [self._real_setters[vr] for vr in vrs]  # a KeyError for a non-Real reference
+        if not vrs:
+            return lambda values: None
+        if self._plain_inputs.issuperset(vrs):
+            names = [self._real_names[vr] for vr in vrs]
+            update = self.model.__dict__.update
+
+            def write(values):
+                update(zip(names, values))
+                self._dirty = True
+                self._init_dirty = True
+            return write
 
         def write(values):
             for setter, value in zip(setters, values):

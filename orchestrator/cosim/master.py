@@ -21,6 +21,7 @@ point at or after their time, before that point's outputs are resolved.
 from __future__ import annotations
 
 import math
+import operator
 import signal
 import threading
 from dataclasses import dataclass, field, replace
@@ -100,7 +101,7 @@ class Master:
                                               None if identity else (ks, bs), [c.dst_var for c in cs]))
         for dst, ps in parts.items():
             self.routes[dst] = (_writer(slaves[dst], [v for *_, names in ps for v in names]),
-                                [(src, idx, lin) for src, idx, lin, _ in ps])
+                                [(src, _picker(idx), lin) for src, idx, lin, _ in ps])
         # Components fed by a component later in the order (e.g. the vehicle, fed by the controller):
         # their inputs are pulled again once every output of the point is final.
         pos = {n: k for k, n in enumerate(self.order)}
@@ -142,14 +143,14 @@ class Master:
         write, parts = route
         known = self._values
         values = []
-        for src, idx, lin in parts:
+        for src, pick, lin in parts:
             got = known.get(src)  # read(src), inlined: this runs for every component at every point
             if got is None:
                 got = known[src] = list(self._readers[src]())
             if lin is None:
-                values += [got[i] for i in idx]
+                values += pick(got)
             else:
-                values += [got[i] * k + b for i, k, b in zip(idx, *lin)]
+                values += [v * k + b for v, k, b in zip(pick(got), *lin)]
         write(values)
         known.pop(name, None)  # its feedthrough outputs follow its new inputs
 
@@ -327,6 +328,14 @@ class Master:
         except StopIteration:
             return False
         return True
+
+
+def _picker(idx: list):
+    """got -> the values at positions idx, as a sequence (one C call, where a comprehension is a loop)."""
+    if len(idx) == 1:
+        k = idx[0]
+        return lambda got: (got[k],)
+    return operator.itemgetter(*idx)
 
 
 def _reader(slave, names):

@@ -57,11 +57,13 @@ class InProcessSlave(SlaveBase):
         return out
 
     def reader(self, names):
-        """get(names) prepared once: one call into the wrapper's prepared get_real for Reals."""
+        """get(names) prepared once: one call into the wrapper's prepared read of Reals and Integers."""
         vrs, types = self._refs(list(names))
-        if not all(t == "Real" for t in types):
-            return super().reader(names)
-        return self.slave.real_reader(vrs)
+        if all(t == "Real" for t in types):
+            return self.slave.real_reader(vrs)
+        if all(t in ("Real", "Integer") for t in types):
+            return self.slave.value_reader(vrs)
+        return super().reader(names)
 
     def writer(self, names):
         """set(names, values) prepared once: one call into the wrapper's prepared set_real for Reals."""
@@ -69,7 +71,7 @@ class InProcessSlave(SlaveBase):
         if not all(t == "Real" for t in types):
             return super().writer(names)
         write = self.slave.real_writer(vrs)
-        return lambda values: write([float(v) for v in values])
+        return lambda values: write(map(float, values))
 
     def enter_initialization(self, t0: float) -> None:
         self.time = t0
