@@ -61,24 +61,32 @@ class ModalDynamics:
         self.eta = np.zeros(N_MODES)
         self.eta_dot = np.zeros(N_MODES)
         self._cache: dict = {}
+        self._last = (None, None)
 
     def _discrete(self, h: float):
+        """(Ad, Bd) of the six modes for step h, and their entries as contiguous rows (a00, a01, a10,
+        a11, b0, b1) for the update."""
+        if h == self._last[0]:  # a fixed-step master asks for one h throughout
+            return self._last[1]
         key = round(h, 15)
         d = self._cache.get(key)
         if d is None:
             mats = [zoh_mode(w, self.zeta, h) for w in self.w]
-            d = (np.array([m[0] for m in mats]), np.array([m[1] for m in mats]))
+            ad, bd = np.array([m[0] for m in mats]), np.array([m[1] for m in mats])
+            d = (ad, bd, tuple(np.ascontiguousarray(a) for a in
+                               (ad[:, 0, 0], ad[:, 0, 1], ad[:, 1, 0], ad[:, 1, 1], bd[:, 0], bd[:, 1])))
             if len(self._cache) > 16:
                 self._cache.clear()
             self._cache[key] = d
+        self._last = (h, d)
         return d
 
     def modal_force(self, force_b) -> np.ndarray:
         return self.phi.T @ np.asarray(force_b, dtype=float)
 
     def step(self, force_b, h: float) -> None:
-        ad, bd = self._discrete(h)
+        a00, a01, a10, a11, b0, b1 = self._discrete(h)[2]
         u = self.modal_force(force_b)
         e, ed = self.eta, self.eta_dot
-        self.eta = ad[:, 0, 0] * e + ad[:, 0, 1] * ed + bd[:, 0] * u
-        self.eta_dot = ad[:, 1, 0] * e + ad[:, 1, 1] * ed + bd[:, 1] * u
+        self.eta = a00 * e + a01 * ed + b0 * u
+        self.eta_dot = a10 * e + a11 * ed + b1 * u

@@ -50,9 +50,15 @@ def smooth(s: float) -> float:
     return 0.5 * (1.0 - math.cos(math.pi * s))
 
 
-def align(q: np.ndarray, ref: np.ndarray) -> np.ndarray:
-    """q or -q, whichever is nearer ref: the command never jumps between the two."""
-    return q if float(q @ ref) >= 0.0 else -q
+def align(q, ref):
+    """q or -q, whichever is nearer ref: the command never jumps between the two. Four floats or an
+    array in; q itself, or its negation as four floats. Only the dot product's sign is used, so it is
+    summed as plain floats (numpy's per-call cost was most of this at every evaluation)."""
+    q0, q1, q2, q3 = q
+    r0, r1, r2, r3 = ref
+    if q0 * r0 + q1 * r1 + q2 * r2 + q3 * r3 >= 0.0:
+        return q
+    return (-q0, -q1, -q2, -q3)
 
 
 class AscentGuidance(Model):
@@ -125,7 +131,7 @@ class AscentGuidance(Model):
                 return None
             yx, yy, yz = yx / ny, yy / ny, yz / ny
         zx, zy, zz = xy * yz - xz * yy, xz * yx - xx * yz, xx * yy - xy * yx
-        return np.array(quat_from_dcm_rows(xx, xy, xz, yx, yy, yz, zx, zy, zz))
+        return quat_from_dcm_rows(xx, xy, xz, yx, yy, yz, zx, zy, zz)
 
     def _command(self, t: float) -> None:
         te = t - self.t0
@@ -145,10 +151,10 @@ class AscentGuidance(Model):
                 phase, qc = 2, slerp(self.q_transition_end, qg, smooth((te - t2) / self.t_blend))
             else:
                 phase, qc = 3, qg
-        qc = align(np.asarray(qc, dtype=float), self.q_prev)
+        qc = align(qc, self.q_prev)
         self.q_prev = qc
         self.phase = phase
-        self.q1c, self.q2c, self.q3c, self.q4c = (float(v) for v in qc)
+        self.q1c, self.q2c, self.q3c, self.q4c = map(float, qc)
 
     def evaluate(self) -> None:
         if self.initialized:
