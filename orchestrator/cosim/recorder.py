@@ -10,6 +10,7 @@ keep=False only the last row is held, so a run of any length needs the memory of
 from __future__ import annotations
 
 import math
+import operator
 
 import numpy as np
 
@@ -70,12 +71,10 @@ class Recorder:
         pos = master.positions(inst, names) if master is not None else None
         if pos is None:
             return slave.reader(names)
-        read = master.read
-
-        def get():
-            got = read(inst)
-            return [got[k] for k in pos]
-        return get
+        read, pick = master.read, operator.itemgetter(*pos)
+        if len(pos) == 1:
+            return lambda: [read(inst)[pos[0]]]
+        return lambda: pick(read(inst))
 
     def __call__(self, t: float, _master) -> None:
         k, self._seen = self._seen, self._seen + 1
