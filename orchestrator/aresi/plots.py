@@ -6,19 +6,24 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from components.common.quaternion import euler123_from_quat  # noqa: E402
+from components.common.quaternion import euler123_from_quat
 
 DEG = 180.0 / math.pi
 PLOT_FORMATS = ("png", "svg", "pdf")
 PLOT_STEMS = ("trajectory", "envelope", "aero_angles", "controls", "rates_euler", "quaternions", "mass_thrust")
 # the figures plot_run writes, in every format (a new run into a folder replaces all of them)
 PLOT_NAMES = tuple(f"{s}.{f}" for s in PLOT_STEMS for f in PLOT_FORMATS)
+
+
+def pyplot():
+    """matplotlib's pyplot on the Agg backend, imported when the first figure is drawn: a run without
+    figures (--no-plots) starts a second sooner without it."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    return plt
 
 
 def save_figure(fig, path: Path, label: str | None = None) -> Path:
@@ -28,7 +33,7 @@ def save_figure(fig, path: Path, label: str | None = None) -> Path:
         fig.suptitle(label, fontsize=9, color="0.3")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
-    plt.close(fig)
+    pyplot().close(fig)
     return path
 
 
@@ -69,6 +74,7 @@ def plot_run(res, out_dir: Path, fmt: str = "png", label: str | None = None) -> 
     t = res.time
     c = res.columns
     t_loc = loss_of_control(res)
+    plt = pyplot()
     paths = []
 
     def save(fig, stem):
