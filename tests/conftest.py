@@ -1,13 +1,22 @@
 import os
 import shutil
+import sys
 import tempfile
 
-import pytest
+# Bytecode caches are written even where PYTHONDONTWRITEBYTECODE is set (container images often set
+# it): without them every xdist worker and every process the tests start (CLI runs, Dask workers,
+# FMU hosts) compiles the package again, and pytest rewrites the asserts of every test module again.
+# The caches go where Python puts them, the __pycache__ folders git ignores. Set before the imports
+# below, and in the environment the workers and subprocesses inherit.
+sys.dont_write_bytecode = False
+os.environ.pop("PYTHONDONTWRITEBYTECODE", None)
 
-from orchestrator.aresi import export_ssp
-from fmus.build import build_all
-from orchestrator.aresi import fmu_specs
-from orchestrator.aresi.system_fmu import build_system_fmu
+import pytest  # noqa: E402
+
+from orchestrator.aresi import export_ssp  # noqa: E402
+from fmus.build import build_all  # noqa: E402
+from orchestrator.aresi import fmu_specs  # noqa: E402
+from orchestrator.aresi.system_fmu import build_system_fmu  # noqa: E402
 
 
 @pytest.fixture(scope="session")
