@@ -169,11 +169,11 @@ class AresiSlave(Fmi2Slave):
         if not vrs:
             return lambda values: None
         if self._plain_inputs.issuperset(vrs):
-            names = [self._real_names[vr] for vr in vrs]
-            update = self.model.__dict__.update
+            names, model = [self._real_names[vr] for vr in vrs], self.model
 
             def write(values):
-                update(zip(names, values))
+                # the model's __dict__ looked up at each call: a restored state may have replaced it
+                model.__dict__.update(zip(names, values))
                 self._dirty = True
                 self._init_dirty = True
             return write

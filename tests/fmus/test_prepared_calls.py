@@ -76,3 +76,15 @@ def test_a_prepared_call_refuses_an_unknown_reference():
         s.value_reader([10 ** 6])
     with pytest.raises(KeyError):
         s.real_writer([10 ** 6])
+
+
+@pytest.mark.parametrize("cls", WRAPPERS, ids=lambda c: c.__name__)
+def test_a_prepared_write_still_lands_after_a_state_is_restored(cls):
+    s = started(cls)
+    inputs = [v.value_reference for v in s.vars.values() if isinstance(v, Real) and v.causality == Fmi2Causality.input]
+    write = s.real_writer(inputs)
+    saved = s._fmu_state_from_bytes(s._fmu_state_to_bytes(s._get_fmu_state()))
+    s._set_fmu_state(saved)
+    values = [x + 1e-3 for x in Fmi2Slave.get_real(s, inputs)]
+    write(values)
+    assert Fmi2Slave.get_real(s, inputs) == values
