@@ -117,29 +117,18 @@ class AresiSlave(Fmi2Slave):
     # A host in this process (the in-process backend) takes the planned read and write of a list
     # itself, instead of handing the list over at every call.
     def real_reader(self, vrs):
-        """get_real(vrs) as a callable of no arguments: one attrgetter over the model (a KeyError for a
-        non-Real reference), the outputs brought up to date first if the list holds any."""
+        """get_real(vrs) as a callable of no arguments (a KeyError for a non-Real reference): value_reader
+        of a list of Reals."""
         vrs = list(vrs)
-        names = [self._real_names[vr] for vr in vrs]
-        if not names:
-            return list
-        getter, model = operator.attrgetter(*names), self.model
-        refresh = self._refresh_outputs if not self._output_refs.isdisjoint(vrs) else None
-        if len(names) == 1:
-            def read():
-                if refresh is not None:
-                    refresh()
-                return [getter(model)]
-        else:
-            def read():
-                if refresh is not None:
-                    refresh()
-                return list(getter(model))
-        return read
+        not_real = [vr for vr in vrs if vr not in self._real_names]
+        if not_real:
+            raise KeyError(not_real[0])
+        return self.value_reader(vrs)
 
     def value_reader(self, vrs):
-        """get_real and get_integer of a list that holds both, as one callable of no arguments: the
-        values in the list's order, Integers as int, the outputs brought up to date first."""
+        """get_real and get_integer of a list of Reals and Integers as one callable of no arguments: one
+        attrgetter over the model, the values in the list's order, Integers as int, the outputs brought
+        up to date first if the list holds any."""
         vrs = list(vrs)
         if not vrs:
             return list

@@ -64,8 +64,8 @@ class ModalDynamics:
         self._last = (None, None)
 
     def _discrete(self, h: float):
-        """(Ad, Bd) of the six modes for step h, and their entries as contiguous rows (a00, a01, a10,
-        a11, b0, b1) for the update."""
+        """The entries of the six modes' (Ad, Bd) for step h as contiguous rows: (a00, a01, a10, a11,
+        b0, b1)."""
         if h == self._last[0]:  # a fixed-step master asks for one h throughout
             return self._last[1]
         key = round(h, 15)
@@ -73,8 +73,8 @@ class ModalDynamics:
         if d is None:
             mats = [zoh_mode(w, self.zeta, h) for w in self.w]
             ad, bd = np.array([m[0] for m in mats]), np.array([m[1] for m in mats])
-            d = (ad, bd, tuple(np.ascontiguousarray(a) for a in
-                               (ad[:, 0, 0], ad[:, 0, 1], ad[:, 1, 0], ad[:, 1, 1], bd[:, 0], bd[:, 1])))
+            d = tuple(np.ascontiguousarray(a) for a in
+                      (ad[:, 0, 0], ad[:, 0, 1], ad[:, 1, 0], ad[:, 1, 1], bd[:, 0], bd[:, 1]))
             if len(self._cache) > 16:
                 self._cache.clear()
             self._cache[key] = d
@@ -85,7 +85,7 @@ class ModalDynamics:
         return self.phi.T @ np.asarray(force_b, dtype=float)
 
     def step(self, force_b, h: float) -> None:
-        a00, a01, a10, a11, b0, b1 = self._discrete(h)[2]
+        a00, a01, a10, a11, b0, b1 = self._discrete(h)
         u = self.modal_force(force_b)
         e, ed = self.eta, self.eta_dot
         self.eta = a00 * e + a01 * ed + b0 * u

@@ -101,7 +101,7 @@ class Master:
                                               None if identity else (ks, bs), [c.dst_var for c in cs]))
         for dst, ps in parts.items():
             self.routes[dst] = (_writer(slaves[dst], [v for *_, names in ps for v in names]),
-                                [(src, _picker(idx), lin) for src, idx, lin, _ in ps])
+                                [(src, picker(idx), lin) for src, idx, lin, _ in ps])
         # Components fed by a component later in the order (e.g. the vehicle, fed by the controller):
         # their inputs are pulled again once every output of the point is final.
         pos = {n: k for k, n in enumerate(self.order)}
@@ -330,7 +330,7 @@ class Master:
         return True
 
 
-def _picker(idx: list):
+def picker(idx: list):
     """got -> the values at positions idx, as a sequence (one C call, where a comprehension is a loop)."""
     if len(idx) == 1:
         k = idx[0]

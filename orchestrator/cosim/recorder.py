@@ -10,12 +10,12 @@ keep=False only the last row is held, so a run of any length needs the memory of
 from __future__ import annotations
 
 import math
-import operator
 
 import numpy as np
 
 from .errors import RunFailed, did_you_mean
 from .interrupts import enter, leave
+from .master import picker
 from .wiring import WiringError
 
 
@@ -71,9 +71,7 @@ class Recorder:
         pos = master.positions(inst, names) if master is not None else None
         if pos is None:
             return slave.reader(names)
-        read, pick = master.read, operator.itemgetter(*pos)
-        if len(pos) == 1:
-            return lambda: [read(inst)[pos[0]]]
+        read, pick = master.read, picker(pos)
         return lambda: pick(read(inst))
 
     def __call__(self, t: float, _master) -> None:
