@@ -87,7 +87,9 @@ def pytest_unconfigure(config):
     folder = getattr(config, "_suite_cpu_dir", None)
     if not folder:
         return
-    rows = [json.loads(line) for p in sorted(Path(folder).glob("*.jsonl")) for line in p.read_text().splitlines()]
+    files = sorted(Path(folder).glob("*.jsonl"))
+    rows = [json.loads(line) for p in files for line in p.read_text().splitlines()]
+    workers = max(1, len(files))
     shutil.rmtree(folder, ignore_errors=True)
     if not rows:
         return
@@ -97,13 +99,20 @@ def pytest_unconfigure(config):
     labels = ("flights", "mu_analyses", "ab13md", "savefig")
     totals = {"tests": len(rows), "cpu_s": sum(r["cpu_s"] for r in rows), "own_s": sum(r["own_s"] for r in rows),
               "children_s": sum(r["children_s"] for r in rows),
-              **{f"{k}_s": sum(r.get(k, 0.0) for r in rows) for k in labels}}
+              **{f"{k}_s": sum(r.get(k, 0.0) for r in rows) for k in labels}, "workers": workers}
+    # What the suite costs even if every flight and mu analysis cost nothing: the workers can at best
+    # share that CPU evenly, so it bounds the wall time from below.
+    totals["outside_flights_and_mu_s"] = totals["cpu_s"] - totals["flights_s"] - totals["mu_analyses_s"]
     out = Path(os.environ.get("SUITE_CPU_OUT", "suite_cpu.json"))
     out.write_text(json.dumps({"totals": totals, "tests": rows}, indent=1) + "\n")
     lines = [f"suite CPU: {totals['cpu_s']:.0f} s over {len(rows)} tests ({totals['own_s']:.0f} s in the test "
              f"processes, {totals['children_s']:.0f} s in processes they started); in the test processes: "
              f"flights {totals['flights_s']:.0f} s, mu analyses {totals['mu_analyses_s']:.0f} s (AB13MD "
-             f"{totals['ab13md_s']:.0f} s), savefig {totals['savefig_s']:.0f} s", "the 15 costliest tests (CPU s):"]
+             f"{totals['ab13md_s']:.0f} s), savefig {totals['savefig_s']:.0f} s",
+             f"outside the flights and the mu analyses: {totals['outside_flights_and_mu_s']:.0f} s of CPU, so at "
+             f"least {totals['outside_flights_and_mu_s'] / workers:.0f} s of wall time on {workers} worker"
+             f"{'s' if workers != 1 else ''} if every flight and mu analysis cost nothing",
+             "the 15 costliest tests (CPU s):"]
     lines += [f"  {r['cpu_s']:6.1f}  {r['test']}" for r in rows[:15]]
     lines.append(f"written to {out}")
     reporter = config.pluginmanager.get_plugin("terminalreporter")
