@@ -54,10 +54,24 @@ def test_prepared_writes_and_reads_give_what_pythonfmu_gives(cls):
 
 
 def test_the_mixed_read_is_what_a_master_takes_from_guidance():
-    """Guidance's flight phase is an Integer output, read with its Reals in one prepared call."""
+    """Guidance's flight phase is an Integer output: the in-process backend's reader takes it with
+    Reals before and after it in one prepared call, in the order asked, the phase as int, each value
+    what pythonfmu's get_real or get_integer gives for it alone."""
+    from orchestrator.cosim.backends.inprocess import InProcessSlave
     (cls,) = [c for c in WRAPPERS if c.__name__ == "GuidanceFMU"]
-    s = started(cls)
-    assert any(isinstance(v, Integer) and v.causality == Fmi2Causality.output for v in s.vars.values())
+    s = InProcessSlave(cls, "guidance")
+    ints = [n for n in s.outputs if s.types[n] == "Integer"]
+    reals = [n for n in s.outputs if s.types[n] == "Real"]
+    assert ints and len(reals) > 1
+    names = [reals[0], *ints, *reals[1:]]
+    s.enter_initialization(0.0)
+    s.exit_initialization()
+    read = s.reader(names)
+    for k in range(3):
+        got = list(read())
+        assert got == reference_read(s.slave, [s.vr[n] for n in names])
+        assert all(type(got[names.index(n)]) is int for n in ints)
+        s.step(0.01 * k, 0.01)
 
 
 def test_a_prepared_write_of_an_output_goes_through_its_setter():
