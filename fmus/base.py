@@ -11,7 +11,6 @@ left at the start of the step.
 from __future__ import annotations
 
 import operator
-import pickle
 import re
 from pathlib import Path
 
@@ -20,6 +19,7 @@ from pythonfmu.enums import Fmi2Causality, Fmi2Status, Fmi2Variability
 from pythonfmu.variables import Integer, Real
 
 from components.common.model import ModelError
+from fmus import state_codec
 
 _CAUSALITY = {"parameter": Fmi2Causality.parameter, "input": Fmi2Causality.input,
               "output": Fmi2Causality.output, "local": Fmi2Causality.local}
@@ -246,16 +246,46 @@ class AresiSlave(Fmi2Slave):
         return {"model": self.model.get_state(), "start_time": self.start_time}
 
     def _set_fmu_state(self, state):
-        self.model.set_state(state["model"])
+        if isinstance(state, _FromBytes):
+            self.model.restore_serial_state(state.model)
+        else:
+            self.model.set_state(state["model"])
         self.start_time = state["start_time"]
         self._dirty = True
 
-    # pythonfmu's default JSON cannot hold numpy arrays or random generators. The bytes
-    # are this FMU's own serialized state, to be given back only to this FMU.
-    @staticmethod
-    def _fmu_state_to_bytes(state) -> bytes:
-        return pickle.dumps(state, protocol=pickle.HIGHEST_PROTOCOL)
+    # Serialized states travel (a host may keep them in files), so their bytes are data, never code:
+    # fmus/state_codec holds only numbers, text, arrays and records of the model's own state
+    # classes, and reading them runs nothing. The loader in front adds the FMU's GUID, the instance
+    # and a checksum; the bytes here name the model class, so another model's state is refused too.
+    @classmethod
+    def _fmu_state_to_bytes(cls, state) -> bytes:
+        model = cls.model_class
+        live = state["model"]
+        skip = set(model.shared_attributes) | set(model.derived_attributes)
+        payload = {"model_class": model.__name__, "start_time": state["start_time"],
+                   "model": {k: v for k, v in live.items() if k not in skip}}
+        try:
+            return state_codec.dumps(payload, model.state_classes)
+        except state_codec.StateFormatError as exc:
+            raise ModelError(f"{model.interface.role}: the FMU state cannot be serialized: {exc}") from None
 
-    @staticmethod
-    def _fmu_state_from_bytes(data: bytes):
-        return pickle.loads(data)
+    @classmethod
+    def _fmu_state_from_bytes(cls, data: bytes):
+        model = cls.model_class
+        payload = state_codec.loads(data)
+        if not isinstance(payload, dict) or payload.get("model_class") != model.__name__:
+            found = payload.get("model_class") if isinstance(payload, dict) else None
+            raise ModelError(f"{model.interface.role}: the serialized state is of {found!r}, not of this "
+                             f"FMU's model {model.__name__}")
+        start = payload.get("start_time")
+        if isinstance(start, bool) or not isinstance(start, (int, float)):
+            raise ModelError(f"{model.interface.role}: the serialized state has no start time")
+        return _FromBytes(state_codec.build(payload.get("model"), model.state_classes), float(start))
+
+
+class _FromBytes(dict):
+    """A state read from bytes: the model's serialized attributes, applied by restore_serial_state."""
+
+    def __init__(self, model: dict, start_time: float):
+        super().__init__(start_time=start_time)
+        self.model = model

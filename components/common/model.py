@@ -109,3 +109,45 @@ class Model:
         memo = {id(state[k]): state[k] for k in self.shared_attributes if k in state}
         self.__dict__.clear()
         self.__dict__.update(copy.deepcopy(state, memo))
+
+    # A serialized state (bytes a host may keep and hand back to another instance, fmus/state_codec)
+    # holds the attributes that change as the model runs: not the shared data, and not what
+    # `_derive()` rebuilds from the parameters (tables, caches, the compiled step). Objects of the
+    # classes in `state_classes` are kept as records of their attributes; any other object in the
+    # state cannot be serialized.
+    state_classes: tuple[type, ...] = ()
+    derived_attributes: tuple[str, ...] = ()
+
+    def _derive(self) -> None:
+        """Rebuild the derived attributes from the parameters (models that have some override it)."""
+
+    def serial_state(self) -> dict:
+        """The attributes a serialized state holds."""
+        skip = set(self.shared_attributes) | set(self.derived_attributes)
+        return {k: v for k, v in self.__dict__.items() if k not in skip}
+
+    def restore_serial_state(self, attrs: dict) -> None:
+        """Take attributes that serial_state gave (from bytes): every declared variable must be a
+        number; the shared data stay this instance's own and the derived attributes are rebuilt."""
+        role = self.interface.role
+        if not isinstance(attrs, dict) or not all(isinstance(k, str) for k in attrs):
+            raise ModelError(f"{role}: the serialized state holds no attribute table")
+        for v in self.interface.variables:
+            val = attrs.get(v.name)
+            if isinstance(val, bool) or not isinstance(val, (int, float)):
+                raise ModelError(f"{role}: the serialized state has no number for {v.name}")
+        for k in ("time", "initialized"):
+            if k not in attrs:
+                raise ModelError(f"{role}: the serialized state lacks {k!r}")
+        shared = {k: self.__dict__[k] for k in self.shared_attributes if k in self.__dict__}
+        before = dict(self.__dict__)
+        self.__dict__.clear()
+        self.__dict__.update(attrs)
+        self.__dict__.update(shared)
+        if self.initialized:
+            try:
+                self._derive()
+            except Exception as exc:
+                self.__dict__.clear()
+                self.__dict__.update(before)
+                raise ModelError(f"{role}: the serialized state does not fit this model: {exc}") from None

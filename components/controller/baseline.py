@@ -36,7 +36,7 @@ from ..common.model import Model
 import math
 
 from ..common.quaternion import error_quaternion, euler123_from_quat, quat_from_euler123
-from .filters import NMP_FILTERS, DiscreteFilter
+from .filters import NMP_FILTERS, DiscreteFilter, SecondOrderSection
 from .interface import CONTROLLER
 
 DEFAULT_SAMPLE_TIME = 0.01  # s; replaced by the first step's size
@@ -48,6 +48,7 @@ def clip(x: float, lim: float) -> float:
 
 class BaselineController(Model):
     interface = CONTROLLER
+    state_classes = (DiscreteFilter, SecondOrderSection)  # the bending filters' memory
 
     def _initialize(self, t0: float) -> None:
         self.integral_y = 0.0

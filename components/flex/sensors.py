@@ -27,6 +27,7 @@ def shared_modes():
 
 class FlexSensors(Model):
     interface = FLEX
+    state_classes = (ModalDynamics,)  # the modes' states
 
     def _initialize(self, t0: float) -> None:
         data = shared_modes()

@@ -66,24 +66,11 @@ class VehicleDynamics(Model):
 
     # ----------------------------------------------------------------- set-up
     def _initialize(self, t0: float) -> None:
-        self._time_cache = {}
-        self._env_key, self._env = None, None
         d = self.data
         g = d.geometry
         self.s_ref, self.b_ref = g.reference_area_ft2, g.reference_length_ft
         self.x_a, self.x_g = g.aero_reference_station_ft, g.gimbal_station_ft
-        self.motor = d.motor(self.thrust_scale)
-        self.massprops = d.mass_properties(self.inertia_scale, self.cg_shift)
-        self.aero = d.aero(self.cn_alpha_scale)
-        self.act = ActuatorParams(self.tvc_limit, self.tvc_rate_limit, int(self.tvc_order), self.tvc_tau,
-                                  self.tvc_wn, self.tvc_zeta)
-        try:
-            self.act.validate()
-        except ValueError as exc:
-            raise ModelError(f"vehicle: {exc}") from None
-        self.wind = WindProfile(self.wind_peak_speed, self.wind_peak_altitude, self.wind_shear_thickness,
-                                self.wind_decay_thickness, self.wind_surface_speed, self.wind_from_azimuth,
-                                self.gust_speed, self.gust_center_altitude, self.gust_thickness)
+        self._derive_tables()
         r0 = np.array([self.r0_eci_x, self.r0_eci_y, self.r0_eci_z])
         if np.linalg.norm(r0) < earth.R_POLAR_FT * 0.9:
             raise ModelError(f"vehicle: initial position |r0| = {np.linalg.norm(r0):.6g} ft is inside the Earth")
@@ -110,12 +97,41 @@ class VehicleDynamics(Model):
         self.pad_r0 = r0.copy()
         self.greenwich0 = self.pad_lon_inertial0 - d.initial.pad_longitude_rad
         self.t0 = t0
+        self._derive_step()
+        self._update_outputs(t0)
+
+    # What the parameters and the reference data give: rebuilt, not serialized, when a state is
+    # restored from bytes (Model.restore_serial_state).
+    derived_attributes = ("_time_cache", "_env_key", "_env", "motor", "massprops", "aero", "act", "wind",
+                          "_step_in", "_compiled")
+
+    def _derive(self) -> None:
+        self._derive_tables()
+        self._derive_step()
+
+    def _derive_tables(self) -> None:
+        self._time_cache = {}
+        self._env_key, self._env = None, None
+        d = self.data
+        self.motor = d.motor(self.thrust_scale)
+        self.massprops = d.mass_properties(self.inertia_scale, self.cg_shift)
+        self.aero = d.aero(self.cn_alpha_scale)
+        self.act = ActuatorParams(self.tvc_limit, self.tvc_rate_limit, int(self.tvc_order), self.tvc_tau,
+                                  self.tvc_wn, self.tvc_zeta)
+        try:
+            self.act.validate()
+        except ValueError as exc:
+            raise ModelError(f"vehicle: {exc}") from None
+        self.wind = WindProfile(self.wind_peak_speed, self.wind_peak_altitude, self.wind_shear_thickness,
+                                self.wind_decay_thickness, self.wind_surface_speed, self.wind_from_azimuth,
+                                self.gust_speed, self.gust_center_altitude, self.gust_thickness)
+
+    def _derive_step(self) -> None:
         try:
             self._step_in = compiled_step.status()
         except compiled_step.CompiledStepError as exc:
             raise ModelError(f"vehicle: {exc}") from None
         self._compiled = compiled_step.for_model(self) if self._step_in[0] == "compiled" else None
-        self._update_outputs(t0)
 
     def notes(self) -> list[str]:
         kind, why = self._step_in

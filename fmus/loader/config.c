@@ -6,6 +6,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <strings.h>
 
 #include "loader.h"
 
@@ -63,6 +64,10 @@ int loader_read_config(const char *path, LoaderConfig *cfg, char *err, size_t n)
         }
     }
     fclose(f);
+    if (!cfg->guid[0]) {
+        report_add(err, n, "%s records no GUID (the FMU is incomplete: rebuild it)", path);
+        return -1;
+    }
     if (!cfg->inner[0]) {
         report_add(err, n, "%s names no runtime library (the FMU is incomplete: rebuild it)", path);
         return -1;
@@ -78,19 +83,64 @@ static int hex(int c)
     return -1;
 }
 
-/* file:///a/b, file:/a/b and file://localhost/a/b, percent-decoded; a plain path is taken as it is. */
-int loader_uri_to_path(const char *uri, char *path, size_t n)
+static int valid_utf8(const unsigned char *s)
 {
-    if (!uri || !*uri) return -1;
-    const char *p = uri;
-    if (!strncmp(p, "file://localhost/", 17)) p += 16;
-    else if (!strncmp(p, "file:///", 8)) p += 7;
-    else if (!strncmp(p, "file:/", 6)) p += 5;
-    else if (strstr(p, "://")) return -1;
+    while (*s) {
+        int extra = *s < 0x80 ? 0 : (*s & 0xE0) == 0xC0 ? 1 : (*s & 0xF0) == 0xE0 ? 2 : (*s & 0xF8) == 0xF0 ? 3 : -1;
+        if (extra < 0 || (extra == 1 && *s < 0xC2)) return 0;
+        s++;
+        for (int k = 0; k < extra; k++, s++)
+            if ((*s & 0xC0) != 0x80) return 0;
+    }
+    return 1;
+}
+
+/* The folder a resource location names, as bytes (FMI 2.0, section 2.1.6: an absolute file URI).
+ * Taken: file:///a/b, file:/a/b, file://localhost/a/b (scheme and host in any case), percent-escapes
+ * of any byte but NUL, raw UTF-8. A raw '?' or '#', and a '%' that begins no escape, are part of the
+ * path: a resources folder has no query or fragment, and hosts that build the URI by pasting a path
+ * mean the character. Refused,
+ * with the reason in `why`: NULL, empty, another scheme or host, a relative path,
+ * text that is not UTF-8 (pythonfmu reads the path as UTF-8), and a decoded "%20" (pythonfmu would
+ * read it as a space). */
+int loader_uri_to_path(const char *uri, char *path, size_t n, char *why, size_t wn)
+{
+    if (!uri) {
+        snprintf(why, wn, "the resource location is NULL");
+        return -1;
+    }
+    if (strncasecmp(uri, "file:", 5) != 0) {
+        snprintf(why, wn, "the resource location is not a file URI (it must begin with file:)");
+        return -1;
+    }
+    const char *p = uri + 5;
+    if (p[0] == '/' && p[1] == '/') {
+        const char *host = p + 2, *slash = strchr(host, '/');
+        size_t len = slash ? (size_t)(slash - host) : strlen(host);
+        if (!slash || !(len == 0 || (len == 9 && !strncasecmp(host, "localhost", 9)))) {
+            snprintf(why, wn, "the resource location names a host other than this machine (only file:///path, "
+                              "file:/path and file://localhost/path are local)");
+            return -1;
+        }
+        p = slash;
+    }
+    if (*p != '/') {
+        snprintf(why, wn, "the resource location is not an absolute path");
+        return -1;
+    }
     size_t k = 0;
-    for (; *p && k + 1 < n; p++) {
+    for (; *p; p++) {
+        if (k + 1 >= n) {
+            snprintf(why, wn, "the resource location is longer than %zu bytes", n - 1);
+            return -1;
+        }
         if (*p == '%' && hex(p[1]) >= 0 && hex(p[2]) >= 0) {
-            path[k++] = (char)(hex(p[1]) * 16 + hex(p[2]));
+            char c = (char)(hex(p[1]) * 16 + hex(p[2]));
+            if (!c) {
+                snprintf(why, wn, "the resource location holds an escaped NUL byte");
+                return -1;
+            }
+            path[k++] = c;
             p += 2;
         } else {
             path[k++] = *p;
@@ -98,6 +148,15 @@ int loader_uri_to_path(const char *uri, char *path, size_t n)
     }
     path[k] = '\0';
     while (k > 1 && path[k - 1] == '/') path[--k] = '\0';
+    if (!valid_utf8((const unsigned char *)path)) {
+        snprintf(why, wn, "the resource folder's path is not UTF-8");
+        return -1;
+    }
+    if (strstr(path, "%20")) {
+        snprintf(why, wn, "the resource folder's path holds the characters %%20, which the FMU's runtime "
+                          "(pythonfmu) reads as a space: move the FMU to another folder");
+        return -1;
+    }
     return 0;
 }
 

@@ -19,6 +19,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 #include "guard.h"
 
@@ -110,25 +111,16 @@ void log_error(const Instance *m, const char *fmt, ...)
     deliver(m, fmi2Error, "logStatusError", message);
 }
 
+/* pythonfmu hands over finished text in the format argument (its messages carry the model's and the
+ * host's strings, an instance name with % among them) and passes no arguments: the text is used as
+ * it is, never as a format. */
 static void log_from_inner(fmi2ComponentEnvironment env, fmi2String instance, fmi2Status status,
-                           fmi2String category, fmi2String fmt, ...)
+                           fmi2String category, fmi2String text, ...)
 {
     (void)instance;
     Instance *m = (Instance *)env;
-    if (!m || !fmt) return;
-    char stack[2048];
-    va_list ap, again;
-    va_start(ap, fmt);
-    va_copy(again, ap);
-    int need = vsnprintf(stack, sizeof stack, fmt, ap);
-    va_end(ap);
-    char *message = stack;
-    if (need >= (int)sizeof stack && (message = malloc((size_t)need + 1)) != NULL)
-        vsnprintf(message, (size_t)need + 1, fmt, again);
-    va_end(again);
-    if (!message) message = stack;
-    emit(m, status, category, message);
-    if (message != stack) free(message);
+    if (!m || !text) return;
+    emit(m, status, category, text);
 }
 
 /* ---- the instance registry ------------------------------------------------------------------- */
@@ -241,8 +233,9 @@ static int open_inner(const char *dir)
     return g_report[0] ? -1 : 0;
 }
 
-/* Once per load of this library: the record, Python, pythonfmu's library. */
-static int prepare(const char *resource_location)
+/* Once per load of this library: the record (in the resources folder the host named), Python,
+ * pythonfmu's library. */
+static int prepare(const char *resources)
 {
     pthread_mutex_lock(&g_lock);
     if (g_prepared) {
@@ -251,25 +244,13 @@ static int prepare(const char *resource_location)
         return ok ? 0 : -1;
     }
     g_report[0] = '\0';
-    char own[LOADER_PATH], dir[LOADER_PATH], cfg_path[LOADER_PATH + 64], resources[LOADER_PATH];
+    char own[LOADER_PATH], dir[LOADER_PATH], cfg_path[LOADER_PATH + 64];
     int ok = loader_own_path(own, sizeof own) == 0;
     if (!ok) report_add(g_report, sizeof g_report, "cannot locate the FMU's own binary");
     if (ok) {
         snprintf(dir, sizeof dir, "%s", own);
         loader_dirname(dir); /* binaries/<platform> */
-        cfg_path[0] = '\0';
-        if (loader_uri_to_path(resource_location, resources, sizeof resources) == 0) {
-            snprintf(cfg_path, sizeof cfg_path, "%s/aresi_loader.cfg", resources);
-            FILE *f = fopen(cfg_path, "r");
-            if (f) fclose(f);
-            else cfg_path[0] = '\0';
-        }
-        if (!cfg_path[0]) { /* no usable resource location: the FMU's own folder */
-            snprintf(resources, sizeof resources, "%s", dir);
-            loader_dirname(resources);
-            loader_dirname(resources);
-            snprintf(cfg_path, sizeof cfg_path, "%s/resources/aresi_loader.cfg", resources);
-        }
+        snprintf(cfg_path, sizeof cfg_path, "%s/%s", resources, "aresi_loader.cfg");
         ok = loader_read_config(cfg_path, &g_cfg, g_report, sizeof g_report) == 0 &&
              python_ensure(&g_cfg, g_report, sizeof g_report) == 0 && open_inner(dir) == 0;
     }
@@ -281,6 +262,27 @@ static int prepare(const char *resource_location)
     g_prepared = ok ? 1 : -1;
     pthread_mutex_unlock(&g_lock);
     return ok ? 0 : -1;
+}
+
+/* The resource location as a folder of this FMU's (its record is there), in `path`; otherwise -1 and
+ * one message to the host. */
+static int resources_folder(const Instance *probe, const char *uri, char *path, size_t n)
+{
+    char why[512];
+    if (loader_uri_to_path(uri, path, n, why, sizeof why) != 0) {
+        log_error(probe, "fmi2Instantiate: %s; give the URI of the unpacked FMU's resources folder, such as "
+                         "file:///path/to/fmu/resources", why);
+        return -1;
+    }
+    char cfg[LOADER_PATH + 64];
+    snprintf(cfg, sizeof cfg, "%s/aresi_loader.cfg", path);
+    struct stat st;
+    if (stat(path, &st) != 0 || !S_ISDIR(st.st_mode) || stat(cfg, &st) != 0 || !S_ISREG(st.st_mode)) {
+        log_error(probe, "fmi2Instantiate: the resource location %s is not this FMU's resources folder "
+                         "(no aresi_loader.cfg in %s)", uri, path);
+        return -1;
+    }
+    return 0;
 }
 
 /* ---- FMI 2.0: inquiry, creation and destruction --------------------------------------------- */
@@ -306,12 +308,16 @@ fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid, f
         log_error(&probe, "fmi2Instantiate: this FMU supports co-simulation only (fmuType = %d)", (int)type);
         return NULL;
     }
-    if (prepare(resources) != 0) {
+    char folder[LOADER_PATH], inner_uri[LOADER_PATH + 16];
+    if (resources_folder(&probe, resources, folder, sizeof folder) != 0) return NULL;
+    /* pythonfmu takes the folder as it is after its "file://" (it decodes nothing but %20) */
+    snprintf(inner_uri, sizeof inner_uri, "file://%s", folder);
+    if (prepare(folder) != 0) {
         log_error(&probe, "fmi2Instantiate: this FMU needs CPython 3.11 or newer with numpy and scipy, "
                           "and none could be used. Tried: %s", g_report);
         return NULL;
     }
-    if (g_cfg.guid[0] && (!guid || strcmp(guid, g_cfg.guid) != 0)) {
+    if (!guid || strcmp(guid, g_cfg.guid) != 0) {
         log_error(&probe, "fmi2Instantiate: GUID %s does not match this FMU's %s (the model description "
                           "belongs to another build)", guid ? guid : "(null)", g_cfg.guid);
         return NULL;
@@ -332,7 +338,7 @@ fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid, f
     m->inner_callbacks.freeMemory = free;
     m->inner_callbacks.stepFinished = NULL;
     m->inner_callbacks.componentEnvironment = m;
-    m->inner = g_inner.Instantiate(name, type, guid, resources, &m->inner_callbacks, visible, fmi2True);
+    m->inner = g_inner.Instantiate(name, type, guid, inner_uri, &m->inner_callbacks, visible, fmi2True);
     if (!m->inner) {
         free(m->name);
         free(m);

@@ -81,8 +81,11 @@ typedef struct Box Box;
 typedef struct Instance Instance;
 
 struct Box { /* an FMU state handed to the host */
-    fmi2FMUstate inner;
-    int machine; /* the instance's state when it was taken */
+    fmi2FMUstate handle;    /* what the host holds: a number never handed out twice (fmu_state.c) */
+    Instance *owner;
+    fmi2FMUstate inner;     /* pythonfmu's state */
+    int machine;            /* the instance's state when it was taken */
+    size_t inner_size;      /* pythonfmu's serialized size, 0 until asked */
     Box *next;
 };
 

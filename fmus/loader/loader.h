@@ -43,7 +43,7 @@ typedef struct {
 
 /* config.c */
 int loader_read_config(const char *path, LoaderConfig *cfg, char *err, size_t n);
-int loader_uri_to_path(const char *uri, char *path, size_t n);
+int loader_uri_to_path(const char *uri, char *path, size_t n, char *why, size_t wn);
 int loader_own_path(char *path, size_t n);
 void loader_dirname(char *path);
 

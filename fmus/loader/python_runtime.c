@@ -329,6 +329,11 @@ static int start(const LoaderConfig *cfg, const Candidate *c, char *report, size
         set_home(decode(home, NULL));
     }
     *ignore_env = 1;
+    /* UTF-8 mode: file names are the bytes they are, whatever locale the host runs in (a C host with
+     * no locale set has LC_CTYPE "C", where Python would otherwise encode paths as ASCII and refuse
+     * an FMU unpacked under a folder named in any other script). */
+    int *utf8_mode = (int *)dlsym(lib, "Py_UTF8Mode");
+    if (utf8_mode) *utf8_mode = 1;
     initialize(0);
     g_owned = 1;
     if (same_interpreter(cfg, c) && cfg->n_sites > 0) {

@@ -16,6 +16,11 @@
  *   getstate SLOT SSLOT | setstate SLOT SSLOT | freestate SLOT SSLOT
  *   serialize SLOT SSLOT          size, serialize, deserialize into the same state slot
  *   debug SLOT ON [CATEGORY...]   fmi2SetDebugLogging
+ *   insturi SLOT NAME GUID LOGGING URI...  fmi2Instantiate with the rest of the line as the resource
+ *                                 location (NULL: a NULL pointer; %xx escapes are passed as written)
+ *   save SLOT SSLOT FILE          size and serialize the state into FILE
+ *   restore SLOT SSLOT FILE       deserialize FILE's bytes into the state slot (a new state)
+ *   serbuf SLOT SSLOT SIZE        serialize into a buffer of SIZE bytes (guarded by a canary after it)
  */
 #define _GNU_SOURCE
 #include <dlfcn.h>
@@ -161,6 +166,46 @@ int main(int argc, char **argv)
             snprintf(uri, sizeof uri, "file://%s/resources", s->dir);
             s->c = s->instantiate(name, fmi2CoSimulation, guid, uri, &callbacks, fmi2False, logging);
             printf("inst %d %s\n", k, s->c ? "ok" : "null");
+        } else if (!strcmp(cmd, "insturi")) {
+            char *name = arg(&save, cmd), *guid = arg(&save, cmd);
+            int logging = atoi(arg(&save, cmd));
+            char *uri = save && *save ? save : "";
+            s->c = s->instantiate(name, fmi2CoSimulation, guid, strcmp(uri, "NULL") ? uri : NULL, &callbacks,
+                                  fmi2False, logging);
+            printf("insturi %d %s\n", k, s->c ? "ok" : "null");
+        } else if (!strcmp(cmd, "save") || !strcmp(cmd, "restore")) {
+            int j = atoi(arg(&save, cmd)) & 15;
+            char *file = arg(&save, cmd);
+            int st;
+            size_t size = 0;
+            if (cmd[0] == 's') {
+                st = s->state_size(s->c, states[j], &size);
+                fmi2Byte *bytes = malloc(size ? size : 1);
+                if (st == fmi2OK) st = s->serialize(s->c, states[j], bytes, size);
+                FILE *f = fopen(file, "wb");
+                if (st == fmi2OK && f) fwrite(bytes, 1, size, f);
+                if (f) fclose(f);
+                free(bytes);
+            } else {
+                FILE *f = fopen(file, "rb");
+                fmi2Byte *bytes = malloc(1 << 24);
+                size = f ? fread(bytes, 1, 1 << 24, f) : 0;
+                if (f) fclose(f);
+                states[j] = NULL;
+                st = s->deserialize(s->c, bytes, size, &states[j]);
+                free(bytes);
+            }
+            printf("%s %d %d %zu\n", cmd, k, st, size);
+        } else if (!strcmp(cmd, "serbuf")) {
+            int j = atoi(arg(&save, cmd)) & 15;
+            size_t size = (size_t)atol(arg(&save, cmd));
+            unsigned char *bytes = malloc(size + 64);
+            memset(bytes, 0xAB, size + 64);
+            int st = s->serialize(s->c, states[j], (fmi2Byte *)bytes, size);
+            int intact = 1;
+            for (size_t q = size; q < size + 64; q++) intact &= bytes[q] == 0xAB;
+            free(bytes);
+            printf("serbuf %d %d %s\n", k, st, intact ? "intact" : "overrun");
         } else if (!strcmp(cmd, "setup")) {
             say(cmd, k, s->setup(s->c, fmi2False, 0.0, atof(arg(&save, cmd)), fmi2False, 0.0));
         } else if (!strcmp(cmd, "enter")) {

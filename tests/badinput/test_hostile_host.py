@@ -1,0 +1,251 @@
+"""The bad-input matrix, a hostile C host: resource locations of every legal and illegal form, instance
+names that are printf formats, FMU-state bytes that were altered, forged or belong to another FMU, and
+stale state handles. The C host (tests/fmus/hosts) has no Python in it and runs with an empty
+environment (no locale: LC_CTYPE is "C"), each case in its own process. Every case must end with the
+host's exit status 0: a refusal is fmi2Error (or NULL) and one message, never a crash."""
+
+from __future__ import annotations
+
+import re
+import struct
+import urllib.parse
+import zlib
+
+import pytest
+
+from tests.fmus.c_host import compile_host, run_host, unpack
+
+HEADER = 160
+
+
+@pytest.fixture(scope="module")
+def host(tmp_path_factory):
+    return compile_host(tmp_path_factory.mktemp("host"))
+
+
+@pytest.fixture(scope="module")
+def odd(fmu_dir, tmp_path_factory):
+    """The RCS FMU unpacked under a folder whose name holds non-ASCII, '%' and '#'."""
+    return unpack(fmu_dir / "AresiRCS.fmu", tmp_path_factory.mktemp("hostile") / "é-ü%#x" / "rcs")
+
+
+@pytest.fixture(scope="module")
+def two(fmu_dir, tmp_path_factory):
+    root = tmp_path_factory.mktemp("two")
+    return {n: unpack(fmu_dir / f"{n}.fmu", root / n) for n in ("AresiRCS", "AresiController")}
+
+
+def quoted(u) -> str:
+    return urllib.parse.quote(f"{u.dir}/resources")
+
+
+LEGAL = {
+    "file-triple-slash-escaped": lambda u: "file://" + quoted(u),
+    "file-single-slash": lambda u: "file:" + quoted(u),
+    "file-localhost": lambda u: "file://localhost" + quoted(u),
+    "scheme-and-host-in-capitals": lambda u: "FILE://LOCALHOST" + quoted(u),
+    "raw-utf8-and-percent": lambda u: f"file://{u.dir}/resources",
+    "every-byte-but-slash-escaped": lambda u: "file://" + "".join(
+        "/" if b == 0x2F else f"%{b:02X}" for b in f"{u.dir}/resources".encode()),
+    "trailing-slash": lambda u: "file://" + quoted(u) + "/",
+}
+
+
+@pytest.mark.parametrize("form", LEGAL, ids=list(LEGAL))
+def test_every_legal_resource_location_runs(form, host, odd, tmp_path):
+    uri = LEGAL[form](odd)
+    run = run_host(host, [f"load 0 {odd.dir} {odd.id}", f"insturi 0 x {odd.guid} 0 {uri}", "setup 0 0", "enter 0",
+                          "exit 0", "step 0 0 0.01", f"getr 0 {odd.vr['T_rcs']}", "free 0"], tmp_path)
+    assert run.returncode == 0, run.stderr[-2000:]
+    assert run.calls("insturi") == ["ok"], run.lines
+    assert run.calls("step") == ["0"] and run.calls("getr") == ["0"], run.lines
+    assert not run.logs(r"^LOG x [34] "), run.lines
+
+
+ILLEGAL = {
+    "null": (lambda u: "NULL", r"the resource location is NULL"),
+    "empty": (lambda u: "", r"not a file URI"),
+    "http": (lambda u: "http://example.org/r", r"not a file URI"),
+    "other-host": (lambda u: "file://elsewhere" + quoted(u), r"names a host other than this machine"),
+    "relative": (lambda u: "file:resources", r"not an absolute path"),
+    "escaped-nul": (lambda u: "file://" + quoted(u) + "%00x", r"escaped NUL byte"),
+    "not-utf8": (lambda u: "file:///tmp/%E9t%E9", r"not UTF-8"),
+    "literal-percent-20": (lambda u: "file:///tmp/a%2520b", r"%20, which the FMU's runtime .* reads as a space"),
+    "no-such-folder": (lambda u: "file:///nonexistent/resources", r"is not this FMU's resources folder"),
+    "folder-of-another-fmu": (lambda u: "file:///tmp", r"no aresi_loader.cfg in /tmp"),
+    "windows-drive": (lambda u: "file:///C:/fmu/resources", r"is not this FMU's resources folder"),
+}
+
+
+@pytest.mark.parametrize("form", ILLEGAL, ids=list(ILLEGAL))
+def test_an_unusable_resource_location_is_null_after_one_message(form, host, odd, tmp_path):
+    make, pattern = ILLEGAL[form]
+    run = run_host(host, [f"load 0 {odd.dir} {odd.id}", f"insturi 0 x {odd.guid} 0 {make(odd)}",
+                          f"load 1 {odd.dir} {odd.id}", f"inst 1 y {odd.guid} 0", "setup 1 0", "enter 1", "exit 1",
+                          "step 1 0 0.01", "free 1"],
+                   tmp_path)
+    assert run.returncode == 0, run.stderr[-2000:]
+    assert run.calls("insturi") == ["null"], run.lines
+    errors = run.logs(r"^LOG x 3 ")
+    assert len(errors) == 1, run.lines
+    assert re.search(pattern, errors[0]), errors[0]
+    # the refusal broke nothing: a correct instantiation in the same process still runs
+    assert run.calls("inst") == ["ok"] and run.calls("step") == ["0"], run.lines
+
+
+NAMES = ["a%n%s%s%s%n", "%x%x%x%x%x%x%x%x", "%999999999d", "%s", "name with spaces%"]
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_an_instance_name_is_text_never_a_format(name, host, odd, tmp_path):
+    """The name reaches every message the FMU writes (debug logging on, and an error provoked): each
+    arrives with the name as it was, and the host lives."""
+    word = name.replace(" ", "_")
+    run = run_host(host, [f"load 0 {odd.dir} {odd.id}", f"inst 0 {word} {odd.guid} 1", "setup 0 0", "enter 0",
+                          "exit 0", f"setr 0 {odd.vr['T_rcs_cmd']} nan", "step 0 0 0.01", "free 0"], tmp_path)
+    assert run.returncode == 0, run.stderr[-2000:]
+    assert run.calls("inst") == ["ok"] and run.calls("step") == ["0"], run.lines
+    logs = run.logs()
+    assert any(f"{word}: initialized at t = 0 s" in ln for ln in logs), logs
+    assert any(f"{word}.T_rcs_cmd = nan" in ln for ln in logs), logs
+
+
+# ---- FMU states -------------------------------------------------------------------------------
+
+def state_script(u, *tail):
+    return [f"load 0 {u.dir} {u.id}", f"inst 0 a {u.guid} 0", "setup 0 0", "enter 0", "exit 0",
+            f"setr 0 {u.vr['T_rcs_cmd']} 1234", "step 0 0 0.01", "getstate 0 1", *tail]
+
+
+def saved_state(host, u, tmp_path):
+    out = tmp_path / "state.bin"
+    run = run_host(host, state_script(u, f"save 0 1 {out}", "free 0"), tmp_path)
+    assert run.returncode == 0 and run.calls("save") == ["0"], (run.lines, run.stderr[-2000:])
+    return out.read_bytes()
+
+
+def with_crc(data: bytes) -> bytes:
+    """The loader's CRC-32 recomputed over altered bytes, as a forger would."""
+    body = bytearray(data)
+    body[28:32] = b"\0\0\0\0"
+    body[28:32] = struct.pack("<I", zlib.crc32(bytes(body)) & 0xFFFFFFFF)
+    return bytes(body)
+
+
+def restore(host, u, tmp_path, data: bytes, *tail):
+    f = tmp_path / "bad.bin"
+    f.write_bytes(data)
+    return run_host(host, state_script(u, f"restore 0 2 {f}", *tail, f"getr 0 {u.vr['T_rcs']}",
+                                       "step 0 0.01 0.01", "free 0"), tmp_path)
+
+
+def test_a_serialized_state_restores_in_a_new_process_and_instance(host, two, tmp_path):
+    u = two["AresiRCS"]
+    data = saved_state(host, u, tmp_path)
+    assert data[:8] == b"ARESIST2" and b"pickle" not in data and data[HEADER:HEADER + 12] == b"aresi-state\n"
+    f = tmp_path / "s.bin"
+    f.write_bytes(data)
+    run = run_host(host, [f"load 0 {u.dir} {u.id}", f"inst 0 other {u.guid} 0", "setup 0 0", "enter 0", "exit 0",
+                          f"restore 0 2 {f}", "setstate 0 2", f"getr 0 {u.vr['T_rcs_cmd']}", "step 0 0.01 0.01",
+                          "free 0"], tmp_path)
+    assert run.returncode == 0, run.stderr[-2000:]
+    assert run.calls("restore") == ["0"] and run.calls("setstate") == ["0"] and run.calls("step") == ["0"], run.lines
+    assert [ln.split()[3] for ln in run.lines if ln.startswith("getr")] == ["1234"]
+
+
+PICKLE = b"\x80\x04cos\nsystem\n(S'touch PWNED'\ntR."  # pickle's way to run os.system("touch PWNED")
+
+FORGED = {
+    # a pickle after the old 8-byte tag: the bytes that once ran os.system in the host
+    "pickle-after-old-tag": (lambda d: b"ARS1\x04\x00\x00\x00" + PICKLE,
+                             r"not a state serialized by an Ares-I FMU"),
+    "pickle-as-payload": (lambda d: with_crc(d[:16] + struct.pack("<Q", HEADER + len(PICKLE)) + d[24:HEADER] + PICKLE),
+                          None),
+    "one-bit-flipped": (lambda d: d[:HEADER + 20] + bytes([d[HEADER + 20] ^ 1]) + d[HEADER + 21:], r"altered \(CRC-32"),
+    "state-word-patched": (lambda d: d[:24] + struct.pack("<I", 1) + d[28:], r"altered \(CRC-32"),
+    "state-word-forged": (lambda d: with_crc(d[:24] + struct.pack("<I", 3) + d[28:]), r"FMI state word is not"),
+    "cut-short": (lambda d: d[:-5], r"shorter than the state"),
+    "nine-bytes": (lambda d: d[:9], r"not a state serialized"),
+    "empty": (lambda d: b"", r"not a state serialized"),
+    "other-guid": (lambda d: with_crc(d[:32] + b"{00000000-0000-0000-0000-000000000000}".ljust(64, b"\0") + d[96:]),
+                   r"another FMU or build"),
+    "other-version": (lambda d: with_crc(d[:8] + struct.pack("<I", 3) + d[12:]), r"format version"),
+}
+
+
+@pytest.mark.parametrize("case", FORGED, ids=list(FORGED))
+def test_forged_or_damaged_state_bytes_are_refused_and_run_nothing(case, host, two, tmp_path):
+    u = two["AresiRCS"]
+    make, pattern = FORGED[case]
+    data = make(saved_state(host, u, tmp_path))
+    run = restore(host, u, tmp_path, data)
+    assert run.returncode == 0, run.stderr[-2000:]
+    assert not (tmp_path / "PWNED").exists() and not list(tmp_path.glob("**/PWNED"))
+    if pattern is None:  # past the loader's checks (a forger recomputed the CRC): the model's reader refuses it
+        assert run.calls("restore")[0] in ("3", "4"), run.lines
+        assert run.logs(r"not a serialized Ares-I FMU state"), run.lines
+        return
+    assert run.calls("restore") == ["3"], run.lines
+    errors = run.logs(r"^LOG a 3 ")
+    assert len(errors) == 1, run.lines
+    assert re.search(pattern, errors[0]), errors[0]
+    assert run.calls("step")[-1] == "0", run.lines  # the instance goes on
+
+
+def test_a_state_of_another_fmu_is_refused(host, two, tmp_path):
+    ctrl = two["AresiController"]
+    run = run_host(host, [f"load 0 {ctrl.dir} {ctrl.id}", f"inst 0 c {ctrl.guid} 0", "setup 0 0", "enter 0",
+                          "exit 0", "getstate 0 1", f"save 0 1 {tmp_path / 'c.bin'}", "free 0"], tmp_path)
+    assert run.calls("save") == ["0"], run.lines
+    run = restore(host, two["AresiRCS"], tmp_path, (tmp_path / "c.bin").read_bytes())
+    assert run.returncode == 0 and run.calls("restore") == ["3"], (run.lines, run.stderr[-1500:])
+    assert any("another FMU or build" in ln for ln in run.logs(r"^LOG a 3 ")), run.lines
+    assert run.calls("step")[-1] == "0"
+
+
+def test_a_buffer_smaller_than_the_state_is_refused_and_not_overrun(host, two, tmp_path):
+    u = two["AresiRCS"]
+    size = len(saved_state(host, u, tmp_path))
+    run = run_host(host, state_script(u, "serbuf 0 1 9", f"serbuf 0 1 {size - 1}", f"serbuf 0 1 {size}", "free 0"),
+                   tmp_path)
+    assert run.returncode == 0, run.stderr[-2000:]
+    got = [ln.split()[2:] for ln in run.lines if ln.startswith("serbuf")]
+    assert got == [["3", "intact"], ["3", "intact"], ["0", "intact"]], run.lines
+
+
+def test_a_freed_state_is_refused_even_when_its_memory_is_reused(host, two, tmp_path):
+    """Take state 1, free it (the host keeps the stale handle), take state 2, which malloc may put at
+    the same address, then restore the stale handle: refused, not state 2 restored in its place."""
+    u = two["AresiRCS"]
+    script = [f"load 0 {u.dir} {u.id}", f"inst 0 a {u.guid} 0", "setup 0 0", "enter 0", "exit 0",
+              "getstate 0 1", "freestate 0 1", "getstate 0 2", "setstate 0 1", "setstate 0 2", "free 0"]
+    run = run_host(host, script, tmp_path)
+    assert run.returncode == 0, run.stderr[-2000:]
+    assert run.calls("setstate") == ["3", "0"], run.lines
+    assert run.logs(r"is not a live FMU state of the instance 'a'")
+
+
+def test_a_config_without_a_guid_refuses_to_instantiate(host, fmu_dir, tmp_path):
+    u = unpack(fmu_dir / "AresiRCS.fmu", tmp_path / "rcs")
+    cfg = u.dir / "resources" / "aresi_loader.cfg"
+    cfg.write_text("".join(ln for ln in cfg.read_text().splitlines(keepends=True) if not ln.startswith("guid=")))
+    run = run_host(host, [f"load 0 {u.dir} {u.id}", "inst 0 x {00000000-0000-0000-0000-000000000000} 0"], tmp_path)
+    assert run.returncode == 0 and run.calls("inst") == ["null"], run.lines
+    assert run.logs(r"records no GUID"), run.lines
+
+
+def test_a_run_through_the_fmus_with_tmpdir_under_an_odd_folder(fmu_dir, tmp_path):
+    """fmpy unpacks the FMUs under TMPDIR and names their resources by a percent-escaped URI: a folder
+    name with non-ASCII, '%', '#' and a space runs like any other."""
+    import os
+    import subprocess
+    import sys
+
+    odd = tmp_path / "t é%#x"
+    odd.mkdir()
+    env = {**os.environ, "TMPDIR": str(odd)}
+    done = subprocess.run([sys.executable, "-m", "orchestrator", "run", "nominal", "--stop-time", "0.5", "--no-plots",
+                           "--fmu-dir", str(fmu_dir), "--out", str(odd / "out")], capture_output=True, text=True,
+                          env=env, timeout=600)
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert (odd / "out" / "results.csv").read_text().count("\n") == 52  # the header and t = 0, 0.01, ..., 0.5 s
