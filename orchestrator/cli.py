@@ -177,7 +177,9 @@ def _run_into(out: Path, args, simulate, summarize, products, previous: list):
     from .cosim.results import CsvSink, OutputWriteFailed, files_of
 
     outdir = OutputDir(out, "--out" if args.out else "output folder")
-    staging = outdir.open()
+    staging = outdir.open(previous)
+    for note in outdir.notes:
+        print(f"aresi: note: {note}", file=sys.stderr)
     try:
         try:
             sink = CsvSink(staging / "results.csv")
@@ -204,7 +206,7 @@ def _run_into(out: Path, args, simulate, summarize, products, previous: list):
             if isinstance(error, OutputWriteFailed):  # it names the staged file: name the user's
                 msg = f"{out}/{msg}"
             summarize(partial, staging, complete=False, error=msg, extra=_run_fields(outdir, files_of(staging)))
-            outdir.commit(previous)
+            outdir.commit()
             raise UserError(f"{msg} (results up to t = {partial.time[-1]:g} s kept in {out})") from None
         names = []
         try:
@@ -215,7 +217,7 @@ def _run_into(out: Path, args, simulate, summarize, products, previous: list):
             except OSError as exc:
                 raise OutputError(f"{out}/summary.json: cannot write ({exc.strerror})") from None
             finally:
-                outdir.commit(previous)
+                outdir.commit()
         return res, summary, [out / f for f in names]
     finally:
         outdir.close()

@@ -10,9 +10,11 @@ import base64
 import html
 import json
 import math
+import os
 from pathlib import Path
 
 from ..cosim.errors import InvalidInput, MissingFile
+from ..cosim.outdir import adopt, owned_files
 from ..cosim.results import atomic_write
 from .results import SUMMARY_UNITS
 
@@ -184,5 +186,8 @@ def write_report(folder: Path) -> Path:
     else:
         raise InvalidInput(f"{folder}: not a results folder (no summary.json, campaign.json or validation.json)")
     path = folder / "report.html"
+    if os.path.lexists(path) and "report.html" not in owned_files(folder):
+        raise InvalidInput(f"{path}: there already, and not written by aresi (or changed since); move it away")
     atomic_write(path, page)
+    adopt(folder, "report.html")
     return path

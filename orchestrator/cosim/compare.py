@@ -94,8 +94,12 @@ def differences(a, b) -> dict:
     """Per signal both runs hold: the largest absolute difference and when, and the largest
     difference relative to the signal's largest magnitude in either run. The second run is
     interpolated onto the first's time points where they overlap (identical grids compare point by
-    point)."""
+    point). A point where one run has NaN and the other a number differs without bound (inf); NaN
+    in both is equal. InvalidInput if the runs share no time."""
     lo, hi = max(a.time[0], b.time[0]), min(a.time[-1], b.time[-1])
+    if hi < lo - 1e-9:
+        raise InvalidInput(f"the runs share no time: one covers {a.time[0]:g} to {a.time[-1]:g} s, the other "
+                           f"{b.time[0]:g} to {b.time[-1]:g} s")
     keep = (a.time >= lo - 1e-9) & (a.time <= hi + 1e-9)
     t = a.time[keep]
     same_grid = len(a.time) == len(b.time) and np.allclose(a.time, b.time, rtol=0, atol=1e-9)
@@ -107,15 +111,23 @@ def differences(a, b) -> dict:
         yb = np.asarray(b[name], dtype=float) if same_grid else np.interp(t, b.time, b[name])
         if same_grid:
             yb = yb[keep]
-        d = np.abs(ya - yb)
-        if not len(d) or not np.isfinite(d).any():
-            continue
-        k = int(np.nanargmax(d))
-        scale = float(max(np.nanmax(np.abs(ya)), np.nanmax(np.abs(yb))))
+        na, nb = np.isnan(ya), np.isnan(yb)
+        with np.errstate(invalid="ignore"):
+            d = np.where(na & nb, 0.0, np.abs(ya - yb))
+        d[na ^ nb] = np.inf
+        d[np.isnan(d)] = np.inf  # inf - inf: the runs disagree at that point
+        k = int(np.argmax(d))
+        finite = np.concatenate([np.abs(ya[np.isfinite(ya)]), np.abs(yb[np.isfinite(yb)])])
+        scale = float(finite.max()) if len(finite) else 0.0
+        rel = float(d[k] / scale) if scale > 0 else (0.0 if d[k] == 0 else float("inf"))
         out[name] = {"unit": a.units.get(name, ""), "max_abs_diff": float(d[k]), "t_max_abs_diff_s": float(t[k]),
-                     "max_rel_diff": float(d[k] / scale) if scale > 0 else 0.0,
-                     "a_at_max": float(ya[k]), "b_at_max": float(yb[k])}
+                     "max_rel_diff": rel, "a_at_max": float(ya[k]), "b_at_max": float(yb[k]),
+                     "points_nan_in_one_run": int(np.count_nonzero(na ^ nb))}
     return out
+
+
+def _span(res) -> list:
+    return [float(res.time[0]), float(res.time[-1])]
 
 
 def compare(folders, out) -> dict:
@@ -136,14 +148,22 @@ def compare(folders, out) -> dict:
     report = {"reference": str(folders[0]), "reference_label": run_label(folders[0]), "compared": []}
     figures = []
     for folder, other in zip(folders[1:], runs[1:]):
-        diffs = differences(ref, other)
+        try:
+            diffs = differences(ref, other)
+        except InvalidInput as exc:
+            raise InvalidInput(f"compare {folders[0]} {folder}: {exc}") from None
         common = len(diffs)
+        if not common:
+            raise InvalidInput(f"compare {folders[0]} {folder}: the runs have no signal in common")
         only_a = sorted(set(ref.columns) - set(other.columns))
         only_b = sorted(set(other.columns) - set(ref.columns))
         ranked = sorted(diffs, key=lambda n: -diffs[n]["max_rel_diff"])
+        same_span = np.allclose(_span(ref), _span(other), rtol=0, atol=1e-9) and len(ref.time) == len(other.time)
+        equal = all(d["max_abs_diff"] == 0.0 for d in diffs.values())
         entry = {"folder": str(folder), "label": run_label(folder), "common_signals": common,
                  "only_in_reference": only_a, "only_in_this": only_b,
-                 "identical": all(d["max_abs_diff"] == 0.0 for d in diffs.values()),
+                 "reference_time_s": _span(ref), "this_time_s": _span(other), "same_time_points": bool(same_span),
+                 "equal_where_compared": equal, "identical": bool(equal and same_span and not only_a and not only_b),
                  "most_different": ranked[:10], "signals": diffs}
         report["compared"].append(entry)
         top = [n for n in ranked[:6] if diffs[n]["max_abs_diff"] > 0]
@@ -174,14 +194,26 @@ def summary_line(report: dict) -> list[str]:
     for e in report["compared"]:
         if e["identical"]:
             lines.append(f"{e['label']}: identical to {report['reference_label']} in all {e['common_signals']} "
-                         "common signals")
+                         "signals, at every time point")
+            continue
+        caveats = []
+        if not e["same_time_points"]:
+            (a0, a1), (b0, b1) = e["reference_time_s"], e["this_time_s"]
+            caveats.append(f"compared over the common time only: the reference covers {a0:g} to {a1:g} s, this run "
+                           f"{b0:g} to {b1:g} s")
+        if e["only_in_reference"] or e["only_in_this"]:
+            caveats.append(f"{len(e['only_in_reference'])} signals only in the reference, {len(e['only_in_this'])} "
+                           "only in this run")
+        if e["equal_where_compared"]:
+            lines.append(f"{e['label']}: equal to {report['reference_label']} in all {e['common_signals']} common "
+                         f"signals where compared, but not identical ({'; '.join(caveats)})")
             continue
         top = e["most_different"][0]
         d = e["signals"][top]
         unit = "" if d["unit"] in ("1", "") else f" {d['unit']}"
         lines.append(f"{e['label']} against {report['reference_label']}: {e['common_signals']} common signals; "
                      f"largest relative difference {top} {d['max_rel_diff']:.3g} ({d['max_abs_diff']:.4g}{unit} "
-                     f"at t = {d['t_max_abs_diff_s']:g} s)")
+                     f"at t = {d['t_max_abs_diff_s']:g} s)" + (f"; {'; '.join(caveats)}" if caveats else ""))
     return lines
 
 

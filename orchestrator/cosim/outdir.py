@@ -10,15 +10,27 @@ remove the previous run's files and move the new ones in. So:
 - a folder never holds the CSV of one run beside the summary or the plots of another;
 - the summary names its run id and the sha256 of the CSV it belongs to.
 
-A staging folder left by a killed run is removed by the next run into the same folder.
+Which files are the project's is proven by the folder's marker, DIR/.aresi-run.json: the run id
+and the sha256 of every file the last run wrote. A file is removed or replaced only when the
+marker lists it and its bytes still have that digest; a file the run would write whose name is
+taken by anything else (the user's own file, a file edited since, a summary.json of unknown
+origin) refuses the run at set-up, in one line, before anything runs. A summary.json is never
+trusted for this: anything can list a name in it.
+
+A staging folder left by a run that was killed (its own marker inside names its run id) is never
+removed: the next run into the folder moves it to DIR/incomplete-RUNID, where the user sees it,
+and says so.
 """
 
 from __future__ import annotations
 
 import errno
 import fcntl
+import hashlib
+import json
 import os
 import shutil
+import stat
 import uuid
 from pathlib import Path
 
@@ -26,6 +38,10 @@ from .errors import UserError
 
 LOCK_NAME = ".aresi.lock"
 STAGING_PREFIX = ".incoming-"
+MARKER_NAME = ".aresi-run.json"
+STAGING_MARKER = ".aresi-staging"
+KEPT_PREFIX = "incomplete-"
+MARKER_FORMAT = "aresi-cosim output folder 1"
 
 
 class OutputError(UserError):
@@ -80,12 +96,15 @@ class OutputDir:
         self._lock_fd: int | None = None
         self._created: list[Path] = []
         self.committed = False
+        self.notes: list[str] = []  # what the user should know of the folder (a killed run's results)
 
     def _name(self) -> str:
         return f"{self.option} {self.path}"
 
-    def open(self) -> Path:
-        """Create and lock the folder and make the staging folder; the staging folder's path."""
+    def open(self, writes=()) -> Path:
+        """Create and lock the folder and make the staging folder; the staging folder's path.
+        writes: the names of the files the run may write, refused at once if the name is taken by a
+        file the folder's marker does not prove ours."""
         for p in (self.path, *self.path.parents):
             if p.exists() and not p.is_dir():
                 what = "is a file" if p == self.path else f"lies under {p}, which is a file"
@@ -101,31 +120,78 @@ class OutputDir:
         except OutputError:
             self._remove_created()
             raise
-        for stale in self.path.glob(STAGING_PREFIX + "*"):  # left by a run that was killed
-            shutil.rmtree(stale, ignore_errors=True)
+        try:
+            self._refuse_foreign(writes)
+        except OutputError:
+            self.close()
+            raise
+        self._keep_killed_runs()
         self.staging = self.path / f"{STAGING_PREFIX}{self.run_id}"
         try:
             self.staging.mkdir()
+            (self.staging / STAGING_MARKER).write_text(self.run_id + "\n")
         except OSError as exc:
             self.close()
             raise OutputError(f"{self._name()}: cannot write there ({_reason(exc)})") from None
         return self.staging
 
-    def commit(self, previous: list[str] = ()) -> list[Path]:
-        """Replace the previous run's files by the staged ones; the paths now in the folder.
-        previous: file names a run writes here (any found are removed first, as are the files the
-        previous summary lists)."""
-        staged = sorted(p for p in self.staging.iterdir() if p.is_file())
-        old = set(previous) | set(_files_of_previous_summary(self.path))
+    def _refuse_foreign(self, writes) -> None:
+        """OutputError if a file this run writes would replace one the marker does not prove ours."""
+        owned = owned_files(self.path)
+        for name in writes:
+            target = self.path / name
+            if os.path.lexists(target) and name not in owned:
+                raise OutputError(f"{self._name()}: {name} there was not written by an aresi run (or was changed "
+                                  "since); move it away or choose another --out")
+
+    def _keep_killed_runs(self) -> None:
+        """Staging folders of runs that were killed, moved where the user finds them."""
+        for stale in sorted(self.path.glob(STAGING_PREFIX + "*")):
+            run_id = stale.name[len(STAGING_PREFIX):]
+            try:
+                ours = (stale / STAGING_MARKER).read_text().strip() == run_id
+            except OSError:
+                ours = False
+            if not ours or not stale.is_dir() or stale.is_symlink():
+                continue  # not provably a staging folder of ours: left alone
+            kept = self.path / f"{KEPT_PREFIX}{run_id}"
+            try:
+                os.rename(stale, kept)
+                (kept / STAGING_MARKER).unlink(missing_ok=True)
+            except OSError:
+                kept = stale
+            self.notes.append(f"a run into {self.path} that was stopped before it finished left its results in "
+                              f"{kept}")
+
+    def commit(self) -> list[Path]:
+        """Replace the previous run's files by the staged ones and write the folder's marker; the paths
+        now in the folder. Only files the marker proves ours (listed, same digest) are removed or
+        replaced; if another has taken a staged file's name meanwhile, nothing is replaced and the
+        results stay in a visible folder."""
+        staged = sorted(p for p in self.staging.iterdir() if p.is_file() and p.name != STAGING_MARKER)
+        owned = owned_files(self.path)
+        clash = [p.name for p in staged if os.path.lexists(self.path / p.name) and p.name not in owned]
+        if clash:
+            kept = self.path / f"{KEPT_PREFIX}{self.run_id}"
+            try:
+                (self.staging / STAGING_MARKER).unlink(missing_ok=True)
+                os.rename(self.staging, kept)
+                self.staging = None
+            except OSError:
+                kept = self.staging
+            raise OutputError(f"{self._name()}: {clash[0]} there was not written by an aresi run; the results are "
+                              f"in {kept}")
+        digests = {p.name: _sha256(p) for p in staged}
         try:
-            for name in old:
-                if "/" not in name and not name.startswith("."):
-                    (self.path / name).unlink(missing_ok=True)
+            for name in owned - set(digests):  # the previous run's files, as it wrote them
+                (self.path / name).unlink(missing_ok=True)
             for p in staged:
                 os.replace(p, self.path / p.name)
+            _write_marker(self.path, self.run_id, digests)
         except OSError as exc:
             raise OutputError(f"{self._name()}: cannot move the results into place ({_reason(exc)}); they are "
                               f"in {self.staging}") from None
+        (self.staging / STAGING_MARKER).unlink(missing_ok=True)
         self.staging.rmdir()
         self.staging = None
         self.committed = True
@@ -156,13 +222,54 @@ class OutputDir:
                     break
 
 
-def _files_of_previous_summary(path: Path) -> list[str]:
-    import json
+def _sha256(path: Path) -> str:
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
+
+
+def _write_marker(folder: Path, run_id: str, digests: dict) -> None:
+    tmp = folder / f"{MARKER_NAME}.{run_id}"
+    tmp.write_text(json.dumps({"format": MARKER_FORMAT, "run_id": run_id, "files": digests}, indent=1) + "\n")
+    os.replace(tmp, folder / MARKER_NAME)
+
+
+def adopt(folder: Path, name: str) -> None:
+    """Record in the folder's marker a file a command of ours wrote there after the run (the report)."""
     try:
-        files = json.loads((path / "summary.json").read_text()).get("files", {})
-    except (OSError, ValueError, AttributeError):
-        return []
-    return [str(f) for f in files] if isinstance(files, (dict, list)) else []
+        marker = json.loads((Path(folder) / MARKER_NAME).read_text())
+    except (OSError, ValueError):
+        marker = None
+    ok = isinstance(marker, dict) and marker.get("format") == MARKER_FORMAT and isinstance(marker.get("files"), dict)
+    owned = {n: marker["files"][n] for n in owned_files(folder)} if ok else {}
+    owned[name] = _sha256(Path(folder) / name)
+    _write_marker(Path(folder), marker["run_id"] if ok and isinstance(marker.get("run_id"), str) else "adopted", owned)
 
 
-__all__ = ["OutputDir", "OutputError", "LOCK_NAME"]
+def owned_files(folder: Path) -> set:
+    """The names of the files in `folder` that its marker proves a run of ours wrote: listed in the
+    marker, a regular file (not a link), and its bytes of the digest the marker records."""
+    try:
+        marker = json.loads((Path(folder) / MARKER_NAME).read_text())
+    except (OSError, ValueError):
+        return set()
+    files = marker.get("files") if isinstance(marker, dict) and marker.get("format") == MARKER_FORMAT else None
+    if not isinstance(files, dict):
+        return set()
+    owned = set()
+    for name, digest in files.items():
+        if not isinstance(name, str) or not isinstance(digest, str) or "/" in name or name.startswith(".") \
+                or name in ("", "..") or "\0" in name:
+            continue
+        p = Path(folder) / name
+        try:
+            if stat.S_ISREG(os.lstat(p).st_mode) and _sha256(p) == digest:
+                owned.add(name)
+        except OSError:
+            continue
+    return owned
+
+
+__all__ = ["OutputDir", "OutputError", "LOCK_NAME", "MARKER_NAME", "adopt", "owned_files"]

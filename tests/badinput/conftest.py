@@ -32,9 +32,16 @@ def snapshot(folder: Path) -> dict:
 
 
 def previous_run(folder: Path) -> dict:
+    """A folder as an earlier run of ours left it (its marker proves the run's files ours), with a
+    file of the user's beside them."""
+    import hashlib
+
+    from orchestrator.cosim.outdir import MARKER_FORMAT, MARKER_NAME
     folder.mkdir(parents=True, exist_ok=True)
     for name, text in PREVIOUS.items():
         (folder / name).write_text(text)
+    ours = {n: hashlib.sha256(t.encode()).hexdigest() for n, t in PREVIOUS.items() if n != "notes.txt"}
+    (folder / MARKER_NAME).write_text(json.dumps({"format": MARKER_FORMAT, "run_id": "0" * 16, "files": ours}))
     return snapshot(folder)
 
 

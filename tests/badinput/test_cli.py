@@ -13,6 +13,7 @@ from pathlib import Path
 import pytest
 
 from .conftest import check_partial, one_line, previous_run, snapshot
+from orchestrator.cli import main
 from .variants import fmu_variant
 
 RUN = ["run", "nominal", "--backend", "inprocess", "--stop-time", "1", "--no-plots", "--out", "{out}"]
@@ -171,23 +172,76 @@ def test_a_second_writer_is_refused_and_the_first_runs_keep_theirs(refused, tmp_
 
 
 def test_a_run_into_an_old_folder_leaves_no_stale_files(tmp_path, capsys):
-    """A run replaces the previous run's files (those its summary listed and the standard ones) and
-    leaves the user's own; the new summary's run id and digests describe the files beside it."""
+    """A run replaces the files its folder's marker proves the previous run wrote and leaves the
+    user's own; the new summary's run id and digests describe the files beside it."""
     import hashlib
     import json
 
     from orchestrator.cli import main
     out = tmp_path / "out"
     previous_run(out)
-    (out / "summary.json").write_text('{"complete": true, "files": {"old_extra.png": {}}}\n')
-    (out / "old_extra.png").write_text("a figure of the previous run")
-    (out / "report.html").write_text("the report of the previous run")
     assert main(RUN[:-1] + [str(out), "--quiet"]) == 0
     names = sorted(p.name for p in out.iterdir())
-    assert names == [".aresi.lock", "notes.txt", "results.csv", "summary.json"], names
+    assert names == [".aresi-run.json", ".aresi.lock", "notes.txt", "results.csv", "summary.json"], names
     s = json.loads((out / "summary.json").read_text())
     assert len(s["run_id"]) == 16 and s["complete"] is True
     assert s["files"]["results.csv"]["sha256"] == hashlib.sha256((out / "results.csv").read_bytes()).hexdigest()
+    marker = json.loads((out / ".aresi-run.json").read_text())
+    assert marker["run_id"] == s["run_id"] and sorted(marker["files"]) == ["results.csv", "summary.json"]
+
+
+FOREIGN = {
+    # a summary.json of unknown origin that lists the user's files: its names prove nothing
+    "summary-lists-the-users-file": {"summary.json": '{"complete": true, "files": {"thesis.tex": {}}}',
+                                     "thesis.tex": "chapter 1"},
+    "users-own-results-csv": {"results.csv": "t,x\n0,1\n"},
+    "a-link-named-like-a-result": {"thesis.tex": "chapter 1", "results.csv": "->thesis.tex"},
+}
+
+
+@pytest.mark.parametrize("case", FOREIGN, ids=list(FOREIGN))
+def test_files_no_marker_proves_ours_are_never_removed_or_replaced(case, tmp_path, capsys):
+    out = tmp_path / "out"
+    out.mkdir()
+    for name, text in FOREIGN[case].items():
+        if text.startswith("->"):
+            (out / name).symlink_to(out / text[2:])
+        else:
+            (out / name).write_text(text)
+    before = snapshot(out)
+    rc = main(RUN[:-1] + [str(out)])
+    one_line(rc, capsys.readouterr().err, r"there was not written by an aresi run .*move it away or choose another")
+    assert snapshot(out) == before
+
+
+def test_a_file_edited_since_the_run_is_the_users(tmp_path, capsys):
+    out = tmp_path / "out"
+    previous_run(out)
+    (out / "results.csv").write_text("time,vehicle.altitude\n0,322\n# my note\n")
+    before = snapshot(out)
+    one_line(main(RUN[:-1] + [str(out)]), capsys.readouterr().err, r"results\.csv there was not written by an aresi")
+    assert snapshot(out) == before
+
+
+def test_a_killed_runs_rows_are_kept_where_the_user_sees_them(tmp_path, capsys):
+    """A run killed with SIGKILL leaves its staging folder; the next run into the folder, even one
+    refused at set-up, never deletes it; the next run that starts moves it to incomplete-RUNID and
+    says so."""
+    from orchestrator.cosim.outdir import STAGING_MARKER
+    out = tmp_path / "out"
+    previous_run(out)
+    killed = out / ".incoming-0123456789abcdef"
+    killed.mkdir()
+    (killed / STAGING_MARKER).write_text("0123456789abcdef\n")
+    (killed / "results.csv").write_text("time,vehicle.altitude\n0,322\n0.01,322.5\n")
+    rc = main(["run", "nominl", "--out", str(out)])  # a typo: refused at set-up
+    one_line(rc, capsys.readouterr().err, r"nominl")
+    assert (killed / "results.csv").is_file()
+    assert main(RUN[:-1] + [str(out), "--quiet"]) == 0
+    err = capsys.readouterr().err
+    kept = out / "incomplete-0123456789abcdef" / "results.csv"
+    assert kept.read_text().endswith("0.01,322.5\n") and not killed.exists()
+    assert f"left its results in {kept.parent}" in err, err
 
 
 FULL_DISK = """
