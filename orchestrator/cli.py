@@ -339,6 +339,10 @@ def _cmd_montecarlo(args) -> int:
     except KeyboardInterrupt:
         raise UserError(f"interrupted; the runs finished so far are kept in {args.out}/runs: run the same command "
                         "to resume") from None
+    if stats["runs"] and stats["failed"] == stats["runs"]:
+        first = next((r.get("error") for r in _failed_records(args.out)), None) or "see runs.csv"
+        raise UserError(f"every one of the {stats['runs']} runs failed (the first: {first}); the records are in "
+                        f"{args.out}/runs")
     if not args.quiet:
         loc = stats["loss_of_control"]
         print(f"{stats['runs']} runs ({stats['ran_now']} now), {stats['failed']} failed; loss of control "
@@ -346,6 +350,16 @@ def _cmd_montecarlo(args) -> int:
               f"{100 * loc['ci95'][1]:.1f} %); wrote {args.out}/runs.csv, statistics.json, histograms.png, "
               "scatter.png")
     return 0
+
+
+def _failed_records(out):
+    for p in sorted(Path(out, "runs").glob("run_*.json")):
+        try:
+            rec = json.loads(p.read_text())
+        except (OSError, ValueError):
+            continue
+        if isinstance(rec, dict) and rec.get("status") == "failed":
+            yield rec
 
 
 def _say_dashboard(client) -> None:

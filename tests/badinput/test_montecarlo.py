@@ -170,3 +170,38 @@ def test_a_damaged_run_record_is_removed_to_be_run_again(record, tmp_path):
     done = _load_done(tmp_path)
     assert list(done) == [1] and done[1] == good
     assert not (tmp_path / "run_000000.json").exists()
+
+
+def test_a_campaign_too_large_for_one_folder_is_one_line(refused, tmp_path):
+    refused(["montecarlo", _spec(tmp_path), "--runs", "100000000", "--out", "{out}"],
+            r"--runs 100000000: at most 1,000,000 runs in one campaign folder", "absent")
+
+
+def test_resuming_after_the_scenario_was_edited_is_refused(tmp_path):
+    """The spec's text is unchanged but the scenario file it names now flies 3 s: the campaign's runs
+    at 2 s must not be mixed with new ones."""
+    from orchestrator.aresi.montecarlo.campaign import CampaignError, prepare_dir
+    from orchestrator.aresi.montecarlo.spec import load_spec
+    sc = tmp_path / "mine.toml"
+    sc.write_text('stop_time = 2.0\n')
+    spec = tmp_path / "spec.toml"
+    spec.write_text(f'scenario = "{sc}"\n' + GOOD)
+    out = tmp_path / "campaign"
+    prepare_dir(out, load_spec(spec), 0)
+    prepare_dir(out, load_spec(spec), 0)  # unchanged: resumes
+    sc.write_text('stop_time = 3.0\n')
+    with pytest.raises(CampaignError, match=r"flew the scenario .*mine\.toml as it was before it was changed"):
+        prepare_dir(out, load_spec(spec), 0)
+
+
+def test_a_campaign_whose_every_run_fails_exits_2(tmp_path, capsys):
+    """A stop time shorter than one step: every run fails, and the command says so in one line."""
+    from orchestrator.cli import main
+
+    from .conftest import one_line
+    spec = tmp_path / "short.toml"
+    spec.write_text("stop_time = 0.001\n" + GOOD)
+    out = tmp_path / "campaign"
+    rc = main(["montecarlo", str(spec), "--runs", "2", "--workers", "1", "--out", str(out), "--quiet"])
+    one_line(rc, capsys.readouterr().err, r"every one of the 2 runs failed \(the first: .*\); the records are in")
+    assert len(list((out / "runs").glob("run_*.json"))) == 2

@@ -140,13 +140,19 @@ def read_campaign(out: Path) -> dict:
 
 def prepare_dir(out: Path, spec: Spec, seed: int) -> Path:
     make_folder(out, error=CampaignError)
-    meta = {"spec_file": str(spec.file), "spec_digest": spec.digest, "seed": seed, "spec": spec.text}
+    meta = {"spec_file": str(spec.file), "spec_digest": spec.digest, "seed": seed, "spec": spec.text,
+            "scenario_digest": spec.scenario_digest}
     mpath = out / "campaign.json"
     if mpath.exists():
         old = read_campaign(out)
         if old.get("spec_digest") != spec.digest or old.get("seed") != seed:
             raise CampaignError(f"{out}: holds a campaign with another spec or seed (seed {old.get('seed')}); "
                                 "use another --out, or the same spec and --seed to resume")
+        if old.get("scenario_digest") != spec.scenario_digest:
+            why = ("was begun without a record of its scenario" if "scenario_digest" not in old else
+                   f"flew the scenario {spec.scenario} as it was before it was changed")
+            raise CampaignError(f"{out}: the campaign there {why}; resuming would mix runs of two scenarios in one "
+                                "campaign: use another --out")
     else:
         _atomic_json(mpath, meta)
     (out / "runs").mkdir(exist_ok=True)
@@ -169,6 +175,9 @@ def check_scheduler(address: str) -> str:
     return address
 
 
+MAX_RUNS = 1_000_000  # one JSON record a run in one folder; more is a campaign split over folders
+
+
 def run_campaign(spec_path, runs: int, out, seed: int = 0, workers: int | None = None, scheduler: str | None = None,
                  fmu_dir=None, progress=None, client=None, on_client=None, plots: bool = True) -> dict:
     """Run (or resume) a campaign; returns the statistics. progress(done, failed, total, rate);
@@ -176,6 +185,8 @@ def run_campaign(spec_path, runs: int, out, seed: int = 0, workers: int | None =
     writes runs.csv and statistics.json without the figures."""
     if runs < 1:
         raise CampaignError(f"--runs {runs}: at least one run")
+    if runs > MAX_RUNS:
+        raise CampaignError(f"--runs {runs}: at most {MAX_RUNS:,} runs in one campaign folder")
     check_seed(seed)
     if workers is not None and workers < 1:
         raise CampaignError(f"--workers {workers}: at least one worker (leave it out for one per core)")

@@ -55,10 +55,16 @@ class Spec:
     text: str = ""
     file: Path | None = None
     nominal: dict = field(default_factory=dict)  # target -> nominal value, for offsets
+    scenario_text: str = ""  # everything the resolved scenario holds (its repr), for the resume check
 
     @property
     def digest(self) -> str:
         return hashlib.sha256(self.text.encode()).hexdigest()[:16]
+
+    @property
+    def scenario_digest(self) -> str:
+        """What the runs fly besides the spec: a campaign resumes only while this is unchanged."""
+        return hashlib.sha256(self.scenario_text.encode()).hexdigest()[:16]
 
     def draw(self, seed: int, index: int) -> dict:
         """{instance: {variable: value}} of run `index`: a function of (seed, index) only."""
@@ -126,7 +132,7 @@ def load_spec(path) -> Spec:
     except ValueError as exc:
         raise SpecError(f"{path}: scenario: {exc}") from None
     spec = Spec(sc.name if sc.file is None or sc.file.parent.name == "scenarios" else str(sc.file), [],
-                text=text, file=path)
+                text=text, file=path, scenario_text=repr(sc))
     if "stop_time" in d:
         spec.stop_time = _num(d["stop_time"], f"{path}: stop_time")
         if spec.stop_time <= 0:
