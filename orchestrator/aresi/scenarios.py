@@ -100,6 +100,10 @@ def load_scenario(path) -> Scenario:
             raise ScenarioError(f"{where}: [components] {role!r}: unknown role; the roles are {list(ROLES)}")
         if not isinstance(comp, str):
             raise ScenarioError(f"{where}: components.{role} must be an FMU name or path")
+        if comp.endswith(".fmu") and not Path(comp).is_absolute():
+            # a path in a scenario file is the file's own: the same FMU flies from whatever folder
+            # the run is started in
+            comp = str(path.resolve().parent / comp)
         sc.components[role] = comp
     for key, v in d.get("held", {}).items():
         inst, _, var = key.partition(".")

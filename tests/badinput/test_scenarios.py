@@ -95,3 +95,16 @@ def test_a_bad_scenario_file_is_one_line_naming_the_file_and_key(case, refused, 
         path.write_text(("" if "stop_time" in text else "stop_time = 1.0\n") + text)
     refused(["run", str(path), "--backend", "inprocess", "--no-plots", "--out", "{out}"],
             pattern.replace("{f}", path.name.replace(".", r"\.")), "untouched")
+
+
+def test_a_component_path_in_a_scenario_is_the_scenario_files_own(tmp_path, monkeypatch):
+    """[components] rcs = "X.fmu" names the file beside the scenario, not one of that name in the
+    folder the run is started from."""
+    from orchestrator.aresi.scenarios import load_scenario
+    (tmp_path / "cfg").mkdir()
+    (tmp_path / "elsewhere").mkdir()
+    sc_file = tmp_path / "cfg" / "mine.toml"
+    sc_file.write_text('[components]\nrcs = "X.fmu"\ncontroller = "sub/Y.fmu"\n')
+    monkeypatch.chdir(tmp_path / "elsewhere")
+    sc = load_scenario(sc_file)
+    assert sc.components == {"rcs": str(tmp_path / "cfg" / "X.fmu"), "controller": str(tmp_path / "cfg" / "sub" / "Y.fmu")}
