@@ -245,7 +245,10 @@ def _check_times(args) -> None:
 
 
 def _print_fmu_log(res, limit: int = 10) -> None:
-    """Pass the FMUs' warnings and errors on to the user (all of them are in summary.json)."""
+    """Pass the master's warnings (an event that cannot act, a loop broken by a delay) and the FMUs'
+    warnings and errors on to the user (all of them are in summary.json)."""
+    for w in getattr(res, "warnings", []):
+        print(f"aresi: warning: {w}", file=sys.stderr)
     log = getattr(res, "fmu_log", [])
     for e in log[:limit]:
         when = "" if e["time_s"] is None else f" at t = {e['time_s']:g} s"

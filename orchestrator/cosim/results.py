@@ -124,6 +124,7 @@ def write_system_summary(res: Results, out_dir: Path, complete: bool = True, err
         "stop_time_s": float(res.time[-1]) if n else None,
         "wall_time_s": res.wall_time_s,
         "events": res.events,
+        "warnings": getattr(res, "warnings", []),
         "fmu_sha256": res.checksums,
         "fmu_log": res.fmu_log,
         "final_values": {k: float(v[-1]) for k, v in res.columns.items()} if n else {},

@@ -176,6 +176,10 @@ class System:
                         step_timeout=step_timeout, reads=record if every == 1 else None)
         recorder = Recorder(self.slaves, record, planned // every + 2 if every > 1 else planned, keep=keep, sink=sink,
                             progress=progress, t_stop=t_stop, every=every, step=h, master=master)
+        # an event at or after the stop time would never act: said, and kept in the summary
+        self._late_events = [f"the event {e.instance}.{e.variable} = {e.value} at t = {e.time:g} s is at or after the "
+                             f"stop time {t_stop:g} s and was not applied" + (f" ({e.where})" if e.where else "")
+                             for e in master.events if e.time >= t_stop - 1e-9 * h]
         t0 = time.perf_counter()
         try:
             master.run(self.start_time, t_stop, h, recorder)
@@ -194,6 +198,7 @@ class System:
         res.checksums = {n: getattr(s, "sha256", None) or sha256_of(s.path) for n, s in self.slaves.items()
                          if hasattr(s, "path")}
         res.fmu_log = fmu_log_of(self.slaves)
+        res.warnings = [*master.warnings, *getattr(self, "_late_events", [])]
         return res
 
     def _backend(self) -> str:

@@ -269,3 +269,18 @@ def test_a_set_up_error_in_a_new_folder_leaves_no_folder(refused, tmp_path):
     refused(RUN[:-1] + [str(tmp_path / "new" / "deeper")] + ["--param", "vehicle.thrust_scale=-1"],
             r"--param vehicle\.thrust_scale=-1: vehicle\.thrust_scale = -1: below its declared minimum 0", "absent",
             out=tmp_path / "new")
+
+
+def test_events_after_the_stop_time_are_said_and_kept_in_the_summary(tmp_path, capsys):
+    """degraded-rcs sets the roll disturbance at 20 s and 40 s; stopped at 20 s, neither acts (the one
+    at 20 s falls on the last point, after which nothing steps)."""
+    import json
+    out = tmp_path / "out"
+    rc = main(["run", "degraded-rcs", "--backend", "inprocess", "--stop-time", "20", "--no-plots", "--out", str(out),
+               "--quiet"])
+    assert rc == 0
+    err = capsys.readouterr().err
+    said = [ln for ln in err.splitlines() if ln.startswith("aresi: warning: the event rcs.T_disturbance")]
+    assert len(said) == 2 and "at t = 20 s is at or after the stop time 20 s" in said[0], err
+    s = json.loads((out / "summary.json").read_text())
+    assert s["events"] == [] and len(s["warnings"]) == 2 and "at t = 40 s" in s["warnings"][1]
