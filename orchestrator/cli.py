@@ -203,24 +203,67 @@ def _run_into(out: Path, args, simulate, summarize, products, previous: list):
             msg = _message(error)
             if partial is None or not len(partial.time):
                 raise UserError(msg) from None  # nothing computed: the folder is left as it was
+            t_kept = partial.time[-1]
             if isinstance(error, OutputWriteFailed):  # it names the staged file: name the user's
                 msg = f"{out}/{msg}"
-            summarize(partial, staging, complete=False, error=msg, extra=_run_fields(outdir, files_of(staging)))
+                t_kept = sink.t_written  # the CSV holds only the rows written whole
+            kept = "no row" if t_kept is None else f"results up to t = {t_kept:g} s"
+            _summarize_after(summarize, partial, staging, outdir, out, msg)
             outdir.commit()
-            raise UserError(f"{msg} (results up to t = {partial.time[-1]:g} s kept in {out})") from None
-        names = []
+            raise UserError(f"{msg} ({kept} kept in {out})") from None
+        names, failed = [], None
         try:
             names = [Path(f).name for f in products(res, staging)]
-        finally:  # the results are kept whatever stops a product (a fault of ours ends the command after)
+        except BaseException as exc:  # noqa: BLE001 -- whatever stops a product, the results are kept
+            failed = exc
+        if failed is None:
             try:
                 summary = summarize(res, staging, extra=_run_fields(outdir, files_of(staging)))
-            except OSError as exc:
-                raise OutputError(f"{out}/summary.json: cannot write ({exc.strerror})") from None
-            finally:
-                outdir.commit()
+            except (OSError, KeyboardInterrupt) as exc:
+                failed = exc
+        if failed is not None:
+            # an interrupt, a full disk or a fault of ours while the other files were written: the
+            # file being written is dropped, and the summary says which are whole and that the run's
+            # output is incomplete
+            what = _message(failed) if isinstance(failed, KeyboardInterrupt) else \
+                f"cannot write ({failed.strerror or failed})" if isinstance(failed, OSError) else \
+                f"internal error: {type(failed).__name__}: {failed}"
+            msg = f"writing the results' other files stopped: {what}"
+            _summarize_after(summarize, res, staging, outdir, out, msg)
+            outdir.commit()
+            if isinstance(failed, (KeyboardInterrupt, OSError, UserError)):
+                raise UserError(f"{msg} (the simulation finished: results.csv and summary.json are in {out}; "
+                                "summary.json lists the other files that are whole)") from None
+            raise failed
+        outdir.commit()
         return res, summary, [out / f for f in names]
     finally:
         outdir.close()
+
+
+def _summarize_after(summarize, res, staging: Path, outdir, out: Path, msg: str) -> None:
+    """The summary of a run whose writing stopped: complete false with the reason, beside the files
+    that are whole (a half-written *.part is removed). If even the summary cannot be written (the disk
+    is full), the other files this run wrote are given up to make room for it, results.csv kept."""
+    from .cosim.results import files_of
+    for part in staging.glob("*.part"):
+        part.unlink(missing_ok=True)
+    try:
+        summarize(res, staging, complete=False, error=msg, extra=_run_fields(outdir, files_of(staging)))
+        return
+    except (OSError, KeyboardInterrupt):
+        pass
+    for p in staging.iterdir():
+        if p.name not in ("results.csv", ".aresi-staging"):
+            p.unlink(missing_ok=True)
+    try:
+        summarize(res, staging, complete=False, error=f"{msg}; the other files were removed to make room for the "
+                  "summary", extra=_run_fields(outdir, files_of(staging)))
+    except (OSError, KeyboardInterrupt) as exc:
+        for part in staging.glob("*.part"):
+            part.unlink(missing_ok=True)
+        raise OutputError(f"{out}/summary.json: cannot write ({getattr(exc, 'strerror', None) or exc}); "
+                          f"{out}/results.csv holds the run") from None
 
 
 def _run_fields(outdir, files: dict) -> dict:

@@ -11,9 +11,10 @@ import html
 import json
 import math
 import os
+import stat
 from pathlib import Path
 
-from ..cosim.errors import InvalidInput, MissingFile
+from ..cosim.errors import InvalidInput, MissingFile, UserError
 from ..cosim.outdir import adopt, owned_files
 from ..cosim.results import atomic_write
 from .results import SUMMARY_UNITS
@@ -56,11 +57,44 @@ def _table(head, rows, num_cols=()) -> str:
     return "\n".join(out) + "</table>"
 
 
+MAX_READ = 64 * 2 ** 20  # the largest file the report reads (a figure or a JSON file)
+
+
+def _readable(folder: Path, path: Path) -> str | None:
+    """Why the report will not read `path`, or None: it reads only regular files that lie inside the
+    folder (a link is followed only to a file inside it), of at most MAX_READ bytes, so a FIFO, a
+    device or a link to a file elsewhere is never read, let alone embedded."""
+    try:
+        real = path.resolve(strict=True)
+        inside = real.is_relative_to(Path(folder).resolve(strict=True))
+        st = os.stat(real)
+    except (OSError, RuntimeError):
+        return "cannot be read"
+    if not inside:
+        return "is a link to a file outside the folder"
+    if not stat.S_ISREG(st.st_mode):
+        return "is not a regular file"
+    if st.st_size > MAX_READ:
+        return f"is larger than {MAX_READ // 2 ** 20} MB"
+    return None
+
+
+def _read_bytes(folder: Path, path: Path) -> bytes:
+    why = _readable(folder, path)
+    if why:
+        raise InvalidInput(f"{path}: {why}; the report reads only regular files inside {folder}")
+    with open(path, "rb") as f:
+        return f.read(MAX_READ + 1)
+
+
 def _image(path: Path, alt: str) -> str:
     mime = {".png": "image/png", ".svg": "image/svg+xml"}.get(path.suffix.lower())
     if mime is None:
         return ""
-    data = base64.b64encode(path.read_bytes()).decode()
+    why = _readable(path.parent, path)
+    if why:
+        return f"<p class=\"meta\">{_e(path.name)} not shown: it {_e(why)}.</p>"
+    data = base64.b64encode(_read_bytes(path.parent, path)).decode()
     return f'<figure><img alt="{_e(alt)}" src="data:{mime};base64,{data}"><figcaption>{_e(alt)}</figcaption></figure>'
 
 
@@ -72,13 +106,15 @@ def _page(title: str, body: list[str]) -> str:
 
 def _read_json(path: Path):
     try:
-        return json.loads(path.read_text())
+        return json.loads(_read_bytes(path.parent, path).decode("utf-8"))
     except (OSError, ValueError) as exc:
         raise InvalidInput(f"{path}: cannot be read as JSON ({exc})") from None
 
 
 def _run_page(folder: Path) -> str:
+    from ..cosim.formats import check_summary
     s = _read_json(folder / "summary.json")
+    check_summary(s, folder / "summary.json")
     name = s.get("scenario") or s.get("system") or folder.name
     status = "complete" if s.get("complete") else f"incomplete: {s.get('error')}"
     body = [f"<p class=\"meta\">{_e(folder)} &middot; {_e(s.get('backend', ''))} &middot; {_e(status)} &middot; "
@@ -177,14 +213,21 @@ def write_report(folder: Path) -> Path:
     folder = Path(folder)
     if not folder.is_dir():
         raise MissingFile(f"{folder}: no such folder")
-    if (folder / "campaign.json").is_file():
-        page = _montecarlo_page(folder)
-    elif (folder / "validation.json").is_file():
-        page = _validation_page(folder)
-    elif (folder / "summary.json").is_file():
-        page = _run_page(folder)
-    else:
+    kinds = (("campaign.json", _montecarlo_page), ("validation.json", _validation_page), ("summary.json", _run_page))
+    found = next(((name, make) for name, make in kinds if os.path.lexists(folder / name)), None)
+    if found is None:
         raise InvalidInput(f"{folder}: not a results folder (no summary.json, campaign.json or validation.json)")
+    name, make = found
+    try:
+        page = make(folder)
+    except UserError:
+        raise
+    except (KeyError, TypeError, AttributeError, IndexError, ValueError) as exc:
+        # the page reads the folder's JSON files as this project writes them: anything else in them
+        # is a damaged file, never a reason to fail without saying which
+        what = f"lacks {exc}" if isinstance(exc, KeyError) else f"holds a value of the wrong kind ({exc})"
+        raise InvalidInput(f"{folder}: a file the report reads is damaged or not of this project: it {what}") \
+            from None
     path = folder / "report.html"
     if os.path.lexists(path) and "report.html" not in owned_files(folder):
         raise InvalidInput(f"{path}: there already, and not written by aresi (or changed since); move it away")

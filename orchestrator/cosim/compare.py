@@ -84,9 +84,13 @@ def plot_signals(folder, patterns, out) -> Path:
     axes[-1, 0].set_xlabel("time (s)")
     fig.suptitle(run_label(folder), fontsize=10)
     fig.tight_layout()
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=110)
-    plt.close(fig)
+    try:
+        out.parent.mkdir(parents=True, exist_ok=True)
+        fig.savefig(out, dpi=110)
+    except OSError as exc:
+        raise InvalidInput(f"--out {out}: cannot write the figure there ({exc.strerror or exc})") from None
+    finally:
+        plt.close(fig)
     return out
 
 
@@ -143,7 +147,10 @@ def compare(folders, out) -> dict:
     out = Path(out)
     if out.exists() and not out.is_dir():
         raise InvalidInput(f"--out {out}: is a file, not a folder")
-    out.mkdir(parents=True, exist_ok=True)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InvalidInput(f"--out {out}: cannot create the folder ({exc.strerror or exc})") from None
     ref = runs[0]
     report = {"reference": str(folders[0]), "reference_label": run_label(folders[0]), "compared": []}
     figures = []

@@ -94,6 +94,16 @@ def write_formats(res: Results, folder: Path, formats) -> list[Path]:
     return out
 
 
+def check_summary(summary, path) -> None:
+    """InvalidInput unless `summary` has the shape of a run's summary.json where readers rely on it."""
+    if not isinstance(summary, dict):
+        raise InvalidInput(f"{path}: not a JSON object (damaged, or not a run's summary)")
+    for key, kind in (("units", dict), ("events", list), ("fmu_log", list), ("fmu_sha256", dict),
+                      ("final_values", dict), ("variant", dict), ("warnings", list)):
+        if summary.get(key) is not None and not isinstance(summary[key], kind):
+            raise InvalidInput(f"{path}: {key} is not a JSON {'object' if kind is dict else 'array'}")
+
+
 def load_results(folder) -> Results:
     """A results folder written by `aresi run` (or `run --ssp`), read back: the signals, their units,
     the step, the scenario (or system) and the FMU log of its summary."""
@@ -106,7 +116,8 @@ def load_results(folder) -> Results:
             summary = json.loads((folder / "summary.json").read_text())
         except ValueError as exc:
             raise InvalidInput(f"{folder / 'summary.json'}: not valid JSON ({exc})") from None
-    units = summary.get("units", {}) if isinstance(summary, dict) else {}
+    check_summary(summary, folder / "summary.json")
+    units = summary.get("units", {})
     if (folder / "results.parquet").is_file():
         time, columns, file_units = _read_parquet(folder / "results.parquet")
         units = {**file_units, **units}
@@ -135,6 +146,9 @@ def _read_csv(path: Path):
         rows = [r for r in reader if r]
     if not head or head[0] != "time":
         raise InvalidInput(f"{path}: the first column is not time")
+    _no_twice(path, head)
+    if not rows:
+        raise InvalidInput(f"{path}: holds a header and no rows (the run recorded no point)")
     try:
         data = np.array(rows, dtype=float).reshape(len(rows), len(head))
     except ValueError:
@@ -142,11 +156,30 @@ def _read_csv(path: Path):
     return data[:, 0], {k: data[:, i] for i, k in enumerate(head) if i}
 
 
+def _no_twice(path, names) -> None:
+    seen = set()
+    for n in names:
+        if n in seen:
+            raise InvalidInput(f"{path}: two columns are named {n!r}; one would hide the other")
+        seen.add(n)
+
+
 def _read_parquet(path: Path):
     import pyarrow.parquet as pq
-    table = pq.read_table(path)
-    units = {f.name: (f.metadata or {}).get(b"unit", b"").decode() for f in table.schema}
-    cols = {n: table.column(n).to_numpy() for n in table.column_names}
+    try:
+        table = pq.read_table(path)
+        units = {f.name: (f.metadata or {}).get(b"unit", b"").decode("utf-8", "replace") for f in table.schema}
+        _no_twice(path, table.column_names)
+        cols = {n: np.asarray(table.column(n).to_numpy(), dtype=float) for n in table.column_names}
+    except InvalidInput:
+        raise
+    except Exception as exc:  # noqa: BLE001 -- pyarrow's errors for a damaged file are many kinds
+        first = (str(exc).strip().splitlines() or [type(exc).__name__])[0][:160]
+        raise InvalidInput(f"{path}: not a readable Parquet table of numbers ({first})") from None
+    if "time" not in cols:
+        raise InvalidInput(f"{path}: has no time column")
+    if not len(cols["time"]):
+        raise InvalidInput(f"{path}: holds no rows (the run recorded no point)")
     return cols.pop("time"), cols, units
 
 

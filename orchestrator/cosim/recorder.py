@@ -39,6 +39,19 @@ class Recorder:
                 if n not in slaves[inst].vr:
                     raise WiringError(f"{origin}.{inst}: {inst} has no variable {n!r}"
                                       f"{did_you_mean(n, slaves[inst].vr)}")
+        # every column of the results is named INSTANCE.VARIABLE: two signals that would share a name
+        # would be one column when read back
+        seen: dict = {}
+        for inst, names in record.items():
+            for n in names:
+                col = f"{inst}.{n}"
+                if col in seen:
+                    other = seen[col]
+                    what = "is recorded twice" if other == (inst, n) else \
+                        f"(instance {inst!r}, variable {n!r}) and (instance {other[0]!r}, variable {other[1]!r}) " \
+                        "would share that column; rename an instance"
+                    raise WiringError(f"{origin}: the signal {col} {what}")
+                seen[col] = (inst, n)
 
     def __init__(self, slaves: dict, record: dict, planned_points: int, keep: bool = True, sink=None,
                  progress=None, t_stop: float | None = None, every: int = 1, step: float | None = None,

@@ -52,13 +52,17 @@ class CsvSink:
         self.good = 0  # bytes of the file that end on a whole row
         self.failed: str | None = None
         self._rows: list[str] = []
+        self._last_t: float | None = None  # the time of the last row taken
+        self.t_written: float | None = None  # the time of the last row the file holds whole
         self.flush_every = flush_every
 
     def header(self, names) -> None:
-        self._write(",".join(["time", *names]) + "\n")
+        self._write(csv_header(names))
 
     def row(self, t: float, values) -> None:
+        # numbers need no quoting: only the header goes through the csv module
         self._rows.append(",".join(f"{v:.10g}" for v in (t, *values)) + "\n")
+        self._last_t = t
         self.n += 1
         if len(self._rows) >= self.flush_every:
             self.flush()
@@ -67,6 +71,8 @@ class CsvSink:
         if self._rows:
             rows, self._rows = self._rows, []
             self._write("".join(rows))
+            if self.failed is None:
+                self.t_written = self._last_t
 
     def _write(self, text: str) -> None:
         if self.failed is not None or self.fd is None:
@@ -93,12 +99,22 @@ class CsvSink:
                 self.fd = None
 
 
+def csv_header(names) -> str:
+    """The CSV's first line: "time" and the signal names, quoted as RFC 4180 asks where a name holds a
+    comma, a quote or a line break (a Modelica array element such as T[1,2] in a foreign system)."""
+    import csv
+    import io
+    buf = io.StringIO()
+    csv.writer(buf, lineterminator="\n").writerow(["time", *names])
+    return buf.getvalue()
+
+
 def write_csv(res: Results, out_dir: Path) -> None:
     """results.csv of a run held in memory: time, then one column per recorded signal."""
     keys = list(res.columns)
     data = np.column_stack([res.time] + [res.columns[k] for k in keys])
     tmp = Path(out_dir) / "results.csv.part"
-    np.savetxt(tmp, data, delimiter=",", header=",".join(["time"] + keys), comments="", fmt="%.10g")
+    np.savetxt(tmp, data, delimiter=",", header=csv_header(keys).rstrip("\n"), comments="", fmt="%.10g")
     os.replace(tmp, Path(out_dir) / "results.csv")
 
 
@@ -106,7 +122,8 @@ def files_of(folder: Path) -> dict:
     """{file name: {"bytes", "sha256"}} of the files in a folder: what a summary says its run wrote."""
     from .archive import sha256_of
     return {p.name: {"bytes": p.stat().st_size, "sha256": sha256_of(p)}
-            for p in sorted(Path(folder).iterdir()) if p.is_file() and p.name != "summary.json"}
+            for p in sorted(Path(folder).iterdir())
+            if p.is_file() and p.name != "summary.json" and not p.name.startswith(".") and p.suffix != ".part"}
 
 
 def write_system_summary(res: Results, out_dir: Path, complete: bool = True, error: str | None = None,

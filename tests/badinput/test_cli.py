@@ -284,3 +284,34 @@ def test_events_after_the_stop_time_are_said_and_kept_in_the_summary(tmp_path, c
     assert len(said) == 2 and "at t = 20 s is at or after the stop time 20 s" in said[0], err
     s = json.loads((out / "summary.json").read_text())
     assert s["events"] == [] and len(s["warnings"]) == 2 and "at t = 40 s" in s["warnings"][1]
+
+
+@pytest.mark.parametrize("stop", ["sigterm", "ctrl-c", "full-disk", "our-bug"])
+def test_a_stop_while_the_other_files_are_written_leaves_an_honest_summary(stop, tmp_path, capsys, monkeypatch):
+    """The simulation has finished; the MAT file is being written (its .part half done) when SIGTERM,
+    Ctrl-C, a full disk or a fault of ours stops it. The folder then holds the whole CSV, a summary
+    that says complete: false and why, and no .part; the command exits 2 (1 for our own fault)."""
+    import errno
+    import json
+
+    from orchestrator.cosim import formats, interrupts
+    raised = {"sigterm": interrupts.Terminated("interrupted by SIGTERM"), "ctrl-c": KeyboardInterrupt("interrupted"),
+              "full-disk": OSError(errno.ENOSPC, "No space left on device"), "our-bug": ZeroDivisionError("oops")}[stop]
+
+    def write_formats(res, folder, fmts):
+        (folder / "results.mat.part").write_bytes(b"MATLAB 5.0 half")
+        raise raised
+    monkeypatch.setattr(formats, "write_formats", write_formats)
+    out = tmp_path / "out"
+    argv = RUN[:-1] + [str(out), "--format", "mat"]
+    if stop == "our-bug":  # reported as the fault of ours it is, after the summary is made honest
+        assert main(argv) == 1
+        assert "ZeroDivisionError" in capsys.readouterr().err
+    else:
+        line = one_line(main(argv), capsys.readouterr().err, r"writing the results' other files stopped: ")
+        assert "results.csv and summary.json are in" in line
+    assert not list(out.glob("*.part")) and not list(out.glob(".incoming-*"))
+    s = json.loads((out / "summary.json").read_text())
+    assert s["complete"] is False and "writing the results' other files stopped" in s["error"]
+    assert sorted(s["files"]) == ["results.csv"]
+    assert (out / "results.csv").read_text().count("\n") == 102  # the header and t = 0, 0.01, ..., 1 s

@@ -249,3 +249,27 @@ def test_a_run_through_the_fmus_with_tmpdir_under_an_odd_folder(fmu_dir, tmp_pat
                           env=env, timeout=600)
     assert done.returncode == 0, done.stderr[-2000:]
     assert (odd / "out" / "results.csv").read_text().count("\n") == 52  # the header and t = 0, 0.01, ..., 0.5 s
+
+
+@pytest.mark.parametrize("name", ["a%n%s%s%s", "%x%x%x%x"])
+def test_the_system_fmu_takes_a_printf_name_as_text(name, host, fmu_dir, tmp_path):
+    """AresISystem.fmu names its five inner instances after its own, and their messages travel
+    through the container to the host."""
+    u = unpack(fmu_dir / "AresISystem.fmu", tmp_path / "sys")
+    run = run_host(host, [f"load 0 {u.dir} {u.id}", f"inst 0 {name} {u.guid} 1", "setup 0 0", "enter 0", "exit 0",
+                          "step 0 0 0.01", "free 0"], tmp_path)
+    assert run.returncode == 0, run.stderr[-2000:]
+    assert run.calls("inst") == ["ok"] and run.calls("step") == ["0"], run.lines[-10:]
+    assert any(f"{name}.AresiRCS.fmu: initialized at t = 0 s" in ln for ln in run.logs()), run.logs()[:20]
+
+
+def test_fmpy_takes_a_printf_instance_name_as_text(fmu_dir):
+    from orchestrator.cosim.backends.fmu import FmuSlave
+    s = FmuSlave(fmu_dir / "AresiRCS.fmu", "a%n%s%s%s")
+    try:
+        s.set(["T_rcs_cmd"], [100.0])
+        s.initialize(0.0)
+        s.step(0.0, 0.01)
+        assert s.get(["T_rcs"]) == [100.0]
+    finally:
+        s.close()

@@ -152,3 +152,37 @@ def test_a_source_outside_the_archive_runs_when_named_explicitly(fmu_dir, tmp_pa
                      _ssd(RCS_SOURCE, 'name="rcs" source="../AresiRCS.fmu"'), fmu_dir)
     assert main(["run", "--ssp", str(ssp), "--set", f"rcs={fmu_dir / 'AresiRCS.fmu'}", "--stop-time", "0.1",
                  "--out", str(tmp_path / "out"), "--quiet"]) == 0, capsys.readouterr().err
+
+
+def test_a_signal_name_with_a_comma_and_a_line_break_is_quoted_in_the_csv(tmp_path):
+    """A Modelica array element (T[1,2]) or any name with a comma, a quote or a line break: the CSV
+    header quotes it as RFC 4180 asks, and the column reads back under its own name."""
+    import numpy as np
+
+    from orchestrator.cosim.formats import load_results
+    from orchestrator.cosim.results import CsvSink
+    names = ["rcs.T[1,2]", 'a."quoted"', "b.two\nlines", "plain.x"]
+    sink = CsvSink(tmp_path / "results.csv")
+    sink.header(names)
+    sink.row(0.0, [1.0, 2.0, 3.0, 4.0])
+    sink.row(0.5, [5.0, 6.0, 7.0, 8.0])
+    sink.close()
+    res = load_results(tmp_path)
+    assert list(res.columns) == names
+    np.testing.assert_array_equal(res["rcs.T[1,2]"], [1.0, 5.0])
+    np.testing.assert_array_equal(res["b.two\nlines"], [3.0, 7.0])
+
+
+def test_two_signals_that_would_share_a_column_are_refused_at_set_up():
+    from orchestrator.cosim.recorder import Recorder
+    from orchestrator.cosim.wiring import WiringError
+
+    class S:
+        def __init__(self, names):
+            self.vr = {n: k for k, n in enumerate(names)}
+    slaves = {"a": S(["b.c"]), "a.b": S(["c"])}
+    with pytest.raises(WiringError, match=r"the signal a\.b\.c \(instance 'a.b', variable 'c'\) and \(instance 'a', "
+                                          r"variable 'b\.c'\) would share that column"):
+        Recorder.check(slaves, {"a": ["b.c"], "a.b": ["c"]})
+    with pytest.raises(WiringError, match=r"the signal a\.b\.c is recorded twice"):
+        Recorder.check(slaves, {"a": ["b.c", "b.c"]})
