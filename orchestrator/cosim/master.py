@@ -93,7 +93,7 @@ class Master:
             ks, bs = [], []
             for c in cs:
                 k, b = conversion(_unit_def(slaves[src], c.src_var), _unit_def(slaves[dst], c.dst_var),
-                                  f"connection {c}")
+                                  f"connection {c}") if c.convert_units else (1.0, 0.0)
                 ks.append(float(c.factor) * k)
                 bs.append(float(c.factor) * b + float(c.offset))
             identity = all(k == 1.0 and b == 0.0 for k, b in zip(ks, bs))

@@ -247,7 +247,10 @@ def _read_ssd(ssd: Path, label: str, sources: dict | None = None) -> SspSystem:
             if kinds:
                 raise SspError(f"{where}: transformation {sorted(kinds)[0]} is not supported (only "
                                "LinearTransformation)")
-        conns.append(Connection(a[0], a[1], a[2], a[3], factor, offset))
+        suppress = (c.get("suppressUnitConversion") or "false").strip()
+        if suppress not in ("true", "false", "1", "0"):
+            raise SspError(f"{where}: suppressUnitConversion={suppress!r}: expected true or false")
+        conns.append(Connection(a[0], a[1], a[2], a[3], factor, offset, convert_units=suppress in ("false", "0")))
     start, stop, step = 0.0, None, None
     de = root.find("ssd:DefaultExperiment", NS)
     if de is not None:
@@ -318,8 +321,10 @@ def write_ssp(path, name: str, components: list, connections: list, start_time: 
             files.append((f"resources/{inst}.ssv", _xml_bytes(ssv)))
     cel = ET.SubElement(sys_el, _q("ssd:Connections"))
     for c in connections:
-        ce = ET.SubElement(cel, _q("ssd:Connection"), {"startElement": c.src, "startConnector": c.src_var,
-                                                      "endElement": c.dst, "endConnector": c.dst_var})
+        attrs = {"startElement": c.src, "startConnector": c.src_var, "endElement": c.dst, "endConnector": c.dst_var}
+        if not c.convert_units:
+            attrs["suppressUnitConversion"] = "true"
+        ce = ET.SubElement(cel, _q("ssd:Connection"), attrs)
         if c.factor != 1.0 or c.offset != 0.0:
             ET.SubElement(ce, _q("ssc:LinearTransformation"), {"factor": repr(float(c.factor)),
                                                                "offset": repr(float(c.offset))})

@@ -19,6 +19,7 @@ class Connection:
     dst_var: str
     factor: float = 1.0
     offset: float = 0.0
+    convert_units: bool = True  # SSP's suppressUnitConversion="true" is False here
 
     def __str__(self):
         return f"{self.src}.{self.src_var} -> {self.dst}.{self.dst_var}"

@@ -158,6 +158,8 @@ def test_undeclared_dependencies_break_the_loop_with_a_warning(tmp_path):
         assert m.warnings and "without declared dependencies" in m.warnings[0]
         res = s.simulate(step=0.001, record={"pos": ["x_mm"]})
     assert abs(res["pos.x_mm"][-1] / 1000 - X0 * math.cos(OMEGA * T_END)) < 5e-3
+    # the run says so, and its summary keeps it (the CLI prints each as "aresi: warning: ...")
+    assert res.warnings == m.warnings
 
 
 @pytest.mark.parametrize("mutate, message", [
@@ -197,3 +199,20 @@ def test_an_event_on_a_held_input_does_not_carry_into_the_next_run(fmu_dir, tmp_
         assert x[r.time <= 0.5 + 1e-9] == pytest.approx(X0)
         assert x[-1] == pytest.approx(X0 + 2.0 * 0.5, rel=1e-9)
         assert r.events == [{"time_s": pytest.approx(0.5), "target": "pos.v", "value": 2.0}]
+
+
+def test_suppress_unit_conversion_passes_the_value_as_it_is(osc_ssd):
+    """suppressUnitConversion="true" on pos.x_mm (mm) -> vel.x (m): the spring force then sees x in
+    millimetres read as metres, a 1000 times stiffer spring: omega becomes sqrt(1000) times as high. The
+    connection is read, written back and run; the frequency is measured from the zero crossings."""
+    text = osc_ssd.read_text().replace('endElement="vel" endConnector="x"/>',
+                                       'endElement="vel" endConnector="x" suppressUnitConversion="true"/>')
+    osc_ssd.write_text(text)
+    with System.from_ssp(osc_ssd) as s:
+        assert [c.convert_units for c in s.wiring.connections if c.dst_var == "x"] == [False]
+        res = s.simulate(step=0.0001, stop_time=0.5, algorithm="gauss-seidel", record={"pos": ["x_mm"]})
+    x = res["pos.x_mm"]
+    crossings = np.flatnonzero(np.diff(np.sign(x)) != 0)
+    period = 2 * float(np.mean(np.diff(res.time[crossings])))
+    assert period == pytest.approx(2 * math.pi / (OMEGA * math.sqrt(1000.0)), rel=0.02)
+
