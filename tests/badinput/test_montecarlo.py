@@ -48,6 +48,11 @@ SPEC_CASES = [
      'low = 1.1\nhigh = 1.2\n', r"need low < mean < high"),
     ("normal-untruncated-below-min", '[[dispersion]]\nset = "vehicle.thrust_scale"\ndist = "normal"\nmean = 1.0\n'
      'std = 0.01\n', r"draws as low as -inf go below vehicle\.thrust_scale's declared minimum 0 \(truncate the normal"),
+    ("offset-below-min", GOOD.replace("low = 0.99", "low = -1.5").replace("high = 1.01", "high = 0.01")
+     + "offset = true\n", r"draws as low as -0\.5 \(the nominal 1 plus the offset\) go below vehicle\.thrust_scale's "
+     r"declared minimum 0"),
+    ("a-connected-input", '[[dispersion]]\nset = "vehicle.delta_y_cmd"\ndist = "uniform"\nlow = 0.0\nhigh = 0.01\n',
+     r"vehicle\.delta_y_cmd is an input the Ares-I system connects"),
     ("normal-truncated-below-min", '[[dispersion]]\nset = "rcs.T_max"\ndist = "normal"\nmean = 1.0\nstd = 0.1\nlow = -1.0\n',
      r"draws as low as -1 go below rcs\.T_max's declared minimum 0"),
 ]

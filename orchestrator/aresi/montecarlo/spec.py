@@ -95,10 +95,16 @@ def _flag(e: dict, key: str, where: str) -> bool:
     return v
 
 
-def _check_target(disp: Dispersion, var, where: str) -> None:
+def _connected_inputs() -> set:
+    from ..roles import aresi_wiring_for
+    return {(c.dst, c.dst_var) for c in aresi_wiring_for(lambda i, v: True).connections}
+
+
+def _check_target(disp: Dispersion, var, where: str, base: float = 0.0) -> None:
     """A draw is a real number anywhere in its distribution's support: the target must be a Real
-    that the start route may set, and (for draws that are not offsets) the support must lie
-    within its declared min and max, so that no run is refused for its draw."""
+    that the start route may set, and the values the runs set (the draw, or the nominal value plus
+    the draw for an offset) must lie within its declared min and max, so that no run is refused for
+    its draw. base: the nominal value an offset is added to."""
     if var is None:
         return  # a swapped component's parameter: checked by the FMU's own declaration at run time
     if var.causality not in ("parameter", "input"):
@@ -106,15 +112,18 @@ def _check_target(disp: Dispersion, var, where: str) -> None:
     if var.type != "Real":
         raise SpecError(f"{where}: {disp.target} is an {var.type}; a {disp.dist} draw gives real numbers, so "
                         "only Real parameters can be dispersed")
-    if disp.offset:
-        return
     lo, hi = (disp.a, disp.b) if disp.dist == "uniform" else (disp.low, disp.high)
+    lo, hi = lo + base, hi + base  # an offset is added to the nominal value: the run sets the sum
     if var.min is not None and lo < var.min:
-        raise SpecError(f"{where}: draws as low as {lo:g} go below {disp.target}'s declared minimum {var.min:g}"
-                        + (" (truncate the normal with low)" if disp.dist == "normal" else ""))
+        raise SpecError(f"{where}: draws as low as {lo:g}{_sum(disp, base)} go below {disp.target}'s declared "
+                        f"minimum {var.min:g}" + (" (truncate the normal with low)" if disp.dist == "normal" else ""))
     if var.max is not None and hi > var.max:
-        raise SpecError(f"{where}: draws as high as {hi:g} go above {disp.target}'s declared maximum {var.max:g}"
-                        + (" (truncate the normal with high)" if disp.dist == "normal" else ""))
+        raise SpecError(f"{where}: draws as high as {hi:g}{_sum(disp, base)} go above {disp.target}'s declared "
+                        f"maximum {var.max:g}" + (" (truncate the normal with high)" if disp.dist == "normal" else ""))
+
+
+def _sum(disp: Dispersion, base: float) -> str:
+    return f" (the nominal {base:g} plus the offset)" if disp.offset else ""
 
 
 def load_spec(path) -> Spec:
@@ -194,11 +203,15 @@ def load_spec(path) -> Spec:
             disp = Dispersion(inst, var, "normal", mu, sd, lo, hi, offset)
         else:
             raise SpecError(f"{w}: dist {e['dist']!r}: use 'uniform' or 'normal'")
-        _check_target(disp, itf.get(var), w)
-        spec.dispersions.append(disp)
+        base = 0.0
         if offset:
-            base = sc.parameters.get(inst, {}).get(var, itf[var].start if var in itf else 0.0)
-            spec.nominal[disp.target] = float(base)
+            base = float(sc.parameters.get(inst, {}).get(var, itf[var].start if var in itf else 0.0))
+            spec.nominal[disp.target] = base
+        _check_target(disp, itf.get(var), w, base)
+        if var in itf and itf[var].causality == "input" and (inst, var) in _connected_inputs():
+            raise SpecError(f"{w}: {disp.target} is an input the Ares-I system connects (its value comes from "
+                            "another role at every step); disperse a parameter, or an input the scenario holds")
+        spec.dispersions.append(disp)
     if not spec.dispersions:
         raise SpecError(f"{path}: no [[dispersion]] entries")
     return spec
