@@ -241,7 +241,15 @@ class VehicleDynamics(Model):
         return (ms, h, lat, c00, c01, c02, c10, c11, c12, c20, c21, c22, vm, mach, qbar, alpha, beta, coef, f_aero,
                 m_aero, thrust, lever_g, gx, gy, gz)
 
+    # A communication step is cut into RK4 substeps; a step that would need more than this many is not
+    # a step of an ascent (the whole 120 s flight is 12,000 substeps of 0.01 s).
+    MAX_SUBSTEPS = 10_000_000
+
     def _step(self, t: float, h: float) -> None:
+        if not math.isfinite(t) or not h / self.max_substep <= self.MAX_SUBSTEPS:
+            raise ModelError(f"vehicle: a step of {h:g} s from t = {t:g} s would take more than "
+                             f"{self.MAX_SUBSTEPS:,} internal steps of {self.max_substep:g} s; take shorter "
+                             "communication steps")
         n = max(1, math.ceil(h / self.max_substep - 1e-9))
         x_start = self.x
         if self._compiled is not None:

@@ -315,3 +315,10 @@ def test_a_stop_while_the_other_files_are_written_leaves_an_honest_summary(stop,
     assert s["complete"] is False and "writing the results' other files stopped" in s["error"]
     assert sorted(s["files"]) == ["results.csv"]
     assert (out / "results.csv").read_text().count("\n") == 102  # the header and t = 0, 0.01, ..., 1 s
+
+
+def test_a_step_of_1e299_s_is_refused_by_the_vehicle_not_overflowed(tmp_path, capsys):
+    rc = main(["run", "nominal", "--backend", "inprocess", "--stop-time", "1e300", "--step", "1e299", "--no-plots",
+               "--out", str(tmp_path / "out")])
+    one_line(rc, capsys.readouterr().err, r"a step of 1e\+299 s from t = 0 s would take more than 10,000,000 internal "
+             r"steps of 0\.01 s")
