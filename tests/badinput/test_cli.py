@@ -262,7 +262,10 @@ def test_a_full_disk_ends_the_csv_on_a_whole_row_and_marks_the_summary(tmp_path)
     s = check_partial(out)
     assert "cannot write" in s["error"]
     assert (out / "results.csv").stat().st_size <= 200_000
-    assert line
+    # the time the message gives is the CSV's last row, not a later point held in memory
+    last = (out / "results.csv").read_text().splitlines()[-1].split(",")[0]
+    said = re.search(r"results up to t = ([\d.e+-]+) s kept", line).group(1)
+    assert float(said) == pytest.approx(float(last), abs=1e-9), (said, last)
 
 
 def test_a_set_up_error_in_a_new_folder_leaves_no_folder(refused, tmp_path):
