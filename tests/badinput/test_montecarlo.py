@@ -17,6 +17,8 @@ SPEC_CASES = [
     ("dispersion-not-array", 'dispersion = 3\n', r"{f}: dispersion must be an array of tables"),
     ("unknown-scenario", 'scenario = "nominl"\n' + GOOD, r"{f}: scenario: unknown scenario 'nominl' \(did you mean"),
     ("stop-negative", 'stop_time = -1.0\n' + GOOD, r"{f}: stop_time must be positive"),
+    ("stop-shorter-than-a-step", 'stop_time = 0.001\n' + GOOD, r"{f}: stop_time 0\.001 s is shorter than one step "
+     r"of the scenario \(0\.01 s\)"),
     ("stop-string", 'stop_time = "1"\n' + GOOD, r"{f}: stop_time: '1' is not a finite number"),
     ("keep-not-list", 'keep = "mach_final"\n' + GOOD, r"{f}: keep must be a list"),
     ("keep-unknown", 'keep = ["mach_fnal"]\n' + GOOD, r"{f}: keep: 'mach_fnal' is not a summary output \(did you mean "
@@ -200,13 +202,16 @@ def test_resuming_after_the_scenario_was_edited_is_refused(tmp_path):
 
 
 def test_a_campaign_whose_every_run_fails_exits_2(tmp_path, capsys):
-    """A stop time shorter than one step: every run fails, and the command says so in one line."""
+    """Every run fails (here each puts the vehicle's initial position inside the Earth, which the vehicle
+    refuses when it initializes): the command says so in one line and exits 2, the records kept."""
     from orchestrator.cli import main
 
     from .conftest import one_line
-    spec = tmp_path / "short.toml"
-    spec.write_text("stop_time = 0.001\n" + GOOD)
+    spec = tmp_path / "bad.toml"
+    spec.write_text("stop_time = 0.05\n" + "".join(f'[[dispersion]]\nset = "vehicle.r0_eci_{c}"\ndist = "uniform"\n'
+                                                   'low = 0.0\nhigh = 1.0\n' for c in "xyz"))
     out = tmp_path / "campaign"
     rc = main(["montecarlo", str(spec), "--runs", "2", "--workers", "1", "--out", str(out), "--quiet"])
-    one_line(rc, capsys.readouterr().err, r"every one of the 2 runs failed \(the first: .*\); the records are in")
+    one_line(rc, capsys.readouterr().err, r"every one of the 2 runs failed \(the first: .*inside the Earth.*\); the "
+             r"records are in")
     assert len(list((out / "runs").glob("run_*.json"))) == 2

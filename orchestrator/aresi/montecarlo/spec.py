@@ -146,6 +146,9 @@ def load_spec(path) -> Spec:
         spec.stop_time = _num(d["stop_time"], f"{path}: stop_time")
         if spec.stop_time <= 0:
             raise SpecError(f"{path}: stop_time must be positive")
+        if spec.stop_time < sc.step:  # every run would fail at its set-up
+            raise SpecError(f"{path}: stop_time {spec.stop_time:g} s is shorter than one step of the scenario "
+                            f"({sc.step:g} s)")
     if "keep" in d:
         from ..results import SUMMARY_UNITS
         known_out = sorted({*SUMMARY_UNITS, "loss_of_control"})
