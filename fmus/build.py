@@ -263,9 +263,14 @@ def model_description(cls, spec: FmuSpec, name: str, guid: str, date: str) -> by
     for v in itf.outputs:
         deps = " ".join(str(index[d]) for d in v.depends_on)
         SubElement(outs, "Unknown", {"index": str(index[v.name]), "dependencies": deps})
+    # At the end of initialization an output depends on the inputs it feeds through or latches
+    # (Var.initial_dependencies) and on the parameters (all of them initial="exact"): declared, so that
+    # a host ordering the initialization sees no loop the model does not have.
     inits = SubElement(ms, "InitialUnknowns")
+    params = [index[p.name] for p in itf.parameters]
     for v in itf.outputs:
-        SubElement(inits, "Unknown", {"index": str(index[v.name])})
+        deps = sorted({*params, *(index[d] for d in v.initial_dependencies)})
+        SubElement(inits, "Unknown", {"index": str(index[v.name]), "dependencies": " ".join(map(str, deps))})
     return parseString(tostring(root, "UTF-8")).toprettyxml(indent="  ", encoding="UTF-8")
 
 

@@ -21,6 +21,9 @@ class Var:
     unit: a unit name known to `units.UNITS` (e.g. 'ft', 'rad/s', '1').
     depends_on: for outputs, the inputs it depends on directly (feedthrough);
     an empty tuple means the output depends on state only.
+    init_depends_on: for outputs, the inputs its value at the end of initialization depends on
+    besides depends_on (what the model latches from its inputs when it initializes, such as the
+    guidance's liftoff state); the model description's InitialUnknowns are made of both.
     """
 
     name: str
@@ -33,6 +36,13 @@ class Var:
     variability: str = ""
     depends_on: tuple[str, ...] = ()
     type: str = "Real"
+    init_depends_on: tuple[str, ...] = ()
+
+    @property
+    def initial_dependencies(self) -> tuple[str, ...]:
+        """The inputs this output depends on at the end of initialization, in declaration order of
+        the two lists."""
+        return tuple(dict.fromkeys((*self.depends_on, *self.init_depends_on)))
 
     def __post_init__(self):
         if self.causality not in CAUSALITIES:
@@ -65,7 +75,7 @@ class Interface:
         object.__setattr__(self, "by_name", {v.name: v for v in self.variables})
         inputs = {v.name for v in self.variables if v.causality == "input"}
         for v in self.variables:
-            bad = set(v.depends_on) - inputs
+            bad = (set(v.depends_on) | set(v.init_depends_on)) - inputs
             if bad:
                 raise ValueError(f"{self.role}.{v.name}: depends_on names non-inputs {sorted(bad)}")
 

@@ -5,6 +5,8 @@ import math
 from ..common.interface import Interface, Var
 
 _STATE_INPUTS = ("r_eci_x", "r_eci_y", "r_eci_z", "v_eci_x", "v_eci_y", "v_eci_z")
+_POSITION_INPUTS = _STATE_INPUTS[:3]
+_ATTITUDE_INPUTS = ("q1", "q2", "q3", "q4")  # latched at initialization as the liftoff attitude
 
 GUIDANCE = Interface(
     role="guidance",
@@ -36,14 +38,15 @@ GUIDANCE = Interface(
         + [Var(f"q{k}", "input", "1", 1.0 if k == 4 else 0.0, f"Vehicle attitude quaternion q{k} "
                "(latched at initialisation as the liftoff attitude)") for k in (1, 2, 3, 4)]
         + [Var(f"q{k}c", "output", "1", 1.0 if k == 4 else 0.0, f"Commanded attitude quaternion q{k}c",
-               depends_on=_STATE_INPUTS) for k in (1, 2, 3, 4)]
+               depends_on=_STATE_INPUTS, init_depends_on=_ATTITUDE_INPUTS) for k in (1, 2, 3, 4)]
         + [
             Var("phase", "output", "1", 0, "Guidance phase: 0 vertical rise, 1 transition, 2 blend, "
                 "3 gravity turn", type="Integer", depends_on=()),
+            # the launch site (the liftoff position) fixes the azimuth and the roll of the transition
             Var("launch_azimuth", "output", "rad", 0.0, "Launch azimuth in use, from north toward east",
-                depends_on=()),
+                depends_on=(), init_depends_on=_POSITION_INPUTS),
             Var("roll_maneuver", "output", "rad", 0.0, "Roll angle of the transition (90 deg - azimuth)",
-                depends_on=()),
+                depends_on=(), init_depends_on=_POSITION_INPUTS),
         ]
     ),
 )

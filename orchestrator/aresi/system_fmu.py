@@ -74,6 +74,7 @@ def _complete(md_xml: bytes, embedded: dict) -> bytes:
         units.append(definitions[name])
     cosim = root.find("CoSimulation")
     root.insert(list(root).index(cosim) + 1, units)
+    _declare_dependencies(root, embedded)
     experiment = root.find("DefaultExperiment")  # the container's stop time is not the ascent's
     experiment.set("startTime", "0.0")
     experiment.set("stopTime", repr(STOP))
@@ -84,6 +85,56 @@ def _complete(md_xml: bytes, embedded: dict) -> bytes:
     root.set("description", "The nominal Ares-I first-stage ascent: vehicle, guidance, flight controller, RCS and "
                             "flex/sensor FMUs wired as in AresI.ssp, stepped at 0.01 s")
     return ET.tostring(root, encoding="UTF-8", xml_declaration=True)
+
+
+def _inner_dependencies(embedded: dict, kind: str) -> dict:
+    """{(role, output): {input, ...}} from each embedded FMU's ModelStructure (Outputs or
+    InitialUnknowns): the inputs of its own that each output declares."""
+    deps = {}
+    for fmu_file, md in embedded.items():
+        role = next(r for r, (_, name) in WRAPPERS.items() if f"{name}.fmu" == fmu_file)
+        names = [sv.get("name") for sv in md.iter("ScalarVariable")]
+        causality = {sv.get("name"): sv.get("causality") for sv in md.iter("ScalarVariable")}
+        for u in md.find("ModelStructure").find(kind).iter("Unknown"):
+            listed = [names[int(i) - 1] for i in (u.get("dependencies") or "").split()]
+            deps[(role, names[int(u.get("index")) - 1])] = {n for n in listed if causality[n] == "input"}
+    return deps
+
+
+def _declare_dependencies(root, embedded: dict) -> None:
+    """The system's Outputs and InitialUnknowns with their dependencies, from the embedded FMUs' own and
+    the inner connections. While stepping, the container moves values between its FMUs only when it
+    steps them, so an output depends directly on a system input only inside one FMU (the RCS's
+    delivered torque on the disturbance). At initialization, a system input reaches every output the
+    inner graph leads it to, and every output depends on the parameters (all initial="exact")."""
+    index = {sv.get("name"): k + 1 for k, sv in enumerate(root.iter("ScalarVariable"))}
+    causality = {sv.get("name"): sv.get("causality") for sv in root.iter("ScalarVariable")}
+    inputs = {(r, n): f"{r}.{n}" for r, ns in INPUTS.items() for n in ns}
+    params = sorted(index[n] for n, c in causality.items() if c == "parameter")
+    step = _inner_dependencies(embedded, "Outputs")
+    init = _inner_dependencies(embedded, "InitialUnknowns")
+    conns = aresi_wiring_for(lambda i, v: True).connections
+    reach = {}  # system input -> the inner (role, var) it reaches at initialization
+    for src, name in inputs.items():
+        seen, todo = set(), [src]
+        while todo:
+            node = todo.pop()
+            if node in seen:
+                continue
+            seen.add(node)
+            todo += [out for out, ins in init.items() if out[0] == node[0] and node[1] in ins]
+            todo += [(c.dst, c.dst_var) for c in conns if (c.src, c.src_var) == node]
+        reach[name] = seen
+    ms = root.find("ModelStructure")
+    for kind in ("Outputs", "InitialUnknowns"):
+        for u in ms.find(kind).iter("Unknown"):
+            name = [n for n, k in index.items() if k == int(u.get("index"))][0]
+            role, _, var = name.partition(".")
+            if kind == "Outputs":
+                deps = [index[inputs[(role, d)]] for d in sorted(step.get((role, var), ())) if (role, d) in inputs]
+            else:
+                deps = params + [index[n] for n, nodes in reach.items() if (role, var) in nodes]
+            u.set("dependencies", " ".join(map(str, sorted(set(deps)))))
 
 
 def build_system_fmu(fmu_dir: Path, out: Path | None = None, quiet: bool = True) -> Path:
