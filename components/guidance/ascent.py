@@ -71,6 +71,16 @@ class AscentGuidance(Model):
             raise ModelError(f"guidance: initial attitude quaternion input has norm {math.sqrt(q0 @ q0):.9g}, not 1")
         self.c0 = dcm_from_quat(q0)
         r0 = np.array([self.r_eci_x, self.r_eci_y, self.r_eci_z])
+        # The inputs are the vehicle's lift-off state: one that no vehicle can have means they were
+        # never connected (or connected wrongly), and a command computed from it would be wrong.
+        radius = float(np.linalg.norm(r0))
+        if radius < 0.9 * earth.R_POLAR_FT:
+            raise ModelError(f"guidance: the lift-off position input (r_eci_x, r_eci_y, r_eci_z) has |r| = "
+                             f"{radius:.6g} ft, inside the Earth; connect the vehicle's position")
+        speed = math.hypot(self.v_eci_x, self.v_eci_y, self.v_eci_z)
+        if not speed > 0.0:
+            raise ModelError("guidance: the lift-off velocity input (v_eci_x, v_eci_y, v_eci_z) is zero; in ECI a "
+                             "vehicle on the pad moves with the Earth: connect the vehicle's velocity")
         _, lat = earth.geodetic_altitude(*r0)
         if self.launch_azimuth_override >= 0.0:
             az = self.launch_azimuth_override

@@ -4,7 +4,8 @@ against the dissertation, and the whole system as SSP or as one FMU.
 
 The names below are the application's Python API (docs/orchestration.md)."""
 
-from .catalogue import MODEL_CLASSES, ROLES, WRAPPERS, fmu_specs, fmus_ready, wrapper_class
+from .builds import fmu_specs, fmus_ready
+from .catalogue import MODEL_CLASSES, ROLES, WRAPPERS, wrapper_class
 from .outcomes import loss_of_control, nominal_outcomes, trajectory_distance
 from .roles import OPTIONAL_CONNECTIONS, aresi_wiring, aresi_wiring_for, check_role, role_requirements
 from .runner import RECORD, export_ssp, make_slaves, run, run_inprocess, scenario_parameters

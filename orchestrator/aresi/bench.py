@@ -224,7 +224,7 @@ def table(r: dict) -> str:
 
 
 def main(args) -> int:
-    from .catalogue import fmus_ready
+    from .builds import fmus_ready
     fmu_dir = fmus_ready(args.fmu_dir)
     quiet = args.quiet
     r = bench(fmu_dir, repeats=args.repeats, stop=args.stop_time, mc_runs=args.mc_runs,

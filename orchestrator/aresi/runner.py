@@ -17,7 +17,8 @@ from ..cosim.ssp import write_ssp
 from ..cosim.recorder import Recorder
 from ..cosim.system import Results, System
 from . import run_cache
-from .catalogue import ROLES, WRAPPERS, fmu_specs, fmus_ready
+from .builds import fmu_specs, fmus_ready
+from .catalogue import ROLES, WRAPPERS
 from .roles import aresi_wiring_for, check_role
 from .scenarios import Scenario, ScenarioError, get_scenario
 from ..cosim.errors import InvalidInput, MissingFile, did_you_mean
@@ -84,7 +85,7 @@ def make_slaves(backend: str = "inprocess", fmu_dir: Path | None = None, swaps: 
     """One slave per role: the wrapper class in-process, or the built FMU through fmpy.
     components: role -> FMU name or path chosen by the scenario; swaps: role -> path of another FMU
     (the CLI's --set), always run through fmpy and checked against the role. build_missing: build
-    the FMUs needed that are missing or from other sources first (catalogue.fmus_ready)."""
+    the FMUs needed that are missing or from other sources first (builds.fmus_ready)."""
     if backend not in ("inprocess", "fmu"):
         raise InvalidInput(f"unknown backend {backend!r}: use 'inprocess' or 'fmu'")
     swaps = swaps or {}

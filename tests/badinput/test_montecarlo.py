@@ -201,7 +201,7 @@ def test_resuming_after_the_scenario_was_edited_is_refused(tmp_path):
         prepare_dir(out, load_spec(spec), 0)
 
 
-def test_a_campaign_whose_every_run_fails_exits_2(tmp_path, capsys):
+def test_a_campaign_whose_every_run_fails_exits_2(tmp_path, capsys, fmu_dir):
     """Every run fails (here each puts the vehicle's initial position inside the Earth, which the vehicle
     refuses when it initializes): the command says so in one line and exits 2, the records kept."""
     from orchestrator.cli import main
@@ -211,7 +211,8 @@ def test_a_campaign_whose_every_run_fails_exits_2(tmp_path, capsys):
     spec.write_text("stop_time = 0.05\n" + "".join(f'[[dispersion]]\nset = "vehicle.r0_eci_{c}"\ndist = "uniform"\n'
                                                    'low = 0.0\nhigh = 1.0\n' for c in "xyz"))
     out = tmp_path / "campaign"
-    rc = main(["montecarlo", str(spec), "--runs", "2", "--workers", "1", "--out", str(out), "--quiet"])
+    rc = main(["montecarlo", str(spec), "--runs", "2", "--workers", "1", "--out", str(out), "--fmu-dir", str(fmu_dir),
+               "--quiet"])
     one_line(rc, capsys.readouterr().err, r"every one of the 2 runs failed \(the first: .*inside the Earth.*\); the "
              r"records are in")
     assert len(list((out / "runs").glob("run_*.json"))) == 2

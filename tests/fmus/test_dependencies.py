@@ -192,3 +192,24 @@ def test_the_system_fmu_declares_what_its_outputs_depend_on_and_does_it(fmu_dir)
         f.terminate()
     finally:
         f.freeInstance()
+
+
+@pytest.mark.parametrize("role", ["vehicle", "guidance", "controller", "rcs", "flex"])
+def test_a_role_fmu_alone_starts_where_the_nominal_ascent_starts(role, fmu_dir):
+    """Nothing connected, nothing set: the FMU's inputs take their start values, which are the nominal
+    system's at lift-off, so its outputs at t = 0 are those of the nominal ascent at t = 0 (a host that
+    initializes each FMU on its own gets the lift-off state, not zeros)."""
+    from orchestrator.aresi import run
+    from orchestrator.aresi.catalogue import WRAPPERS
+    from orchestrator.cosim.backends.fmu import FmuSlave
+    nominal = run("nominal", stop_time=0.01, backend="inprocess")
+    s = FmuSlave(fmu_dir / f"{WRAPPERS[role][1]}.fmu", role)
+    try:
+        s.initialize(0.0)
+        got = dict(zip(s.outputs, s.get(s.outputs)))
+    finally:
+        s.close()
+    compared = [o for o in got if f"{role}.{o}" in nominal.columns]
+    assert compared
+    for o in compared:
+        assert got[o] == nominal[f"{role}.{o}"][0], (o, got[o], nominal[f"{role}.{o}"][0])

@@ -238,7 +238,7 @@ def test_non_finite_input_is_refused_with_its_name(fmu_dir, bad):
 def test_negative_step_is_refused(fmu_dir):
     s = FmuSlave(fmu_dir / "AresiGuidance.fmu", "g")
     try:
-        s.set(["q4"], [1.0])
+        s.set(["q1", "q2", "q3", "q4"], [0.0, 0.0, 0.0, 1.0])
         s.set(["r_eci_x", "r_eci_y", "r_eci_z"], [-8.7899e4, -1.8385e7, 9.9605e6])
         s.initialize(0.0)
         with pytest.raises(FmuError, match=r"step size must be > 0"):
@@ -268,10 +268,11 @@ def test_each_fmu_steps_in_libcosim_like_in_fmpy(fmu_dir, role):
     log_output_level(CosimLogLevel.ERROR)
     path = fmu_dir / f"{WRAPPERS[role][1]}.fmu"
     inputs = {"vehicle": {"delta_y_cmd": 0.003, "T_rcs": 100.0},
-              "guidance": {"r_eci_x": -8.7899e4, "r_eci_y": -1.8385e7, "r_eci_z": 9.9605e6, "q4": 1.0},
+              "guidance": {"r_eci_x": -8.7899e4, "r_eci_y": -1.8385e7, "r_eci_z": 9.9605e6, "q1": 0.0, "q2": 0.0,
+                           "q3": 0.0, "q4": 1.0},
               "controller": {"q2m": 0.01, "q4m": math.sqrt(1 - 1e-4), "qm": 0.002},
               "rcs": {"T_rcs_cmd": 1e5},
-              "flex": {"F_rkt_z": 3e4, "q4": 1.0, "q": 0.01}}[role]
+              "flex": {"F_rkt_z": 3e4, "q1": 0.0, "q2": 0.0, "q3": 0.0, "q4": 1.0, "q": 0.01}}[role]
     f = FmuSlave(path, role)
     try:
         f.set(list(inputs), list(inputs.values()))

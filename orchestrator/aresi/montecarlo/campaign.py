@@ -207,7 +207,7 @@ def _campaign(spec, runs, out, runs_dir, seed, workers, scheduler, fmu_dir, prog
               plots=True) -> dict:
     from dask.distributed import Client, LocalCluster, as_completed
 
-    from ..catalogue import fmus_ready
+    from ..builds import fmus_ready
     from .stats import statistics, write_outputs
 
     done = _load_done(runs_dir)
@@ -269,7 +269,7 @@ def _campaign(spec, runs, out, runs_dir, seed, workers, scheduler, fmu_dir, prog
 
 def rerun(out, index: int, fmu_dir=None) -> tuple[dict, dict | None]:
     """Run `index` of the campaign in DIR again, alone, here; (new record, stored record or None)."""
-    from ..catalogue import fmus_ready
+    from ..builds import fmus_ready
     out = Path(out)
     if isinstance(index, bool) or not isinstance(index, int) or index < 0:
         raise CampaignError(f"--index {index}: a run index >= 0")

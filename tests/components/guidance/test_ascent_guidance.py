@@ -5,6 +5,7 @@ import math
 import numpy as np
 import pytest
 
+from components.common.model import ModelError
 from components.common.quaternion import dcm_from_quat, quat_from_euler123
 from components.guidance.ascent import AscentGuidance, launch_azimuth
 from components.vehicle import earth
@@ -97,19 +98,17 @@ def test_gravity_turn_holds_the_launch_azimuth_plane():
     assert abs(n0 @ R0) < 1e-9 * np.linalg.norm(R0)
 
 
-def test_without_a_position_the_gravity_turn_follows_the_velocity_plane():
-    """An FMU initialised with its start values has r0 = 0: there is no launch plane to hold, so the
-    command is the velocity-plane one, finite, and no warning is raised."""
-    import warnings
-
-    with warnings.catch_warnings():
-        warnings.simplefilter("error")
-        g = AscentGuidance()
+@pytest.mark.parametrize("inputs, pattern", [
+    ({}, r"lift-off position input \(r_eci_x, r_eci_y, r_eci_z\) has \|r\| = 0 ft, inside the Earth"),
+    ({"r_eci_x": 6.0e6}, r"\|r\| = 6e\+06 ft, inside the Earth"),
+    ({"r_eci_x": 2.09e7}, r"the lift-off velocity input \(v_eci_x, v_eci_y, v_eci_z\) is zero"),
+    ({"r_eci_x": 2.09e7, "v_eci_y": 1340.0, "q4": 0.0}, r"initial attitude quaternion input has norm 0, not 1"),
+])
+def test_a_lift_off_state_no_vehicle_can_have_is_refused(inputs, pattern):
+    """The guidance's inputs at initialization are the vehicle's lift-off state: left at zero (never
+    connected), inside the Earth, at rest in ECI or with a quaternion that is not one, they are refused
+    in one message naming the inputs, never flown."""
+    g = AscentGuidance()
+    g.set(**inputs)
+    with pytest.raises(ModelError, match=pattern):
         g.initialize(0.0)
-        assert g.plane_normal0 is None
-        g.time = 100.0
-        g.set(r_eci_x=2.09e7, v_eci_x=100.0, v_eci_y=2000.0, v_eci_z=10.0)
-        g.evaluate()
-    c = dcm_from_quat([g.q1c, g.q2c, g.q3c, g.q4c])
-    vr = earth.earth_relative_velocity(np.array([2.09e7, 0.0, 0.0]), np.array([100.0, 2000.0, 10.0]))
-    np.testing.assert_allclose(c[0], vr / np.linalg.norm(vr), atol=1e-12)
