@@ -69,7 +69,10 @@ def compile_loader(compiler: Compiler | None = None) -> bytes:
         cmd = [*compiler.command, *compiler.flags, "-shared", "-fPIC", "-O2", "-std=gnu11", "-Wall", "-Wextra",
                "-Wno-unused-parameter", "-Wno-format-truncation", "-fvisibility=hidden", "-I", str(HERE),
                "-I", str(fmi_headers()), *(str(HERE / s) for s in SOURCES), "-o", str(out), "-Wl,-z,defs",
-               "-ldl", "-lpthread"]
+               # never unmapped, even by dlclose: a host that calls in after unloading the FMU (fmpy's
+               # freeInstance unloads the library, so a second one calls into freed code) reaches a
+               # loader that refuses the call instead of unmapped memory
+               "-Wl,-z,nodelete", "-ldl", "-lpthread"]
         proc = subprocess.run(cmd, capture_output=True, text=True)
         if proc.returncode != 0 or not out.exists():
             first = (proc.stderr.strip().splitlines() or ["(no output)"])[0]
@@ -110,15 +113,25 @@ def variable_lines(model_description: bytes) -> list[str]:
     return out
 
 
-def config_text(guid: str, categories, record: dict | None = None, variables: list | None = None) -> str:
+def config_text(guid: str, categories, record: dict | None = None, variables: list | None = None,
+                inner: str = INNER_NAME, python: bool = True, inner_formats: bool = False, notes=()) -> str:
     """resources/aresi_loader.cfg: what the loader needs to know of the FMU and of its build.
-    variables: the "var=" lines (variable_lines)."""
-    record = record or python_record()
+    variables: the "var=" lines (variable_lines). inner: the library the loader forwards to, beside it
+    in binaries/linux64. python=False: that library is plain C (the system FMU's container) and needs
+    no interpreter; inner_formats: its messages are printf formats with arguments; notes: messages of
+    it that are start-up traces, passed on as information whatever status it gives them."""
     lines = ["# Read by the FMU's loader (binaries/linux64): written by the FMU build, do not edit.",
-             f"guid={guid}", f"inner={INNER_NAME}",
-             f"python_executable={record['python_executable']}",
-             f"python_library={record['python_library']}", f"python_version={record['python_version']}"]
-    lines += [f"site={p}" for p in record["sites"]]
+             f"guid={guid}", f"inner={inner}"]
+    if python:
+        record = record or python_record()
+        lines += [f"python_executable={record['python_executable']}",
+                  f"python_library={record['python_library']}", f"python_version={record['python_version']}"]
+        lines += [f"site={p}" for p in record["sites"]]
+    else:
+        lines.append("python=none")
+    if inner_formats:
+        lines.append("inner_formats=1")
+    lines += [f"note={n}" for n in notes]
     lines += [f"category={c}" for c in categories]
     lines += list(variables or [])
     return "\n".join(lines) + "\n"

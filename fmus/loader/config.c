@@ -32,6 +32,7 @@ static void copy_value(char *dst, size_t n, const char *src)
 int loader_read_config(const char *path, LoaderConfig *cfg, char *err, size_t n)
 {
     memset(cfg, 0, sizeof *cfg);
+    cfg->needs_python = 1;
     FILE *f = fopen(path, "r");
     if (!f) {
         report_add(err, n, "cannot read %s (the FMU is incomplete: rebuild it)", path);
@@ -57,6 +58,10 @@ int loader_read_config(const char *path, LoaderConfig *cfg, char *err, size_t n)
             copy_value(cfg->sites[cfg->n_sites++], LOADER_PATH, value);
         else if (!strcmp(key, "category") && cfg->n_categories < LOADER_MAX_CATEGORIES)
             copy_value(cfg->categories[cfg->n_categories++], 64, value);
+        else if (!strcmp(key, "python")) cfg->needs_python = strcmp(value, "none") != 0;
+        else if (!strcmp(key, "inner_formats")) cfg->inner_formats = !strcmp(value, "1");
+        else if (!strcmp(key, "note") && cfg->n_notes < 8)
+            copy_value(cfg->notes[cfg->n_notes++], sizeof cfg->notes[0], value);
         else if (!strcmp(key, "var") && loader_add_variable(cfg, value) != 0) {
             report_add(err, n, "%s: malformed variable line 'var=%s' (rebuild the FMU)", path, value);
             fclose(f);

@@ -96,8 +96,8 @@ static void emit(const Instance *m, fmi2Status status, const char *category, con
     if (!m->logging_on) return;
     int k = category_index(category);
     int all = category_index("logAll");
-    int on = (k >= 0 && (m->categories >> k & 1)) || (all >= 0 && (m->categories >> all & 1)) ||
-             g_cfg.n_categories == 0;
+    int on = m->categories == ~0ULL || (k >= 0 && (m->categories >> k & 1)) ||
+             (all >= 0 && (m->categories >> all & 1)) || g_cfg.n_categories == 0;
     if (on) deliver(m, status, category && *category ? category : "logAll", message);
 }
 
@@ -113,14 +113,32 @@ void log_error(const Instance *m, const char *fmt, ...)
 
 /* pythonfmu hands over finished text in the format argument (its messages carry the model's and the
  * host's strings, an instance name with % among them) and passes no arguments: the text is used as
- * it is, never as a format. */
+ * it is, never as a format. A C runtime in front of which the loader sits (the system FMU's container,
+ * "inner_formats=1") passes a format of its own with its arguments, and is formatted. A message the
+ * build names as a start-up trace of that runtime ("note=") is passed on as the information it is,
+ * whatever status the runtime gave it. */
 static void log_from_inner(fmi2ComponentEnvironment env, fmi2String instance, fmi2Status status,
                            fmi2String category, fmi2String text, ...)
 {
     (void)instance;
     Instance *m = (Instance *)env;
     if (!m || !text) return;
-    emit(m, status, category, text);
+    char stack[2048];
+    const char *message = text;
+    if (g_cfg.inner_formats) {
+        va_list ap;
+        va_start(ap, text);
+        vsnprintf(stack, sizeof stack, text, ap);
+        va_end(ap);
+        message = stack;
+    }
+    for (int k = 0; k < g_cfg.n_notes; k++) {
+        if (!strcmp(message, g_cfg.notes[k])) {
+            emit(m, fmi2OK, "logAll", message);
+            return;
+        }
+    }
+    emit(m, status, category, message);
 }
 
 /* ---- the instance registry ------------------------------------------------------------------- */
@@ -252,7 +270,7 @@ static int prepare(const char *resources)
         loader_dirname(dir); /* binaries/<platform> */
         snprintf(cfg_path, sizeof cfg_path, "%s/%s", resources, "aresi_loader.cfg");
         ok = loader_read_config(cfg_path, &g_cfg, g_report, sizeof g_report) == 0 &&
-             python_ensure(&g_cfg, g_report, sizeof g_report) == 0 && open_inner(dir) == 0;
+             (!g_cfg.needs_python || python_ensure(&g_cfg, g_report, sizeof g_report) == 0) && open_inner(dir) == 0;
     }
     if (ok) atexit(teardown);
     else if (g_inner.handle) {
@@ -313,8 +331,11 @@ fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid, f
     /* pythonfmu takes the folder as it is after its "file://" (it decodes nothing but %20) */
     snprintf(inner_uri, sizeof inner_uri, "file://%s", folder);
     if (prepare(folder) != 0) {
-        log_error(&probe, "fmi2Instantiate: this FMU needs CPython 3.11 or newer with numpy and scipy, "
-                          "and none could be used. Tried: %s", g_report);
+        if (g_cfg.needs_python)
+            log_error(&probe, "fmi2Instantiate: this FMU needs CPython 3.11 or newer with numpy and scipy, "
+                              "and none could be used. Tried: %s", g_report);
+        else
+            log_error(&probe, "fmi2Instantiate: the FMU cannot start: %s", g_report);
         return NULL;
     }
     if (!guid || strcmp(guid, g_cfg.guid) != 0) {

@@ -39,6 +39,10 @@ typedef struct {
     char categories[LOADER_MAX_CATEGORIES][64]; /* the model description's LogCategories */
     int n_vars;
     LoaderVar *vars;                       /* the model description's variables */
+    int needs_python;                      /* 0 ("python=none"): the inner runtime is plain C (a container) */
+    int inner_formats;                     /* 1: the inner runtime's messages are printf formats with arguments */
+    int n_notes;
+    char notes[8][128];                    /* inner messages that are start-up traces, not errors ("note=") */
 } LoaderConfig;
 
 /* config.c */

@@ -15,6 +15,8 @@ import xml.etree.ElementTree as ET
 import zipfile
 from pathlib import Path
 
+from fmus.loader import CONFIG_NAME, compile_loader, config_text, variable_lines
+
 from ..cosim.archive import PrivateDir
 from .catalogue import NOMINAL_STEP_S as STEP, NOMINAL_STOP_S as STOP, WRAPPERS
 from .roles import aresi_wiring_for
@@ -22,6 +24,11 @@ from .runner import scenario_parameters
 from .scenarios import get_scenario
 
 NAME = "AresISystem"
+CONTAINER_RUNTIME = "libfmu-container.so"  # the container's runtime, behind our loader in binaries/linux64
+# What the container's runtime logs as it starts, under statuses that say warning and error though
+# nothing is wrong (its version, its threading mode, a trace of its solver set-up): passed on to a host
+# that asks for every message, as the information they are.
+CONTAINER_NOTES = ("FMUContainer 'V2.0'", "Solver configure....", "Container use PARALLEL mode with MONO thread.")
 
 OUTPUTS = {
     "vehicle": ["r_eci_x", "r_eci_y", "r_eci_z", "v_eci_x", "v_eci_y", "v_eci_z", "altitude", "latitude",
@@ -181,11 +188,25 @@ def build_system_fmu(fmu_dir: Path, out: Path | None = None, quiet: bool = True)
                         for f in files.values()}
             part = out.with_suffix(".fmu.part")
             with zipfile.ZipFile(built) as src, zipfile.ZipFile(part, "w", zipfile.ZIP_DEFLATED) as dst:
+                md = _complete(src.read("modelDescription.xml"), embedded)
                 for item in src.infolist():
                     data = src.read(item)
                     if item.filename == "modelDescription.xml":
-                        data = _complete(data, embedded)
+                        data = md
+                    elif item.filename == f"binaries/linux64/{NAME}.so":
+                        # the container's runtime goes behind our loader, as pythonfmu's does in the role
+                        # FMUs: the same guard of the state machine, the handles and the values
+                        item.filename = f"binaries/linux64/{CONTAINER_RUNTIME}"
+                        dst.writestr(item, data)
+                        loader = zipfile.ZipInfo(f"binaries/linux64/{NAME}.so", item.date_time)
+                        loader.external_attr = item.external_attr
+                        dst.writestr(loader, compile_loader(), zipfile.ZIP_DEFLATED)
+                        continue
                     dst.writestr(item, data)
+                categories = [c.get("name") for c in ET.fromstring(md).iter("Category")]
+                cfg = config_text(ET.fromstring(md).get("guid"), categories, variables=variable_lines(md),
+                                  inner=CONTAINER_RUNTIME, python=False, inner_formats=True, notes=CONTAINER_NOTES)
+                dst.writestr(zipfile.ZipInfo(f"resources/{CONFIG_NAME}", (2020, 1, 1, 0, 0, 0)), cfg)
             part.replace(out)
     except FMUContainerError as exc:
         raise SystemFmuError(f"{NAME}.fmu: fmu-manipulation-toolbox refused the system: {exc}") from None

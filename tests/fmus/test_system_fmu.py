@@ -103,3 +103,41 @@ def test_an_exposed_parameter_reaches_its_fmu(system, fmu_dir):
     assert effect > 100.0  # 10 % less thrust: hundreds of feet lower at 20 s
     # the same effect as in our master, to 0.1 % of it (the two couplings differ by millifeet)
     assert abs(theirs["vehicle.altitude"][-1] - ours["vehicle.altitude"][-1]) < 1e-3 * effect
+
+
+def test_it_stands_behind_the_same_guard_as_the_role_fmus(system, tmp_path):
+    """A double fmi2FreeInstance (FMI++ makes one), calls after the free and calls the state machine
+    forbids: each one message and fmi2Error, the host exits 0. The container's start-up traces, which it
+    logs as a warning and an error, reach only a host that asked for every message, as information."""
+    host = compile_host(tmp_path)
+    u = unpack(system, tmp_path / "sys")
+    script = [f"load 0 {u.dir} {u.id}", f"inst 0 s {u.guid} 0", "step 0 0 0.01", "setup 0 0", "enter 0", "exit 0",
+              "step 0 0 0.01", f"getr 0 {u.vr['vehicle.altitude']}", "free 0", "free 0", "step 0 0.01 0.01"]
+    run = run_host(host, script, tmp_path)
+    assert run.returncode == 0, run.stderr[-2000:]
+    assert run.calls("step") == ["3", "0", "3"], run.lines
+    errors = run.logs(r"^LOG s [34] ")
+    assert len(errors) == 3, errors
+    assert "fmi2DoStep is not allowed in the state 'instantiated'" in errors[0]
+    assert "fmi2FreeInstance: the instance 's' was freed" in errors[1]
+    assert "fmi2DoStep: the instance 's' was freed" in errors[2]
+    assert not run.logs(r"Solver configure|FMUContainer"), run.lines  # debug logging off
+    verbose = run_host(host, [f"load 0 {u.dir} {u.id}", f"inst 0 s {u.guid} 1", "free 0"], tmp_path)
+    assert [ln.split(" ", 4)[2:4] for ln in verbose.logs(r"Solver configure")] == [["0", "logAll"]]
+
+
+def test_fmpy_freeing_it_twice_is_one_message_not_a_crash(system, tmp_path):
+    import subprocess
+    import sys
+    code = f"""
+from fmpy import extract, read_model_description
+from fmpy.fmi2 import FMU2Slave
+md = read_model_description({str(system)!r})
+f = FMU2Slave(guid=md.guid, unzipDirectory=extract({str(system)!r}), modelIdentifier="AresISystem", instanceName="s")
+f.instantiate()
+f.freeInstance()
+f.freeInstance()
+print("survived")
+"""
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0 and "survived" in done.stdout, (done.returncode, done.stderr[-1500:])
