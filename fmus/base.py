@@ -229,6 +229,10 @@ class AresiSlave(Fmi2Slave):
             self.log(f"{self.instance_name}: {note}", Fmi2Status.ok, "logAll")
 
     def do_step(self, current_time, step_size):
+        # A step of zero length changes nothing: some hosts (syssimx) make one after initialization to
+        # settle the outputs, which are brought up to date when read anyway.
+        if step_size == 0.0:
+            return True
         # Outputs that feed inputs through are computed when read, from the inputs then set: a step
         # that ended with them would compute them once more per step for nothing (the master sets
         # new inputs before it reads).
