@@ -12,6 +12,7 @@ from orchestrator.aresi.rolldrift_onset import verdict
 from orchestrator.cli import main
 
 
+@pytest.mark.slow  # 41 figures drawn
 def test_analyze_axisym_writes_the_outcomes_and_41_figures(tmp_path, monkeypatch):
     # shorter runs than the command's (300 s and 1500 s): this checks the command's path; the outcomes
     # themselves are checked at full length by aresi validate (tests/aresi/test_validate_command.py)

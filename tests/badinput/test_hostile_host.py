@@ -234,6 +234,7 @@ def test_a_config_without_a_guid_refuses_to_instantiate(host, fmu_dir, tmp_path)
     assert run.logs(r"records no GUID"), run.lines
 
 
+@pytest.mark.slow
 def test_a_run_through_the_fmus_with_tmpdir_under_an_odd_folder(fmu_dir, tmp_path):
     """fmpy unpacks the FMUs under TMPDIR and names their resources by a percent-escaped URI: a folder
     name with non-ASCII, '%', '#' and a space runs like any other."""
@@ -251,6 +252,7 @@ def test_a_run_through_the_fmus_with_tmpdir_under_an_odd_folder(fmu_dir, tmp_pat
     assert (odd / "out" / "results.csv").read_text().count("\n") == 52  # the header and t = 0, 0.01, ..., 0.5 s
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["a%n%s%s%s", "%x%x%x%x"])
 def test_the_system_fmu_takes_a_printf_name_as_text(name, host, fmu_dir, tmp_path):
     """AresISystem.fmu names its five inner instances after its own, and their messages travel

@@ -201,6 +201,7 @@ def test_resuming_after_the_scenario_was_edited_is_refused(tmp_path):
         prepare_dir(out, load_spec(spec), 0)
 
 
+@pytest.mark.slow
 def test_a_campaign_whose_every_run_fails_exits_2(tmp_path, capsys, fmu_dir):
     """Every run fails (here each puts the vehicle's initial position inside the Earth, which the vehicle
     refuses when it initializes): the command says so in one line and exits 2, the records kept."""

@@ -105,6 +105,7 @@ def test_an_exposed_parameter_reaches_its_fmu(system, fmu_dir):
     assert abs(theirs["vehicle.altitude"][-1] - ours["vehicle.altitude"][-1]) < 1e-3 * effect
 
 
+@pytest.mark.slow
 def test_it_stands_behind_the_same_guard_as_the_role_fmus(system, tmp_path):
     """A double fmi2FreeInstance (FMI++ makes one), calls after the free and calls the state machine
     forbids: each one message and fmi2Error, the host exits 0. The container's start-up traces, which it
@@ -126,6 +127,7 @@ def test_it_stands_behind_the_same_guard_as_the_role_fmus(system, tmp_path):
     assert [ln.split(" ", 4)[2:4] for ln in verbose.logs(r"Solver configure")] == [["0", "logAll"]]
 
 
+@pytest.mark.slow
 def test_fmpy_freeing_it_twice_is_one_message_not_a_crash(system, tmp_path):
     import subprocess
     import sys
