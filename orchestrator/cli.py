@@ -67,21 +67,42 @@ def _parse_params(items) -> dict:
     return out
 
 
-def _default_out(name: str, swaps: dict, overrides: dict) -> Path:
-    """results/SCENARIO, with each swapped role and a digest of the parameter overrides in the name:
-    a variant of a scenario never writes over the scenario's own results."""
+def _settings(sc, args) -> dict:
+    """What a run sets differently from its scenario besides swaps and parameters: the stop time, the
+    step and the master algorithm, where they differ."""
+    out = {}
+    if args.stop_time is not None and args.stop_time != sc.stop_time:
+        out["stop_time_s"] = args.stop_time
+    if args.step is not None and args.step != sc.step:
+        out["step_s"] = args.step
+    if args.algorithm != "jacobi":
+        out["algorithm"] = args.algorithm
+    return out
+
+
+def _default_out(name: str, swaps: dict, overrides: dict, settings: dict | None = None) -> Path:
+    """results/SCENARIO, with each swapped role, a digest of the parameter overrides and any other
+    stop time, step or algorithm in the name: a variant of a scenario never writes over the
+    scenario's own results."""
     import hashlib
     parts = [name, *(f"{role}-{Path(p).stem}" for role, p in sorted(swaps.items()))]
     if overrides:
         parts.append("params-" + hashlib.sha256(json.dumps(overrides, sort_keys=True).encode()).hexdigest()[:8])
+    settings = settings or {}
+    if "stop_time_s" in settings:
+        parts.append(f"stop-{settings['stop_time_s']:g}s")
+    if "step_s" in settings:
+        parts.append(f"step-{settings['step_s']:g}s")
+    if "algorithm" in settings:
+        parts.append(settings["algorithm"])
     return Path("results") / "+".join(parts)
 
 
-def _variant(swaps: dict, overrides: dict, res) -> dict:
+def _variant(swaps: dict, overrides: dict, res, settings: dict | None = None) -> dict:
     """How a run differs from its scenario, for its summary: swapped FMUs by role, file name and the
-    digest the run computed when it loaded them."""
+    digest the run computed when it loaded them; the overrides; another stop time, step or algorithm."""
     return {"swaps": {role: {"file": Path(p).name, "sha256": res.checksums.get(role)}
-                      for role, p in sorted(swaps.items())}, "overrides": overrides}
+                      for role, p in sorted(swaps.items())}, "overrides": overrides, **(settings or {})}
 
 
 def _user_errors():
@@ -113,7 +134,8 @@ def _cmd_run(args) -> int:
     overrides = _parse_params(args.param)
     swaps = _parse_sets(args.set)
     _check_times(args)
-    out = Path(args.out) if args.out else _default_out(sc.name, swaps, overrides)
+    settings = _settings(sc, args)
+    out = Path(args.out) if args.out else _default_out(sc.name, swaps, overrides, settings)
 
     formats = parse_formats(args.format)
     interval = _output_interval(args)
@@ -126,12 +148,12 @@ def _cmd_run(args) -> int:
                    output_interval=interval)
 
     def summarize(res, folder, **kw):
-        return write_results(res, folder, streamed=True, variant=_variant(swaps, overrides, res), **kw)
+        return write_results(res, folder, streamed=True, variant=_variant(swaps, overrides, res, settings), **kw)
 
     def products(res, folder):
         files = write_formats(res, folder, formats)
         if not args.no_plots and not args.record:  # the standard figures need the standard signals
-            label = variant_label(sc.name, _variant(swaps, overrides, res))
+            label = variant_label(sc.name, _variant(swaps, overrides, res, settings))
             files += plot_run(res, folder, fmt=args.plot_format, label=label)
         return files
 

@@ -49,6 +49,12 @@ def variant_label(name: str, variant: dict | None) -> str:
     parts += [f"{r}={w.get('file', '?')}" for r, w in (v.get("swaps") or {}).items()]
     parts += [f"{i}.{k}={x:g}" if isinstance(x, float) else f"{i}.{k}={x}"
               for i, xs in (v.get("overrides") or {}).items() for k, x in xs.items()]
+    if isinstance(v.get("stop_time_s"), (int, float)):
+        parts.append(f"to {v['stop_time_s']:g} s")
+    if isinstance(v.get("step_s"), (int, float)):
+        parts.append(f"step {v['step_s']:g} s")
+    if isinstance(v.get("algorithm"), str):
+        parts.append(v["algorithm"])
     return ", ".join(parts)
 
 

@@ -66,11 +66,17 @@ def test_a_swap_or_an_override_gets_its_own_folder_and_says_so(fmu_dir, tmp_path
     assert cli_main(["run", "nominal", *common]) == 0
     assert cli_main(["run", "nominal", "--set", f"rcs={degraded}", *common]) == 0
     assert cli_main(["run", "nominal", "--param", "vehicle.thrust_scale=1.01", *common]) == 0
+    assert cli_main(["run", "nominal", *common, "--step", "0.02", "--algorithm", "gauss-seidel"]) == 0
     folders = sorted(p.name for p in (tmp_path / "results").iterdir())
     digest = hashlib.sha256(js.dumps({"vehicle": {"thrust_scale": 1.01}}, sort_keys=True).encode()).hexdigest()[:8]
-    assert folders == ["nominal", f"nominal+params-{digest}", "nominal+rcs-AresiRCSDegraded"]
-    swapped = js.loads((tmp_path / "results" / "nominal+rcs-AresiRCSDegraded" / "summary.json").read_text())
+    # a stop time, a step or an algorithm other than the scenario's is a variant too
+    assert folders == [f"nominal+params-{digest}+stop-1s", "nominal+rcs-AresiRCSDegraded+stop-1s",
+                       "nominal+stop-1s", "nominal+stop-1s+step-0.02s+gauss-seidel"]
+    swapped = js.loads((tmp_path / "results" / "nominal+rcs-AresiRCSDegraded+stop-1s" / "summary.json").read_text())
     assert swapped["variant"]["swaps"] == {"rcs": {"file": "AresiRCSDegraded.fmu",
                                                    "sha256": hashlib.sha256(degraded.read_bytes()).hexdigest()}}
-    plain = js.loads((tmp_path / "results" / "nominal" / "summary.json").read_text())
-    assert plain["variant"] == {"swaps": {}, "overrides": {}}
+    plain = js.loads((tmp_path / "results" / "nominal+stop-1s" / "summary.json").read_text())
+    assert plain["variant"] == {"swaps": {}, "overrides": {}, "stop_time_s": 1.0}
+    other = js.loads((tmp_path / "results" / "nominal+stop-1s+step-0.02s+gauss-seidel" / "summary.json").read_text())
+    assert other["variant"] == {"swaps": {}, "overrides": {}, "stop_time_s": 1.0, "step_s": 0.02,
+                                "algorithm": "gauss-seidel"}
