@@ -77,6 +77,8 @@ def _settings(sc, args) -> dict:
         out["step_s"] = args.step
     if args.algorithm != "jacobi":
         out["algorithm"] = args.algorithm
+    if getattr(args, "stop_on_loss_of_control", False):
+        out["stop_on_loss_of_control"] = True
     return out
 
 
@@ -95,6 +97,8 @@ def _default_out(name: str, swaps: dict, overrides: dict, settings: dict | None 
         parts.append(f"step-{settings['step_s']:g}s")
     if "algorithm" in settings:
         parts.append(settings["algorithm"])
+    if settings.get("stop_on_loss_of_control"):
+        parts.append("stop-on-loss-of-control")
     return Path("results") / "+".join(parts)
 
 
@@ -145,7 +149,7 @@ def _cmd_run(args) -> int:
                    algorithm=args.algorithm, backend=args.backend, swaps=swaps,
                    fmu_dir=Path(args.fmu_dir) if args.fmu_dir else None, sink=sink, progress=progress,
                    step_timeout=args.step_timeout, overrides_from="--param", record_patterns=args.record,
-                   output_interval=interval)
+                   output_interval=interval, stop_on_loss_of_control=args.stop_on_loss_of_control)
 
     def summarize(res, folder, **kw):
         return write_results(res, folder, streamed=True, variant=_variant(swaps, overrides, res, settings), **kw)
@@ -330,6 +334,9 @@ def _run_ssp(args) -> int:
     if args.param or args.backend != "fmu":
         raise UserError("--param and --backend apply to scenarios; an SSP system has its own parameter bindings "
                         "and runs its FMUs")
+    if args.stop_on_loss_of_control:
+        raise UserError("--stop-on-loss-of-control applies to the Ares-I scenarios: an SSP system has no loss of "
+                        "control defined")
     _check_times(args)
     out = Path(args.out or f"results/{Path(args.ssp).stem}")
     try:
@@ -611,6 +618,9 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--param", action="append", metavar="INSTANCE.VAR=VALUE", help="override a parameter")
     r.add_argument("--step", type=float, help="communication step in s (default: the scenario's, 0.01 for the shipped ones)")
     r.add_argument("--stop-time", type=float, help="stop time in s (default: the scenario's, 120 for most shipped ones)")
+    r.add_argument("--stop-on-loss-of-control", action="store_true",
+                   help="end the run at the loss of control (body axis 30 deg off its command, a body rate "
+                        "over 15 deg/s or a bending rotation over 0.5 deg); the results up to it are kept")
     r.add_argument("--algorithm", default="jacobi", choices=["jacobi", "gauss-seidel"],
                    help="the master: all FMUs step from the same inputs (jacobi), or in dependency order, each "
                         "with the outputs of those before it (gauss-seidel)")

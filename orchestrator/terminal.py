@@ -55,6 +55,9 @@ def outcome_table(summary: dict, out) -> str:
             continue
         table.add_row(label, "-" if v is None else fmt.format(v), unit)
     lines = [f"outcomes {summary['outcomes']}"] if isinstance(summary.get("outcomes"), str) else []
+    for key in ("stopped", "outcomes_note"):
+        if isinstance(summary.get(key), str):
+            lines.append(summary[key])
     if swaps:
         lines.append(f"swapped: {swaps}")
     if params:

@@ -43,6 +43,25 @@ def loss_of_control(res: Results) -> float | None:
     return float(res.time[idx[0]]) if idx.size else None
 
 
+LOC_SIGNALS = ("controller.q2e", "controller.q3e", "vehicle.p", "vehicle.q", "vehicle.r",
+               *(f"flex.theta_b_{a}" for a in "xyz"))
+
+
+def loss_of_control_at(t: float, v: dict) -> str | None:
+    """loss_of_control for one recorded point ({"instance.variable": value}): why control is lost
+    there, or None (a stop_when for System.simulate)."""
+    err = math.degrees(math.acos(max(-1.0, min(1.0, 1.0 - 2.0 * (v["controller.q2e"] ** 2 + v["controller.q3e"] ** 2)))))
+    rate = math.degrees(math.sqrt(v["vehicle.p"] ** 2 + v["vehicle.q"] ** 2 + v["vehicle.r"] ** 2))
+    bend = math.degrees(math.sqrt(sum(v[f"flex.theta_b_{a}"] ** 2 for a in "xyz")))
+    if err > LOC_ATTITUDE_ERROR_DEG:
+        return f"loss of control at t = {t:g} s: the body axis is {err:.1f} deg from the commanded one"
+    if rate > LOC_BODY_RATE_DEG_S:
+        return f"loss of control at t = {t:g} s: the body rate is {rate:.1f} deg/s"
+    if bend > LOC_BENDING_ROTATION_DEG:
+        return f"loss of control at t = {t:g} s: the bending rotation at the IU is {bend:.2f} deg"
+    return None
+
+
 # The aerodynamic angles mean something only once the air loads do: on the pad the air speed is the
 # wind (about 1 ft/s), and alpha and beta take any value up to 90 deg. A summary's extremes of
 # alpha, beta and Q-alpha count the points where the dynamic pressure is at least this; the nominal

@@ -10,7 +10,7 @@ import numpy as np
 
 from ..cosim.results import atomic_write, json_safe, units_of, write_csv
 from ..cosim.system import Results
-from .outcomes import OUTCOME_SIGNALS, in_flight, nominal_outcomes
+from .outcomes import OUTCOME_SIGNALS, in_flight, loss_of_control, nominal_outcomes
 
 
 # The unit of each number of the run summary (the Monte Carlo statistics use the same).
@@ -40,10 +40,23 @@ def summary_of(res: Results, complete: bool = True, error: str | None = None, va
         more = f" and {len(missing) - 3} more" if len(missing) > 3 else ""
         return json_safe({**head, "outcomes": f"not computed: the run did not record {', '.join(missing[:3])}{more}",
                           **tail})
-    o = nominal_outcomes(res)
-    flying = in_flight(res)
+    # A vehicle that has lost control tumbles: what it does afterwards (alpha near 180 deg, the Mach
+    # number of a falling body) is no outcome of the flight, so the outcomes end at the loss of control.
+    t_loc = loss_of_control(res)
+    flown = res.until(t_loc) if t_loc is not None else res
+    o = nominal_outcomes(flown)
+    flying = in_flight(flown)
+    window = {"outcomes_until_s": float(flown.time[-1])}
+    if t_loc is not None and res.time[-1] > t_loc:
+        window["outcomes_note"] = (f"the outcomes are those up to the loss of control at {t_loc:g} s; the run "
+                                   f"went on to {float(res.time[-1]):g} s")
+    stopped = getattr(res, "stopped", None)
+    if stopped:
+        window["stopped"] = f"the run was ended at t = {stopped[0]:g} s: {stopped[1]}"
+    res = flown
     return json_safe({
         **head,
+        **window,
         "max_qbar_psf": o["max_qbar_psf"],
         "t_max_qbar_s": o["t_max_qbar_s"],
         # alpha, beta and Q-alpha extremes over the points in flight only (outcomes.in_flight)

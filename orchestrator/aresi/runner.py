@@ -19,6 +19,7 @@ from ..cosim.system import Results, System
 from . import run_cache
 from .builds import fmu_specs, fmus_ready
 from .catalogue import ROLES, WRAPPERS
+from .outcomes import LOC_SIGNALS, loss_of_control_at
 from .roles import aresi_wiring_for, check_role
 from .scenarios import Scenario, ScenarioError, get_scenario
 from ..cosim.errors import InvalidInput, MissingFile, did_you_mean
@@ -125,7 +126,8 @@ def run(name="nominal", overrides: dict | None = None, stop_time: float | None =
         sink=None, progress=None, rates: dict | None = None, keep: bool = True,
         step_timeout: float | None = None, build_missing: bool = True,
         overrides_from: str = "overrides", record_patterns: list | None = None,
-        output_interval: float | None = None, reuse: bool = True) -> Results:
+        output_interval: float | None = None, reuse: bool = True,
+        stop_on_loss_of_control: bool = False) -> Results:
     """Run a scenario (a shipped name, a TOML path, or a Scenario) and return its recorded signals.
 
     sink: an object with header(names) and row(t, values), given every communication point as it
@@ -140,6 +142,9 @@ def run(name="nominal", overrides: dict | None = None, stop_time: float | None =
     a value its variable's declaration or its route refuses ends the set-up with a message naming
     its origin, before anything runs.
 
+    stop_on_loss_of_control: end the run at the first recorded point where control is lost
+    (outcomes.loss_of_control_at); the Results' `stopped` says when and why.
+
     reuse: with ARESI_RUN_CACHE set (run_cache), an in-process run of the package's own components
     that streams nothing, reports no progress and uses the shipped reference data may be read back
     from an earlier identical run; reuse=False always flies (the benchmark's timings).
@@ -152,11 +157,12 @@ def run(name="nominal", overrides: dict | None = None, stop_time: float | None =
         parts = {"scenario": repr(sc), "overrides": overrides, "stop_time": stop_time, "step": step,
                  "algorithm": algorithm, "components": sc.components, "record": record, "rates": rates,
                  "overrides_from": overrides_from, "record_patterns": record_patterns,
-                 "output_interval": output_interval, "vehicle_step": _vehicle_step()}
+                 "output_interval": output_interval, "vehicle_step": _vehicle_step(),
+                 "stop_on_loss_of_control": stop_on_loss_of_control}
         return run_cache.cached("run", parts, lambda: run(
             sc, overrides=overrides, stop_time=stop_time, step=step, algorithm=algorithm, backend=backend,
             record=record, rates=rates, overrides_from=overrides_from, record_patterns=record_patterns,
-            output_interval=output_interval, reuse=False))
+            output_interval=output_interval, reuse=False, stop_on_loss_of_control=stop_on_loss_of_control))
     params = scenario_parameters(sc, overrides)
     slaves = make_slaves(backend, fmu_dir, swaps, sc.components, build_missing)
     system = System(slaves, aresi_wiring_for(lambda i, v: v in slaves[i].vr), name=sc.name,
@@ -176,9 +182,16 @@ def run(name="nominal", overrides: dict | None = None, stop_time: float | None =
             Recorder.check(slaves, rec, "record" if record else f"{sc.origin}: record")
         else:  # a replacement may lack a diagnostic the Ares-I parts have; record what it has
             rec = {i: [v for v in vs if v in slaves[i].vr] for i, vs in RECORD.items()}
+        stop_when = None
+        if stop_on_loss_of_control:
+            names = {f"{i}.{v}" for i, vs in rec.items() for v in vs}
+            need = [n for n in LOC_SIGNALS if n not in names]
+            if need:
+                raise InvalidInput(f"--stop-on-loss-of-control needs {', '.join(need)} recorded")
+            stop_when = loss_of_control_at
         res = system.simulate(stop_time or sc.stop_time, step or sc.step, algorithm, record=rec,
                               events=sc.events, sink=sink, progress=progress, label=sc.name, keep=keep,
-                              step_timeout=step_timeout, output_interval=output_interval)
+                              step_timeout=step_timeout, output_interval=output_interval, stop_when=stop_when)
     finally:
         system.close()
     return res

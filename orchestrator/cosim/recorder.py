@@ -55,14 +55,19 @@ class Recorder:
 
     def __init__(self, slaves: dict, record: dict, planned_points: int, keep: bool = True, sink=None,
                  progress=None, t_stop: float | None = None, every: int = 1, step: float | None = None,
-                 master=None):
+                 master=None, stop_when=None):
         """every: record one communication point in `every` (the first and the last always); step:
         the communication step, to know the last point (t_stop - step/2 or later). master: the
         Master built with reads=record, whose values of the point it shares (a component the
-        connections have just read is not read again)."""
+        connections have just read is not read again). stop_when(t, values): called with each
+        recorded point ({"instance.variable": value}); a reason (text) ends the run at that point,
+        kept, with `stopped` = (t, reason)."""
         self.check(slaves, record)
+        self.stop_when = stop_when
+        self.stopped: tuple | None = None
         self.slaves = slaves
         self.keys = [(inst, v) for inst, vs in record.items() for v in vs]
+        self._names = [f"{i}.{v}" for i, v in self.keys]
         self._getters = [self._getter(slaves[inst], inst, list(vs), master) for inst, vs in record.items() if vs]
         self.keep = keep
         self.sink = sink
@@ -105,6 +110,11 @@ class Recorder:
             leave()
         if self.progress is not None:
             self.progress(t, self.t_stop)
+        if self.stop_when is not None:
+            reason = self.stop_when(t, dict(zip(self._names, row)))
+            if reason:
+                self.stopped = (t, reason)
+                raise StopIteration
 
     def _refuse(self, t: float, row: list) -> None:
         k = next(i for i, v in enumerate(row) if not math.isfinite(v))

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -53,6 +53,13 @@ class Results:
         for k, v in self.columns.items():
             out[k] = v
         return out
+
+    def until(self, t: float) -> "Results":
+        """The run up to and including the point at time t (itself when it ends there or before)."""
+        n = int(np.searchsorted(self.time, t + 1e-9, side="right"))
+        if n >= len(self.time):
+            return self
+        return replace(self, time=self.time[:n], columns={k: v[:n] for k, v in self.columns.items()})
 
     def at(self, key: str, t: float) -> float:
         """The signal interpolated at t; NaN outside the run (never a clamped end value)."""
@@ -154,12 +161,14 @@ class System:
     def simulate(self, stop_time: float | None = None, step: float | None = None, algorithm: str = "jacobi",
                  record: dict | None = None, events: list | None = None, sink=None, progress=None,
                  label: str | None = None, keep: bool = True, step_timeout: float | None = None,
-                 output_interval: float | None = None) -> Results:
+                 output_interval: float | None = None, stop_when=None) -> Results:
         """Run from the start time to stop_time at a fixed step; record {instance: [variables]}
         (default: every output). If the run fails, the exception carries the partial Results as
         `exc.partial_results`. keep=False holds only the last point in memory (give a sink to
         have the rest): a run of any length then needs the memory of one row. output_interval:
-        record every so many seconds (a whole number of steps; the last point always)."""
+        record every so many seconds (a whole number of steps; the last point always).
+        stop_when(t, values): asked at every recorded point ({"instance.variable": value}); the text
+        it returns ends the run there, the point kept, and the Results' `stopped` = (t, text)."""
         h = step if step is not None else self.step
         t_stop = stop_time if stop_time is not None else self.stop_time
         if h is None:
@@ -175,7 +184,8 @@ class System:
         master = Master(self.slaves, self.wiring, algorithm, rates=self.rates, events=events or [],
                         step_timeout=step_timeout, reads=record if every == 1 else None)
         recorder = Recorder(self.slaves, record, planned // every + 2 if every > 1 else planned, keep=keep, sink=sink,
-                            progress=progress, t_stop=t_stop, every=every, step=h, master=master)
+                            progress=progress, t_stop=t_stop, every=every, step=h, master=master,
+                            stop_when=stop_when)
         # an event at or after the stop time would never act: said, and kept in the summary
         self._late_events = [f"the event {e.instance}.{e.variable} = {e.value} at t = {e.time:g} s is at or after the "
                              f"stop time {t_stop:g} s and was not applied" + (f" ({e.where})" if e.where else "")
@@ -199,6 +209,7 @@ class System:
                          if hasattr(s, "path")}
         res.fmu_log = fmu_log_of(self.slaves)
         res.warnings = [*master.warnings, *getattr(self, "_late_events", [])]
+        res.stopped = recorder.stopped  # (t, reason) when stop_when ended the run
         return res
 
     def _backend(self) -> str:
