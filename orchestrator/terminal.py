@@ -24,7 +24,8 @@ OUTCOMES = [
     ("mach_final", "final Mach", "-", "{:.3f}"),
     ("altitude_final_ft", "final altitude", "ft", "{:,.0f}"),
     ("launch_azimuth_deg", "launch azimuth", "deg", "{:.3f}"),
-    ("roll_maneuver_deg", "roll maneuver", "deg", "{:.2f}"),
+    ("roll_maneuver_deg", "roll maneuver flown", "deg", "{:.2f}"),
+    ("roll_maneuver_command_deg", "  commanded", "deg", "{:.2f}"),
     ("max_bending_rotation_deg", "max bending rotation", "deg", "{:.3f}"),
     ("t_loss_of_control_s", "loss of control at", "s", "{:.2f}"),
 ]

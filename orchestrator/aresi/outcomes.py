@@ -20,7 +20,8 @@ LOC_BENDING_ROTATION_DEG = 0.5
 OUTCOME_SIGNALS = ("vehicle.qbar", "vehicle.alpha", "vehicle.beta", "vehicle.mach", "vehicle.altitude",
                    "vehicle.delta_y", "vehicle.delta_z", "vehicle.p", "vehicle.q", "vehicle.r",
                    *(f"vehicle.q{k}" for k in (1, 2, 3, 4)), *(f"controller.q{k}e" for k in (1, 2, 3, 4)),
-                   "guidance.launch_azimuth", "guidance.roll_maneuver",
+                   "guidance.launch_azimuth", "guidance.roll_maneuver", "guidance.phase",
+                   *(f"guidance.q{k}c" for k in (1, 2, 3, 4)),
                    *(f"flex.theta_b_{a}" for a in "xyz"))
 
 
@@ -76,6 +77,24 @@ def in_flight(res: Results) -> np.ndarray:
 
 def _max_abs_deg(x) -> float:
     return math.degrees(float(np.max(np.abs(x)))) if len(x) else float("nan")
+
+
+def roll_maneuver_deg(res: Results, attitude: str = "vehicle") -> float:
+    """The roll of the transition turn (deg), from lift-off to the end of the transition (guidance
+    phase 2): the first angle of the 1-2-3 rotation from the attitude at the end to the lift-off one,
+    C(0) C(t)^T, sign taken so that a roll toward the launch azimuth is positive. The guidance builds
+    its command as exactly such a roll and then a pitch, so attitude="guidance" (the commanded
+    quaternion) gives its roll_maneuver (90 deg - azimuth); "vehicle" gives the roll flown. NaN for a
+    run that ends before the transition does."""
+    from components.common.quaternion import dcm_from_quat
+    ended = np.flatnonzero(res["guidance.phase"] >= 2)
+    if not ended.size:
+        return float("nan")
+    k = int(ended[0])
+    names = [f"vehicle.q{i}" for i in (1, 2, 3, 4)] if attitude == "vehicle" else \
+        [f"guidance.q{i}c" for i in (1, 2, 3, 4)]
+    c = dcm_from_quat([res[n][0] for n in names]) @ dcm_from_quat([res[n][k] for n in names]).T
+    return -math.degrees(math.atan2(c[1, 2], c[2, 2]))
 
 
 def trajectory_distance(a: Results, b: Results) -> np.ndarray:

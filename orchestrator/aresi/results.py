@@ -10,12 +10,13 @@ import numpy as np
 
 from ..cosim.results import atomic_write, json_safe, units_of, write_csv
 from ..cosim.system import Results
-from .outcomes import OUTCOME_SIGNALS, in_flight, loss_of_control, nominal_outcomes
+from .outcomes import OUTCOME_SIGNALS, in_flight, loss_of_control, nominal_outcomes, roll_maneuver_deg
 
 
 # The unit of each number of the run summary (the Monte Carlo statistics use the same).
 SUMMARY_UNITS = {"max_qbar_psf": "psf", "t_max_qbar_s": "s", "max_q_alpha_psf_deg": "psf*deg", "mach_final": "1",
          "altitude_final_ft": "ft", "launch_azimuth_deg": "deg", "roll_maneuver_deg": "deg",
+         "roll_maneuver_command_deg": "deg",
          "max_abs_gimbal_deg": "deg", "max_abs_alpha_deg": "deg", "max_abs_beta_deg": "deg",
          "t_loss_of_control_s": "s", "max_bending_rotation_deg": "deg", "stop_time_s": "s"}
 
@@ -65,7 +66,9 @@ def summary_of(res: Results, complete: bool = True, error: str | None = None, va
         "mach_final": float(res["vehicle.mach"][-1]),
         "altitude_final_ft": float(res["vehicle.altitude"][-1]),
         "launch_azimuth_deg": o["launch_azimuth_deg"],
-        "roll_maneuver_deg": o["roll_maneuver_deg"],
+        # the roll the vehicle flew in the transition turn, and guidance's command beside it
+        "roll_maneuver_deg": roll_maneuver_deg(flown),
+        "roll_maneuver_command_deg": o["roll_maneuver_deg"],
         "max_abs_gimbal_deg": o["max_abs_gimbal_deg"],
         "max_abs_alpha_deg": _max_in_flight(np.abs(res["vehicle.alpha"]), flying),
         "max_abs_beta_deg": _max_in_flight(np.abs(res["vehicle.beta"]), flying),

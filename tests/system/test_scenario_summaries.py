@@ -41,7 +41,10 @@ def test_nominal_envelope(tmp_path):
     assert s["mach_final"] == pytest.approx(4.5, abs=0.1)
     assert s["altitude_final_ft"] == pytest.approx(130_000, rel=0.03)
     assert s["launch_azimuth_deg"] == pytest.approx(42.84, abs=0.05)
-    assert s["roll_maneuver_deg"] == pytest.approx(90 - 42.84, abs=0.05)
+    # guidance commands a roll of 90 deg - azimuth; the vehicle, a little behind its command at the
+    # end of the transition (20 s), has flown 46.0 deg of it
+    assert s["roll_maneuver_command_deg"] == pytest.approx(90 - 42.84, abs=0.05)
+    assert 45.0 < s["roll_maneuver_deg"] < s["roll_maneuver_command_deg"]
     assert s["max_abs_gimbal_deg"] < 10.0 and s["loss_of_control"] is False and s["t_loss_of_control_s"] is None
 
 
@@ -53,6 +56,9 @@ def test_without_filters_control_is_lost_early(tmp_path):
 def test_roll_drift_loses_control_slightly_after_60_s(tmp_path):
     s = summary(tmp_path, "roll-drift", stop=75)
     assert s["loss_of_control"] is True and 60.0 < s["t_loss_of_control_s"] < 70.0
+    # without roll control the transition's roll is commanded but never flown: the summary says so
+    assert s["roll_maneuver_command_deg"] == pytest.approx(47.16, abs=0.05)
+    assert abs(s["roll_maneuver_deg"]) < 10.0
 
 
 @pytest.mark.parametrize("name", ["roll-drift-modified-command", "roll-drift-gain-adjust"])
