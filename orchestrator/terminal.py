@@ -59,6 +59,7 @@ def outcome_table(summary: dict, out) -> str:
     for key in ("stopped", "outcomes_note"):
         if isinstance(summary.get(key), str):
             lines.append(summary[key])
+    lines += what_flew(summary)
     if swaps:
         lines.append(f"swapped: {swaps}")
     if params:
@@ -69,6 +70,32 @@ def outcome_table(summary: dict, out) -> str:
     rows = [buf.getvalue().rstrip()] if table.row_count else []
     return "\n".join([title, *rows, *lines, f"results in {out} (summary.json has every field; "
                       "--json prints it)"])
+
+
+def what_flew(summary: dict) -> list[str]:
+    """Lines naming what the run flew: each instance's FMU (file and the start of its digest) or
+    in-process model, the held inputs, the events applied with their times."""
+    lines = []
+    comps = summary.get("components") or {}
+    if isinstance(comps, dict) and comps:
+        parts = []
+        for role, c in comps.items():
+            if not isinstance(c, dict):
+                continue
+            if c.get("file"):
+                parts.append(f"{role} {c['file']} ({str(c.get('sha256') or '')[:12]})")
+            else:
+                parts.append(f"{role} {c.get('model', '?')} (in process)")
+        lines.append("flew: " + ", ".join(parts))
+    held = summary.get("held_inputs") or {}
+    if isinstance(held, dict) and held:
+        lines.append("held: " + ", ".join(f"{k} = {v:g}" if isinstance(v, (int, float)) else f"{k} = {v}"
+                                          for k, v in held.items()))
+    events = summary.get("events") or []
+    if isinstance(events, list) and events:
+        lines.append("events: " + "; ".join(f"t = {e.get('time_s', 0):g} s {e.get('target')} = {e.get('value')}"
+                                            for e in events if isinstance(e, dict)))
+    return lines
 
 
 def progress(quiet: bool, label: str = "simulating"):

@@ -122,10 +122,20 @@ def plot_run(res, out_dir: Path, fmt: str = "png", label: str | None = None) -> 
         series += [(c["controller.delta_y_cmd"] * DEG, "delta_y command", "--", "tab:blue"),
                    (c["controller.delta_z_cmd"] * DEG, "delta_z command", "--", "tab:orange")]
     panel(axs[0], t, series, "gimbal angle (deg)", "Gimbal angles (Fig. 2.23)", t_loc)
-    series = [(c["vehicle.T_rcs"] / 1e3, "T_rcs delivered", "-", "tab:blue")]
+    series = [(c["vehicle.T_rcs"] / 1e3, "net roll torque (RCS + disturbance)", "-", "tab:blue")]
+    if "rcs.T_disturbance" in c:  # the RCS's own torque and the disturbance, drawn apart
+        series += [((c["vehicle.T_rcs"] - c["rcs.T_disturbance"]) / 1e3, "RCS torque", "-", "tab:green"),
+                   (c["rcs.T_disturbance"] / 1e3, "disturbance", ":", "tab:red")]
+    # the command can be orders of magnitude above what the RCS delivers (it saturates at T_max): the
+    # axis is sized to the torques on the vehicle, and the command's label says when it leaves it
+    on_vehicle = max(float(np.max(np.abs(y))) for y, *_ in series) * 1.3 or 1.0
     if "controller.T_rcs_cmd" in c:
-        series.append((c["controller.T_rcs_cmd"] / 1e3, "T_rcs command", "--", "tab:blue"))
+        cmd = c["controller.T_rcs_cmd"] / 1e3
+        off = float(np.max(np.abs(cmd))) > on_vehicle
+        series.append((cmd, "RCS command" + (" (leaves the axis)" if off else ""), "--", "tab:blue"))
     panel(axs[1], t, series, "roll torque (1000 ft lbf)", "RCS torque (Fig. 2.18)", t_loc)
+    if "controller.T_rcs_cmd" in c and off:
+        axs[1].set_ylim(-on_vehicle, on_vehicle)
     save(fig, "controls")
 
     fig, axs = plt.subplots(1, 2, figsize=(11, 4))

@@ -134,10 +134,18 @@ def _run_page(folder: Path) -> str:
                  [(_e(k), _num(v), _e(units.get(k, ""))) for k, v in s["final_values"].items()], num_cols=(1,))]
     v = s.get("variant") or {}
     body.append("<h2>What ran</h2>")
+    comps = s.get("components") or {}
+    if comps:
+        body.append(_table(["role", "FMU or model", "file", "sha256"],
+                           [(_e(r), _e(c.get("fmu") or c.get("model", "")), _e(c.get("file") or "in process"),
+                             f"<code>{_e(c.get('sha256') or '-')}</code>") for r, c in comps.items()]))
+    held = s.get("held_inputs") or {}
+    if held:
+        body.append(_table(["held input", "value"], [(_e(k), _num(x)) for k, x in held.items()], num_cols=(1,)))
     swaps = v.get("swaps") or {}
     body.append(_table(["role", "swapped FMU", "sha256"], [(_e(r), _e(w.get("file")), f"<code>{_e(w.get('sha256'))}</code>")
                                                           for r, w in swaps.items()]) if swaps else
-                "<p>No part swapped: the scenario's own FMUs.</p>")
+                "<p>No part swapped on the command line: the FMUs above are the scenario's own.</p>")
     over = [(_e(f"{i}.{k}"), _num(x)) for i, xs in (v.get("overrides") or {}).items() for k, x in xs.items()]
     body.append(_table(["parameter", "value"], over, num_cols=(1,)) if over else "<p>No parameter overridden.</p>")
     if s.get("events"):

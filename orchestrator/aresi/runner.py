@@ -31,7 +31,7 @@ RECORD = {
                 "pos_pad_east", "pos_pad_north", "T_rcs"],
     "guidance": ["q1c", "q2c", "q3c", "q4c", "phase", "launch_azimuth", "roll_maneuver"],
     "controller": ["delta_y_cmd", "delta_z_cmd", "T_rcs_cmd", "q1e", "q2e", "q3e", "q4e"],
-    "rcs": ["T_rcs"],
+    "rcs": ["T_rcs", "T_disturbance"],
     "flex": ["q1m", "q2m", "q3m", "q4m", "pm", "qm", "rm", "theta_b_x", "theta_b_y", "theta_b_z"]
     + [f"eta_{i}" for i in range(1, 7)],
 }

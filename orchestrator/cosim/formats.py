@@ -99,7 +99,8 @@ def check_summary(summary, path) -> None:
     if not isinstance(summary, dict):
         raise InvalidInput(f"{path}: not a JSON object (damaged, or not a run's summary)")
     for key, kind in (("units", dict), ("events", list), ("fmu_log", list), ("fmu_sha256", dict),
-                      ("final_values", dict), ("variant", dict), ("warnings", list)):
+                      ("final_values", dict), ("variant", dict), ("warnings", list), ("components", dict),
+                      ("held_inputs", dict)):
         if summary.get(key) is not None and not isinstance(summary[key], kind):
             raise InvalidInput(f"{path}: {key} is not a JSON {'object' if kind is dict else 'array'}")
 

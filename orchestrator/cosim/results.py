@@ -140,6 +140,8 @@ def write_system_summary(res: Results, out_dir: Path, complete: bool = True, err
         "step_size_s": res.step,
         "stop_time_s": float(res.time[-1]) if n else None,
         "wall_time_s": res.wall_time_s,
+        "components": getattr(res, "components", {}),
+        "held_inputs": getattr(res, "held", {}),
         "events": res.events,
         "warnings": getattr(res, "warnings", []),
         "fmu_sha256": res.checksums,

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 import time
+from pathlib import Path
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -207,6 +208,8 @@ class System:
                       for t, e in master.applied_events]
         res.checksums = {n: getattr(s, "sha256", None) or sha256_of(s.path) for n, s in self.slaves.items()
                          if hasattr(s, "path")}
+        res.components = {n: _component_of(s, res.checksums.get(n)) for n, s in self.slaves.items()}
+        res.held = {f"{i}.{v}": value for (i, v), value in master.wiring.held_inputs.items()}
         res.fmu_log = fmu_log_of(self.slaves)
         res.warnings = [*master.warnings, *getattr(self, "_late_events", [])]
         res.stopped = recorder.stopped  # (t, reason) when stop_when ended the run
@@ -255,6 +258,15 @@ def output_every(interval: float | None, h: float) -> int:
     if k < 1 - 1e-9 or abs(k - round(k)) > 1e-6 * max(1.0, k):
         raise InvalidInput(f"output interval {interval:g} s: a whole number of {h:g} s steps (at least one)")
     return int(round(k))
+
+
+def _component_of(slave, sha256) -> dict:
+    """What flew in an instance: the FMU's model name, file and digest, or the in-process model."""
+    md = getattr(slave, "md", None)
+    if md is not None:
+        return {"fmu": md.modelName, "file": Path(slave.path).name, "sha256": sha256}
+    wrapper = getattr(slave, "slave", None)
+    return {"model": type(wrapper).__name__ if wrapper is not None else type(slave).__name__, "in_process": True}
 
 
 def fmu_log_of(slaves: dict) -> list:
