@@ -447,10 +447,15 @@ def _cmd_validate(args) -> int:
     from .aresi.validation import validate
     out = make_folder(args.out or "results/validation")
     checks = validate(out, progress=(lambda m: None) if args.quiet else (lambda m: print(m, file=sys.stderr)))
+    from .aresi.validation import KIND_ORDER, counts_by_kind, ordered
     n = {s: sum(c["status"] == s for c in checks) for s in ("pass", "fail", "reported", "not_implemented")}
-    for c in checks:
-        if not args.quiet:
-            print(f"{c['status']:16s} {c['id']}")
+    by_kind = counts_by_kind(checks)
+    if not args.quiet:
+        for kind in KIND_ORDER:
+            print(f"{kind}: " + ", ".join(f"{k} {st.replace('_', ' ')}" for st, k in by_kind[kind].items() if k))
+            for c in ordered(checks):
+                if c.get("kind") == kind:
+                    print(f"  {c['status']:16s} {c['id']}")
     print(f"{n['pass']} pass, {n['fail']} fail, {n['reported']} reported, {n['not_implemented']} not implemented; "
           f"wrote {out}/validation.json and validation.md")
     return 1 if n["fail"] else 0

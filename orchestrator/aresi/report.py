@@ -199,16 +199,17 @@ def _montecarlo_page(folder: Path) -> str:
 
 
 def _validation_page(folder: Path) -> str:
+    from .validation import ordered
     from .validation.common import short
     checks = _read_json(folder / "validation.json")
     count = {s: sum(c["status"] == s for c in checks) for s in ("pass", "fail", "reported", "not_implemented")}
     body = [f"<p class=\"meta\">{_e(folder)} &middot; {count['pass']} pass, {count['fail']} fail, "
             f"{count['reported']} reported, {count['not_implemented']} not implemented</p>",
-            _table(["status", "check", "source", "reference", "value", "tolerance", "unit"],
-                   [(f"<span class=\"{_e(c['status'])}\">{_e(c['status'])}</span>",
+            _table(["kind", "status", "check", "source", "reference", "value", "tolerance", "unit"],
+                   [(_e(c.get("kind", "")), f"<span class=\"{_e(c['status'])}\">{_e(c['status'])}</span>",
                      f"<b>{_e(c['id'])}</b><br>{_e(c.get('description', ''))}", _e(c.get("source", "")),
                      _e(short(c.get("reference"))), _e(short(c.get("value"))), _e(c.get("tolerance") or ""),
-                     _e(c.get("unit", ""))) for c in checks])]
+                     _e(c.get("unit", ""))) for c in ordered(checks)])]
     figs = [p for p in sorted(folder.iterdir()) if p.suffix.lower() in (".png", ".svg")]
     if figs:
         body.append("<h2>Figures</h2>")

@@ -210,13 +210,13 @@ def test_the_report_of_a_monte_carlo_folder_and_of_a_validation_folder(tmp_path)
     v = tmp_path / "val"
     v.mkdir()
     (v / "validation.json").write_text(json.dumps([
-        {"id": "a", "description": "one", "source": "Table 1", "reference": 1.0, "value": 1.0, "tolerance": "absolute 0",
-         "unit": "s", "status": "pass", "note": ""},
-        {"id": "b", "description": "two", "source": "Fig. 2", "reference": [1, 2], "value": [1, 3], "tolerance": None,
-         "unit": "", "status": "fail", "note": ""}]))
+        {"id": "a", "kind": "reference", "description": "one", "source": "Table 1", "reference": 1.0, "value": 1.0,
+         "tolerance": "absolute 0", "unit": "s", "status": "pass", "note": ""},
+        {"id": "b", "kind": "reference", "description": "two", "source": "Fig. 2", "reference": [1, 2], "value": [1, 3],
+         "tolerance": None, "unit": "", "status": "fail", "note": ""}]))
     assert main(["report", str(v), "--quiet"]) == 0
     page = _parse(v / "report.html")
-    assert page.cells[0::7] == ["pass", "fail"]
+    assert page.cells[0::8] == ["reference", "reference"] and page.cells[1::8] == ["fail", "pass"]  # failures first
 
 
 def test_report_refuses_a_folder_that_is_not_a_results_folder(tmp_path, capsys):

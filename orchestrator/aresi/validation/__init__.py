@@ -28,15 +28,38 @@ def validate(out_dir: Path, progress=print) -> list:
     return checks
 
 
+KIND_ORDER = ("reference", "calibration", "consistency")
+KIND_TEXT = {"reference": "against a number the reference states, which the model was not fitted to",
+             "calibration": "against a number the reference data were fitted to reproduce (agreement shows the fit "
+                            "holds)",
+             "consistency": "two computations of our own against each other"}
+STATUS_ORDER = ("fail", "reported", "pass", "not_implemented")
+
+
+def counts_by_kind(checks: list) -> dict:
+    """{kind: {status: n}} in the order the terminal and validation.md show them."""
+    return {k: {st: sum(c["status"] == st for c in checks if c.get("kind") == k) for st in STATUS_ORDER}
+            for k in KIND_ORDER}
+
+
+def ordered(checks: list) -> list:
+    """The checks grouped by kind, failures first within each."""
+    return sorted(checks, key=lambda c: (KIND_ORDER.index(c.get("kind", "consistency")), STATUS_ORDER.index(c["status"])))
+
+
 def markdown(checks: list) -> str:
     count = {s: sum(c["status"] == s for c in checks) for s in ("pass", "fail", "reported", "not_implemented")}
+    by_kind = counts_by_kind(checks)
     lines = ["# Validation against the dissertation", "",
              f"{count['pass']} pass, {count['fail']} fail, {count['reported']} reported, "
-             f"{count['not_implemented']} not implemented.", "",
-             "| id | source | reference | value | unit | tolerance | status |", "|---|---|---|---|---|---|---|"]
-    for c in checks:
-        lines.append(f"| `{c['id']}` | {c['source']} | {short(c['reference'])} | {short(c['value'])} | {c['unit']} | "
-                     f"{c['tolerance'] or ''} | **{c['status']}** |")
+             f"{count['not_implemented']} not implemented.", ""]
+    lines += [f"- **{k}** ({KIND_TEXT[k]}): " + ", ".join(f"{n} {st.replace('_', ' ')}" for st, n in by_kind[k].items()
+                                                          if n) for k in KIND_ORDER]
+    lines += ["", "| kind | id | source | reference | value | unit | tolerance | status |",
+              "|---|---|---|---|---|---|---|---|"]
+    for c in ordered(checks):
+        lines.append(f"| {c.get('kind', '')} | `{c['id']}` | {c['source']} | {short(c['reference'])} | "
+                     f"{short(c['value'])} | {c['unit']} | {c['tolerance'] or ''} | **{c['status']}** |")
     lines += ["", "![roll drift onset](rolldrift_onset.png)", "",
               "![trajectories with and without roll control, Figure 4.32](fig432_trajectories.png)", "",
               "![mu bounds, Figure 3.21](mu.png)", "",

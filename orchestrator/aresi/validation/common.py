@@ -5,14 +5,41 @@ from __future__ import annotations
 import numpy as np
 
 
+# What each check is, so that a reader can tell a validation from a fit: "reference" compares with a
+# number the reference material states (the dissertation, or the public facts where it shows only
+# figures) that the model was not fitted to; "calibration" with a number the reference data were
+# fitted to reproduce (docs/reference_data.md), so agreement shows the fit holds, not that the model is
+# right; "consistency" compares two computations of our own (an analysis against the simulation, a
+# linearisation against finite differences, the table the inputs were typed from).
+KINDS = {
+    "reference": (
+        "nominal_max_qbar_psf", "nominal_launch_azimuth_deg", "nominal_roll_maneuver_deg", "initial_velocity_eci_ftps",
+        "rigid_tf_from_vehicle_t60", "rigid_tf_t60_poles", "rigid_tf_t60_zeros", "rigid_tf_t60_gain",
+        "flex_tf_t60_poles", "flex_tf_t60_zeros", "flex_tf_t60_gain", "pd_no_filters_max_real_pole",
+        "pd_nmp_max_real_pole", "margins_pd_nmp_t60", "margins_flown_loop_t60", "bending_weights_3_51", "mu_peak",
+        "drift_minimum_steady_drift_ratio", "rolldrift_B_t60", "rolldrift_q4e_critical_t60", "table43_root_loci",
+        "rolldrift_gamma_bound", "oscillation_m2", "axisym_table44", "axisym_table53",
+        "modified_command_max_deviation_ft", "modified_command_vs_rcs_ft", "vehicle_liftoff_thrust_to_weight",
+        "vehicle_peak_thrust_lbf", "vehicle_burnout_mass_lb"),
+    "calibration": ("table31_from_trajectory", "nominal_mach_120s", "nominal_altitude_120s_ft",
+                    "rolldrift_onset_linear_s"),
+    "consistency": ("initial_quaternion", "linearization_analytic_vs_numerical", "rolldrift_onset_nonlinear_s",
+                    "rolldrift_onset_profiles", "vehicle_public_mass_budget", "mu_peak_flown_loop",
+                    "mu_exact_frequency_shifts"),
+}
+KIND_OF = {id_: kind for kind, ids in KINDS.items() for id_ in ids}
+
+
 def check(id, description, source, reference, value, unit, tol=None, rel=True, status=None, note=""):
+    if id not in KIND_OF:
+        raise KeyError(f"validation check {id!r} has no kind in validation/common.py KINDS")
     if status is None:
         ref = np.atleast_1d(np.asarray(reference, dtype=float))
         val = np.atleast_1d(np.asarray(value, dtype=float))
         err = np.abs(val - ref) / (np.abs(ref) if rel else 1.0)
         status = "pass" if val.shape == ref.shape and np.all(err <= tol) else "fail"
-    return {"id": id, "description": description, "source": source, "reference": reference, "value": value,
-            "tolerance": None if tol is None else (f"relative {tol:g}" if rel else f"absolute {tol:g}"),
+    return {"id": id, "kind": KIND_OF[id], "description": description, "source": source, "reference": reference,
+            "value": value, "tolerance": None if tol is None else (f"relative {tol:g}" if rel else f"absolute {tol:g}"),
             "unit": unit, "status": status, "note": note}
 
 
