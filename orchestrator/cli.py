@@ -476,8 +476,12 @@ def _cmd_figures(args) -> int:
 
 
 def _cmd_plot(args) -> int:
+    import os
     from .cosim.compare import plot_signals
-    path = plot_signals(args.dir, args.var, args.out)
+    if args.show and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY") or sys.platform in ("win32",
+                                                                                                         "darwin")):
+        raise UserError("plot --show: no display here (DISPLAY is not set); the figure is written with --out")
+    path = plot_signals(args.dir, args.var, args.out, radians=args.radians, show=args.show)
     if not args.quiet:
         print(f"wrote {path}", file=sys.stderr)
     return 0
@@ -688,7 +692,10 @@ def build_parser() -> argparse.ArgumentParser:
     pl = sub.add_parser("plot", help="plot chosen signals of a results folder against time")
     pl.add_argument("dir", help="a results folder (written by aresi run)")
     pl.add_argument("var", nargs="+", metavar="VAR", help="signals, INSTANCE.VARIABLE, globs allowed ('vehicle.q?')")
-    pl.add_argument("--out", required=True, help="the figure file; its suffix (.png, .svg, .pdf) sets the format")
+    pl.add_argument("--out", help="the figure file; its suffix (.png, .svg, .pdf) sets the format (default "
+                                  "DIR/plot_<first signal>.png)")
+    pl.add_argument("--radians", action="store_true", help="draw angles as recorded, in radians, not unwrapped")
+    pl.add_argument("--show", action="store_true", help="also open the figure in a window (needs a display)")
     pl.add_argument("--quiet", action="store_true", help="print nothing but errors")
     pl.set_defaults(func=_cmd_plot)
     cm = sub.add_parser("compare", help="compare results folders: comparison.json and overlays of the largest differences")

@@ -67,24 +67,49 @@ def run_label(folder: Path) -> str:
     return variant_label(s.get("scenario") or s.get("system") or Path(folder).name, s.get("variant"))
 
 
-def plot_signals(folder, patterns, out) -> Path:
+# What a unit measures, for an axis label that names the quantity as well as the unit.
+QUANTITY = {"deg": "angle", "rad": "angle", "deg/s": "angular rate", "rad/s": "angular rate", "ft": "length",
+            "m": "length", "ft/s": "speed", "m/s": "speed", "ft/s^2": "acceleration", "psf": "pressure",
+            "Pa": "pressure", "lbf": "force", "N": "force", "ft*lbf": "torque", "N*m": "torque", "slug": "mass",
+            "kg": "mass", "s": "time", "1": "dimensionless", "-": "value"}
+
+
+def _display_units(res, names, radians: bool):
+    """{unit shown: [(name, values)]}: angles in degrees and unwrapped across +-180 deg unless radians,
+    every other signal as recorded."""
+    groups: dict = {}
+    for n in names:
+        unit = res.units.get(n, "") or "-"
+        y = np.asarray(res[n], dtype=float)
+        if not radians and unit in ("rad", "rad/s"):
+            y = np.degrees(np.unwrap(y) if unit == "rad" else y)
+            unit = "deg" if unit == "rad" else "deg/s"
+        groups.setdefault(unit, []).append((n, y))
+    return groups
+
+
+def plot_signals(folder, patterns, out=None, radians: bool = False, show: bool = False) -> Path:
     """One figure of the chosen signals against time: one axis per unit (never two quantities on one
-    axis), the run named in the title."""
+    axis), each labelled with its quantity and unit, the run named in the title. Angles are drawn in
+    degrees, unwrapped (an angle through +-180 deg stays continuous), unless radians. out: the figure
+    file (default DIR/plot_<first signal>.png); show: open it in a window as well."""
     import matplotlib
-    matplotlib.use("Agg")
+    if not show:
+        matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    out = _figure_path(out)
+    folder = Path(folder)
     res = load_results(folder)
     names = chosen(res, patterns)
-    by_unit: dict = {}
-    for n in names:
-        by_unit.setdefault(res.units.get(n, "") or "-", []).append(n)
-    fig, axes = plt.subplots(len(by_unit), 1, figsize=(9, 2.6 * len(by_unit) + 0.8), sharex=True, squeeze=False)
-    for ax, (unit, ns) in zip(axes[:, 0], by_unit.items()):
-        for n in ns:
-            ax.plot(res.time, res[n], label=n)
-        ax.set_ylabel("(-)" if unit == "1" else f"({unit})")
+    out = _figure_path(out if out is not None else folder / f"plot_{names[0].replace('.', '_')}.png")
+    groups = _display_units(res, names, radians)
+    fig, axes = plt.subplots(len(groups), 1, figsize=(9, 2.6 * len(groups) + 0.8), sharex=True, squeeze=False)
+    for ax, (unit, series) in zip(axes[:, 0], groups.items()):
+        for n, y in series:
+            ax.plot(res.time, y, label=n)
+        # one signal: its own name says what it is; several of one unit: the quantity they share
+        quantity = series[0][0].split(".", 1)[-1] if len(series) == 1 else QUANTITY.get(unit, "value")
+        ax.set_ylabel(f"{quantity} ({'-' if unit == '1' else unit})")
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize=8)
     axes[-1, 0].set_xlabel("time (s)")
@@ -93,6 +118,8 @@ def plot_signals(folder, patterns, out) -> Path:
     try:
         out.parent.mkdir(parents=True, exist_ok=True)
         fig.savefig(out, dpi=110)
+        if show:
+            plt.show()
     except OSError as exc:
         raise InvalidInput(f"--out {out}: cannot write the figure there ({exc.strerror or exc})") from None
     finally:

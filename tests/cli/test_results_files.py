@@ -231,3 +231,42 @@ def test_euler_angles_are_unwrapped_through_a_full_roll():
     q = np.array([quat_from_euler123(r, 0.1, 0.2) for r in roll])
     eul = euler_unwrapped_deg(q)
     np.testing.assert_allclose(eul[:, 0], np.degrees(roll), atol=1e-6)  # no jump at 180 deg
+
+
+def test_plot_draws_angles_in_degrees_unwrapped_into_the_run_folder_by_default(tmp_path, capsys, monkeypatch):
+    """An angle recorded in rad that passes +-pi is drawn in degrees and continuous; the axis names the
+    signal and the unit; with no --out the figure goes into the run folder; --show with no display is
+    one line."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from orchestrator.cosim import compare
+    d = tmp_path / "run"
+    d.mkdir()
+    t = np.linspace(0.0, 1.0, 11)
+    angle = np.angle(np.exp(1j * np.linspace(0.0, 3 * np.pi, 11)))  # wraps at +-pi
+    rows = "\n".join(f"{a:g},{float(b)!r},{float(c)!r}" for a, b, c in zip(t, angle, 100 * t))
+    (d / "results.csv").write_text("time,vehicle.alpha,vehicle.altitude\n" + rows + "\n")
+    (d / "summary.json").write_text(json.dumps({"scenario": "x", "units": {"vehicle.alpha": "rad",
+                                                                            "vehicle.altitude": "ft"}}))
+    drawn = {}
+    real_plot = matplotlib.axes.Axes.plot
+
+    def spy(ax, x, y, *a, **kw):
+        drawn[kw.get("label")] = np.asarray(y)
+        return real_plot(ax, x, y, *a, **kw)
+    monkeypatch.setattr(matplotlib.axes.Axes, "plot", spy)
+    labels = []
+    real_ylabel = matplotlib.axes.Axes.set_ylabel
+    monkeypatch.setattr(matplotlib.axes.Axes, "set_ylabel", lambda ax, text, *a, **kw: (labels.append(text),
+                                                                                        real_ylabel(ax, text, *a, **kw)))
+    path = compare.plot_signals(d, ["vehicle.*"])
+    assert path == d / "plot_vehicle_alpha.png" and path.is_file()
+    np.testing.assert_allclose(drawn["vehicle.alpha"], np.degrees(np.linspace(0.0, 3 * np.pi, 11)), atol=1e-9)
+    assert labels == ["alpha (deg)", "altitude (ft)"]
+    plt.close("all")
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    assert main(["plot", str(d), "vehicle.alpha", "--show"]) == 2
+    assert "no display here" in capsys.readouterr().err
