@@ -490,7 +490,7 @@ def _cmd_plot(args) -> int:
 def _cmd_compare(args) -> int:
     from .cosim.compare import compare, summary_line
     out = Path(args.out or "results/comparison")
-    report = compare(args.dirs, out)
+    report = compare(args.dirs, out, signals=args.signals)
     if not args.quiet:
         for line in summary_line(report):
             print(line)
@@ -701,6 +701,8 @@ def build_parser() -> argparse.ArgumentParser:
     cm = sub.add_parser("compare", help="compare results folders: comparison.json and overlays of the largest differences")
     cm.add_argument("dirs", nargs="+", metavar="DIR", help="two or more results folders; the first is the reference")
     cm.add_argument("--out", help="output folder (default results/comparison)")
+    cm.add_argument("--signals", nargs="+", metavar="PATTERN", help="compare only these signals (globs, "
+                                                                    "'vehicle.*'); the outcomes are always compared")
     cm.add_argument("--quiet", action="store_true", help="print nothing but errors")
     cm.set_defaults(func=_cmd_compare)
     rp = sub.add_parser("report", help="a self-contained report.html of a run, Monte Carlo or validation folder")

@@ -157,9 +157,12 @@ def differences(a, b) -> dict:
         finite = np.concatenate([np.abs(ya[np.isfinite(ya)]), np.abs(yb[np.isfinite(yb)])])
         scale = float(finite.max()) if len(finite) else 0.0
         rel = float(d[k] / scale) if scale > 0 else (0.0 if d[k] == 0 else float("inf"))
+        both = np.concatenate([ya[np.isfinite(ya)], yb[np.isfinite(yb)]])
+        span = float(both.max() - both.min()) if len(both) else 0.0
+        of_range = float(d[k] / span) if span > 0 else (0.0 if d[k] == 0 else float("inf"))
         out[name] = {"unit": a.units.get(name, ""), "max_abs_diff": float(d[k]), "t_max_abs_diff_s": float(t[k]),
-                     "max_rel_diff": rel, "a_at_max": float(ya[k]), "b_at_max": float(yb[k]),
-                     "points_nan_in_one_run": int(np.count_nonzero(na ^ nb))}
+                     "max_rel_diff": rel, "max_diff_of_range": of_range, "a_at_max": float(ya[k]),
+                     "b_at_max": float(yb[k]), "points_nan_in_one_run": int(np.count_nonzero(na ^ nb))}
     return out
 
 
@@ -167,9 +170,42 @@ def _span(res) -> list:
     return [float(res.time[0]), float(res.time[-1])]
 
 
-def compare(folders, out) -> dict:
+# summary fields that describe how a run was made, not what it gave
+_NOT_OUTCOMES = {"wall_time_s", "step_size_s", "complete", "error", "backend", "run_id"}
+
+
+def outcomes_side_by_side(ref: dict, other: dict) -> list:
+    """The numbers both summaries give at their top level (a run's outcomes), reference and this run
+    beside each other with the difference, those that differ first."""
+    rows = []
+    for key in ref:
+        a, b = ref.get(key), other.get(key)
+        if key in _NOT_OUTCOMES or key not in other:
+            continue
+        if isinstance(a, bool) or isinstance(b, bool):
+            if isinstance(a, bool) and isinstance(b, bool):
+                rows.append({"name": key, "reference": a, "this": b, "difference": None, "differs": a != b})
+            continue
+        if isinstance(a, (int, float)) and isinstance(b, (int, float)) or a is None and isinstance(b, (int, float)) \
+                or b is None and isinstance(a, (int, float)):
+            diff = b - a if a is not None and b is not None else None
+            rows.append({"name": key, "reference": a, "this": b, "difference": diff, "differs": a != b})
+    return sorted(rows, key=lambda r: not r["differs"])
+
+
+def _summary(folder) -> dict:
+    try:
+        s = json.loads((Path(folder) / "summary.json").read_text())
+    except (OSError, ValueError):
+        return {}
+    return s if isinstance(s, dict) else {}
+
+
+def compare(folders, out, signals=None) -> dict:
     """Compare results folders, the first the reference: DIR/comparison.json and overlay figures of
-    the signals that differ most. Returns what comparison.json holds."""
+    the signals that differ most. The outcomes of the summaries come first, side by side; the signals
+    (all, or those matching the globs of `signals`) are ranked by their largest difference relative to
+    the signal's range over both runs. Returns what comparison.json holds."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -192,18 +228,23 @@ def compare(folders, out) -> dict:
             diffs = differences(ref, other)
         except InvalidInput as exc:
             raise InvalidInput(f"compare {folders[0]} {folder}: {exc}") from None
+        if signals:
+            keep = set(chosen(ref, signals, "--signals"))
+            diffs = {k: v for k, v in diffs.items() if k in keep}
         common = len(diffs)
         if not common:
-            raise InvalidInput(f"compare {folders[0]} {folder}: the runs have no signal in common")
+            raise InvalidInput(f"compare {folders[0]} {folder}: the runs have no signal in common"
+                               + (" among --signals" if signals else ""))
         only_a = sorted(set(ref.columns) - set(other.columns))
         only_b = sorted(set(other.columns) - set(ref.columns))
-        ranked = sorted(diffs, key=lambda n: -diffs[n]["max_rel_diff"])
+        ranked = sorted(diffs, key=lambda n: -diffs[n]["max_diff_of_range"])
         same_span = np.allclose(_span(ref), _span(other), rtol=0, atol=1e-9) and len(ref.time) == len(other.time)
         equal = all(d["max_abs_diff"] == 0.0 for d in diffs.values())
         entry = {"folder": str(folder), "label": run_label(folder), "common_signals": common,
                  "only_in_reference": only_a, "only_in_this": only_b,
                  "reference_time_s": _span(ref), "this_time_s": _span(other), "same_time_points": bool(same_span),
                  "equal_where_compared": equal, "identical": bool(equal and same_span and not only_a and not only_b),
+                 "outcomes": outcomes_side_by_side(_summary(folders[0]), _summary(folder)),
                  "most_different": ranked[:10], "signals": diffs}
         report["compared"].append(entry)
         top = [n for n in ranked[:6] if diffs[n]["max_abs_diff"] > 0]
@@ -229,9 +270,19 @@ def compare(folders, out) -> dict:
     return report
 
 
+def _num(x) -> str:
+    return "-" if x is None else (f"{x:.6g}" if isinstance(x, float) else str(x))
+
+
 def summary_line(report: dict) -> list[str]:
     lines = []
     for e in report["compared"]:
+        differing = [o for o in e.get("outcomes", []) if o["differs"]]
+        if differing:
+            lines.append(f"{e['label']} against {report['reference_label']}, outcomes: " + "; ".join(
+                f"{o['name']} {_num(o['reference'])} -> {_num(o['this'])}"
+                + (f" ({o['difference']:+.4g})" if isinstance(o["difference"], (int, float)) else "")
+                for o in differing[:8]) + (f"; {len(differing) - 8} more" if len(differing) > 8 else ""))
         if e["identical"]:
             lines.append(f"{e['label']}: identical to {report['reference_label']} in all {e['common_signals']} "
                          "signals, at every time point")
@@ -251,9 +302,10 @@ def summary_line(report: dict) -> list[str]:
         top = e["most_different"][0]
         d = e["signals"][top]
         unit = "" if d["unit"] in ("1", "") else f" {d['unit']}"
-        lines.append(f"{e['label']} against {report['reference_label']}: {e['common_signals']} common signals; "
-                     f"largest relative difference {top} {d['max_rel_diff']:.3g} ({d['max_abs_diff']:.4g}{unit} "
-                     f"at t = {d['t_max_abs_diff_s']:g} s)" + (f"; {'; '.join(caveats)}" if caveats else ""))
+        lines.append(f"{e['label']} against {report['reference_label']}: {e['common_signals']} signals compared; "
+                     f"largest difference for its range {top}: {d['max_abs_diff']:.4g}{unit} at t = "
+                     f"{d['t_max_abs_diff_s']:g} s, {100 * d['max_diff_of_range']:.3g} % of its range"
+                     + (f"; {'; '.join(caveats)}" if caveats else ""))
     return lines
 
 

@@ -134,8 +134,22 @@ def test_compare_names_the_signals_that_differ_most_and_when(tmp_path):
     thrust = diff["signals"]["vehicle.thrust"]
     assert thrust["max_rel_diff"] == pytest.approx(np.max(np.abs(ta - tb)) / max(np.max(ta), np.max(tb)))
     assert 0.05 / 1.05 < thrust["max_rel_diff"] < 0.06
-    rel = [diff["signals"][n]["max_rel_diff"] for n in diff["most_different"]]
-    assert rel == sorted(rel, reverse=True)
+    # ranked by the largest difference relative to each signal's range over both runs
+    of_range = [diff["signals"][n]["max_diff_of_range"] for n in diff["most_different"]]
+    assert of_range == sorted(of_range, reverse=True)
+    both = np.concatenate([ra["vehicle.altitude"], rb["vehicle.altitude"]])
+    assert alt["max_diff_of_range"] == pytest.approx(alt["max_abs_diff"] / (both.max() - both.min()))
+    # the outcomes come first, side by side, those that differ first
+    sa, sb = (json.loads((f / "summary.json").read_text()) for f in (a, b))
+    qbar = next(o for o in diff["outcomes"] if o["name"] == "max_qbar_psf")
+    assert (qbar["reference"], qbar["this"]) == (sa["max_qbar_psf"], sb["max_qbar_psf"])
+    assert qbar["difference"] == pytest.approx(sb["max_qbar_psf"] - sa["max_qbar_psf"])
+    assert [o["differs"] for o in diff["outcomes"]] == sorted((o["differs"] for o in diff["outcomes"]), reverse=True)
+    assert not any(o["differs"] for o in same["outcomes"])
+    # --signals compares only those
+    assert main(["compare", str(a), str(b), "--signals", "vehicle.alt*", "--out", str(tmp_path / "c2"), "--quiet"]) == 0
+    only = json.loads((tmp_path / "c2" / "comparison.json").read_text())["compared"][0]
+    assert list(only["signals"]) == ["vehicle.altitude"]
 
 
 class _Page(HTMLParser):
