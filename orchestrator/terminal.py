@@ -11,24 +11,10 @@ from __future__ import annotations
 import sys
 import time
 
+from .aresi.results import OUTCOMES  # the outcome table's rows, declared with the summary
+
 LOG_EVERY_S = 5.0
 
-# (summary key, label, unit, format) of the outcome table, in the order a GNC engineer reads them
-OUTCOMES = [
-    ("max_qbar_psf", "max dynamic pressure", "psf", "{:,.1f}"),
-    ("t_max_qbar_s", "  at", "s", "{:.2f}"),
-    ("max_q_alpha_psf_deg", "max Q-alpha (in flight)", "psf*deg", "{:,.0f}"),
-    ("max_abs_alpha_deg", "max |alpha| (in flight)", "deg", "{:.2f}"),
-    ("max_abs_beta_deg", "max |beta| (in flight)", "deg", "{:.2f}"),
-    ("max_abs_gimbal_deg", "max |gimbal|", "deg", "{:.2f}"),
-    ("mach_final", "final Mach", "-", "{:.3f}"),
-    ("altitude_final_ft", "final altitude", "ft", "{:,.0f}"),
-    ("launch_azimuth_deg", "launch azimuth", "deg", "{:.3f}"),
-    ("roll_maneuver_deg", "roll maneuver flown", "deg", "{:.2f}"),
-    ("roll_maneuver_command_deg", "  commanded", "deg", "{:.2f}"),
-    ("max_bending_rotation_deg", "max bending rotation", "deg", "{:.3f}"),
-    ("t_loss_of_control_s", "loss of control at", "s", "{:.2f}"),
-]
 
 
 def outcome_table(summary: dict, out) -> str:

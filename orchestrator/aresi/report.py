@@ -17,7 +17,7 @@ from pathlib import Path
 from ..cosim.errors import InvalidInput, MissingFile, UserError
 from ..cosim.outdir import adopt, owned_files
 from ..cosim.results import atomic_write
-from .results import SUMMARY_UNITS
+from .results import OUTCOMES
 
 STYLE = """
 body { font-family: system-ui, sans-serif; margin: 2em auto; max-width: 1100px; color: #222; }
@@ -26,7 +26,10 @@ table { border-collapse: collapse; margin: 0.6em 0; } td, th { padding: 0.2em 0.
 th { text-align: left; background: #f4f4f4; } td.num { text-align: right; font-variant-numeric: tabular-nums; }
 .pass { color: #17702a; font-weight: 600; } .fail { color: #b00020; font-weight: 600; }
 .reported, .not_implemented { color: #666; } img { max-width: 100%; border: 1px solid #ddd; margin: 0.5em 0; }
-.meta { color: #555; font-size: 0.9em; } code { background: #f4f4f4; padding: 0 0.2em; }
+.meta { color: #555; font-size: 0.9em; } code { background: #f4f4f4; padding: 0 0.2em; word-break: break-all; }
+.scroll { overflow-x: auto; max-width: 100%; } .verdict { font-size: 1.1em; padding: 0.5em 0.8em; background: #f4f4f4;
+border-left: 4px solid #888; } .verdict.bad { border-color: #b00020; } .verdict.good { border-color: #17702a; }
+.warn { color: #8a5300; }
 """
 
 
@@ -47,14 +50,15 @@ def _num(x) -> str:
 
 
 def _table(head, rows, num_cols=()) -> str:
-    out = ["<table><tr>" + "".join(f"<th>{_e(h)}</th>" for h in head) + "</tr>"]
+    # a wide table scrolls inside the page rather than run off its right-hand side
+    out = ["<div class=\"scroll\"><table><tr>" + "".join(f"<th>{_e(h)}</th>" for h in head) + "</tr>"]
     for r in rows:
         cells = []
         for k, c in enumerate(r):
             cls = ' class="num"' if k in num_cols else ""
             cells.append(f"<td{cls}>{c}</td>")
         out.append("<tr>" + "".join(cells) + "</tr>")
-    return "\n".join(out) + "</table>"
+    return "\n".join(out) + "</table></div>"
 
 
 MAX_READ = 64 * 2 ** 20  # the largest file the report reads (a figure or a JSON file)
@@ -98,10 +102,42 @@ def _image(path: Path, alt: str) -> str:
     return f'<figure><img alt="{_e(alt)}" src="data:{mime};base64,{data}"><figcaption>{_e(alt)}</figcaption></figure>'
 
 
-def _page(title: str, body: list[str]) -> str:
+def provenance() -> str:
+    """What wrote the page: the package's version, the commit when it runs from a git checkout, the date,
+    Python and the platform."""
+    import datetime
+    import platform
+    import subprocess
+    try:
+        from importlib.metadata import version
+        ver = version("aresi-cosim")
+    except Exception:  # noqa: BLE001 -- run from a checkout that was never installed
+        ver = "not installed"
+    commit = ""
+    try:
+        here = Path(__file__).resolve().parent
+        done = subprocess.run(["git", "-C", str(here), "rev-parse", "--short=12", "HEAD"], capture_output=True,
+                              text=True, timeout=5)
+        if done.returncode == 0 and done.stdout.strip():
+            dirty = subprocess.run(["git", "-C", str(here), "status", "--porcelain", "--untracked-files=no"],
+                                   capture_output=True, text=True, timeout=5).stdout.strip()
+            commit = f", commit {done.stdout.strip()}" + (" with local changes" if dirty else "")
+    except (OSError, subprocess.SubprocessError):
+        pass
+    now = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+    return (f"Written by aresi-cosim {ver}{commit} (aresi report) on {now}; Python {platform.python_version()}, "
+            f"{platform.system()} {platform.machine()}.")
+
+
+def _page(title: str, body: list[str], verdict: tuple | None = None) -> str:
+    """verdict: (text, good) for the line at the top of the page."""
+    top = ""
+    if verdict:
+        top = f"<p class=\"verdict {'good' if verdict[1] else 'bad'}\">{_e(verdict[0])}</p>\n"
     return ("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
-            f"<title>{_e(title)}</title><style>{STYLE}</style></head><body>\n<h1>{_e(title)}</h1>\n"
-            + "\n".join(body) + "\n<p class=\"meta\">Written by aresi-cosim (aresi report).</p></body></html>\n")
+            "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">"
+            f"<title>{_e(title)}</title><style>{STYLE}</style></head><body>\n<h1>{_e(title)}</h1>\n" + top
+            + "\n".join(body) + f"\n<p class=\"meta\">{_e(provenance())}</p></body></html>\n")
 
 
 def _read_json(path: Path):
@@ -120,12 +156,20 @@ def _run_page(folder: Path) -> str:
     body = [f"<p class=\"meta\">{_e(folder)} &middot; {_e(s.get('backend', ''))} &middot; {_e(status)} &middot; "
             f"{_num(s.get('stop_time_s'))} s simulated at {_num(s.get('step_size_s'))} s steps in "
             f"{(s.get('wall_time_s') or 0):.1f} s &middot; run {_e(s.get('run_id', '-'))}</p>"]
-    rows = [(_e(k), _num(s[k]), _e({"1": "-"}.get(SUMMARY_UNITS[k], SUMMARY_UNITS[k])))
-            for k in SUMMARY_UNITS if k in s and k != "stop_time_s"]
-    if "loss_of_control" in s:
-        rows.append(("loss_of_control", _num(s["loss_of_control"]), ""))
+    rows = []
+    for key, label, unit, fmt in OUTCOMES:  # the terminal's labels and precision
+        if key not in s:
+            continue
+        v = s[key]
+        if key == "t_loss_of_control_s" and v is None:
+            rows.append(("loss of control", "none", ""))
+        else:
+            rows.append((_e(label.strip()), "-" if v is None else _e(fmt.format(v)), _e(unit)))
     if rows:
         body += ["<h2>Outcomes</h2>", _table(["outcome", "value", "unit"], rows, num_cols=(1,))]
+    for key in ("outcomes_note", "stopped"):
+        if isinstance(s.get(key), str) and s[key]:
+            body.append(f"<p>{_e(s[key][0].upper() + s[key][1:])}.</p>")
     if isinstance(s.get("outcomes"), str):
         body.append(f"<p>Outcomes {_e(s['outcomes'])}.</p>")
     if s.get("final_values"):
@@ -162,7 +206,15 @@ def _run_page(folder: Path) -> str:
     if figs:
         body.append("<h2>Figures</h2>")
         body += [_image(p, p.stem.replace("_", " ")) for p in figs]
-    return _page(f"Run: {name}", body)
+    if not s.get("complete"):
+        verdict = (f"Incomplete: {s.get('error')}", False)
+    elif s.get("t_loss_of_control_s") is not None:
+        verdict = (f"Loss of control at {s['t_loss_of_control_s']:g} s; the outcomes below are those up to it.", False)
+    elif isinstance(s.get("outcomes"), str):
+        verdict = (f"Complete; outcomes {s['outcomes']}.", True)
+    else:
+        verdict = (f"Complete: {_num(s.get('stop_time_s'))} s flown with no loss of control.", True)
+    return _page(f"Run: {name}", body, verdict)
 
 
 def _montecarlo_page(folder: Path) -> str:
@@ -195,7 +247,12 @@ def _montecarlo_page(folder: Path) -> str:
     if figs:
         body.append("<h2>Figures</h2>")
         body += [_image(p, p.stem) for p in figs]
-    return _page(f"Monte Carlo campaign: {folder.name}", body)
+    if st["ok"] < 30:
+        body.insert(1, f"<p class=\"warn\">Only {st['ok']} runs: the percentiles and rank correlations of so few runs "
+                       "are rough, and the loss-of-control interval is wide; 30 or more runs give usable ones.</p>")
+    verdict = (f"{st['runs']} runs: {loc['count']} lost control ({_num(100 * (loc['rate'] or 0))} %), {st['failed']} "
+               "failed to run.", loc["count"] == 0 and st["failed"] == 0)
+    return _page(f"Monte Carlo campaign: {folder.name}", body, verdict)
 
 
 def _validation_page(folder: Path) -> str:
@@ -214,7 +271,9 @@ def _validation_page(folder: Path) -> str:
     if figs:
         body.append("<h2>Figures</h2>")
         body += [_image(p, p.stem.replace("_", " ")) for p in figs]
-    return _page("Validation against the dissertation", body)
+    verdict = (f"{count['fail']} of {len(checks)} checks fail; {count['pass']} pass, {count['reported']} reported "
+               "with both numbers.", count["fail"] == 0)
+    return _page("Validation against the dissertation", body, verdict)
 
 
 def write_report(folder: Path) -> Path:

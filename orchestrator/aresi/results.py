@@ -13,6 +13,25 @@ from ..cosim.system import Results
 from .outcomes import OUTCOME_SIGNALS, in_flight, loss_of_control, nominal_outcomes, roll_maneuver_deg
 
 
+# (summary key, label, unit, format) of the outcome table (the terminal and the report), in the order a GNC
+# engineer reads them
+OUTCOMES = [
+    ("max_qbar_psf", "max dynamic pressure", "psf", "{:,.1f}"),
+    ("t_max_qbar_s", "  at", "s", "{:.2f}"),
+    ("max_q_alpha_psf_deg", "max Q-alpha (in flight)", "psf*deg", "{:,.0f}"),
+    ("max_abs_alpha_deg", "max |alpha| (in flight)", "deg", "{:.2f}"),
+    ("max_abs_beta_deg", "max |beta| (in flight)", "deg", "{:.2f}"),
+    ("max_abs_gimbal_deg", "max |gimbal|", "deg", "{:.2f}"),
+    ("mach_final", "final Mach", "-", "{:.3f}"),
+    ("altitude_final_ft", "final altitude", "ft", "{:,.0f}"),
+    ("launch_azimuth_deg", "launch azimuth", "deg", "{:.3f}"),
+    ("roll_maneuver_deg", "roll maneuver flown", "deg", "{:.2f}"),
+    ("roll_maneuver_command_deg", "  commanded", "deg", "{:.2f}"),
+    ("max_bending_rotation_deg", "max bending rotation", "deg", "{:.3f}"),
+    ("t_loss_of_control_s", "loss of control at", "s", "{:.2f}"),
+]
+
+
 # The unit of each number of the run summary (the Monte Carlo statistics use the same).
 SUMMARY_UNITS = {"max_qbar_psf": "psf", "t_max_qbar_s": "s", "max_q_alpha_psf_deg": "psf*deg", "mach_final": "1",
          "altitude_final_ft": "ft", "launch_azimuth_deg": "deg", "roll_maneuver_deg": "deg",
