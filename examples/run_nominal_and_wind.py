@@ -5,11 +5,9 @@ Usage: python examples/run_nominal_and_wind.py [--backend fmu|inprocess]
 """
 
 import argparse
-import math
 
-import numpy as np
-
-from orchestrator.aresi import nominal_outcomes, run
+from orchestrator.aresi.results import summary_of
+from orchestrator.aresi import run
 
 
 def main() -> None:
@@ -17,12 +15,13 @@ def main() -> None:
     ap.add_argument("--backend", default="inprocess", choices=["fmu", "inprocess"])
     a = ap.parse_args()
     for name in ("nominal", "wind"):
-        r = run(name, backend=a.backend)
-        o = nominal_outcomes(r)
-        qa = np.max(r["vehicle.qbar"] * np.hypot(r["vehicle.alpha"], r["vehicle.beta"])) * 180 / math.pi
-        print(f"{name:8s} max Q {o['max_qbar_psf']:6.1f} psf  max Q-alpha {qa:7.1f} psf deg  "
-              f"max |alpha| {math.degrees(np.max(np.abs(r['vehicle.alpha']))):5.2f} deg  "
-              f"max gimbal {o['max_abs_gimbal_deg']:5.2f} deg  loss of control: {o['t_loss_of_control_s']}")
+        # the run summary's outcomes: alpha and Q-alpha count only the points in flight (on the pad the
+        # air speed is the wind's and alpha reads anything up to 90 deg)
+        s = summary_of(run(name, backend=a.backend))
+        loc = "none" if s["t_loss_of_control_s"] is None else f"at {s['t_loss_of_control_s']:g} s"
+        print(f"{name:8s} max Q {s['max_qbar_psf']:6.1f} psf  max Q-alpha {s['max_q_alpha_psf_deg']:7.1f} psf deg  "
+              f"max |alpha| {s['max_abs_alpha_deg']:5.2f} deg  max gimbal {s['max_abs_gimbal_deg']:5.2f} deg  "
+              f"loss of control: {loc}")
 
 
 if __name__ == "__main__":

@@ -27,7 +27,7 @@ def main() -> None:
     sc = get_scenario("nominal")
     sc = type(sc)(**{**sc.__dict__, "events": [Event(10.0, "rcs", "T_max", 0.0)], "stop_time": 20.0})
     fail = run(sc, backend="fmu")
-    print(f"RCS failed at 10 s: roll maneuver reached {np.degrees(fail['vehicle.p']).max():.2f} deg/s peak rate, "
+    print(f"RCS failed at 10 s: peak roll rate {np.degrees(np.abs(fail['vehicle.p'])).max():.2f} deg/s, "
           f"events applied: {fail.events}")
 
 

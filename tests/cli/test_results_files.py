@@ -192,8 +192,8 @@ def test_the_report_of_a_run_is_one_self_contained_page(tmp_path):
     s = json.loads((out / "summary.json").read_text())
     assert len(page.srcs) == len(list(out.glob("*.png"))) == 7 and all(x.startswith("data:image/png;base64,")
                                                                       for x in page.srcs)
-    k = page.cells.index("altitude_final_ft")
-    assert float(page.cells[k + 1].replace(",", "")) == pytest.approx(s["altitude_final_ft"], rel=1e-5)
+    k = page.cells.index("final altitude")  # the terminal's label and precision, not the code key
+    assert float(page.cells[k + 1].replace(",", "")) == pytest.approx(s["altitude_final_ft"], abs=0.5)
     assert page.cells[k + 2] == "ft"
 
 
