@@ -4,6 +4,7 @@ through the master, and the system exported as SSP."""
 from __future__ import annotations
 
 import os
+from dataclasses import replace
 from pathlib import Path
 
 from fmpy import read_model_description
@@ -13,9 +14,10 @@ from fmus.build import default_fmu_dir
 
 from ..cosim.backends.fmu import FmuSlave
 from ..cosim.backends.inprocess import InProcessSlave
+from ..cosim.master import Event
 from ..cosim.ssp import write_ssp
 from ..cosim.recorder import Recorder
-from ..cosim.system import Results, System
+from ..cosim.system import Results, System, nest
 from . import run_cache
 from .builds import fmu_specs, fmus_ready
 from .catalogue import ROLES, WRAPPERS
@@ -41,7 +43,7 @@ def scenario_parameters(scenario: Scenario, overrides: dict | None = None) -> di
     """The scenario's parameters with the overrides on top, by role (values as given: each is
     checked where it is set)."""
     params = {k: dict(v) for k, v in scenario.parameters.items()}
-    for inst, vals in (overrides or {}).items():
+    for inst, vals in nest(overrides).items():
         params.setdefault(inst, {}).update(vals)
     unknown = set(params) - set(ROLES)
     if unknown:
@@ -52,9 +54,11 @@ def scenario_parameters(scenario: Scenario, overrides: dict | None = None) -> di
 
 def _origins(sc: Scenario, overrides: dict | None, overrides_from: str):
     """where(role, variable) -> how the user wrote the value set there, for messages."""
+    nested = nest(overrides)
+
     def where(role, var):
-        if var in (overrides or {}).get(role, {}):
-            return f"{overrides_from} {role}.{var}={overrides[role][var]!r}"
+        if var in nested.get(role, {}):
+            return f"{overrides_from} {role}.{var}={nested[role][var]!r}"
         return f"{sc.origin}: parameters.{role}.{var}"
     return where
 
@@ -127,7 +131,7 @@ def run(name="nominal", overrides: dict | None = None, stop_time: float | None =
         step_timeout: float | None = None, build_missing: bool = True,
         overrides_from: str = "overrides", record_patterns: list | None = None,
         output_interval: float | None = None, reuse: bool = True,
-        stop_on_loss_of_control: bool = False) -> Results:
+        stop_on_loss_of_control: bool = False, events: list | None = None) -> Results:
     """Run a scenario (a shipped name, a TOML path, or a Scenario) and return its recorded signals.
 
     sink: an object with header(names) and row(t, values), given every communication point as it
@@ -142,6 +146,10 @@ def run(name="nominal", overrides: dict | None = None, stop_time: float | None =
     a value its variable's declaration or its route refuses ends the set-up with a message naming
     its origin, before anything runs.
 
+    overrides: {"instance.variable": value} (the form of the CLI's --param; the older nested
+    {instance: {variable: value}} is taken too). events: more events on top of the scenario's, each an
+    Event or {"time": s, "set": "instance.variable", "value": x}, as a scenario file writes them.
+
     stop_on_loss_of_control: end the run at the first recorded point where control is lost
     (outcomes.loss_of_control_at); the Results' `stopped` says when and why.
 
@@ -150,6 +158,8 @@ def run(name="nominal", overrides: dict | None = None, stop_time: float | None =
     from an earlier identical run; reuse=False always flies (the benchmark's timings).
     """
     sc = get_scenario(name)
+    if events:
+        sc = replace(sc, events=[*sc.events, *(_event(e, k) for k, e in enumerate(events))])
     # a component given as an .fmu file runs its own binary, which the key's code digest does not cover
     fmu_files = any(str(c).endswith(".fmu") for c in sc.components.values())
     if (reuse and backend == "inprocess" and not swaps and not fmu_files and data is None and sink is None
@@ -195,6 +205,18 @@ def run(name="nominal", overrides: dict | None = None, stop_time: float | None =
     finally:
         system.close()
     return res
+
+
+def _event(e, k: int) -> Event:
+    if isinstance(e, Event):
+        return e
+    where = f"events[{k}]"
+    if not isinstance(e, dict) or set(e) - {"time", "set", "value"} or not {"time", "set", "value"} <= set(e):
+        raise InvalidInput(f"{where}: an Event, or a dict with exactly time, set and value")
+    instance, _, variable = str(e["set"]).partition(".")
+    if not instance or not variable:
+        raise InvalidInput(f"{where}: set {e['set']!r}: expected \"INSTANCE.VARIABLE\"")
+    return Event(float(e["time"]), instance, variable, e["value"], where)
 
 
 def _vehicle_step() -> str:

@@ -114,6 +114,11 @@ class System:
                                f"the instances are {', '.join(self.slaves)}")
         return self.slaves[instance]
 
+    def set_values(self, values: dict) -> None:
+        """set_start_values in the flat form used everywhere else: {"instance.variable": value}."""
+        for instance, vals in nest(values, "set_values").items():
+            self.set_start_values(instance, vals)
+
     def set_start_values(self, instance: str, values: dict, where=None) -> None:
         """Set start values (parameters, or unconnected inputs) before the run, each checked for the
         route 'start' (values.check_value). where(variable) -> the origin the user wrote, for messages."""
@@ -258,6 +263,21 @@ def output_every(interval: float | None, h: float) -> int:
     if k < 1 - 1e-9 or abs(k - round(k)) > 1e-6 * max(1.0, k):
         raise InvalidInput(f"output interval {interval:g} s: a whole number of {h:g} s steps (at least one)")
     return int(round(k))
+
+
+def nest(values: dict, origin: str = "overrides") -> dict:
+    """{"instance.variable": value} (and {instance: {variable: value}}, as older code writes it) as
+    {instance: {variable: value}}; InvalidInput for a key that names no instance."""
+    out: dict = {}
+    for key, value in (values or {}).items():
+        if isinstance(value, dict):
+            out.setdefault(key, {}).update(value)
+            continue
+        instance, _, variable = str(key).partition(".")
+        if not instance or not variable:
+            raise InvalidInput(f"{origin}: {key!r}: expected \"INSTANCE.VARIABLE\" (e.g. \"vehicle.thrust_scale\")")
+        out.setdefault(instance, {})[variable] = value
+    return out
 
 
 def _component_of(slave, sha256) -> dict:

@@ -88,3 +88,25 @@ def test_a_component_given_as_an_fmu_file_is_always_flown(cache, tmp_path, fmu_d
     assert kept(cache) == []
     run("nominal", stop_time=0.2)
     assert len(kept(cache)) == 1
+
+
+def test_overrides_flat_or_nested_and_events_as_dicts_fly_the_same():
+    """One flat form, {"vehicle.thrust_scale": 1.05}, as the CLI's --param and the Monte Carlo specs
+    write it; the nested one of older code is the same run; events= adds events as a scenario writes
+    them, and a bad one is named."""
+    import numpy as np
+    from orchestrator.cosim.errors import InvalidInput
+    from orchestrator.cosim.master import Event
+    flat = run("nominal", stop_time=0.5, overrides={"vehicle.thrust_scale": 1.05}, reuse=False)
+    nested = run("nominal", stop_time=0.5, overrides={"vehicle": {"thrust_scale": 1.05}}, reuse=False)
+    plain = run("nominal", stop_time=0.5, reuse=False)
+    np.testing.assert_array_equal(flat["vehicle.altitude"], nested["vehicle.altitude"])
+    assert flat["vehicle.altitude"][-1] != plain["vehicle.altitude"][-1]
+    a = run("nominal", stop_time=0.5, events=[{"time": 0.2, "set": "rcs.T_disturbance", "value": 5000.0}], reuse=False)
+    b = run("nominal", stop_time=0.5, events=[Event(0.2, "rcs", "T_disturbance", 5000.0)], reuse=False)
+    assert a.events == b.events == [{"time_s": 0.2, "target": "rcs.T_disturbance", "value": 5000.0}]
+    np.testing.assert_array_equal(a["vehicle.p"], b["vehicle.p"])
+    with pytest.raises(InvalidInput, match=r"events\[0\]: set 'T_max': expected"):
+        run("nominal", stop_time=0.5, events=[{"time": 0.2, "set": "T_max", "value": 0.0}], reuse=False)
+    with pytest.raises(InvalidInput, match=r"overrides: 'thrust_scale': expected \"INSTANCE.VARIABLE\""):
+        run("nominal", stop_time=0.5, overrides={"thrust_scale": 1.0}, reuse=False)
