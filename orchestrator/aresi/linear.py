@@ -14,4 +14,4 @@ def operating_point(t: float = 60.0, scenario: str = "rigid") -> OperatingPoint:
     """The vehicle's state at time t of a scenario's run (in-process). Cached: `aresi validate` and
     the loci ask for the same point several times, and each asks for a run; the analyses only read
     it (the component's derivatives do not change its state)."""
-    return operating_point_from(run(scenario, stop_time=t), t)
+    return operating_point_from(run(scenario, stop_time=t, backend="inprocess"), t)

@@ -195,7 +195,7 @@ def _run_page(folder: Path) -> str:
     if s.get("events"):
         body.append(_table(["time (s)", "set", "value"], [(_num(e["time_s"]), _e(e["target"]), _num(e["value"]))
                                                            for e in s["events"]], num_cols=(0, 2)))
-    if s.get("fmu_sha256"):
+    if s.get("fmu_sha256") and not comps:  # a summary of before the components table
         body.append(_table(["instance", "FMU sha256"], [(_e(i), f"<code>{_e(h)}</code>")
                                                        for i, h in s["fmu_sha256"].items()]))
     if s.get("fmu_log"):

@@ -60,7 +60,7 @@ def profile_runs(stop_time: float = 100.0, progress=lambda m: None) -> tuple[lis
                                  held={**base.held, ("rcs", "T_disturbance"): torque})
         over = {"vehicle": {"omega0_extra_p": float(np.radians(rate_deg_s))}}
         try:
-            res = run(sc, overrides=over, stop_time=stop_time)
+            res = run(sc, overrides=over, stop_time=stop_time, backend="inprocess")
         except RunFailed as exc:  # a vehicle that has lost control may come down before the stop time
             res = exc.partial_results
         o = onset(res)

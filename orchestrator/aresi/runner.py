@@ -125,7 +125,7 @@ def make_slaves(backend: str = "inprocess", fmu_dir: Path | None = None, swaps: 
 
 
 def run(name="nominal", overrides: dict | None = None, stop_time: float | None = None,
-        step: float | None = None, algorithm: str = "jacobi", backend: str = "inprocess",
+        step: float | None = None, algorithm: str = "jacobi", backend: str = "fmu",
         fmu_dir: Path | None = None, swaps: dict | None = None, data=None, record: dict | None = None,
         sink=None, progress=None, rates: dict | None = None, keep: bool = True,
         step_timeout: float | None = None, build_missing: bool = True,
@@ -133,6 +133,10 @@ def run(name="nominal", overrides: dict | None = None, stop_time: float | None =
         output_interval: float | None = None, reuse: bool = True,
         stop_on_loss_of_control: bool = False, events: list | None = None) -> Results:
     """Run a scenario (a shipped name, a TOML path, or a Scenario) and return its recorded signals.
+
+    backend: "fmu" (the default, as `aresi run`'s) flies the built FMUs, building any that are
+    missing; "inprocess" the same wrapper classes in this process, the same numbers to the last bit
+    in about half the time (what the analyses and the tests that fly many ascents take).
 
     sink: an object with header(names) and row(t, values), given every communication point as it
     is reached (results/CsvSink streams them to disk). progress: callable(t, t_stop) or None.

@@ -132,7 +132,7 @@ def test_scenario_file_with_events(tmp_path):
     s = json.loads((out / "summary.json").read_text())
     assert s["scenario"] == "fail"
     assert s["events"] == [{"time_s": 10.0, "target": "rcs.T_max", "value": 0.0}]
-    res = run(load_scenario(p), record={"rcs": ["T_rcs"], "controller": ["T_rcs_cmd"]})
+    res = run(load_scenario(p), record={"rcs": ["T_rcs"], "controller": ["T_rcs_cmd"]}, backend="inprocess")
     t, trcs = res.time, res["rcs.T_rcs"]
     assert np.abs(trcs[t < 10.0]).max() > 1e3  # the roll maneuver (from 6 s) is flown until the failure
     assert np.all(trcs[t >= 10.0 - 1e-9] == 0.0)
@@ -152,7 +152,7 @@ def test_bad_scenario_files_are_named(tmp_path, text, message):
     p.write_text(text)
     if message is None:  # a well-formed file naming an FMU that was never built
         with pytest.raises(ScenarioError, match="unknown component 'NoSuchFMU'"):
-            run(load_scenario(p), stop_time=0.1)
+            run(load_scenario(p), stop_time=0.1, backend="inprocess")
         return
     with pytest.raises(ScenarioError, match=message) as ei:
         load_scenario(p)
@@ -164,7 +164,7 @@ def test_event_on_a_fixed_parameter_is_refused_before_step_0(tmp_path):
     p.write_text('stop_time = 1.0\n[[events]]\ntime = 0.5\nset = "vehicle.thrust_scale"\nvalue = 0.5\n')
     with pytest.raises(InvalidInput, match=r"fixed.toml: events\[0\] \(set vehicle.thrust_scale\): vehicle.thrust_scale "
                                            r"cannot be set: it is a fixed parameter"):
-        run(load_scenario(p))
+        run(load_scenario(p), backend="inprocess")
 
 
 def test_describe_prints_the_interface(fmu_dir, capsys):
@@ -196,7 +196,7 @@ def test_aerodynamic_extremes_count_only_the_points_in_flight():
     from orchestrator.aresi.outcomes import IN_FLIGHT_QBAR_PSF
     from orchestrator.aresi.results import summary_of
 
-    res = run("wind")
+    res = run("wind", backend="inprocess")
     s = summary_of(res)
     q, alpha, beta = res["vehicle.qbar"], res["vehicle.alpha"], res["vehicle.beta"]
     flying = q >= IN_FLIGHT_QBAR_PSF

@@ -64,7 +64,7 @@ def test_pitch_plane_angles_of_figure_2_8():
     from components.vehicle import earth
     from orchestrator.aresi.figures.ascent import pitch_plane_angles_deg
     from orchestrator.aresi.runner import run
-    res = run("nominal", stop_time=100.0)
+    res = run("nominal", stop_time=100.0, backend="inprocess")
     ang = pitch_plane_angles_deg(res)
     r0 = np.array([res[f"vehicle.r_eci_{a}"][0] for a in "xyz"])
     _, lat = earth.geodetic_altitude(*r0)

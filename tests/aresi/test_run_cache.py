@@ -18,12 +18,12 @@ def kept(folder):
 
 
 def test_a_run_asked_for_again_is_read_back_and_equals_one_flown_afresh(cache):
-    first = run("nominal", stop_time=1.0)
+    first = run("nominal", stop_time=1.0, backend="inprocess")
     assert len(kept(cache)) == 1
-    again = run("nominal", stop_time=1.0)
+    again = run("nominal", stop_time=1.0, backend="inprocess")
     assert len(kept(cache)) == 1
     assert again.wall_time_s == first.wall_time_s  # read back, not flown: a flight has its own wall time
-    fresh = run("nominal", stop_time=1.0, reuse=False)
+    fresh = run("nominal", stop_time=1.0, reuse=False, backend="inprocess")
     assert fresh.wall_time_s != first.wall_time_s
     assert set(fresh.columns) == set(again.columns)
     for k in fresh.columns:
@@ -32,12 +32,12 @@ def test_a_run_asked_for_again_is_read_back_and_equals_one_flown_afresh(cache):
 
 
 def test_other_inputs_or_other_code_are_another_run(cache, monkeypatch):
-    run("nominal", stop_time=0.5)
-    run("nominal", stop_time=0.5, overrides={"controller": {"Kiy": 0.0}})
-    run("rigid", stop_time=0.5)
+    run("nominal", stop_time=0.5, backend="inprocess")
+    run("nominal", stop_time=0.5, overrides={"controller": {"Kiy": 0.0}}, backend="inprocess")
+    run("rigid", stop_time=0.5, backend="inprocess")
     assert len(kept(cache)) == 3
     monkeypatch.setattr(run_cache, "source_digest", lambda: "another version of the code")
-    run("nominal", stop_time=0.5)
+    run("nominal", stop_time=0.5, backend="inprocess")
     assert len(kept(cache)) == 4
 
 
@@ -45,19 +45,19 @@ def test_a_run_asked_for_in_python_is_not_read_back_from_one_flown_in_c(cache, m
     from components.vehicle import compiled_step
     monkeypatch.delenv(compiled_step.ENV_VAR, raising=False)
     auto = compiled_step.status()[0]  # "compiled" where the C step is built, else "python"
-    run("nominal", stop_time=0.2)
+    run("nominal", stop_time=0.2, backend="inprocess")
     monkeypatch.setenv(compiled_step.ENV_VAR, "python")
-    run("nominal", stop_time=0.2)
+    run("nominal", stop_time=0.2, backend="inprocess")
     assert len(kept(cache)) == (2 if auto == "compiled" else 1)
-    run("nominal", stop_time=0.2)
+    run("nominal", stop_time=0.2, backend="inprocess")
     assert len(kept(cache)) == (2 if auto == "compiled" else 1)
 
 
 def test_streamed_timed_or_reported_runs_are_always_flown(cache):
     seen = []
-    run("nominal", stop_time=0.2, progress=lambda t, t_stop: seen.append(t))
-    run("nominal", stop_time=0.2, reuse=False)
-    run("nominal", stop_time=0.2, keep=False)
+    run("nominal", stop_time=0.2, progress=lambda t, t_stop: seen.append(t), backend="inprocess")
+    run("nominal", stop_time=0.2, reuse=False, backend="inprocess")
+    run("nominal", stop_time=0.2, keep=False, backend="inprocess")
     assert kept(cache) == [] and seen
 
 
@@ -75,7 +75,7 @@ def test_a_file_named_as_the_folder_is_one_clear_error(tmp_path, monkeypatch):
     monkeypatch.setenv(run_cache.ENV, str(f))
     from orchestrator.cosim.errors import InvalidInput
     with pytest.raises(InvalidInput, match=r"ARESI_RUN_CACHE=.*afile: cannot keep runs there"):
-        run("nominal", stop_time=0.1)
+        run("nominal", stop_time=0.1, backend="inprocess")
     assert f.read_text() == "mine"
 
 
@@ -84,9 +84,9 @@ def test_a_component_given_as_an_fmu_file_is_always_flown(cache, tmp_path, fmu_d
     sc = tmp_path / "own_rcs.toml"
     sc.write_text(f'description = "the RCS from a file"\nstop_time = 0.2\n\n[components]\n'
                   f'rcs = "{fmu_dir / "AresiRCS.fmu"}"\n')
-    run(str(sc))
+    run(str(sc), backend="inprocess")
     assert kept(cache) == []
-    run("nominal", stop_time=0.2)
+    run("nominal", stop_time=0.2, backend="inprocess")
     assert len(kept(cache)) == 1
 
 
@@ -97,16 +97,16 @@ def test_overrides_flat_or_nested_and_events_as_dicts_fly_the_same():
     import numpy as np
     from orchestrator.cosim.errors import InvalidInput
     from orchestrator.cosim.master import Event
-    flat = run("nominal", stop_time=0.5, overrides={"vehicle.thrust_scale": 1.05}, reuse=False)
-    nested = run("nominal", stop_time=0.5, overrides={"vehicle": {"thrust_scale": 1.05}}, reuse=False)
-    plain = run("nominal", stop_time=0.5, reuse=False)
+    flat = run("nominal", stop_time=0.5, overrides={"vehicle.thrust_scale": 1.05}, reuse=False, backend="inprocess")
+    nested = run("nominal", stop_time=0.5, overrides={"vehicle": {"thrust_scale": 1.05}}, reuse=False, backend="inprocess")
+    plain = run("nominal", stop_time=0.5, reuse=False, backend="inprocess")
     np.testing.assert_array_equal(flat["vehicle.altitude"], nested["vehicle.altitude"])
     assert flat["vehicle.altitude"][-1] != plain["vehicle.altitude"][-1]
-    a = run("nominal", stop_time=0.5, events=[{"time": 0.2, "set": "rcs.T_disturbance", "value": 5000.0}], reuse=False)
-    b = run("nominal", stop_time=0.5, events=[Event(0.2, "rcs", "T_disturbance", 5000.0)], reuse=False)
+    a = run("nominal", stop_time=0.5, events=[{"time": 0.2, "set": "rcs.T_disturbance", "value": 5000.0}], reuse=False, backend="inprocess")
+    b = run("nominal", stop_time=0.5, events=[Event(0.2, "rcs", "T_disturbance", 5000.0)], reuse=False, backend="inprocess")
     assert a.events == b.events == [{"time_s": 0.2, "target": "rcs.T_disturbance", "value": 5000.0}]
     np.testing.assert_array_equal(a["vehicle.p"], b["vehicle.p"])
     with pytest.raises(InvalidInput, match=r"events\[0\]: set 'T_max': expected"):
-        run("nominal", stop_time=0.5, events=[{"time": 0.2, "set": "T_max", "value": 0.0}], reuse=False)
+        run("nominal", stop_time=0.5, events=[{"time": 0.2, "set": "T_max", "value": 0.0}], reuse=False, backend="inprocess")
     with pytest.raises(InvalidInput, match=r"overrides: 'thrust_scale': expected \"INSTANCE.VARIABLE\""):
-        run("nominal", stop_time=0.5, overrides={"thrust_scale": 1.0}, reuse=False)
+        run("nominal", stop_time=0.5, overrides={"thrust_scale": 1.0}, reuse=False, backend="inprocess")

@@ -41,7 +41,7 @@ def _nominal_t0():
     close = System.close
     System.close = lambda self: kept.update(self.slaves)
     try:
-        runner.run("nominal", stop_time=0.01, reuse=False)
+        runner.run("nominal", stop_time=0.01, reuse=False, backend="inprocess")
     finally:
         System.close = close
     return {role: ({n: s.slave.model.get(n) for n in s.inputs}, {n: s.slave.model.get(n) for n in s.parameters},

@@ -65,7 +65,7 @@ def recorded():
     for role in ROLES:
         itf = wrapper_class(role).model_class.interface
         rec[role] = [v.name for v in itf.inputs] + [v.name for v in itf.outputs]
-    return run("nominal", stop_time=3.0, record=rec)
+    return run("nominal", stop_time=3.0, record=rec, backend="inprocess")
 
 
 @pytest.mark.parametrize("role", ROLES)
@@ -249,7 +249,7 @@ def test_negative_step_is_refused(fmu_dir):
 
 def test_in_process_and_fmu_backends_agree_on_the_closed_loop(fmu_dir):
     """The whole system for 5 s: the FMU backend equals the in-process backend bit for bit."""
-    a = run("nominal", stop_time=5.0)
+    a = run("nominal", stop_time=5.0, backend="inprocess")
     b = run("nominal", stop_time=5.0, backend="fmu", fmu_dir=fmu_dir)
     for k in a.columns:
         np.testing.assert_array_equal(a[k], b[k], err_msg=k)

@@ -114,22 +114,22 @@ def test_where_the_modified_command_trajectory_differs_from_the_nominal_one(tmp_
     mc, nom = runs["roll-drift-modified-command"], runs["nominal"]
     az = float(nom["guidance.launch_azimuth"][-1])
     velocity_plane = {"guidance": {"plane_hold": 0}}
-    mc0, nom0 = run("roll-drift-modified-command", overrides=velocity_plane), run("nominal", overrides=velocity_plane)
+    mc0, nom0 = run("roll-drift-modified-command", overrides=velocity_plane, backend="inprocess"), run("nominal", overrides=velocity_plane, backend="inprocess")
     assert trajectory_distance(mc0, nom0).max() > 1200.0
     assert abs(_cross_range(mc0, nom0, az)[-1]) > 1000.0
     assert abs(_cross_range(mc, nom, az)[-1]) < 300.0
-    assert trajectory_distance(mc, run("nominal", overrides={"controller": {"mode": 1}})).max() < 300.0
+    assert trajectory_distance(mc, run("nominal", overrides={"controller": {"mode": 1}}, backend="inprocess")).max() < 300.0
 
     text = DATA_PATH.read_text()
     text = re.sub(r"cg_y_ft = \[.*\]", "cg_y_ft = [0.0, 0.0, 0.0]", text)
     text = re.sub(r"cg_z_ft = \[.*\]", "cg_z_ft = [0.0, 0.0, 0.0]", text)
     (tmp_path / "centred.toml").write_text(text)
     centred = ReferenceData(tmp_path / "centred.toml")
-    mc_c = run("roll-drift-modified-command", data=centred)
-    nom_c = run("nominal", data=centred)
-    assert trajectory_distance(mc_c, run("nominal", overrides={"controller": {"mode": 1}}, data=centred)).max() < 50.0
+    mc_c = run("roll-drift-modified-command", data=centred, backend="inprocess")
+    nom_c = run("nominal", data=centred, backend="inprocess")
+    assert trajectory_distance(mc_c, run("nominal", overrides={"controller": {"mode": 1}}, data=centred, backend="inprocess")).max() < 50.0
     assert 300.0 < trajectory_distance(mc_c, nom_c).max() < 600.0
     no_integral = {"controller": {"Kiy": 0.0}}
-    assert trajectory_distance(run("roll-drift-modified-command", overrides=no_integral, data=centred),
-                     run("nominal", overrides=no_integral, data=centred)).max() < 100.0
+    assert trajectory_distance(run("roll-drift-modified-command", overrides=no_integral, data=centred, backend="inprocess"),
+                     run("nominal", overrides=no_integral, data=centred, backend="inprocess")).max() < 100.0
     assert trajectory_distance(nom, nom_c).max() > 600.0

@@ -99,19 +99,19 @@ def test_angle_of_attack_feedback_in_the_design_wind(tmp_path):
 
     def drift(r, ref):
         return float(trajectory_distance(r, ref)[-1])
-    calm = run("nominal")
-    d_base, d_fb = drift(run("wind"), calm), drift(run("wind-alpha-feedback"), calm)
+    calm = run("nominal", backend="inprocess")
+    d_base, d_fb = drift(run("wind", backend="inprocess"), calm), drift(run("wind-alpha-feedback", backend="inprocess"), calm)
     assert d_fb < 0.9 * d_base
     assert d_base == pytest.approx(34_300, rel=0.03)
     vp = {"guidance": {"plane_hold": 0}}
-    wind_vp = run("wind", overrides=vp)
-    assert drift(wind_vp, run("nominal", overrides=vp)) > 1.5 * d_base
+    wind_vp = run("wind", overrides=vp, backend="inprocess")
+    assert drift(wind_vp, run("nominal", overrides=vp, backend="inprocess")) > 1.5 * d_base
 
     def peak_q_alpha(r):
         a, b = np.degrees(r["vehicle.alpha"]), np.degrees(r["vehicle.beta"])
         return float(np.max(r["vehicle.qbar"] * np.sqrt(a * a + b * b)))
     no_gust = {"vehicle": {"gust_speed": 0.0}}
-    shear_only = peak_q_alpha(run("wind", overrides=no_gust, stop_time=90.0))
-    shear_only_fb = peak_q_alpha(run("wind-alpha-feedback", overrides=no_gust, stop_time=90.0))
+    shear_only = peak_q_alpha(run("wind", overrides=no_gust, stop_time=90.0, backend="inprocess"))
+    shear_only_fb = peak_q_alpha(run("wind-alpha-feedback", overrides=no_gust, stop_time=90.0, backend="inprocess"))
     assert shear_only_fb < 0.97 * shear_only
     assert shear_only == pytest.approx(2513, rel=0.02)

@@ -23,7 +23,7 @@ class Context:
             from ..runner import run
             self.progress(f"running {scenario}{' ' + str(overrides) if overrides else ''} (in-process) ...")
             try:
-                self._runs[key] = run(scenario, overrides={"controller": overrides} if overrides else None)
+                self._runs[key] = run(scenario, overrides={"controller": overrides} if overrides else None, backend="inprocess")
             except RunFailed as exc:  # a vehicle out of control may come down before the stop time
                 self.progress(f"{scenario}: {exc}; drawn up to there")
                 self._runs[key] = exc.partial_results

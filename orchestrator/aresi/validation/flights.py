@@ -146,7 +146,7 @@ def nonlinear_checks(progress=print, out_dir: Path | None = None) -> list:
     from ..runner import run
     out = []
     progress("nominal ascent (in-process) ...")
-    nom = run("nominal")
+    nom = run("nominal", backend="inprocess")
     o = nominal_outcomes(nom)
     out += vehicle_checks(nom)
     q0 = [float(nom[f"vehicle.q{k}"][0]) for k in (1, 2, 3, 4)]
@@ -195,7 +195,7 @@ def nonlinear_checks(progress=print, out_dir: Path | None = None) -> list:
                       48.0, o["roll_maneuver_deg"], "deg", 0.03, note="the reference says '48 deg'; 90 - azimuth"))
     out += _onset_checks(progress, out_dir)
     progress("roll drift with the modified command (in-process) ...")
-    mc = run("roll-drift-modified-command")
+    mc = run("roll-drift-modified-command", backend="inprocess")
     d = trajectory_distance(mc, nom)
     out.append(check("modified_command_max_deviation_ft", "Largest distance of the modified-command trajectory "
                       "(no roll control) from the nominal one (baseline law, with RCS)", "Figure 4.32",
@@ -206,7 +206,7 @@ def nonlinear_checks(progress=print, out_dir: Path | None = None) -> list:
                            "docs/decisions.md 29 accounts for it: the nominal's 47 deg roll maneuver with the "
                            "body-axis pitch integral, and the 0.02 ft lateral cg offset of the reference data"))
     progress("the same law with the RCS working (in-process) ...")
-    same = run("nominal", overrides={"controller": {"mode": 1}})
+    same = run("nominal", overrides={"controller": {"mode": 1}}, backend="inprocess")
     d1 = trajectory_distance(mc, same)
     out.append(check("modified_command_vs_rcs_ft", "Largest distance of the modified-command trajectory with the "
                       "RCS failed from the same law's with the RCS working", "Figure 4.32", "a few hundred ft",
