@@ -46,7 +46,9 @@ class Event:
     where: str = field(default="", compare=False)  # the origin as the user wrote it, e.g. "run.toml: events[2]"
 
     def __str__(self):
-        return f"t = {self.time:g} s: {self.instance}.{self.variable} = {self.value:g}"
+        value = f"{self.value:g}" if isinstance(self.value, (int, float)) and not isinstance(self.value, bool) \
+            else repr(self.value)
+        return f"t = {self.time:g} s: {self.instance}.{self.variable} = {value}"
 
 
 class Master:

@@ -116,3 +116,25 @@ def test_the_recorder_shares_the_reads_of_the_point():
     assert rows == alone_rows
     assert gets == [2 * n + 2, n + 2, n + 2, 2 * n + 2, n + 2]
     assert alone_gets == [gets[0], *(g + n for g in gets[1:])]  # reading alone: one more get per point each
+
+
+def test_describe_says_no_step_for_a_default_experiment_without_one(fmu_dir, tmp_path):
+    import re
+    import zipfile
+
+    from orchestrator.cosim.backends.fmu import describe
+    src, dst = fmu_dir / "AresiRCS.fmu", tmp_path / "AresiRCS.fmu"
+    with zipfile.ZipFile(src) as a, zipfile.ZipFile(dst, "w") as b:
+        for item in a.infolist():
+            data = a.read(item)
+            if item.filename == "modelDescription.xml":
+                data = re.sub(rb'\sstepSize="[^"]*"', b"", data)
+            b.writestr(item, data)
+    line = next(ln for ln in describe(dst).splitlines() if "default experiment" in ln)
+    assert line.strip() == "default experiment: start 0.0 s, stop 120.0 s, no step"
+
+
+def test_an_event_of_any_type_prints():
+    from orchestrator.cosim.master import Event
+    assert str(Event(1.0, "a", "s", "hello")) == "t = 1 s: a.s = 'hello'"
+    assert str(Event(2.0, "a", "b", 3.5)) == "t = 2 s: a.b = 3.5"
