@@ -138,3 +138,32 @@ def test_an_event_of_any_type_prints():
     from orchestrator.cosim.master import Event
     assert str(Event(1.0, "a", "s", "hello")) == "t = 1 s: a.s = 'hello'"
     assert str(Event(2.0, "a", "b", 3.5)) == "t = 2 s: a.b = 3.5"
+
+
+def test_enumerations_go_through_the_integer_calls_and_strings_arrive_as_text(fmu_dir):
+    """FMI 2.0 sets and gets an Enumeration with fmi2SetInteger/fmi2GetInteger; a String comes back
+    from fmpy as the bytes of a C string and is text from here on (the calls recorded by a stand-in
+    for fmpy's FMU object, on a real FmuSlave)."""
+    from orchestrator.cosim.backends.fmu import FmuSlave
+
+    class Calls:
+        def __init__(self):
+            self.made = []
+
+        def __getattr__(self, name):
+            def call(*args):
+                self.made.append((name, *args))
+                return {"getInteger": [2], "getString": [b"hello"], "getBoolean": [True], "getReal": [1.5]}.get(name)
+            return call
+
+    s = FmuSlave(fmu_dir / "AresiRCS.fmu", "x")
+    real = s.fmu
+    try:
+        s.types = {**s.types, "T_rcs_cmd": "Enumeration", "T_disturbance": "String"}
+        s.fmu = Calls()
+        s.set(["T_rcs_cmd", "T_disturbance"], [2, b"hello"])
+        assert s.fmu.made == [("setInteger", [s.vr["T_rcs_cmd"]], [2]), ("setString", [s.vr["T_disturbance"]], ["hello"])]
+        assert s.get(["T_rcs_cmd", "T_disturbance"]) == [2, "hello"]
+    finally:
+        s.fmu = real
+        s.close()

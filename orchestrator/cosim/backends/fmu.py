@@ -263,12 +263,12 @@ class FmuSlave(SlaveBase):
                 for vr, t, v in zip(vrs, types, values):
                     if t == "Real":
                         self.fmu.setReal([vr], [float(v)])
-                    elif t == "Integer":
+                    elif t in ("Integer", "Enumeration"):  # FMI 2.0 sets an Enumeration with fmi2SetInteger
                         self.fmu.setInteger([vr], [int(v)])
                     elif t == "Boolean":
                         self.fmu.setBoolean([vr], [bool(v)])
                     else:
-                        self.fmu.setString([vr], [str(v)])
+                        self.fmu.setString([vr], [v.decode("utf-8") if isinstance(v, bytes) else str(v)])
         except Exception as exc:
             self._fail("fmi2Set", exc)
 
@@ -281,12 +281,13 @@ class FmuSlave(SlaveBase):
             for vr, t in zip(vrs, types):
                 if t == "Real":
                     out.append(self.fmu.getReal([vr])[0])
-                elif t == "Integer":
+                elif t in ("Integer", "Enumeration"):
                     out.append(self.fmu.getInteger([vr])[0])
                 elif t == "Boolean":
                     out.append(self.fmu.getBoolean([vr])[0])
-                else:
-                    out.append(self.fmu.getString([vr])[0])
+                else:  # fmpy gives the bytes of the FMU's C string: text is decoded once, here
+                    got = self.fmu.getString([vr])[0]
+                    out.append(got.decode("utf-8", "replace") if isinstance(got, bytes) else got)
             return out
         except Exception as exc:
             self._fail("fmi2Get", exc)
