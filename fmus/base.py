@@ -264,10 +264,8 @@ class AresiSlave(Fmi2Slave):
     @classmethod
     def _fmu_state_to_bytes(cls, state) -> bytes:
         model = cls.model_class
-        live = state["model"]
-        skip = set(model.shared_attributes) | set(model.derived_attributes)
         payload = {"model_class": model.__name__, "start_time": state["start_time"],
-                   "model": {k: v for k, v in live.items() if k not in skip}}
+                   "model": model.serial_state(state["model"])}
         try:
             return state_codec.dumps(payload, model.state_classes)
         except state_codec.StateFormatError as exc:

@@ -271,6 +271,7 @@ def _summarize_after(summarize, res, staging: Path, outdir, out: Path, msg: str)
     """The summary of a run whose writing stopped: complete false with the reason, beside the files
     that are whole (a half-written *.part is removed). If even the summary cannot be written (the disk
     is full), the other files this run wrote are given up to make room for it, results.csv kept."""
+    from .cosim.outdir import STAGING_MARKER
     from .cosim.results import files_of
     for part in staging.glob("*.part"):
         part.unlink(missing_ok=True)
@@ -280,7 +281,7 @@ def _summarize_after(summarize, res, staging: Path, outdir, out: Path, msg: str)
     except (OSError, KeyboardInterrupt):
         pass
     for p in staging.iterdir():
-        if p.name not in ("results.csv", ".aresi-staging"):
+        if p.name not in ("results.csv", STAGING_MARKER):
             p.unlink(missing_ok=True)
     try:
         summarize(res, staging, complete=False, error=f"{msg}; the other files were removed to make room for the "
@@ -415,7 +416,7 @@ def _cmd_montecarlo(args) -> int:
         raise UserError(f"interrupted; the runs finished so far are kept in {args.out}/runs: run the same command "
                         "to resume") from None
     if stats["runs"] and stats["failed"] == stats["runs"]:
-        first = next((r.get("error") for r in _failed_records(args.out)), None) or "see runs.csv"
+        first = (stats.get("failed_runs") or [{}])[0].get("error") or "see runs.csv"
         raise UserError(f"every one of the {stats['runs']} runs failed (the first: {first}); the records are in "
                         f"{args.out}/runs")
     if not args.quiet:
@@ -425,16 +426,6 @@ def _cmd_montecarlo(args) -> int:
               f"{100 * loc['ci95'][1]:.1f} %); wrote {args.out}/runs.csv, statistics.json, histograms.png, "
               "scatter.png")
     return 0
-
-
-def _failed_records(out):
-    for p in sorted(Path(out, "runs").glob("run_*.json")):
-        try:
-            rec = json.loads(p.read_text())
-        except (OSError, ValueError):
-            continue
-        if isinstance(rec, dict) and rec.get("status") == "failed":
-            yield rec
 
 
 def _say_dashboard(client) -> None:

@@ -121,10 +121,12 @@ class Model:
     def _derive(self) -> None:
         """Rebuild the derived attributes from the parameters (models that have some override it)."""
 
-    def serial_state(self) -> dict:
-        """The attributes a serialized state holds."""
-        skip = set(self.shared_attributes) | set(self.derived_attributes)
-        return {k: v for k, v in self.__dict__.items() if k not in skip}
+    @classmethod
+    def serial_state(cls, attrs: dict) -> dict:
+        """Of a model's attributes (its __dict__, or a state get_state took), those a serialized state
+        holds."""
+        skip = set(cls.shared_attributes) | set(cls.derived_attributes)
+        return {k: v for k, v in attrs.items() if k not in skip}
 
     def restore_serial_state(self, attrs: dict) -> None:
         """Take attributes that serial_state gave (from bytes): every declared variable must be a

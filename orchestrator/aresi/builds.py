@@ -4,6 +4,8 @@ state, liftoff.py), and the check that a folder holds them built from the presen
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 from fmus import build as fmu_build
 from fmus.build import FmuSpec
 
@@ -15,8 +17,7 @@ def _with_liftoff(spec: FmuSpec) -> FmuSpec:
     """spec with its inputs' start values at the nominal lift-off state (its own defaults on top)."""
     itf = spec.wrapper_class().model_class.interface
     starts = {n: v for n, v in liftoff_inputs().get(itf.role, {}).items() if n in itf.by_name}
-    return FmuSpec(spec.wrapper, spec.name, spec.description, {**starts, **spec.defaults}, spec.default_stop_time,
-                   spec.default_step)
+    return replace(spec, defaults={**starts, **spec.defaults})
 
 
 def fmu_specs() -> list[FmuSpec]:

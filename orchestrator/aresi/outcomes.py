@@ -25,35 +25,38 @@ OUTCOME_SIGNALS = ("vehicle.qbar", "vehicle.alpha", "vehicle.beta", "vehicle.mac
                    *(f"flex.theta_b_{a}" for a in "xyz"))
 
 
-def pointing_error_deg(res: Results) -> np.ndarray:
+def pointing_error_deg(res) -> np.ndarray:
     """The angle between the body x axis and the commanded one (deg), at each point:
-    cos = C(q_e)[0, 0] = 1 - 2 (q2e^2 + q3e^2)."""
+    cos = C(q_e)[0, 0] = 1 - 2 (q2e^2 + q3e^2). res: Results, or one point {"instance.variable": value}."""
     q2e, q3e = res["controller.q2e"], res["controller.q3e"]
     return np.degrees(np.arccos(np.clip(1.0 - 2.0 * (q2e**2 + q3e**2), -1.0, 1.0)))
-
-
-def loss_of_control(res: Results) -> float | None:
-    """Time (s) of the first loss-of-control sign, or None: the body axis more than 30 deg from the
-    commanded axis, a body rate above 15 deg/s, or a bending rotation at the IU above 0.5 deg. The
-    roll error alone is not a loss of control (it grows by design in the roll-drift scenarios)."""
-    err = pointing_error_deg(res)
-    rate = np.degrees(np.sqrt(sum(res[f"vehicle.{n}"] ** 2 for n in "pqr")))
-    bend = np.degrees(np.sqrt(sum(res[f"flex.theta_b_{a}"] ** 2 for a in "xyz")))
-    bad = (err > LOC_ATTITUDE_ERROR_DEG) | (rate > LOC_BODY_RATE_DEG_S) | (bend > LOC_BENDING_ROTATION_DEG)
-    idx = np.flatnonzero(bad)
-    return float(res.time[idx[0]]) if idx.size else None
 
 
 LOC_SIGNALS = ("controller.q2e", "controller.q3e", "vehicle.p", "vehicle.q", "vehicle.r",
                *(f"flex.theta_b_{a}" for a in "xyz"))
 
 
+def _loc_measures(res):
+    """The three loss-of-control measures (deg, deg/s, deg) of a run or of one point, by the same
+    operations: the pointing error, the body rate and the bending rotation at the IU."""
+    return (pointing_error_deg(res), np.degrees(np.sqrt(sum(res[f"vehicle.{n}"] ** 2 for n in "pqr"))),
+            np.degrees(np.sqrt(sum(res[f"flex.theta_b_{a}"] ** 2 for a in "xyz"))))
+
+
+def loss_of_control(res: Results) -> float | None:
+    """Time (s) of the first loss-of-control sign, or None: the body axis more than 30 deg from the
+    commanded axis, a body rate above 15 deg/s, or a bending rotation at the IU above 0.5 deg. The
+    roll error alone is not a loss of control (it grows by design in the roll-drift scenarios)."""
+    err, rate, bend = _loc_measures(res)
+    bad = (err > LOC_ATTITUDE_ERROR_DEG) | (rate > LOC_BODY_RATE_DEG_S) | (bend > LOC_BENDING_ROTATION_DEG)
+    idx = np.flatnonzero(bad)
+    return float(res.time[idx[0]]) if idx.size else None
+
+
 def loss_of_control_at(t: float, v: dict) -> str | None:
     """loss_of_control for one recorded point ({"instance.variable": value}): why control is lost
     there, or None (a stop_when for System.simulate)."""
-    err = math.degrees(math.acos(max(-1.0, min(1.0, 1.0 - 2.0 * (v["controller.q2e"] ** 2 + v["controller.q3e"] ** 2)))))
-    rate = math.degrees(math.sqrt(v["vehicle.p"] ** 2 + v["vehicle.q"] ** 2 + v["vehicle.r"] ** 2))
-    bend = math.degrees(math.sqrt(sum(v[f"flex.theta_b_{a}"] ** 2 for a in "xyz")))
+    err, rate, bend = _loc_measures(v)
     if err > LOC_ATTITUDE_ERROR_DEG:
         return f"loss of control at t = {t:g} s: the body axis is {err:.1f} deg from the commanded one"
     if rate > LOC_BODY_RATE_DEG_S:

@@ -55,7 +55,8 @@ def summary_of(res: Results, complete: bool = True, error: str | None = None, va
             "backend": getattr(res, "backend", "inprocess"), "step_size_s": res.step,
             "stop_time_s": float(res.time[-1]), "wall_time_s": res.wall_time_s}
     tail = {"components": getattr(res, "components", {}), "held_inputs": getattr(res, "held", {}),
-            "events": res.events, "warnings": getattr(res, "warnings", []), "fmu_sha256": res.checksums, "fmu_log": res.fmu_log, "units": units_of(res)}
+            "events": res.events, "warnings": getattr(res, "warnings", []), "fmu_sha256": res.checksums,
+            "fmu_log": res.fmu_log, "units": units_of(res)}
     missing = [k for k in OUTCOME_SIGNALS if k not in res.columns]
     if missing:  # a run that recorded chosen signals only (--record)
         more = f" and {len(missing) - 3} more" if len(missing) > 3 else ""

@@ -15,7 +15,7 @@ import xml.etree.ElementTree as ET
 import zipfile
 from pathlib import Path
 
-from fmus.loader import CONFIG_NAME, compile_loader, config_text, variable_lines
+from fmus.loader import CONFIG_NAME, config_text, variable_lines
 
 from ..cosim.archive import PrivateDir
 from .catalogue import NOMINAL_STEP_S as STEP, NOMINAL_STOP_S as STOP, WRAPPERS
@@ -115,6 +115,7 @@ def _declare_dependencies(root, embedded: dict) -> None:
     delivered torque on the disturbance). At initialization, a system input reaches every output the
     inner graph leads it to, and every output depends on the parameters (all initial="exact")."""
     index = {sv.get("name"): k + 1 for k, sv in enumerate(root.iter("ScalarVariable"))}
+    name_at = {k: n for n, k in index.items()}
     causality = {sv.get("name"): sv.get("causality") for sv in root.iter("ScalarVariable")}
     inputs = {(r, n): f"{r}.{n}" for r, ns in INPUTS.items() for n in ns}
     params = sorted(index[n] for n, c in causality.items() if c == "parameter")
@@ -135,7 +136,7 @@ def _declare_dependencies(root, embedded: dict) -> None:
     ms = root.find("ModelStructure")
     for kind in ("Outputs", "InitialUnknowns"):
         for u in ms.find(kind).iter("Unknown"):
-            name = [n for n, k in index.items() if k == int(u.get("index"))][0]
+            name = name_at[int(u.get("index"))]
             role, _, var = name.partition(".")
             if kind == "Outputs":
                 deps = [index[inputs[(role, d)]] for d in sorted(step.get((role, var), ())) if (role, d) in inputs]
@@ -186,6 +187,9 @@ def build_system_fmu(fmu_dir: Path, out: Path | None = None, quiet: bool = True)
             built = work / f"{NAME}.fmu"
             embedded = {f: ET.fromstring(zipfile.ZipFile(work / f).read("modelDescription.xml"))
                         for f in files.values()}
+            # the loader every role FMU carries: the same binary, not a second compilation
+            vehicle = WRAPPERS["vehicle"][1]
+            the_loader = zipfile.ZipFile(work / files["vehicle"]).read(f"binaries/linux64/{vehicle}.so")
             part = out.with_suffix(".fmu.part")
             with zipfile.ZipFile(built) as src, zipfile.ZipFile(part, "w", zipfile.ZIP_DEFLATED) as dst:
                 md = _complete(src.read("modelDescription.xml"), embedded)
@@ -200,7 +204,7 @@ def build_system_fmu(fmu_dir: Path, out: Path | None = None, quiet: bool = True)
                         dst.writestr(item, data)
                         loader = zipfile.ZipInfo(f"binaries/linux64/{NAME}.so", item.date_time)
                         loader.external_attr = item.external_attr
-                        dst.writestr(loader, compile_loader(), zipfile.ZIP_DEFLATED)
+                        dst.writestr(loader, the_loader, zipfile.ZIP_DEFLATED)
                         continue
                     dst.writestr(item, data)
                 categories = [c.get("name") for c in ET.fromstring(md).iter("Category")]

@@ -154,12 +154,10 @@ def differences(a, b) -> dict:
         d[na ^ nb] = np.inf
         d[np.isnan(d)] = np.inf  # inf - inf: the runs disagree at that point
         k = int(np.argmax(d))
-        finite = np.concatenate([np.abs(ya[np.isfinite(ya)]), np.abs(yb[np.isfinite(yb)])])
-        scale = float(finite.max()) if len(finite) else 0.0
-        rel = float(d[k] / scale) if scale > 0 else (0.0 if d[k] == 0 else float("inf"))
         both = np.concatenate([ya[np.isfinite(ya)], yb[np.isfinite(yb)]])
-        span = float(both.max() - both.min()) if len(both) else 0.0
-        of_range = float(d[k] / span) if span > 0 else (0.0 if d[k] == 0 else float("inf"))
+        scale = float(np.max(np.abs(both))) if len(both) else 0.0  # the signal's largest magnitude
+        span = float(np.ptp(both)) if len(both) else 0.0  # and its range, over both runs
+        rel, of_range = (float(d[k] / x) if x > 0 else (0.0 if d[k] == 0 else float("inf")) for x in (scale, span))
         out[name] = {"unit": a.units.get(name, ""), "max_abs_diff": float(d[k]), "t_max_abs_diff_s": float(t[k]),
                      "max_rel_diff": rel, "max_diff_of_range": of_range, "a_at_max": float(ya[k]),
                      "b_at_max": float(yb[k]), "points_nan_in_one_run": int(np.count_nonzero(na ^ nb))}

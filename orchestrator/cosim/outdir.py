@@ -26,7 +26,6 @@ from __future__ import annotations
 
 import errno
 import fcntl
-import hashlib
 import json
 import os
 import shutil
@@ -34,6 +33,7 @@ import stat
 import uuid
 from pathlib import Path
 
+from .archive import sha256_of
 from .errors import UserError
 
 LOCK_NAME = ".aresi.lock"
@@ -181,7 +181,7 @@ class OutputDir:
                 kept = self.staging
             raise OutputError(f"{self._name()}: {clash[0]} there was not written by an aresi run; the results are "
                               f"in {kept}")
-        digests = {p.name: _sha256(p) for p in staged}
+        digests = {p.name: sha256_of(p) for p in staged}
         try:
             for name in owned - set(digests):  # the previous run's files, as it wrote them
                 (self.path / name).unlink(missing_ok=True)
@@ -222,14 +222,6 @@ class OutputDir:
                     break
 
 
-def _sha256(path: Path) -> str:
-    h = hashlib.sha256()
-    with open(path, "rb") as f:
-        for block in iter(lambda: f.read(1 << 20), b""):
-            h.update(block)
-    return h.hexdigest()
-
-
 def _write_marker(folder: Path, run_id: str, digests: dict) -> None:
     tmp = folder / f"{MARKER_NAME}.{run_id}"
     tmp.write_text(json.dumps({"format": MARKER_FORMAT, "run_id": run_id, "files": digests}, indent=1) + "\n")
@@ -244,7 +236,7 @@ def adopt(folder: Path, name: str) -> None:
         marker = None
     ok = isinstance(marker, dict) and marker.get("format") == MARKER_FORMAT and isinstance(marker.get("files"), dict)
     owned = {n: marker["files"][n] for n in owned_files(folder)} if ok else {}
-    owned[name] = _sha256(Path(folder) / name)
+    owned[name] = sha256_of(Path(folder) / name)
     _write_marker(Path(folder), marker["run_id"] if ok and isinstance(marker.get("run_id"), str) else "adopted", owned)
 
 
@@ -265,7 +257,7 @@ def owned_files(folder: Path) -> set:
             continue
         p = Path(folder) / name
         try:
-            if stat.S_ISREG(os.lstat(p).st_mode) and _sha256(p) == digest:
+            if stat.S_ISREG(os.lstat(p).st_mode) and sha256_of(p) == digest:
                 owned.add(name)
         except OSError:
             continue

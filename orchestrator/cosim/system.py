@@ -193,7 +193,7 @@ class System:
                             progress=progress, t_stop=t_stop, every=every, step=h, master=master,
                             stop_when=stop_when)
         # an event at or after the stop time would never act: said, and kept in the summary
-        self._late_events = [f"the event {e.instance}.{e.variable} = {e.value} at t = {e.time:g} s is at or after the "
+        late = [f"the event {e.instance}.{e.variable} = {e.value} at t = {e.time:g} s is at or after the "
                              f"stop time {t_stop:g} s and was not applied" + (f" ({e.where})" if e.where else "")
                              for e in master.events if e.time >= t_stop - 1e-9 * h]
         t0 = time.perf_counter()
@@ -201,11 +201,11 @@ class System:
             master.run(self.start_time, t_stop, h, recorder)
         except BaseException as exc:
             recorder.stream_the_rest()
-            exc.partial_results = self._results(label, recorder, master, time.perf_counter() - t0, h)
+            exc.partial_results = self._results(label, recorder, master, time.perf_counter() - t0, h, late)
             raise
-        return self._results(label, recorder, master, time.perf_counter() - t0, h)
+        return self._results(label, recorder, master, time.perf_counter() - t0, h, late)
 
-    def _results(self, label, recorder: Recorder, master: Master, wall: float, h: float) -> Results:
+    def _results(self, label, recorder: Recorder, master: Master, wall: float, h: float, late: list) -> Results:
         keys = recorder.keys
         res = _results(label or self.name, keys, recorder.times, recorder.rows, wall, h, self._backend())
         res.units = {f"{i}.{v}": self.slaves[i].units.get(v) or "" for i, v in keys}
@@ -216,7 +216,7 @@ class System:
         res.components = {n: _component_of(s, res.checksums.get(n)) for n, s in self.slaves.items()}
         res.held = {f"{i}.{v}": value for (i, v), value in master.wiring.held_inputs.items()}
         res.fmu_log = fmu_log_of(self.slaves)
-        res.warnings = [*master.warnings, *getattr(self, "_late_events", [])]
+        res.warnings = [*master.warnings, *late]
         res.stopped = recorder.stopped  # (t, reason) when stop_when ended the run
         return res
 
