@@ -6,11 +6,11 @@ Usage: python build_fmus.py [--out DIR] [--quiet]
 """
 
 import sys
-from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-
-from orchestrator.cli import main  # noqa: E402
+try:
+    from aresi_cosim.orchestrator.cli import main
+except ModuleNotFoundError as exc:  # the checkout's folders become the package only when installed
+    sys.exit(f"build_fmus.py: aresi-cosim is not installed here ({exc}): run `python3 -m pip install -e .` first")
 
 if __name__ == "__main__":
     sys.exit(main(["build", *sys.argv[1:]]))

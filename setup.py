@@ -1,22 +1,36 @@
-"""The compiled part of the package: the vehicle's step in C (components/vehicle/compiled_step.c).
+"""The layout of the one import package, and its compiled part.
 
-Everything else is declared in pyproject.toml. The extension is optional: where no C compiler is at
+The repository's top-level folders components/, fmus/, analysis/ and orchestrator/ are the
+subpackages aresi_cosim.components, .fmus, .analysis and .orchestrator of one package, aresi_cosim
+(its __init__ in aresi_cosim/): mapped here with package_dir, so that a wheel installs exactly one
+top-level name and the checkout keeps its folders.
+
+The vehicle's step in C (components/vehicle/compiled_step.c) is optional: where no C compiler is at
 hand the install goes on, and the vehicle steps in Python (components/vehicle/compiled_step.py).
+Everything else is declared in pyproject.toml.
 """
 
 import hashlib
 from pathlib import Path
 
-from setuptools import Extension, setup
+from setuptools import Extension, find_packages, setup
+
+PACKAGE = "aresi_cosim"
+FOLDERS = ("components", "fmus", "analysis", "orchestrator")
+PACKAGE_DIR = {PACKAGE: PACKAGE, **{f"{PACKAGE}.{top}": top for top in FOLDERS}}
+PACKAGES = [PACKAGE] + [f"{PACKAGE}.{top}" + (f".{sub}" if sub else "")
+                        for top in FOLDERS for sub in ("", *find_packages(top))]
 
 SOURCE = "components/vehicle/compiled_step.c"
 # the Python side uses the binary only when it was built from the compiled_step.c beside it
 DIGEST = hashlib.sha256((Path(__file__).parent / SOURCE).read_bytes()).hexdigest()
 
 setup(
+    packages=PACKAGES,
+    package_dir=PACKAGE_DIR,
     ext_modules=[
         Extension(
-            "components.vehicle._compiled_step",
+            f"{PACKAGE}.components.vehicle._compiled_step",
             [SOURCE],
             define_macros=[("Py_LIMITED_API", "0x030B0000"), ("SOURCE_SHA256", f'"{DIGEST}"')],
             # the same arithmetic as the Python model: no fused multiply-add, and pow() called, not

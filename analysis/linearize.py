@@ -26,10 +26,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from components.common.quaternion import dcm_from_quat
-from components.vehicle import earth
-from components.vehicle.dynamics import DY, DZ, Q1, RX, VX, WP, VehicleDynamics
-from components.vehicle.mass_properties import lever_arm_body
+from aresi_cosim.components.common.quaternion import dcm_from_quat
+from aresi_cosim.components.vehicle import earth
+from aresi_cosim.components.vehicle.dynamics import DY, DZ, Q1, RX, VX, WP, VehicleDynamics
+from aresi_cosim.components.vehicle.mass_properties import lever_arm_body
 
 STATE_NAMES = ("u", "v", "w", "p", "q", "r", "q1", "q2", "q3", "q4")
 INPUT_NAMES = ("T_rcs", "delta_y", "delta_z")
@@ -86,7 +86,7 @@ def _reduced_derivative(op: OperatingPoint, xr: np.ndarray, ur: np.ndarray) -> n
     """d/dt (u, v, w, p, q, r, q1..q4) from the component's derivatives at the state xr = (u, v, w, p, q,
     r, theta1..3), the attitude being the operating point's rotated by the small body rotation theta
     (the quaternion stays a unit one, so C stays a rotation), the position held."""
-    from components.common.quaternion import compose, small_rotation
+    from aresi_cosim.components.common.quaternion import compose, small_rotation
     x = op.x.copy()
     q = np.array(compose(small_rotation(xr[6:9]), x[Q1:Q1 + 4]))  # C = C(theta) C(q_c): a body rotation
     c = dcm_from_quat(q)
@@ -202,7 +202,7 @@ def analytic(op: OperatingPoint):
 def flexible(a, b, cmat, op: OperatingPoint):
     """Â, B̂, Ĉ of C.31-C.35: the rigid model with the six modes of 2.56 driven by the thrust
     force Phi' F_rkt (F_rkt = m B1 u) and sensed as 2 q_e + Psi eta and omega + Psi eta_dot."""
-    from components.flex.modes import load_modes
+    from aresi_cosim.components.flex.modes import load_modes
     d = load_modes()
     n = len(d.frequency)
     w = np.asarray(d.frequency, dtype=float)

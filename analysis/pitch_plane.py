@@ -13,8 +13,8 @@ from dataclasses import dataclass
 import control as ct
 import numpy as np
 
-from components.controller.filters import NMP_FILTERS
-from components.flex.modes import load_modes
+from aresi_cosim.components.controller.filters import NMP_FILTERS
+from aresi_cosim.components.flex.modes import load_modes
 
 
 @dataclass(frozen=True)
@@ -38,7 +38,7 @@ TABLE_4_1_GAINS = (1.3484, 1.5023)  # Kp (rad/rad), Kd (rad s/rad), pitch and ya
 def flown_pitch_integral_gain() -> float:
     """Kiy of the controller as every flight runs it (1/s; docs/decisions.md 3): the chapter-3
     analyses use the PD law alone, the flights add this integral of the pitch error."""
-    from components.controller.interface import CONTROLLER
+    from aresi_cosim.components.controller.interface import CONTROLLER
     return float(CONTROLLER.by_name["Kiy"].start)
 S = ct.tf("s")
 

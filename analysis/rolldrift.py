@@ -96,8 +96,8 @@ def table43_loci(params: dict, gains=np.logspace(-2, 1, 300), kp: float = 1.3484
 def table43_params_from(op) -> dict:
     """E.7's coefficients from an Appendix C operating point (analysis.linearize), with the vehicle
     taken as axisymmetric in its aerodynamics (M_beta = -M_alpha, C_Y_beta = -C_N_alpha)."""
-    from components.common.quaternion import dcm_from_quat
-    from components.vehicle import earth
+    from aresi_cosim.components.common.quaternion import dcm_from_quat
+    from aresi_cosim.components.vehicle import earth
     from . import linearize as lin
     t31 = lin.table31(op)
     x = op.x

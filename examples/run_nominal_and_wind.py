@@ -6,8 +6,8 @@ Usage: python examples/run_nominal_and_wind.py [--backend fmu|inprocess]
 
 import argparse
 
-from orchestrator.aresi.results import summary_of
-from orchestrator.aresi import run
+from aresi_cosim.orchestrator.aresi.results import summary_of
+from aresi_cosim.orchestrator.aresi import run
 
 
 def main() -> None:

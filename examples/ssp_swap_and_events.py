@@ -6,9 +6,9 @@ Usage: python examples/ssp_swap_and_events.py
 
 import numpy as np
 
-from orchestrator.aresi import export_ssp, fmus_ready, get_scenario, run
-from orchestrator.cosim.master import Event
-from orchestrator.cosim.system import System
+from aresi_cosim.orchestrator.aresi import export_ssp, fmus_ready, get_scenario, run
+from aresi_cosim.orchestrator.cosim.master import Event
+from aresi_cosim.orchestrator.cosim.system import System
 
 
 def main() -> None:

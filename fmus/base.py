@@ -18,8 +18,8 @@ from pythonfmu import Fmi2Slave
 from pythonfmu.enums import Fmi2Causality, Fmi2Status, Fmi2Variability
 from pythonfmu.variables import Integer, Real
 
-from components.common.model import ModelError
-from fmus import state_codec
+from aresi_cosim.components.common.model import ModelError
+from aresi_cosim.fmus import state_codec
 
 _CAUSALITY = {"parameter": Fmi2Causality.parameter, "input": Fmi2Causality.input,
               "output": Fmi2Causality.output, "local": Fmi2Causality.local}

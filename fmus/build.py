@@ -35,8 +35,8 @@ from xml.dom.minidom import parseString
 
 import pythonfmu
 
-from components.common.units import BASE, UNITS
-from fmus.loader import CONFIG_NAME, HERE as LOADER_DIR, INNER_NAME, compile_loader, config_text, variable_lines
+from aresi_cosim.components.common.units import BASE, UNITS
+from aresi_cosim.fmus.loader import CONFIG_NAME, HERE as LOADER_DIR, INNER_NAME, compile_loader, config_text, variable_lines
 
 ROOT = Path(__file__).resolve().parents[1]
 PYTHONFMU_DIR = Path(pythonfmu.__file__).parent
@@ -73,7 +73,7 @@ class FmuBuildError(ValueError):
 class FmuSpec:
     """One FMU to build: a wrapper class, its name, and (for variants) other parameter defaults."""
 
-    wrapper: str  # "fmus.vehicle:VehicleFMU"
+    wrapper: str  # "aresi_cosim.fmus.vehicle:VehicleFMU"
     name: str = ""  # the model name and identifier; defaults to the wrapper's fmu_name
     description: str = ""
     defaults: dict = field(default_factory=dict)
@@ -100,12 +100,13 @@ def bundled_sources() -> list[tuple[str, bytes]]:
     return sorted(files)
 
 
-_IMPORT_RE = re.compile(rb"^(\s*)(from|import) (components|fmus)(\.|\s)", re.MULTILINE)
+_IMPORT_RE = re.compile(rb"^(\s*)(from|import) aresi_cosim\.(components|fmus)(\.|\s)", re.MULTILINE)
 
 
 def privatize(content: bytes, pkg: str) -> bytes:
-    """Point our absolute imports at the private package (components use relative imports;
-    the wrappers import `components.*` and `fmus.*` absolutely)."""
+    """Point our absolute imports at the private package, so that an FMU never imports the installed
+    aresi_cosim (nor another FMU's copy): components use relative imports; the wrappers import
+    `aresi_cosim.components.*` and `aresi_cosim.fmus.*` absolutely."""
     return _IMPORT_RE.sub(lambda m: m.group(1) + m.group(2) + b" " + pkg.encode() + b"." + m.group(3)
                           + m.group(4), content)
 
@@ -310,7 +311,7 @@ def build(spec: FmuSpec, out_dir: Path, sources: list | None = None, loader: byt
     guid = guid_of(digest)
     date = datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")
     module, wrapper = spec.wrapper.split(":")
-    module = module.split(".", 1)[1]
+    module = module.removeprefix("aresi_cosim.fmus.")
     stub_name = f"{pkg}_slave"
     stub = STUB.format(fmu_name=name, pkg=pkg, module=module, wrapper=wrapper, defaults=dict(spec.defaults),
                        guid=guid)

@@ -1,8 +1,8 @@
 """The flight-controller FMU (baseline laws with the NMP filters)."""
 
-from components.controller.baseline import BaselineController
+from aresi_cosim.components.controller.baseline import BaselineController
 
-from fmus.base import AresiSlave
+from aresi_cosim.fmus.base import AresiSlave
 
 
 class ControllerFMU(AresiSlave):

@@ -1,8 +1,8 @@
 """The flex-mode and sensor FMU."""
 
-from components.flex.sensors import FlexSensors
+from aresi_cosim.components.flex.sensors import FlexSensors
 
-from fmus.base import AresiSlave
+from aresi_cosim.fmus.base import AresiSlave
 
 
 class FlexFMU(AresiSlave):

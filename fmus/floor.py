@@ -2,14 +2,14 @@
 so the same signals are exchanged) and does nothing in do_step. Stepping them by the master
 measures what the FMI calls and the master cost without any model (`aresi bench`)."""
 
-from components.common.model import Model
-from components.controller.interface import CONTROLLER
-from components.flex.interface import FLEX
-from components.guidance.interface import GUIDANCE
-from components.rcs.interface import RCS
-from components.vehicle.interface import VEHICLE
+from aresi_cosim.components.common.model import Model
+from aresi_cosim.components.controller.interface import CONTROLLER
+from aresi_cosim.components.flex.interface import FLEX
+from aresi_cosim.components.guidance.interface import GUIDANCE
+from aresi_cosim.components.rcs.interface import RCS
+from aresi_cosim.components.vehicle.interface import VEHICLE
 
-from fmus.base import AresiSlave
+from aresi_cosim.fmus.base import AresiSlave
 
 
 def _floor(role: str, itf):

@@ -1,8 +1,8 @@
 """The ascent-guidance FMU."""
 
-from components.guidance.ascent import AscentGuidance
+from aresi_cosim.components.guidance.ascent import AscentGuidance
 
-from fmus.base import AresiSlave
+from aresi_cosim.fmus.base import AresiSlave
 
 
 class GuidanceFMU(AresiSlave):

@@ -1,8 +1,8 @@
 """The roll-control-system FMU."""
 
-from components.rcs.ideal import IdealRCS
+from aresi_cosim.components.rcs.ideal import IdealRCS
 
-from fmus.base import AresiSlave
+from aresi_cosim.fmus.base import AresiSlave
 
 
 class RcsFMU(AresiSlave):

@@ -1,8 +1,8 @@
 """The pulsed-thruster RCS FMU (hardware model with failure modes)."""
 
-from components.rcs.thrusters import PulsedRCS
+from aresi_cosim.components.rcs.thrusters import PulsedRCS
 
-from fmus.base import AresiSlave
+from aresi_cosim.fmus.base import AresiSlave
 
 
 class RcsPulsedFMU(AresiSlave):

@@ -1,8 +1,8 @@
 """The vehicle-dynamics FMU."""
 
-from components.vehicle.dynamics import VehicleDynamics
+from aresi_cosim.components.vehicle.dynamics import VehicleDynamics
 
-from fmus.base import AresiSlave
+from aresi_cosim.fmus.base import AresiSlave
 
 
 class VehicleFMU(AresiSlave):

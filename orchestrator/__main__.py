@@ -1,5 +1,5 @@
 import sys
 
-from .cli import main
+from aresi_cosim.orchestrator.cli import main
 
 sys.exit(main())

@@ -13,10 +13,27 @@ os.environ.pop("PYTHONDONTWRITEBYTECODE", None)
 
 import pytest  # noqa: E402
 
-from orchestrator.aresi import export_ssp  # noqa: E402
-from fmus.build import build_all  # noqa: E402
-from orchestrator.aresi import fmu_specs  # noqa: E402
-from orchestrator.aresi.system_fmu import build_system_fmu  # noqa: E402
+
+class _BareNames:
+    """The checkout's folders are on sys.path while the tests run from it, so a bare `import
+    components` (or a module named so by a string) would load our files a second time under another
+    name, and fail for every user of the wheel: refused here, so that a test meets it."""
+
+    BARE = {"components", "fmus", "analysis", "orchestrator"}
+
+    @classmethod
+    def find_spec(cls, fullname, path=None, target=None):
+        if fullname.partition(".")[0] in cls.BARE:
+            raise ModuleNotFoundError(f"No module named {fullname!r}: ours is aresi_cosim.{fullname}")
+        return None
+
+
+sys.meta_path.insert(0, _BareNames)
+
+from aresi_cosim.orchestrator.aresi import export_ssp  # noqa: E402
+from aresi_cosim.fmus.build import build_all  # noqa: E402
+from aresi_cosim.orchestrator.aresi import fmu_specs  # noqa: E402
+from aresi_cosim.orchestrator.aresi.system_fmu import build_system_fmu  # noqa: E402
 
 
 @pytest.fixture(scope="session")
@@ -34,7 +51,7 @@ def fmu_dir(tmp_path_factory):
 # (orchestrator/aresi/run_cache.py): the controller makes a fresh folder before the xdist workers
 # start, and they inherit it through the environment.
 def pytest_configure(config):
-    from orchestrator.aresi import run_cache
+    from aresi_cosim.orchestrator.aresi import run_cache
     if hasattr(config, "workerinput"):
         return  # an xdist worker: the controller's folder is in the inherited environment
     config._aresi_runs = tempfile.mkdtemp(prefix="aresi-test-runs-")

@@ -1,9 +1,10 @@
 """The layers of docs/architecture.md, as import contracts (pyproject.toml, [tool.importlinter]):
 components import no FMI, engine, application or analysis; the FMU wrappers and their build import
 no engine or application; the engine (orchestrator.cosim) imports no model, wrapper, analysis or
-application code; the analyses import no orchestrator code; no package's modules import each other
-in a circle. Each check runs `lint-imports` in a process of its own, on the tree it is given."""
+application code; the analyses import no orchestrator code; the command line imports the application
+and the engine only; no package's modules import each other in a circle. Each check runs `lint-imports` in a process of its own, on the tree it is given."""
 
+import re
 import shutil
 import subprocess
 import sys
@@ -18,24 +19,57 @@ LINT = ("import sys\nfrom importlinter.cli import lint_imports\n"
 pytest.importorskip("importlinter")
 
 
+FOLDERS = ("components", "fmus", "analysis", "orchestrator")
+
+
+def package_tree(tmp: Path, copy: bool = False) -> Path:
+    """The import package as a wheel lays it out: aresi_cosim/ holding the repository's folders
+    (linked, or copied to be edited). grimp walks a package's own folder, not setup.py's mapping."""
+    pkg = tmp / "aresi_cosim"
+    pkg.mkdir()
+    shutil.copy(ROOT / "aresi_cosim" / "__init__.py", pkg / "__init__.py")
+    for top in FOLDERS:
+        if copy:
+            shutil.copytree(ROOT / top, pkg / top, ignore=shutil.ignore_patterns("__pycache__", "*.fmu", "*.ssp"))
+        else:
+            (pkg / top).symlink_to(ROOT / top)
+    shutil.copy(ROOT / "pyproject.toml", tmp / "pyproject.toml")
+    return tmp
+
+
 def lint(tree: Path):
     return subprocess.run([sys.executable, "-c", LINT], cwd=tree, capture_output=True, text=True, timeout=300,
-                          env={"PATH": "/usr/bin:/bin", "PYTHONPATH": str(tree)})
+                          env={"PATH": "/usr/bin:/bin", "PYTHONPATH": str(tree), "COLUMNS": "400"})
 
 
-def test_the_import_contracts_are_kept():
-    done = lint(ROOT)
+def test_the_import_contracts_are_kept(tmp_path):
+    done = lint(package_tree(tmp_path))
     assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-2000:]
-    assert "6 kept, 0 broken" in done.stdout
+    assert "7 kept, 0 broken" in done.stdout
 
 
-def test_a_broken_layer_is_caught(tmp_path):
-    """The control: the same contracts over a copy of the tree in which the engine imports a model."""
-    for top in ("components", "fmus", "analysis", "orchestrator"):
-        shutil.copytree(ROOT / top, tmp_path / top, ignore=shutil.ignore_patterns("__pycache__", "*.fmu", "*.ssp"))
-    shutil.copy(ROOT / "pyproject.toml", tmp_path / "pyproject.toml")
-    master = tmp_path / "orchestrator" / "cosim" / "master.py"
-    master.write_text(master.read_text() + "\nfrom components.common import quaternion  # noqa: E402,F401\n")
-    done = lint(tmp_path)
+@pytest.mark.parametrize("module, imported", [
+    ("orchestrator/cosim/master.py", "aresi_cosim.components.common.quaternion"),
+    ("orchestrator/cli/runs.py", "aresi_cosim.analysis.loci"),
+], ids=["engine-imports-a-model", "command-line-imports-an-analysis"])
+def test_a_broken_layer_is_caught(tmp_path, module, imported):
+    """The control: the same contracts over a copy of the tree in which one layer reaches past another."""
+    tree = package_tree(tmp_path, copy=True)
+    path = tree / "aresi_cosim" / module
+    pkg, _, name = imported.rpartition(".")
+    path.write_text(path.read_text() + f"\nfrom {pkg} import {name}  # noqa: E402,F401\n")
+    done = lint(tree)
     assert done.returncode != 0
-    assert "orchestrator.cosim.master -> components.common.quaternion" in done.stdout, done.stdout[-3000:]
+    importer = "aresi_cosim." + module.removesuffix(".py").replace("/", ".")
+    assert f"{importer} -> {imported}" in done.stdout, done.stdout[-3000:]
+
+
+def test_every_import_of_ours_names_the_one_package():
+    """A bare `import components` would load our files a second time under another name (the
+    checkout's folders are on sys.path when run from it), and would fail from a wheel."""
+    bare = re.compile(r"^\s*(from|import) (components|fmus|analysis|orchestrator)[.\s]", re.MULTILINE)
+    found = [f"{p.relative_to(ROOT)}: {m.group(0).strip()}"
+             for top in (*FOLDERS, "tests", "tools", "examples", "aresi_cosim")
+             for p in sorted((ROOT / top).rglob("*.py")) if "__pycache__" not in p.parts
+             for m in bare.finditer(p.read_text(encoding="utf-8"))]
+    assert not found, found

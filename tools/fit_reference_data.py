@@ -243,8 +243,8 @@ def fit():
 
     from scipy.optimize import least_squares
 
-    from components.vehicle.reference_data import ReferenceData
-    from orchestrator.aresi import nominal_outcomes, run_inprocess
+    from aresi_cosim.components.vehicle.reference_data import ReferenceData
+    from aresi_cosim.orchestrator.aresi import nominal_outcomes, run_inprocess
 
     tmp = Path(tempfile.mkdtemp()) / "ref.toml"
 
@@ -268,7 +268,7 @@ def fit():
 
 
 def check():
-    from orchestrator.aresi import nominal_outcomes, run_inprocess
+    from aresi_cosim.orchestrator.aresi import nominal_outcomes, run_inprocess
     res = run_inprocess("rigid")
     for k, v in nominal_outcomes(res).items():
         print(f"{k:32s} {v}")

@@ -16,8 +16,8 @@ import pstats
 
 import fmpy.fmi1
 
-from orchestrator.aresi import run
-from orchestrator.aresi.catalogue import NOMINAL_STEP_S
+from aresi_cosim.orchestrator.aresi import run
+from aresi_cosim.orchestrator.aresi.catalogue import NOMINAL_STEP_S
 
 
 def main() -> None:

@@ -11,9 +11,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from analysis import rolldrift as rd
-from components.axisym.plant import AxisymmetricBody
-from components.controller.baseline import BaselineController
+from aresi_cosim.analysis import rolldrift as rd
+from aresi_cosim.components.axisym.plant import AxisymmetricBody
+from aresi_cosim.components.controller.baseline import BaselineController
 
 from ..cosim.master import Master
 from ..cosim.wiring import Connection, Wiring

@@ -76,10 +76,10 @@ def _child_peak_rss(fmu_dir, stop) -> float:
 
 
 def build_floor(out: Path) -> dict:
-    from fmus.floor import FLOOR
+    from aresi_cosim.fmus.floor import FLOOR
 
-    from fmus.build import FmuSpec, build
-    return {role: Path(build(FmuSpec(f"fmus.floor:{cls.__name__}"), out)["path"]) for role, cls in FLOOR.items()}
+    from aresi_cosim.fmus.build import FmuSpec, build
+    return {role: Path(build(FmuSpec(f"aresi_cosim.fmus.floor:{cls.__name__}"), out)["path"]) for role, cls in FLOOR.items()}
 
 
 OUTPUT_INTERVAL_S = 0.1
@@ -89,7 +89,7 @@ def vehicle_step(fmu_dir: Path) -> dict:
     """What the vehicle steps in, C ("compiled") or Python: in-process (and why), and in the vehicle
     FMU, which carries the compiled step if it was built where that was built and, loaded into this
     process, obeys the same ARESI_VEHICLE_STEP."""
-    from components.vehicle import compiled_step
+    from aresi_cosim.components.vehicle import compiled_step
 
     kind, why = compiled_step.status()
     try:
@@ -135,7 +135,7 @@ def bench(fmu_dir: Path, repeats: int = 3, stop: float = NOMINAL_STOP_S, progres
             floor_w.append(w)
             floor_master.append(w - sum(s[0] + io[0] for s, io in acc.values()))
             progress(f"repeat {k + 1}/{repeats}: libcosim ...")
-            r = subprocess.run([sys.executable, "-m", "orchestrator.cosim.libcosim_run", str(ssp), "--stop-time", str(stop),
+            r = subprocess.run([sys.executable, "-m", "aresi_cosim.orchestrator.cosim.libcosim_run", str(ssp), "--stop-time", str(stop),
                                 "--get", "vehicle.altitude"], capture_output=True, text=True)
             if r.returncode == 0:
                 cosim_w.append(json.loads(r.stdout.strip().splitlines()[-1])["wall_time_s"])

@@ -5,12 +5,12 @@ The instance names of the system are the role names."""
 
 from __future__ import annotations
 
-from components.controller.baseline import BaselineController
-from components.flex.sensors import FlexSensors
-from components.guidance.ascent import AscentGuidance
-from components.rcs.ideal import IdealRCS
-from components.vehicle.dynamics import VehicleDynamics
-from fmus.build import FmuSpec
+from aresi_cosim.components.controller.baseline import BaselineController
+from aresi_cosim.components.flex.sensors import FlexSensors
+from aresi_cosim.components.guidance.ascent import AscentGuidance
+from aresi_cosim.components.rcs.ideal import IdealRCS
+from aresi_cosim.components.vehicle.dynamics import VehicleDynamics
+from aresi_cosim.fmus.build import FmuSpec
 
 # The nominal ascent: first-stage flight to 120 s, communicated every 0.01 s. Every default of the
 # application (scenarios, the FMUs' DefaultExperiment, the system FMU, the benchmark) is these.
@@ -21,11 +21,11 @@ ROLES = ("vehicle", "guidance", "controller", "rcs", "flex")
 
 # role -> (wrapper class, FMU name); the FMU is fmus/<name>.fmu after `python build_fmus.py`
 WRAPPERS = {
-    "vehicle": ("fmus.vehicle:VehicleFMU", "AresiVehicle"),
-    "guidance": ("fmus.guidance:GuidanceFMU", "AresiGuidance"),
-    "controller": ("fmus.controller:ControllerFMU", "AresiController"),
-    "rcs": ("fmus.rcs:RcsFMU", "AresiRCS"),
-    "flex": ("fmus.flex:FlexFMU", "AresiFlex"),
+    "vehicle": ("aresi_cosim.fmus.vehicle:VehicleFMU", "AresiVehicle"),
+    "guidance": ("aresi_cosim.fmus.guidance:GuidanceFMU", "AresiGuidance"),
+    "controller": ("aresi_cosim.fmus.controller:ControllerFMU", "AresiController"),
+    "rcs": ("aresi_cosim.fmus.rcs:RcsFMU", "AresiRCS"),
+    "flex": ("aresi_cosim.fmus.flex:FlexFMU", "AresiFlex"),
 }
 
 

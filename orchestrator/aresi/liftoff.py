@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from functools import lru_cache
 
-from components.common.units import si_signature
+from aresi_cosim.components.common.units import si_signature
 
 from ..cosim.backends.inprocess import InProcessSlave
 from ..cosim.master import Master

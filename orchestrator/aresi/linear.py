@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import functools
 
-from analysis.linearize import OperatingPoint, operating_point_from
+from aresi_cosim.analysis.linearize import OperatingPoint, operating_point_from
 
 from .runner import run
 

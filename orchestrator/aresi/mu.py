@@ -13,5 +13,5 @@ from . import run_cache
 def mu_bounds(ki: float = 0.0) -> dict:
     """mu_analysis on its default grid with the printed W_I: the PD loop (ki = 0) or the loop with the
     pitch integral ki (1/s)."""
-    from analysis import robust as rb
+    from aresi_cosim.analysis import robust as rb
     return run_cache.cached("mu", {"ki": float(ki)}, lambda: rb.mu_analysis(ki=ki))

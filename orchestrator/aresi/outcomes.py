@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from components.common.quaternion import rotation_angle
+from aresi_cosim.components.common.quaternion import rotation_angle
 
 from ..cosim.system import Results
 
@@ -89,7 +89,7 @@ def roll_maneuver_deg(res: Results, attitude: str = "vehicle") -> float:
     its command as exactly such a roll and then a pitch, so attitude="guidance" (the commanded
     quaternion) gives its roll_maneuver (90 deg - azimuth); "vehicle" gives the roll flown. NaN for a
     run that ends before the transition does."""
-    from components.common.quaternion import dcm_from_quat
+    from aresi_cosim.components.common.quaternion import dcm_from_quat
     ended = np.flatnonzero(res["guidance.phase"] >= 2)
     if not ended.size:
         return float("nan")

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-from components.common.quaternion import euler123_from_quat
+from aresi_cosim.components.common.quaternion import euler123_from_quat
 
 DEG = 180.0 / math.pi
 PLOT_FORMATS = ("png", "svg", "pdf")

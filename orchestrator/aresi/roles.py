@@ -5,7 +5,7 @@ The controller reads the flex/sensor role's measurements, never the vehicle's tr
 
 from __future__ import annotations
 
-from components.common.units import si_signature
+from aresi_cosim.components.common.units import si_signature
 
 from ..cosim.units import UnitDef, conversion
 from ..cosim.wiring import Connection, Wiring, WiringError

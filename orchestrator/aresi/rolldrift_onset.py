@@ -13,7 +13,7 @@ import dataclasses
 
 import numpy as np
 
-from analysis import rolldrift as rd
+from aresi_cosim.analysis import rolldrift as rd
 
 from ..cosim.errors import RunFailed
 from .outcomes import pointing_error_deg

@@ -42,7 +42,7 @@ def source_digest() -> str:
     import importlib
     h = hashlib.sha256()
     for pkg in _PACKAGES:
-        root = Path(importlib.import_module(pkg).__file__).resolve().parent
+        root = Path(importlib.import_module(f"aresi_cosim.{pkg}").__file__).resolve().parent
         for path in sorted(p for p in root.rglob("*") if p.suffix in _SUFFIXES and p.is_file()):
             h.update(str(path.relative_to(root.parent)).encode())
             h.update(path.read_bytes())

@@ -9,8 +9,8 @@ from pathlib import Path
 
 from fmpy import read_model_description
 
-from components.common.units import si_signature
-from fmus.build import default_fmu_dir
+from aresi_cosim.components.common.units import si_signature
+from aresi_cosim.fmus.build import default_fmu_dir
 
 from ..cosim.backends.fmu import FmuSlave
 from ..cosim.backends.inprocess import InProcessSlave
@@ -19,7 +19,8 @@ from ..cosim.ssp import write_ssp
 from ..cosim.recorder import Recorder
 from ..cosim.system import Results, System, nest
 from . import run_cache
-from .builds import fmu_specs, fmus_ready
+from .builds import fmu_file, fmu_specs, fmus_ready
+from .names import is_path
 from .catalogue import ROLES, WRAPPERS
 from .outcomes import LOC_SIGNALS, loss_of_control_at
 from .roles import aresi_wiring_for, check_role
@@ -67,12 +68,12 @@ def _component_source(role: str, comp: str | None, backend: str, fmu_dir: Path |
     """('fmu', path) or ('class', wrapper class) for a role's component name or path."""
     if comp is None:
         comp = WRAPPERS[role][1]
-    if comp.endswith(".fmu"):
+    if is_path(comp):
         return "fmu", Path(comp)
     specs = {s.name or s.wrapper_class().fmu_name: s for s in fmu_specs()}
     if comp not in specs:
-        raise ScenarioError(f"{role}: unknown component {comp!r}; built ones: {', '.join(specs)} (or a path to "
-                            "an .fmu)")
+        raise ScenarioError(f"{role}: unknown component {comp!r}{did_you_mean(comp, specs)}; built ones: "
+                            f"{', '.join(specs)} (`aresi fmus`), or a path to an .fmu file")
     if backend == "fmu":
         path = Path(fmu_dir or default_fmu_dir()) / f"{comp}.fmu"
         if not path.is_file():
@@ -88,8 +89,8 @@ def _component_source(role: str, comp: str | None, backend: str, fmu_dir: Path |
 def make_slaves(backend: str = "inprocess", fmu_dir: Path | None = None, swaps: dict | None = None,
                 components: dict | None = None, build_missing: bool = True) -> dict:
     """One slave per role: the wrapper class in-process, or the built FMU through fmpy.
-    components: role -> FMU name or path chosen by the scenario; swaps: role -> path of another FMU
-    (the CLI's --set), always run through fmpy and checked against the role. build_missing: build
+    components: role -> FMU name or path chosen by the scenario; swaps: role -> another FMU, a built
+    one's name or a path (the CLI's --set), always run through fmpy and checked against the role. build_missing: build
     the FMUs needed that are missing or from other sources first (builds.fmus_ready)."""
     if backend not in ("inprocess", "fmu"):
         raise InvalidInput(f"unknown backend {backend!r}: use 'inprocess' or 'fmu'")
@@ -98,12 +99,11 @@ def make_slaves(backend: str = "inprocess", fmu_dir: Path | None = None, swaps: 
     if bad:
         first = sorted(bad)[0]
         raise ScenarioError(f"--set {first}=...: unknown role{did_you_mean(first, ROLES)}; the roles are {list(ROLES)}")
-    for role, path in swaps.items():  # the FMUs the user named first: before anything is built
-        if not Path(path).is_file():
-            raise MissingFile(f"--set {role}={path}: no such FMU file")
+    # the FMUs the user named first: before anything else is built
+    swaps = {role: fmu_file(text, f"--set {role}={text}", fmu_dir, build_missing) for role, text in swaps.items()}
     if backend == "fmu" and build_missing:
         names = {(components or {}).get(r) or WRAPPERS[r][1] for r in ROLES if r not in swaps}
-        fmu_dir = fmus_ready(fmu_dir, {n for n in names if not n.endswith(".fmu")})
+        fmu_dir = fmus_ready(fmu_dir, {n for n in names if not is_path(n)})
     slaves = {}
     try:
         # the FMUs the user named first: a mistake in them is reported before a missing build
@@ -165,7 +165,7 @@ def run(name="nominal", overrides: dict | None = None, stop_time: float | None =
     if events:
         sc = replace(sc, events=[*sc.events, *(_event(e, k) for k, e in enumerate(events))])
     # a component given as an .fmu file runs its own binary, which the key's code digest does not cover
-    fmu_files = any(str(c).endswith(".fmu") for c in sc.components.values())
+    fmu_files = any(is_path(str(c)) for c in sc.components.values())
     if (reuse and backend == "inprocess" and not swaps and not fmu_files and data is None and sink is None
             and progress is None and keep and step_timeout is None and run_cache.folder() is not None):
         parts = {"scenario": repr(sc), "overrides": overrides, "stop_time": stop_time, "step": step,
@@ -227,7 +227,7 @@ def _vehicle_step() -> str:
     """What the vehicle steps in under ARESI_VEHICLE_STEP ("compiled" or "python"), for the run cache's
     key: a run asked for in Python is not read back from one flown in C, though the numbers agree to
     the bit. A value the vehicle will refuse is keyed as it is written; the run then fails as usual."""
-    from components.vehicle import compiled_step
+    from aresi_cosim.components.vehicle import compiled_step
     try:
         return compiled_step.status()[0]
     except compiled_step.CompiledStepError:

@@ -11,6 +11,7 @@ from pathlib import Path
 
 from ..cosim.master import Event
 from .catalogue import NOMINAL_STEP_S, NOMINAL_STOP_S, ROLES
+from .names import is_path
 from ..cosim.errors import InvalidInput, did_you_mean
 
 
@@ -100,7 +101,7 @@ def load_scenario(path) -> Scenario:
             raise ScenarioError(f"{where}: [components] {role!r}: unknown role; the roles are {list(ROLES)}")
         if not isinstance(comp, str):
             raise ScenarioError(f"{where}: components.{role} must be an FMU name or path")
-        if comp.endswith(".fmu") and not Path(comp).is_absolute():
+        if is_path(comp) and not Path(comp).is_absolute():
             # a path in a scenario file is the file's own: the same FMU flies from whatever folder
             # the run is started in
             comp = str(path.resolve().parent / comp)

@@ -15,7 +15,7 @@ import xml.etree.ElementTree as ET
 import zipfile
 from pathlib import Path
 
-from fmus.loader import CONFIG_NAME, config_text, variable_lines
+from aresi_cosim.fmus.loader import CONFIG_NAME, config_text, variable_lines
 
 from ..cosim.archive import PrivateDir
 from .catalogue import NOMINAL_STEP_S as STEP, NOMINAL_STOP_S as STOP, WRAPPERS

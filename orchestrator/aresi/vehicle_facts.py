@@ -14,7 +14,7 @@ import math
 
 import numpy as np
 
-from components.vehicle.reference_data import ReferenceData
+from aresi_cosim.components.vehicle.reference_data import ReferenceData
 
 G0 = 32.174  # ft/s^2: standard gravity, for weights in lb and for Isp
 # public-facts.md ([P] NASA/contractor statement, [S] encyclopedia or press, [D] arithmetic on them)

@@ -1,6 +1,6 @@
 """Run an SSP system in libcosim (libcosimpy) and print the final values of chosen outputs as JSON.
 
-  python -m orchestrator.cosim.libcosim_run SYSTEM.ssp --stop-time T --get vehicle.altitude,vehicle.q1
+  python -m aresi_cosim.orchestrator.cosim.libcosim_run SYSTEM.ssp --stop-time T --get vehicle.altitude,vehicle.q1
 
 A cross-check of our master against another FMI importer, run in its own process: libcosim
 loads the same FMU binaries, and a crash of either stays out of the caller. libcosim counts time
@@ -17,7 +17,7 @@ import time
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m orchestrator.cosim.libcosim_run")
+    ap = argparse.ArgumentParser(prog="python -m aresi_cosim.orchestrator.cosim.libcosim_run")
     ap.add_argument("ssp")
     ap.add_argument("--stop-time", type=float, required=True, help="s")
     ap.add_argument("--get", required=True, help="comma-separated INSTANCE.VARIABLE outputs")

@@ -7,7 +7,7 @@ import json
 
 import pytest
 
-from orchestrator.cli import main
+from aresi_cosim.orchestrator.cli import main
 
 
 @pytest.mark.parametrize("name, files", [
@@ -36,7 +36,7 @@ def test_analyze_command_writes_its_files(tmp_path, capsys, name, files):
 @pytest.mark.slow
 def test_analyze_mu_on_a_coarser_grid(tmp_path):
     """The command's own path with a 300-point grid (the refinement around the peak still finds it)."""
-    from analysis.robust import analyze
+    from aresi_cosim.analysis.robust import analyze
     paths = analyze(tmp_path, progress=lambda m: None, points=300)
     data = json.loads(paths[0].read_text())
     assert 1.0 < data["printed_w_i"]["peak_upper"] < 1.05

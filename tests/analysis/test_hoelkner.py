@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 from scipy.linalg import solve_continuous_are
 
-from analysis import hoelkner as H
-from analysis.pitch_plane import TABLE_3_1 as P
+from aresi_cosim.analysis import hoelkner as H
+from aresi_cosim.analysis.pitch_plane import TABLE_3_1 as P
 
 KP, KD = 1.3484, 1.5023  # Table 4.1
 GAINS = [(KP, KD, 0.0), (KP, KD, 0.3), (2.0, 1.0, 1.0), (0.8, 2.5, 0.5)]

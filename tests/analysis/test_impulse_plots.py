@@ -1,6 +1,6 @@
 """`aresi analyze impulse` writes Figures 3.11-3.12 as PNG files."""
 
-from orchestrator.cli import main
+from aresi_cosim.orchestrator.cli import main
 
 
 def test_impulse_response_figures_are_written(tmp_path, capsys):

@@ -7,9 +7,9 @@ from __future__ import annotations
 import control as ct
 import pytest
 
-from analysis import linearize as L
-from analysis import pitch_plane as pp
-from orchestrator.aresi.linear import operating_point
+from aresi_cosim.analysis import linearize as L
+from aresi_cosim.analysis import pitch_plane as pp
+from aresi_cosim.orchestrator.aresi.linear import operating_point
 
 
 @pytest.fixture(scope="module")
@@ -65,7 +65,7 @@ def test_the_flexible_extension_adds_the_bending_transfer_function(cmp, op):
     """C.31-C.35: the measured pitch error of the 22-state model minus the rigid one is the sum over
     the six modes of Psi(y, i) Phi(z, i) T / (s^2 + 2 zeta w_i s + w_i^2), from the flex data file; the
     three pitch modes alone (3.39, analysis/pitch_plane) leave out the small cross terms of 2.60-2.61."""
-    from components.flex.modes import load_modes
+    from aresi_cosim.components.flex.modes import load_modes
     d = load_modes()
     ah, bh, ch = L.flexible(cmp["A_analytic"], cmp["B_analytic"], cmp["C"], op)
     g22 = ct.ss(ah, bh[:, [1]], ch[[1], :], 0.0)

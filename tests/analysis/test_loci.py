@@ -6,8 +6,8 @@ import json
 import control as ct
 import numpy as np
 
-from analysis.loci import CASES, locus
-from orchestrator.cli import main
+from aresi_cosim.analysis.loci import CASES, locus
+from aresi_cosim.orchestrator.cli import main
 
 
 def test_loci_json_and_figures(tmp_path):

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from analysis import robust as R
-from analysis.pitch_plane import NMP_FILTERS, TABLE_3_1, TABLE_4_1_GAINS
+from aresi_cosim.analysis import robust as R
+from aresi_cosim.analysis.pitch_plane import NMP_FILTERS, TABLE_3_1, TABLE_4_1_GAINS
 
 pytestmark = pytest.mark.slow  # the mu bounds on fine frequency grids
 
@@ -67,7 +67,7 @@ def test_the_interconnection_satisfies_the_determinant_identity(w):
 @pytest.fixture(scope="module")
 def mu():
     """The analysis on its default grid, the one `aresi validate` reports (computed once per session)."""
-    from orchestrator.aresi.mu import mu_bounds
+    from aresi_cosim.orchestrator.aresi.mu import mu_bounds
     return mu_bounds()
 
 
@@ -95,8 +95,8 @@ def test_exact_bending_shifts_keep_the_loop_stable_where_3_48_as_written_does_no
     the vertex (-1, +1, -1), with a pole near 21.9 rad/s."""
     import control as ct
 
-    from analysis import pitch_plane as pp
-    from analysis import robust as rb
+    from aresi_cosim.analysis import pitch_plane as pp
+    from aresi_cosim.analysis import robust as rb
     f = [0.9, 1.1, 0.95]
     ours = np.sort_complex(rb._poly_loop_poles(pp.TABLE_3_1, f, f, ki=0.1))
     plant = pp.rigid_pitch_tf() + pp.flex_tf(pp.TABLE_3_1.Tc, omega_scale=f)

@@ -12,11 +12,11 @@ import zipfile
 import numpy as np
 import pytest
 
-from orchestrator.aresi import ROLES, ScenarioError, load_scenario, run
-from orchestrator.cli import main
-from orchestrator.cosim.system import System
-from orchestrator.cosim.wiring import WiringError
-from orchestrator.cosim.errors import InvalidInput
+from aresi_cosim.orchestrator.aresi import ROLES, ScenarioError, load_scenario, run
+from aresi_cosim.orchestrator.cli import main
+from aresi_cosim.orchestrator.cosim.system import System
+from aresi_cosim.orchestrator.cosim.wiring import WiringError
+from aresi_cosim.orchestrator.cosim.errors import InvalidInput
 
 STATE = ["altitude", "v_rel", "q1", "q2", "q3", "q4", "r_eci_x", "r_eci_y", "r_eci_z", "v_eci_x", "v_eci_y",
          "v_eci_z"]
@@ -29,7 +29,7 @@ def test_exported_ssp_runs_in_libcosim_and_agrees_with_our_jacobi_run(fmu_dir):
     the quaternion. Bounds: 0.5 ft, 0.1 ft/s, 1e-3."""
     pytest.importorskip("libcosimpy")
     ssp = fmu_dir / "AresI.ssp"
-    out = subprocess.run([sys.executable, "-m", "orchestrator.cosim.libcosim_run", str(ssp), "--stop-time", "20",
+    out = subprocess.run([sys.executable, "-m", "aresi_cosim.orchestrator.cosim.libcosim_run", str(ssp), "--stop-time", "20",
                           "--get", ",".join(f"vehicle.{n}" for n in STATE)], capture_output=True, text=True,
                          timeout=300)
     assert out.returncode == 0, out.stderr[-2000:]
@@ -193,8 +193,8 @@ def test_aerodynamic_extremes_count_only_the_points_in_flight():
     pressure. Checked on the design-wind run against the arrays themselves."""
     import math
 
-    from orchestrator.aresi.outcomes import IN_FLIGHT_QBAR_PSF
-    from orchestrator.aresi.results import summary_of
+    from aresi_cosim.orchestrator.aresi.outcomes import IN_FLIGHT_QBAR_PSF
+    from aresi_cosim.orchestrator.aresi.results import summary_of
 
     res = run("wind", backend="inprocess")
     s = summary_of(res)

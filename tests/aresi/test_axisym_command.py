@@ -7,9 +7,9 @@ import json
 
 import pytest
 
-from orchestrator.aresi import axisym
-from orchestrator.aresi.rolldrift_onset import verdict
-from orchestrator.cli import main
+from aresi_cosim.orchestrator.aresi import axisym
+from aresi_cosim.orchestrator.aresi.rolldrift_onset import verdict
+from aresi_cosim.orchestrator.cli import main
 
 
 @pytest.mark.slow  # 41 figures drawn

@@ -5,7 +5,7 @@ import json
 
 import pytest
 
-from orchestrator.cli import main
+from aresi_cosim.orchestrator.cli import main
 
 pytestmark = pytest.mark.slow  # the benchmark flies the ascent several times
 

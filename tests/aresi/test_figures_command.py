@@ -8,8 +8,8 @@ import json
 import numpy as np
 import pytest
 
-from orchestrator.aresi.figures import CAPTIONS, MAKERS, NOT_MADE, select
-from orchestrator.cli import main
+from aresi_cosim.orchestrator.aresi.figures import CAPTIONS, MAKERS, NOT_MADE, select
+from aresi_cosim.orchestrator.cli import main
 
 
 def test_every_figure_of_the_dissertation_is_made_or_says_why():
@@ -60,10 +60,10 @@ def test_pitch_plane_angles_of_figure_2_8():
     """Pitch is the body axis's angle from the local vertical of the pad (its up axis turning with the
     Earth), computed here directly from the quaternion; roll and yaw are 0 on the pad before the roll
     program, and yaw stays small in a gravity turn in the plane."""
-    from components.common.quaternion import dcm_from_quat
-    from components.vehicle import earth
-    from orchestrator.aresi.figures.ascent import pitch_plane_angles_deg
-    from orchestrator.aresi.runner import run
+    from aresi_cosim.components.common.quaternion import dcm_from_quat
+    from aresi_cosim.components.vehicle import earth
+    from aresi_cosim.orchestrator.aresi.figures.ascent import pitch_plane_angles_deg
+    from aresi_cosim.orchestrator.aresi.runner import run
     res = run("nominal", stop_time=100.0, backend="inprocess")
     ang = pitch_plane_angles_deg(res)
     r0 = np.array([res[f"vehicle.r_eci_{a}"][0] for a in "xyz"])

@@ -16,9 +16,9 @@ from scipy.optimize import brentq
 
 pytest.importorskip("dask.distributed")
 
-from orchestrator.aresi.montecarlo.campaign import rerun, run_campaign, same_result  # noqa: E402
-from orchestrator.aresi.montecarlo.spec import SpecError, load_spec  # noqa: E402
-from orchestrator.aresi.montecarlo.stats import wilson  # noqa: E402
+from aresi_cosim.orchestrator.aresi.montecarlo.campaign import rerun, run_campaign, same_result  # noqa: E402
+from aresi_cosim.orchestrator.aresi.montecarlo.spec import SpecError, load_spec  # noqa: E402
+from aresi_cosim.orchestrator.aresi.montecarlo.stats import wilson  # noqa: E402
 
 pytestmark = pytest.mark.slow  # Monte Carlo campaigns of flights on Dask
 
@@ -70,7 +70,7 @@ def test_draws_depend_only_on_seed_and_index(tmp_path):
     d = s.draw(3, 5)
     assert 0.95 <= d["vehicle"]["thrust_scale"] <= 1.05 and 0.0025 <= d["flex"]["zeta"] <= 0.01
     # an offset draw is added to the parameter's nominal value
-    from components.vehicle.interface import VEHICLE
+    from aresi_cosim.components.vehicle.interface import VEHICLE
     assert abs(d["vehicle"]["euler0_2"] - VEHICLE.by_name["euler0_2"].start) < 0.02
 
 
@@ -91,7 +91,7 @@ def test_reproducible_and_rerun_alone_equals_the_campaign(tmp_path, fmu_dir, cli
 def test_interrupted_campaign_resumes_with_every_run_exactly_once(tmp_path, fmu_dir):
     spec = spec_file(tmp_path, stop=3.0)
     out = tmp_path / "camp"
-    cmd = [sys.executable, "-m", "orchestrator", "montecarlo", str(spec), "--runs", "8", "--workers", "1",
+    cmd = [sys.executable, "-m", "aresi_cosim", "montecarlo", str(spec), "--runs", "8", "--workers", "1",
            "--seed", "5", "--out", str(out), "--fmu-dir", str(fmu_dir), "--quiet"]
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     deadline = time.time() + 240
@@ -178,7 +178,7 @@ def test_bad_specs_are_named(tmp_path, text, msg):
 
 
 def test_cli_refuses_another_campaign_in_the_same_folder(tmp_path, fmu_dir, capsys):
-    from orchestrator.cli import main
+    from aresi_cosim.orchestrator.cli import main
     spec = spec_file(tmp_path, stop=0.5)
     assert main(["montecarlo", str(spec), "--runs", "1", "--workers", "1", "--out", str(tmp_path / "o"),
                  "--fmu-dir", str(fmu_dir), "--quiet"]) == 0
@@ -193,7 +193,7 @@ def test_a_task_that_dies_is_retried_then_recorded_as_failed(tmp_path, fmu_dir, 
     function can be replaced here (no FMU is run)."""
     from dask.distributed import Client, LocalCluster
 
-    from orchestrator.aresi.montecarlo import campaign
+    from aresi_cosim.orchestrator.aresi.montecarlo import campaign
     log = tmp_path / "calls.txt"  # the task function reaches the workers as a copy: count in a file
 
     def fake(spec, seed, index, blobs, ts=None):
@@ -222,7 +222,7 @@ def test_a_workers_fmu_copies_are_removed_at_its_exit_and_swept_after_a_kill(tmp
             "d = _worker_fmu_dir({'A.fmu': b'x' * 1000})\n"
             "print(d, flush=True)\n"
             "os._exit(0) if sys.argv[1] == 'killed' else sys.exit(0)\n")
-    from orchestrator.cosim.archive import sweep_stale
+    from aresi_cosim.orchestrator.cosim.archive import sweep_stale
     for mode in ("exits", "killed"):
         done = subprocess.run([sys.executable, "-c", code, mode], capture_output=True, text=True, timeout=120)
         d = Path(done.stdout.strip())

@@ -13,10 +13,10 @@ import xml.etree.ElementTree as ET
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from orchestrator.aresi import ScenarioError, load_scenario
-from orchestrator.aresi.montecarlo.spec import SpecError, load_spec
-from orchestrator.cosim.ssp import SspError, read_ssp
-from orchestrator.cosim.wiring import WiringError
+from aresi_cosim.orchestrator.aresi import ScenarioError, load_scenario
+from aresi_cosim.orchestrator.aresi.montecarlo.spec import SpecError, load_spec
+from aresi_cosim.orchestrator.cosim.ssp import SspError, read_ssp
+from aresi_cosim.orchestrator.cosim.wiring import WiringError
 
 from ..cosim import foreign_fmus
 

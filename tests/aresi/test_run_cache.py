@@ -4,7 +4,7 @@ run flown afresh, and never for a run that streams, reports progress or is timed
 import numpy as np
 import pytest
 
-from orchestrator.aresi import run, run_cache
+from aresi_cosim.orchestrator.aresi import run, run_cache
 
 
 @pytest.fixture
@@ -42,7 +42,7 @@ def test_other_inputs_or_other_code_are_another_run(cache, monkeypatch):
 
 
 def test_a_run_asked_for_in_python_is_not_read_back_from_one_flown_in_c(cache, monkeypatch):
-    from components.vehicle import compiled_step
+    from aresi_cosim.components.vehicle import compiled_step
     monkeypatch.delenv(compiled_step.ENV_VAR, raising=False)
     auto = compiled_step.status()[0]  # "compiled" where the C step is built, else "python"
     run("nominal", stop_time=0.2, backend="inprocess")
@@ -73,7 +73,7 @@ def test_a_file_named_as_the_folder_is_one_clear_error(tmp_path, monkeypatch):
     f = tmp_path / "afile"
     f.write_text("mine")
     monkeypatch.setenv(run_cache.ENV, str(f))
-    from orchestrator.cosim.errors import InvalidInput
+    from aresi_cosim.orchestrator.cosim.errors import InvalidInput
     with pytest.raises(InvalidInput, match=r"ARESI_RUN_CACHE=.*afile: cannot keep runs there"):
         run("nominal", stop_time=0.1, backend="inprocess")
     assert f.read_text() == "mine"
@@ -95,8 +95,8 @@ def test_overrides_flat_or_nested_and_events_as_dicts_fly_the_same():
     write it; the nested one of older code is the same run; events= adds events as a scenario writes
     them, and a bad one is named."""
     import numpy as np
-    from orchestrator.cosim.errors import InvalidInput
-    from orchestrator.cosim.master import Event
+    from aresi_cosim.orchestrator.cosim.errors import InvalidInput
+    from aresi_cosim.orchestrator.cosim.master import Event
     flat = run("nominal", stop_time=0.5, overrides={"vehicle.thrust_scale": 1.05}, reuse=False, backend="inprocess")
     nested = run("nominal", stop_time=0.5, overrides={"vehicle": {"thrust_scale": 1.05}}, reuse=False, backend="inprocess")
     plain = run("nominal", stop_time=0.5, reuse=False, backend="inprocess")

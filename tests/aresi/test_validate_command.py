@@ -4,7 +4,7 @@ import json
 
 import pytest
 
-from orchestrator.cli import main
+from aresi_cosim.orchestrator.cli import main
 
 pytestmark = pytest.mark.slow  # aresi validate flies the reference ascents
 

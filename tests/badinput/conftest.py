@@ -20,7 +20,7 @@ from pathlib import Path
 
 import pytest
 
-from orchestrator.cli import main
+from aresi_cosim.orchestrator.cli import main
 
 PREVIOUS = {"results.csv": "time,vehicle.altitude\n0,322\n", "summary.json": '{"complete": true, "files": {}}\n',
             "trajectory.png": "not really a png", "notes.txt": "the user's own file"}
@@ -36,7 +36,7 @@ def previous_run(folder: Path) -> dict:
     file of the user's beside them."""
     import hashlib
 
-    from orchestrator.cosim.outdir import MARKER_FORMAT, MARKER_NAME
+    from aresi_cosim.orchestrator.cosim.outdir import MARKER_FORMAT, MARKER_NAME
     folder.mkdir(parents=True, exist_ok=True)
     for name, text in PREVIOUS.items():
         (folder / name).write_text(text)

@@ -13,7 +13,7 @@ from pathlib import Path
 import pytest
 
 from .conftest import check_partial, one_line, previous_run, snapshot
-from orchestrator.cli import main
+from aresi_cosim.orchestrator.cli import main
 from .variants import fmu_variant
 
 RUN = ["run", "nominal", "--backend", "inprocess", "--stop-time", "1", "--no-plots", "--out", "{out}"]
@@ -66,7 +66,7 @@ OPTION_CASES = [
     ("stop-not-whole-steps", RUN + ["--stop-time", "1.005", "--step", "0.01"], r"not a whole number of 0.01 s steps"),
     ("timeout-negative", RUN + ["--step-timeout", "-1"], r"--step-timeout -1"),
     ("timeout-nan", RUN + ["--step-timeout", "nan"], r"--step-timeout nan"),
-    ("set-no-equals", RUN + ["--set", "rcs"], r"--set 'rcs': expected ROLE=PATH\.fmu"),
+    ("set-no-equals", RUN + ["--set", "rcs"], r"--set 'rcs': expected ROLE=FMU \(a built FMU's name or an \.fmu file\)"),
     ("set-twice", RUN + ["--set", "rcs=a.fmu", "--set", "rcs=b.fmu"], r"role 'rcs' is set twice"),
     ("set-unknown-role", RUN + ["--set", "engine=x.fmu"], r"--set engine=\.\.\.: unknown role"),
     ("set-misspelt-role", RUN + ["--set", "rsc=x.fmu"], r"did you mean 'rcs'"),
@@ -177,7 +177,7 @@ def test_a_run_into_an_old_folder_leaves_no_stale_files(tmp_path, capsys):
     import hashlib
     import json
 
-    from orchestrator.cli import main
+    from aresi_cosim.orchestrator.cli import main
     out = tmp_path / "out"
     previous_run(out)
     assert main(RUN[:-1] + [str(out), "--quiet"]) == 0
@@ -227,7 +227,7 @@ def test_a_killed_runs_rows_are_kept_where_the_user_sees_them(tmp_path, capsys):
     """A run killed with SIGKILL leaves its staging folder; the next run into the folder, even one
     refused at set-up, never deletes it; the next run that starts moves it to incomplete-RUNID and
     says so."""
-    from orchestrator.cosim.outdir import STAGING_MARKER
+    from aresi_cosim.orchestrator.cosim.outdir import STAGING_MARKER
     out = tmp_path / "out"
     previous_run(out)
     killed = out / ".incoming-0123456789abcdef"
@@ -248,7 +248,7 @@ FULL_DISK = """
 import resource, signal, sys
 signal.signal(signal.SIGXFSZ, signal.SIG_IGN)  # a write past the limit then fails with EFBIG, as on a full disk
 resource.setrlimit(resource.RLIMIT_FSIZE, (200_000, 200_000))
-from orchestrator.cli import main
+from aresi_cosim.orchestrator.cli import main
 sys.exit(main(sys.argv[1:]))
 """
 
@@ -297,7 +297,7 @@ def test_a_stop_while_the_other_files_are_written_leaves_an_honest_summary(stop,
     import errno
     import json
 
-    from orchestrator.cosim import formats, interrupts
+    from aresi_cosim.orchestrator.cosim import formats, interrupts
     raised = {"sigterm": interrupts.Terminated("interrupted by SIGTERM"), "ctrl-c": KeyboardInterrupt("interrupted"),
               "full-disk": OSError(errno.ENOSPC, "No space left on device"), "our-bug": ZeroDivisionError("oops")}[stop]
 

@@ -7,7 +7,7 @@ import json
 
 import pytest
 
-from orchestrator.cli import main
+from aresi_cosim.orchestrator.cli import main
 
 from .conftest import one_line
 

@@ -245,7 +245,7 @@ def test_a_run_through_the_fmus_with_tmpdir_under_an_odd_folder(fmu_dir, tmp_pat
     odd = tmp_path / "t é%#x"
     odd.mkdir()
     env = {**os.environ, "TMPDIR": str(odd)}
-    done = subprocess.run([sys.executable, "-m", "orchestrator", "run", "nominal", "--stop-time", "0.5", "--no-plots",
+    done = subprocess.run([sys.executable, "-m", "aresi_cosim", "run", "nominal", "--stop-time", "0.5", "--no-plots",
                            "--fmu-dir", str(fmu_dir), "--out", str(odd / "out")], capture_output=True, text=True,
                           env=env, timeout=600)
     assert done.returncode == 0, done.stderr[-2000:]
@@ -266,7 +266,7 @@ def test_the_system_fmu_takes_a_printf_name_as_text(name, host, fmu_dir, tmp_pat
 
 
 def test_fmpy_takes_a_printf_instance_name_as_text(fmu_dir):
-    from orchestrator.cosim.backends.fmu import FmuSlave
+    from aresi_cosim.orchestrator.cosim.backends.fmu import FmuSlave
     s = FmuSlave(fmu_dir / "AresiRCS.fmu", "a%n%s%s%s")
     try:
         s.set(["T_rcs_cmd"], [100.0])

@@ -170,7 +170,7 @@ def test_bad_rerun_arguments(case, refused, tmp_path):
 ], ids=["not-json", "a-list", "index-not-a-number", "no-status", "unknown-status", "index-not-its-name",
         "ok-without-summary", "empty"])
 def test_a_damaged_run_record_is_removed_to_be_run_again(record, tmp_path):
-    from orchestrator.aresi.montecarlo.campaign import _load_done
+    from aresi_cosim.orchestrator.aresi.montecarlo.campaign import _load_done
     good = {"index": 1, "seed": 0, "parameters": {}, "status": "failed", "error": "x", "summary": None}
     (tmp_path / "run_000000.json").write_text(record)
     (tmp_path / "run_000001.json").write_text(json.dumps(good))
@@ -187,8 +187,8 @@ def test_a_campaign_too_large_for_one_folder_is_one_line(refused, tmp_path):
 def test_resuming_after_the_scenario_was_edited_is_refused(tmp_path):
     """The spec's text is unchanged but the scenario file it names now flies 3 s: the campaign's runs
     at 2 s must not be mixed with new ones."""
-    from orchestrator.aresi.montecarlo.campaign import CampaignError, prepare_dir
-    from orchestrator.aresi.montecarlo.spec import load_spec
+    from aresi_cosim.orchestrator.aresi.montecarlo.campaign import CampaignError, prepare_dir
+    from aresi_cosim.orchestrator.aresi.montecarlo.spec import load_spec
     sc = tmp_path / "mine.toml"
     sc.write_text('stop_time = 2.0\n')
     spec = tmp_path / "spec.toml"
@@ -205,7 +205,7 @@ def test_resuming_after_the_scenario_was_edited_is_refused(tmp_path):
 def test_a_campaign_whose_every_run_fails_exits_2(tmp_path, capsys, fmu_dir):
     """Every run fails (here each puts the vehicle's initial position inside the Earth, which the vehicle
     refuses when it initializes): the command says so in one line and exits 2, the records kept."""
-    from orchestrator.cli import main
+    from aresi_cosim.orchestrator.cli import main
 
     from .conftest import one_line
     spec = tmp_path / "bad.toml"

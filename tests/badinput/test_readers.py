@@ -11,7 +11,7 @@ import sys
 
 import pytest
 
-from orchestrator.cli import main
+from aresi_cosim.orchestrator.cli import main
 
 from .conftest import one_line
 
@@ -102,7 +102,7 @@ def test_the_report_never_reads_a_fifo_a_device_or_a_file_outside(tmp_path):
     secret = tmp_path / "secret.svg"
     secret.write_text("<svg>the user's private drawing</svg>")
     (d / "outside.svg").symlink_to(secret)
-    done = subprocess.run([sys.executable, "-m", "orchestrator", "report", str(d)], capture_output=True, text=True,
+    done = subprocess.run([sys.executable, "-m", "aresi_cosim", "report", str(d)], capture_output=True, text=True,
                           timeout=120)
     assert done.returncode == 0, done.stderr[-1500:]
     page = (d / "report.html").read_text()
@@ -117,7 +117,7 @@ def test_a_summary_that_is_a_fifo_is_refused_not_waited_for(tmp_path):
     d = tmp_path / "run"
     d.mkdir()
     os.mkfifo(d / "summary.json")
-    done = subprocess.run([sys.executable, "-m", "orchestrator", "report", str(d)], capture_output=True, text=True,
+    done = subprocess.run([sys.executable, "-m", "aresi_cosim", "report", str(d)], capture_output=True, text=True,
                           timeout=120)
     assert done.returncode == 2, done.stderr[-1500:]
     assert "summary.json: is not a regular file" in done.stderr

@@ -147,7 +147,7 @@ def test_bad_options_of_an_ssp_run(case, refused, fmu_dir):
 
 
 def test_a_source_outside_the_archive_runs_when_named_explicitly(fmu_dir, tmp_path, capsys):
-    from orchestrator.cli import main
+    from aresi_cosim.orchestrator.cli import main
     ssp = edited_ssp(fmu_dir / "AresI.ssp", tmp_path / "AresI.ssp",
                      _ssd(RCS_SOURCE, 'name="rcs" source="../AresiRCS.fmu"'), fmu_dir)
     assert main(["run", "--ssp", str(ssp), "--set", f"rcs={fmu_dir / 'AresiRCS.fmu'}", "--stop-time", "0.1",
@@ -159,8 +159,8 @@ def test_a_signal_name_with_a_comma_and_a_line_break_is_quoted_in_the_csv(tmp_pa
     header quotes it as RFC 4180 asks, and the column reads back under its own name."""
     import numpy as np
 
-    from orchestrator.cosim.formats import load_results
-    from orchestrator.cosim.results import CsvSink
+    from aresi_cosim.orchestrator.cosim.formats import load_results
+    from aresi_cosim.orchestrator.cosim.results import CsvSink
     names = ["rcs.T[1,2]", 'a."quoted"', "b.two\nlines", "plain.x"]
     sink = CsvSink(tmp_path / "results.csv")
     sink.header(names)
@@ -174,8 +174,8 @@ def test_a_signal_name_with_a_comma_and_a_line_break_is_quoted_in_the_csv(tmp_pa
 
 
 def test_two_signals_that_would_share_a_column_are_refused_at_set_up():
-    from orchestrator.cosim.recorder import Recorder
-    from orchestrator.cosim.wiring import WiringError
+    from aresi_cosim.orchestrator.cosim.recorder import Recorder
+    from aresi_cosim.orchestrator.cosim.wiring import WiringError
 
     class S:
         def __init__(self, names):

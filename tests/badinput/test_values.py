@@ -10,7 +10,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from orchestrator.cosim.values import Declared, RefusedValue, check_value
+from aresi_cosim.orchestrator.cosim.values import Declared, RefusedValue, check_value
 
 
 class _Slave:
@@ -98,8 +98,8 @@ def test_a_parameter_on_the_command_line_passes_the_gate(case, backend, refused,
 def test_a_monte_carlo_draw_passes_the_gate(fmu_dir, tmp_path):
     """A swapped component's parameter cannot be checked when the spec is read (its FMU declares
     it): a draw its declaration refuses fails that run, named, and the FMU never runs with it."""
-    from orchestrator.aresi.montecarlo.campaign import fmu_blobs, run_one
-    from orchestrator.aresi.montecarlo.spec import load_spec
+    from aresi_cosim.orchestrator.aresi.montecarlo.campaign import fmu_blobs, run_one
+    from aresi_cosim.orchestrator.aresi.montecarlo.spec import load_spec
     sc = tmp_path / "pulsed.toml"
     sc.write_text(f'stop_time = 0.1\n[components]\nrcs = "{fmu_dir / "AresiRCSPulsed.fmu"}"\n')
     spec = tmp_path / "spec.toml"

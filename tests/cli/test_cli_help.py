@@ -8,7 +8,7 @@ from importlib.metadata import version
 
 import pytest
 
-from orchestrator.cli import build_parser, main
+from aresi_cosim.orchestrator.cli import build_parser, main
 
 
 def test_version_names_the_package_and_its_version(capsys):
@@ -44,7 +44,7 @@ def test_help_shows_the_defaults(capsys):
 @pytest.mark.parametrize("argv", [["--debug", "run", "nominal", "--stop-time", "0"],
                                   ["run", "nominal", "--stop-time", "0", "--debug"]])
 def test_debug_shows_the_traceback_before_or_after_the_command(argv):
-    from orchestrator.cosim.errors import UserError
+    from aresi_cosim.orchestrator.cosim.errors import UserError
     with pytest.raises(UserError, match="--stop-time 0"):
         main(argv)
 
@@ -67,8 +67,8 @@ def test_the_readme_names_every_shipped_scenario_and_command():
     import re
     from pathlib import Path
 
-    from orchestrator.aresi import shipped
-    from orchestrator.cli import build_parser
+    from aresi_cosim.orchestrator.aresi import shipped
+    from aresi_cosim.orchestrator.cli import build_parser
     readme = (Path(__file__).resolve().parents[2] / "README.md").read_text()
     missing = [n for n in shipped() if f"`{n}`" not in readme and f"`-{n.split('-', 2)[-1]}`" not in readme]
     assert missing == []

@@ -5,9 +5,9 @@ import json
 
 import pytest
 
-from components.common.model import ModelError
-from components.vehicle.dynamics import VehicleDynamics
-from orchestrator.cli import main
+from aresi_cosim.components.common.model import ModelError
+from aresi_cosim.components.vehicle.dynamics import VehicleDynamics
+from aresi_cosim.orchestrator.cli import main
 
 
 def rows(path):
@@ -58,7 +58,7 @@ def test_a_swap_or_an_override_gets_its_own_folder_and_says_so(fmu_dir, tmp_path
     import hashlib
     import json as js
 
-    from orchestrator.cli import main as cli_main
+    from aresi_cosim.orchestrator.cli import main as cli_main
 
     monkeypatch.chdir(tmp_path)
     degraded = fmu_dir / "AresiRCSDegraded.fmu"

@@ -11,7 +11,7 @@ import subprocess
 
 import pytest
 
-from orchestrator.cli import main
+from aresi_cosim.orchestrator.cli import main
 
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
 

@@ -12,8 +12,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from orchestrator.cli import main
-from orchestrator.cosim.formats import load_results
+from aresi_cosim.orchestrator.cli import main
+from aresi_cosim.orchestrator.cosim.formats import load_results
 
 RUN = ["run", "nominal", "--backend", "inprocess", "--stop-time", "2"]
 
@@ -95,7 +95,7 @@ def test_the_outcome_table_by_default_and_the_summary_with_json(tmp_path, capsys
 
 
 def test_progress_in_a_log_is_a_line_every_few_seconds_with_what_is_left(monkeypatch, capsys):
-    from orchestrator import terminal
+    from aresi_cosim.orchestrator import terminal
     clock = iter([0.0, 1.0, 5.5, 7.0, 11.0])
     monkeypatch.setattr(terminal.time, "perf_counter", lambda: next(clock))
     show, close = terminal._log_lines("simulating")
@@ -198,8 +198,8 @@ def test_the_report_of_a_run_is_one_self_contained_page(tmp_path):
 
 
 def test_the_report_of_a_monte_carlo_folder_and_of_a_validation_folder(tmp_path):
-    from orchestrator.aresi.montecarlo.spec import load_spec
-    from orchestrator.aresi.montecarlo.stats import statistics, write_outputs
+    from aresi_cosim.orchestrator.aresi.montecarlo.spec import load_spec
+    from aresi_cosim.orchestrator.aresi.montecarlo.stats import statistics, write_outputs
     spec_path = tmp_path / "spec.toml"
     spec_path.write_text('[[dispersion]]\nset = "vehicle.thrust_scale"\ndist = "uniform"\nlow = 0.9\nhigh = 1.1\n')
     spec = load_spec(spec_path)
@@ -239,8 +239,8 @@ def test_report_refuses_a_folder_that_is_not_a_results_folder(tmp_path, capsys):
 
 
 def test_euler_angles_are_unwrapped_through_a_full_roll():
-    from components.common.quaternion import quat_from_euler123
-    from orchestrator.aresi.plots import euler_unwrapped_deg
+    from aresi_cosim.components.common.quaternion import quat_from_euler123
+    from aresi_cosim.orchestrator.aresi.plots import euler_unwrapped_deg
     roll = np.radians(np.linspace(0.0, 350.0, 71))
     q = np.array([quat_from_euler123(r, 0.1, 0.2) for r in roll])
     eul = euler_unwrapped_deg(q)
@@ -255,7 +255,7 @@ def test_plot_draws_angles_in_degrees_unwrapped_into_the_run_folder_by_default(t
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from orchestrator.cosim import compare
+    from aresi_cosim.orchestrator.cosim import compare
     d = tmp_path / "run"
     d.mkdir()
     t = np.linspace(0.0, 1.0, 11)

@@ -6,7 +6,7 @@ from __future__ import annotations
 import hashlib
 import json
 
-from orchestrator.cli import main
+from aresi_cosim.orchestrator.cli import main
 
 
 def test_the_degraded_rcs_run_names_its_parts_its_held_inputs_and_its_events(fmu_dir, tmp_path, capsys):
@@ -32,6 +32,6 @@ def test_the_degraded_rcs_run_names_its_parts_its_held_inputs_and_its_events(fmu
 
 
 def test_an_in_process_run_names_its_models(tmp_path):
-    from orchestrator.aresi import run
+    from aresi_cosim.orchestrator.aresi import run
     res = run("nominal", backend="inprocess", stop_time=0.1, reuse=False)
     assert res.components["vehicle"] == {"model": "AresiVehicle", "in_process": True}

@@ -10,9 +10,9 @@ import pytest
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
-from components.common import quaternion as Q
-from components.controller.filters import NMP_FILTERS, DiscreteFilter
-from components.rcs.thrusters import PulsedRCS
+from aresi_cosim.components.common import quaternion as Q
+from aresi_cosim.components.controller.filters import NMP_FILTERS, DiscreteFilter
+from aresi_cosim.components.rcs.thrusters import PulsedRCS
 
 finite = st.floats(-1e3, 1e3, allow_nan=False, allow_infinity=False)
 

@@ -12,9 +12,9 @@ import zipfile
 
 import pytest
 
-from orchestrator.cosim.master import StepTimeout
-from orchestrator.cosim.ssp import write_ssp
-from orchestrator.cosim.system import NonFiniteOutput, System
+from aresi_cosim.orchestrator.cosim.master import StepTimeout
+from aresi_cosim.orchestrator.cosim.ssp import write_ssp
+from aresi_cosim.orchestrator.cosim.system import NonFiniteOutput, System
 
 from . import foreign_fmus
 
@@ -60,7 +60,7 @@ def test_a_signal_is_reported_as_an_interrupt_and_keeps_a_valid_csv(tmp_path, si
     call; it must end the run as an interrupt at a communication point, never as a component's
     failure, with a CSV of whole rows and a summary that ends where the CSV ends."""
     out = tmp_path / "run"
-    proc = subprocess.Popen([sys.executable, "-m", "orchestrator", "run", "nominal", "--backend", backend,
+    proc = subprocess.Popen([sys.executable, "-m", "aresi_cosim", "run", "nominal", "--backend", backend,
                              "--fmu-dir", str(fmu_dir), "--stop-time", "100", "--out", str(out), "--no-plots",
                              "--quiet"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     deadline = time.time() + 120
@@ -86,8 +86,8 @@ def test_a_signal_is_reported_as_an_interrupt_and_keeps_a_valid_csv(tmp_path, si
 
 
 def test_an_fmu_with_a_zip_slip_entry_is_refused_before_extraction(fmu_dir, tmp_path):
-    from orchestrator.cosim.archive import ArchiveError
-    from orchestrator.cosim.backends.fmu import FmuSlave
+    from aresi_cosim.orchestrator.cosim.archive import ArchiveError
+    from aresi_cosim.orchestrator.cosim.backends.fmu import FmuSlave
     bad = tmp_path / "Evil.fmu"
     with zipfile.ZipFile(fmu_dir / "AresiRCS.fmu") as src, zipfile.ZipFile(bad, "w") as dst:
         for i in src.infolist():
@@ -146,8 +146,8 @@ def _copy_with(src, dst, extra):
     ("symlink", "is a symbolic link"),
 ])
 def test_absolute_and_symlink_entries_are_refused_before_extraction(fmu_dir, tmp_path, entry, message):
-    from orchestrator.cosim.archive import ArchiveError
-    from orchestrator.cosim.backends.fmu import FmuSlave
+    from aresi_cosim.orchestrator.cosim.archive import ArchiveError
+    from aresi_cosim.orchestrator.cosim.backends.fmu import FmuSlave
     if entry == "symlink":
         info = zipfile.ZipInfo("resources/link")
         info.external_attr = (0o120777 << 16)  # a symbolic link, pointing outside
@@ -162,7 +162,7 @@ def test_absolute_and_symlink_entries_are_refused_before_extraction(fmu_dir, tmp
 def test_an_oversized_archive_is_refused_before_anything_is_written(tmp_path):
     """A zip bomb in miniature: 20 MB of zeros compress to 20 kB. With a 10 MB limit it is refused
     from the sizes the archive declares, and the destination stays empty."""
-    from orchestrator.cosim.archive import ArchiveError, safe_extract
+    from aresi_cosim.orchestrator.cosim.archive import ArchiveError, safe_extract
     bomb = tmp_path / "bomb.zip"
     with zipfile.ZipFile(bomb, "w", zipfile.ZIP_DEFLATED) as z:
         z.writestr("modelDescription.xml", b"<x/>")

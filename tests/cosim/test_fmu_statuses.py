@@ -12,11 +12,11 @@ import json
 
 import pytest
 
-from orchestrator.cosim.backends.fmu import FmuDiscard, FmuError
-from orchestrator.cli import main
-from orchestrator.cosim.ssp import write_ssp
-from orchestrator.cosim.system import System
-from orchestrator.cosim.wiring import Connection
+from aresi_cosim.orchestrator.cosim.backends.fmu import FmuDiscard, FmuError
+from aresi_cosim.orchestrator.cli import main
+from aresi_cosim.orchestrator.cosim.ssp import write_ssp
+from aresi_cosim.orchestrator.cosim.system import System
+from aresi_cosim.orchestrator.cosim.wiring import Connection
 
 from . import c_fmu, foreign_fmus
 
@@ -108,7 +108,7 @@ def test_a_description_with_another_guid_is_refused_at_instantiation(tmp_path):
 def test_an_edited_description_of_our_own_fmu_is_refused(fmu_dir, tmp_path):
     import re
     import zipfile
-    from orchestrator.cosim.backends.fmu import FmuSlave
+    from aresi_cosim.orchestrator.cosim.backends.fmu import FmuSlave
     bad = tmp_path / "AresiRCS.fmu"
     with zipfile.ZipFile(fmu_dir / "AresiRCS.fmu") as src, zipfile.ZipFile(bad, "w") as dst:
         for i in src.infolist():

@@ -3,9 +3,9 @@ source until it changes; and the values it passes are the ones a fresh read give
 
 from __future__ import annotations
 
-from orchestrator.cosim.master import Master
-from orchestrator.cosim.recorder import Recorder
-from orchestrator.cosim.wiring import Connection, Wiring
+from aresi_cosim.orchestrator.cosim.master import Master
+from aresi_cosim.orchestrator.cosim.recorder import Recorder
+from aresi_cosim.orchestrator.cosim.wiring import Connection, Wiring
 
 
 class Slave:
@@ -122,7 +122,7 @@ def test_describe_says_no_step_for_a_default_experiment_without_one(fmu_dir, tmp
     import re
     import zipfile
 
-    from orchestrator.cosim.backends.fmu import describe
+    from aresi_cosim.orchestrator.cosim.backends.fmu import describe
     src, dst = fmu_dir / "AresiRCS.fmu", tmp_path / "AresiRCS.fmu"
     with zipfile.ZipFile(src) as a, zipfile.ZipFile(dst, "w") as b:
         for item in a.infolist():
@@ -135,7 +135,7 @@ def test_describe_says_no_step_for_a_default_experiment_without_one(fmu_dir, tmp
 
 
 def test_an_event_of_any_type_prints():
-    from orchestrator.cosim.master import Event
+    from aresi_cosim.orchestrator.cosim.master import Event
     assert str(Event(1.0, "a", "s", "hello")) == "t = 1 s: a.s = 'hello'"
     assert str(Event(2.0, "a", "b", 3.5)) == "t = 2 s: a.b = 3.5"
 
@@ -144,7 +144,7 @@ def test_enumerations_go_through_the_integer_calls_and_strings_arrive_as_text(fm
     """FMI 2.0 sets and gets an Enumeration with fmi2SetInteger/fmi2GetInteger; a String comes back
     from fmpy as the bytes of a C string and is text from here on (the calls recorded by a stand-in
     for fmpy's FMU object, on a real FmuSlave)."""
-    from orchestrator.cosim.backends.fmu import FmuSlave
+    from aresi_cosim.orchestrator.cosim.backends.fmu import FmuSlave
 
     class Calls:
         def __init__(self):

@@ -10,11 +10,11 @@ import zipfile
 import numpy as np
 import pytest
 
-from orchestrator.cosim.errors import InvalidInput
+from aresi_cosim.orchestrator.cosim.errors import InvalidInput
 
-from orchestrator.cosim.ssp import SspError, read_ssp, write_ssp
-from orchestrator.cosim.system import System
-from orchestrator.cosim.wiring import Connection, WiringError
+from aresi_cosim.orchestrator.cosim.ssp import SspError, read_ssp, write_ssp
+from aresi_cosim.orchestrator.cosim.system import System
+from aresi_cosim.orchestrator.cosim.wiring import Connection, WiringError
 
 from . import foreign_fmus
 
@@ -153,7 +153,7 @@ def test_undeclared_dependencies_break_the_loop_with_a_warning(tmp_path):
         foreign_fmus.build(n, tmp_path, declare_dependencies=False)
     ssd = foreign_fmus.write_oscillator_ssd(tmp_path, X0, K, M)
     with System.from_ssp(ssd) as s:
-        from orchestrator.cosim.master import Master
+        from aresi_cosim.orchestrator.cosim.master import Master
         m = Master(s.slaves, s.wiring)
         assert m.warnings and "without declared dependencies" in m.warnings[0]
         res = s.simulate(step=0.001, record={"pos": ["x_mm"]})
@@ -189,7 +189,7 @@ def test_an_event_on_a_held_input_does_not_carry_into_the_next_run(fmu_dir, tmp_
     """The input v of a lone OscPos is held at 0 by its binding; an event sets it to 2 m/s at 0.5 s.
     Run twice on the same System, both runs start from the held value (the event is not written
     back into the system's wiring)."""
-    from orchestrator.cosim.master import Event
+    from aresi_cosim.orchestrator.cosim.master import Event
     ssp = write_ssp(tmp_path / "pos.ssp", "Pos", [("pos", fmu_dir / "OscPos.fmu", {"x0": X0, "v": 0.0})], [],
                     0.0, 1.0, 0.01)
     with System.from_ssp(ssp) as s:

@@ -13,7 +13,7 @@ import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 
-from fmus.loader import find_compiler, fmi_headers
+from aresi_cosim.fmus.loader import find_compiler, fmi_headers
 
 SOURCE = Path(__file__).parent / "hosts" / "fmi2_host.c"
 

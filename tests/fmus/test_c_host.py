@@ -15,8 +15,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from fmus.loader import CONFIG_NAME
-from orchestrator.aresi import fmu_specs
+from aresi_cosim.fmus.loader import CONFIG_NAME
+from aresi_cosim.orchestrator.aresi import fmu_specs
 
 from .c_host import compile_host, find_python, run_host, unpack
 

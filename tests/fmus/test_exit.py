@@ -17,7 +17,7 @@ import zipfile
 
 import pytest
 
-from fmus.loader import INNER_NAME
+from aresi_cosim.fmus.loader import INNER_NAME
 
 pytestmark = [pytest.mark.slow,  # FMU runs under valgrind
               pytest.mark.skipif(shutil.which("valgrind") is None, reason="valgrind is not installed")]

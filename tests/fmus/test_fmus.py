@@ -8,11 +8,11 @@ import numpy as np
 import pytest
 from fmpy.validation import validate_fmu
 
-from orchestrator.aresi import ROLES, WRAPPERS, run, wrapper_class
-from orchestrator.cosim.backends.fmu import FmuError, FmuSlave
-from fmus.build import FmuSpec, build, bundled_sources
+from aresi_cosim.orchestrator.aresi import ROLES, WRAPPERS, run, wrapper_class
+from aresi_cosim.orchestrator.cosim.backends.fmu import FmuError, FmuSlave
+from aresi_cosim.fmus.build import FmuSpec, build, bundled_sources
 
-from orchestrator.aresi import fmu_specs  # noqa: E402
+from aresi_cosim.orchestrator.aresi import fmu_specs  # noqa: E402
 
 NAMES = [spec.name or spec.wrapper_class().fmu_name for spec in fmu_specs()]
 
@@ -173,7 +173,7 @@ def test_a_build_from_modified_sources_runs_its_own_code(fmu_dir, tmp_path):
             data = data.replace(b"+ self.T_disturbance", b"* 2.0 + self.T_disturbance")
             assert b"* 2.0" in data
         files.append((rel, data))
-    info = build(FmuSpec("fmus.rcs:RcsFMU", name="AresiRCS"), tmp_path, sources=files)
+    info = build(FmuSpec("aresi_cosim.fmus.rcs:RcsFMU", name="AresiRCS"), tmp_path, sources=files)
     normal = FmuSlave(fmu_dir / "AresiRCS.fmu", "normal")
     modified = FmuSlave(info["path"], "modified")
     try:
@@ -193,7 +193,7 @@ def test_a_build_from_modified_sources_runs_its_own_code(fmu_dir, tmp_path):
 
 def test_rebuild_gives_the_same_model_description_but_the_date(fmu_dir, tmp_path):
     import re
-    spec = next(s for s in fmu_specs() if s.wrapper == "fmus.guidance:GuidanceFMU" and not s.name)
+    spec = next(s for s in fmu_specs() if s.wrapper == "aresi_cosim.fmus.guidance:GuidanceFMU" and not s.name)
     info = build(spec, tmp_path)
     strip = lambda b: re.sub(rb'generationDateAndTime="[^"]*"', b"", b)  # noqa: E731
     with zipfile.ZipFile(fmu_dir / "AresiGuidance.fmu") as z1, zipfile.ZipFile(info["path"]) as z2:
@@ -205,7 +205,7 @@ def test_invalid_parameter_is_refused_with_its_name(fmu_dir):
     """A parameter below its declared minimum: the master's gate refuses it before it is set, and
     set directly (as any host may) the FMU's loader refuses it with fmi2Error and its name. Values
     each within their declaration whose whole the model refuses end fmi2ExitInitializationMode."""
-    from orchestrator.cosim.values import RefusedValue
+    from aresi_cosim.orchestrator.cosim.values import RefusedValue
     s = FmuSlave(fmu_dir / "AresiVehicle.fmu", "v")
     try:
         with pytest.raises(RefusedValue, match=r"v.inertia_scale = -1.0: below its declared minimum 0"):

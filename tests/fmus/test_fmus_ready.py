@@ -9,9 +9,9 @@ import zipfile
 
 import pytest
 
-from fmus import build as fmu_build
-from fmus.build import default_fmu_dir
-from orchestrator.aresi import fmu_specs, fmus_ready
+from aresi_cosim.fmus import build as fmu_build
+from aresi_cosim.fmus.build import default_fmu_dir
+from aresi_cosim.orchestrator.aresi import fmu_specs, fmus_ready
 
 NAMES = [spec.name or spec.wrapper_class().fmu_name for spec in fmu_specs()]
 

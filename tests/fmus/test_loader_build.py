@@ -11,8 +11,8 @@ import zipfile
 
 import pytest
 
-from fmus import loader
-from fmus.loader import INNER_NAME, LoaderBuildError
+from aresi_cosim.fmus import loader
+from aresi_cosim.fmus.loader import INNER_NAME, LoaderBuildError
 
 from .c_host import compile_host, run_host, unpack
 

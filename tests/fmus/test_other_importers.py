@@ -13,8 +13,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from orchestrator.aresi import fmu_specs
-from orchestrator.cosim.system import System
+from aresi_cosim.orchestrator.aresi import fmu_specs
+from aresi_cosim.orchestrator.cosim.system import System
 
 from .c_host import find_python
 

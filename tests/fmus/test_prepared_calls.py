@@ -11,14 +11,14 @@ from pythonfmu import Fmi2Slave
 from pythonfmu.enums import Fmi2Causality
 from pythonfmu.variables import Integer, Real
 
-from orchestrator.aresi import fmu_specs
+from aresi_cosim.orchestrator.aresi import fmu_specs
 
 WRAPPERS = list(dict.fromkeys(spec.wrapper_class() for spec in fmu_specs()))
 
 
 def started(cls):
     """An instance initialized at the nominal lift-off state (the start values its FMU declares)."""
-    from orchestrator.aresi.liftoff import liftoff_inputs
+    from aresi_cosim.orchestrator.aresi.liftoff import liftoff_inputs
     s = cls(instance_name="i")
     s.model.set(**{k: v for k, v in liftoff_inputs()[s.model.interface.role].items() if k in s.model.interface.by_name})
     s.setup_experiment(0.0)
@@ -60,14 +60,14 @@ def test_the_mixed_read_is_what_a_master_takes_from_guidance():
     """Guidance's flight phase is an Integer output: the in-process backend's reader takes it with
     Reals before and after it in one prepared call, in the order asked, the phase as int, each value
     what pythonfmu's get_real or get_integer gives for it alone."""
-    from orchestrator.cosim.backends.inprocess import InProcessSlave
+    from aresi_cosim.orchestrator.cosim.backends.inprocess import InProcessSlave
     (cls,) = [c for c in WRAPPERS if c.__name__ == "GuidanceFMU"]
     s = InProcessSlave(cls, "guidance")
     ints = [n for n in s.outputs if s.types[n] == "Integer"]
     reals = [n for n in s.outputs if s.types[n] == "Real"]
     assert ints and len(reals) > 1
     names = [reals[0], *ints, *reals[1:]]
-    from orchestrator.aresi.liftoff import liftoff_inputs
+    from aresi_cosim.orchestrator.aresi.liftoff import liftoff_inputs
     lift = liftoff_inputs()["guidance"]
     s.set(list(lift), list(lift.values()))
     s.enter_initialization(0.0)

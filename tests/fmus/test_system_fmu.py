@@ -9,8 +9,8 @@ import pytest
 from fmpy import read_model_description, simulate_fmu
 from fmpy.validation import validate_fmu
 
-from orchestrator.aresi import run
-from orchestrator.aresi.system_fmu import INPUTS, OUTPUTS, PARAMETERS
+from aresi_cosim.orchestrator.aresi import run
+from aresi_cosim.orchestrator.aresi.system_fmu import INPUTS, OUTPUTS, PARAMETERS
 
 from .c_host import compile_host, run_host, unpack
 

@@ -4,8 +4,8 @@ every recorded signal at every communication point, to the last bit."""
 import numpy as np
 import pytest
 
-from components.vehicle import compiled_step
-from orchestrator.aresi import run
+from aresi_cosim.components.vehicle import compiled_step
+from aresi_cosim.orchestrator.aresi import run
 
 pytestmark = pytest.mark.slow
 

@@ -5,7 +5,7 @@ modes diverge and the run reports a loss of control with its time, without crash
 import numpy as np
 import pytest
 
-from orchestrator.aresi import nominal_outcomes, run_inprocess
+from aresi_cosim.orchestrator.aresi import nominal_outcomes, run_inprocess
 
 pytestmark = pytest.mark.slow
 

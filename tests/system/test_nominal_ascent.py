@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from orchestrator.aresi import nominal_outcomes, run_inprocess
+from aresi_cosim.orchestrator.aresi import nominal_outcomes, run_inprocess
 
 pytestmark = pytest.mark.slow
 
@@ -35,7 +35,7 @@ def test_launch_azimuth_and_roll_maneuver_section_24(run):
     i = np.searchsorted(res.time, 100.0)
     east, north = res["vehicle.pos_pad_east"][i], res["vehicle.pos_pad_north"][i]
     assert math.degrees(math.atan2(east, north)) == pytest.approx(42.0, abs=3.0)
-    from components.common.quaternion import dcm_from_quat
+    from aresi_cosim.components.common.quaternion import dcm_from_quat
     q = lambda k: np.array([res[f"vehicle.q{j}"][k] for j in (1, 2, 3, 4)])  # noqa: E731
     k_end = np.searchsorted(res.time, 40.0)  # in the gravity turn, the roll settled
     rel = dcm_from_quat(q(k_end)) @ dcm_from_quat(q(0)).T

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from orchestrator.aresi import nominal_outcomes, run, trajectory_distance
+from aresi_cosim.orchestrator.aresi import nominal_outcomes, run, trajectory_distance
 
 pytestmark = pytest.mark.slow
 
@@ -110,7 +110,7 @@ def test_where_the_modified_command_trajectory_differs_from_the_nominal_one(tmp_
       roll differently while they are slow)."""
     import re
 
-    from components.vehicle.reference_data import DATA_PATH, ReferenceData
+    from aresi_cosim.components.vehicle.reference_data import DATA_PATH, ReferenceData
     mc, nom = runs["roll-drift-modified-command"], runs["nominal"]
     az = float(nom["guidance.launch_azimuth"][-1])
     velocity_plane = {"guidance": {"plane_hold": 0}}

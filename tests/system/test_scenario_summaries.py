@@ -6,8 +6,8 @@ import json
 
 import pytest
 
-from orchestrator.aresi import shipped
-from orchestrator.cli import main
+from aresi_cosim.orchestrator.aresi import shipped
+from aresi_cosim.orchestrator.cli import main
 
 pytestmark = pytest.mark.slow  # full ascents of the shipped scenarios
 
@@ -89,7 +89,7 @@ def test_angle_of_attack_feedback_in_the_design_wind(tmp_path):
     (plane_hold = 0) lets the wind turn the whole trajectory: 4,228 psf*deg and 72,100 ft."""
     import numpy as np
 
-    from orchestrator.aresi import run, trajectory_distance
+    from aresi_cosim.orchestrator.aresi import run, trajectory_distance
 
     base = summary(tmp_path, "wind")
     fb = summary(tmp_path, "wind-alpha-feedback")

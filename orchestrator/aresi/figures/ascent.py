@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from components.common.quaternion import dcm_from_quat
-from components.vehicle import earth
+from aresi_cosim.components.common.quaternion import dcm_from_quat
+from aresi_cosim.components.vehicle import earth
 
 from ..outcomes import in_flight, loss_of_control
 from ..plots import DEG, euler_unwrapped_deg, panel
@@ -99,7 +99,7 @@ def _f2_10(ctx, fig):
 @figure("2.11", f"{NOMINAL}: the lateral cg of the reference data (mass properties) at each point's propellant "
                 "consumed")
 def _f2_11(ctx, fig):
-    from components.vehicle.reference_data import ReferenceData
+    from aresi_cosim.components.vehicle.reference_data import ReferenceData
     r = ctx.nominal
     mp = ReferenceData().mass_properties()
     cg = np.array([mp.at(mp.m0 - m).cg_s for m in r["vehicle.mass"]])

@@ -6,8 +6,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from components.vehicle.atmosphere import StandardAtmosphere
-from components.vehicle.reference_data import ReferenceData
+from aresi_cosim.components.vehicle.atmosphere import StandardAtmosphere
+from aresi_cosim.components.vehicle.reference_data import ReferenceData
 
 from ..vehicle_facts import G0
 from .ascent import NOMINAL, one

@@ -6,9 +6,9 @@ from __future__ import annotations
 import control as ct
 import numpy as np
 
-from analysis import loci
-from analysis import pitch_plane as pp
-from analysis import robust as rb
+from aresi_cosim.analysis import loci
+from aresi_cosim.analysis import pitch_plane as pp
+from aresi_cosim.analysis import robust as rb
 
 from .registry import figure
 

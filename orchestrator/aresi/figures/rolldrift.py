@@ -5,8 +5,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from analysis import rolldrift as rd
-from components.common.quaternion import euler123_from_quat, quat_from_euler123
+from aresi_cosim.analysis import rolldrift as rd
+from aresi_cosim.components.common.quaternion import euler123_from_quat, quat_from_euler123
 
 from ..outcomes import trajectory_distance
 from . import ascent
@@ -49,7 +49,7 @@ def _f4_5(ctx, fig):
 
 
 def _table43(ctx, fig, case: int, gamma: float = 1.0):
-    from analysis.loci import draw_locus
+    from aresi_cosim.analysis.loci import draw_locus
     par = rd.table43_params_from(ctx.operating_point)
     r = rd.table43_loci(par, gamma=gamma)[case]
     draw_locus(fig.add_subplot(1, 1, 1), r["poles"], r["poles_k1"],

@@ -33,13 +33,14 @@ def _atomic_json(path: Path, obj) -> None:
 
 def fmu_blobs(spec: Spec, fmu_dir: Path) -> dict:
     """{file name: bytes} of the FMUs the spec's scenario uses."""
+    from ..names import is_path
     from ..catalogue import ROLES, WRAPPERS
     from ..scenarios import get_scenario
     sc = get_scenario(spec.scenario)
     names = {sc.components.get(r, WRAPPERS[r][1]) for r in ROLES}
     out = {}
     for n in sorted(names):
-        p = Path(n) if n.endswith(".fmu") else Path(fmu_dir) / f"{n}.fmu"
+        p = Path(n) if is_path(n) else Path(fmu_dir) / f"{n}.fmu"
         if not p.is_file():
             raise MissingFile(f"{p}: no such FMU (named by the scenario {spec.scenario!r})")
         out[p.name] = p.read_bytes()

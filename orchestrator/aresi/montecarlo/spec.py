@@ -29,6 +29,29 @@ class SpecError(InvalidInput):
     """A malformed dispersion spec; the message names the file and the entry."""
 
 
+SPEC_DIR = Path(__file__).with_name("specs")
+
+
+def shipped_specs() -> dict:
+    """The shipped dispersion specs by name (table34: Table 3.4)."""
+    return {p.stem: p for p in sorted(SPEC_DIR.glob("*.toml"))}
+
+
+def spec_file(text) -> Path:
+    """The spec a user names: a shipped one by its name, a .toml file by its path (names.is_path)."""
+    from ...cosim.errors import did_you_mean
+    from ..names import is_path
+
+    if is_path(text, ".toml"):
+        return Path(text)
+    text = str(text)
+    known = shipped_specs()
+    if text not in known:
+        raise SpecError(f"{text!r}: no shipped dispersion spec of that name{did_you_mean(text, known)}; shipped: "
+                        f"{', '.join(known)}, or give a path to a .toml file")
+    return known[text]
+
+
 @dataclass(frozen=True)
 class Dispersion:
     instance: str
@@ -130,7 +153,7 @@ def load_spec(path) -> Spec:
     from ..catalogue import MODEL_CLASSES, ROLES
     from ..scenarios import get_scenario, read_toml
 
-    path = Path(path)
+    path = spec_file(path)
     d = read_toml(path, SpecError, "dispersion spec")
     text = path.read_text()
     known = {"scenario", "stop_time", "keep", "timeseries", "dispersion"}

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from analysis import rolldrift as rd
+from aresi_cosim.analysis import rolldrift as rd
 
 from ..linear import operating_point
 from .common import check, matched, zpk
@@ -72,7 +72,7 @@ def _plot_fig432(path: Path, runs: dict, azimuth: float) -> Path:
 def _rigid_tf_from_vehicle(op, cmp) -> dict:
     """The pitch transfer function theta/delta_y of our own vehicle at 60 s (the Appendix C linearisation
     of the rigid ascent, analytic and numerical) against 3.35, root by root."""
-    from analysis import linearize as lin
+    from aresi_cosim.analysis import linearize as lin
     tfs = {"analytic": lin.pitch_tf(cmp["A_analytic"], cmp["B_analytic"], cmp["C"]),
            "numerical": lin.pitch_tf(lin.numerical_full(op, cmp["A_numerical"], cmp["B_numerical"])[0], cmp["B_numerical"],
                                         cmp["C"])}
@@ -156,7 +156,7 @@ def nonlinear_checks(progress=print, out_dir: Path | None = None) -> list:
     out.append(check("initial_velocity_eci_ftps", "Initial ECI velocity (Earth rotation)", "Table 2.1",
                       [1340.65, -6.41, 0.0], v0, "ft/s", 0.01, rel=False))
     progress("Appendix C linearisation at 60 s of the rigid ascent ...")
-    from analysis import linearize as lin
+    from aresi_cosim.analysis import linearize as lin
     op = operating_point(60.0, "rigid")
     t31 = lin.table31(op)
     ref31 = {"Iy_slugft2": 2.186e8, "m_slug": 38_901.0, "Tc_lbf": 2.361e6, "V_ftps": 1347.0,

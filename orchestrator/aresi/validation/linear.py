@@ -7,8 +7,8 @@ from pathlib import Path
 
 import numpy as np
 
-from analysis import pitch_plane as pp
-from analysis import rolldrift as rd
+from aresi_cosim.analysis import pitch_plane as pp
+from aresi_cosim.analysis import rolldrift as rd
 
 from ..linear import operating_point
 from ..mu import mu_bounds
@@ -17,7 +17,7 @@ from .common import check, cplx, matched, zpk
 
 def _our_b() -> float:
     """B of 4.10 with K = M_delta of the Appendix C linearisation of our rigid ascent at 60 s."""
-    from analysis import linearize as lin
+    from aresi_cosim.analysis import linearize as lin
     t31 = lin.table31(operating_point(60.0, "rigid"))
     return rd.criterion_B(t31["M_delta_per_s2"], 1.0, 1.0, rd.TABLE_4_1["Kp"], rd.TABLE_4_1["Kd"])
 
@@ -98,8 +98,8 @@ def _flex_tf_and_loop_checks() -> list:
 def _robust_and_wind_checks(progress, out_dir: Path | None) -> list:
     """The bending weights 3.51, mu, and Hoelkner's drift-minimum steady drift."""
     out = []
-    from analysis import hoelkner as hk
-    from analysis import robust as rb
+    from aresi_cosim.analysis import hoelkner as hk
+    from aresi_cosim.analysis import robust as rb
     wts = [c for *_, c in rb.bending_weights()]
     ref_w = [(-0.002111, -2.681), (0.003789, 11.31), (-0.01149, -65.53)]
     out.append(check("bending_weights_3_51", "Bending-frequency weights W_i = w1 s + w0 of the three pitch modes",

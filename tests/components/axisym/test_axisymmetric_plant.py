@@ -8,10 +8,10 @@ import pytest
 
 import math
 
-from components.axisym.plant import AxisymmetricBody
-from components.controller.baseline import BaselineController
-from components.vehicle.rigid_body import rk4_step
-from orchestrator.aresi import axisym
+from aresi_cosim.components.axisym.plant import AxisymmetricBody
+from aresi_cosim.components.controller.baseline import BaselineController
+from aresi_cosim.components.vehicle.rigid_body import rk4_step
+from aresi_cosim.orchestrator.aresi import axisym
 
 
 def run_case(q0, p0, mode, t_end=200.0, h=0.01):

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from components.common import quaternion as Q
+from aresi_cosim.components.common import quaternion as Q
 
 
 def test_initial_quaternion_from_euler_angles_of_section_227():

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from components.common.tables import Table1D
+from aresi_cosim.components.common.tables import Table1D
 
 
 def test_table_matches_np_interp_in_any_order():

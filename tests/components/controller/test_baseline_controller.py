@@ -5,8 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from components.common.quaternion import dcm_from_quat, quat_from_dcm, quat_from_euler123, rot2
-from components.controller.baseline import BaselineController
+from aresi_cosim.components.common.quaternion import dcm_from_quat, quat_from_dcm, quat_from_euler123, rot2
+from aresi_cosim.components.controller.baseline import BaselineController
 
 
 def controller_with(q_meas, q_cmd, rates=(0.0, 0.0, 0.0), **params):
@@ -58,7 +58,7 @@ def test_filters_in_the_pitch_and_yaw_channels():
     """With the NMP filters on, a held error first gives the discrete filters' instantaneous gain
     (the product of their b0) times the PD command, and settles to the DC gain F1(0) F3(0) times it;
     roll is unfiltered."""
-    from components.controller.filters import F1, F3, NMP_FILTERS, DiscreteFilter
+    from aresi_cosim.components.controller.filters import F1, F3, NMP_FILTERS, DiscreteFilter
     b0 = np.prod([b[0] for b, _ in DiscreteFilter(NMP_FILTERS, 0.01).coef])
     qc = np.array([0.0, 0.0, 0.0, 1.0])
     q = np.array([0.001, 0.002, -0.003, 1.0])

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from components.controller.filters import F1, F3, NMP_FILTERS, DiscreteFilter
+from aresi_cosim.components.controller.filters import F1, F3, NMP_FILTERS, DiscreteFilter
 
 
 @pytest.mark.parametrize("dt", [0.01, 0.005])

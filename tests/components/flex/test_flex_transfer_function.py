@@ -4,7 +4,7 @@ modes 1 and 3 without filters and stability with 3.42-3.43 (Table 4.1 gains); ma
 import numpy as np
 import pytest
 
-from analysis.pitch_plane import (TABLE_3_1, all_margins, closed_loop_poles, flex_tf, loop_tf, rigid_pitch_tf)
+from aresi_cosim.analysis.pitch_plane import (TABLE_3_1, all_margins, closed_loop_poles, flex_tf, loop_tf, rigid_pitch_tf)
 
 
 def zpk(tf):
@@ -76,7 +76,7 @@ def test_nmp_filters_stabilise_every_pole_and_margins_are_reported():
 def test_yaw_plane_signs():
     """With the full-precision 2.60-2.61 the yaw loop equals the pitch loop and is stable with the
     filters; with the rounded signs of 3.36-3.37 or Table 3.3 it is unstable (docs: bending_modes.toml)."""
-    from analysis.pitch_plane import bending_modes
+    from aresi_cosim.analysis.pitch_plane import bending_modes
     _, phi_p, psi_p, _ = bending_modes("pitch")
     _, phi_y, psi_y, _ = bending_modes("yaw")
     np.testing.assert_allclose(-psi_y * phi_y, psi_p * phi_p, rtol=1e-3)

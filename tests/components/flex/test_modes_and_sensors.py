@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from components.common.quaternion import error_quaternion, quat_from_euler123
-from components.flex.modes import ModalDynamics, load_modes
-from components.flex.sensors import FlexSensors
+from aresi_cosim.components.common.quaternion import error_quaternion, quat_from_euler123
+from aresi_cosim.components.flex.modes import ModalDynamics, load_modes
+from aresi_cosim.components.flex.sensors import FlexSensors
 
 
 def test_free_response_is_the_damped_oscillation():

@@ -5,10 +5,10 @@ import math
 import numpy as np
 import pytest
 
-from components.common.model import ModelError
-from components.common.quaternion import dcm_from_quat, quat_from_euler123
-from components.guidance.ascent import AscentGuidance, launch_azimuth
-from components.vehicle import earth
+from aresi_cosim.components.common.model import ModelError
+from aresi_cosim.components.common.quaternion import dcm_from_quat, quat_from_euler123
+from aresi_cosim.components.guidance.ascent import AscentGuidance, launch_azimuth
+from aresi_cosim.components.vehicle import earth
 
 R0 = np.array([-8.7899e4, -1.8385e7, 9.9605e6])
 Q0 = quat_from_euler123(*np.radians([89.9881, -28.6090, -90.2739]))

@@ -2,7 +2,7 @@
 
 import pytest
 
-from components.rcs.thrusters import PulsedRCS
+from aresi_cosim.components.rcs.thrusters import PulsedRCS
 
 H = 0.01
 

@@ -5,9 +5,9 @@ import math
 import numpy as np
 import pytest
 
-from components.vehicle.aerodynamics import aero_force_moment, air_data, center_of_pressure_station
-from components.vehicle.mass_properties import lever_arm_body
-from components.vehicle.reference_data import ReferenceData
+from aresi_cosim.components.vehicle.aerodynamics import aero_force_moment, air_data, center_of_pressure_station
+from aresi_cosim.components.vehicle.mass_properties import lever_arm_body
+from aresi_cosim.components.vehicle.reference_data import ReferenceData
 
 S, B, XA = 116.2, 12.16, 275.6
 

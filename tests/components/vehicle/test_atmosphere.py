@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from components.vehicle.atmosphere import StandardAtmosphere
+from aresi_cosim.components.vehicle.atmosphere import StandardAtmosphere
 
 FT = 0.3048
 PSF = 47.88025898

@@ -11,10 +11,10 @@ import sys
 import numpy as np
 import pytest
 
-from components.common.model import ModelError
-from components.vehicle import compiled_step
-from components.vehicle.dynamics import VX, VehicleDynamics
-from components.vehicle.interface import VEHICLE
+from aresi_cosim.components.common.model import ModelError
+from aresi_cosim.components.vehicle import compiled_step
+from aresi_cosim.components.vehicle.dynamics import VX, VehicleDynamics
+from aresi_cosim.components.vehicle.interface import VEHICLE
 
 OUTPUTS = [v.name for v in VEHICLE.outputs]
 
@@ -148,9 +148,9 @@ def fresh_lookup(monkeypatch):
 
 
 def test_without_the_binary_the_vehicle_steps_in_python_and_says_why(fresh_lookup, tmp_path):
-    import components.vehicle
-    fresh_lookup.delattr(components.vehicle, "_compiled_step", raising=False)
-    fresh_lookup.setitem(sys.modules, "components.vehicle._compiled_step", None)  # cannot be imported
+    import aresi_cosim.components.vehicle as vehicle_package
+    fresh_lookup.delattr(vehicle_package, "_compiled_step", raising=False)
+    fresh_lookup.setitem(sys.modules, "aresi_cosim.components.vehicle._compiled_step", None)  # cannot be imported
     fresh_lookup.setattr(compiled_step, "SOURCE", tmp_path / "compiled_step.c")  # and no binary beside it
     why = "the compiled step is not built: `pip install .` builds it where a C compiler is at hand"
     assert compiled_step.status() == ("python", why)

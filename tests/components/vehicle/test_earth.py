@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from components.vehicle import earth
+from aresi_cosim.components.vehicle import earth
 
 MU, RE = 1.407644176e16, 20_925_646.0
 JN = {2: 1.082631e-3, 3: -2.55e-6, 4: -1.61e-6}

@@ -4,7 +4,7 @@ command or roll torque; a different state is computed afresh."""
 
 import numpy as np
 
-from components.vehicle.dynamics import DY, DZ, RX, VX, WP, VehicleDynamics
+from aresi_cosim.components.vehicle.dynamics import DY, DZ, RX, VX, WP, VehicleDynamics
 
 
 def fresh(model, t, x, u):

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from components.vehicle.reference_data import ReferenceData
+from aresi_cosim.components.vehicle.reference_data import ReferenceData
 
 
 @pytest.fixture(scope="module")

@@ -5,9 +5,9 @@ import math
 import numpy as np
 import pytest
 
-from components.vehicle.mass_properties import lever_arm_body
-from components.vehicle.propulsion import cross, thrust_force_body
-from components.vehicle.reference_data import ReferenceData
+from aresi_cosim.components.vehicle.mass_properties import lever_arm_body
+from aresi_cosim.components.vehicle.propulsion import cross, thrust_force_body
+from aresi_cosim.components.vehicle.reference_data import ReferenceData
 
 
 @pytest.fixture(scope="module")

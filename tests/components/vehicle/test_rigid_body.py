@@ -4,9 +4,9 @@ integration does not depend on the communication step beyond sub-stepping."""
 import numpy as np
 import pytest
 
-from components.common.quaternion import dcm_from_quat, normalize, quat_derivative
-from components.vehicle.dynamics import VehicleDynamics
-from components.vehicle.rigid_body import body_rate_derivative, rk4_step
+from aresi_cosim.components.common.quaternion import dcm_from_quat, normalize, quat_derivative
+from aresi_cosim.components.vehicle.dynamics import VehicleDynamics
+from aresi_cosim.components.vehicle.rigid_body import body_rate_derivative, rk4_step
 
 INERTIA = np.array([[1.2634e6, -1.5925e3, 5.5250e4], [-1.5925e3, 2.8797e8, -1.5263e3],
                     [5.5250e4, -1.5263e3, 2.8798e8]])  # eq 2.59

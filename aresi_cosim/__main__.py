@@ -1,0 +1,5 @@
+import sys
+
+from aresi_cosim.orchestrator.cli import main
+
+sys.exit(main())

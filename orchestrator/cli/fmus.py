@@ -1,0 +1,69 @@
+"""aresi build, aresi fmus, aresi describe: the FMUs, where they are and what they hold."""
+
+from __future__ import annotations
+
+import json
+import sys
+
+from .common import UserError
+
+
+def _cmd_build(args) -> int:
+    from ..aresi.products import build_everything
+    build_everything(args.out, quiet=args.quiet)
+    return 0
+
+
+def _headline(text: str, width: int = 64) -> str:
+    """A description's first clause, cut at a word to fit a terminal line (`describe` shows it all)."""
+    head = text.split(": ")[0].split(". ")[0].rstrip(".")
+    return head if len(head) <= width else head[:width].rsplit(" ", 1)[0] + " ..."
+
+
+def _cmd_fmus(args) -> int:
+    from ..aresi.builds import fmu_inventory
+    inv = fmu_inventory(args.fmu_dir)
+    if args.json:
+        print(json.dumps(inv, indent=2))
+        return 0
+    whose = {"checkout": "the checkout's fmus/", "per-user cache": "the per-user cache, where an installed "
+             "package builds them", "given": "given with --fmu-dir"}[inv["kind"]]
+    print(f"FMU folder: {inv['folder']} ({whose})")
+    width = max(len(f["name"]) for f in inv["fmus"])
+    for f in inv["fmus"]:
+        print(f"  {f['name']:{width}s}  {f['state']:7s}  {f['role']:10s}  {_headline(f['description'])}")
+    for f in inv["system"]:
+        print(f"  {f['name']:{width}s}  {'present' if f['present'] else 'missing':7s}  {'system':10s}  "
+              f"{'the nominal system as SSP' if f['name'].endswith('.ssp') else 'the nominal system as one FMU'}")
+    todo = [f["name"] for f in inv["fmus"] if f["state"] != "current"]
+    if todo:
+        print(f"{len(todo)} not current ({', '.join(todo)}): built on first use, or now with `aresi build`"
+              + (f" --out {inv['folder']}" if inv["kind"] == "given" else ""), file=sys.stderr)
+    return 0
+
+
+def _cmd_describe(args) -> int:
+    from ..aresi.builds import fmu_file
+    from ..aresi.names import is_path
+    from ..cosim.backends.fmu import describe
+    try:
+        print(describe(args.fmu if is_path(args.fmu) else fmu_file(args.fmu, "describe", build_missing=False)))
+    except (ValueError, FileNotFoundError) as exc:
+        raise UserError(str(exc)) from None
+    return 0
+
+
+
+def add_parsers(sub) -> None:
+    b = sub.add_parser("build", help="build the FMUs (same as python build_fmus.py)")
+    b.add_argument("--out", help="output folder (default: fmus/ of a checkout, else the user's cache)")
+    b.add_argument("--quiet", action="store_true", help="print nothing but errors")
+    b.set_defaults(func=_cmd_build)
+    f = sub.add_parser("fmus", help="list the built FMUs: their folder (checkout or per-user cache), roles and "
+                                    "whether each is current")
+    f.add_argument("--fmu-dir", help="the folder to look in (default: fmus/ of a checkout, else the user's cache)")
+    f.add_argument("--json", action="store_true", help="print the list as JSON")
+    f.set_defaults(func=_cmd_fmus)
+    d = sub.add_parser("describe", help="show an FMU's interface: variables, causality, units, start values")
+    d.add_argument("fmu", help="the .fmu file, or a built FMU's name (aresi fmus)")
+    d.set_defaults(func=_cmd_describe)

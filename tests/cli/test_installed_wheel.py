@@ -1,0 +1,93 @@
+"""The wheel as a user installs it: built from the checkout's files, it holds one top-level
+package, and from a new venv and another folder the swap by name, the shipped spec by name and
+`aresi fmus` work (the FMUs built into the per-user cache)."""
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+import zipfile
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+
+pytestmark = pytest.mark.slow
+
+
+@pytest.fixture(scope="module")
+def installed(tmp_path_factory):
+    if shutil.which("git") is None or not (ROOT / ".git").exists():
+        pytest.skip("needs the git checkout, to copy the files it holds")
+    tmp = tmp_path_factory.mktemp("wheel")
+    files = subprocess.run(["git", "ls-files", "-co", "--exclude-standard"], cwd=ROOT, capture_output=True,
+                           text=True, check=True).stdout.split("\n")
+    src = tmp / "src"
+    for rel in filter(None, files):
+        p = ROOT / rel
+        if p.is_file() and not rel.endswith((".fmu", ".ssp")):
+            (src / rel).parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(p, src / rel)
+    done = subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", ".", "-w", str(tmp / "dist")],
+                          cwd=src, capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr[-3000:]
+    wheel = next((tmp / "dist").glob("aresi_cosim-*.whl"))
+    venv = tmp / "venv"
+    # the venv sees this interpreter's packages (numpy, fmpy, Dask ...) and installs only the wheel
+    subprocess.run([sys.executable, "-m", "venv", "--system-site-packages", str(venv)], check=True, timeout=300)
+    done = subprocess.run([str(venv / "bin" / "python"), "-m", "pip", "install", "-q", "--no-deps", str(wheel)],
+                          capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr[-3000:]
+    elsewhere = tmp / "elsewhere"
+    elsewhere.mkdir()
+    env = {**os.environ, "XDG_CACHE_HOME": str(tmp / "cache")}
+    env.pop("PYTHONPATH", None)
+    return {"wheel": wheel, "venv": venv, "cwd": elsewhere, "env": env, "cache": tmp / "cache"}
+
+
+def aresi(inst, *argv, timeout=600):
+    return subprocess.run([str(inst["venv"] / "bin" / "aresi"), *argv], cwd=inst["cwd"], env=inst["env"],
+                          capture_output=True, text=True, timeout=timeout)
+
+
+def test_the_wheel_installs_exactly_one_top_level_package(installed):
+    with zipfile.ZipFile(installed["wheel"]) as z:
+        names = z.namelist()
+        top = {n.split("/")[0] for n in names if ".dist-info/" not in n}
+        level = next(n for n in names if n.endswith(".dist-info/top_level.txt"))
+        assert z.read(level).decode().split() == ["aresi_cosim"]
+    assert top == {"aresi_cosim"}
+    where = subprocess.run([str(installed["venv"] / "bin" / "python"), "-c",
+                            "import aresi_cosim.components.vehicle as v, aresi_cosim.orchestrator.cli as c;"
+                            "print(v.__file__); print(c.__file__)"],
+                           cwd=installed["cwd"], env=installed["env"], capture_output=True, text=True, check=True)
+    for line in where.stdout.split():
+        assert line.startswith(str(installed["venv"])), line  # the wheel's files, not the checkout's
+
+
+def test_from_another_folder_the_fmus_are_listed_swapped_by_name_and_a_spec_found_by_name(installed):
+    listed = aresi(installed, "fmus")
+    assert listed.returncode == 0, listed.stderr
+    first = listed.stdout.splitlines()[0]
+    assert first.startswith(f"FMU folder: {installed['cache']}/aresi-cosim/fmus/") and "per-user cache" in first, first
+    ran = aresi(installed, "run", "nominal", "--set", "rcs=AresiRCSDegraded", "--stop-time", "0.5", "--no-plots",
+                "--out", "swapped")
+    assert ran.returncode == 0, ran.stderr[-2000:]
+    summary = json.loads((installed["cwd"] / "swapped" / "summary.json").read_text())
+    assert summary["variant"]["swaps"]["rcs"]["file"] == "AresiRCSDegraded.fmu"
+    assert summary["components"]["rcs"]["file"] == "AresiRCSDegraded.fmu"
+    listed = aresi(installed, "fmus", "--json")
+    states = {f["name"]: f["state"] for f in json.loads(listed.stdout)["fmus"]}
+    assert {states[n] for n in ("AresiVehicle", "AresiGuidance", "AresiController", "AresiFlex",
+                                "AresiRCSDegraded")} == {"current"}
+    campaign = aresi(installed, "montecarlo", "table34", "--runs", "2", "--workers", "1", "--out", "mc", "--quiet")
+    assert campaign.returncode == 0, campaign.stderr[-2000:]
+    stats = json.loads((installed["cwd"] / "mc" / "statistics.json").read_text())
+    assert stats["runs"] == 2 and stats["failed"] == 0
+    misspelt = aresi(installed, "montecarlo", "table43", "--runs", "2", "--out", "mc2")
+    assert misspelt.returncode == 2
+    assert misspelt.stderr.strip().splitlines()[-1].startswith(
+        "aresi: error: 'table43': no shipped dispersion spec of that name (did you mean 'table34'?)")
+    assert not (installed["cwd"] / "mc2").exists()
