@@ -16,7 +16,7 @@ from pathlib import Path
 
 from pythonfmu import Fmi2Slave
 from pythonfmu.enums import Fmi2Causality, Fmi2Status, Fmi2Variability
-from pythonfmu.variables import Integer, Real
+from pythonfmu.variables import Boolean, Integer, Real, String
 
 from aresi_cosim.components.common.model import ModelError
 from aresi_cosim.fmus import state_codec
@@ -73,7 +73,7 @@ class AresiSlave(Fmi2Slave):
         feedthrough = any(v.depends_on for v in itf.outputs)
         self._feedthrough = feedthrough
         for v in itf.variables:
-            cls = Integer if v.type == "Integer" else Real
+            cls = {"Integer": Integer, "Boolean": Boolean, "String": String}.get(v.type, Real)
             getter = self._output_getter(v.name) if v.causality == "output" else \
                 (lambda n=v.name: getattr(model, n))
             setter = self._input_setter(v.name) if v.causality in ("input", "parameter") else \

@@ -195,6 +195,15 @@ def fmus_ready(specs: list[FmuSpec], fmu_dir: Path | None = None, names=None, qu
     return fmu_dir
 
 
+def _start(kind: str, value) -> str:
+    """A start value as the model description writes it for the variable's type."""
+    if kind == "Boolean":
+        return "true" if value else "false"
+    if kind == "String":
+        return str(value)
+    return _fmt(int(value) if kind == "Integer" else float(value))
+
+
 def _fmt(x) -> str:
     return repr(float(x)) if isinstance(x, float) else str(x)
 
@@ -251,7 +260,7 @@ def model_description(cls, spec: FmuSpec, name: str, guid: str, date: str) -> by
         sv = SubElement(mv, "ScalarVariable", attrs)
         t = {}
         if v.causality in ("parameter", "input"):
-            t["start"] = _fmt(int(start) if v.type == "Integer" else float(start))
+            t["start"] = _start(v.type, start)
         if v.type == "Real":
             t["unit"] = v.unit
         if v.min is not None:

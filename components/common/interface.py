@@ -12,6 +12,8 @@ from dataclasses import dataclass, field
 
 CAUSALITIES = ("parameter", "input", "output", "local")
 VARIABILITIES = ("fixed", "tunable", "discrete", "continuous")
+# the FMI 2.0 types a model of ours can declare (pythonfmu 0.7 has no Enumeration; an Integer stands in)
+TYPES = ("Real", "Integer", "Boolean", "String")
 
 
 @dataclass(frozen=True)
@@ -45,6 +47,8 @@ class Var:
         return tuple(dict.fromkeys((*self.depends_on, *self.init_depends_on)))
 
     def __post_init__(self):
+        if self.type not in TYPES:
+            raise ValueError(f"{self.name}: type {self.type!r} not in {TYPES}")
         if self.causality not in CAUSALITIES:
             raise ValueError(f"{self.name}: causality {self.causality!r} not in {CAUSALITIES}")
         if not self.variability:
@@ -82,9 +86,10 @@ class Interface:
         # computed once: models check their inputs at every step
         object.__setattr__(self, "_of", {c: tuple(v for v in self.variables if v.causality == c) for c in CAUSALITIES})
         object.__setattr__(self, "input_names", tuple(v.name for v in self._of["input"]))
-        # every input read in one C call (a model checks them at every step): a tuple of them for
-        # two or more, the value itself for one, None for none
-        n = self.input_names
+        # every numeric input read in one C call (a model checks them for finiteness at every step):
+        # a tuple of them for two or more, the value itself for one, None for none; text is not checked
+        n = tuple(v.name for v in self._of["input"] if v.type != "String")
+        object.__setattr__(self, "input_names", n)
         object.__setattr__(self, "read_inputs", operator.attrgetter(*n) if n else None)
 
     def of(self, causality: str) -> tuple[Var, ...]:

@@ -96,6 +96,9 @@ def print_fmu_log(res, limit: int = 10) -> None:
     warnings and errors on to the user (all of them are in summary.json)."""
     for w in getattr(res, "warnings", []):
         print(f"aresi: warning: {w}", file=sys.stderr)
+    ended = getattr(res, "terminated_by", None)
+    if ended:
+        print(f"aresi: note: the run ends at t = {ended['time_s']:g} s: {ended['message']}", file=sys.stderr)
     log = getattr(res, "fmu_log", [])
     for e in log[:limit]:
         when = "" if e["time_s"] is None else f" at t = {e['time_s']:g} s"

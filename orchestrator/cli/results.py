@@ -14,7 +14,10 @@ def _cmd_plot(args) -> int:
     if args.show and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY") or sys.platform in ("win32",
                                                                                                          "darwin")):
         raise UserError("plot --show: no display here (DISPLAY is not set); the figure is written with --out")
-    path = plot_signals(args.dir, args.var, args.out, radians=args.radians, show=args.show)
+    notes: list = []
+    path = plot_signals(args.dir, args.var, args.out, radians=args.radians, show=args.show, notes=notes)
+    for note in notes:
+        print(f"aresi: note: {note}", file=sys.stderr)
     if not args.quiet:
         print(f"wrote {path}", file=sys.stderr)
     return 0

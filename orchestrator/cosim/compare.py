@@ -88,11 +88,12 @@ def _display_units(res, names, radians: bool):
     return groups
 
 
-def plot_signals(folder, patterns, out=None, radians: bool = False, show: bool = False) -> Path:
+def plot_signals(folder, patterns, out=None, radians: bool = False, show: bool = False, notes=None) -> Path:
     """One figure of the chosen signals against time: one axis per unit (never two quantities on one
     axis), each labelled with its quantity and unit, the run named in the title. Angles are drawn in
     degrees, unwrapped (an angle through +-180 deg stays continuous), unless radians. out: the figure
-    file (default DIR/plot_<first signal>.png); show: open it in a window as well."""
+    file (default DIR/plot_<first signal>.png); show: open it in a window as well. A String signal has
+    no axis to be drawn on: it is left out, said in `notes` (a list) and under the figure."""
     import matplotlib
     if not show:
         matplotlib.use("Agg")
@@ -101,6 +102,13 @@ def plot_signals(folder, patterns, out=None, radians: bool = False, show: bool =
     folder = Path(folder)
     res = load_results(folder)
     names = chosen(res, patterns)
+    text = [n for n in names if res.types.get(n) == "String"]
+    if text and len(text) == len(names):
+        raise InvalidInput(f"{', '.join(text)}: {'a String signal' if len(text) == 1 else 'String signals'}, text "
+                           "with no axis to draw against time; the values are in results.csv")
+    names = [n for n in names if n not in text]
+    if text and notes is not None:
+        notes.append(f"not drawn, being text: {', '.join(text)}")
     out = _figure_path(out if out is not None else folder / f"plot_{names[0].replace('.', '_')}.png")
     groups = _display_units(res, names, radians)
     fig, axes = plt.subplots(len(groups), 1, figsize=(9, 2.6 * len(groups) + 0.8), sharex=True, squeeze=False)
@@ -114,6 +122,8 @@ def plot_signals(folder, patterns, out=None, radians: bool = False, show: bool =
         ax.legend(fontsize=8)
     axes[-1, 0].set_xlabel("time (s)")
     fig.suptitle(run_label(folder), fontsize=10)
+    if text:
+        fig.text(0.01, 0.005, f"not drawn, being text: {', '.join(text)}", fontsize=7, color="0.4")
     fig.tight_layout()
     try:
         out.parent.mkdir(parents=True, exist_ok=True)
@@ -144,8 +154,18 @@ def differences(a, b) -> dict:
     for name in a.columns:
         if name not in b.columns:
             continue
+        if "String" in (a.types.get(name), b.types.get(name)):
+            out[name] = _text_differences(a, b, name, keep)
+            continue
         ya = np.asarray(a[name], dtype=float)[keep]
-        yb = np.asarray(b[name], dtype=float) if same_grid else np.interp(t, b.time, b[name])
+        if same_grid:
+            yb = np.asarray(b[name], dtype=float)
+        elif (a.types.get(name) or b.types.get(name)) in ("Integer", "Enumeration", "Boolean"):
+            # a discrete signal holds its value between points: never a value between two of its levels
+            yb = np.asarray(b[name], dtype=float)[np.clip(np.searchsorted(b.time, t + 1e-9, side="right") - 1, 0,
+                                                          len(b.time) - 1)]
+        else:
+            yb = np.interp(t, b.time, b[name])
         if same_grid:
             yb = yb[keep]
         na, nb = np.isnan(ya), np.isnan(yb)
@@ -162,6 +182,20 @@ def differences(a, b) -> dict:
                      "max_rel_diff": rel, "max_diff_of_range": of_range, "a_at_max": float(ya[k]),
                      "b_at_max": float(yb[k]), "points_nan_in_one_run": int(np.count_nonzero(na ^ nb))}
     return out
+
+
+def _text_differences(a, b, name: str, keep) -> dict:
+    """A String signal of both runs compared at the time points they share: how many differ, and the
+    first. Text has no size: a difference counts as infinite in the ranking."""
+    at_b = {round(float(t), 9): k for k, t in enumerate(b.time)}
+    pairs = [(float(t), a[name][k], b[name][at_b[round(float(t), 9)]]) for k, t in enumerate(a.time)
+             if keep[k] and round(float(t), 9) in at_b]
+    diff = [(t, x, y) for t, x, y in pairs if str(x) != str(y)]
+    first = diff[0] if diff else (None, None, None)
+    inf = float("inf") if diff else 0.0
+    return {"unit": "", "type": "String", "points_compared": len(pairs), "points_different": len(diff),
+            "t_first_difference_s": first[0], "a_at_first": first[1], "b_at_first": first[2],
+            "max_abs_diff": inf, "max_diff_of_range": inf, "t_max_abs_diff_s": first[0] if diff else 0.0}
 
 
 def _span(res) -> list:
@@ -245,7 +279,7 @@ def compare(folders, out, signals=None) -> dict:
                  "outcomes": outcomes_side_by_side(_summary(folders[0]), _summary(folder)),
                  "most_different": ranked[:10], "signals": diffs}
         report["compared"].append(entry)
-        top = [n for n in ranked[:6] if diffs[n]["max_abs_diff"] > 0]
+        top = [n for n in ranked if diffs[n]["max_abs_diff"] > 0 and diffs[n].get("type") != "String"][:6]
         if top:
             fig, axes = plt.subplots(len(top), 1, figsize=(9, 2.4 * len(top) + 0.8), sharex=True, squeeze=False)
             for ax, n in zip(axes[:, 0], top):
@@ -299,6 +333,12 @@ def summary_line(report: dict) -> list[str]:
             continue
         top = e["most_different"][0]
         d = e["signals"][top]
+        if d.get("type") == "String":
+            lines.append(f"{e['label']} against {report['reference_label']}: {e['common_signals']} signals compared; "
+                         f"the text of {top} differs at {d['points_different']} of {d['points_compared']} points, "
+                         f"first at t = {d['t_first_difference_s']:g} s ({d['a_at_first']!r} -> {d['b_at_first']!r})"
+                         + (f"; {'; '.join(caveats)}" if caveats else ""))
+            continue
         unit = "" if d["unit"] in ("1", "") else f" {d['unit']}"
         lines.append(f"{e['label']} against {report['reference_label']}: {e['common_signals']} signals compared; "
                      f"largest difference for its range {top}: {d['max_abs_diff']:.4g}{unit} at t = "

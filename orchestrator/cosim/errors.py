@@ -25,3 +25,14 @@ class MissingFile(UserError, FileNotFoundError):
 
 class RunFailed(UserError, RuntimeError):
     """A run that an FMU or model ended: it refused a step, hung, or gave a non-finite output."""
+
+
+class TerminateRequest(Exception):
+    """Not an error: a component asks to end the simulation (FMI 2.0: fmi2DoStep returns fmi2Discard
+    and fmi2GetBooleanStatus(fmi2Terminated) is true). The master ends the run at the last
+    communication point every component completed, that point kept, and says who asked."""
+
+    def __init__(self, instance: str, time_s: float, message: str, last_successful_time_s: float | None = None):
+        super().__init__(message)
+        self.instance, self.time_s, self.message = instance, time_s, message
+        self.last_successful_time_s = last_successful_time_s

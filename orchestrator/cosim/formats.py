@@ -59,7 +59,9 @@ def write_mat(res: Results, path: Path) -> Path:
     units, signals = {"time": "s"}, {"time": "time"}
     for key, col in res.columns.items():
         name = matlab_name(key, taken)
-        data[name] = np.asarray(col, dtype=float).reshape(-1, 1)
+        # a String signal is a column cell array of char arrays, as MATLAB keeps text per sample
+        data[name] = (np.asarray(col, dtype=object) if res.types.get(key) == "String"
+                      else np.asarray(col, dtype=float)).reshape(-1, 1)
         units[name] = res.units.get(key, "") or ""
         signals[name] = key
     data["units"], data["signals"] = units, signals
@@ -75,8 +77,12 @@ def write_parquet(res: Results, path: Path) -> Path:
     fields = [pa.field("time", pa.float64(), metadata={b"unit": b"s"})]
     arrays = [pa.array(np.asarray(res.time, dtype=float))]
     for key, col in res.columns.items():
-        fields.append(pa.field(key, pa.float64(), metadata={b"unit": (res.units.get(key, "") or "").encode()}))
-        arrays.append(pa.array(np.asarray(col, dtype=float)))
+        meta = {b"unit": (res.units.get(key, "") or "").encode()}
+        if key in res.types:
+            meta[b"fmi_type"] = res.types[key].encode()
+        text = res.types.get(key) == "String"
+        fields.append(pa.field(key, pa.string() if text else pa.float64(), metadata=meta))
+        arrays.append(pa.array([str(v) for v in col], type=pa.string()) if text else pa.array(np.asarray(col, dtype=float)))
     table = pa.Table.from_arrays(arrays, schema=pa.schema(fields))
     tmp = Path(path).with_name(Path(path).name + ".part")
     pq.write_table(table, tmp)
@@ -98,7 +104,7 @@ def check_summary(summary, path) -> None:
     """InvalidInput unless `summary` has the shape of a run's summary.json where readers rely on it."""
     if not isinstance(summary, dict):
         raise InvalidInput(f"{path}: not a JSON object (damaged, or not a run's summary)")
-    for key, kind in (("units", dict), ("events", list), ("fmu_log", list), ("fmu_sha256", dict),
+    for key, kind in (("units", dict), ("types", dict), ("events", list), ("fmu_log", list), ("fmu_sha256", dict),
                       ("final_values", dict), ("variant", dict), ("warnings", list), ("components", dict),
                       ("held_inputs", dict)):
         if summary.get(key) is not None and not isinstance(summary[key], kind):
@@ -119,24 +125,27 @@ def load_results(folder) -> Results:
             raise InvalidInput(f"{folder / 'summary.json'}: not valid JSON ({exc})") from None
     check_summary(summary, folder / "summary.json")
     units = summary.get("units", {})
+    types = {k: t for k, t in (summary.get("types") or {}).items() if t in ("Integer", "Enumeration", "Boolean", "String")}
     if (folder / "results.parquet").is_file():
-        time, columns, file_units = _read_parquet(folder / "results.parquet")
-        units = {**file_units, **units}
+        time, columns, file_units, file_types = _read_parquet(folder / "results.parquet")
+        units, types = {**file_units, **units}, {**file_types, **types}
     elif (folder / "results.csv").is_file():
-        time, columns = _read_csv(folder / "results.csv")
+        time, columns = _read_csv(folder / "results.csv", {k for k, t in types.items() if t == "String"})
     else:
         raise MissingFile(f"{folder}: holds no results.csv or results.parquet")
     res = Results(summary.get("scenario") or summary.get("system") or folder.name, time, columns,
                   summary.get("wall_time_s") or 0.0, summary.get("step_size_s") or
                   (float(time[1] - time[0]) if len(time) > 1 else 0.0), summary.get("backend", ""))
     res.units = {k: units.get(k, "") for k in columns}
+    res.types = {k: types[k] for k in columns if k in types}
     res.events = summary.get("events", [])
     res.checksums = summary.get("fmu_sha256", {})
     res.fmu_log = summary.get("fmu_log", [])
     return res
 
 
-def _read_csv(path: Path):
+def _read_csv(path: Path, text: set = frozenset()):
+    """time and {column: values}; the columns in `text` (String signals, as the summary says) as text."""
     import csv
     with open(path, newline="") as f:
         reader = csv.reader(f)
@@ -150,6 +159,20 @@ def _read_csv(path: Path):
     _no_twice(path, head)
     if not rows:
         raise InvalidInput(f"{path}: holds a header and no rows (the run recorded no point)")
+    if text & set(head):
+        if any(len(r) != len(head) for r in rows):
+            raise InvalidInput(f"{path}: not a table with {len(head)} columns")
+        cols = {}
+        for i, k in enumerate(head):
+            values = [r[i] for r in rows]
+            if k in text:
+                cols[k] = np.array(values, dtype=object)
+                continue
+            try:
+                cols[k] = np.array(values, dtype=float)
+            except ValueError:
+                raise InvalidInput(f"{path}: column {k!r} is not a column of numbers") from None
+        return cols.pop("time"), cols
     try:
         data = np.array(rows, dtype=float).reshape(len(rows), len(head))
     except ValueError:
@@ -170,8 +193,12 @@ def _read_parquet(path: Path):
     try:
         table = pq.read_table(path)
         units = {f.name: (f.metadata or {}).get(b"unit", b"").decode("utf-8", "replace") for f in table.schema}
+        types = {f.name: (f.metadata or {})[b"fmi_type"].decode("utf-8", "replace") for f in table.schema
+                 if b"fmi_type" in (f.metadata or {})}
         _no_twice(path, table.column_names)
-        cols = {n: np.asarray(table.column(n).to_numpy(), dtype=float) for n in table.column_names}
+        import pyarrow as pa
+        cols = {n: np.array(table.column(n).to_pylist(), dtype=object) if pa.types.is_string(table.schema.field(n).type)
+                else np.asarray(table.column(n).to_numpy(), dtype=float) for n in table.column_names}
     except InvalidInput:
         raise
     except Exception as exc:  # noqa: BLE001 -- pyarrow's errors for a damaged file are many kinds
@@ -181,7 +208,7 @@ def _read_parquet(path: Path):
         raise InvalidInput(f"{path}: has no time column")
     if not len(cols["time"]):
         raise InvalidInput(f"{path}: holds no rows (the run recorded no point)")
-    return cols.pop("time"), cols, units
+    return cols.pop("time"), cols, units, types
 
 
 __all__ = ["FORMATS", "load_results", "parse_formats", "write_formats", "write_mat", "write_parquet"]

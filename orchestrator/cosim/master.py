@@ -29,7 +29,7 @@ from dataclasses import dataclass, field, replace
 from . import interrupts
 from .units import conversion
 from .wiring import Wiring, WiringError, check_wiring, step_order
-from .errors import InvalidInput, RunFailed, did_you_mean
+from .errors import InvalidInput, RunFailed, TerminateRequest, did_you_mean
 from .values import check_value
 
 
@@ -116,6 +116,8 @@ class Master:
         if step_timeout is not None and not (math.isfinite(step_timeout) and step_timeout > 0):
             raise InvalidInput(f"step timeout must be a positive number of seconds, got {step_timeout}")
         self.step_timeout = step_timeout
+        # {"instance", "time_s", "message", "last_successful_time_s"} when a component asked to end
+        self.terminated: dict | None = None
 
     def _check_event(self, e: Event, connected) -> Event:
         """The event with its value checked for the route 'event' (values.check_value)."""
@@ -257,7 +259,6 @@ class Master:
             interrupts.end_run()
 
     def _steps(self, t0, t_stop, h, n_steps, observer) -> int:
-        check = interrupts.check
         pending = list(self.events)
         self._event_tol = 1e-9 * h  # an event due at t0 + n*h is applied at that point, not the next
         step = self._step if self.step_timeout is not None else (lambda s, t, h: s.step(t, h))
@@ -266,6 +267,16 @@ class Master:
         order = [self.slaves[n] for n in names]
         rates = [self.rates[n] for n in names]
         multirate = any(m != 1 for m in rates)
+        try:
+            return self._loop(t0, h, n_steps, observer, pending, step, names, order, rates, multirate)
+        except TerminateRequest as req:
+            # the point the run ends at was recorded before the step that asked
+            self.terminated = {"instance": req.instance, "time_s": req.time_s, "message": req.message,
+                               "last_successful_time_s": req.last_successful_time_s}
+            return int(round((req.time_s - t0) / h))
+
+    def _loop(self, t0, h, n_steps, observer, pending, step, names, order, rates, multirate) -> int:
+        check = interrupts.check
         for n in range(n_steps):
             t = t0 + n * h
             if n:

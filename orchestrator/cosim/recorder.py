@@ -1,10 +1,13 @@
 """The recorder of a run: an observer in the manner of libcosim's observers and fmpy's recorder.
 
 At every communication point the master calls it; it reads the chosen variables of each slave,
-refuses a non-finite value (naming the instance, the variable and the time), stores the row and
+refuses a non-finite number (naming the instance, the variable and the time), stores the row and
 streams it to a sink. Rows go into a preallocated float array (8 bytes a value; a list of Python
 floats takes about 4 times that), grown by doubling if the run is longer than planned; with
 keep=False only the last row is held, so a run of any length needs the memory of one row.
+Integers, Enumerations and Booleans are numbers there (a Boolean 1 or 0); a run that records a
+String keeps its rows as Python objects instead, the text as the FMU gave it, never checked for
+finiteness.
 """
 
 from __future__ import annotations
@@ -67,6 +70,10 @@ class Recorder:
         self.stopped: tuple | None = None
         self.slaves = slaves
         self.keys = [(inst, v) for inst, vs in record.items() for v in vs]
+        types = [getattr(slaves[inst], "types", {}).get(v, "Real") for inst, v in self.keys]
+        self.types = {f"{i}.{v}": t for (i, v), t in zip(self.keys, types)}
+        self._text = [k for k, t in enumerate(types) if t == "String"]
+        self._numbers = [k for k, t in enumerate(types) if t != "String"]
         self._names = [f"{i}.{v}" for i, v in self.keys]
         self._getters = [self._getter(slaves[inst], inst, list(vs), master) for inst, vs in record.items() if vs]
         self.keep = keep
@@ -78,11 +85,15 @@ class Recorder:
         self._seen = 0
         n_cols = len(self.keys)
         rows = planned_points if keep else 1
-        self._data = np.empty((max(1, min(rows, MAX_VALUES // max(1, n_cols))), n_cols))
+        self._data = np.empty((max(1, min(rows, MAX_VALUES // max(1, n_cols))), n_cols),
+                              dtype=object if self._text else float)
         self._times: list = []
         self.n = 0
         if sink is not None:
-            sink.header([f"{i}.{v}" for i, v in self.keys])
+            if self._text:
+                sink.header([f"{i}.{v}" for i, v in self.keys], text=self._text)
+            else:
+                sink.header([f"{i}.{v}" for i, v in self.keys])
 
     @staticmethod
     def _getter(slave, inst: str, names: list, master):
@@ -101,7 +112,10 @@ class Recorder:
         row = []
         for read in self._getters:
             row.extend(read())
-        if not all(map(math.isfinite, row)):
+        if self._text:
+            if not all(math.isfinite(row[k]) for k in self._numbers):
+                self._refuse(t, row)
+        elif not all(map(math.isfinite, row)):
             self._refuse(t, row)
         enter()  # an interrupt now waits until this point is both stored and streamed
         try:
@@ -117,7 +131,7 @@ class Recorder:
                 raise StopIteration
 
     def _refuse(self, t: float, row: list) -> None:
-        k = next(i for i, v in enumerate(row) if not math.isfinite(v))
+        k = next(i for i in self._numbers if not math.isfinite(row[i]))
         inst, var = self.keys[k]
         msgs = getattr(self.slaves[inst], "messages", [])
         log = "; ".join(f"[{m[0]}] {m[2]}" if isinstance(m, tuple) else str(getattr(m, "msg", m))
@@ -145,7 +159,7 @@ class Recorder:
         n_sink = getattr(self.sink, "n", None)
         if self.keep and n_sink is not None:
             for i in range(n_sink, self.n):
-                self.sink.row(self._times[i], self._data[i].tolist())
+                self.sink.row(self._times[i], list(self._data[i]))
 
     @property
     def times(self) -> list:

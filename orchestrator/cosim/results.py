@@ -55,13 +55,20 @@ class CsvSink:
         self._last_t: float | None = None  # the time of the last row taken
         self.t_written: float | None = None  # the time of the last row the file holds whole
         self.flush_every = flush_every
+        self._text: set = set()
 
-    def header(self, names) -> None:
+    def header(self, names, text=()) -> None:
+        """text: the positions (in names) of String signals, written quoted as RFC 4180 quotes."""
+        self._text = set(text)
         self._write(csv_header(names))
 
     def row(self, t: float, values) -> None:
-        # numbers need no quoting: only the header goes through the csv module
-        self._rows.append(",".join(f"{v:.10g}" for v in (t, *values)) + "\n")
+        # numbers need no quoting: only the header and text go through the quoting
+        if self._text:
+            cells = [f"{t:.10g}", *(csv_text(v) if k in self._text else f"{v:.10g}" for k, v in enumerate(values))]
+            self._rows.append(",".join(cells) + "\n")
+        else:
+            self._rows.append(",".join(f"{v:.10g}" for v in (t, *values)) + "\n")
         self._last_t = t
         self.n += 1
         if len(self._rows) >= self.flush_every:
@@ -109,9 +116,24 @@ def csv_header(names) -> str:
     return buf.getvalue()
 
 
+def csv_text(value) -> str:
+    """A String signal's value as one CSV cell: always quoted (so that text that looks like a number
+    stays text to a reader that keeps quotes), a quote doubled."""
+    return '"' + str(value).replace('"', '""') + '"'
+
+
 def write_csv(res: Results, out_dir: Path) -> None:
     """results.csv of a run held in memory: time, then one column per recorded signal."""
     keys = list(res.columns)
+    text = [k for k, n in enumerate(keys) if res.types.get(n) == "String"]
+    if text:  # rows through the streaming writer, which quotes text
+        sink = CsvSink(Path(out_dir) / "results.csv.part")
+        sink.header(keys, text=text)
+        for i, t in enumerate(res.time):
+            sink.row(float(t), [res.columns[k][i] for k in keys])
+        sink.close()
+        os.replace(Path(out_dir) / "results.csv.part", Path(out_dir) / "results.csv")
+        return
     data = np.column_stack([res.time] + [res.columns[k] for k in keys])
     tmp = Path(out_dir) / "results.csv.part"
     np.savetxt(tmp, data, delimiter=",", header=csv_header(keys).rstrip("\n"), comments="", fmt="%.10g")
@@ -124,6 +146,20 @@ def files_of(folder: Path) -> dict:
     return {p.name: {"bytes": p.stat().st_size, "sha256": sha256_of(p)}
             for p in sorted(Path(folder).iterdir())
             if p.is_file() and p.name != "summary.json" and not p.name.startswith(".") and p.suffix != ".part"}
+
+
+def final_value(res: Results, key: str):
+    """A signal's last value as its type reads: text for a String, an int for an Integer or an
+    Enumeration, true or false for a Boolean, a float otherwise."""
+    v = res.columns[key][-1]
+    t = res.types.get(key)
+    if t == "String":
+        return str(v)
+    if t in ("Integer", "Enumeration"):
+        return int(v)
+    if t == "Boolean":
+        return bool(v)
+    return float(v)
 
 
 def write_system_summary(res: Results, out_dir: Path, complete: bool = True, error: str | None = None,
@@ -146,8 +182,10 @@ def write_system_summary(res: Results, out_dir: Path, complete: bool = True, err
         "warnings": getattr(res, "warnings", []),
         "fmu_sha256": res.checksums,
         "fmu_log": res.fmu_log,
-        "final_values": {k: float(v[-1]) for k, v in res.columns.items()} if n else {},
+        "final_values": {k: final_value(res, k) for k in res.columns} if n else {},
         "units": units_of(res),
+        "types": dict(res.types),
+        "terminated_by": getattr(res, "terminated_by", None),
         **(extra or {}),
     })
     atomic_write(out_dir / "summary.json", json.dumps(summary, indent=2) + "\n")

@@ -79,6 +79,11 @@ def _float(el, attr, label, default=None):
     return x
 
 
+class EnumerationItem(str):
+    """An ssv:Enumeration value: the name of an item of the variable's enumeration type, resolved
+    against the FMU's declaration when it is bound (System.bind)."""
+
+
 def _parameter_set(el, label: str) -> dict:
     if el.tag != _q("ssv:ParameterSet"):
         raise SspError(f"{label}: expected an ssv:ParameterSet, found {el.tag}")
@@ -88,7 +93,8 @@ def _parameter_set(el, label: str) -> dict:
         name = p.get("name")
         if not name:
             raise SspError(f"{label}: a parameter without a name")
-        for typ, conv in (("Real", float), ("Integer", int), ("Boolean", None), ("String", str)):
+        for typ, conv in (("Real", float), ("Integer", int), ("Boolean", None), ("String", str),
+                          ("Enumeration", EnumerationItem)):
             v = p.find(f"ssv:{typ}", NS)
             if v is None:
                 continue
@@ -108,7 +114,7 @@ def _parameter_set(el, label: str) -> dict:
                 raise SspError(f"{label}: parameter {name!r}: {raw!r} is not finite")
             break
         else:
-            raise SspError(f"{label}: parameter {name!r} has no Real, Integer, Boolean or String value")
+            raise SspError(f"{label}: parameter {name!r} has no Real, Integer, Boolean, String or Enumeration value")
     return out
 
 
@@ -268,6 +274,8 @@ def _fmt(v) -> tuple[str, str]:
         return "Boolean", "true" if v else "false"
     if isinstance(v, int):
         return "Integer", str(v)
+    if isinstance(v, EnumerationItem):
+        return "Enumeration", str(v)
     if isinstance(v, str):
         return "String", v
     return "Real", repr(float(v))

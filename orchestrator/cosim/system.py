@@ -19,6 +19,7 @@ from .errors import InvalidInput, did_you_mean
 from .values import check_value
 from .master import Event, Master
 from .recorder import NonFiniteOutput, Recorder  # noqa: F401 -- NonFiniteOutput is part of this API
+from .ssp import EnumerationItem
 from .wiring import Wiring
 
 
@@ -35,6 +36,9 @@ class Results:
     checksums: dict = field(default_factory=dict)  # instance -> sha256 of its FMU file
     # FMU messages above ok and fmi2Warning returns: [{"instance", "time_s", "status", "category", "message"}]
     fmu_log: list = field(default_factory=list)
+    # column -> FMI type, for the columns that are not Real ("Integer", "Enumeration", "Boolean",
+    # "String"); a String column holds text (an object array), every other column floats
+    types: dict = field(default_factory=dict)
 
     def __getitem__(self, key: str) -> np.ndarray:
         return self.columns[key]
@@ -49,7 +53,8 @@ class Results:
 
     def to_structured(self) -> np.ndarray:
         """A numpy structured array, as fmpy's simulate_fmu returns: a field 'time' and one per signal."""
-        out = np.empty(len(self.time), dtype=[("time", float)] + [(k, float) for k in self.columns])
+        out = np.empty(len(self.time), dtype=[("time", float)] + [(k, object if self.types.get(k) == "String" else float)
+                                                                   for k in self.columns])
         out["time"] = self.time
         for k, v in self.columns.items():
             out[k] = v
@@ -66,6 +71,8 @@ class Results:
         """The signal interpolated at t; NaN outside the run (never a clamped end value)."""
         if len(self.time) == 0 or not (self.time[0] - 1e-9 <= t <= self.time[-1] + 1e-9):
             return float("nan")
+        if self.types.get(key) == "String":
+            raise InvalidInput(f"{key} is a String signal: it has no value between its points to interpolate")
         return float(np.interp(t, self.time, self.columns[key]))
 
 
@@ -94,8 +101,13 @@ class System:
         try:
             for name, comp in ssp.components.items():
                 slaves[name] = FmuSlave(comp.path, name, label=comp.label)
+            step = ssp.step if ssp.step is not None else _agreed(slaves, "stepSize")
+            stop = ssp.stop_time if ssp.stop_time is not None else _agreed(slaves, "stopTime")
             system = cls(slaves, Wiring(list(ssp.connections)), name=ssp.name, start_time=ssp.start_time,
-                         stop_time=ssp.stop_time, step=ssp.step, on_close=ssp.close)
+                         stop_time=stop, step=step, on_close=ssp.close)
+            system.experiment_note = {k: _experiments(slaves, a) for k, a, v in (("step", "stepSize", ssp.step),
+                                                                                  ("stop time", "stopTime", ssp.stop_time))
+                                      if v is None}
             for name, comp in ssp.components.items():
                 system.bind(name, comp.parameters, lambda var, c=comp: f"{c.binding_label}: parameter {var!r}")
         except BaseException:
@@ -140,6 +152,8 @@ class System:
         values for its unconnected inputs hold them for the run."""
         for var, value in values.items():
             slave = self._slave(instance, where(var))
+            if isinstance(value, EnumerationItem):
+                value = _enumeration_value(slave, var, value, where(var))
             if slave.causality.get(var) == "input":
                 self.hold(instance, var, value, where(var))
             else:
@@ -178,9 +192,11 @@ class System:
         h = step if step is not None else self.step
         t_stop = stop_time if stop_time is not None else self.stop_time
         if h is None:
-            raise InvalidInput(f"{self.name}: no step size given and none in the system's DefaultExperiment")
+            raise InvalidInput(f"{self.name}: no step size given and none in the system's DefaultExperiment"
+                               + self._disagree("step", "s"))
         if t_stop is None:
-            raise InvalidInput(f"{self.name}: no stop time given and none in the system's DefaultExperiment")
+            raise InvalidInput(f"{self.name}: no stop time given and none in the system's DefaultExperiment"
+                               + self._disagree("stop time", "s"))
         planned = check_steps(self.start_time, t_stop, h) + 1
         record = record if record is not None else self.all_outputs()
         Recorder.check(self.slaves, record)
@@ -207,7 +223,8 @@ class System:
 
     def _results(self, label, recorder: Recorder, master: Master, wall: float, h: float, late: list) -> Results:
         keys = recorder.keys
-        res = _results(label or self.name, keys, recorder.times, recorder.rows, wall, h, self._backend())
+        res = _results(label or self.name, keys, recorder.times, recorder.rows, wall, h, self._backend(),
+                       recorder.types)
         res.units = {f"{i}.{v}": self.slaves[i].units.get(v) or "" for i, v in keys}
         res.events = [{"time_s": t, "target": f"{e.instance}.{e.variable}", "value": e.value}
                       for t, e in master.applied_events]
@@ -218,7 +235,21 @@ class System:
         res.fmu_log = fmu_log_of(self.slaves)
         res.warnings = [*master.warnings, *late]
         res.stopped = recorder.stopped  # (t, reason) when stop_when ended the run
+        # {"instance", "time_s", "message", "last_successful_time_s"} when a component asked to end it
+        res.terminated_by = master.terminated
         return res
+
+    def _disagree(self, what: str, unit: str) -> str:
+        """What the FMUs' own DefaultExperiments say of a setting the SSP left out, for the message."""
+        found = getattr(self, "experiment_note", {}).get(what)
+        if found is None:
+            return ""
+        if not found:
+            return ", nor in its FMUs' (give one)"
+        given = ", ".join(f"{n} {v:g} {unit}" for n, v in found.items())
+        missing = [n for n in self.slaves if n not in found]
+        return (f"; its FMUs' DefaultExperiments do not agree ({given}" + (f"; none in {', '.join(missing)}" if missing
+                else "") + "): give one")
 
     def _backend(self) -> str:
         fmu = [hasattr(s, "md") for s in self.slaves.values()]
@@ -289,6 +320,41 @@ def _component_of(slave, sha256) -> dict:
     return {"model": type(wrapper).__name__ if wrapper is not None else type(slave).__name__, "in_process": True}
 
 
+def _experiments(slaves: dict, attr: str) -> dict:
+    """{instance: the value of `attr` in its FMU's DefaultExperiment} for the FMUs that give one."""
+    out = {}
+    for name, s in slaves.items():
+        de = getattr(getattr(s, "md", None), "defaultExperiment", None)
+        v = getattr(de, attr, None) if de is not None else None
+        if v not in (None, ""):
+            out[name] = float(v)
+    return out
+
+
+def _agreed(slaves: dict, attr: str) -> float | None:
+    """The DefaultExperiment value every FMU of the system gives alike, or None: a system whose SSP
+    gives no step runs at the step its FMUs all ask for."""
+    found = _experiments(slaves, attr)
+    values = set(found.values())
+    return values.pop() if len(found) == len(slaves) and len(values) == 1 else None
+
+
+def _enumeration_value(slave, var: str, item: str, where: str) -> int:
+    """The integer of an ssv:Enumeration item's name in the variable's declared enumeration type
+    (an integer written as the value is taken as it is)."""
+    if slave.types.get(var) != "Enumeration":
+        raise InvalidInput(f"{where}: an ssv:Enumeration value for {slave.name}.{var}, which is "
+                           f"{'an' if slave.types.get(var, 'x')[0] in 'AEIOU' else 'a'} {slave.types.get(var)}")
+    items = getattr(slave, "enumeration_items", {}).get(var, {})
+    if item in items:
+        return items[item]
+    try:
+        return int(item)
+    except ValueError:
+        raise InvalidInput(f"{where}: {item!r} is not an item of {slave.name}.{var}'s enumeration"
+                           f"{did_you_mean(item, items)}; its items: {', '.join(items) or '(none declared)'}") from None
+
+
 def fmu_log_of(slaves: dict) -> list:
     out = []
     for n, s in slaves.items():
@@ -299,10 +365,16 @@ def fmu_log_of(slaves: dict) -> list:
     return out
 
 
-def _results(name, keys, times, rows, wall, h, backend) -> Results:
-    arr = np.asarray(rows, dtype=float).reshape(len(rows), len(keys))
-    cols = {f"{i}.{v}": arr[:, k] for k, (i, v) in enumerate(keys)}
-    return Results(name, np.array(times), cols, wall, h, backend)
+def _results(name, keys, times, rows, wall, h, backend, types: dict | None = None) -> Results:
+    types = {k: t for k, t in (types or {}).items() if t != "Real"}
+    names = [f"{i}.{v}" for i, v in keys]
+    if any(t == "String" for t in types.values()):
+        arr = np.asarray(rows, dtype=object).reshape(len(rows), len(keys))
+        cols = {n: arr[:, k].astype(object if types.get(n) == "String" else float) for k, n in enumerate(names)}
+    else:
+        arr = np.asarray(rows, dtype=float).reshape(len(rows), len(keys))
+        cols = {n: arr[:, k] for k, n in enumerate(names)}
+    return Results(name, np.array(times), cols, wall, h, backend, types=types)
 
 
 __all__ = ["System", "Results", "Event", "sha256_of"]

@@ -25,6 +25,40 @@ class Connection:
         return f"{self.src}.{self.src_var} -> {self.dst}.{self.dst_var}"
 
 
+# FMI 2.0 connects a variable to one of a type that holds every value it can take: a Real to a
+# Real; an Integer or an Enumeration to an Integer or a Real; an Enumeration to an Enumeration of
+# the same declared type; a Boolean to a Boolean; a String to a String. Anything else would be
+# truncated (2.379 -> 2) or cast (3 -> true) silently.
+CONNECTABLE = {"Real": {"Real"}, "Integer": {"Integer", "Real"}, "Enumeration": {"Integer", "Real", "Enumeration"},
+               "Boolean": {"Boolean"}, "String": {"String"}}
+
+
+def check_types(c: Connection, interfaces: dict) -> None:
+    """Refuse a connection between types FMI does not connect, and a linear transformation or a unit
+    conversion anywhere but between Reals."""
+    types_a = getattr(interfaces[c.src], "types", None)
+    types_b = getattr(interfaces[c.dst], "types", None)
+    if types_a is None or types_b is None:
+        return
+    a, b = types_a.get(c.src_var, "Real"), types_b.get(c.dst_var, "Real")
+    if b not in CONNECTABLE.get(a, set()):
+        raise WiringError(f"connection {c}: {_a(a)} output cannot feed {_a(b)} input (FMI connects a Real to a "
+                          "Real, an Integer or Enumeration to an Integer or Real, a Boolean to a Boolean, a String "
+                          "to a String)")
+    if a == b == "Enumeration":
+        ea = getattr(interfaces[c.src], "enumerations", {}).get(c.src_var)
+        eb = getattr(interfaces[c.dst], "enumerations", {}).get(c.dst_var)
+        if ea and eb and ea != eb:
+            raise WiringError(f"connection {c}: the Enumeration {ea!r} cannot feed the Enumeration {eb!r}")
+    if (c.factor != 1.0 or c.offset != 0.0) and not (a == b == "Real"):
+        raise WiringError(f"connection {c}: a linear transformation (factor {c.factor:g}, offset {c.offset:g}) "
+                          f"applies between Reals only, not from {_a(a)} to {_a(b)}")
+
+
+def _a(word: str) -> str:
+    return f"{'an' if word[0] in 'AEIOU' else 'a'} {word}"
+
+
 @dataclass
 class Wiring:
     connections: list[Connection]
@@ -46,6 +80,7 @@ def check_wiring(wiring: Wiring, interfaces: dict) -> None:
                 raise WiringError(f"connection {c}: unknown instance {inst!r}")
             if var not in getattr(interfaces[inst], caus):
                 raise WiringError(f"connection {c}: {inst} has no {caus[:-1]} named {var!r}")
+        check_types(c, interfaces)
         key = (c.dst, c.dst_var)
         if key in seen:
             raise WiringError(f"input {c.dst}.{c.dst_var} is connected twice: from {seen[key]} and {c}")

@@ -58,16 +58,28 @@ def test_a_warning_is_passed_on_and_the_run_goes_on(tmp_path, faulty, call):
     assert all(e["status"] == "warning" for e in res.fmu_log)
 
 
-@pytest.mark.parametrize("terminate, why", [(0, "could not complete the step"),
-                                            (1, r"asks to terminate the simulation \(fmi2Terminated\)")])
-def test_a_discarded_step_ends_the_run_with_the_results_kept(tmp_path, faulty, terminate, why):
-    with System.from_ssp(_ssp(tmp_path, faulty, "do_step", "discard", terminate=terminate)) as s:
+def test_a_discarded_step_ends_the_run_with_the_results_kept(tmp_path, faulty):
+    with System.from_ssp(_ssp(tmp_path, faulty, "do_step", "discard")) as s:
         with pytest.raises(FmuDiscard, match=r"f \(Faulty.fmu\): fmi2DoStep from t = 0.5 s by 0.1 s returned "
-                           rf"fmi2Discard: the FMU {why}; its last successful time is 0.5 s -- FMU log: "
-                           r"\[discard\] Faulty: fmi2DoStep returns discard at t = 0.5 s") as ei:
+                           r"fmi2Discard: the FMU could not complete the step; its last successful time is 0.5 s -- "
+                           r"FMU log: \[discard\] Faulty: fmi2DoStep returns discard at t = 0.5 s") as ei:
             s.simulate(record={"f": ["y"]})
     part = ei.value.partial_results
     assert part.time[-1] == pytest.approx(0.5) and part["f.y"][-1] == pytest.approx(0.5)
+
+
+def test_a_request_to_terminate_ends_the_run_cleanly_at_the_last_point(tmp_path, faulty):
+    """fmi2Discard with fmi2Terminated true is the FMU asking to end, as FMI 2.0 allows: no error, the
+    point at 0.5 s kept, and who asked is said."""
+    with System.from_ssp(_ssp(tmp_path, faulty, "do_step", "discard", terminate=1)) as s:
+        res = s.simulate(record={"f": ["y"]})
+    assert res.time[-1] == pytest.approx(0.5) and res["f.y"][-1] == pytest.approx(0.5)
+    assert len(res.time) == 6
+    ended = res.terminated_by
+    assert ended["instance"] == "f" and ended["time_s"] == pytest.approx(0.5)
+    assert ended["last_successful_time_s"] == pytest.approx(0.5)
+    assert ended["message"].startswith("f (Faulty.fmu) asked to end the simulation at t = 0.5 s (fmi2DoStep "
+                                       "returned fmi2Discard with fmi2Terminated)")
 
 
 @pytest.mark.parametrize("status", ["error", "fatal"])

@@ -28,7 +28,7 @@ from ..archive import ArchiveError, PrivateDir, safe_extract, sha256_of
 from ..units import unit_defs_from_model_description
 from ..values import declared_from_model_description
 from .base import SlaveBase
-from ..errors import InvalidInput, MissingFile, RunFailed
+from ..errors import InvalidInput, MissingFile, RunFailed, TerminateRequest
 
 _STATUS = {0: "ok", 1: "warning", 2: "discard", 3: "error", 4: "fatal", 5: "pending"}
 
@@ -146,6 +146,11 @@ class FmuSlave(SlaveBase):
         self.vars = {v.name: v for v in md.modelVariables}
         self.vr = {v.name: v.valueReference for v in md.modelVariables}
         self.types = {v.name: v.type for v in md.modelVariables}
+        # an Enumeration's declared type, for the connections' check
+        self.enumerations = {v.name: v.declaredType.name for v in md.modelVariables
+                             if v.type == "Enumeration" and v.declaredType is not None}
+        self.enumeration_items = {v.name: {it.name: int(it.value) for it in v.declaredType.items}
+                                  for v in md.modelVariables if v.type == "Enumeration" and v.declaredType is not None}
         self.declared = declared_from_model_description(md)
         self.inputs = [v.name for v in md.modelVariables if v.causality == "input"]
         self.outputs = [v.name for v in md.modelVariables if v.causality == "output"]
@@ -168,6 +173,7 @@ class FmuSlave(SlaveBase):
         self.log: list[dict] = []  # every message above ok and every fmi2Warning return, the first MAX_LOG
         self.log_dropped = 0
         self.errored = False
+        self.errors_logged = 0  # messages of status error or fatal, to tell a failed step from a request to end
         self._cache: dict = {}
         self.time = 0.0
         self._dir = None
@@ -229,6 +235,8 @@ class FmuSlave(SlaveBase):
         text = (message or b"").decode(errors="replace").replace("%%", "%")
         entry = (_STATUS.get(status, str(status)), (category or b"").decode(errors="replace"), " ".join(text.split()))
         self.messages.append(entry)
+        if status >= 3:
+            self.errors_logged += 1
         if len(self.messages) > 2 * MAX_LOG:
             del self.messages[:MAX_LOG]
         if status != 0:
@@ -383,29 +391,40 @@ class FmuSlave(SlaveBase):
 
     def step(self, t: float, h: float) -> None:
         self.time = t
+        errors = self.errors_logged
         try:
             if self.fmu.fmi2DoStep(self.fmu.component, t, h, fmi2True):
                 self._warned("fmi2DoStep")
         except Exception as exc:
             if getattr(exc, "status", None) == 2:
-                self._discarded(t, h)
+                self._discarded(t, h, failed=self.errors_logged > errors)
             self._fail("fmi2DoStep", exc)
         self.time = t + h
 
-    def _discarded(self, t: float, h: float) -> None:
+    def _discarded(self, t: float, h: float, failed: bool = False) -> None:
         """FMI 2.0 (4.2.3): after fmi2Discard the master asks fmi2Terminated and fmi2LastSuccessfulTime.
-        This master does not redo steps (that would need every FMU's state rolled back), so the run
-        ends at the last communication point every FMU completed, its results kept."""
+        An FMU that asks to terminate ends the run cleanly (TerminateRequest) at the step's start, the
+        last communication point every FMU completed. A step it could not complete ends the run as a
+        failure: this master does not redo steps (that would need every FMU's state rolled back), and
+        the results up to that point are kept. So does a request to terminate that comes with an error
+        logged in the same step (`failed`): pythonfmu's FMUs say fmi2Terminated after every refused
+        step, and a run that ended on an error must not read as complete."""
         try:
-            terminated = self.fmu.getBooleanStatus(fmi2Terminated)
+            terminated = bool(self.fmu.getBooleanStatus(fmi2Terminated))
         except Exception:
             terminated = False
         try:
-            last = f"; its last successful time is {self.fmu.getRealStatus(fmi2LastSuccessfulTime):g} s"
+            last_time = float(self.fmu.getRealStatus(fmi2LastSuccessfulTime))
+            last = f"; its last successful time is {last_time:g} s"
         except Exception:
-            last = ""
+            last_time, last = None, ""
         log = "; ".join(f"[{s}] {m}" for s, _, m in self.messages[-5:])
-        why = "asks to terminate the simulation (fmi2Terminated)" if terminated else "could not complete the step"
+        if terminated and not failed:
+            raise TerminateRequest(self.name, t, f"{self.name} ({self.path.name}) asked to end the simulation at "
+                                   f"t = {t:g} s (fmi2DoStep returned fmi2Discard with fmi2Terminated){last}"
+                                   + (f" -- FMU log: {log}" if log else ""), last_time) from None
+        why = ("asks to terminate the simulation (fmi2Terminated) after logging an error" if terminated
+               else "could not complete the step")
         raise FmuDiscard(f"{self.name} ({self.path.name}): fmi2DoStep from t = {t:g} s by {h:g} s returned "
                          f"fmi2Discard: the FMU {why}{last}" + (f" -- FMU log: {log}" if log else "")) from None
 
@@ -468,8 +487,15 @@ def describe(path) -> str:
     rows = []
     for v in md.modelVariables:
         unit = v.unit or (v.declaredType.unit if v.declaredType else None) or ""
-        rows.append((v.name, v.causality, v.variability or "", v.type, unit, "" if v.start is None else str(v.start),
-                     (v.description or "")[:70]))
+        start = "" if v.start is None else str(v.start)
+        kind = v.type
+        if v.type == "Enumeration" and v.declaredType is not None:
+            items = {str(it.value): it.name for it in v.declaredType.items}
+            kind = f"Enumeration {v.declaredType.name}"
+            start = f"{start} ({items[start]})" if start in items else start
+        elif v.type == "String" and v.start is not None:
+            start = repr(str(v.start))
+        rows.append((v.name, v.causality, v.variability or "", kind, unit, start, (v.description or "")[:70]))
     head = ("name", "causality", "variability", "type", "unit", "start", "description")
     widths = [max(len(r[i]) for r in rows + [head]) for i in range(6)]
     fmt = "  ".join(f"{{:{w}s}}" for w in widths) + "  {}"

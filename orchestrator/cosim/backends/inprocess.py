@@ -37,14 +37,21 @@ class InProcessSlave(SlaveBase):
         self.time = 0.0
         self.messages = self.slave.log_queue
 
+    # the wrapper's call and the Python type for each FMI type (an Enumeration through the Integer
+    # calls, as FMI 2.0 has it)
+    _SET = {"Real": ("set_real", float), "Integer": ("set_integer", int), "Enumeration": ("set_integer", int),
+            "Boolean": ("set_boolean", bool), "String": ("set_string", str)}
+    _GET = {"Real": "get_real", "Integer": "get_integer", "Enumeration": "get_integer", "Boolean": "get_boolean",
+            "String": "get_string"}
+
     def set(self, names, values) -> None:
         vrs, types = self._refs(names)
         if all(t == "Real" for t in types):
             self.slave.set_real(vrs, [float(v) for v in values])
         else:
             for vr, t, v in zip(vrs, types, values):
-                (self.slave.set_real if t == "Real" else self.slave.set_integer)([vr], [float(v) if t == "Real"
-                                                                                    else int(v)])
+                call, kind = self._SET[t]
+                getattr(self.slave, call)([vr], [kind(v)])
 
     def get(self, names) -> list:
         groups = self._groups(names)
@@ -52,7 +59,7 @@ class InProcessSlave(SlaveBase):
             return self.slave.get_real(groups[0][2])
         out = [None] * len(names)
         for t, positions, vrs in groups:
-            for i, v in zip(positions, (self.slave.get_real if t == "Real" else self.slave.get_integer)(vrs)):
+            for i, v in zip(positions, getattr(self.slave, self._GET[t])(vrs)):
                 out[i] = v
         return out
 
