@@ -67,7 +67,8 @@ def test_a_broken_layer_is_caught(tmp_path, module, imported):
 def test_every_import_of_ours_names_the_one_package():
     """A bare `import components` would load our files a second time under another name (the
     checkout's folders are on sys.path when run from it), and would fail from a wheel."""
-    bare = re.compile(r"^\s*(from|import) (components|fmus|analysis|orchestrator)[.\s]", re.MULTILINE)
+    # at a line's start, or inside a string of code run by `python -c`
+    bare = re.compile(r"(?:^\s*|[\"';]\s*)(from|import) (components|fmus|analysis|orchestrator)[.\s]", re.MULTILINE)
     found = [f"{p.relative_to(ROOT)}: {m.group(0).strip()}"
              for top in (*FOLDERS, "tests", "tools", "examples", "aresi_cosim")
              for p in sorted((ROOT / top).rglob("*.py")) if "__pycache__" not in p.parts

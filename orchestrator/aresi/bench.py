@@ -8,6 +8,8 @@
   6. peak memory (max RSS) of a nominal run through the FMUs, in a fresh process
   7. the FMU run recording every 0.1 s (--output-interval 0.1) instead of every step
   8. Monte Carlo throughput with 1 and 2 local Dask workers, and the parallel efficiency at 2
+  9. the cost of one FMI call (fmi2GetReal, fmi2SetReal, fmi2DoStep) into a trivial FMU, in
+     microseconds, through the C function the master calls and through fmpy's method around it
 Medians over --repeats. Writes JSON (--out) and prints a table.
 """
 
@@ -33,6 +35,9 @@ def _timed(fn, acc: list):
             return fn(*a, **k)
         finally:
             acc[0] += time.perf_counter() - t0
+    for attr in ("restype", "argtypes", "argnames"):  # what fmpy reads of its ctypes functions
+        if hasattr(fn, attr):
+            setattr(wrapper, attr, getattr(fn, attr))
     return wrapper
 
 
@@ -49,10 +54,15 @@ def _run_fmu(fmu_dir, stop, swaps=None, breakdown=False, output_interval=None):
             orig_init(self, *a, **k)
             step, io = [0.0], [0.0]
             acc[self.name] = (step, io)
-            # the C entry points, which both fmpy's methods and our prepared readers call
-            self.fmu.fmi2DoStep = _timed(self.fmu.fmi2DoStep, step)
-            for m in ("fmi2GetReal", "fmi2SetReal", "fmi2GetInteger", "fmi2SetInteger"):
-                setattr(self.fmu, m, _timed(getattr(self.fmu, m), io))
+            # the C entry points, which both fmpy's methods and our prepared readers call: fmpy's
+            # table of its ctypes functions where it keeps one, else its methods
+            table = getattr(self.fmu, "_functions", None)
+            for m, acc_of in (("fmi2DoStep", step), ("fmi2GetReal", io), ("fmi2SetReal", io), ("fmi2GetInteger", io),
+                              ("fmi2SetInteger", io)):
+                if isinstance(table, dict) and m in table:
+                    table[m] = _timed(table[m], acc_of)
+                else:
+                    setattr(self.fmu, m, _timed(getattr(self.fmu, m), acc_of))
         fmu_backend.FmuSlave.__init__ = init
     try:
         t0 = time.perf_counter()
@@ -66,13 +76,53 @@ def _run_fmu(fmu_dir, stop, swaps=None, breakdown=False, output_interval=None):
 
 
 def _child_peak_rss(fmu_dir, stop) -> float:
-    code = (f"import resource; from orchestrator.aresi import run; "
+    code = (f"import resource; from aresi_cosim.orchestrator.aresi import run; "
             f"run('nominal', stop_time={stop}, backend='fmu', fmu_dir={str(fmu_dir)!r}); "
             f"print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     if out.returncode != 0 or not out.stdout.strip():
         raise RuntimeError(f"bench: the memory run failed (exit {out.returncode}): {out.stderr.strip()[-800:]}")
     return int(out.stdout.strip().splitlines()[-1]) / 1024.0  # ru_maxrss is in KiB on Linux
+
+
+def per_call_us(fmu: Path, calls: int = 20000, batches: int = 5) -> dict:
+    """Microseconds per FMI call into one FMU, the median of `batches` batches of `calls`: the master's
+    hot calls through the C function (as FmuSlave calls them), and fmi2GetReal through fmpy's method."""
+    from ..cosim.backends.fmu import FmuSlave
+    from fmpy.fmi2 import fmi2Real, fmi2True, fmi2ValueReference
+
+    slave = FmuSlave(fmu, "bench")
+    try:
+        slave.enter_initialization(0.0)
+        slave.exit_initialization()
+        comp = slave.fmu.component
+        out_vr = [slave.vr[n] for n in slave.outputs]
+        in_vr = [slave.vr[n] for n in slave.inputs if slave.types[n] == "Real"]
+        ovr, obuf = (fmi2ValueReference * len(out_vr))(*out_vr), (fmi2Real * len(out_vr))()
+        ivr, ibuf = (fmi2ValueReference * len(in_vr))(*in_vr), (fmi2Real * len(in_vr))()
+        get_c, set_c, step_c = (slave._c_function(n) for n in ("fmi2GetReal", "fmi2SetReal", "fmi2DoStep"))
+        get_m = slave.fmu.fmi2GetReal
+        t = [0.0]
+
+        def do_step(_):
+            step_c(comp, t[0], 1e-3, fmi2True)
+            t[0] += 1e-3
+        measures = {
+            "fmi2GetReal": lambda _: get_c(comp, ovr, len(out_vr), obuf),
+            "fmi2SetReal": lambda _: set_c(comp, ivr, len(in_vr), ibuf),
+            "fmi2DoStep": do_step,
+            "fmi2GetReal_through_fmpy_method": lambda _: get_m(comp, ovr, len(out_vr), obuf),
+        }
+        samples: dict = {name: [] for name in measures}
+        for _ in range(batches):  # the measures take turns, so that a slower spell of the machine hits all
+            for name, call in measures.items():
+                t0 = time.perf_counter()
+                for k in range(calls):
+                    call(k)
+                samples[name].append((time.perf_counter() - t0) / calls * 1e6)
+        return {name: statistics.median(v) for name, v in samples.items()}
+    finally:
+        slave.close()
 
 
 def build_floor(out: Path) -> dict:
@@ -148,6 +198,8 @@ def bench(fmu_dir: Path, repeats: int = 3, stop: float = NOMINAL_STOP_S, progres
                 breakdown = (w, acc)
         progress("peak memory of a run in a fresh process ...")
         rss = _child_peak_rss(fmu_dir, stop)
+        progress("the cost of one FMI call into a trivial FMU ...")
+        calls = per_call_us(floor["rcs"])
     mc = None
     if mc_runs:
         from .montecarlo.scaling import scaling
@@ -168,6 +220,7 @@ def bench(fmu_dir: Path, repeats: int = 3, stop: float = NOMINAL_STOP_S, progres
         "per_step_us": {n: {"do_step": s[0] * us, "get_set": io[0] * us} for n, (s, io) in breakdown[1].items()},
         "breakdown_run_wall_s": breakdown[0],
         "peak_rss_mb": rss,
+        "per_call_us_floor_rcs": calls,
         "samples": {"fmu_wall_s": fmu_w, "inprocess_wall_s": inproc_w, "floor_wall_s": floor_w,
                     "libcosim_wall_s": cosim_w, "fmu_sparse_output_wall_s": sparse_w},
     })
@@ -207,6 +260,13 @@ def table(r: dict) -> str:
     lines.append(f"{'(6) peak memory of a run (MB)':44s} {r['peak_rss_mb']:12.0f}")
     lines.append(f"{'(7) FMUs, recording every %g s (s)' % r['fmu_output_interval_s']:44s} "
                  f"{r['fmu_sparse_output_wall_s']:12.2f}")
+    calls = r.get("per_call_us_floor_rcs")
+    if calls:
+        lines.append(f"{'(9) one call into a trivial FMU (us):':44s}")
+        lines.append(f"{'    fmi2GetReal / fmi2SetReal / fmi2DoStep':44s} {calls['fmi2GetReal']:7.2f} / "
+                     f"{calls['fmi2SetReal']:.2f} / {calls['fmi2DoStep']:.2f}")
+        label = "    fmi2GetReal through fmpy's method"
+        lines.append(f"{label:44s} {calls['fmi2GetReal_through_fmpy_method']:12.2f}")
     if "montecarlo" in r:
         mc = r["montecarlo"]
         lines.append(f"{'(8) Monte Carlo, runs/min: 1 / 2 workers':44s} {mc['workers_1']['runs_per_min']:7.2f} / "

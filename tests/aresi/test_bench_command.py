@@ -29,6 +29,10 @@ def test_bench_reports_every_measure(fmu_dir, tmp_path, capsys):
     assert r["mc_parallel_efficiency_2"] == pytest.approx(mc["workers_1"]["wall_s"] / (2 * mc["workers_2"]["wall_s"]))
     assert r["vehicle_step"] == {"in_process": "compiled", "why": "_compiled_step.abi3.so", "fmu": "compiled",
                                  "fmu_carries_compiled_step": True}
+    calls = r["per_call_us_floor_rcs"]
+    assert set(calls) == {"fmi2GetReal", "fmi2SetReal", "fmi2DoStep", "fmi2GetReal_through_fmpy_method"}
+    assert all(isinstance(v, float) and 0 < v < 1e4 for v in calls.values()), calls
     text = capsys.readouterr().out
+    assert "(9) one call into a trivial FMU (us):" in text and "fmi2GetReal through fmpy's method" in text
     assert "the vehicle steps in C in-process (_compiled_step.abi3.so) and in C in its FMU" in text
     assert "real-time factor" in text and "parallel efficiency on 2 workers" in text

@@ -218,7 +218,7 @@ def test_a_workers_fmu_copies_are_removed_at_its_exit_and_swept_after_a_kill(tmp
     """Each worker writes the campaign's FMUs once into a private folder: gone when the worker exits,
     and swept by the next process if the worker was killed."""
     code = ("import os, sys\n"
-            "from orchestrator.aresi.montecarlo.campaign import _worker_fmu_dir\n"
+            "from aresi_cosim.orchestrator.aresi.montecarlo.campaign import _worker_fmu_dir\n"
             "d = _worker_fmu_dir({'A.fmu': b'x' * 1000})\n"
             "print(d, flush=True)\n"
             "os._exit(0) if sys.argv[1] == 'killed' else sys.exit(0)\n")

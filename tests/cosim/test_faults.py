@@ -110,7 +110,7 @@ def test_private_folders_are_removed_after_a_crash_and_after_a_kill(tmp_path, sl
     tmp.mkdir()
     ssp = write_ssp(tmp_path / "s.ssp", "S", [("s", sleeper, {})], [], 0.0, 1.0, 0.01)
     env = {**os.environ, "TMPDIR": str(tmp)}
-    opened = ("import sys; from orchestrator.cosim.system import System; s = System.from_ssp(sys.argv[1]); "
+    opened = ("import sys; from aresi_cosim.orchestrator.cosim.system import System; s = System.from_ssp(sys.argv[1]); "
               "import tempfile, pathlib; print(len(list(pathlib.Path(tempfile.gettempdir()).glob('aresi-*'))), "
               "flush=True); ")
     crash = subprocess.run([sys.executable, "-c", opened + "raise RuntimeError('crash')", str(ssp)], env=env,
@@ -187,14 +187,14 @@ def test_every_kind_of_private_folder_is_swept_after_a_kill(tmp_path):
     tmp = tmp_path / "tmp"
     tmp.mkdir()
     env = {**os.environ, "TMPDIR": str(tmp)}
-    make = ("import os, signal, tempfile; from orchestrator.cosim.archive import PrivateDir; "
+    make = ("import os, signal, tempfile; from aresi_cosim.orchestrator.cosim.archive import PrivateDir; "
             f"dirs = [PrivateDir(k) for k in {KINDS!r}]; "
             "tempfile.mkdtemp(prefix=f'aresi-loader-{os.getpid()}-'); os.kill(os.getpid(), signal.SIGKILL)")
     killed = subprocess.run([sys.executable, "-c", make], env=env, capture_output=True, text=True, timeout=60)
     assert killed.returncode == -9
     left = sorted(p.name.split("-")[1] for p in tmp.glob("aresi-*"))
     assert left == sorted([*KINDS, "loader"])
-    sweep = subprocess.run([sys.executable, "-c", "from orchestrator.cosim.archive import sweep_stale; "
+    sweep = subprocess.run([sys.executable, "-c", "from aresi_cosim.orchestrator.cosim.archive import sweep_stale; "
                             "print(len(sweep_stale()))"], env=env, capture_output=True, text=True, timeout=60)
     assert sweep.stdout.strip() == str(len(KINDS) + 1) and not list(tmp.glob("aresi-*"))
 

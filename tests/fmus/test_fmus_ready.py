@@ -75,7 +75,7 @@ def test_two_processes_starting_on_a_fresh_folder_build_it_once(tmp_path):
     import subprocess
     import sys
     d = tmp_path / "fmus"
-    code = f"from orchestrator.aresi import fmus_ready; fmus_ready({str(d)!r}, {{'AresiRCS'}})"
+    code = f"from aresi_cosim.orchestrator.aresi import fmus_ready; fmus_ready({str(d)!r}, {{'AresiRCS'}})"
     procs = [subprocess.Popen([sys.executable, "-c", code], stderr=subprocess.PIPE, text=True) for _ in range(2)]
     errs = [p.communicate(timeout=300)[1] for p in procs]
     assert [p.returncode for p in procs] == [0, 0], errs

@@ -174,6 +174,7 @@ class FmuSlave(SlaveBase):
         self.log_dropped = 0
         self.errored = False
         self.errors_logged = 0  # messages of status error or fatal, to tell a failed step from a request to end
+        self._do_step = None  # the C function, looked up at the first step (the bench may wrap it before)
         self._cache: dict = {}
         self.time = 0.0
         self._dir = None
@@ -300,10 +301,28 @@ class FmuSlave(SlaveBase):
         except Exception as exc:
             self._fail("fmi2Get", exc)
 
-    # The hot loop calls fmpy's checked fmi2GetReal/fmi2SetReal wrappers with value-reference and
-    # value arrays built once, and hands a source's value array straight to its destination: fmpy's
-    # getReal/setReal build both arrays and a list on every call, which `aresi bench` measured at
-    # about a third of the time spent in get/set.
+    # The hot loop calls the FMU's fmi2GetReal/fmi2SetReal/fmi2GetInteger/fmi2DoStep through ctypes
+    # with value-reference and value arrays built once, and hands a source's value array straight to
+    # its destination: fmpy's getReal/setReal build both arrays and a list on every call, which
+    # `aresi bench` measured at about a third of the time spent in get/set. The status is checked
+    # here (_status), as fmpy's method around each C function would check it in Python.
+    def _c_function(self, name: str):
+        """fmpy's ctypes function for `name` itself, or fmpy's method where it keeps no table of them
+        (another version) or logs every call (an fmiCallLogger set)."""
+        table = getattr(self.fmu, "_functions", None)
+        if isinstance(table, dict) and name in table and getattr(self.fmu, "fmiCallLogger", None) is None:
+            return table[name]
+        return getattr(self.fmu, name)
+
+    def _status(self, call: str, status: int) -> None:
+        """A status other than fmi2OK, as fmpy's method would have raised it: a warning kept, an
+        error or fatal reported (FmuError)."""
+        if status == 1:
+            self._warned(call)
+        elif status:
+            from fmpy.fmi1 import FMICallException
+            self._fail(call, FMICallException(function=call, status=int(status)))
+
     def reader(self, names):
         names = list(names)
         vrs, types = self._refs(names)
@@ -312,14 +331,15 @@ class FmuSlave(SlaveBase):
         n = len(vrs)
         vr = (fmi2ValueReference * n)(*vrs)
         buf = (fmi2Real * n)()
-        fn, comp = self.fmu.fmi2GetReal, self.fmu.component
+        fn, comp, status = self._c_function("fmi2GetReal"), self.fmu.component, self._status
 
         def read():
             try:
-                if fn(comp, vr, n, buf):
-                    self._warned("fmi2GetReal")
+                st = fn(comp, vr, n, buf)
             except Exception as exc:
                 self._fail("fmi2GetReal", exc)
+            if st:
+                status("fmi2GetReal", st)
             return buf
         return read
 
@@ -333,17 +353,18 @@ class FmuSlave(SlaveBase):
         read_r = self.reader([names[k] for k in ri]) if ri else (lambda: ())
         ivr = (fmi2ValueReference * len(ii))(*[self.vr[names[k]] for k in ii])
         ibuf = (fmi2Integer * len(ii))()
-        fn, comp, n = self.fmu.fmi2GetInteger, self.fmu.component, len(names)
+        fn, comp, n, status = self._c_function("fmi2GetInteger"), self.fmu.component, len(names), self._status
 
         def read():
             out = [0.0] * n
             for k, v in zip(ri, read_r()):
                 out[k] = v
             try:
-                if fn(comp, ivr, len(ii), ibuf):
-                    self._warned("fmi2GetInteger")
+                st = fn(comp, ivr, len(ii), ibuf)
             except Exception as exc:
                 self._fail("fmi2GetInteger", exc)
+            if st:
+                status("fmi2GetInteger", st)
             for k, v in zip(ii, ibuf):
                 out[k] = v
             return out
@@ -357,17 +378,18 @@ class FmuSlave(SlaveBase):
         n = len(vrs)
         vr = (fmi2ValueReference * n)(*vrs)
         buf = (fmi2Real * n)()
-        fn, comp, arr_type = self.fmu.fmi2SetReal, self.fmu.component, type(buf)
+        fn, comp, arr_type, status = self._c_function("fmi2SetReal"), self.fmu.component, type(buf), self._status
 
         def write(values):
             if type(values) is not arr_type:
                 buf[:] = [float(v) for v in values]
                 values = buf
             try:
-                if fn(comp, vr, n, values):
-                    self._warned("fmi2SetReal")
+                st = fn(comp, vr, n, values)
             except Exception as exc:
                 self._fail("fmi2SetReal", exc)
+            if st:
+                status("fmi2SetReal", st)
         return write
 
     def _calls(self, calls) -> None:
@@ -392,13 +414,19 @@ class FmuSlave(SlaveBase):
     def step(self, t: float, h: float) -> None:
         self.time = t
         errors = self.errors_logged
+        do_step = self._do_step
+        if do_step is None:
+            do_step = self._do_step = self._c_function("fmi2DoStep")
         try:
-            if self.fmu.fmi2DoStep(self.fmu.component, t, h, fmi2True):
-                self._warned("fmi2DoStep")
+            st = do_step(self.fmu.component, t, h, fmi2True)
         except Exception as exc:
-            if getattr(exc, "status", None) == 2:
-                self._discarded(t, h, failed=self.errors_logged > errors)
-            self._fail("fmi2DoStep", exc)
+            st = getattr(exc, "status", None)
+            if st != 2:
+                self._fail("fmi2DoStep", exc)
+        if st == 2:
+            self._discarded(t, h, failed=self.errors_logged > errors)
+        if st:
+            self._status("fmi2DoStep", st)
         self.time = t + h
 
     def _discarded(self, t: float, h: float, failed: bool = False) -> None:
