@@ -152,6 +152,8 @@ def _run_page(folder: Path) -> str:
     s = _read_json(folder / "summary.json")
     check_summary(s, folder / "summary.json")
     name = s.get("scenario") or s.get("system") or folder.name
+    system = "scenario" not in s and "system" in s  # a run of an SSP system: no roles, no loss of control
+    part = "component" if system else "role"
     status = "complete" if s.get("complete") else f"incomplete: {s.get('error')}"
     body = [f"<p class=\"meta\">{_e(folder)} &middot; {_e(s.get('backend', ''))} &middot; {_e(status)} &middot; "
             f"{_num(s.get('stop_time_s'))} s simulated at {_num(s.get('step_size_s'))} s steps in "
@@ -180,18 +182,22 @@ def _run_page(folder: Path) -> str:
     body.append("<h2>What ran</h2>")
     comps = s.get("components") or {}
     if comps:
-        body.append(_table(["role", "FMU or model", "file", "sha256"],
+        body.append(_table([part, "FMU or model", "file", "sha256"],
                            [(_e(r), _e(c.get("fmu") or c.get("model", "")), _e(c.get("file") or "in process"),
                              f"<code>{_e(c.get('sha256') or '-')}</code>") for r, c in comps.items()]))
     held = s.get("held_inputs") or {}
     if held:
         body.append(_table(["held input", "value"], [(_e(k), _num(x)) for k, x in held.items()], num_cols=(1,)))
     swaps = v.get("swaps") or {}
-    body.append(_table(["role", "swapped FMU", "sha256"], [(_e(r), _e(w.get("file")), f"<code>{_e(w.get('sha256'))}</code>")
-                                                          for r, w in swaps.items()]) if swaps else
-                "<p>No part swapped on the command line: the FMUs above are the scenario's own.</p>")
-    over = [(_e(f"{i}.{k}"), _num(x)) for i, xs in (v.get("overrides") or {}).items() for k, x in xs.items()]
-    body.append(_table(["parameter", "value"], over, num_cols=(1,)) if over else "<p>No parameter overridden.</p>")
+    if not system:
+        body.append(_table([part, "swapped FMU", "sha256"], [(_e(r), _e(w.get("file")), f"<code>{_e(w.get('sha256'))}</code>")
+                                                             for r, w in swaps.items()]) if swaps else
+                    "<p>No part swapped on the command line: the FMUs above are the scenario's own.</p>")
+        over = [(_e(f"{i}.{k}"), _num(x)) for i, xs in (v.get("overrides") or {}).items() for k, x in xs.items()]
+        body.append(_table(["parameter", "value"], over, num_cols=(1,)) if over else "<p>No parameter overridden.</p>")
+    ended = s.get("terminated_by")
+    if isinstance(ended, dict) and ended.get("message"):
+        body.append(f"<p>The run ends at t = {_num(ended.get('time_s'))} s: {_e(ended['message'])}.</p>")
     if s.get("events"):
         body.append(_table(["time (s)", "set", "value"], [(_num(e["time_s"]), _e(e["target"]), _num(e["value"]))
                                                            for e in s["events"]], num_cols=(0, 2)))
@@ -208,6 +214,9 @@ def _run_page(folder: Path) -> str:
         body += [_image(p, p.stem.replace("_", " ")) for p in figs]
     if not s.get("complete"):
         verdict = (f"Incomplete: {s.get('error')}", False)
+    elif system:
+        asked = f", ended at {ended.get('instance')}'s request" if isinstance(ended, dict) else ""
+        verdict = (f"Complete: {_num(s.get('stop_time_s'))} s simulated{asked}.", True)
     elif s.get("t_loss_of_control_s") is not None:
         verdict = (f"Loss of control at {s['t_loss_of_control_s']:g} s; the outcomes below are those up to it.", False)
     elif isinstance(s.get("outcomes"), str):

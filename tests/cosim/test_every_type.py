@@ -146,6 +146,12 @@ def test_an_fmu_that_asks_to_terminate_ends_the_run_cleanly_with_its_last_point(
     res = load_results(out)
     assert res.time[-1] == 0.5 and len(res.time) == 6
     check_chain(res.columns, 6, digits=10)
+    assert main(["report", str(out), "--quiet"]) == 0  # the page speaks of a system, not of the Ares-I
+    page = (out / "report.html").read_text()
+    assert "Complete: 0.5 s simulated, ended at B&#x27;s request." in page or \
+        "Complete: 0.5 s simulated, ended at B's request." in page, page[:2000]
+    assert "The run ends at t = 0.5 s: B (Typed.fmu) asked to end the simulation" in page
+    assert "loss of control" not in page and "scenario" not in page
     # fmpy ends the same FMU at the same time, with the same last values
     ref = simulate_fmu(str(typed), start_values={**A_IN, "terminate_at": 0.55}, output=["r_out"], stop_time=STOP,
                        output_interval=H)
