@@ -244,6 +244,19 @@ def table31(op: OperatingPoint) -> dict:
                                                                     * op.model.s_ref))}
 
 
+def net_acceleration(op: OperatingPoint) -> dict:
+    """Table 3.1's "(F - D)/m" read two ways at the operating point (ft/s^2): the body-x component of
+    gravity with its sign turned, -g_x (the coefficient that stands in eq C.30a's place), and the
+    thrust's body-x component less the axial aerodynamic force (C_A Q S less the base force), over
+    the mass."""
+    x, info = op.x, op.info
+    g_body = dcm_from_quat(x[Q1:Q1 + 4]) @ np.array(earth.gravity_eci(*x[RX:RX + 3]))
+    drag = info["coef"].C_A * info["qbar"] * op.model.s_ref - op.model.aero.base_force(info["h"])
+    return {"minus_g_x_body": float(-g_body[0]), "thrust_minus_drag_over_m": float((info["f_rkt"][0] - drag)
+                                                                                   / info["mass"]),
+            "g_body": [float(c) for c in g_body]}
+
+
 def compare(op: OperatingPoint) -> dict:
     """Analytic against numerical, in the numerical coordinates (the analytic attitude columns mapped
     by dq/dtheta): the largest entry difference scaled by the numerical column's largest entry, the

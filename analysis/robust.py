@@ -305,6 +305,34 @@ def mu_analysis(w: np.ndarray | None = None, w_i=w_i_printed, loop_scale: float 
             "peak_lower": float(low[kl]), "w_peak_lower": float(w_all[kl])}
 
 
+def coarse_grid_peaks(sizes=(50, 100, 150, 200), w_lo: float = 0.01, w_hi: float = 100.0, ki: float = 0.0) -> dict:
+    """{points: (peak, frequency in rad/s)} of the upper bound read off plain log grids over
+    w_lo-w_hi, with no refinement: what a study on such a grid would have reported as the peak."""
+    out = {}
+    for n in sizes:
+        w = np.geomspace(w_lo, w_hi, int(n))
+        up = mu_upper(interconnection(w, ki=ki))
+        k = int(np.argmax(up))
+        out[int(n)] = (float(up[k]), float(w[k]))
+    return out
+
+
+def band_above(w: np.ndarray, values: np.ndarray, level: float) -> float:
+    """The total width (rad/s) of the frequencies where a sampled curve lies above `level`, the
+    crossings placed by linear interpolation between samples."""
+    order = np.argsort(w)
+    w, v = np.asarray(w, float)[order], np.asarray(values, float)[order]
+    width = 0.0
+    for k in range(len(w) - 1):
+        a, b = v[k] - level, v[k + 1] - level
+        dw = w[k + 1] - w[k]
+        if a > 0 and b > 0:
+            width += dw
+        elif a > 0 or b > 0:  # one crossing inside: the part above
+            width += dw * (max(a, b) / (abs(a) + abs(b)))
+    return float(width)
+
+
 def plot_mu(res: dict, path, fitted: dict | None = None):
     """Figure 3.21: the upper and lower bounds over frequency, with 1 and the reference's peak."""
     import matplotlib

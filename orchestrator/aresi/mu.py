@@ -15,3 +15,13 @@ def mu_bounds(ki: float = 0.0) -> dict:
     pitch integral ki (1/s)."""
     from aresi_cosim.analysis import robust as rb
     return run_cache.cached("mu", {"ki": float(ki)}, lambda: rb.mu_analysis(ki=ki))
+
+
+COARSE_GRIDS = (50, 75, 100, 125, 150, 175, 200)
+
+
+def mu_coarse_peaks() -> dict:
+    """The PD loop's upper-bound peak on plain log grids of COARSE_GRIDS points (cached as mu_bounds)."""
+    from aresi_cosim.analysis import robust as rb
+    got = run_cache.cached("mu-coarse", {"sizes": list(COARSE_GRIDS)}, lambda: rb.coarse_grid_peaks(COARSE_GRIDS))
+    return {int(k): tuple(v) for k, v in got.items()}

@@ -17,7 +17,8 @@ REQUIRED = ["initial_quaternion", "initial_velocity_eci_ftps", "table31_from_tra
             "modified_command_max_deviation_ft", "modified_command_vs_rcs_ft", "drift_minimum_steady_drift_ratio",
             "margins_flown_loop_t60", "mu_peak_flown_loop", "rigid_tf_from_vehicle_t60", "mu_exact_frequency_shifts",
             "vehicle_liftoff_thrust_to_weight", "vehicle_peak_thrust_lbf", "vehicle_burnout_mass_lb",
-            "vehicle_public_mass_budget", "axisym_table44", "axisym_table53", "rolldrift_onset_profiles"]
+            "vehicle_public_mass_budget", "axisym_table44", "axisym_table53", "rolldrift_onset_profiles",
+            "table31_net_acceleration", "mu_coarse_grid_peak"]
 FIELDS = {"id", "kind", "description", "source", "reference", "value", "tolerance", "unit", "status", "note"}
 
 
@@ -37,6 +38,16 @@ def test_validate_writes_every_id(tmp_path):
         assert by_id[i]["status"] == "pass", by_id[i]
     # the reference's 0.8858 is not reproduced by its stated data (DESIGN.md): reported, with both bounds
     assert by_id["mu_peak"]["status"] == "reported" and 1.0 < by_id["mu_peak"]["value"] < 1.05
+    # ... and the plain grids a study might have used miss the narrow bending peak: below it, and below 0.8858
+    coarse = by_id["mu_coarse_grid_peak"]
+    assert coarse["status"] == "reported" and coarse["kind"] == "reference" and coarse["reference"] == 0.8858
+    grids = [v for k, v in coarse["value"].items() if k.startswith("grid_")]
+    assert len(grids) == 7 and max(grids) < 0.8858 < coarse["value"]["dense"] == by_id["mu_peak"]["value"]
+    assert 0.05 < coarse["value"]["band_above_reference_rad_s"] < 0.25
+    # Table 3.1's 26.10 ft/s^2 is the body-x gravity of C.30a, not the net axial acceleration
+    net = by_id["table31_net_acceleration"]
+    assert net["status"] == "pass" and net["value"]["minus_g_x_body"] == pytest.approx(26.10, rel=0.03)
+    assert net["value"]["thrust_minus_drag_over_m"] > 2 * 26.10
     for i in ("drift_minimum_steady_drift_ratio", "bending_weights_3_51", "modified_command_vs_rcs_ft"):
         assert by_id[i]["status"] == "pass", by_id[i]
     # the loop as flown (with the pitch integral): stable, and its margins below the PD loop's, as the

@@ -172,6 +172,19 @@ def nonlinear_checks(progress=print, out_dir: Path | None = None) -> list:
                       note=f"largest relative difference {worst:.4f} ({worst_k}); tolerance 0.03, as the reference "
                            "trajectory is itself fitted (docs/reference_data.md). C_N_alpha: Table 3.1's 0.1465 is "
                            "per degree"))
+    acc = lin.net_acceleration(op)
+    ref_fd = 26.10
+    err_g = abs(acc["minus_g_x_body"] - ref_fd) / ref_fd
+    out.append(check("table31_net_acceleration", "Table 3.1's (F - D)/m at 60 s against the two quantities it can "
+                      "be: -g_x, the body-x gravity that eq C.30a's coefficient is, and the thrust less drag over the "
+                      "mass, from our own rigid trajectory", "Table 3.1, eq C.30a", ref_fd,
+                      {"minus_g_x_body": acc["minus_g_x_body"], "thrust_minus_drag_over_m": acc["thrust_minus_drag_over_m"]},
+                      "ft/s^2", status="pass" if err_g <= 0.03 else "fail",
+                      note=f"-g_x = {acc['minus_g_x_body']:.2f} ft/s^2 is {100 * err_g:.1f} % from the table's 26.10 "
+                           f"(tolerance 3 %, as table31_from_trajectory), where (T - D)/m = "
+                           f"{acc['thrust_minus_drag_over_m']:.1f} ft/s^2 is more than twice it: the table's entry is "
+                           "the gravity term of C.30a, not the net axial acceleration its label says (the pitch-plane "
+                           "analyses keep the table's number, under its printed name)"))
     cmp = lin.compare(op)
     out.append(check("linearization_analytic_vs_numerical", "Appendix C analytic linearisation (C.18-C.29) against "
                       "central differences of the vehicle component, at 60 s", "Appendix C", "agree",

@@ -11,7 +11,7 @@ from aresi_cosim.analysis import pitch_plane as pp
 from aresi_cosim.analysis import rolldrift as rd
 
 from ..linear import operating_point
-from ..mu import mu_bounds
+from ..mu import mu_bounds, mu_coarse_peaks
 from .common import check, cplx, matched, zpk
 
 
@@ -126,6 +126,21 @@ def _robust_and_wind_checks(progress, out_dir: Path | None) -> list:
                            "alone destabilises the loop near 21.9 rad/s; with exact +-10 % shifts the loop is stable "
                            "everywhere (mu_exact_frequency_shifts). The reference's statement (mu < 1, robustly "
                            "stable) holds for the +-10 % frequencies it means, not for 3.48 as written."))
+    progress("mu on coarse grids ...")
+    coarse = mu_coarse_peaks()
+    band = rb.band_above(mu["w"], mu["upper"], rb.MU_REFERENCE)
+    lo, hi = min(p for p, _ in coarse.values()), max(p for p, _ in coarse.values())
+    out.append(check("mu_coarse_grid_peak", "Peak of mixed mu read off plain log grids of 50-200 points over "
+                      "0.01-100 rad/s, beside the refined dense grid of mu_peak", "Figure 3.21", rb.MU_REFERENCE,
+                      {"dense": mu["peak_upper"], **{f"grid_{n}": p for n, (p, _) in coarse.items()},
+                       "band_above_reference_rad_s": band}, "-, rad/s", status="reported",
+                      note=f"the plain grids give {lo:.3f} to {hi:.3f} (at "
+                           f"{', '.join(f'{w:.2f}' for _, w in coarse.values())} rad/s): they miss the bending peak, "
+                           f"{mu['peak_upper']:.4f} at {mu['w_peak_upper']:.2f} rad/s on the dense grid, which lies "
+                           f"above the reference's {rb.MU_REFERENCE} over only {band:.3f} rad/s. The reference's value "
+                           "is neither the dense peak nor what these grids give; a grid that met the flank of that "
+                           "narrow peak would report a value between the two, which is how a single-grid study "
+                           "reads 0.8858 where mu exceeds 1. The dissertation does not say which grid it used."))
     ki = pp.flown_pitch_integral_gain()
     progress("mu of the loop as flown (under a minute) ...")
     muf = mu_bounds(ki)
