@@ -305,6 +305,21 @@ def mu_analysis(w: np.ndarray | None = None, w_i=w_i_printed, loop_scale: float 
             "peak_lower": float(low[kl]), "w_peak_lower": float(w_all[kl])}
 
 
+def weight_coverage(w: np.ndarray | None = None, n: int = 50, seed: int = 0, w_i=w_i_printed) -> dict:
+    """Whether |W_I(jw)| covers the relative errors of n dispersed rigid plants (Table 3.4), as a
+    multiplicative weight must: the share of grid frequencies where it lies below their envelope, the
+    smallest ratio of the two and where, and both near DC."""
+    w = np.geomspace(0.01, 100.0, 400) if w is None else np.asarray(w, float)
+    env = relative_errors(w, n, seed).max(axis=0)
+    mag = np.abs(w_i(1j * w))
+    ratio = mag / env
+    k = int(np.argmin(ratio))
+    dc_w = np.array([1e-4])
+    return {"fraction_below": float(np.mean(mag < env)), "worst_ratio": float(ratio[k]), "w_worst_rad_s": float(w[k]),
+            "w_i_dc": float(np.abs(w_i(1j * dc_w))[0]), "envelope_dc": float(relative_errors(dc_w, n, seed).max()),
+            "samples": n, "seed": seed}
+
+
 def coarse_grid_peaks(sizes=(50, 100, 150, 200), w_lo: float = 0.01, w_hi: float = 100.0, ki: float = 0.0) -> dict:
     """{points: (peak, frequency in rad/s)} of the upper bound read off plain log grids over
     w_lo-w_hi, with no refinement: what a study on such a grid would have reported as the peak."""

@@ -58,3 +58,19 @@ def test_a_plain_grid_peak_is_the_largest_upper_bound_on_it():
     w = np.geomspace(0.01, 100.0, 50)
     up = rb.mu_upper(rb.interconnection(w))
     assert got[50] == (float(up.max()), float(w[int(np.argmax(up))]))
+
+
+def test_the_printed_weight_against_the_envelope_of_its_samples():
+    """An independent envelope: the same 50 dispersed plants as python-control transfer functions
+    (pitch_plane.rigid_pitch_tf, eq 3.12) evaluated at jw, rather than robust.rigid_response."""
+    from aresi_cosim.analysis.pitch_plane import rigid_pitch_tf
+
+    w = np.geomspace(0.01, 100.0, 60)
+    got = rb.weight_coverage(w)
+    p0 = rb.TABLE_3_1
+    g0 = rigid_pitch_tf(p0)(1j * w)
+    env = np.max([np.abs(rigid_pitch_tf(rb.dispersed(p0, f))(1j * w) / g0 - 1.0) for f in rb.samples(50, 0)], axis=0)
+    mag = np.abs(rb.w_i_printed(1j * w))
+    assert got["fraction_below"] == pytest.approx(np.mean(mag < env))
+    assert got["worst_ratio"] == pytest.approx(float(np.min(mag / env)), rel=1e-9)
+    assert got["fraction_below"] > 0.5 and got["worst_ratio"] < 1.0  # the printed weight does not cover them

@@ -18,7 +18,7 @@ REQUIRED = ["initial_quaternion", "initial_velocity_eci_ftps", "table31_from_tra
             "margins_flown_loop_t60", "mu_peak_flown_loop", "rigid_tf_from_vehicle_t60", "mu_exact_frequency_shifts",
             "vehicle_liftoff_thrust_to_weight", "vehicle_peak_thrust_lbf", "vehicle_burnout_mass_lb",
             "vehicle_public_mass_budget", "axisym_table44", "axisym_table53", "rolldrift_onset_profiles",
-            "table31_net_acceleration", "mu_coarse_grid_peak"]
+            "table31_net_acceleration", "mu_coarse_grid_peak", "weight_covers_samples_3_17"]
 FIELDS = {"id", "kind", "description", "source", "reference", "value", "tolerance", "unit", "status", "note"}
 
 
@@ -44,6 +44,10 @@ def test_validate_writes_every_id(tmp_path):
     grids = [v for k, v in coarse["value"].items() if k.startswith("grid_")]
     assert len(grids) == 7 and max(grids) < 0.8858 < coarse["value"]["dense"] == by_id["mu_peak"]["value"]
     assert 0.05 < coarse["value"]["band_above_reference_rad_s"] < 0.25
+    # Figure 3.17's weight does not cover the samples Table 3.4 gives: reported with where and by how much
+    cover = by_id["weight_covers_samples_3_17"]
+    assert cover["status"] == "reported" and cover["value"]["worst_ratio"] < 1.0 < 1.0 + cover["value"]["fraction_below"]
+    assert cover["value"]["w_i_dc"] < cover["value"]["envelope_dc"]
     # Table 3.1's 26.10 ft/s^2 is the body-x gravity of C.30a, not the net axial acceleration
     net = by_id["table31_net_acceleration"]
     assert net["status"] == "pass" and net["value"]["minus_g_x_body"] == pytest.approx(26.10, rel=0.03)

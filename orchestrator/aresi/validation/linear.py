@@ -106,6 +106,18 @@ def _robust_and_wind_checks(progress, out_dir: Path | None) -> list:
                       "eqs 3.49, 3.51a-c", ref_w, [list(c) for c in wts], "s, 1", 2e-3,
                       note="3.49 needs the squared nominal frequency in its constant term (DESIGN.md); with it "
                            "3.51a-c are reproduced"))
+    cover = rb.weight_coverage()
+    out.append(check("weight_covers_samples_3_17", "The rigid multiplicative weight |W_I| of eq 3.45 against the "
+                      "envelope of the relative errors of 50 plants dispersed by Table 3.4", "Figure 3.17, eq 3.45",
+                      "covers every sample at every frequency", cover, "-, rad/s", status="reported",
+                      note=f"|W_I| lies below the envelope at {100 * cover['fraction_below']:.0f} % of 400 frequencies "
+                           f"(0.01-100 rad/s), down to {cover['worst_ratio']:.2f} of it at "
+                           f"{cover['w_worst_rad_s']:.2f} rad/s; near DC {cover['w_i_dc']:.3f} against "
+                           f"{cover['envelope_dc']:.3f}. Figure 3.17 draws the weight above its samples; with Table "
+                           "3.4's ranges drawn uniformly (seed 0) the printed weight does not cover them, so mu_peak "
+                           "under-states the rigid uncertainty. A weight fitted here to cover the samples (robust."
+                           "fit_w_i) moves mu_peak's bending peak only to 1.028 (mu_peak's note): the peak is set by "
+                           "the bending part"))
     progress("mu bounds (under a minute) ...")
     mu = mu_bounds()
     if out_dir is not None:
@@ -139,8 +151,8 @@ def _robust_and_wind_checks(progress, out_dir: Path | None) -> list:
                            f"{mu['peak_upper']:.4f} at {mu['w_peak_upper']:.2f} rad/s on the dense grid, which lies "
                            f"above the reference's {rb.MU_REFERENCE} over only {band:.3f} rad/s. The reference's value "
                            "is neither the dense peak nor what these grids give; a grid that met the flank of that "
-                           "narrow peak would report a value between the two, which is how a single-grid study "
-                           "reads 0.8858 where mu exceeds 1. The dissertation does not say which grid it used."))
+                           "narrow peak would report a value between the two, which may be how a single-grid study "
+                           "read 0.8858 where mu exceeds 1; the dissertation does not say which grid it used."))
     ki = pp.flown_pitch_integral_gain()
     progress("mu of the loop as flown (under a minute) ...")
     muf = mu_bounds(ki)
