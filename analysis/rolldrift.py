@@ -25,6 +25,17 @@ def char_poly_roots(q4e: float, K: float, Kp: float, Kd: float) -> np.ndarray:
     return np.roots([1.0, 2 * K * Kd, 2 * q4e * K * Kp + K**2 * Kd**2, 2 * q4e * K**2 * Kp * Kd, K**2 * Kp**2])
 
 
+def arc_stability(n: int = 1441, table: dict | None = None):
+    """(q1, q4, largest real part of 4.7) around the circle of M in the q1-q4 plane (Figure 4.11), at
+    the Table 4.1 point unless `table` gives T, l, I, Kp, Kd: 4.6 frozen at each q4e, whatever its sign."""
+    t = table or TABLE_4_1
+    k = t["T"] * t["l"] / t["I"]
+    th = np.linspace(0, 2 * np.pi, n)
+    q1, q4 = np.cos(th), np.sin(th)
+    worst = np.array([max(char_poly_roots(x, k, t["Kp"], t["Kd"]).real) for x in q4])
+    return q1, q4, worst
+
+
 def gamma_bound(q4e: float, K: float, Kp: float, Kd: float) -> float:
     """4.34: the derivative-gain factor gamma must exceed sqrt((1 - q4e^2) Kp / (q4e K)) / Kd."""
     return math.sqrt((1 - q4e * q4e) * Kp / (q4e * K)) / Kd
@@ -69,15 +80,16 @@ def e7_matrices(q1e: float, q4e: float, aero: bool, u0: float, g_x: float, z_w: 
 
 
 def table43_loci(params: dict, gains=np.logspace(-2, 1, 300), kp: float = 1.3484, kd: float = 1.5023,
-                 gamma: float = 1.0) -> dict:
-    """Closed-loop poles of E.7 under delta_y = -k (Kp 2 q2e + gamma Kd q), delta_z = -k (Kp 2 q3e + gamma
-    Kd r) for each Table 4.3 case and loop gain factor k; the largest real part at k = 1 and the stable
-    k-range. gamma is the derivative-gain factor of 4.30 (Figure 4.33: case 3 with gamma = 4)."""
-    kd = gamma * kd
+                 gamma: float = 1.0, gamma_yaw: float | None = None) -> dict:
+    """Closed-loop poles of E.7 under delta_y = -k (Kp 2 q2e + gamma Kd q), delta_z = -k (Kp 2 q3e +
+    gamma_yaw Kd r) for each Table 4.3 case and loop gain factor k; the largest real part at k = 1 and the
+    stable k-range. gamma is the derivative-gain factor of 4.30; gamma_yaw, the yaw channel's, is gamma
+    unless given (Figure 4.33 is case 3 with gamma = 4 in the pitch channel only: gamma_yaw = 1)."""
+    gamma_yaw = gamma if gamma_yaw is None else gamma_yaw
     out = {}
     kmat = np.zeros((2, 6))
-    kmat[0, 2], kmat[0, 4] = kd, 2 * kp
-    kmat[1, 3], kmat[1, 5] = kd, 2 * kp
+    kmat[0, 2], kmat[0, 4] = gamma * kd, 2 * kp
+    kmat[1, 3], kmat[1, 5] = gamma_yaw * kd, 2 * kp
     for case, (th1, aero) in TABLE_4_3.items():
         q1e, q4e = math.sin(math.radians(th1) / 2), math.cos(math.radians(th1) / 2)
         a, b = e7_matrices(q1e, q4e, aero, **params)

@@ -59,6 +59,13 @@ def test_table_43_loci_and_the_gamma_bound_on_e7():
     res = rd.table43_loci(par, gains=np.array([1.0]))
     assert res[1]["max_real_k1"] < res[2]["max_real_k1"] < 0 < res[3]["max_real_k1"]
     assert rd.table43_loci(par, gains=np.array([1.0]), gamma=4.0)[3]["max_real_k1"] < 0
+    # Figure 4.33's case: gamma = 4 in the pitch channel only; the closed loop E.7 built here by hand
+    th1, aero = rd.TABLE_4_3[3]
+    a, b = rd.e7_matrices(math.sin(math.radians(th1) / 2), math.cos(math.radians(th1) / 2), aero, **par)
+    k = np.zeros((2, 6))
+    k[0, 2], k[0, 4], k[1, 3], k[1, 5] = 4 * 1.5023, 2 * 1.3484, 1.5023, 2 * 1.3484
+    pitch_only = rd.table43_loci(par, gains=np.array([1.0]), gamma=4.0, gamma_yaw=1.0)[3]["max_real_k1"]
+    assert pitch_only == pytest.approx(float(np.linalg.eigvals(a - b @ k).real.max()), abs=1e-12) and pitch_only < 0
     q4e = math.cos(math.radians(40.0))
     assert rd.smallest_stabilising_gamma(par, 2) == pytest.approx(rd.gamma_bound(q4e, par["m_delta"], 1.3484, 1.5023),
                                                                   rel=1e-5)
@@ -84,3 +91,16 @@ def test_the_critical_roll_error_without_aerodynamics_is_the_4_11_bound():
     assert rd.critical_roll_error_deg(par, aero=False) == pytest.approx(bound, abs=1e-3)
     # the aerodynamic moment (M_alpha > 0: unstable) lowers the critical roll error
     assert rd.critical_roll_error_deg(par, aero=True) < bound
+
+
+def test_figure_4_11_arc_is_stable_only_above_the_bound():
+    """Around M in the q1-q4 plane, 4.7's largest real part is negative exactly where q4 is above the
+    closed-form bound 4.11, and positive below it, the whole half with q4 < 0 included (where |q4| is
+    large but the linearisation is unstable)."""
+    from aresi_cosim.analysis.rolldrift import TABLE_4_1, arc_stability, criterion_B, q4e_critical
+    t = TABLE_4_1
+    bound = q4e_critical(criterion_B(t["T"], t["l"], t["I"], t["Kp"], t["Kd"]))
+    q1, q4, worst = arc_stability(721)
+    away = np.abs(q4 - bound) > 2e-3  # the sign is decided off the bound itself
+    assert np.all((worst[away] < 0) == (q4[away] > bound))
+    assert np.all(worst[q4 < -bound] > 0.4)

@@ -101,22 +101,36 @@ def _f4_10(ctx, fig):
     a.legend(fontsize=8)
 
 
-@figure("4.11", f"M in the q1-q4 plane, split by the 4.11 bound at the Table 4.1 point: linearly stable where |q4| >= "
-                f"{ax.Q4E_CRITICAL:.4f}", (6, 6))
+@figure("4.11", "M in the q1-q4 plane coloured by the largest real part of 4.7 at each q4e (Table 4.1's gains): "
+                f"stable only above the 4.11 bound q4 = {ax.Q4E_CRITICAL:.4f}", (6.4, 6))
 def _f4_11(ctx, fig):
+    from matplotlib.collections import LineCollection
+
+    from aresi_cosim.analysis import rolldrift as rd
     a = fig.add_subplot(1, 1, 1)
-    th = np.linspace(0, 2 * np.pi, 2000)
-    q1, q4 = np.cos(th), np.sin(th)
-    stable = np.abs(q4) >= ax.Q4E_CRITICAL
-    a.plot(np.where(stable, q1, np.nan), np.where(stable, q4, np.nan), color="tab:green", lw=3, label="stable")
-    a.plot(np.where(~stable, q1, np.nan), np.where(~stable, q4, np.nan), color="tab:red", lw=3, label="unstable")
-    for s in (1, -1):
-        a.axhline(s * ax.Q4E_CRITICAL, color="0.5", ls=":", lw=0.8)
+    q1, q4, worst = rd.arc_stability()
+    pts = np.column_stack([q1, q4]).reshape(-1, 1, 2)
+    segs = np.concatenate([pts[:-1], pts[1:]], axis=1)
+    mid = 0.5 * (worst[:-1] + worst[1:])
+    lim = float(np.max(np.abs(worst)))
+    lc = LineCollection(segs, cmap="RdYlGn_r", norm=matplotlib_norm(-lim, lim), linewidths=4)
+    lc.set_array(mid)
+    a.add_collection(lc)
+    bar = fig.colorbar(lc, ax=a, shrink=0.8)
+    bar.set_label("largest real part of 4.7 (1/s): stable below 0")
+    a.axhline(ax.Q4E_CRITICAL, color="0.3", ls=":", lw=0.9, label=f"q4 = {ax.Q4E_CRITICAL:.4f} (4.11)")
+    a.set_xlim(-1.15, 1.15)
+    a.set_ylim(-1.15, 1.15)
     a.set_xlabel("q1 (-)")
     a.set_ylabel("q4 (-)")
     a.set_aspect("equal")
     a.grid(True, alpha=0.3)
-    a.legend(fontsize=8)
+    a.legend(fontsize=8, loc="lower left")
+
+
+def matplotlib_norm(lo: float, hi: float):
+    from matplotlib.colors import TwoSlopeNorm
+    return TwoSlopeNorm(vcenter=0.0, vmin=lo, vmax=hi)
 
 
 def _register_table44():

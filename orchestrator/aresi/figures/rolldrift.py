@@ -48,10 +48,10 @@ def _f4_5(ctx, fig):
     ax.legend(fontsize=8)
 
 
-def _table43(ctx, fig, case: int, gamma: float = 1.0):
+def _table43(ctx, fig, case: int, gamma: float = 1.0, gamma_yaw: float | None = None):
     from aresi_cosim.analysis.loci import draw_locus
     par = rd.table43_params_from(ctx.operating_point)
-    r = rd.table43_loci(par, gamma=gamma)[case]
+    r = rd.table43_loci(par, gamma=gamma, gamma_yaw=gamma_yaw)[case]
     draw_locus(fig.add_subplot(1, 1, 1), r["poles"], r["poles_k1"],
                f"k = 1: largest real part {r['max_real_k1']:+.4f} 1/s", (-2.0, 0.5), (-1.5, 1.5),
                locus_label="locus, loop gain factor k = 0.01 to 10")
@@ -75,9 +75,10 @@ def _f4_8(ctx, fig):
     _table43(ctx, fig, 3)
 
 
-@figure("4.33", f"Table 4.3 case 3 with the derivative gain times gamma = 4; {LOCI}", (7, 6))
+@figure("4.33", f"Table 4.3 case 3 with the pitch channel's derivative gain times gamma = 4 (yaw's as it was); "
+                f"{LOCI}", (7, 6))
 def _f4_33(ctx, fig):
-    _table43(ctx, fig, 3, gamma=4.0)
+    _table43(ctx, fig, 3, gamma=4.0, gamma_yaw=1.0)
 
 
 def new_command(res) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -205,7 +205,7 @@ def _roll_drift_checks() -> list:
                            f"{2 * math.degrees(math.acos(rd.q4e_critical(b))):.1f} deg (reference: about 102 deg)"))
     par = rd.table43_params_from(operating_point(60.0, "rigid"))
     loci = rd.table43_loci(par, gains=np.array([1.0]))
-    g4 = rd.table43_loci(par, gains=np.array([1.0]), gamma=4.0)[3]["max_real_k1"]
+    g4 = rd.table43_loci(par, gains=np.array([1.0]), gamma=4.0, gamma_yaw=1.0)[3]["max_real_k1"]
     ok = loci[1]["max_real_k1"] < 0 and loci[2]["max_real_k1"] < 0 and loci[3]["max_real_k1"] > 0 and g4 < 0
     out.append(check("table43_root_loci", "Table 4.3 cases at the nominal loop gain: largest closed-loop real part "
                       "(E.7; 4.6 without aerodynamics)", "Table 4.3, Figures 4.6-4.8, 4.33, Appendix E",
@@ -214,7 +214,9 @@ def _roll_drift_checks() -> list:
                        "case3_gamma4": g4}, "1/s", status="pass" if ok else "fail",
                       note="coefficients from our rigid trajectory at 60 s (analysis.linearize), the vehicle "
                            "taken as aerodynamically axisymmetric; E.7 prints +2 g_x in the w row where E.2 has "
-                           "-g_x theta, and E.7's sign is the physical one"))
+                           "-g_x theta, and E.7's sign is the physical one. case3_gamma4 multiplies the pitch "
+                           "channel's derivative gain alone by 4, as Figure 4.33's caption says (both channels: "
+                           f"{rd.table43_loci(par, gains=np.array([1.0]), gamma=4.0)[3]['max_real_k1']:+.4f} 1/s)"))
     q4e2 = loci[2]["q4e"]
     bound = rd.gamma_bound(q4e2, par["m_delta"], t41["Kp"], t41["Kd"])
     g2 = rd.smallest_stabilising_gamma(par, 2)
