@@ -64,15 +64,33 @@ def _f3_10(ctx, fig):
 
 
 def _impulse(fig, k, ylabel):
+    """Above, both responses on the filtered one's scale, the unfiltered drawn until it leaves that
+    scale (never clipped into a square wave); below, the unfiltered response's growth over the whole
+    time, on a symmetric log scale."""
     t, resp = pp.impulse_responses(_flex_plant(), t_end=10.0)
-    ax = fig.add_subplot(1, 1, 1)
-    lim = 5 * np.max(np.abs(resp["with_filters"][k]))
-    ax.plot(t, np.clip(resp["without_filters"][k], -lim, lim), "--", label="without the filters (unstable; clipped)")
-    ax.plot(t, resp["with_filters"][k], label="with the NMP filters")
-    ax.set_xlabel("time (s)")
-    ax.set_ylabel(ylabel)
-    ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=8)
+    top, low = fig.subplots(2, 1, sharex=True, gridspec_kw={"height_ratios": [3, 2]})
+    good, bad = resp["with_filters"][k], resp["without_filters"][k]
+    lim = 5 * np.max(np.abs(good))
+    out = np.flatnonzero(np.abs(bad) > lim)
+    shown = bad.copy()
+    if len(out):
+        shown[out[0] + 1:] = np.nan
+        top.plot(t[out[0]], bad[out[0]], "x", color="tab:blue")
+        top.annotate(f"leaves the scale at t = {t[out[0]]:.2f} s", (t[out[0]], bad[out[0]]), fontsize=7,
+                     xytext=(6, 0), textcoords="offset points", va="center")
+    top.plot(t, shown, "--", color="tab:blue", label="without the filters (unstable)")
+    top.plot(t, good, color="tab:orange", label="with the NMP filters")
+    top.set_ylim(-1.1 * lim, 1.1 * lim)
+    top.set_ylabel(ylabel)
+    top.grid(True, alpha=0.3)
+    top.legend(fontsize=8)
+    low.semilogy(t, np.abs(bad), "--", color="tab:blue", lw=0.9, label="without the filters: its size, growing")
+    low.axhline(lim, color="0.5", ls=":", lw=0.8, label="the scale above")
+    low.set_ylim(max(1e-3 * lim, float(np.min(np.abs(bad[1:])) + 1e-300)), 2 * float(np.max(np.abs(bad))))
+    low.set_ylabel("|" + ylabel.split(" (")[0].split()[-1] + "| (deg)")
+    low.set_xlabel("time (s)")
+    low.grid(True, alpha=0.3)
+    low.legend(fontsize=8)
 
 
 @figure("3.11", f"closed-loop response to a 1 deg s gimbal impulse, flexible plant 3.41 ({T31})")
@@ -105,15 +123,19 @@ def _f3_16(ctx, fig):
         a.grid(True, which="both", lw=0.3)
 
 
-@figure("3.17", "the relative errors |G_k/G - 1| of the 50 dispersed rigid plants, their envelope and |W_I| of 3.45 "
-                "(analysis.robust)")
+@figure("3.17", "the relative errors |G_k/G - 1| of the 50 dispersed rigid plants, their envelope and |W_I| of 3.45, "
+                "shaded where it lies below the envelope (analysis.robust)")
 def _f3_17(ctx, fig):
     w = np.geomspace(1e-3, 100.0, 400)
     errs = rb.relative_errors(w)
     ax = fig.add_subplot(1, 1, 1)
     ax.loglog(w, errs.T, color="0.75", lw=0.5)
     ax.loglog(w, errs.max(axis=0), color="k", label="envelope of the 50 samples")
-    ax.loglog(w, np.abs(rb.w_i_printed(1j * w)), color="tab:red", label="|W_I| of 3.45")
+    wi = np.abs(rb.w_i_printed(1j * w))
+    env = errs.max(axis=0)
+    ax.loglog(w, wi, color="tab:red", label="|W_I| of 3.45")
+    # where the printed weight does not cover the samples (aresi validate: weight_covers_samples_3_17)
+    ax.fill_between(w, wi, env, where=wi < env, color="tab:red", alpha=0.15, label="|W_I| below the envelope")
     ax.set_xlabel("frequency (rad/s)")
     ax.set_ylabel("relative plant error (-)")
     ax.grid(True, which="both", lw=0.3)
