@@ -40,6 +40,11 @@ def flown_pitch_integral_gain() -> float:
     analyses use the PD law alone, the flights add this integral of the pitch error."""
     from aresi_cosim.components.controller.interface import CONTROLLER
     return float(CONTROLLER.by_name["Kiy"].start)
+# The roots eq 3.41 prints for the flexible pitch transfer function at 60 s (rigid part 3.35 and three
+# bending modes), as quadratic factors where the text gives them so
+EQ_3_41_ZEROS = [-0.041, -3.68, 3.75, *np.roots([1, -35, 510]), *np.roots([1, 35, 512])]
+EQ_3_41_POLES = [-0.63, 0.019, 0.60, *np.roots([1, 0.06, 36.56]), *np.roots([1, 0.14, 202.2]), *np.roots([1, 0.27, 738])]
+EQ_3_41_GAIN = -0.9036
 S = ct.tf("s")
 
 

@@ -19,12 +19,12 @@ def test_every_figure_of_the_dissertation_is_made_or_says_why():
     assert all(len(why) > 20 for why in NOT_MADE.values())
     assert len(MAKERS) >= 95
     # the result figures the model can make are made: every chapter-2 history, loci, the runs of 4-5, B
-    for fig_id in ("2.8", "2.9", "2.11", "3.21", "4.27", "4.28", "4.37", "4.25", "5.8", "B.1", "B.12"):
+    for fig_id in ("2.8", "2.9", "2.11", "3.8", "3.21", "4.27", "4.28", "4.37", "4.25", "5.8", "B.1", "B.12"):
         assert fig_id in MAKERS, fig_id
 
 
 def test_a_selection_writes_its_pngs_and_the_whole_manifest(tmp_path, capsys):
-    picked = ["3.3", "4.5", "4.11", "5.1", "5.2", "B.1", "B.5", "B.8"]
+    picked = ["3.3", "4.5", "4.11", "5.1", "5.2", "B.1", "B.5", "B.8", "3.8"]
     assert main(["figures", "--out", str(tmp_path), "--only", ",".join(picked[:3]), *picked[3:], "--quiet"]) == 0
     entries = json.loads((tmp_path / "figures.json").read_text())
     assert [e["id"] for e in entries][:3] == ["1.1", "1.2", "1.3"] and len(entries) == 121
@@ -38,7 +38,7 @@ def test_a_selection_writes_its_pngs_and_the_whole_manifest(tmp_path, capsys):
     assert not by_id["3.2"]["made"] and "drawing" in by_id["3.2"]["why"]
     assert "caption only" in by_id["B.3"]["why"]
     assert sorted(p.name for p in tmp_path.iterdir()) == sorted([by_id[i]["file"] for i in picked] + ["figures.json"])
-    assert "8 of 121 figures" in capsys.readouterr().out
+    assert f"{len(picked)} of 121 figures" in capsys.readouterr().out
 
 
 @pytest.mark.parametrize("item, message", [("2.15", "has no Figure 2.15"), ("3.2", "is not made"),

@@ -37,6 +37,29 @@ def _flex_plant():
     return pp.rigid_pitch_tf() + pp.flex_tf(pp.TABLE_3_1.Tc, "pitch")
 
 
+@figure("3.8", "the poles and zeros of the flexible pitch transfer function 3.41 at 60 s (Table 3.1 plant, Tables "
+                "3.2-3.3 modes; analysis.pitch_plane), beside those eq 3.41 prints", (8, 6))
+def _f3_8(ctx, fig):
+    g = _flex_plant()
+    zeros, poles = ct.zeros(g), ct.poles(g)
+    wide, near = fig.subplots(1, 2, gridspec_kw={"width_ratios": [1, 1]})
+    for a, (xl, yl) in ((wide, ((-22, 22), (-32, 32))), (near, ((-0.8, 0.8), (-0.4, 0.4)))):
+        a.plot(np.real(poles), np.imag(poles), "x", color="tab:red", ms=9, mew=2, label="poles (ours)")
+        a.plot(np.real(zeros), np.imag(zeros), "o", color="tab:blue", mfc="none", ms=9, mew=2, label="zeros (ours)")
+        a.plot(np.real(pp.EQ_3_41_POLES), np.imag(pp.EQ_3_41_POLES), "+", color="k", ms=13, label="poles of eq 3.41")
+        a.plot(np.real(pp.EQ_3_41_ZEROS), np.imag(pp.EQ_3_41_ZEROS), "s", color="k", mfc="none", ms=4,
+               label="zeros of eq 3.41")
+        a.axvline(0, color="0.5", lw=0.6)
+        a.set_xlim(*xl)
+        a.set_ylim(*yl)
+        a.set_xlabel("real part (1/s)")
+        a.set_ylabel("imaginary part (rad/s)")
+        a.grid(True, alpha=0.3)
+    wide.set_title("all: the bending poles near 6, 14 and 27 rad/s, the NMP zero pairs", fontsize=9)
+    near.set_title("near the origin: the rigid roots", fontsize=9)
+    near.legend(fontsize=7, loc="lower left")
+
+
 @figure("3.3", "the rigid pitch transfer function 3.35 from Table 3.1 (analysis.pitch_plane.rigid_pitch_tf)", (7, 5))
 def _f3_3(ctx, fig):
     g = pp.rigid_pitch_tf()

@@ -47,8 +47,6 @@ NOT_MADE = {
     "2.5": _FRAMES,
     "3.2": "a drawing of the simplified pitch-plane model",
     "3.5": _DIAGRAM,
-    "3.8": "the transfer function 3.41 written out as a formula; its poles and zeros are checked by aresi validate "
-           "(flex_tf_t60_poles, flex_tf_t60_zeros) and drawn in Figures 3.9-3.10",
     "3.6": "a drawing of the flexible structure",
     "3.7": _DIAGRAM,
     "3.13": _DIAGRAM,

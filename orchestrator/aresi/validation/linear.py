@@ -42,8 +42,7 @@ def _flex_tf_and_loop_checks() -> list:
     out = []
     g = pp.rigid_pitch_tf() + pp.flex_tf(pp.TABLE_3_1.Tc, "pitch")
     z, p, k = zpk(g)
-    ref_z = [-0.041, -3.68, 3.75, *np.roots([1, -35, 510]), *np.roots([1, 35, 512])]
-    ref_p = [-0.63, 0.019, 0.60, *np.roots([1, 0.06, 36.56]), *np.roots([1, 0.14, 202.2]), *np.roots([1, 0.27, 738])]
+    ref_z, ref_p = pp.EQ_3_41_ZEROS, pp.EQ_3_41_POLES
     mz, mp = matched(z, ref_z), matched(p, ref_p)
     out.append(check("flex_tf_t60_poles", "Flexible pitch transfer function poles (rigid + 3 bending modes)",
                       "eq 3.41", cplx(ref_p), cplx(mp), "1/s",
@@ -52,7 +51,7 @@ def _flex_tf_and_loop_checks() -> list:
     out.append(check("flex_tf_t60_zeros", "Flexible pitch transfer function zeros", "eq 3.41", cplx(ref_z),
                       cplx(mz), "1/s", status="pass" if all(abs(a - b) <= 0.02 * abs(b) for a, b in zip(mz, ref_z))
                       else "fail", note="each root within 2 %"))
-    out.append(check("flex_tf_t60_gain", "Flexible pitch transfer function gain", "eq 3.41", -0.9036, float(k),
+    out.append(check("flex_tf_t60_gain", "Flexible pitch transfer function gain", "eq 3.41", pp.EQ_3_41_GAIN, float(k),
                       "1/s^2", 0.02))
     nof = pp.closed_loop_poles(pp.loop_tf(g, filters=False))
     withf = pp.closed_loop_poles(pp.loop_tf(g, filters=True))
