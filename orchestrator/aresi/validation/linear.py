@@ -70,8 +70,12 @@ def _flex_tf_and_loop_checks() -> list:
                       {"gain_margin_db": 6.0, "phase_margin_deg": 30.0},
                       {"gain_margin_db": m["gain_margins_db"][low], "at_rad_s": m["phase_crossover_rad_s"][low],
                        "phase_margin_deg": m["phase_margins_deg"][pm0], "all": m}, "dB, deg", status="reported",
-                      note="the stated +-6 dB / 30 deg requirement is not met by the Table 4.1 gains with these "
-                           "filters on the Table 3.1 plant (DESIGN.md); the computed margins are reported"))
+                      note=f"the dissertation's +-6 dB / 30 deg claim is false on its own data: the Table 4.1 "
+                           f"gains with the filters 3.42-3.43 on the Table 3.1 plant and the modes of Tables 3.2-3.3 "
+                           f"(the printed numbers alone, nothing of our model in them) give a gain margin of "
+                           f"{m['gain_margins_db'][low]:.2f} dB at {m['phase_crossover_rad_s'][low]:.3f} rad/s and a "
+                           f"phase margin of {m['phase_margins_deg'][pm0]:.1f} deg. Reported, as a statement of the "
+                           "reference that its tables contradict, not as a fault of the model (DESIGN.md)"))
     # the loop every flight runs: the same PD law and filters plus the pitch integral (Kiy)
     ki = pp.flown_pitch_integral_gain()
     flown = pp.loop_tf(g, filters=True, ki=ki)
