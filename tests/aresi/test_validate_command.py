@@ -18,7 +18,8 @@ REQUIRED = ["initial_quaternion", "initial_velocity_eci_ftps", "table31_from_tra
             "margins_flown_loop_t60", "mu_peak_flown_loop", "rigid_tf_from_vehicle_t60", "mu_exact_frequency_shifts",
             "vehicle_liftoff_thrust_to_weight", "vehicle_peak_thrust_lbf", "vehicle_burnout_mass_lb",
             "vehicle_public_mass_budget", "axisym_table44", "axisym_table53", "rolldrift_onset_profiles",
-            "table31_net_acceleration", "mu_coarse_grid_peak", "weight_covers_samples_3_17"]
+            "table31_net_acceleration", "mu_coarse_grid_peak", "weight_covers_samples_3_17",
+            "wind_alpha_feedback_benefit"]
 FIELDS = {"id", "kind", "description", "source", "reference", "value", "tolerance", "unit", "status", "note"}
 
 
@@ -48,6 +49,17 @@ def test_validate_writes_every_id(tmp_path):
     cover = by_id["weight_covers_samples_3_17"]
     assert cover["status"] == "reported" and cover["value"]["worst_ratio"] < 1.0 < 1.0 + cover["value"]["fraction_below"]
     assert cover["value"]["w_i_dc"] < cover["value"]["envelope_dc"]
+    # the abstract's alpha feedback in a large wind: less drift in both cases, more Q-alpha with the gust
+    wind = by_id["wind_alpha_feedback_benefit"]["value"]
+    assert by_id["wind_alpha_feedback_benefit"]["status"] == "reported"
+    for case in ("gust", "no_gust"):
+        assert wind[f"{case}_with_alpha_feedback"]["drift_from_windless_ft_120s"] < \
+            wind[f"{case}_without_alpha_feedback"]["drift_from_windless_ft_120s"]
+    assert wind["lower_with_feedback"] == {
+        "gust": {"max_q_alpha_psf_deg": False, "max_abs_alpha_deg": False, "max_abs_gimbal_deg": True,
+                 "drift_from_windless_ft_120s": True},
+        "no_gust": {"max_q_alpha_psf_deg": True, "max_abs_alpha_deg": False, "max_abs_gimbal_deg": True,
+                    "drift_from_windless_ft_120s": True}}
     # Table 3.1's 26.10 ft/s^2 is the body-x gravity of C.30a, not the net axial acceleration
     net = by_id["table31_net_acceleration"]
     assert net["status"] == "pass" and net["value"]["minus_g_x_body"] == pytest.approx(26.10, rel=0.03)

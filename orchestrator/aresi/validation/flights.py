@@ -141,6 +141,46 @@ def _onset_checks(progress, out_dir: Path | None) -> list:
     return out
 
 
+def _wind_alpha_feedback(progress, nom) -> dict:
+    """The abstract's claim for angle-of-attack feedback in a large wind, flown: the design wind with and
+    without K_alpha = 0.5, with its gust and without it."""
+    from ..outcomes import in_flight, trajectory_distance
+    from ..results import summary_of
+    from ..runner import run
+    keys = ("max_q_alpha_psf_deg", "max_abs_alpha_deg", "max_abs_gimbal_deg")
+    rows = {}
+    for label, extra in (("gust", {}), ("no_gust", {"vehicle": {"gust_speed": 0.0}})):
+        for name in ("wind", "wind-alpha-feedback"):
+            progress(f"{name}{'' if not extra else ', no gust'} (in-process) ...")
+            res = run(name, overrides=extra or None, backend="inprocess")
+            s = summary_of(res)
+            if not extra and name == "wind":
+                flying = in_flight(res)
+                k = int(np.argmax(np.where(flying, np.abs(res["vehicle.alpha"]), 0.0)))
+                t_alpha, h_alpha = float(res.time[k]), float(res["vehicle.altitude"][k])
+            rows[f"{label}_{'with' if name.endswith('feedback') else 'without'}_alpha_feedback"] = {
+                **{k: s[k] for k in keys}, "drift_from_windless_ft_120s": float(trajectory_distance(res, nom)[-1])}
+    better = {lab: {k: rows[f"{lab}_with_alpha_feedback"][k] < rows[f"{lab}_without_alpha_feedback"][k]
+                    for k in (*keys, "drift_from_windless_ft_120s")} for lab in ("gust", "no_gust")}
+    g, n = rows["gust_without_alpha_feedback"], rows["gust_with_alpha_feedback"]
+    q, r = rows["no_gust_without_alpha_feedback"], rows["no_gust_with_alpha_feedback"]
+    return check("wind_alpha_feedback_benefit", "The design wind (150 ft/s at 40,000 ft, from the west) with and "
+                 "without angle-of-attack feedback K_alpha = 0.5 (3.16), with its 30 ft/s gust and without it: peak "
+                 "Q-alpha, alpha and gimbal, and the drift from the windless trajectory at 120 s", "abstract, "
+                 "section 3.3", "angle-of-attack feedback 'can significantly improve overall performance and "
+                 "stability, especially in the presence of unexpected large wind disturbances'",
+                 {**rows, "lower_with_feedback": better}, "psf*deg, deg, deg, ft", status="reported",
+                 note=f"with the gust the feedback lowers the drift ({g['drift_from_windless_ft_120s']:,.0f} -> "
+                      f"{n['drift_from_windless_ft_120s']:,.0f} ft) and the peak gimbal ({g['max_abs_gimbal_deg']:.2f} "
+                      f"-> {n['max_abs_gimbal_deg']:.2f} deg) but raises the peak Q-alpha "
+                      f"({g['max_q_alpha_psf_deg']:,.0f} -> {n['max_q_alpha_psf_deg']:,.0f} psf*deg): the gust's "
+                      "peak rides on what the shear left. Without the gust the peak Q-alpha falls too "
+                      f"({q['max_q_alpha_psf_deg']:,.0f} -> {r['max_q_alpha_psf_deg']:,.0f}). The peak |alpha| "
+                      f"({g['max_abs_alpha_deg']:.2f} deg) is the same in all four runs: it comes at {t_alpha:.1f} s, "
+                      f"{h_alpha:,.0f} ft up, before the feedback, faded in with the air speed, acts. A benefit in drift, gimbal and the shear's load, then, not in every measure the "
+                      "claim's 'overall' covers (lower_with_feedback says which measure falls in each case)")
+
+
 def nonlinear_checks(progress=print, out_dir: Path | None = None) -> list:
     from ..outcomes import nominal_outcomes, trajectory_distance
     from ..runner import run
@@ -225,6 +265,7 @@ def nonlinear_checks(progress=print, out_dir: Path | None = None) -> list:
                       "RCS failed from the same law's with the RCS working", "Figure 4.32", "a few hundred ft",
                       float(d1.max()), "ft", status="pass" if d1.max() < 500 else "fail",
                       note="what the uncontrolled roll itself does to the trajectory; bound 500 ft"))
+    out.append(_wind_alpha_feedback(progress, nom))
     if out_dir is not None:
         _plot_fig432(Path(out_dir) / "fig432_trajectories.png",
                      {"nominal, baseline law, RCS": nom, "modified command, RCS failed": mc,
