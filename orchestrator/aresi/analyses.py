@@ -38,6 +38,5 @@ def analyze(name: str, out: Path, progress=None) -> list:
     if name == "axisym":
         from .axisym_analysis import analyze as run
         return run(out, progress=say)
-    from ..cosim.errors import InvalidInput
-    from ..cosim.errors import did_you_mean
+    from ..cosim.errors import InvalidInput, did_you_mean
     raise InvalidInput(f"unknown analysis {name!r}{did_you_mean(name, ANALYSES)}; known: {', '.join(ANALYSES)}")

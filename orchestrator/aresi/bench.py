@@ -100,7 +100,7 @@ def per_call_us(fmu: Path, calls: int = 20000, batches: int = 5) -> dict:
         in_vr = [slave.vr[n] for n in slave.inputs if slave.types[n] == "Real"]
         ovr, obuf = (fmi2ValueReference * len(out_vr))(*out_vr), (fmi2Real * len(out_vr))()
         ivr, ibuf = (fmi2ValueReference * len(in_vr))(*in_vr), (fmi2Real * len(in_vr))()
-        get_c, set_c, step_c = (slave._c_function(n) for n in ("fmi2GetReal", "fmi2SetReal", "fmi2DoStep"))
+        get_c, set_c, step_c = (slave.c_function(n) for n in ("fmi2GetReal", "fmi2SetReal", "fmi2DoStep"))
         get_m = slave.fmu.fmi2GetReal
         t = [0.0]
 

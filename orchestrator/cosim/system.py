@@ -105,9 +105,6 @@ class System:
             stop = ssp.stop_time if ssp.stop_time is not None else _agreed(slaves, "stopTime")
             system = cls(slaves, Wiring(list(ssp.connections)), name=ssp.name, start_time=ssp.start_time,
                          stop_time=stop, step=step, on_close=ssp.close)
-            system.experiment_note = {k: _experiments(slaves, a) for k, a, v in (("step", "stepSize", ssp.step),
-                                                                                  ("stop time", "stopTime", ssp.stop_time))
-                                      if v is None}
             for name, comp in ssp.components.items():
                 system.bind(name, comp.parameters, lambda var, c=comp: f"{c.binding_label}: parameter {var!r}")
         except BaseException:
@@ -193,10 +190,10 @@ class System:
         t_stop = stop_time if stop_time is not None else self.stop_time
         if h is None:
             raise InvalidInput(f"{self.name}: no step size given and none in the system's DefaultExperiment"
-                               + self._disagree("step", "s"))
+                               + self._disagree("step", "stepSize", "s"))
         if t_stop is None:
             raise InvalidInput(f"{self.name}: no stop time given and none in the system's DefaultExperiment"
-                               + self._disagree("stop time", "s"))
+                               + self._disagree("stop time", "stopTime", "s"))
         planned = check_steps(self.start_time, t_stop, h) + 1
         record = record if record is not None else self.all_outputs()
         Recorder.check(self.slaves, record)
@@ -239,13 +236,13 @@ class System:
         res.terminated_by = master.terminated
         return res
 
-    def _disagree(self, what: str, unit: str) -> str:
-        """What the FMUs' own DefaultExperiments say of a setting the SSP left out, for the message."""
-        found = getattr(self, "experiment_note", {}).get(what)
-        if found is None:
-            return ""
+    def _disagree(self, what: str, attr: str, unit: str) -> str:
+        """What the FMUs' own DefaultExperiments say of a setting the system left out, for the message."""
+        found = _experiments(self.slaves, attr)
         if not found:
             return ", nor in its FMUs' (give one)"
+        if len(found) == len(self.slaves) and len(set(found.values())) == 1:
+            return f"; its FMUs' DefaultExperiments all give {next(iter(found.values())):g} {unit}: give that"
         given = ", ".join(f"{n} {v:g} {unit}" for n, v in found.items())
         missing = [n for n in self.slaves if n not in found]
         return (f"; its FMUs' DefaultExperiments do not agree ({given}" + (f"; none in {', '.join(missing)}" if missing

@@ -22,6 +22,23 @@ from pathlib import Path
 
 import fmpy
 
+# The functions a test FMU of ours declines (FMU states, derivatives): FMI 2.0 needs them exported
+NO_STATES_C = r'''
+fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *s) { return fmi2Error; }
+fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate s) { return fmi2Error; }
+fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *s) { return fmi2Error; }
+fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate s, size_t *n) { return fmi2Error; }
+fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate s, fmi2Byte b[], size_t n) { return fmi2Error; }
+fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte b[], size_t n, fmi2FMUstate *s) { return fmi2Error; }
+fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReference u[], size_t nu,
+                                        const fmi2ValueReference z[], size_t nz, const fmi2Real dv[], fmi2Real dz[]) { return fmi2Error; }
+
+fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t n,
+                                       const fmi2Integer o[], const fmi2Real v[]) { return fmi2Error; }
+fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t n,
+                                        const fmi2Integer o[], fmi2Real v[]) { return fmi2Error; }
+'''
+
 GUID = "{5d0a8f3e-6c1b-4f7e-9a2d-aresi-faulty-01}"
 
 C_SOURCE = r'''
@@ -117,19 +134,7 @@ fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t
 fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2Boolean v[]) { return fmi2Error; }
 fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2String v[]) { return fmi2Error; }
 
-fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *s) { return fmi2Error; }
-fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate s) { return fmi2Error; }
-fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *s) { return fmi2Error; }
-fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate s, size_t *n) { return fmi2Error; }
-fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate s, fmi2Byte b[], size_t n) { return fmi2Error; }
-fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte b[], size_t n, fmi2FMUstate *s) { return fmi2Error; }
-fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReference u[], size_t nu,
-                                        const fmi2ValueReference z[], size_t nz, const fmi2Real dv[], fmi2Real dz[]) { return fmi2Error; }
-
-fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t n,
-                                       const fmi2Integer o[], const fmi2Real v[]) { return fmi2Error; }
-fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t n,
-                                        const fmi2Integer o[], fmi2Real v[]) { return fmi2Error; }
+@NO_STATES@
 fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean noPrior) {
     Inst *m = (Inst *)c;
     m->t = t;
@@ -185,17 +190,25 @@ def compiler() -> str | None:
         or shutil.which("gcc") or shutil.which("cc")
 
 
+def pack(out: Path, identifier: str, c_source: str, description: str, fmu_name: str | None = None,
+         flags=()) -> Path:
+    """Compile c_source (NO_STATES_C in place of @NO_STATES@) into <identifier>.so, once per folder, and pack
+    it with `description` as <fmu_name or identifier>.fmu in out/."""
+    out.mkdir(parents=True, exist_ok=True)
+    lib = out / f"{identifier}.so"
+    if not lib.is_file():
+        src = out / f"{identifier.lower()}.c"
+        src.write_text(c_source.replace("@NO_STATES@", NO_STATES_C))
+        include = Path(fmpy.__file__).parent / "c-code"
+        subprocess.run([compiler(), "-shared", "-fPIC", "-O1", *flags, f"-I{include}", "-o", str(lib), str(src)],
+                       check=True, capture_output=True)
+    fmu = out / f"{fmu_name or identifier}.fmu"
+    with zipfile.ZipFile(fmu, "w", zipfile.ZIP_DEFLATED) as zf:
+        zf.writestr("modelDescription.xml", description)
+        zf.write(lib, f"binaries/linux64/{identifier}.so")
+    return fmu
+
+
 def build(out: Path, guid_in_description: str = GUID) -> Path:
     """Compile Faulty.so and pack Faulty.fmu into out/; the model description may carry another GUID."""
-    out.mkdir(parents=True, exist_ok=True)
-    src = out / "faulty.c"
-    src.write_text(C_SOURCE.replace("@GUID@", GUID))
-    lib = out / "Faulty.so"
-    include = Path(fmpy.__file__).parent / "c-code"
-    subprocess.run([compiler(), "-shared", "-fPIC", "-O1", f"-I{include}", "-o", str(lib), str(src)], check=True,
-                   capture_output=True)
-    fmu = out / "Faulty.fmu"
-    with zipfile.ZipFile(fmu, "w", zipfile.ZIP_DEFLATED) as zf:
-        zf.writestr("modelDescription.xml", MODEL_DESCRIPTION.format(guid=guid_in_description))
-        zf.write(lib, "binaries/linux64/Faulty.so")
-    return fmu
+    return pack(out, "Faulty", C_SOURCE.replace("@GUID@", GUID), MODEL_DESCRIPTION.format(guid=guid_in_description))

@@ -20,13 +20,9 @@ a co-simulation FMU may, and every output's dependencies.
 
 from __future__ import annotations
 
-import subprocess
-import zipfile
 from pathlib import Path
 
-import fmpy
-
-from .c_fmu import compiler
+from .c_fmu import pack
 
 GUID = "{7c2e9b41-3f5a-4d8e-b1c6-aresi-typed-001}"
 
@@ -187,18 +183,7 @@ fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t 
     return fmi2OK;
 }
 
-fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *s) { return fmi2Error; }
-fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate s) { return fmi2Error; }
-fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *s) { return fmi2Error; }
-fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate s, size_t *n) { return fmi2Error; }
-fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate s, fmi2Byte b[], size_t n) { return fmi2Error; }
-fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte b[], size_t n, fmi2FMUstate *s) { return fmi2Error; }
-fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReference u[], size_t nu,
-                                        const fmi2ValueReference z[], size_t nz, const fmi2Real dv[], fmi2Real dz[]) { return fmi2Error; }
-fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t n,
-                                       const fmi2Integer o[], const fmi2Real v[]) { return fmi2Error; }
-fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t n,
-                                        const fmi2Integer o[], fmi2Real v[]) { return fmi2Error; }
+@NO_STATES@
 
 fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean noPrior) {
     Inst *m = (Inst *)c;
@@ -293,22 +278,10 @@ def model_description(default_step: float | None = 0.1, stop: float | None = 1.0
 
 
 def build(out: Path, name: str = "Typed", default_step: float | None = 0.1, stop: float | None = 1.0) -> Path:
-    """Compile Typed.so and pack <name>.fmu into out/ (the model description's DefaultExperiment as given)."""
-    out.mkdir(parents=True, exist_ok=True)
-    lib = out / "Typed.so"
-    if not lib.is_file():
-        src = out / "typed.c"
-        src.write_text(C_SOURCE.replace("@GUID@", GUID))
-        include = Path(fmpy.__file__).parent / "c-code"
-        # no fused multiply-add, so that the C arithmetic is the one the tests repeat in Python
-        subprocess.run([compiler(), "-shared", "-fPIC", "-O1", "-Wall", "-ffp-contract=off", f"-I{include}", "-o",
-                        str(lib), str(src)],
-                       check=True, capture_output=True)
-    fmu = out / f"{name}.fmu"
-    with zipfile.ZipFile(fmu, "w", zipfile.ZIP_DEFLATED) as zf:
-        zf.writestr("modelDescription.xml", model_description(default_step, stop))
-        zf.write(lib, "binaries/linux64/Typed.so")
-    return fmu
+    """Compile Typed.so and pack <name>.fmu into out/ (the model description's DefaultExperiment as given).
+    No fused multiply-add, so that the C arithmetic is the one the tests repeat in Python."""
+    return pack(out, "Typed", C_SOURCE.replace("@GUID@", GUID), model_description(default_step, stop), fmu_name=name,
+                flags=("-Wall", "-ffp-contract=off"))
 
 
 def expected(inputs: dict, params: dict, n: int, t: float) -> dict:

@@ -49,15 +49,10 @@ def _f3_8(ctx, fig):
         a.plot(np.real(pp.EQ_3_41_POLES), np.imag(pp.EQ_3_41_POLES), "+", color="k", ms=13, label="poles of eq 3.41")
         a.plot(np.real(pp.EQ_3_41_ZEROS), np.imag(pp.EQ_3_41_ZEROS), "s", color="k", mfc="none", ms=4,
                label="zeros of eq 3.41")
-        a.axvline(0, color="0.5", lw=0.6)
-        a.set_xlim(*xl)
-        a.set_ylim(*yl)
-        a.set_xlabel("real part (1/s)")
-        a.set_ylabel("imaginary part (rad/s)")
-        a.grid(True, alpha=0.3)
+        _plane(a, xl, yl)
+    wide.get_legend().remove()  # one legend serves both panels
     wide.set_title("all: the bending poles near 6, 14 and 27 rad/s, the NMP zero pairs", fontsize=9)
     near.set_title("near the origin: the rigid roots", fontsize=9)
-    near.legend(fontsize=7, loc="lower left")
 
 
 @figure("3.3", "the rigid pitch transfer function 3.35 from Table 3.1 (analysis.pitch_plane.rigid_pitch_tf)", (7, 5))

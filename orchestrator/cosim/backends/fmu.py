@@ -306,7 +306,7 @@ class FmuSlave(SlaveBase):
     # its destination: fmpy's getReal/setReal build both arrays and a list on every call, which
     # `aresi bench` measured at about a third of the time spent in get/set. The status is checked
     # here (_status), as fmpy's method around each C function would check it in Python.
-    def _c_function(self, name: str):
+    def c_function(self, name: str):
         """fmpy's ctypes function for `name` itself, or fmpy's method where it keeps no table of them
         (another version) or logs every call (an fmiCallLogger set)."""
         table = getattr(self.fmu, "_functions", None)
@@ -331,7 +331,7 @@ class FmuSlave(SlaveBase):
         n = len(vrs)
         vr = (fmi2ValueReference * n)(*vrs)
         buf = (fmi2Real * n)()
-        fn, comp, status = self._c_function("fmi2GetReal"), self.fmu.component, self._status
+        fn, comp, status = self.c_function("fmi2GetReal"), self.fmu.component, self._status
 
         def read():
             try:
@@ -353,7 +353,7 @@ class FmuSlave(SlaveBase):
         read_r = self.reader([names[k] for k in ri]) if ri else (lambda: ())
         ivr = (fmi2ValueReference * len(ii))(*[self.vr[names[k]] for k in ii])
         ibuf = (fmi2Integer * len(ii))()
-        fn, comp, n, status = self._c_function("fmi2GetInteger"), self.fmu.component, len(names), self._status
+        fn, comp, n, status = self.c_function("fmi2GetInteger"), self.fmu.component, len(names), self._status
 
         def read():
             out = [0.0] * n
@@ -378,7 +378,7 @@ class FmuSlave(SlaveBase):
         n = len(vrs)
         vr = (fmi2ValueReference * n)(*vrs)
         buf = (fmi2Real * n)()
-        fn, comp, arr_type, status = self._c_function("fmi2SetReal"), self.fmu.component, type(buf), self._status
+        fn, comp, arr_type, status = self.c_function("fmi2SetReal"), self.fmu.component, type(buf), self._status
 
         def write(values):
             if type(values) is not arr_type:
@@ -416,7 +416,7 @@ class FmuSlave(SlaveBase):
         errors = self.errors_logged
         do_step = self._do_step
         if do_step is None:
-            do_step = self._do_step = self._c_function("fmi2DoStep")
+            do_step = self._do_step = self.c_function("fmi2DoStep")
         try:
             st = do_step(self.fmu.component, t, h, fmi2True)
         except Exception as exc:
