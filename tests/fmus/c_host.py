@@ -76,6 +76,16 @@ class HostRun:
         return [ln for ln in self.lines if ln.startswith("LOG ") and re.search(pattern, ln)]
 
 
+def blas_env() -> dict:
+    """The variables of this process's environment that choose the BLAS kernel and its threads
+    (OPENBLAS_CORETYPE and the like). A run of the C host compared bit for bit with a run in this
+    process needs the same: another kernel sums in another order and rounds differently (a machine
+    that sets OPENBLAS_CORETYPE=Haswell on an AVX-512 CPU differs in the last bit after some
+    thousand steps)."""
+    prefixes = ("OPENBLAS_", "GOTO", "OMP_", "MKL_", "BLIS_")
+    return {k: v for k, v in os.environ.items() if k.startswith(prefixes)}
+
+
 def run_host(exe: Path, script: list[str], tmp: Path, env: dict | None = None, timeout: float = 300) -> HostRun:
     path = tmp / f"script-{abs(hash(tuple(script)))}.txt"
     path.write_text("\n".join(script) + "\n")

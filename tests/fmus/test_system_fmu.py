@@ -12,7 +12,7 @@ from fmpy.validation import validate_fmu
 from aresi_cosim.orchestrator.aresi import run
 from aresi_cosim.orchestrator.aresi.system_fmu import INPUTS, OUTPUTS, PARAMETERS
 
-from .c_host import compile_host, run_host, unpack
+from .c_host import blas_env, compile_host, run_host, unpack
 
 TRAJECTORY = [f"vehicle.{n}" for n in ("r_eci_x", "r_eci_y", "r_eci_z")]
 COMPARED = [*TRAJECTORY, "vehicle.altitude", "vehicle.mach", "vehicle.qbar", "vehicle.q1", "vehicle.q4",
@@ -69,7 +69,8 @@ def test_its_120_s_nominal_in_fmpy_and_in_a_c_host_matches_aresi_run_nominal(sys
     csv = tmp_path / "sys.csv"
     vrs = " ".join(str(u.vr[n]) for n in COMPARED)
     c = run_host(host, [f"load 0 {u.dir} {u.id}", f"inst 0 sys {u.guid} 0", "setup 0 0", "enter 0", "exit 0",
-                        f"run 0 0 0.01 12000 {csv} {vrs}", "term 0", "free 0"], tmp_path, timeout=900)
+                        f"run 0 0 0.01 12000 {csv} {vrs}", "term 0", "free 0"], tmp_path, timeout=900,
+                 env=blas_env())
     assert c.returncode == 0, c.stderr[-2000:]
     assert c.calls("run") == ["0"], c.lines[-5:]
     data = np.loadtxt(csv, delimiter=",")
