@@ -89,18 +89,22 @@ int loader_values_refused(Instance *m, const char *function, char type, int set,
                       loader_state_name(m->state), rule);
             return 1;
         }
-        char shown[64];
-        show(shown, sizeof shown, type, values, k);
         double x = type == 'R' ? ((const fmi2Real *)values)[k] : type == 'I' ? ((const fmi2Integer *)values)[k] : 0.0;
-        if (type == 'R' && !isfinite(x)) {
+        int finite = type != 'R' || isfinite(x);
+        int below = (type == 'R' || type == 'I') && v->has_min && x < v->min;
+        int above = (type == 'R' || type == 'I') && v->has_max && x > v->max;
+        if (finite && !below && !above) continue;
+        char shown[64]; /* formatted only for a refusal: snprintf of every value set was most of a call's cost */
+        show(shown, sizeof shown, type, values, k);
+        if (!finite) {
             log_error(m, "%s: %s.%s = %s: not a finite number", function, m->name, v->name, shown);
             return 1;
         }
-        if ((type == 'R' || type == 'I') && v->has_min && x < v->min) {
+        if (below) {
             log_error(m, "%s: %s.%s = %s: below its declared minimum %g", function, m->name, v->name, shown, v->min);
             return 1;
         }
-        if ((type == 'R' || type == 'I') && v->has_max && x > v->max) {
+        if (above) {
             log_error(m, "%s: %s.%s = %s: above its declared maximum %g", function, m->name, v->name, shown, v->max);
             return 1;
         }
