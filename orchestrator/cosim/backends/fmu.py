@@ -190,7 +190,7 @@ class FmuSlave(SlaveBase):
             raise
         except Exception as exc:
             self._release()
-            log = "; ".join(f"[{st}] {m}" for st, _, m in self.messages[-5:])
+            log = self.log_excerpt()
             raise FmuError(f"{instance_name} ({self.path.name}): fmi2Instantiate failed: {exc}"
                            + (f" -- FMU log: {log}" if log else "")) from None
         self.instantiated = True
@@ -243,6 +243,13 @@ class FmuSlave(SlaveBase):
         if status != 0:
             self._keep({"time_s": self.time, "status": entry[0], "category": entry[1], "message": entry[2]})
 
+    def log_excerpt(self, n: int = 5) -> str:
+        """The FMU's last messages for a report of what went wrong: its last n warnings and errors,
+        or, when it gave none, its last n messages (the information a host with debug logging on
+        receives, such as which path the loader's calls take, says nothing of why a call failed)."""
+        bad = [e for e in self.messages if e[0] != "ok"]
+        return "; ".join(f"[{s}] {m}" for s, _, m in (bad or self.messages)[-n:])
+
     def _keep(self, entry: dict) -> None:
         if len(self.log) < MAX_LOG:
             self.log.append(entry)
@@ -259,7 +266,7 @@ class FmuSlave(SlaveBase):
             self.fatal = True
         elif status == 3:
             self.errored = True
-        log = "; ".join(f"[{s}] {m}" for s, _, m in self.messages[-5:])
+        log = self.log_excerpt()
         raise FmuError(f"{self.name} ({self.path.name}): {call} at t = {self.time:g} s failed: {exc}"
                        + (f" -- FMU log: {log}" if log else "")) from None
 
@@ -340,7 +347,7 @@ class FmuSlave(SlaveBase):
                 self._fail("fmi2GetReal", exc)
             if st:
                 status("fmi2GetReal", st)
-            return buf
+            return buf[:]  # a list, made in C: iterating the ctypes array costs more than the call
         return read
 
     def _mixed_reader(self, names, types):
@@ -382,7 +389,7 @@ class FmuSlave(SlaveBase):
 
         def write(values):
             if type(values) is not arr_type:
-                buf[:] = [float(v) for v in values]
+                buf[:] = values  # ctypes converts each value as c_double(float(v)) would
                 values = buf
             try:
                 st = fn(comp, vr, n, values)
@@ -446,7 +453,7 @@ class FmuSlave(SlaveBase):
             last = f"; its last successful time is {last_time:g} s"
         except Exception:
             last_time, last = None, ""
-        log = "; ".join(f"[{s}] {m}" for s, _, m in self.messages[-5:])
+        log = self.log_excerpt()
         if terminated and not failed:
             raise TerminateRequest(self.name, t, f"{self.name} ({self.path.name}) asked to end the simulation at "
                                    f"t = {t:g} s (fmi2DoStep returned fmi2Discard with fmi2Terminated){last}"
