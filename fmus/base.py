@@ -115,7 +115,9 @@ class AresiSlave(Fmi2Slave):
             s[vr](value)
 
     # A host in this process (the in-process backend) takes the planned read and write of a list
-    # itself, instead of handing the list over at every call.
+    # itself, instead of handing the list over at every call; so does the FMU's loader (its fast path,
+    # fmus/loader/fast_path.c), for each list a host asks for. A reader returns a new list; a writer
+    # is handed a list it must not keep (the loader fills the same one at every call).
     def real_reader(self, vrs):
         """get_real(vrs) as a callable of no arguments (a KeyError for a non-Real reference): value_reader
         of a list of Reals."""
@@ -123,6 +125,14 @@ class AresiSlave(Fmi2Slave):
         not_real = [vr for vr in vrs if vr not in self._real_names]
         if not_real:
             raise KeyError(not_real[0])
+        return self.value_reader(vrs)
+
+    def integer_reader(self, vrs):
+        """get_integer(vrs) as a callable of no arguments (a KeyError for a non-Integer reference)."""
+        vrs = list(vrs)
+        not_integer = [vr for vr in vrs if not isinstance(self.vars[vr], Integer)]
+        if not_integer:
+            raise KeyError(not_integer[0])
         return self.value_reader(vrs)
 
     def value_reader(self, vrs):

@@ -19,10 +19,12 @@ import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
-SOURCES = ("config.c", "python_runtime.c", "fmi2_guard.c", "fmu_state.c", "values.c")
+SOURCES = ("config.c", "python_runtime.c", "fmi2_guard.c", "fmu_state.c", "values.c", "cpython_api.c", "fast_path.c")
 HERE = Path(__file__).resolve().parent
 INNER_NAME = "libpythonfmu-export.so"  # pythonfmu's library, beside the loader in binaries/linux64
 CONFIG_NAME = "aresi_loader.cfg"  # in resources/
+# 0: every call through pythonfmu; 1: the loader's fast path (fast_path.c); read at each fmi2Instantiate
+FAST_PATH_ENV = "ARESI_LOADER_FAST_PATH"
 ZIG_TARGET = "x86_64-linux-gnu.2.17"
 
 
@@ -114,12 +116,15 @@ def variable_lines(model_description: bytes) -> list[str]:
 
 
 def config_text(guid: str, categories, record: dict | None = None, variables: list | None = None,
-                inner: str = INNER_NAME, python: bool = True, inner_formats: bool = False, notes=()) -> str:
+                inner: str = INNER_NAME, python: bool = True, inner_formats: bool = False, notes=(),
+                slave_module: str = "") -> str:
     """resources/aresi_loader.cfg: what the loader needs to know of the FMU and of its build.
     variables: the "var=" lines (variable_lines). inner: the library the loader forwards to, beside it
     in binaries/linux64. python=False: that library is plain C (the system FMU's container) and needs
     no interpreter; inner_formats: its messages are printf formats with arguments; notes: messages of
-    it that are start-up traces, passed on as information whatever status it gives them."""
+    it that are start-up traces, passed on as information whatever status it gives them. slave_module:
+    the stub module pythonfmu imports, whose registry gives the loader's fast path the model's object
+    (the FMU then takes the fast path unless ARESI_LOADER_FAST_PATH=0 is set where it runs)."""
     lines = ["# Read by the FMU's loader (binaries/linux64): written by the FMU build, do not edit.",
              f"guid={guid}", f"inner={inner}"]
     if python:
@@ -127,6 +132,8 @@ def config_text(guid: str, categories, record: dict | None = None, variables: li
         lines += [f"python_executable={record['python_executable']}",
                   f"python_library={record['python_library']}", f"python_version={record['python_version']}"]
         lines += [f"site={p}" for p in record["sites"]]
+        if slave_module:
+            lines += [f"slave_module={slave_module}", "fast_path=1"]
     else:
         lines.append("python=none")
     if inner_formats:

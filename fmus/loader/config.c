@@ -59,6 +59,8 @@ int loader_read_config(const char *path, LoaderConfig *cfg, char *err, size_t n)
         else if (!strcmp(key, "category") && cfg->n_categories < LOADER_MAX_CATEGORIES)
             copy_value(cfg->categories[cfg->n_categories++], 64, value);
         else if (!strcmp(key, "python")) cfg->needs_python = strcmp(value, "none") != 0;
+        else if (!strcmp(key, "slave_module")) copy_value(cfg->slave_module, sizeof cfg->slave_module, value);
+        else if (!strcmp(key, "fast_path")) cfg->fast_path = !strcmp(value, "1");
         else if (!strcmp(key, "inner_formats")) cfg->inner_formats = !strcmp(value, "1");
         else if (!strcmp(key, "note") && cfg->n_notes < 8)
             copy_value(cfg->notes[cfg->n_notes++], sizeof cfg->notes[0], value);

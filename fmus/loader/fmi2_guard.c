@@ -87,7 +87,7 @@ static void deliver(const Instance *m, fmi2Status status, const char *category, 
     if (escaped != stack) free(escaped);
 }
 
-static void emit(const Instance *m, fmi2Status status, const char *category, const char *message)
+void loader_emit(const Instance *m, fmi2Status status, const char *category, const char *message)
 {
     if (status != fmi2OK && status != fmi2Pending) {
         deliver(m, status, status_category(status), message);
@@ -134,11 +134,11 @@ static void log_from_inner(fmi2ComponentEnvironment env, fmi2String instance, fm
     }
     for (int k = 0; k < g_cfg.n_notes; k++) {
         if (!strcmp(message, g_cfg.notes[k])) {
-            emit(m, fmi2OK, "logAll", message);
+            loader_emit(m, fmi2OK, "logAll", message);
             return;
         }
     }
-    emit(m, status, category, message);
+    loader_emit(m, status, category, message);
 }
 
 /* ---- the instance registry ------------------------------------------------------------------- */
@@ -178,8 +178,17 @@ Instance *checked(fmi2Component c, const char *function, int allowed)
 fmi2Status after(Instance *m, fmi2Status status, int next)
 {
     if (status == fmi2Error) m->state = S_ERROR;
-    else if (status == fmi2Fatal) m->state = S_FATAL;
+    else if (status == fmi2Fatal) m->state = S_FATAL, m->inner_fatal = 1;
     else if (next) m->state = next;
+    return status;
+}
+
+/* The same for a call the fast path made: pythonfmu saw no exception. */
+static fmi2Status after_fast(Instance *m, fmi2Status status, int next)
+{
+    int inner_fatal = m->inner_fatal;
+    after(m, status, next);
+    m->inner_fatal = inner_fatal;
     return status;
 }
 
@@ -326,7 +335,7 @@ fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid, f
         log_error(&probe, "fmi2Instantiate: this FMU supports co-simulation only (fmuType = %d)", (int)type);
         return NULL;
     }
-    char folder[LOADER_PATH], inner_uri[LOADER_PATH + 16];
+    char folder[LOADER_PATH], inner_uri[LOADER_PATH + 16], probe_why[256];
     if (resources_folder(&probe, resources, folder, sizeof folder) != 0) return NULL;
     /* pythonfmu takes the folder as it is after its "file://" (it decodes nothing but %20) */
     snprintf(inner_uri, sizeof inner_uri, "file://%s", folder);
@@ -342,6 +351,14 @@ fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid, f
         log_error(&probe, "fmi2Instantiate: GUID %s does not match this FMU's %s (the model description "
                           "belongs to another build)", guid ? guid : "(null)", g_cfg.guid);
         return NULL;
+    }
+    int fast = 0;
+    if (g_cfg.needs_python) {
+        fast = fast_path_choice(probe_why, sizeof probe_why);
+        if (fast < 0) {
+            log_error(&probe, "fmi2Instantiate: %s", probe_why);
+            return NULL;
+        }
     }
     Instance *m = calloc(1, sizeof *m);
     if (!m || !(m->name = strdup(name))) {
@@ -360,7 +377,15 @@ fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid, f
     m->inner_callbacks.stepFinished = NULL;
     m->inner_callbacks.componentEnvironment = m;
     m->inner = g_inner.Instantiate(name, type, guid, inner_uri, &m->inner_callbacks, visible, fmi2True);
+    if (g_cfg.needs_python) {
+        /* the model's object is taken from the stub's registry even when it is not kept, or when
+         * pythonfmu failed after making it: the registry holds no instance of ours for long */
+        m->want_fast = fast;
+        snprintf(m->fast_why, sizeof m->fast_why, "%s", probe_why);
+        fast_path_adopt(m, fast && m->inner, "fmi2Instantiate", m->fast_why);
+    }
     if (!m->inner) {
+        fast_path_release(m);
         free(m->name);
         free(m);
         return NULL; /* pythonfmu has said why, through log_from_inner */
@@ -382,6 +407,7 @@ void fmi2FreeInstance(fmi2Component c)
         g_inner.FreeFMUstate(m->inner, &b->inner);
         free(b);
     }
+    fast_path_release(m);
     g_inner.FreeInstance(m->inner);
     pthread_mutex_lock(&g_lock);
     for (Instance **p = &g_live; *p; p = &(*p)->next) {
@@ -452,28 +478,40 @@ fmi2Status fmi2Reset(fmi2Component c)
 {
     Instance *m = checked(c, "fmi2Reset", M_RESET);
     if (!m) return fmi2Error;
-    return after(m, g_inner.Reset(m->inner), S_INSTANTIATED);
+    fast_path_release(m);
+    fmi2Status status = g_inner.Reset(m->inner); /* pythonfmu makes a new object of the model */
+    if (g_cfg.needs_python) fast_path_adopt(m, m->want_fast && status <= fmi2Warning, "fmi2Reset", m->fast_why);
+    return after(m, status, S_INSTANTIATED);
 }
 
 /* ---- FMI 2.0: values ------------------------------------------------------------------------ */
 
 /* A refused value reference or value is the caller's error: fmi2Error, and the instance's state is
  * left as it was (the call changed nothing), so a host may correct the call and go on. */
-#define VALUE_CALL(function, mask, field, type, set, ...)                                              \
+#define VALUE_CHECKS(function, mask, type, set)                                                       \
     Instance *m = checked(c, function, mask);                                                        \
     if (!m) return fmi2Error;                                                                        \
     if (nvr > 0 && (!vr || !value)) {                                                                \
         log_error(m, "%s: %zu value references but a NULL array", function, nvr);                  \
         return fmi2Error;                                                                            \
     }                                                                                                \
-    if (loader_values_refused(m, function, type, set, vr, nvr, value)) return fmi2Error;            \
+    if (loader_values_refused(m, function, type, set, vr, nvr, value)) return fmi2Error
+
+#define VALUE_CALL(function, mask, field, type, set, ...)                                              \
+    VALUE_CHECKS(function, mask, type, set);                                                         \
+    return after(m, g_inner.field(m->inner, __VA_ARGS__), 0)
+
+/* The calls a master makes at every step: through the fast path when the instance has one. */
+#define FAST_VALUE_CALL(function, mask, field, type, set, fast_fn, ...)                                \
+    VALUE_CHECKS(function, mask, type, set);                                                         \
+    if (m->fast) return after_fast(m, fast_fn(m, vr, nvr, value), 0);                                \
     return after(m, g_inner.field(m->inner, __VA_ARGS__), 0)
 
 fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[])
-{ VALUE_CALL("fmi2GetReal", M_GET, GetReal, 'R', 0, vr, nvr, value); }
+{ FAST_VALUE_CALL("fmi2GetReal", M_GET, GetReal, 'R', 0, fast_path_get_real, vr, nvr, value); }
 
 fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Integer value[])
-{ VALUE_CALL("fmi2GetInteger", M_GET, GetInteger, 'I', 0, vr, nvr, value); }
+{ FAST_VALUE_CALL("fmi2GetInteger", M_GET, GetInteger, 'I', 0, fast_path_get_integer, vr, nvr, value); }
 
 fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Boolean value[])
 { VALUE_CALL("fmi2GetBoolean", M_GET, GetBoolean, 'B', 0, vr, nvr, value); }
@@ -482,7 +520,7 @@ fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t 
 { VALUE_CALL("fmi2GetString", M_GET, GetString, 'S', 0, vr, nvr, value); }
 
 fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Real value[])
-{ VALUE_CALL("fmi2SetReal", M_SET_REAL, SetReal, 'R', 1, vr, nvr, value); }
+{ FAST_VALUE_CALL("fmi2SetReal", M_SET_REAL, SetReal, 'R', 1, fast_path_set_real, vr, nvr, value); }
 
 fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Integer value[])
 { VALUE_CALL("fmi2SetInteger", M_SET_OTHER, SetInteger, 'I', 1, vr, nvr, value); }
@@ -525,9 +563,9 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean no_se
 {
     Instance *m = checked(c, "fmi2DoStep", M_DO_STEP);
     if (!m) return fmi2Error;
-    fmi2Status status = g_inner.DoStep(m->inner, t, h, no_set_prior);
+    fmi2Status status = m->fast ? fast_path_do_step(m, t, h) : g_inner.DoStep(m->inner, t, h, no_set_prior);
     int next = status == fmi2Discard ? S_STEP_FAILED : status == fmi2Pending ? S_STEP_IN_PROGRESS : S_STEP_COMPLETE;
-    return after(m, status, next);
+    return m->fast ? after_fast(m, status, next) : after(m, status, next);
 }
 
 fmi2Status fmi2CancelStep(fmi2Component c)
@@ -537,7 +575,9 @@ fmi2Status fmi2CancelStep(fmi2Component c)
     return after(m, g_inner.CancelStep(m->inner), S_STEP_CANCELED);
 }
 
-#define STATUS_CALL(function, field, type)                                                             \
+/* The inquiries the fast path answers from its own record of the steps it made. */
+#define NO_STATUS(m, s, value) 0
+#define STATUS_CALL(function, field, type, fast)                                                       \
     fmi2Status function(fmi2Component c, const fmi2StatusKind s, type *value)                         \
     {                                                                                                \
         Instance *m = checked(c, #function, M_STATUS);                                              \
@@ -546,11 +586,12 @@ fmi2Status fmi2CancelStep(fmi2Component c)
             log_error(m, "%s: NULL pointer for the value", #function);                              \
             return fmi2Error;                                                                        \
         }                                                                                            \
+        if (fast(m, s, value)) return fmi2OK;                                                        \
         return g_inner.field(m->inner, s, value);                                                    \
     }
 
-STATUS_CALL(fmi2GetStatus, GetStatus, fmi2Status)
-STATUS_CALL(fmi2GetRealStatus, GetRealStatus, fmi2Real)
-STATUS_CALL(fmi2GetIntegerStatus, GetIntegerStatus, fmi2Integer)
-STATUS_CALL(fmi2GetBooleanStatus, GetBooleanStatus, fmi2Boolean)
-STATUS_CALL(fmi2GetStringStatus, GetStringStatus, fmi2String)
+STATUS_CALL(fmi2GetStatus, GetStatus, fmi2Status, NO_STATUS)
+STATUS_CALL(fmi2GetRealStatus, GetRealStatus, fmi2Real, fast_path_real_status)
+STATUS_CALL(fmi2GetIntegerStatus, GetIntegerStatus, fmi2Integer, NO_STATUS)
+STATUS_CALL(fmi2GetBooleanStatus, GetBooleanStatus, fmi2Boolean, fast_path_boolean_status)
+STATUS_CALL(fmi2GetStringStatus, GetStringStatus, fmi2String, NO_STATUS)

@@ -79,6 +79,7 @@ typedef struct {
 
 typedef struct Box Box;
 typedef struct Instance Instance;
+typedef struct ModelRef ModelRef;
 
 struct Box { /* an FMU state handed to the host */
     fmi2FMUstate handle;    /* what the host holds: a number never handed out twice (fmu_state.c) */
@@ -99,6 +100,11 @@ struct Instance {
     fmi2ComponentEnvironment host_env;
     fmi2CallbackFunctions inner_callbacks; /* what pythonfmu's library holds on to */
     Box *boxes;
+    ModelRef *model;                       /* the loader's references to pythonfmu's model object (fast_path.c) */
+    int fast;                              /* the calls a master makes each step take the fast path */
+    int inner_fatal;                       /* pythonfmu answered fmi2Fatal (a Python exception reached it) */
+    int want_fast;                         /* the path chosen at fmi2Instantiate, kept through fmi2Reset */
+    char fast_why[256];                    /* and why */
     Instance *next;
 };
 
@@ -109,10 +115,28 @@ extern LoaderConfig g_cfg;
 Instance *checked(fmi2Component c, const char *function, int allowed);
 /* A call's outcome moves the instance on: to `next` (if not 0) when it succeeded. */
 fmi2Status after(Instance *m, fmi2Status status, int next);
+/* A message to the host's logger, filtered as pythonfmu's are (errors and warnings always, others
+ * while debug logging is on for their category). */
+void loader_emit(const Instance *m, fmi2Status status, const char *category, const char *message);
 void log_error(const Instance *m, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
 const char *loader_state_name(int state);
 /* values.c: 1 (with a message) when a value reference, or a value set, breaks the model description. */
 int loader_values_refused(Instance *m, const char *function, char type, int set,
                           const fmi2ValueReference vr[], size_t nvr, const void *values);
+
+/* fast_path.c: 1 for the fast path, 0 for pythonfmu (why says which and why), -1 for a value of
+ * ARESI_LOADER_FAST_PATH that is no choice (why is the message). */
+int fast_path_choice(char *why, size_t n);
+/* After pythonfmu made the model's object (fmi2Instantiate, fmi2Reset): take it from the stub's
+ * registry and hold it (on both paths); its calls take the fast path if `wanted`. */
+void fast_path_adopt(Instance *m, int wanted, const char *function, const char *why);
+void fast_path_release(Instance *m);
+fmi2Status fast_path_get_real(Instance *m, const fmi2ValueReference vr[], size_t n, fmi2Real value[]);
+fmi2Status fast_path_get_integer(Instance *m, const fmi2ValueReference vr[], size_t n, fmi2Integer value[]);
+fmi2Status fast_path_set_real(Instance *m, const fmi2ValueReference vr[], size_t n, const fmi2Real value[]);
+fmi2Status fast_path_do_step(Instance *m, fmi2Real t, fmi2Real h);
+/* 1 when the fast path answered the inquiry (its own steps' record), 0 to ask pythonfmu. */
+int fast_path_real_status(Instance *m, fmi2StatusKind kind, fmi2Real *value);
+int fast_path_boolean_status(Instance *m, fmi2StatusKind kind, fmi2Boolean *value);
 
 #endif

@@ -41,6 +41,8 @@ typedef struct {
     LoaderVar *vars;                       /* the model description's variables */
     int needs_python;                      /* 0 ("python=none"): the inner runtime is plain C (a container) */
     int inner_formats;                     /* 1: the inner runtime's messages are printf formats with arguments */
+    char slave_module[256];                /* the stub module pythonfmu imports ("slave_module=") */
+    int fast_path;                         /* 1: the fast path is the default ("fast_path=1") */
     int n_notes;
     char notes[8][128];                    /* inner messages that are start-up traces, not errors ("note=") */
 } LoaderConfig;

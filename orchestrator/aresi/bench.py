@@ -9,13 +9,18 @@
   7. the FMU run recording every 0.1 s (--output-interval 0.1) instead of every step
   8. Monte Carlo throughput with 1 and 2 local Dask workers, and the parallel efficiency at 2
   9. the cost of one FMI call (fmi2GetReal, fmi2SetReal, fmi2DoStep) into a trivial FMU, in
-     microseconds, through the C function the master calls and through fmpy's method around it
+     microseconds, through the C function the master calls and through fmpy's method around it,
+     on the loader's fast path and with every call through pythonfmu
+ 10. the nominal in a C host with no Python master: the system FMU (AresISystem.fmu) stepped by a
+     small C program (bench_host.c), as a C/C++ tool would run it
+(1), (3) and (9) are measured on both of the loader's paths (ARESI_LOADER_FAST_PATH=1 and 0).
 Medians over --repeats. Writes JSON (--out) and prints a table.
 """
 
 from __future__ import annotations
 
 import json
+import os
 import resource
 import statistics
 import subprocess
@@ -24,8 +29,28 @@ import time
 import zipfile
 from pathlib import Path
 
+from contextlib import contextmanager
+
 from ..cosim.archive import PrivateDir
 from .catalogue import NOMINAL_STEP_S, NOMINAL_STOP_S
+
+PATHS = {"fast": "1", "pythonfmu": "0"}  # the loader's paths, by the value of its switch
+
+
+@contextmanager
+def loader_path(value: str):
+    """FMUs instantiated inside take the loader's path `value` (ARESI_LOADER_FAST_PATH)."""
+    from aresi_cosim.fmus.loader import FAST_PATH_ENV
+
+    old = os.environ.get(FAST_PATH_ENV)
+    os.environ[FAST_PATH_ENV] = value
+    try:
+        yield
+    finally:
+        if old is None:
+            os.environ.pop(FAST_PATH_ENV, None)
+        else:
+            os.environ[FAST_PATH_ENV] = old
 
 
 def _timed(fn, acc: list):
@@ -125,6 +150,36 @@ def per_call_us(fmu: Path, calls: int = 20000, batches: int = 5) -> dict:
         slave.close()
 
 
+def compile_c_host(out: Path) -> Path:
+    """bench_host.c, compiled with the compiler the FMU loader is built with."""
+    from aresi_cosim.fmus.loader import LoaderBuildError, find_compiler, fmi_headers
+
+    compiler = find_compiler()
+    exe = Path(out) / "bench_host"
+    cmd = [*compiler.command, *compiler.flags, "-O2", "-std=gnu11", "-I", str(fmi_headers()),
+           str(Path(__file__).with_name("bench_host.c")), "-o", str(exe), "-ldl"]
+    done = subprocess.run(cmd, capture_output=True, text=True)
+    if done.returncode != 0:
+        first = (done.stderr.strip().splitlines() or ["(no output)"])[0]
+        raise LoaderBuildError(f"bench: compiling the C host with {compiler.name} failed: {first}")
+    return exe
+
+
+def c_host_run(exe: Path, system_fmu: Path, stop: float, work: Path) -> dict:
+    """The nominal through the system FMU in the C host: {"steps", "loop_s", "total_s", "last"}."""
+    from fmpy import extract, read_model_description
+
+    folder = Path(extract(str(system_fmu), unzipdir=str(Path(work) / "system")))
+    md = read_model_description(str(folder))
+    vrs = [str(v.valueReference) for v in md.modelVariables if v.causality == "output" and v.type == "Real"]
+    steps = int(round(stop / NOMINAL_STEP_S))
+    done = subprocess.run([str(exe), str(folder), md.coSimulation.modelIdentifier, md.guid, str(steps),
+                           repr(NOMINAL_STEP_S), *vrs], capture_output=True, text=True)
+    if done.returncode != 0 or not done.stdout.strip():
+        raise RuntimeError(f"bench: the C host's run failed (exit {done.returncode}): {done.stderr.strip()[-800:]}")
+    return json.loads(done.stdout.strip().splitlines()[-1])
+
+
 def build_floor(out: Path) -> dict:
     from aresi_cosim.fmus.floor import FLOOR
 
@@ -167,11 +222,18 @@ def bench(fmu_dir: Path, repeats: int = 3, stop: float = NOMINAL_STOP_S, progres
         if not ssp.is_file():
             export_ssp(ssp, fmu_dir=fmu_dir)
         fmu_w, inproc_w, floor_w, cosim_w, floor_master, fmu_master, sparse_w = [], [], [], [], [], [], []
+        fmu_py_w, floor_py_w, host_w, host_total_w = [], [], [], []
+        system_fmu = fmu_dir / "AresISystem.fmu"
+        host = compile_c_host(Path(tmp)) if system_fmu.is_file() else None
         breakdown = None
         for k in range(repeats):
             progress(f"repeat {k + 1}/{repeats}: FMUs ...")
             w, _ = _run_fmu(fmu_dir, stop)
             fmu_w.append(w)
+            progress(f"repeat {k + 1}/{repeats}: FMUs, every call through pythonfmu ...")
+            with loader_path(PATHS["pythonfmu"]):
+                w, _ = _run_fmu(fmu_dir, stop)
+            fmu_py_w.append(w)
             progress(f"repeat {k + 1}/{repeats}: FMUs, recording every {OUTPUT_INTERVAL_S:g} s ...")
             # an interval longer than the run records its two ends only
             w, _ = _run_fmu(fmu_dir, stop, output_interval=OUTPUT_INTERVAL_S if stop >= OUTPUT_INTERVAL_S else None)
@@ -184,6 +246,16 @@ def bench(fmu_dir: Path, repeats: int = 3, stop: float = NOMINAL_STOP_S, progres
             w, acc = _run_fmu(fmu_dir, stop, swaps=floor, breakdown=True)
             floor_w.append(w)
             floor_master.append(w - sum(s[0] + io[0] for s, io in acc.values()))
+            progress(f"repeat {k + 1}/{repeats}: floor, every call through pythonfmu ...")
+            with loader_path(PATHS["pythonfmu"]):
+                w, _ = _run_fmu(fmu_dir, stop, swaps=floor)
+            floor_py_w.append(w)
+            if host is not None:
+                progress(f"repeat {k + 1}/{repeats}: the system FMU in a C host ...")
+                r = c_host_run(host, system_fmu, stop, Path(tmp) / f"host{k}")
+                host_w.append(r["loop_s"])
+                host_total_w.append(r["total_s"])
+                out["c_host_steps"] = r["steps"]
             progress(f"repeat {k + 1}/{repeats}: libcosim ...")
             r = subprocess.run([sys.executable, "-m", "aresi_cosim.orchestrator.cosim.libcosim_run", str(ssp), "--stop-time", str(stop),
                                 "--get", "vehicle.altitude"], capture_output=True, text=True)
@@ -198,8 +270,11 @@ def bench(fmu_dir: Path, repeats: int = 3, stop: float = NOMINAL_STOP_S, progres
                 breakdown = (w, acc)
         progress("peak memory of a run in a fresh process ...")
         rss = _child_peak_rss(fmu_dir, stop)
-        progress("the cost of one FMI call into a trivial FMU ...")
-        calls = per_call_us(floor["rcs"])
+        progress("the cost of one FMI call into a trivial FMU, on each of the loader's paths ...")
+        calls = {}
+        for name, value in PATHS.items():
+            with loader_path(value):
+                calls[name] = per_call_us(floor["rcs"])
     mc = None
     if mc_runs:
         from .montecarlo.scaling import scaling
@@ -210,6 +285,10 @@ def bench(fmu_dir: Path, repeats: int = 3, stop: float = NOMINAL_STOP_S, progres
     out.update({
         "fmu_wall_s": med(fmu_w), "fmu_real_time_factor": stop / med(fmu_w),
         "inprocess_wall_s": med(inproc_w), "floor_wall_s": med(floor_w),
+        "fmu_wall_s_pythonfmu": med(fmu_py_w), "floor_wall_s_pythonfmu": med(floor_py_w),
+        "ratio_fmu_to_inprocess_pythonfmu": med(fmu_py_w) / med(inproc_w),
+        "c_host_system_fmu_loop_s": med(host_w) if host_w else None,
+        "c_host_system_fmu_total_s": med(host_total_w) if host_total_w else None,
         "libcosim_wall_s": med(cosim_w) if cosim_w else None,
         "ratio_fmu_to_inprocess": med(fmu_w) / med(inproc_w),
         "ratio_fmu_to_floor": med(fmu_w) / med(floor_w),
@@ -220,9 +299,11 @@ def bench(fmu_dir: Path, repeats: int = 3, stop: float = NOMINAL_STOP_S, progres
         "per_step_us": {n: {"do_step": s[0] * us, "get_set": io[0] * us} for n, (s, io) in breakdown[1].items()},
         "breakdown_run_wall_s": breakdown[0],
         "peak_rss_mb": rss,
-        "per_call_us_floor_rcs": calls,
+        "per_call_us_floor_rcs": calls["fast"], "per_call_us_floor_rcs_pythonfmu": calls["pythonfmu"],
         "samples": {"fmu_wall_s": fmu_w, "inprocess_wall_s": inproc_w, "floor_wall_s": floor_w,
-                    "libcosim_wall_s": cosim_w, "fmu_sparse_output_wall_s": sparse_w},
+                    "libcosim_wall_s": cosim_w, "fmu_sparse_output_wall_s": sparse_w,
+                    "fmu_wall_s_pythonfmu": fmu_py_w, "floor_wall_s_pythonfmu": floor_py_w,
+                    "c_host_system_fmu_loop_s": host_w},
     })
     if mc is not None:
         out.update({"montecarlo": mc, "mc_runs_per_min_per_worker": mc["workers_1"]["runs_per_min"],
@@ -234,6 +315,7 @@ TARGETS = [  # (key, comparison, bound, what the issue asks)
     ("fmu_wall_s", "<=", 3.0, "(1) nominal through the FMUs at most 3 s"),
     ("ratio_fmu_to_floor", "<=", 2.0, "(1)/(3) within 2 x the floor of trivial FMUs"),
     ("ratio_fmu_to_inprocess", "<=", 1.6, "(1)/(2) at most 1.6"),
+    ("ratio_fmu_to_inprocess", "<=", 1.25, "(1)/(2) at most 1.25 (the moonshot)"),
     ("ratio_libcosim_to_fmu", ">=", 1.5, "(1) at least 1.5 times faster than libcosim (4)"),
     ("ratio_master_aresi_to_floor", "<=", 1.25, "master time per step within 1.25 x the floor's"),
     ("peak_rss_mb", "<", 400.0, "peak memory under 400 MB"),
@@ -248,9 +330,11 @@ def table(r: dict) -> str:
              f"and in {lang.get(vs.get('fmu'), '?')} in its FMU",
              f"{'measure':44s} {'value':>12s}",
              f"{'(1) nominal, 5 FMUs (s wall)':44s} {r['fmu_wall_s']:12.2f}",
+             f"{'    every call through pythonfmu (s)':44s} {r['fmu_wall_s_pythonfmu']:12.2f}",
              f"{'    real-time factor':44s} {r['fmu_real_time_factor']:12.1f}",
              f"{'(2) in-process (s)':44s} {r['inprocess_wall_s']:12.2f}",
              f"{'(3) floor: 5 trivial FMUs (s)':44s} {r['floor_wall_s']:12.2f}",
+             f"{'    every call through pythonfmu (s)':44s} {r['floor_wall_s_pythonfmu']:12.2f}",
              f"{'(4) libcosim on AresI.ssp (s)':44s} " + (f"{r['libcosim_wall_s']:12.2f}" if r["libcosim_wall_s"]
                                                          else f"{'n/a':>12s}"),
              f"{'(5) master, us/step: Ares-I / floor':44s} {r['master_us_per_step_aresi']:7.0f} / "
@@ -260,13 +344,20 @@ def table(r: dict) -> str:
     lines.append(f"{'(6) peak memory of a run (MB)':44s} {r['peak_rss_mb']:12.0f}")
     lines.append(f"{'(7) FMUs, recording every %g s (s)' % r['fmu_output_interval_s']:44s} "
                  f"{r['fmu_sparse_output_wall_s']:12.2f}")
-    calls = r.get("per_call_us_floor_rcs")
-    if calls:
+    if r.get("per_call_us_floor_rcs"):
         lines.append(f"{'(9) one call into a trivial FMU (us):':44s}")
-        lines.append(f"{'    fmi2GetReal / fmi2SetReal / fmi2DoStep':44s} {calls['fmi2GetReal']:7.2f} / "
-                     f"{calls['fmi2SetReal']:.2f} / {calls['fmi2DoStep']:.2f}")
-        label = "    fmi2GetReal through fmpy's method"
-        lines.append(f"{label:44s} {calls['fmi2GetReal_through_fmpy_method']:12.2f}")
+        for key, path in (("per_call_us_floor_rcs", "fast path"), ("per_call_us_floor_rcs_pythonfmu", "pythonfmu")):
+            calls = r.get(key)
+            if not calls:
+                continue
+            label = f"    {path}: GetReal / SetReal / DoStep"
+            lines.append(f"{label:44s} {calls['fmi2GetReal']:7.2f} / {calls['fmi2SetReal']:.2f} / "
+                         f"{calls['fmi2DoStep']:.2f}")
+            label = f"    {path}: GetReal by fmpy's method"
+            lines.append(f"{label:44s} {calls['fmi2GetReal_through_fmpy_method']:12.2f}")
+    if r.get("c_host_system_fmu_loop_s") is not None:
+        lines.append(f"{'(10) C host, AresISystem.fmu: steps (s)':44s} {r['c_host_system_fmu_loop_s']:12.2f}")
+        lines.append(f"{'     and with loading and initializing (s)':44s} {r['c_host_system_fmu_total_s']:12.2f}")
     if "montecarlo" in r:
         mc = r["montecarlo"]
         lines.append(f"{'(8) Monte Carlo, runs/min: 1 / 2 workers':44s} {mc['workers_1']['runs_per_min']:7.2f} / "

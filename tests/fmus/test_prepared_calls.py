@@ -108,3 +108,18 @@ def test_a_prepared_write_still_lands_after_a_state_is_restored(cls):
     values = [x + 1e-3 for x in Fmi2Slave.get_real(s, inputs)]
     write(values)
     assert Fmi2Slave.get_real(s, inputs) == values
+
+
+def test_the_integer_reader_is_pythonfmus_get_integer_and_refuses_a_real():
+    """The FMU loader's fast path reads Integers through integer_reader: guidance's phase as int, the
+    value pythonfmu's get_integer gives, and a Real's reference refused when the list is prepared."""
+    (cls,) = [c for c in WRAPPERS if c.__name__ == "GuidanceFMU"]
+    s = started(cls)
+    ints = [v.value_reference for v in s.vars.values() if isinstance(v, Integer)]
+    reals = [v.value_reference for v in s.vars.values() if isinstance(v, Real)]
+    assert ints and reals
+    read = s.integer_reader(ints)
+    got = read()
+    assert got == Fmi2Slave.get_integer(s, ints) and all(type(x) is int for x in got)
+    with pytest.raises(KeyError):
+        s.integer_reader([ints[0], reals[0]])
