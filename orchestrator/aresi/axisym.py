@@ -7,6 +7,7 @@ loop); the plant is components.axisym, which has no FMU (it exists only for thes
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -70,17 +71,34 @@ class Run:
         return self.data[:, COLUMNS.index(name)]
 
 
-def run_case(q0, p0: float = 0.0, mode: int = 0, t_end: float = 300.0, h: float = 0.01, label: str = "") -> Run:
-    """Fly the plant from quaternion q0 and spin p0 (rad/s) with the controller's law `mode` (0: the
-    original law 4.2, 3: the modified law 5.15), the command the identity quaternion. With
-    ARESI_RUN_CACHE set, an identical run flown before is read back (run_cache)."""
+def run_case(q0, p0: float = 0.0, mode: int = 0, t_end: float = 300.0, h: float = 0.01, label: str = "",
+             rates=(0.0, 0.0)) -> Run:
+    """Fly the plant from quaternion q0, spin p0 and transverse rates (q, r) (rad/s) with the
+    controller's law `mode` (0: the original law 4.2, 3: the modified law 5.15), the command the
+    identity quaternion. With ARESI_RUN_CACHE set, an identical run flown before is read back
+    (run_cache)."""
     parts = {"q0": [float(x) for x in q0], "p0": float(p0), "mode": int(mode), "t_end": float(t_end), "h": float(h)}
-    run = run_cache.cached("axisym", parts, lambda: _fly(q0, p0, mode, t_end, h))
+    if any(rates):  # the key of a run from rest stays what it was
+        parts["rates"] = [float(x) for x in rates]
+    run = run_cache.cached("axisym", parts, lambda: _fly(q0, p0, mode, t_end, h, rates))
     return Run(run.data, label)
 
 
-def _fly(q0, p0, mode, t_end, h) -> Run:
-    plant = AxisymmetricBody(q1_0=q0[0], q2_0=q0[1], q3_0=q0[2], q4_0=q0[3], p_0=p0)
+def m2_start(phase: float = 0.0):
+    """The state on M2 (5.9-5.13, Table 5.1's constants): q1 = c1, q4 = |c4|, (q2, q3) of length R at
+    `phase` (rad) and (q, r) = tau rot(theta) (q2, q3) of 5.12. The quaternion is normalised when the
+    plant starts (c1^2 + c4^2 + R^2 = 1.00004 with the constants as computed). q4 is taken positive, the
+    side Table 5.3 case 1 settles on (5.13b gives c4 < 0 for the other half of the symmetric pair)."""
+    m = m2()
+    q2, q3 = m["R"] * math.cos(phase), m["R"] * math.sin(phase)
+    th = math.radians(m["theta_deg"])
+    q = m["tau"] * (math.cos(th) * q2 + math.sin(th) * q3)
+    r = m["tau"] * (-math.sin(th) * q2 + math.cos(th) * q3)
+    return (float(m["c1"]), q2, q3, abs(float(m["c4"]))), (q, r)
+
+
+def _fly(q0, p0, mode, t_end, h, rates=(0.0, 0.0)) -> Run:
+    plant = AxisymmetricBody(q1_0=q0[0], q2_0=q0[1], q3_0=q0[2], q4_0=q0[3], p_0=p0, q_0=rates[0], r_0=rates[1])
     ctrl = BaselineController(mode=mode, nmp_filters=0, Kiy=0.0, Kpx=0.0, Kdx=0.0)
     conns = [Connection("plant", n, "controller", m) for n, m in
              (("q1", "q1m"), ("q2", "q2m"), ("q3", "q3m"), ("q4", "q4m"), ("p", "pm"), ("q", "qm"), ("r", "rm"))]

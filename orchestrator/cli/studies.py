@@ -34,8 +34,10 @@ def _cmd_figures(args) -> int:
     say = (lambda m: None) if args.quiet else (lambda m: print(m, file=sys.stderr, flush=True))
     entries = write_figures(out, only or None, say)
     made = [e for e in entries if e.get("made")]
-    print(f"{len(made)} of {len(entries)} figures of the dissertation in {out} ({sum('why' in e for e in entries)} "
-          f"cannot be made: diagrams, photographs, a profile the text does not hold); figures.json lists them all")
+    stand_ins = sum(e.get("kind") == "stand-in" for e in made)
+    print(f"{len(made)} of {len(entries)} figures of the dissertation in {out} ({len(made) - stand_ins} reproduced, "
+          f"{stand_ins} stand-ins drawn from our reference data; {sum('why' in e for e in entries)} cannot be made: "
+          "diagrams, photographs, a profile the text does not hold); figures.json lists them all")
     return 0
 
 

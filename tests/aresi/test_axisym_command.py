@@ -35,3 +35,24 @@ def test_analyze_axisym_writes_the_outcomes_and_41_figures(tmp_path, monkeypatch
 def test_the_onset_verdict(t_lin, t_nl, expected):
     row = {"t_linear_s": t_lin, "t_nonlinear_s": t_nl, "stop_time_s": 100.0}
     assert verdict(row, 5.0) == expected
+
+
+def test_a_run_started_on_m2_stays_on_it():
+    """Figures 5.3-5.9 are drawn from a run started on M2 as 5.12-5.13 give it: over its 200 s the
+    quaternion's q1 and q4 stay at c1 and |c4| (within 0.01), |(q2, q3)| within 5 % of R, and (q, r)
+    keeps 5.12's ratio |tau| and angle pi - theta to (q2, q3) (within 2 % and 1 deg), where Table 5.3's
+    case 1, started with q = r = 0, still librates by 15 % after 1000 s."""
+    import numpy as np
+
+    m = axisym.m2()
+    q0, rates = axisym.m2_start()
+    assert np.hypot(*rates) == pytest.approx(abs(m["tau"]) * m["R"], rel=1e-12)
+    run = axisym.run_case(q0, axisym.SPIN_5_3, 0, 200.0, h=0.02, rates=rates)
+    assert run["time"][-1] == pytest.approx(200.0)
+    z = run["q2"] + 1j * run["q3"]
+    w = run["q"] + 1j * run["r"]
+    assert np.abs(run["q1"] - m["c1"]).max() < 0.01 and np.abs(run["q4"] - abs(m["c4"])).max() < 0.01
+    assert np.abs(np.abs(z) / m["R"] - 1).max() < 0.05
+    assert np.abs(np.abs(w / z) / abs(m["tau"]) - 1).max() < 0.02
+    expected = np.angle(-np.exp(-1j * np.radians(m["theta_deg"])))  # tau < 0: (q, r) = -|tau| e^(-i theta) (q2, q3)
+    assert np.degrees(np.abs(np.angle(w / z / np.exp(1j * expected)))).max() < 1.0

@@ -23,6 +23,24 @@ def test_every_figure_of_the_dissertation_is_made_or_says_why():
         assert fig_id in MAKERS, fig_id
 
 
+def test_at_least_88_of_the_100_result_figures_reproduce_the_dissertations():
+    """The result figures are those made and B.3 (a wind profile the text does not hold); the rest of
+    NOT_MADE are diagrams, drawings and photographs. Each made figure is reproduced or a stand-in that
+    says why; the stand-ins are appendix B's input data, drawn from our reference data."""
+    results = set(MAKERS) | {"B.3"}
+    assert len(results) == 100
+    reproduced = [i for i, m in MAKERS.items() if m.kind == "reproduced"]
+    stand_ins = {i: m.stand_in for i, m in MAKERS.items() if m.kind == "stand-in"}
+    assert len(reproduced) >= 88, sorted(stand_ins)
+    assert set(stand_ins) == {f"B.{k}" for k in (4, 5, 6, 7, 8, 9, 10, 11, 12)}
+    assert all("our reference data in place of the dissertation's curve" in why for why in stand_ins.values())
+    # section 2.4 shows the rigid vehicle; Figures 5.3-5.9 a run on M2 itself
+    for k in (6, 7, 8, 9, 10, 11, 12, 13, 14, 16, 17, 18, 19, 20, 21, 22, 23):
+        assert "scenario rigid" in MAKERS[f"2.{k}"].made_by, k
+    for k in range(3, 10):
+        assert MAKERS[f"5.{k}"].made_by.startswith("a run started on M2"), k
+
+
 def test_a_selection_writes_its_pngs_and_the_whole_manifest(tmp_path, capsys):
     picked = ["3.3", "4.5", "4.11", "5.1", "5.2", "B.1", "B.5", "B.8", "3.8"]
     assert main(["figures", "--out", str(tmp_path), "--only", ",".join(picked[:3]), *picked[3:], "--quiet"]) == 0
@@ -32,13 +50,16 @@ def test_a_selection_writes_its_pngs_and_the_whole_manifest(tmp_path, capsys):
     for fig_id in picked:
         e = by_id[fig_id]
         assert e["made"] and e["file"] == f"fig_{fig_id.replace('.', '_')}.png" and e["caption"] == CAPTIONS[fig_id]
+        assert e["kind"] == MAKERS[fig_id].kind and ("stand_in_because" in e) == (e["kind"] == "stand-in")
         data = (tmp_path / e["file"]).read_bytes()
         assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 15_000, fig_id
     assert not by_id["2.12"]["made"] and by_id["2.12"]["made_by"]  # not selected: listed, not drawn
     assert not by_id["3.2"]["made"] and "drawing" in by_id["3.2"]["why"]
+    assert by_id["3.2"]["kind"] == "not made" and by_id["B.5"]["kind"] == "stand-in"
     assert "caption only" in by_id["B.3"]["why"]
     assert sorted(p.name for p in tmp_path.iterdir()) == sorted([by_id[i]["file"] for i in picked] + ["figures.json"])
-    assert f"{len(picked)} of 121 figures" in capsys.readouterr().out
+    out = capsys.readouterr().out
+    assert f"{len(picked)} of 121 figures" in out and "(7 reproduced, 2 stand-ins drawn from our reference data;" in out
 
 
 @pytest.mark.parametrize("item, message", [("2.15", "has no Figure 2.15"), ("3.2", "is not made"),

@@ -1,6 +1,7 @@
 """`aresi figures`: every result figure of the dissertation's chapters 2-5 and appendix B that the model
 can make, as fig_<chapter>_<number>.png with the dissertation's caption, and figures.json: for each
-figure its id, file, caption and what made it, or, for one not made, why."""
+figure its id, file, caption, what made it and its kind (reproduced, or a stand-in and why), or, for
+one not made, why."""
 
 from __future__ import annotations
 
@@ -62,18 +63,24 @@ def write_figures(out_dir: Path, only: list[str] | None = None, progress=lambda 
     for fig_id in sorted(CAPTIONS, key=_order):
         caption = CAPTIONS[fig_id]
         if fig_id not in MAKERS:
-            entries.append({"id": fig_id, "caption": caption, "made": False, "why": NOT_MADE[fig_id]})
+            entries.append({"id": fig_id, "caption": caption, "made": False, "kind": "not made",
+                            "why": NOT_MADE[fig_id]})
             continue
         maker = MAKERS[fig_id]
-        entry = {"id": fig_id, "file": file_name(fig_id), "caption": caption, "made_by": maker.made_by}
+        entry = {"id": fig_id, "file": file_name(fig_id), "caption": caption, "made_by": maker.made_by,
+                 "kind": maker.kind}
+        if maker.stand_in:
+            entry["stand_in_because"] = maker.stand_in
         if fig_id in ids:
             fig = plt.figure(figsize=maker.size)
             try:
                 maker.draw(ctx, fig)
                 fig.suptitle(textwrap.fill(f"Figure {fig_id}. {caption}", 100), fontsize=10)
-                fig.text(0.01, 0.005, textwrap.fill(f"aresi-cosim: {maker.made_by}", 160), fontsize=6, color="0.4",
-                         va="bottom")
-                fig.tight_layout(rect=(0, 0.03, 1, 1))
+                # about 20 characters of 6-point text to the inch: the footer stays inside a narrow figure,
+                # and the axes keep clear of its lines (a 6-point line is about 0.09 in)
+                footer = textwrap.fill(f"aresi-cosim: {maker.made_by}", int(19 * maker.size[0]))
+                fig.text(0.01, 0.005, footer, fontsize=6, color="0.4", va="bottom")
+                fig.tight_layout(rect=(0, 0.01 + 0.09 * (footer.count("\n") + 1) / maker.size[1], 1, 1))
                 tmp = out_dir / f".{entry['file']}.part"
                 fig.savefig(tmp, dpi=110, format="png")
                 tmp.replace(out_dir / entry["file"])

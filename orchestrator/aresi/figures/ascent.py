@@ -1,4 +1,4 @@
-"""Chapter 2 (Figures 2.6-2.23) and Figure 3.1: the nominal ascent, flown in-process."""
+"""Chapter 2 (Figures 2.6-2.23) and Figure 3.1: the rigid ascent of section 2.4, flown in-process."""
 
 from __future__ import annotations
 
@@ -12,7 +12,7 @@ from ..plots import DEG, euler_unwrapped_deg, panel
 from .registry import figure
 
 NMI_FT = 6076.1
-NOMINAL = "the nominal ascent (scenario nominal, in-process)"
+RIGID = "the rigid ascent of section 2.4 (scenario rigid: rigid vehicle, ideal sensors, no structural filters; in-process)"
 
 
 def one(fig, res, series, ylabel, title=""):
@@ -50,9 +50,9 @@ def pitch_plane_angles_deg(res) -> np.ndarray:
     return np.degrees(np.unwrap(out, axis=0))
 
 
-@figure("2.6", f"{NOMINAL}: vehicle.pos_pad_up/east/north", (7.5, 6.0))
+@figure("2.6", f"{RIGID}: vehicle.pos_pad_up/east/north", (7.5, 6.0))
 def _f2_6(ctx, fig):
-    r = ctx.nominal
+    r = ctx.rigid
     ax = fig.add_subplot(1, 1, 1, projection="3d")
     ax.plot(r["vehicle.pos_pad_east"] / NMI_FT, r["vehicle.pos_pad_north"] / NMI_FT, r["vehicle.pos_pad_up"] / 1e3)
     ax.set_xlabel("east (nmi)")
@@ -60,9 +60,9 @@ def _f2_6(ctx, fig):
     ax.set_zlabel("up (kft)")
 
 
-@figure("2.7", f"{NOMINAL}: height against the distance along the launch azimuth")
+@figure("2.7", f"{RIGID}: height against the distance along the launch azimuth")
 def _f2_7(ctx, fig):
-    r = ctx.nominal
+    r = ctx.rigid
     ax = fig.add_subplot(1, 1, 1)
     ax.plot(downrange_ft(r) / NMI_FT, r["vehicle.pos_pad_up"] / 1e3)
     ax.set_xlabel("downrange along the launch azimuth (nmi)")
@@ -70,17 +70,17 @@ def _f2_7(ctx, fig):
     ax.grid(True, alpha=0.3)
 
 
-@figure("2.8", f"{NOMINAL}: the attitude quaternion resolved in the vertical pitch plane of the launch azimuth "
+@figure("2.8", f"{RIGID}: the attitude quaternion resolved in the vertical pitch plane of the launch azimuth "
                "(3-2-1 angles: roll about the vertical, pitch from it toward downrange, yaw out of the plane)")
 def _f2_8(ctx, fig):
-    r = ctx.nominal
+    r = ctx.rigid
     a = pitch_plane_angles_deg(r)
     one(fig, r, [(a[:, 0], "roll phi"), (a[:, 1], "pitch theta"), (a[:, 2], "yaw psi")], "angle (deg)")
 
 
-@figure("2.9", f"{NOMINAL}: vehicle.r_eci, as the displacement from the liftoff point in ECI axes", (7.5, 6.0))
+@figure("2.9", f"{RIGID}: vehicle.r_eci, as the displacement from the liftoff point in ECI axes", (7.5, 6.0))
 def _f2_9(ctx, fig):
-    r = ctx.nominal
+    r = ctx.rigid
     ax = fig.add_subplot(1, 1, 1, projection="3d")
     d = [(r[f"vehicle.r_eci_{a}"] - r[f"vehicle.r_eci_{a}"][0]) / NMI_FT for a in "xyz"]
     ax.plot(*d)
@@ -89,59 +89,59 @@ def _f2_9(ctx, fig):
     ax.set_zlabel("ECI z (nmi)")
 
 
-@figure("2.10", f"{NOMINAL}: vehicle.cg_x and the cp station cg_x - x_cp (eq 2.62)")
+@figure("2.10", f"{RIGID}: vehicle.cg_x and the cp station cg_x - x_cp (eq 2.62)")
 def _f2_10(ctx, fig):
-    r = ctx.nominal
+    r = ctx.rigid
     one(fig, r, [(r["vehicle.cg_x"], "center of gravity"), (r["vehicle.cg_x"] - r["vehicle.x_cp"], "center of pressure")],
          "station aft of the vehicle top (ft)")
 
 
-@figure("2.11", f"{NOMINAL}: the lateral cg of the reference data (mass properties) at each point's propellant "
+@figure("2.11", f"{RIGID}: the lateral cg of the reference data (mass properties) at each point's propellant "
                 "consumed")
 def _f2_11(ctx, fig):
     from aresi_cosim.components.vehicle.reference_data import ReferenceData
-    r = ctx.nominal
+    r = ctx.rigid
     mp = ReferenceData().mass_properties()
     cg = np.array([mp.at(mp.m0 - m).cg_s for m in r["vehicle.mass"]])
     one(fig, r, [(cg[:, 1], "y offset"), (cg[:, 2], "z offset")], "cg offset from the centreline (ft)")
 
 
-@figure("2.12", f"{NOMINAL}: vehicle.v_rel")
+@figure("2.12", f"{RIGID}: vehicle.v_rel")
 def _f2_12(ctx, fig):
-    r = ctx.nominal
+    r = ctx.rigid
     one(fig, r, [(r["vehicle.v_rel"], "V_rel")], "speed relative to the air (ft/s)")
 
 
-@figure("2.13", f"{NOMINAL}: vehicle.altitude (geodetic)")
+@figure("2.13", f"{RIGID}: vehicle.altitude (geodetic)")
 def _f2_13(ctx, fig):
-    r = ctx.nominal
+    r = ctx.rigid
     one(fig, r, [(r["vehicle.altitude"] / 1e3, "altitude")], "altitude (kft)")
 
 
-@figure("2.14", f"{NOMINAL}: vehicle.mach")
+@figure("2.14", f"{RIGID}: vehicle.mach")
 def _f2_14(ctx, fig):
-    r = ctx.nominal
+    r = ctx.rigid
     one(fig, r, [(r["vehicle.mach"], "Mach")], "Mach number (-)")
 
 
-@figure("2.16", f"{NOMINAL}: vehicle.alpha, vehicle.beta where the dynamic pressure is at least 1 psf")
+@figure("2.16", f"{RIGID}: vehicle.alpha, vehicle.beta where the dynamic pressure is at least 1 psf")
 def _f2_16(ctx, fig):
-    r = ctx.nominal
+    r = ctx.rigid
     fly = in_flight(r)
     one(fig, r, [(np.where(fly, r["vehicle.alpha"] * DEG, np.nan), "alpha"),
                   (np.where(fly, r["vehicle.beta"] * DEG, np.nan), "beta")], "angle (deg)")
 
 
-@figure("2.17", f"{NOMINAL}: vehicle.qbar times the total angle sqrt(alpha^2 + beta^2)")
+@figure("2.17", f"{RIGID}: vehicle.qbar times the total angle sqrt(alpha^2 + beta^2)")
 def _f2_17(ctx, fig):
-    r = ctx.nominal
+    r = ctx.rigid
     qa = np.where(in_flight(r), r["vehicle.qbar"] * np.hypot(r["vehicle.alpha"], r["vehicle.beta"]) * DEG, np.nan)
     one(fig, r, [(qa, "Q alpha_total")], "Q alpha (psf deg)")
 
 
-@figure("2.18", f"{NOMINAL}: vehicle.T_rcs (delivered) and controller.T_rcs_cmd")
+@figure("2.18", f"{RIGID}: vehicle.T_rcs (delivered) and controller.T_rcs_cmd")
 def _f2_18(ctx, fig):
-    r = ctx.nominal
+    r = ctx.rigid
     one(fig, r, [(r["vehicle.T_rcs"] / 1e3, "delivered", "-", "tab:blue"),
                   (r["controller.T_rcs_cmd"] / 1e3, "command", "--", "tab:blue")], "roll torque (1000 ft lbf)")
 
@@ -171,30 +171,30 @@ def gimbal(fig, r):
                   (r["controller.delta_z_cmd"] * DEG, "delta_z command", "--", "tab:orange")], "gimbal angle (deg)")
 
 
-@figure("2.19", f"{NOMINAL}: vehicle.p, q, r")
+@figure("2.19", f"{RIGID}: vehicle.p, q, r")
 def _f2_19(ctx, fig):
-    rates(fig, ctx.nominal)
+    rates(fig, ctx.rigid)
 
 
-@figure("2.20", f"{NOMINAL}: Euler angles 1-2-3 of vehicle.q1-q4 (ECI)")
+@figure("2.20", f"{RIGID}: Euler angles 1-2-3 of vehicle.q1-q4 (ECI)")
 def _f2_20(ctx, fig):
-    euler(fig, ctx.nominal)
+    euler(fig, ctx.rigid)
 
 
-@figure("2.21", f"{NOMINAL}: vehicle.q1-q4 and guidance.q1c-q4c")
+@figure("2.21", f"{RIGID}: vehicle.q1-q4 and guidance.q1c-q4c")
 def _f2_21(ctx, fig):
-    quaternion(fig, ctx.nominal)
+    quaternion(fig, ctx.rigid)
 
 
-@figure("2.22", f"{NOMINAL}: controller.q1e-q4e")
+@figure("2.22", f"{RIGID}: controller.q1e-q4e")
 def _f2_22(ctx, fig):
-    r = ctx.nominal
+    r = ctx.rigid
     one(fig, r, [(r[f"controller.q{k}e"], f"q{k}e") for k in (1, 2, 3, 4)], "error quaternion (-)")
 
 
-@figure("2.23", f"{NOMINAL}: vehicle.delta_y, delta_z and the controller's commands")
+@figure("2.23", f"{RIGID}: vehicle.delta_y, delta_z and the controller's commands")
 def _f2_23(ctx, fig):
-    gimbal(fig, ctx.nominal)
+    gimbal(fig, ctx.rigid)
 
 
 @figure("3.1", "the rigid ascent (scenario rigid, in-process) in the pitch plane, with its state at 60 s, the "

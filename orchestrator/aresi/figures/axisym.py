@@ -12,7 +12,7 @@ from .registry import figure
 T44 = "Table 4.4 case {k} on the axisymmetric body (p = 0, the original law, h = 0.01 s, 300 s)"
 T53 = "Table 5.3 case {k} on the axisymmetric body (p = 0.005 rad/s, {law}, h = 0.02 s, 1500 s)"
 LAW = {1: "the original law", 2: "the modified law 5.15"}
-STEADY_FROM_S = 1000.0  # Table 5.3 case 1 has settled on M2 by then (Figures 5.3-5.9)
+M2_RUN_S = 200.0  # Figures 5.3-5.9: the run started on M2, about 22 periods of its 2 pi / omega = 9.0 s
 
 
 def _z(run):
@@ -80,12 +80,6 @@ def _euler(fig, run):
 
 def _q2q3(fig, run):
     _phase(fig, run, "q2", "q3", "q2 (-)", "q3 (-)")
-
-
-def _window(run, t0):
-    """The run from t0 on (from two thirds of the way for a run too short to reach t0)."""
-    t0 = min(t0, 2.0 * float(run["time"][-1]) / 3.0)
-    return ax.Run(run.data[run["time"] >= t0], run.label)
 
 
 @figure("4.9", "the three cases of Table 4.4 (axisymmetric body, p = 0, the original law, 300 s)", (7, 6))
@@ -203,23 +197,24 @@ def _f5_2(ctx, fig):
     a.legend(fontsize=8)
 
 
-STEADY = (f"Table 5.3 case 1 (it starts at M2's quaternion with q = r = 0) after {STEADY_FROM_S:g} s, settled on "
-          "M2 (the original law, p = 0.005 rad/s)")
+STEADY = (f"a run started on M2 of 5.9-5.13 with Table 5.1's constants (q1 = c1, q4 = |c4|, |(q2, q3)| = R, "
+          f"(q, r) = tau rot(theta) (q2, q3)), the original law, p = 0.005 rad/s, {M2_RUN_S:g} s (axisym.m2_start); "
+          "|(q2, q3)| stays within 4 % of R")
 
 
 @figure("5.3", f"{STEADY}: q, r")
 def _f5_3(ctx, fig):
-    _rates(fig, _window(ctx.table53[1], STEADY_FROM_S))
+    _rates(fig, ctx.m2_run)
 
 
 @figure("5.4", f"{STEADY}: q1-q4")
 def _f5_4(ctx, fig):
-    _quat(fig, _window(ctx.table53[1], STEADY_FROM_S))
+    _quat(fig, ctx.m2_run)
 
 
 @figure("5.5", f"{STEADY}: Euler angles 1-2-3")
 def _f5_5(ctx, fig):
-    _euler(fig, _window(ctx.table53[1], STEADY_FROM_S))
+    _euler(fig, ctx.m2_run)
 
 
 def _circle(radius, label):
@@ -233,21 +228,21 @@ def _circle(radius, label):
 @figure("5.6", f"{STEADY}: r against q, with M2's circle |(q, r)| = |tau| R", (6, 6))
 def _f5_6(ctx, fig):
     m = ax.m2()
-    run = _window(ctx.table53[1], STEADY_FROM_S)
+    run = ctx.m2_run
     _phase(fig, run, run["q"] * DEG, run["r"] * DEG, "q (deg/s)", "r (deg/s)",
            _circle(abs(m["tau"]) * m["R"] * DEG, "M2: |tau| R (5.13)"))
 
 
 @figure("5.7", f"{STEADY}: q3 against q2, with M2's circle of radius R", (6, 6))
 def _f5_7(ctx, fig):
-    run = _window(ctx.table53[1], STEADY_FROM_S)
+    run = ctx.m2_run
     _phase(fig, run, "q2", "q3", "q2 (-)", "q3 (-)", _circle(ax.m2()["R"], "M2: R (5.13)"))
 
 
 @figure("5.8", f"{STEADY}: the ratio of the lengths of (q, r) and (q2, q3), and the angle from (q2, q3) to (q, r), "
                "against M2's |tau| of 5.13", (8, 6))
 def _f5_8(ctx, fig):
-    run = _window(ctx.table53[1], STEADY_FROM_S)
+    run = ctx.m2_run
     m = ax.m2()
     a1, a2 = fig.subplots(2, 1, sharex=True)
     a1.plot(run["time"], np.hypot(run["q"], run["r"]) / _z(run), label="|(q, r)| / |(q2, q3)|")
@@ -264,7 +259,7 @@ def _f5_8(ctx, fig):
 
 @figure("5.9", f"{STEADY}: delta_y, delta_z")
 def _f5_9(ctx, fig):
-    _controls(fig, _window(ctx.table53[1], STEADY_FROM_S))
+    _controls(fig, ctx.m2_run)
 
 
 def _register_table53():

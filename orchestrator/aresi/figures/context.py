@@ -34,6 +34,11 @@ class Context:
         return self.run("nominal")
 
     @cached_property
+    def rigid(self):
+        """Chapter 2's figures: section 2.4 shows the rigid vehicle."""
+        return self.run("rigid")
+
+    @cached_property
     def operating_point(self):
         from ..linear import operating_point
         self.progress("the rigid ascent to 60 s, for the operating point ...")
@@ -48,6 +53,14 @@ class Context:
     def table53(self) -> dict:
         self.progress("Table 5.3 on the axisymmetric body (2 runs of 1500 s) ...")
         return ax.table53_runs()
+
+    @cached_property
+    def m2_run(self):
+        """Figures 5.3-5.9: the axisymmetric body started on the steady oscillation M2 (5.13)."""
+        from .axisym import M2_RUN_S
+        self.progress(f"the axisymmetric body started on M2 ({M2_RUN_S:g} s) ...")
+        q0, rates = ax.m2_start()
+        return ax.run_case(q0, ax.SPIN_5_3, 0, M2_RUN_S, h=0.02, label="on M2", rates=rates)
 
     @cached_property
     def q1_family(self) -> dict:

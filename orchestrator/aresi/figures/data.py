@@ -10,9 +10,14 @@ from aresi_cosim.components.vehicle.atmosphere import StandardAtmosphere
 from aresi_cosim.components.vehicle.reference_data import ReferenceData
 
 from ..vehicle_facts import G0
-from .ascent import NOMINAL, one
+from .ascent import one
 from .registry import figure
 
+NOMINAL = "the nominal ascent (scenario nominal, in-process)"
+# The appendix's curves are the dissertation's input data, which its text does not print: ours are
+# drawn in their place, from tables made as docs/reference_data.md says.
+OURS = ("our reference data in place of the dissertation's curve, whose numbers its text does not hold ({how}; "
+        "docs/reference_data.md)")
 DATA = "the reference data set (components/vehicle/data/ares_i_reference.toml)"
 ATMOSPHERE = "the 1976 U.S. Standard Atmosphere table of the vehicle (components/vehicle/data/us1976_atmosphere.csv)"
 
@@ -51,7 +56,8 @@ def _b2(ctx, fig):
     ax.set_yscale("log")
 
 
-@figure("B.4", f"{DATA}: the base force table (an assumption; docs/reference_data.md)")
+@figure("B.4", f"{DATA}: the base force table (an assumption; docs/reference_data.md)",
+        stand_in=OURS.format(how="an assumption of at most 10,000 lbf"))
 def _b4(ctx, fig):
     t = ReferenceData().table("base_force")
     _line(fig, np.array(t["altitude_ft"]) / 1e3, [(np.array(t["force_lbf"]) / 1e3, "base force")], "altitude (kft)",
@@ -65,38 +71,43 @@ def _coefficient(fig, name: str, unit: str):
     _line(fig, m, [(y, name)], "Mach number (-)", f"{name} ({unit})", markers=zip(m, y))
 
 
-@figure("B.5", f"{DATA}: C_A against Mach (the table's points, linear between them)")
+@figure("B.5", f"{DATA}: C_A against Mach (the table's points, linear between them)",
+        stand_in=OURS.format(how="a transonic peak shaped as public-facts.md guides"))
 def _b5(ctx, fig):
     _coefficient(fig, "C_A", "-")
 
 
-@figure("B.6", f"{DATA}: C_Y_beta against Mach")
+@figure("B.6", f"{DATA}: C_Y_beta against Mach", stand_in=OURS.format(how="-C_N_alpha, by axisymmetry"))
 def _b6(ctx, fig):
     _coefficient(fig, "C_Y_beta", "1/rad")
 
 
-@figure("B.7", f"{DATA}: C_N_alpha against Mach (Table 3.1's 0.1465 /deg at Mach 1.37)")
+@figure("B.7", f"{DATA}: C_N_alpha against Mach (Table 3.1's 0.1465 /deg at Mach 1.37)",
+        stand_in=OURS.format(how="Table 3.1's value at Mach 1.37, a modelled shape elsewhere"))
 def _b7(ctx, fig):
     _coefficient(fig, "C_N_alpha", "1/rad")
 
 
-@figure("B.8", f"{DATA}: C_Mp_alpha against Mach (eq 2.62 from C_N_alpha and the cp station)")
+@figure("B.8", f"{DATA}: C_Mp_alpha against Mach (eq 2.62 from C_N_alpha and the cp station)",
+        stand_in=OURS.format(how="eq 2.62 from our C_N_alpha and centre of pressure"))
 def _b8(ctx, fig):
     _coefficient(fig, "C_Mp_alpha", "1/rad")
 
 
-@figure("B.9", f"{DATA}: C_My_beta against Mach")
+@figure("B.9", f"{DATA}: C_My_beta against Mach", stand_in=OURS.format(how="-C_Mp_alpha, by axisymmetry"))
 def _b9(ctx, fig):
     _coefficient(fig, "C_My_beta", "1/rad")
 
 
-@figure("B.10", f"{NOMINAL}: vehicle.mass times g0 = {G0} ft/s^2")
+@figure("B.10", f"{NOMINAL}: vehicle.mass times g0 = {G0} ft/s^2",
+        stand_in=OURS.format(how="liftoff mass and propellant fitted to Table 3.1 and section 1.3"))
 def _b10(ctx, fig):
     r = ctx.nominal
     one(fig, r, [(r["vehicle.mass"] * G0 / 1e6, "weight")], "weight (Mlb)")
 
 
-@figure("B.11", f"{NOMINAL}: vehicle.thrust (delivered, 2.42) and the vacuum thrust table of {DATA}")
+@figure("B.11", f"{NOMINAL}: vehicle.thrust (delivered, 2.42) and the vacuum thrust table of {DATA}",
+        stand_in=OURS.format(how="a public thrust shape, its level fitted to Table 3.1"))
 def _b11(ctx, fig):
     r = ctx.nominal
     p = ReferenceData().table("propulsion")
@@ -106,7 +117,8 @@ def _b11(ctx, fig):
     a.legend(fontsize=8)
 
 
-@figure("B.12", f"{NOMINAL}: vehicle.Ixx, Iyy, Izz")
+@figure("B.12", f"{NOMINAL}: vehicle.Ixx, Iyy, Izz",
+        stand_in=OURS.format(how="the dissertation's values at liftoff and at 60 s, extrapolated linearly"))
 def _b12(ctx, fig):
     r = ctx.nominal
     a = one(fig, r, [(r[f"vehicle.I{k}"], f"I{k}") for k in ("xx", "yy", "zz")], "moment of inertia (slug ft^2)")

@@ -1,5 +1,10 @@
 """Which figure is drawn by what: makers register themselves with @figure; NOT_MADE says why the
-others are not drawn."""
+others are not drawn.
+
+A made figure is `reproduced` when it draws what the dissertation's figure shows, the same quantity
+from the same kind of run or analysis, so that the two can be laid side by side; it is a `stand-in`
+when it draws our counterpart of it instead (our reference data where the dissertation's own curve
+is not in its text), and says why."""
 
 from __future__ import annotations
 
@@ -13,16 +18,21 @@ class Maker:
     draw: Callable  # draw(ctx, fig): fills a matplotlib Figure
     made_by: str  # what the figure is drawn from, for the manifest
     size: tuple  # inches
+    stand_in: str = ""  # why this is a stand-in for the dissertation's figure; "" when it reproduces it
+
+    @property
+    def kind(self) -> str:
+        return "stand-in" if self.stand_in else "reproduced"
 
 
 MAKERS: dict[str, Maker] = {}
 
 
-def figure(fig_id: str, made_by: str, size=(8.0, 4.8)):
+def figure(fig_id: str, made_by: str, size=(8.0, 4.8), stand_in: str = ""):
     def register(draw):
         if fig_id in MAKERS:
             raise ValueError(f"figure {fig_id} registered twice")
-        MAKERS[fig_id] = Maker(fig_id, draw, made_by, size)
+        MAKERS[fig_id] = Maker(fig_id, draw, made_by, size, stand_in)
         return draw
     return register
 
