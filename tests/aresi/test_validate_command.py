@@ -19,7 +19,7 @@ REQUIRED = ["initial_quaternion", "initial_velocity_eci_ftps", "table31_from_tra
             "vehicle_liftoff_thrust_to_weight", "vehicle_peak_thrust_lbf", "vehicle_burnout_mass_lb",
             "vehicle_public_mass_budget", "axisym_table44", "axisym_table53", "rolldrift_onset_profiles",
             "table31_net_acceleration", "mu_coarse_grid_peak", "weight_covers_samples_3_17",
-            "wind_alpha_feedback_benefit"]
+            "wind_alpha_feedback_benefit", "appendix_c_flex_model_vs_341"]
 FIELDS = {"id", "kind", "description", "source", "reference", "value", "tolerance", "unit", "status", "note"}
 
 
@@ -64,6 +64,11 @@ def test_validate_writes_every_id(tmp_path):
     net = by_id["table31_net_acceleration"]
     assert net["status"] == "pass" and net["value"]["minus_g_x_body"] == pytest.approx(26.10, rel=0.03)
     assert net["value"]["thrust_minus_drag_over_m"] > 2 * 26.10
+    # Appendix C's flexible model of our vehicle is eq 3.41 over the band the loop acts in
+    flex = by_id["appendix_c_flex_model_vs_341"]
+    assert flex["status"] == "pass" and flex["kind"] == "reference"
+    assert flex["value"]["band_0.1_40"]["magnitude_rel"] < 0.05 and flex["value"]["bending_pole_frequency_rel"] < 1e-3
+    assert flex["value"]["gain"] == pytest.approx(-0.9036, rel=0.02)
     for i in ("drift_minimum_steady_drift_ratio", "bending_weights_3_51", "modified_command_vs_rcs_ft"):
         assert by_id[i]["status"] == "pass", by_id[i]
     # the loop as flown (with the pitch integral): stable, and its margins below the PD loop's, as the

@@ -21,7 +21,7 @@ KINDS = {
         "rolldrift_gamma_bound", "oscillation_m2", "axisym_table44", "axisym_table53",
         "modified_command_max_deviation_ft", "modified_command_vs_rcs_ft", "vehicle_liftoff_thrust_to_weight",
         "vehicle_peak_thrust_lbf", "vehicle_burnout_mass_lb", "mu_coarse_grid_peak", "table31_net_acceleration",
-        "weight_covers_samples_3_17", "wind_alpha_feedback_benefit"),
+        "weight_covers_samples_3_17", "wind_alpha_feedback_benefit", "appendix_c_flex_model_vs_341"),
     "calibration": ("table31_from_trajectory", "nominal_mach_120s", "nominal_altitude_120s_ft",
                     "rolldrift_onset_linear_s"),
     "consistency": ("initial_quaternion", "linearization_analytic_vs_numerical", "rolldrift_onset_nonlinear_s",

@@ -69,6 +69,48 @@ def _plot_fig432(path: Path, runs: dict, azimuth: float) -> Path:
     return save_figure(fig, path)
 
 
+def _flex_tf_from_vehicle(op, cmp) -> dict:
+    """Appendix C's flexible model C.31-C.35 of our own vehicle at 60 s (the analytic linearisation of the
+    rigid ascent with the six modes of the flex component's data) against eq 3.41, over the band the
+    pitch loop and its bending filters act in: the frequency response, and the bending poles and
+    complex zeros root by root."""
+    from aresi_cosim.analysis import linearize as lin
+    from aresi_cosim.analysis import pitch_plane as pp
+    g = lin.pitch_tf(*lin.flexible(cmp["A_analytic"], cmp["B_analytic"], cmp["C"], op))
+    num = np.poly(pp.EQ_3_41_ZEROS).real * pp.EQ_3_41_GAIN
+    den = np.poly(pp.EQ_3_41_POLES).real
+
+    def apart(lo, hi):
+        w = np.geomspace(lo, hi, 400)
+        ours = np.array([complex(g(1j * x)) for x in w])
+        ratio = ours / (np.polyval(num, 1j * w) / np.polyval(den, 1j * w))
+        mag, ph = np.abs(np.abs(ratio) - 1.0), np.degrees(np.abs(np.angle(ratio)))
+        return {"magnitude_rel": float(mag.max()), "at_rad_s": float(w[mag.argmax()]), "phase_deg": float(ph.max()),
+                "phase_at_rad_s": float(w[ph.argmax()])}
+    band, low = apart(0.1, 40.0), apart(0.05, 0.1)
+    z, p, k = zpk(g)
+    ref_p = [x for x in pp.EQ_3_41_POLES if abs(np.imag(x)) > 1]
+    ref_z = [x for x in pp.EQ_3_41_ZEROS if abs(np.imag(x)) > 1]
+    pole_err = max(abs(abs(a) / abs(b) - 1) for a, b in zip(matched(p, ref_p), ref_p))
+    zero_err = max(abs(a - b) / abs(b) for a, b in zip(matched(z, ref_z), ref_z))
+    ok = band["magnitude_rel"] <= 0.05 and band["phase_deg"] <= 5.0 and pole_err <= 0.02 and zero_err <= 0.02
+    return check("appendix_c_flex_model_vs_341", "Appendix C's flexible model C.31-C.35 of our own vehicle at 60 s "
+                 "(2 q2e / delta_y with the six modes) against the flexible pitch transfer function 3.41",
+                 "eq 3.41, Appendix C (C.31-C.35)", "agree over 0.1-40 rad/s",
+                 {"band_0.1_40": band, "below_0.1": low, "bending_pole_frequency_rel": float(pole_err),
+                  "complex_zero_rel": float(zero_err), "gain": float(k)}, "-, rad/s, deg",
+                 status="pass" if ok else "fail",
+                 note=f"over 0.1-40 rad/s the magnitude is within {100 * band['magnitude_rel']:.1f} % of 3.41's "
+                      f"(largest at {band['at_rad_s']:.1f} rad/s) and the phase within {band['phase_deg']:.1f} deg; the "
+                      f"bending poles' frequencies within {100 * pole_err:.3f} %, the complex zeros (the NMP pair near "
+                      f"22.6 rad/s among them) within {100 * zero_err:.2f} %, the high-frequency gain {float(k):.4f} "
+                      f"against 3.41's {pp.EQ_3_41_GAIN} (bounds 5 %, 5 deg, 2 %). Below 0.1 rad/s the two part by "
+                      f"up to {100 * low['magnitude_rel']:.1f} % and {low['phase_deg']:.1f} deg: 3.41's rigid part is 3.35, "
+                      "which drops the gravity and trajectory terms that C.31 keeps (see rigid_tf_from_vehicle_t60). "
+                      "The six modes are those of the flex component (Tables 3.2-3.3); the three yaw modes leave "
+                      "theta / delta_y unchanged")
+
+
 def _rigid_tf_from_vehicle(op, cmp) -> dict:
     """The pitch transfer function theta/delta_y of our own vehicle at 60 s (the Appendix C linearisation
     of the rigid ascent, analytic and numerical) against 3.35, root by root."""
@@ -236,6 +278,7 @@ def nonlinear_checks(progress=print, out_dir: Path | None = None) -> list:
                       note="bound 1e-3 on the relative Frobenius norm of the difference; the largest single "
                            "difference is du/dt by u (drag against speed), which Appendix C leaves out"))
     out.append(_rigid_tf_from_vehicle(op, cmp))
+    out.append(_flex_tf_from_vehicle(op, cmp))
     out.append(check("nominal_max_qbar_psf", "Maximum dynamic pressure of the nominal ascent", "section 1.3",
                       800.0, o["max_qbar_psf"], "psf", 0.15, note=f"at {o['t_max_qbar_s']:.1f} s; the reference says "
                       "'approximately 800 psf'"))
