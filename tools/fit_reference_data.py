@@ -9,7 +9,7 @@ the dissertation's published outcomes. Every table in the output says which.
 `python tools/fit_reference_data.py --check` runs the nominal ascent and prints
 the outcomes against their targets (the same numbers the tests assert).
 
-Usage: python tools/fit_reference_data.py [--check]
+Usage: python tools/fit_reference_data.py [--check | --fit | --trade-off]
 """
 
 from __future__ import annotations
@@ -41,25 +41,28 @@ BURN_TIME = 126.0  # s, public-facts.md [P]
 # and the 120 s envelope (Mach 4.5 at 130,000 ft). The public 2.0 Mlb liftoff and
 # 1.385 Mlb propellant (public-facts.md) cannot meet them at Isp 268 s: with those,
 # V(60 s) is 1,949 ft/s and Mach(120 s) 6.6. The dissertation wins (public-facts.md).
-LIFTOFF_MASS = 57_895.4  # slug
-PROPELLANT_SLUG = 34_917.0  # slug
-PITCH_OVER_DEG = 7.697  # guidance kick, copied into components/guidance/interface.py
-EARLY_TILT = -0.10263  # front-loading of the thrust before 60 s: knots scaled by 1 + tilt (1 - t/60)
-# Shape of the 5-segment vacuum thrust: the public 4-segment RSRM vacuum-thrust trace
-# (public-facts.md: early peak, bucket near max Q, second hump, tail-off), time-stretched
-# from its 125 s burn to BURN_TIME. Its 60 s point is pinned to the Table 3.1 thrust; the
-# segments before and after 60 s are then scaled so that the propellant burned by 60 s is
-# m0 - 38,901 slug and the total is PROPELLANT_SLUG at Isp_vac, and EARLY_TILT front-loads
-# the early segment.
-_RSRM4_T = [0.2, 10, 20, 30, 40, 50, 52, 60, 70, 77, 80, 90, 100, 110, 112, 114, 116, 118, 120, 122, 124, 125]
-_RSRM4_MLBF = [3.060, 3.309, 3.332, 2.937, 2.625, 2.389, 2.372, 2.454, 2.554, 2.583, 2.520, 2.213, 1.988,
-               1.682, 1.490, 1.082, 0.671, 0.430, 0.264, 0.137, 0.068, 0.0]
+LIFTOFF_MASS = 57_858.4  # slug
+PROPELLANT_SLUG = 34_879.9  # slug
+PITCH_OVER_DEG = 8.097  # guidance kick, copied into components/guidance/interface.py
+BUCKET_START_S = 14.587  # fitted: where the thrust, falling from its early peak, reaches the bucket floor
+
+# Shape of the 5-segment vacuum thrust, before 60 s (public-facts.md; no public 5-segment trace
+# exists): the delivered thrust at sea level rises from LIFTOFF_SL_LBF at release to the public
+# peak PEAK_SL_LBF at 5 s, holds it to 10 s, falls (a half cosine) to a bucket floor by
+# BUCKET_START_S, holds the floor to 52 s and rises to Table 3.1's thrust at 60 s. The floor is
+# not chosen: it is what makes the impulse to 60 s burn m0 - 38,901 slug at Isp_vac. After 60 s:
+# the public 4-segment RSRM trace's second hump and tail-off, time-stretched from its 125 s burn
+# to BURN_TIME and scaled to burn the rest of the propellant.
+PEAK_SL_LBF = 3.6e6  # public-facts.md: about 3.6 Mlbf at or shortly after ignition (DM-1 static test)
+LIFTOFF_SL_LBF = 3.3e6  # modelling choice: the rise to the peak over the first 5 s
+# The early thrust is EARLY_SCALE times the public one: the largest for which Table 3.1 at 60 s and the
+# 120 s envelope still hold (docs/reference_data.md, the trade-off: at the public peak the run reaches
+# 60 s 2.5 % slow and 4.7 % high, Q = 630 psf where Table 3.1 has 704).
+EARLY_SCALE = 0.875
+P0_SL_PSF = 2116.22  # sea-level pressure: vacuum thrust = delivered + p0 A_e (eq 2.42)
+_RSRM4_LATE_T = [70, 77, 80, 90, 100, 110, 112, 114, 116, 118, 120, 122, 124, 125]
+_RSRM4_LATE_MLBF = [2.554, 2.583, 2.520, 2.213, 1.988, 1.682, 1.490, 1.082, 0.671, 0.430, 0.264, 0.137, 0.068, 0.0]
 _STRETCH = BURN_TIME / 125.0
-SHAPE_T = [0.0] + [t * _STRETCH for t in _RSRM4_T]
-SHAPE_MLBF = [2.9] + _RSRM4_MLBF  # ignition transient: 0 -> 0.2 s starts from 2.9 Mlbf
-_K60 = min(range(len(SHAPE_T)), key=lambda k: abs(SHAPE_T[k] - 60.0))
-SHAPE_T[_K60] = 60.0
-SHAPE_MLBF[_K60] = None
 # Expected ambient pressure at 60 s on the nominal trajectory (psf); --check
 # reports the pressure the run actually meets there.
 P0_AT_60S = 531.0
@@ -73,39 +76,39 @@ BASE_ALT = [0.0, 20_000.0, 40_000.0, 60_000.0, 100_000.0, 150_000.0, 300_000.0]
 BASE_FORCE = [0.0, 4_000.0, 9_000.0, 10_000.0, 8_000.0, 5_000.0, 0.0]
 
 
-def thrust_table(m0=None, m_prop=None, tilt=None):
+def thrust_table(m0=None, m_prop=None, bucket_start=None, early_scale=EARLY_SCALE):
+    """(t, vacuum thrust, mass flow, bucket floor, late scale) of the shape above; early_scale scales
+    the liftoff and peak thrust (the trade-off study of docs/reference_data.md)."""
     m0 = LIFTOFF_MASS if m0 is None else m0
     m_prop = PROPELLANT_SLUG if m_prop is None else m_prop
-    tilt = EARLY_TILT if tilt is None else tilt
-    t = np.array(SHAPE_T, dtype=float)
-    t60 = T60_DELIVERED + P0_AT_60S * AE
-    shape = np.array([np.nan if v is None else v * 1e6 for v in SHAPE_MLBF])
-    k60 = SHAPE_T.index(60.0)
-    shape[k60] = t60
-    early_knots = t < 60
-    shape[early_knots] *= 1.0 + tilt * (1.0 - t[early_knots] / 60.0)
+    tb = BUCKET_START_S if bucket_start is None else bucket_start
+    if not 12.0 < tb < 52.0:
+        raise ValueError(f"the bucket must start between 12 s and 52 s, got {tb}")
     c = ISP_VAC * G0  # lbf-s per slug
-    need_early = (m0 - M60) * c
-    need_late = (m_prop - (m0 - M60)) * c
-    # impulse of each segment is linear in its scale: solve for both scales
-    early = t <= 60
-    late = t >= 60
+    peak, lift = early_scale * PEAK_SL_LBF + P0_SL_PSF * AE, early_scale * LIFTOFF_SL_LBF + P0_SL_PSF * AE
+    t60 = T60_DELIVERED + P0_AT_60S * AE
+    fall = np.linspace(0.0, 1.0, 7)[1:-1]
+    t_early = np.array([0.0, 0.2, 5.0, 10.0, *(10.0 + fall * (tb - 10.0)), tb, 52.0, 60.0])
+    w = np.array([0.0, 0.0, 0.0, 0.0, *(0.5 * (1.0 - np.cos(np.pi * fall))), 1.0, 1.0, 0.0])  # weight of the floor
 
-    def impulse(sel, scale):
-        y = shape.copy()
-        y[sel & (t != 60)] *= scale
-        ts, ys = t[sel], y[sel]
+    def early(floor):
+        y = (1.0 - w) * np.array([lift, lift, peak, peak, *([peak] * len(fall)), peak, peak, t60]) + w * floor
+        y[-1] = t60
+        return y
+
+    def impulse(ts, ys):
         return float(np.sum(0.5 * (ys[1:] + ys[:-1]) * np.diff(ts)))
-
-    def solve(sel, need):
-        i0, i1 = impulse(sel, 0.0), impulse(sel, 1.0)
-        return (need - i0) / (i1 - i0)
-
-    s_early, s_late = solve(early, need_early), solve(late, need_late)
-    y = shape.copy()
-    y[t < 60] *= s_early
-    y[t > 60] *= s_late
-    return t, y, y / c, s_early, s_late
+    need_early = (m0 - M60) * c
+    i0, i1 = impulse(t_early, early(0.0)), impulse(t_early, early(1.0))
+    floor = (need_early - i0) / (i1 - i0)  # the impulse is linear in the floor
+    t_late = np.array([60.0, *[x * _STRETCH for x in _RSRM4_LATE_T]])
+    need_late = (m_prop - (m0 - M60)) * c
+    j0 = impulse(t_late, np.array([t60, *([0.0] * len(_RSRM4_LATE_T))]))
+    j1 = impulse(t_late, np.array([t60, *[v * 1e6 for v in _RSRM4_LATE_MLBF]]))
+    s_late = (need_late - j0) / (j1 - j0)
+    t = np.concatenate([t_early, t_late[1:]])
+    y = np.concatenate([early(floor), s_late * np.array([v * 1e6 for v in _RSRM4_LATE_MLBF])])
+    return t, y, y / c, floor, s_late
 
 
 def mass_tables(consumed_60: float, consumed_total: float):
@@ -134,9 +137,10 @@ def fmt(xs, digits=7):
     return "[" + ", ".join(f"{v:.{digits}g}" for v in xs) + "]"
 
 
-def render(m0: float = LIFTOFF_MASS, m_prop: float = PROPELLANT_SLUG, tilt: float = EARLY_TILT) -> tuple[str, str]:
+def render(m0: float = LIFTOFF_MASS, m_prop: float = PROPELLANT_SLUG,
+           bucket_start: float = BUCKET_START_S, early_scale: float = EARLY_SCALE) -> tuple[str, str]:
     LIFTOFF = m0
-    t, tvac, mdot, s_early, s_late = thrust_table(m0, m_prop, tilt)
+    t, tvac, mdot, floor, s_late = thrust_table(m0, m_prop, bucket_start, early_scale)
     burn = np.concatenate([[0.0], np.cumsum(0.5 * (mdot[1:] + mdot[:-1]) * np.diff(t))])
     consumed_60 = float(np.interp(60.0, t, burn))
     consumed_total = float(burn[-1])
@@ -166,13 +170,16 @@ def render(m0: float = LIFTOFF_MASS, m_prop: float = PROPELLANT_SLUG, tilt: floa
         "pad_longitude_deg = -80.6208",
         "",
         "[propulsion]",
-        (f'provenance = "Fitted. Shape: the public 4-segment RSRM vacuum-thrust trace (public-facts.md), stretched '
-         f'from 125 s to the {BURN_TIME} s 5-segment burn (public-facts.md). T_vac(60 s) = 2.361e6 lbf (Table 3.1, '
-         f'delivered) + p0 A_e with p0 = {P0_AT_60S} psf. The trace before 60 s is front-loaded by a tilt of '
-         f'{tilt:+.4f} and the segments before and after 60 s scaled by {s_early:.4f} and {s_late:.4f}, so that at '
-         f'Isp_vac = {ISP_VAC} s (public-facts.md) the motor burns {LIFTOFF - M60:.1f} slug by 60 s (liftoff mass '
-         f'minus the Table 3.1 mass) and {m_prop:.1f} slug in all (fitted, see [mass_properties]). '
-         f'mass_flow = T_vac / (Isp g0)."'),
+        (f'provenance = "Fitted. Before 60 s: the delivered sea-level thrust rises from '
+         f'{early_scale * LIFTOFF_SL_LBF / 1e6:g} Mlbf at release to a peak of {early_scale * PEAK_SL_LBF / 1e6:g} Mlbf '
+         f'at 5 s ({early_scale:g} times the public {PEAK_SL_LBF / 1e6:g} Mlbf of public-facts.md: the most for which '
+         f'Table 3.1 still holds, docs/reference_data.md), holds it to 10 s, falls to '
+         f'a bucket floor of {floor / 1e6:.4f} Mlbf vacuum by {bucket_start:.2f} s (fitted), holds it to 52 s and rises '
+         f'to T_vac(60 s) = 2.361e6 lbf (Table 3.1, delivered) + p0 A_e with p0 = {P0_AT_60S} psf; the floor makes '
+         f'the motor burn {LIFTOFF - M60:.1f} slug by 60 s (liftoff mass minus the Table 3.1 mass) at Isp_vac = '
+         f'{ISP_VAC} s (public-facts.md). After 60 s: the public 4-segment RSRM trace, stretched from 125 s to the '
+         f'{BURN_TIME} s 5-segment burn and scaled by {s_late:.4f} to burn {m_prop:.1f} slug in all (fitted, see '
+         f'[mass_properties]). Vacuum thrust = delivered + p0 A_e (eq 2.42). mass_flow = T_vac / (Isp g0)."'),
         f"isp_vacuum_s = {ISP_VAC}",
         f"time_s = {fmt(t)}",
         f"vacuum_thrust_lbf = {fmt(tvac)}",
@@ -218,7 +225,7 @@ def render(m0: float = LIFTOFF_MASS, m_prop: float = PROPELLANT_SLUG, tilt: floa
         f"force_lbf = {fmt(BASE_FORCE)}",
         "",
     ]
-    info = (f"thrust scales {s_early:.4f} (before 60 s), {s_late:.4f} (after); "
+    info = (f"bucket floor {floor / 1e6:.4f} Mlbf vacuum from {bucket_start:.2f} s, late scale {s_late:.4f}; "
             f"propellant {consumed_total:.1f} slug, consumed by 60 s {consumed_60:.1f} slug")
     return "\n".join(lines), info
 
@@ -237,34 +244,56 @@ TARGETS = {  # outcome: (target, scale for the fit residual)
 }
 
 
-def fit():
-    """Least-squares fit of (liftoff mass, propellant, pitch-over) to TARGETS."""
+def _outcomes(x, early_scale=EARLY_SCALE):
+    """The rigid ascent's outcomes with the data of x = (liftoff mass, propellant, pitch-over, bucket start)."""
     import tempfile
-
-    from scipy.optimize import least_squares
 
     from aresi_cosim.components.vehicle.reference_data import ReferenceData
     from aresi_cosim.orchestrator.aresi import nominal_outcomes, run_inprocess
 
-    tmp = Path(tempfile.mkdtemp()) / "ref.toml"
+    m0, mp, po, tb = x
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "ref.toml"
+        path.write_text(render(m0, mp, tb, early_scale)[0])
+        res = run_inprocess("rigid", data=ReferenceData(path), step=0.02,
+                            overrides={"guidance": {"pitch_over": math.radians(po)}, "vehicle": {"max_substep": 0.02}})
+    return nominal_outcomes(res)
+
+
+def fit(early_scale=EARLY_SCALE, verbose=True):
+    """Least-squares fit of (liftoff mass, propellant, pitch-over, bucket start) to TARGETS; the solution."""
+    from scipy.optimize import least_squares
 
     def resid(x):
-        m0, mp, po, tl = x[0], x[1], x[2], x[3] - 1.0  # tilt is fitted as 1 + tilt, away from zero
-        tmp.write_text(render(m0, mp, tl)[0])
-        res = run_inprocess("rigid", data=ReferenceData(tmp), step=0.02,
-                            overrides={"guidance": {"pitch_over": math.radians(po)},
-                                       "vehicle": {"max_substep": 0.02}})
-        out = nominal_outcomes(res)
-        r = [(out[k] - v) / s for k, (v, s) in TARGETS.items()]
-        print(f"  m0 {m0:9.1f}  m_prop {mp:9.1f}  pitch_over {po:6.3f}  tilt {tl:6.4f} ->",
-              "  ".join(f"{k} {out[k]:.5g}" for k in TARGETS), flush=True)
-        return r
+        out = _outcomes(x, early_scale)
+        if verbose:
+            print(f"  m0 {x[0]:9.1f}  m_prop {x[1]:9.1f}  pitch_over {x[2]:6.3f}  bucket {x[3]:6.3f} s ->",
+                  "  ".join(f"{k} {out[k]:.5g}" for k in TARGETS), flush=True)
+        return [(out[k] - v) / s for k, (v, s) in TARGETS.items()]
 
-    x0 = [LIFTOFF_MASS, PROPELLANT_SLUG, PITCH_OVER_DEG, 1.0 + EARLY_TILT]
-    sol = least_squares(resid, x0, method="lm", x_scale=[500.0, 500.0, 0.5, 0.1], xtol=1e-6, ftol=1e-6,
-                        diff_step=[1e-3, 1e-3, 1e-2, 1e-2], max_nfev=60)
-    print("fit: liftoff mass %.1f slug, propellant %.1f slug, pitch-over %.4f deg, tilt %.5f"
-          % (sol.x[0], sol.x[1], sol.x[2], sol.x[3] - 1.0))
+    x0 = [LIFTOFF_MASS, PROPELLANT_SLUG, PITCH_OVER_DEG, BUCKET_START_S]
+    # bounded: the bucket must start between the peak's end (10 s) and the hold before 60 s (52 s)
+    sol = least_squares(resid, x0, method="trf", bounds=([40_000.0, 20_000.0, 1.0, 12.5], [75_000.0, 50_000.0, 35.0, 51.5]),
+                        x_scale=[500.0, 500.0, 0.5, 2.0], diff_step=[1e-3, 1e-3, 1e-2, 1e-3], max_nfev=80)
+    if verbose:
+        print("fit: liftoff mass %.1f slug, propellant %.1f slug, pitch-over %.4f deg, bucket from %.4f s"
+              % tuple(sol.x))
+    return sol.x
+
+
+def trade_off(scales=(0.70, 0.75, 0.80, 0.85, 0.875, 0.90, 1.0)):
+    """For each early thrust level (times the public liftoff and peak thrust), the best fit and what it
+    meets: the table of docs/reference_data.md."""
+    print("| early thrust (x public) | liftoff T/W | peak (Mlbf, sea level) | bucket from (s) | V(60 s) (ft/s) | "
+          "h(60 s) (ft) | Q(60 s) (psf) | Mach (120 s) | h(120 s) (ft) | max Q (psf, s) |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    for k in scales:
+        x = fit(k, verbose=False)
+        o = _outcomes(x, k)
+        tw = k * LIFTOFF_SL_LBF / (x[0] * G0)
+        print(f"| {k:g} | {tw:.2f} | {k * PEAK_SL_LBF / 1e6:.2f} | {x[3]:.1f} | {o['v_rel_60s_ftps']:.1f} | "
+              f"{o['altitude_60s_ft']:,.0f} | {o['qbar_60s_psf']:.0f} | {o['mach_120s']:.3f} | "
+              f"{o['altitude_120s_ft']:,.0f} | {o['max_qbar_psf']:.0f} at {o['t_max_qbar_s']:.1f} |", flush=True)
 
 
 def check():
@@ -277,10 +306,16 @@ def check():
 if __name__ == "__main__":
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--check", action="store_true", help="run the nominal ascent and print its outcomes")
-    ap.add_argument("--fit", action="store_true", help="fit liftoff mass, propellant and pitch-over to the targets")
+    ap.add_argument("--fit", action="store_true",
+                    help="fit liftoff mass, propellant, pitch-over and the bucket's start to the targets")
+    ap.add_argument("--trade-off", action="store_true",
+                    help="fit at each early thrust level and print what each meets (a few minutes)")
     a = ap.parse_args()
     if a.fit:
         fit()
+        sys.exit(0)
+    if a.trade_off:
+        trade_off()
         sys.exit(0)
     write()
     if a.check:

@@ -201,7 +201,8 @@ def test_aerodynamic_extremes_count_only_the_points_in_flight():
     q, alpha, beta = res["vehicle.qbar"], res["vehicle.alpha"], res["vehicle.beta"]
     flying = q >= IN_FLIGHT_QBAR_PSF
     assert math.degrees(np.max(np.abs(alpha))) > 80.0  # what counting from t = 0 would report
-    assert 6.0 < res.time[np.argmax(flying)] < 8.0  # in flight from about 7 s on
+    # 10 psf is about 92 ft/s at the pad: in flight from about 4.5 s on, at a liftoff thrust-to-weight of 1.55
+    assert 3.5 < res.time[np.argmax(flying)] < 6.0
     assert s["max_abs_alpha_deg"] == pytest.approx(math.degrees(np.max(np.abs(alpha[flying]))), rel=1e-12)
     assert s["max_abs_beta_deg"] == pytest.approx(math.degrees(np.max(np.abs(beta[flying]))), rel=1e-12)
     assert s["max_abs_alpha_deg"] < 10.0 and s["max_abs_beta_deg"] < 10.0  # the design wind's few degrees

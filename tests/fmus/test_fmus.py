@@ -97,22 +97,22 @@ def vehicle_run(slave, t0, t1, h=0.01):
     return np.array(slave.get(slave.outputs), dtype=float)
 
 
-def test_state_round_trip_30_to_60_s(fmu_dir):
-    """Vehicle FMU with a held gimbal command: run to 30 s, get and serialize the state, run to 60 s;
-    restore the state (in a new instance) and run again to 60 s: the two results are identical.
-    (Open loop, this vehicle tumbles and comes down at 69.8 s, where the FMU refuses to go on.)"""
+def test_state_round_trip_20_to_50_s(fmu_dir):
+    """Vehicle FMU with a held gimbal command: run to 20 s, get and serialize the state, run to 50 s;
+    restore the state (in a new instance) and run again to 50 s: the two results are identical.
+    (Open loop, this vehicle tumbles and comes down at 59.2 s, where the FMU refuses to go on.)"""
     a = FmuSlave(fmu_dir / "AresiVehicle.fmu", "a")
     b = FmuSlave(fmu_dir / "AresiVehicle.fmu", "b")
     try:
         a.set(["delta_y_cmd", "delta_z_cmd", "T_rcs"], [0.002, -0.001, 500.0])
         a.initialize(0.0)
-        vehicle_run(a, 0.0, 30.0)
+        vehicle_run(a, 0.0, 20.0)
         state = a.get_state()
-        first = vehicle_run(a, 30.0, 60.0)
+        first = vehicle_run(a, 20.0, 50.0)
         b.set(["delta_y_cmd", "delta_z_cmd", "T_rcs"], [0.002, -0.001, 500.0])
         b.initialize(0.0)
         b.set_state(state)
-        second = vehicle_run(b, 30.0, 60.0)
+        second = vehicle_run(b, 20.0, 50.0)
         np.testing.assert_array_equal(first, second)
         assert not np.allclose(first[:3], np.array(a.get(["r_eci_x", "r_eci_y", "r_eci_z"])) * 0)
     finally:

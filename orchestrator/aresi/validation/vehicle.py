@@ -18,15 +18,17 @@ def vehicle_checks(nom) -> list:
               "the liftoff weight)", "public-facts.md (first stage, stack masses)", d["liftoff_thrust_to_weight"],
               o["liftoff_thrust_to_weight"], "-", status="reported",
               note=f"public: {PUBLIC['peak_thrust_lbf'][0] / 1e6:.1f} Mlbf over {PUBLIC['gross_liftoff_weight_lb'][0] / 1e6:.1f} "
-                   f"Mlb [D]; ours {o['liftoff_thrust_lbf'] / 1e6:.3f} Mlbf over {o['liftoff_weight_lb'] / 1e6:.3f} Mlb. "
-                   "The thrust shape is the public 4-segment trace fitted to Table 3.1's 60 s thrust; "
-                   "docs/reference_data.md weighs it"),
+                   f"Mlb [D]; ours {o['liftoff_thrust_lbf'] / 1e6:.3f} Mlbf over {o['liftoff_weight_lb'] / 1e6:.3f} Mlb, "
+                   "inside the 1.5-1.9 of a five-segment first stage. The early thrust is the most for which Table "
+                   "3.1's state at 60 s still holds (0.875 times the public peak); docs/reference_data.md shows the "
+                   "trade-off"),
         check("vehicle_peak_thrust_lbf", "Peak delivered thrust of the first stage", "public-facts.md (first stage)",
               PUBLIC["peak_thrust_lbf"][0], o["peak_thrust_lbf"], "lbf", status="reported",
               note=f"ours at {o['t_peak_thrust_s']:.1f} s ({o['peak_vacuum_thrust_lbf'] / 1e6:.3f} Mlbf in vacuum), "
-                   f"{100 * (o['peak_thrust_lbf'] / PUBLIC['peak_thrust_lbf'][0] - 1):+.0f} %. The impulse to 60 s is "
-                   "fixed by the propellant burned (Table 3.1's mass), so a 3.6 Mlbf peak needs a deeper bucket "
-                   "before 60 s; no public 5-segment trace says where"),
+                   f"{100 * (o['peak_thrust_lbf'] / PUBLIC['peak_thrust_lbf'][0] - 1):+.0f} %. With the public peak "
+                   "the run reaches 60 s 2.5 % slow and 4.7 % high (Q 630 psf against Table 3.1's 704): the faster "
+                   "early climb leaves the dense air sooner, and no bucket after it brings the 60 s state back "
+                   "(docs/reference_data.md)"),
         check("vehicle_burnout_mass_lb", "Mass at first-stage burnout", "public-facts.md (first stage, stack masses)",
               d["burnout_mass_lb"], o["burnout_mass_lb"], "lb", status="reported",
               note=f"public: {PUBLIC['gross_liftoff_weight_lb'][0] / 1e6:.1f} Mlb gross less "
