@@ -36,7 +36,7 @@ from ..common.model import Model
 import math
 
 from ..common.quaternion import error_quaternion, euler123_from_quat, quat_from_euler123
-from .filters import NMP_FILTERS, DiscreteFilter, SecondOrderSection
+from .filters import DiscreteFilter, SecondOrderSection
 from .interface import CONTROLLER
 
 DEFAULT_SAMPLE_TIME = 0.01  # s; replaced by the first step's size
@@ -56,8 +56,14 @@ class BaselineController(Model):
         # mode 3: lambda(0) = theta1 of the attitude error (5.16), then lambda_dot = p
         qe = error_quaternion((self.q1c, self.q2c, self.q3c, self.q4c), (self.q1m, self.q2m, self.q3m, self.q4m))
         self.lam = euler123_from_quat(qe)[0]
-        self.filter_y = DiscreteFilter(NMP_FILTERS, DEFAULT_SAMPLE_TIME) if self.nmp_filters else None
-        self.filter_z = DiscreteFilter(NMP_FILTERS, DEFAULT_SAMPLE_TIME) if self.nmp_filters else None
+        sections = self.nmp_sections()
+        self.filter_y = DiscreteFilter(sections, DEFAULT_SAMPLE_TIME) if self.nmp_filters else None
+        self.filter_z = DiscreteFilter(sections, DEFAULT_SAMPLE_TIME) if self.nmp_filters else None
+
+    def nmp_sections(self) -> tuple:
+        """The two bending-filter sections of the parameters (3.42 and 3.43 unless redesigned)."""
+        return tuple(SecondOrderSection(*(float(getattr(self, f"nmp{n}_{c}")) for c in ("k", "b1", "b0", "a1", "a0")))
+                     for n in (1, 3))
 
     def _laws(self):
         """The error quaternion, the pitch error that is integrated, and the unfiltered pitch and

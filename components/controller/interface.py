@@ -3,6 +3,7 @@
 import math
 
 from ..common.interface import Interface, Var
+from .filters import F1 as _F1, F3 as _F3
 
 _MEAS = ("q1m", "q2m", "q3m", "q4m", "pm", "qm", "rm")
 _CMD = ("q1c", "q2c", "q3c", "q4c")
@@ -39,6 +40,14 @@ CONTROLLER = Interface(
             Var("nmp_filters", "parameter", "1", 1, "1: the NMP bending filters F1 (3.42) and F3 (3.43) in the "
                 "pitch and yaw channels; 0: none", min=0, max=1, type="Integer"),
         ]
+        # each section k (s^2 + b1 s + b0) / (s^2 + a1 s + a0), 3.42 and 3.43 by default: a redesign (a
+        # changed gain needs one, section 4.5.1) sets them; the poles must be stable (a1, a0 > 0)
+        + [Var(f"nmp{n}_{c}", "parameter", "1/s" if c in ("b1", "a1") else ("1/s2" if c in ("b0", "a0") else "1"),
+               getattr(sec, c), f"{('F1', 'F3')[i]} ({('3.42', '3.43')[i]}): {what}",
+               min=1e-9 if c in ("a1", "a0") else None)
+           for i, (n, sec) in enumerate(((1, _F1), (3, _F3)))
+           for c, what in (("k", "gain k"), ("b1", "numerator s coefficient b1"), ("b0", "numerator constant b0"),
+                           ("a1", "denominator s coefficient a1"), ("a0", "denominator constant a0"))]
         + [Var(n, "input", "rad/s" if n.endswith("m") and len(n) == 2 else "1",
                1.0 if n in ("q4m", "q4c") else 0.0,
                ("Measured " if n in _MEAS else "Commanded ") + {

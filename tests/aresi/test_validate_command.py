@@ -19,7 +19,7 @@ REQUIRED = ["initial_quaternion", "initial_velocity_eci_ftps", "table31_from_tra
             "vehicle_liftoff_thrust_to_weight", "vehicle_peak_thrust_lbf", "vehicle_burnout_mass_lb",
             "vehicle_public_mass_budget", "axisym_table44", "axisym_table53", "rolldrift_onset_profiles",
             "table31_net_acceleration", "mu_coarse_grid_peak", "weight_covers_samples_3_17",
-            "wind_alpha_feedback_benefit", "appendix_c_flex_model_vs_341"]
+            "wind_alpha_feedback_benefit", "appendix_c_flex_model_vs_341", "gamma4_flex_redesigned_filters"]
 FIELDS = {"id", "kind", "description", "source", "reference", "value", "tolerance", "unit", "status", "note"}
 
 
@@ -64,6 +64,12 @@ def test_validate_writes_every_id(tmp_path):
     net = by_id["table31_net_acceleration"]
     assert net["status"] == "pass" and net["value"]["minus_g_x_body"] == pytest.approx(26.10, rel=0.03)
     assert net["value"]["thrust_minus_drag_over_m"] > 2 * 26.10
+    # 4 Kd on the flexible vehicle: the printed filters fail at once, the redesign holds at 60 s but not to 120 s
+    g4 = by_id["gamma4_flex_redesigned_filters"]
+    assert g4["status"] == "reported" and g4["note"].startswith("not reproduced")
+    assert g4["value"]["loss_of_control_s"]["rigid"] is None and g4["value"]["loss_of_control_s"]["flexible_printed"] < 10
+    assert 60.0 < g4["value"]["loss_of_control_s"]["flexible_redesigned"] < 120.0
+    assert g4["value"]["linear_t60"]["redesigned"]["max_real_part_1_s"] < 0 < g4["value"]["linear_t60"]["printed_3_42_3_43"]["max_real_part_1_s"]
     # Appendix C's flexible model of our vehicle is eq 3.41 over the band the loop acts in
     flex = by_id["appendix_c_flex_model_vs_341"]
     assert flex["status"] == "pass" and flex["kind"] == "reference"

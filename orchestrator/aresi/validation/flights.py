@@ -183,6 +183,64 @@ def _onset_checks(progress, out_dir: Path | None) -> list:
     return out
 
 
+def _gamma4_flexible(progress) -> dict:
+    """Section 4.5.1's claim for the flexible vehicle with 4 Kd and structural filters adjusted to it
+    ("similar to Figures 4.34-4.37"), which the dissertation states without the filters: ours
+    (analysis.filter_design) linear at 60 s and along the flight, then flown against the rigid run."""
+    import control as ct
+
+    from aresi_cosim.analysis import filter_design as fd
+    from aresi_cosim.analysis import linearize as lin
+    from aresi_cosim.analysis import pitch_plane as pp
+    from aresi_cosim.components.controller.filters import NMP_FILTERS
+
+    from ..outcomes import nominal_outcomes, trajectory_distance
+    from ..runner import run
+    kp, kd = pp.TABLE_4_1_GAINS
+    gains = (kp, 4.0 * kd)
+    g341 = pp.rigid_pitch_tf() + pp.flex_tf(pp.TABLE_3_1.Tc, "pitch")
+    linear = {}
+    for name, secs in (("printed_3_42_3_43", NMP_FILTERS), ("redesigned", fd.GAMMA4_SECTIONS)):
+        zeta, worst = fd.loop_damping(fd.closed_loop_poles(g341, gains, secs))
+        linear[name] = {"min_damping": zeta, "max_real_part_1_s": worst}
+    progress("the gamma = 4 loop with the redesigned filters along the rigid ascent ...")
+    along = {}
+    for t in (10.0, 20.0, 40.0, 60.0, 80.0, 100.0, 115.0):
+        op = operating_point(t, "rigid")
+        a, b, c = lin.analytic(op)
+        plant = ct.minreal(lin.pitch_tf(*lin.flexible(a, b, c, op)), tol=1e-3, verbose=False)
+        along[f"{t:g}"] = fd.loop_damping(fd.closed_loop_poles(plant, gains, fd.GAMMA4_SECTIONS))[1]
+    unstable = [t for t, v in along.items() if v > 0]
+    progress("roll-drift-gain-adjust, rigid and flexible (in-process) ...")
+    rigid = run("roll-drift-gain-adjust", backend="inprocess")
+    flex = run("roll-drift-gain-adjust-flexible", backend="inprocess")
+    printed = {"controller": {f"nmp{n}_{c}": getattr(sec, c) for n, sec in zip((1, 3), NMP_FILTERS)
+                              for c in ("k", "b1", "b0", "a1", "a0")}}
+    flex_printed = run("roll-drift-gain-adjust-flexible", overrides=printed, backend="inprocess")
+    loc = {k: nominal_outcomes(r)["t_loss_of_control_s"] for k, r in
+           (("rigid", rigid), ("flexible_redesigned", flex), ("flexible_printed", flex_printed))}
+    before = flex.time <= (loc["flexible_redesigned"] or flex.time[-1])
+    d = trajectory_distance(flex, rigid)[before]
+    value = {"linear_t60": linear, "max_real_part_along_the_flight_1_s": along, "loss_of_control_s": loc,
+             "distance_to_the_rigid_run_before_it_ft": float(d.max())}
+    holds = loc["rigid"] is None and loc["flexible_redesigned"] is None
+    return check("gamma4_flex_redesigned_filters", "Section 4.5.1: the flexible vehicle with 4 Kd and structural "
+                 "filters adjusted to it flies as the rigid one (Figures 4.34-4.37)", "section 4.5.1",
+                 "similar to Figures 4.34-4.37", value, "-, 1/s, s, ft", status="reported",
+                 note=("holds" if holds else "not reproduced") + ": the dissertation prints no adjusted filter. With "
+                      "4 Kd the 3.42-3.43 filters leave the loop on 3.41 unstable (largest real part "
+                      f"{linear['printed_3_42_3_43']['max_real_part_1_s']:+.2f} /s) and the flexible vehicle loses "
+                      f"control at {loc['flexible_printed']:.1f} s. Our redesign of the two sections at 60 s "
+                      f"(analysis.filter_design: smallest damping ratio {linear['redesigned']['min_damping']:.3f}) "
+                      "keeps the loop stable there but not along the flight (unstable at "
+                      f"{', '.join(unstable) or 'no time'} s of 10-115 s), and the flexible vehicle keeps control to "
+                      + (f"{loc['flexible_redesigned']:.1f} s" if loc["flexible_redesigned"] else "120 s")
+                      + f", within {float(d.max()):,.0f} ft of the rigid run until then; the rigid run keeps "
+                      "control to 120 s. A filter for the whole flight (scheduled with the flight time, or of a "
+                      "higher order than chapter 3's two sections) is what the claim would need; the dissertation "
+                      "shows none")
+
+
 def _wind_alpha_feedback(progress, nom) -> dict:
     """The abstract's claim for angle-of-attack feedback in a large wind, flown: the design wind with and
     without K_alpha = 0.5, with its gust and without it."""
@@ -309,6 +367,7 @@ def nonlinear_checks(progress=print, out_dir: Path | None = None) -> list:
                       float(d1.max()), "ft", status="pass" if d1.max() < 500 else "fail",
                       note="what the uncontrolled roll itself does to the trajectory; bound 500 ft"))
     out.append(_wind_alpha_feedback(progress, nom))
+    out.append(_gamma4_flexible(progress))
     if out_dir is not None:
         _plot_fig432(Path(out_dir) / "fig432_trajectories.png",
                      {"nominal, baseline law, RCS": nom, "modified command, RCS failed": mc,
