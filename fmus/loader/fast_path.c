@@ -253,7 +253,10 @@ static void deliver_queue(Instance *m, ModelRef *f)
     }
     for (Py_ssize_t k = 0; k < n; k++) {
         PyObject *msg = py.ListGetItem(f->queue, k); /* borrowed */
-        if (!msg) break;
+        if (!msg) { /* the host's logger called back and emptied the queue */
+            py.ErrClear();
+            break;
+        }
         PyObject *status = py.GetAttr(msg, s_status), *category = py.GetAttr(msg, s_category),
                  *text = py.GetAttr(msg, s_msg);
         long st = status ? py.LongAsLong(status) : fmi2Error;
