@@ -224,7 +224,11 @@ def bench(fmu_dir: Path, repeats: int = 3, stop: float = NOMINAL_STOP_S, progres
         fmu_w, inproc_w, floor_w, cosim_w, floor_master, fmu_master, sparse_w = [], [], [], [], [], [], []
         fmu_py_w, floor_py_w, host_w, host_total_w = [], [], [], []
         system_fmu = fmu_dir / "AresISystem.fmu"
-        host = compile_c_host(Path(tmp)) if system_fmu.is_file() else None
+        if not system_fmu.is_file():  # an installed package's cache holds the role FMUs only
+            from .system_fmu import build_system_fmu
+            progress("building the system FMU for the C host ...")
+            build_system_fmu(fmu_dir)
+        host = compile_c_host(Path(tmp))
         breakdown = None
         for k in range(repeats):
             progress(f"repeat {k + 1}/{repeats}: FMUs ...")
@@ -250,12 +254,11 @@ def bench(fmu_dir: Path, repeats: int = 3, stop: float = NOMINAL_STOP_S, progres
             with loader_path(PATHS["pythonfmu"]):
                 w, _ = _run_fmu(fmu_dir, stop, swaps=floor)
             floor_py_w.append(w)
-            if host is not None:
-                progress(f"repeat {k + 1}/{repeats}: the system FMU in a C host ...")
-                r = c_host_run(host, system_fmu, stop, Path(tmp) / f"host{k}")
-                host_w.append(r["loop_s"])
-                host_total_w.append(r["total_s"])
-                out["c_host_steps"] = r["steps"]
+            progress(f"repeat {k + 1}/{repeats}: the system FMU in a C host ...")
+            r = c_host_run(host, system_fmu, stop, Path(tmp) / f"host{k}")
+            host_w.append(r["loop_s"])
+            host_total_w.append(r["total_s"])
+            out["c_host_steps"] = r["steps"]
             progress(f"repeat {k + 1}/{repeats}: libcosim ...")
             r = subprocess.run([sys.executable, "-m", "aresi_cosim.orchestrator.cosim.libcosim_run", str(ssp), "--stop-time", str(stop),
                                 "--get", "vehicle.altitude"], capture_output=True, text=True)
@@ -287,8 +290,7 @@ def bench(fmu_dir: Path, repeats: int = 3, stop: float = NOMINAL_STOP_S, progres
         "inprocess_wall_s": med(inproc_w), "floor_wall_s": med(floor_w),
         "fmu_wall_s_pythonfmu": med(fmu_py_w), "floor_wall_s_pythonfmu": med(floor_py_w),
         "ratio_fmu_to_inprocess_pythonfmu": med(fmu_py_w) / med(inproc_w),
-        "c_host_system_fmu_loop_s": med(host_w) if host_w else None,
-        "c_host_system_fmu_total_s": med(host_total_w) if host_total_w else None,
+        "c_host_system_fmu_loop_s": med(host_w), "c_host_system_fmu_total_s": med(host_total_w),
         "libcosim_wall_s": med(cosim_w) if cosim_w else None,
         "ratio_fmu_to_inprocess": med(fmu_w) / med(inproc_w),
         "ratio_fmu_to_floor": med(fmu_w) / med(floor_w),
