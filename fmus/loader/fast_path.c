@@ -111,7 +111,7 @@ int fast_path_choice(char *why, size_t n)
         snprintf(why, n, "the interpreter in this process lacks %s", missing);
         return 0;
     }
-    snprintf(why, n, env && *env ? "ARESI_LOADER_FAST_PATH=1" : "aresi_loader.cfg");
+    snprintf(why, n, env && *env ? "ARESI_LOADER_FAST_PATH=1" : "fast_path=1 in aresi_loader.cfg");
     return 1;
 }
 

@@ -84,6 +84,9 @@ def run_case(q0, p0: float = 0.0, mode: int = 0, t_end: float = 300.0, h: float 
     return Run(run.data, label)
 
 
+M2_RUN_S = 200.0  # the run started on M2 (Figures 5.3-5.9): about 22 periods of its 2 pi / omega = 9.0 s
+
+
 def m2_start(phase: float = 0.0):
     """The state on M2 (5.9-5.13, Table 5.1's constants): q1 = c1, q4 = |c4|, (q2, q3) of length R at
     `phase` (rad) and (q, r) = tau rot(theta) (q2, q3) of 5.12. The quaternion is normalised when the

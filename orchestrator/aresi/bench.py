@@ -27,9 +27,8 @@ import subprocess
 import sys
 import time
 import zipfile
-from pathlib import Path
-
 from contextlib import contextmanager
+from pathlib import Path
 
 from ..cosim.archive import PrivateDir
 from .catalogue import NOMINAL_STEP_S, NOMINAL_STOP_S

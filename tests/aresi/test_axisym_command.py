@@ -47,7 +47,8 @@ def test_a_run_started_on_m2_stays_on_it():
     m = axisym.m2()
     q0, rates = axisym.m2_start()
     assert np.hypot(*rates) == pytest.approx(abs(m["tau"]) * m["R"], rel=1e-12)
-    run = axisym.run_case(q0, axisym.SPIN_5_3, 0, 200.0, h=0.02, rates=rates)
+    assert axisym.M2_RUN_S == 200.0  # the figures' run
+    run = axisym.run_case(q0, axisym.SPIN_5_3, 0, axisym.M2_RUN_S, h=0.02, rates=rates)
     assert run["time"][-1] == pytest.approx(200.0)
     z = run["q2"] + 1j * run["q3"]
     w = run["q"] + 1j * run["r"]

@@ -12,7 +12,6 @@ from .registry import figure
 T44 = "Table 4.4 case {k} on the axisymmetric body (p = 0, the original law, h = 0.01 s, 300 s)"
 T53 = "Table 5.3 case {k} on the axisymmetric body (p = 0.005 rad/s, {law}, h = 0.02 s, 1500 s)"
 LAW = {1: "the original law", 2: "the modified law 5.15"}
-M2_RUN_S = 200.0  # Figures 5.3-5.9: the run started on M2, about 22 periods of its 2 pi / omega = 9.0 s
 
 
 def _z(run):
@@ -198,7 +197,7 @@ def _f5_2(ctx, fig):
 
 
 STEADY = (f"a run started on M2 of 5.9-5.13 with Table 5.1's constants (q1 = c1, q4 = |c4|, |(q2, q3)| = R, "
-          f"(q, r) = tau rot(theta) (q2, q3)), the original law, p = 0.005 rad/s, {M2_RUN_S:g} s (axisym.m2_start); "
+          f"(q, r) = tau rot(theta) (q2, q3)), the original law, p = 0.005 rad/s, {ax.M2_RUN_S:g} s (axisym.m2_start); "
           "|(q2, q3)| stays within 4 % of R")
 
 

@@ -389,7 +389,8 @@ class FmuSlave(SlaveBase):
 
         def write(values):
             if type(values) is not arr_type:
-                buf[:] = values  # ctypes converts each value as c_double(float(v)) would
+                # ctypes converts each value as c_double(v) would; it takes sequences, not any iterable
+                buf[:] = values if isinstance(values, (list, tuple)) else list(values)
                 values = buf
             try:
                 st = fn(comp, vr, n, values)
