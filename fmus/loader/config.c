@@ -90,16 +90,37 @@ static int hex(int c)
     return -1;
 }
 
-static int valid_utf8(const unsigned char *s)
+/* Strict UTF-8, as CPython decodes it: no overlong form, no surrogate, nothing above U+10FFFF. A
+ * string pythonfmu turns into a Python str must pass, or its library dereferences the NULL that
+ * PyUnicode_FromString returns. */
+int loader_valid_utf8(const char *text)
 {
+    const unsigned char *s = (const unsigned char *)text;
     while (*s) {
-        int extra = *s < 0x80 ? 0 : (*s & 0xE0) == 0xC0 ? 1 : (*s & 0xF0) == 0xE0 ? 2 : (*s & 0xF8) == 0xF0 ? 3 : -1;
-        if (extra < 0 || (extra == 1 && *s < 0xC2)) return 0;
+        unsigned c = *s++;
+        if (c < 0x80) continue;
+        int extra = c >= 0xC2 && c <= 0xDF ? 1 : c >= 0xE0 && c <= 0xEF ? 2 : c >= 0xF0 && c <= 0xF4 ? 3 : -1;
+        if (extra < 0) return 0;
+        /* the second byte's range where the lead byte narrows it (Unicode 15, table 3-7) */
+        unsigned lo = c == 0xE0 ? 0xA0 : c == 0xF0 ? 0x90 : 0x80;
+        unsigned hi = c == 0xED ? 0x9F : c == 0xF4 ? 0x8F : 0xBF;
+        if (*s < lo || *s > hi) return 0;
         s++;
-        for (int k = 0; k < extra; k++, s++)
+        for (int k = 1; k < extra; k++, s++)
             if ((*s & 0xC0) != 0x80) return 0;
     }
     return 1;
+}
+
+/* The text with every byte that is not printable ASCII as \xNN, for a message about it. */
+void loader_escape_bytes(const char *text, char *out, size_t n)
+{
+    size_t j = 0;
+    for (const unsigned char *s = (const unsigned char *)text; *s && j + 5 < n; s++) {
+        if (*s >= 0x20 && *s < 0x7F && *s != '\\') out[j++] = (char)*s;
+        else j += (size_t)snprintf(out + j, n - j, "\\x%02x", *s);
+    }
+    if (n) out[j < n ? j : n - 1] = '\0';
 }
 
 /* The folder a resource location names, as bytes (FMI 2.0, section 2.1.6: an absolute file URI).
@@ -155,7 +176,7 @@ int loader_uri_to_path(const char *uri, char *path, size_t n, char *why, size_t 
     }
     path[k] = '\0';
     while (k > 1 && path[k - 1] == '/') path[--k] = '\0';
-    if (!valid_utf8((const unsigned char *)path)) {
+    if (!loader_valid_utf8(path)) {
         snprintf(why, wn, "the resource folder's path is not UTF-8");
         return -1;
     }

@@ -331,6 +331,15 @@ fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid, f
         log_error(&probe, "fmi2Instantiate: the instance name is empty; FMI 2.0 requires one");
         return NULL;
     }
+    if (!loader_valid_utf8(name)) {
+        /* pythonfmu makes a Python str of the name and crashes on the NULL it gets for other bytes;
+         * the refusal names it escaped, and so does the instance name it is logged under */
+        char shown[256];
+        loader_escape_bytes(name, shown, sizeof shown);
+        probe.name = shown;
+        log_error(&probe, "fmi2Instantiate: the instance name '%s' is not UTF-8; FMI 2.0 strings are UTF-8", shown);
+        return NULL;
+    }
     if (type != fmi2CoSimulation) {
         log_error(&probe, "fmi2Instantiate: this FMU supports co-simulation only (fmuType = %d)", (int)type);
         return NULL;
@@ -348,8 +357,10 @@ fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid, f
         return NULL;
     }
     if (!guid || strcmp(guid, g_cfg.guid) != 0) {
+        char shown[256];
+        loader_escape_bytes(guid ? guid : "(null)", shown, sizeof shown);
         log_error(&probe, "fmi2Instantiate: GUID %s does not match this FMU's %s (the model description "
-                          "belongs to another build)", guid ? guid : "(null)", g_cfg.guid);
+                          "belongs to another build)", shown, g_cfg.guid);
         return NULL;
     }
     int fast = 0;
@@ -432,8 +443,9 @@ fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean on, size_t n, const 
         if (i < 0) {
             char known[LOADER_MAX_CATEGORIES * 66] = "";
             for (int j = 0; j < g_cfg.n_categories; j++) report_add(known, sizeof known, "%s", g_cfg.categories[j]);
-            log_error(m, "fmi2SetDebugLogging: unknown log category '%s'; this FMU has %s",
-                      categories && categories[k] ? categories[k] : "(null)", known);
+            char shown[256];
+            loader_escape_bytes(categories && categories[k] ? categories[k] : "(null)", shown, sizeof shown);
+            log_error(m, "fmi2SetDebugLogging: unknown log category '%s'; this FMU has %s", shown, known);
             return fmi2Error;
         }
         mask |= 1ULL << i;

@@ -52,6 +52,8 @@ int loader_read_config(const char *path, LoaderConfig *cfg, char *err, size_t n)
 int loader_uri_to_path(const char *uri, char *path, size_t n, char *why, size_t wn);
 int loader_own_path(char *path, size_t n);
 void loader_dirname(char *path);
+int loader_valid_utf8(const char *text);
+void loader_escape_bytes(const char *text, char *out, size_t n);
 
 /* values.c: a "var=" line of the config added to cfg; 0, or -1 if malformed. */
 int loader_add_variable(LoaderConfig *cfg, const char *line);

@@ -89,6 +89,16 @@ int loader_values_refused(Instance *m, const char *function, char type, int set,
                       loader_state_name(m->state), rule);
             return 1;
         }
+        if (type == 'S') {
+            /* pythonfmu makes a Python str of each: a NULL or other bytes than UTF-8 would crash it */
+            const char *text = ((const fmi2String *)values)[k];
+            if (!text || !loader_valid_utf8(text)) {
+                log_error(m, "%s: %s.%s: %s", function, m->name, v->name,
+                          text ? "the value is not UTF-8; FMI 2.0 strings are UTF-8" : "the value is a NULL pointer");
+                return 1;
+            }
+            continue;
+        }
         double x = type == 'R' ? ((const fmi2Real *)values)[k] : type == 'I' ? ((const fmi2Integer *)values)[k] : 0.0;
         int finite = type != 'R' || isfinite(x);
         int below = (type == 'R' || type == 'I') && v->has_min && x < v->min;

@@ -110,6 +110,74 @@ def test_an_instance_name_is_text_never_a_format(name, host, odd, tmp_path):
     assert any(f"{word}.T_rcs_cmd = nan" in ln for ln in logs), logs
 
 
+# Bytes a host may hand in as a name that are no UTF-8: Latin-1, a BOM-like pair, an overlong '/',
+# an encoded surrogate. Written as surrogate escapes: run_host writes them as the raw bytes.
+NOT_UTF8 = {"latin1": "caf\udce9", "ff-fe": "\udcff\udcfe", "overlong-slash": "x\udcc0\udcaf",
+            "surrogate": "x\udced\udca0\udc80", "cut-short": "ab\udce2\udc82"}
+ROLES = ["AresiVehicle", "AresiGuidance", "AresiController", "AresiRCS", "AresiFlex"]
+
+
+@pytest.fixture(scope="module")
+def roles(fmu_dir, tmp_path_factory):
+    root = tmp_path_factory.mktemp("roles")
+    return {n: unpack(fmu_dir / f"{n}.fmu", root / n) for n in ROLES}
+
+
+def refuse_then_run(host, u, bad, tmp_path):
+    run = run_host(host, [f"load 0 {u.dir} {u.id}", *(f"inst 0 {name} {u.guid} 1" for name in bad),
+                          f"inst 0 good {u.guid} 0", "setup 0 0", "enter 0", "exit 0", "step 0 0 0.01", "free 0"],
+                   tmp_path)
+    assert run.returncode == 0, run.stderr[-2000:]
+    assert run.calls("inst") == ["null"] * len(bad) + ["ok"], run.lines
+    assert run.calls("step") == ["0"], run.lines
+    errors = run.logs(r" 3 ")
+    assert len(errors) == len(bad), run.lines
+    for e in errors:
+        assert re.search(r"the instance name '.*\\x[0-9a-f]{2}.*' is not UTF-8", e), e
+        assert e.isascii(), e  # the bytes are shown escaped, not passed on
+    return errors
+
+
+@pytest.mark.parametrize("role", ROLES)
+def test_a_name_that_is_not_utf8_is_null_after_one_message_on_every_role(role, host, roles, tmp_path):
+    """pythonfmu makes a Python str of the name and crashed on these bytes; the loader refuses them
+    first, fast path or not, and the process goes on to run a good instance."""
+    errors = refuse_then_run(host, roles[role], list(NOT_UTF8.values()), tmp_path)
+    assert any("caf\\xe9" in e for e in errors), errors
+
+
+@pytest.mark.slow
+def test_the_system_fmu_refuses_a_name_that_is_not_utf8(host, fmu_dir, tmp_path):
+    u = unpack(fmu_dir / "AresISystem.fmu", tmp_path / "sys")
+    refuse_then_run(host, u, [NOT_UTF8["latin1"], NOT_UTF8["ff-fe"]], tmp_path)
+
+
+def test_names_categories_and_guids_of_any_bytes_are_shown_escaped(host, roles, tmp_path):
+    u = roles["AresiRCS"]
+    run = run_host(host, [f"load 0 {u.dir} {u.id}", f"inst 0 x {u.guid[:-1]}\udce9 0", f"load 1 {u.dir} {u.id}",
+                          f"inst 1 y {u.guid} 0",
+                          "debug 1 1 log\udcff", "debug 1 1 logAll", "setup 1 0", "enter 1", "exit 1",
+                          "step 1 0 0.01", "free 1"], tmp_path)
+    assert run.returncode == 0, run.stderr[-2000:]
+    assert run.calls("inst") == ["null", "ok"] and run.calls("debug") == ["3", "0"], run.lines
+    assert run.calls("step") == ["0"], run.lines
+    errors = run.logs(r" 3 ")
+    assert len(errors) == 2 and all(e.isascii() for e in errors), errors
+    assert "\\xe9 does not match" in errors[0] and "'log\\xff'" in errors[1], errors
+
+
+@pytest.mark.parametrize("text", ["NULL", "caf\udce9", "plain"])
+def test_a_string_set_is_refused_with_the_variable_named(text, host, roles, tmp_path):
+    """Our FMUs declare no String variable: any fmi2SetString is an error naming the reference, and a
+    NULL or non-UTF-8 text is never read as a Python str."""
+    u = roles["AresiGuidance"]
+    run = run_host(host, [f"load 0 {u.dir} {u.id}", f"inst 0 g {u.guid} 0", "setup 0 0", "enter 0", "exit 0",
+                          f"sets 0 0 {text}", "step 0 0 0.01", "free 0"], tmp_path)
+    assert run.returncode == 0, run.stderr[-2000:]
+    assert run.calls("sets") == ["3"] and run.calls("step") == ["0"], run.lines
+    assert len(run.logs(r" 3 ")) == 1, run.lines
+
+
 # ---- FMU states -------------------------------------------------------------------------------
 
 def state_script(u, *tail):

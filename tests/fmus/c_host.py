@@ -88,11 +88,13 @@ def blas_env() -> dict:
 
 def run_host(exe: Path, script: list[str], tmp: Path, env: dict | None = None, timeout: float = 300) -> HostRun:
     path = tmp / f"script-{abs(hash(tuple(script)))}.txt"
-    path.write_text("\n".join(script) + "\n")
+    # a line may carry bytes that are not UTF-8, as surrogate escapes ("caf\udce9" is b"caf\xe9")
+    path.write_bytes(("\n".join(script) + "\n").encode("utf-8", "surrogateescape"))
     env = {} if env is None else dict(env)
     # the loader's path, when the test run chooses one (tests/fmus/test_loader_paths.py runs the
     # adversarial tests again with every call through pythonfmu)
     if "ARESI_LOADER_FAST_PATH" in os.environ:
         env.setdefault("ARESI_LOADER_FAST_PATH", os.environ["ARESI_LOADER_FAST_PATH"])
-    done = subprocess.run([str(exe), str(path)], capture_output=True, text=True, timeout=timeout, env=env)
-    return HostRun(done.returncode, done.stdout.splitlines(), done.stderr)
+    done = subprocess.run([str(exe), str(path)], capture_output=True, timeout=timeout, env=env)
+    out, err = (b.decode("utf-8", "surrogateescape") for b in (done.stdout, done.stderr))
+    return HostRun(done.returncode, out.splitlines(), err)

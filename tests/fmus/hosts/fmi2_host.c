@@ -11,6 +11,7 @@
  *   inst SLOT NAME GUID LOGGING   fmi2Instantiate (resources of DIR)
  *   setup SLOT T0 | enter SLOT | exit SLOT | term SLOT | reset SLOT | free SLOT
  *   setr SLOT VR VALUE | seti SLOT VR VALUE | getr SLOT VR
+ *   sets SLOT VR TEXT             fmi2SetString of TEXT's bytes (NULL: a NULL pointer)
  *   step SLOT T H
  *   run SLOT T0 H N CSV VR...     N steps from T0, writing time and the VRs after each to CSV
  *   getstate SLOT SSLOT | setstate SLOT SSLOT | freestate SLOT SSLOT
@@ -44,6 +45,7 @@ typedef struct {
     fmi2ResetTYPE *reset;
     fmi2SetRealTYPE *set_real;
     fmi2SetIntegerTYPE *set_integer;
+    fmi2SetStringTYPE *set_string;
     fmi2GetRealTYPE *get_real;
     fmi2DoStepTYPE *do_step;
     fmi2GetFMUstateTYPE *get_state;
@@ -101,6 +103,7 @@ static int load(Slot *s, const char *dir, const char *id)
     *(void **)&s->reset = sym(s, "fmi2Reset");
     *(void **)&s->set_real = sym(s, "fmi2SetReal");
     *(void **)&s->set_integer = sym(s, "fmi2SetInteger");
+    *(void **)&s->set_string = sym(s, "fmi2SetString");
     *(void **)&s->get_real = sym(s, "fmi2GetReal");
     *(void **)&s->do_step = sym(s, "fmi2DoStep");
     *(void **)&s->get_state = sym(s, "fmi2GetFMUstate");
@@ -229,6 +232,11 @@ int main(int argc, char **argv)
                 fmi2Integer x = atoi(value);
                 say(cmd, k, s->set_integer(s->c, &vr, 1, &x));
             }
+        } else if (!strcmp(cmd, "sets")) {
+            fmi2ValueReference vr = (fmi2ValueReference)atol(arg(&save, cmd));
+            char *value = arg(&save, cmd);
+            fmi2String text = strcmp(value, "NULL") ? value : NULL;
+            say(cmd, k, s->set_string(s->c, &vr, 1, &text));
         } else if (!strcmp(cmd, "getr")) {
             fmi2ValueReference vr = (fmi2ValueReference)atol(arg(&save, cmd));
             fmi2Real x = 0.0;
