@@ -14,7 +14,7 @@ def cache(tmp_path, monkeypatch):
 
 
 def kept(folder):
-    return sorted(p.name for p in folder.glob("*.pickle"))
+    return sorted(p.name for p in folder.glob("*.npz"))
 
 
 def test_a_run_asked_for_again_is_read_back_and_equals_one_flown_afresh(cache):
@@ -110,3 +110,71 @@ def test_overrides_flat_or_nested_and_events_as_dicts_fly_the_same():
         run("nominal", stop_time=0.5, events=[{"time": 0.2, "set": "T_max", "value": 0.0}], reuse=False, backend="inprocess")
     with pytest.raises(InvalidInput, match=r"overrides: 'thrust_scale': expected \"INSTANCE.VARIABLE\""):
         run("nominal", stop_time=0.5, overrides={"thrust_scale": 1.0}, reuse=False, backend="inprocess")
+
+
+def test_a_kept_file_is_data_only_and_a_planted_pickle_runs_nothing(cache, tmp_path, capsys):
+    """Anyone who can write into the cache folder must not run code in the next run: a pickle planted
+    under a kept run's name is refused as data, said in one line, and the run flown again."""
+    import pickle
+
+    first = run("nominal", stop_time=0.3, backend="inprocess")
+    (kept_file,) = cache.glob("run-*.npz")
+    marker = tmp_path / "pwned"
+
+    class Payload:
+        def __reduce__(self):
+            return (open, (str(marker), "w"))
+
+    kept_file.write_bytes(pickle.dumps(Payload()))
+    again = run("nominal", stop_time=0.3, backend="inprocess")
+    assert not marker.exists()
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "ARESI_RUN_CACHE" in err and "computing it again" in err, err
+    assert again.wall_time_s != first.wall_time_s  # flown again
+    np.testing.assert_array_equal(again["vehicle.altitude"], first["vehicle.altitude"])
+    # and the file is a good one again
+    assert run_cache.read(kept_file).wall_time_s == again.wall_time_s
+
+
+@pytest.mark.parametrize("damage", ["empty", "cut", "garbage", "class", "tree"])
+def test_a_damaged_kept_file_is_computed_again_and_said(damage, cache, capsys):
+    calls = []
+
+    def compute():
+        calls.append(1)
+        return {"w": np.linspace(0.0, 1.0, 5), "peak": (1.25, 3), 4: None, "names": ["a", "b"]}
+
+    got = run_cache.cached("x", {"k": 1}, compute)
+    (path,) = cache.glob("x-*.npz")
+    data = path.read_bytes()
+    if damage == "empty":
+        path.write_bytes(b"")
+    elif damage == "cut":
+        path.write_bytes(data[: len(data) // 2])
+    elif damage == "garbage":
+        path.write_bytes(b"\x00\x01not an archive" * 40)
+    else:  # a well-formed archive whose tree names a class or node outside the codec
+        tree = {"O": "Popen", "attrs": {"D": []}} if damage == "class" else {"X": 1}
+        with open(path, "wb") as f:
+            import json
+            np.savez(f, tree=np.frombuffer(json.dumps(tree).encode(), np.uint8))
+    capsys.readouterr()
+    again = run_cache.cached("x", {"k": 1}, compute)
+    assert calls == [1, 1]
+    assert "computing it again" in capsys.readouterr().err
+    np.testing.assert_array_equal(again["w"], got["w"])
+    assert again["peak"] == (1.25, 3) and again[4] is None and again["names"] == ["a", "b"]
+    assert run_cache.cached("x", {"k": 1}, compute)["peak"] == (1.25, 3) and calls == [1, 1]  # kept again
+
+
+def test_a_string_column_and_the_attributes_of_a_run_survive_the_codec(cache):
+    from aresi_cosim.orchestrator.cosim.system import Results
+    r = Results("s", np.arange(3.0), {"a.x": np.array([1.0, np.nan, np.inf]),
+                                       "a.s": np.array(["x", "caf\u00e9", ""], object)}, 0.5, 0.1,
+                types={"a.s": "String"})
+    r.stopped = (0.2, "loss of control")
+    back = run_cache.cached("r", {}, lambda: r)
+    back = run_cache.cached("r", {}, lambda: pytest.fail("read back expected"))
+    assert isinstance(back, Results) and back.stopped == (0.2, "loss of control")
+    np.testing.assert_array_equal(back["a.x"], r["a.x"])
+    assert list(back["a.s"]) == ["x", "caf\u00e9", ""] and back.types == {"a.s": "String"}
