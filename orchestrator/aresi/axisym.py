@@ -60,6 +60,7 @@ class _Slave:
         self.model.step(t, h)
 
 
+@run_cache.kept
 @dataclass
 class Run:
     """One run: every column of COLUMNS as an array (time in s, quaternion 1, rates rad/s, gimbal rad)."""

@@ -11,9 +11,10 @@ always flown. Several processes may share one folder: each key is computed by on
 others wait for it (a file lock), and every file is written whole before it is renamed into place.
 
 A kept run is data only, never code: an .npz archive (read with allow_pickle=False) of its numeric
-arrays and one JSON tree of everything else, whose objects may be only the result classes named in
-_CLASSES. A file that does not read back as such (damaged, empty, cut short, written by anyone else)
-is computed again, said in one line on stderr, and replaced.
+arrays and one JSON tree of everything else, whose objects may be only the result classes (the
+system's Results and those registered with kept()). A file that does not read back as such
+(damaged, empty, cut short, written by anyone else) is computed again, said in one line on stderr,
+and replaced.
 
 The test suite sets it for its session so that the ascents many tests read are flown once.
 """
@@ -98,11 +99,20 @@ class Unreadable(ValueError):
     """A kept file that is not data this cache wrote, or a value it cannot keep as data."""
 
 
+_KEPT: dict = {}  # class name -> class, of the result classes that registered with kept()
+
+
+def kept(cls):
+    """Class decorator: objects of `cls` may be kept, rebuilt from their attributes. The result classes
+    register themselves, so that this module depends on none of the modules that use it."""
+    _KEPT[cls.__name__] = cls
+    return cls
+
+
 def _classes() -> dict:
     """The only objects a kept file may hold: the result classes, rebuilt from their attributes."""
     from ..cosim.system import Results
-    from .axisym import Run
-    return {"Results": Results, "Run": Run}
+    return {"Results": Results, **_KEPT}
 
 
 def _encode(x, arrays: list):
