@@ -26,7 +26,7 @@ def _cmd_bench(args) -> int:
 
 
 def _cmd_montecarlo(args) -> int:
-    from ..aresi.montecarlo.campaign import CampaignError, rerun, run_campaign, same_result
+    from ..aresi.montecarlo.campaign import CampaignError, CampaignIncomplete, rerun, run_campaign, same_result
     from ..aresi.montecarlo.spec import SpecError
     try:
         if args.target == "scaling":
@@ -56,6 +56,10 @@ def _cmd_montecarlo(args) -> int:
                                  on_client=None if args.quiet else _say_dashboard)
         finally:
             stop_progress()
+    except CampaignIncomplete as exc:
+        # not the user's mistake and not ours: the machine lost runs; a distinct status lets a script retry
+        print(f"aresi: campaign not finished: {exc}", file=sys.stderr)
+        return 3
     except (SpecError, CampaignError, FileNotFoundError, OSError) as exc:
         raise UserError(str(exc)) from None
     except KeyboardInterrupt:

@@ -187,31 +187,151 @@ def test_cli_refuses_another_campaign_in_the_same_folder(tmp_path, fmu_dir, caps
     assert "another spec or seed" in capsys.readouterr().err
 
 
-def test_a_task_that_dies_is_retried_then_recorded_as_failed(tmp_path, fmu_dir, monkeypatch):
-    """A task failing outside the simulation (a lost worker, say) is retried once, then recorded as a
-    failed run with the worker's error; the other runs are kept. Threads-only cluster, so the task
-    function can be replaced here (no FMU is run)."""
-    from dask.distributed import Client, LocalCluster
+def _ok(spec, seed, index):
+    return {"index": index, "seed": seed, "parameters": spec.draw(seed, index), "status": "ok", "error": None,
+            "summary": {"loss_of_control": False, "max_qbar_psf": 700.0 + index}, "wall_time_s": 0.0}
 
+
+@pytest.fixture
+def threads_client():
+    """A threads-only cluster, so that the task function can be replaced here (no FMU is run)."""
+    from dask.distributed import Client, LocalCluster
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=False, dashboard_address=":0") as cl, \
+            Client(cl) as c:
+        yield c
+
+
+def test_a_run_lost_to_the_machine_is_not_flown_and_a_resume_flies_it(tmp_path, fmu_dir, monkeypatch,
+                                                                      threads_client):
+    """A task that dies outside the model (out of memory, say) is retried once, then left not flown: no
+    record, no statistics, CampaignIncomplete naming the reason; the next start flies it alone."""
     from aresi_cosim.orchestrator.aresi.montecarlo import campaign
     log = tmp_path / "calls.txt"  # the task function reaches the workers as a copy: count in a file
 
-    def fake(spec, seed, index, blobs, ts=None):
+    def dies(spec, seed, index, blobs, ts=None):
         with open(log, "a") as f:
             f.write(f"{index}\n")
         if index == 1:
             raise MemoryError("worker ran out of memory")
-        return {"index": index, "seed": seed, "parameters": spec.draw(seed, index), "status": "ok", "error": None,
-                "summary": {"loss_of_control": False, "max_qbar_psf": 700.0 + index}, "wall_time_s": 0.0}
-    monkeypatch.setattr(campaign, "run_one", fake)
-    with LocalCluster(n_workers=1, threads_per_worker=1, processes=False, dashboard_address=":0") as cl, \
-            Client(cl) as c:
-        stats = run_campaign(spec_file(tmp_path), 3, tmp_path / "w", seed=1, fmu_dir=fmu_dir, client=c)
-    rec = records(tmp_path / "w")
-    assert rec[1]["status"] == "failed" and "worker: MemoryError: worker ran out of memory" in rec[1]["error"]
-    assert rec[1]["parameters"] == load_spec(spec_file(tmp_path)).draw(1, 1)
-    assert rec[0]["status"] == rec[2]["status"] == "ok" and stats["failed"] == 1
-    assert log.read_text().split().count("1") == 2  # tried, then retried once
+        return _ok(spec, seed, index)
+    monkeypatch.setattr(campaign, "run_one", dies)
+    out = tmp_path / "w"
+    with pytest.raises(campaign.CampaignIncomplete) as ei:
+        run_campaign(spec_file(tmp_path), 3, out, seed=1, fmu_dir=fmu_dir, client=threads_client)
+    msg = str(ei.value)
+    assert "1 of 3 runs not flown" in msg and "MemoryError: worker ran out of memory" in msg and "\n" not in msg
+    assert sorted(records(out)) == [0, 2] and log.read_text().split().count("1") == 2  # tried, retried once
+    assert not (out / "statistics.json").exists() and not (out / "runs.csv").exists()
+
+    monkeypatch.setattr(campaign, "run_one", lambda spec, seed, index, blobs, ts=None: _ok(spec, seed, index))
+    stats = run_campaign(spec_file(tmp_path), 3, out, seed=1, fmu_dir=fmu_dir, client=threads_client)
+    assert stats["ran_now"] == 1 and stats["runs"] == 3 and stats["failed"] == 0
+    assert sorted(records(out)) == [0, 1, 2] and (out / "statistics.json").is_file()
+
+
+def test_an_oserror_inside_a_run_is_the_machines_but_a_model_refusal_is_a_failed_run(tmp_path, fmu_dir):
+    """run_one records what the model refuses; it lets the machine's errors (a full disk writing the
+    FMU copies or the time series, no memory) reach Dask, which retries and then leaves the run not flown."""
+    from aresi_cosim.orchestrator.aresi.montecarlo import campaign
+    spec = load_spec(spec_file(tmp_path, stop=0.2))
+    blobs = campaign.fmu_blobs(spec, fmu_dir)
+    ts = tmp_path / "not-a-folder"
+    ts.write_text("")
+    with pytest.raises(OSError):
+        campaign.run_one(spec, 1, 0, blobs, timeseries_dir=str(ts))
+    bad = dict(blobs)
+    bad["AresiVehicle.fmu"] = b"not a zip"
+    rec = campaign.run_one(spec, 1, 0, bad)
+    assert rec["status"] == "failed" and "AresiVehicle" in rec["error"], rec["error"]
+
+
+def test_a_full_disk_stops_the_campaign_and_leaves_no_half_record(tmp_path, fmu_dir, monkeypatch, threads_client):
+    import errno
+
+    from aresi_cosim.orchestrator.aresi.montecarlo import campaign
+    monkeypatch.setattr(campaign, "run_one", lambda spec, seed, index, blobs, ts=None: _ok(spec, seed, index))
+    real = campaign._atomic_json
+    writes = []
+
+    def full(path, obj):
+        writes.append(path.name)
+        if len(writes) == 3:
+            path.with_name(path.name + ".part").write_text("{")  # the temporary file, half written
+            raise OSError(errno.ENOSPC, "No space left on device")
+        real(path, obj)
+    monkeypatch.setattr(campaign, "_atomic_json", full)
+    out = tmp_path / "d"
+    with pytest.raises(campaign.CampaignIncomplete, match="No space left on device") as ei:
+        run_campaign(spec_file(tmp_path), 6, out, seed=1, fmu_dir=fmu_dir, client=threads_client)
+    kept = records(out)
+    assert len(kept) == 1 and f"{6 - 1} of 6 runs not flown" in str(ei.value)  # campaign.json, then 1 record
+    assert not list((out / "runs").glob("*.part")) and not (out / "statistics.json").exists()
+
+
+def test_fewer_runs_than_a_folder_holds_is_refused(tmp_path, fmu_dir, monkeypatch, threads_client):
+    """--runs 3 into a 6-run folder would compute the statistics of half the campaign: refused, named."""
+    from aresi_cosim.orchestrator.aresi.montecarlo import campaign
+    monkeypatch.setattr(campaign, "run_one", lambda spec, seed, index, blobs, ts=None: _ok(spec, seed, index))
+    out = tmp_path / "six"
+    run_campaign(spec_file(tmp_path), 6, out, seed=1, fmu_dir=fmu_dir, client=threads_client)
+    before = (out / "statistics.json").read_bytes()
+    with pytest.raises(campaign.CampaignError, match=r"holds runs up to run 5 \(6 in all\); --runs 3 .*"
+                                                      r"give --runs 6 or more"):
+        run_campaign(spec_file(tmp_path), 3, out, seed=1, fmu_dir=fmu_dir, client=threads_client)
+    assert (out / "statistics.json").read_bytes() == before
+    assert run_campaign(spec_file(tmp_path), 6, out, seed=1, fmu_dir=fmu_dir, client=threads_client)["runs"] == 6
+
+
+def test_a_lost_scheduler_ends_the_command_with_one_line_and_status_3_then_a_resume_finishes(tmp_path, fmu_dir):
+    """A real scheduler and worker in their own processes; the scheduler is killed after the first
+    record. The command says so in one line (no traceback), exits 3, writes no statistics; the same
+    command on a new scheduler flies only the runs not flown."""
+    import socket
+
+    def free_port():
+        with socket.socket() as s_:
+            s_.bind(("127.0.0.1", 0))
+            return s_.getsockname()[1]
+
+    def cluster(port):
+        bindir = Path(sys.executable).parent
+        dask = [sys.executable, "-m", "distributed.cli.dask_scheduler"] if not (bindir / "dask").exists() else \
+            [str(bindir / "dask"), "scheduler"]
+        sched = subprocess.Popen(dask + ["--host", "127.0.0.1", "--port", str(port), "--dashboard-address", ":0"],
+                                 stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        worker = [sys.executable, "-m", "distributed.cli.dask_worker"] if not (bindir / "dask").exists() else \
+            [str(bindir / "dask"), "worker"]
+        work = subprocess.Popen(worker + [f"tcp://127.0.0.1:{port}", "--nworkers", "1", "--nthreads", "1"],
+                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        return sched, work
+
+    spec = spec_file(tmp_path, stop=20.0)
+    out = tmp_path / "lost"
+    port = free_port()
+    sched, work = cluster(port)
+    try:
+        cmd = [sys.executable, "-m", "aresi_cosim", "montecarlo", str(spec), "--runs", "6", "--seed", "4",
+               "--scheduler", f"tcp://127.0.0.1:{port}", "--out", str(out), "--fmu-dir", str(fmu_dir), "--quiet"]
+        time.sleep(2)
+        proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        deadline = time.time() + 240
+        while time.time() < deadline and proc.poll() is None and not list(out.glob("runs/run_*.json")):
+            time.sleep(0.1)
+        sched.kill()
+        _, err = proc.communicate(timeout=180)
+    finally:
+        for p_ in (sched, work):
+            p_.kill()
+            p_.wait()
+    first = records(out)
+    assert proc.returncode == 3, err[-800:]
+    assert "Traceback" not in err and "the Dask scheduler was lost" in err and "run the same command again" in err
+    assert len([ln for ln in err.splitlines() if ln.startswith("aresi:")]) == 1
+    assert 1 <= len(first) < 6 and not (out / "statistics.json").exists()
+    stats = run_campaign(spec, 6, out, seed=4, fmu_dir=fmu_dir, workers=1)
+    assert stats["ran_now"] == 6 - len(first) and stats["runs"] == 6 and stats["failed"] == 0
+    allr = records(out)
+    assert sorted(allr) == list(range(6)) and all(allr[i] == r for i, r in first.items())
 
 
 def test_a_workers_fmu_copies_are_removed_at_its_exit_and_swept_after_a_kill(tmp_path):

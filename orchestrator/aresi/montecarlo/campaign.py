@@ -5,10 +5,16 @@ renamed, so a file is whole or absent), records a failed run with its error and 
 the end writes DIR/runs.csv (one row per run), DIR/statistics.json and the plots. Started again on
 the same DIR with the same spec and seed, it skips the runs already on disk. The FMUs travel to the
 workers as bytes (scattered once), so workers need the package installed, not this file system.
+
+Only the model fails a run ("failed", recorded, counted). A run that did not finish for a reason
+outside the model (a worker lost, the scheduler lost, no memory, a full disk) is not flown: no
+record, not counted, flown by the next start; the campaign then writes no statistics and raises
+CampaignIncomplete, which says what happened.
 """
 
 from __future__ import annotations
 
+import asyncio
 import hashlib
 import json
 import os
@@ -23,6 +29,38 @@ from .spec import Spec, load_spec
 
 class CampaignError(InvalidInput):
     pass
+
+
+class CampaignIncomplete(Exception):
+    """Runs not flown for a reason outside the model; the runs flown are kept, the next start flies the rest."""
+
+    def __init__(self, out: Path, flown: int, total: int, reasons: list[str]):
+        self.out, self.flown, self.total, self.reasons = out, flown, total, reasons
+        why = "; ".join(reasons[:2]) + (f"; and {len(reasons) - 2} more reasons" if len(reasons) > 2 else "")
+        super().__init__(f"{total - flown} of {total} runs not flown ({why}); the {flown} flown are kept in "
+                         f"{out}/runs and no statistics were written: run the same command again to fly the rest")
+
+
+# Raised inside a run by the machine, not the model: the run is not flown (retried, then left to the
+# next start), never recorded as a failure of the vehicle.
+def _environmental(exc: BaseException) -> bool:
+    from ...cosim.errors import UserError
+    return isinstance(exc, (MemoryError, OSError)) and not isinstance(exc, UserError)
+
+
+def _why_not_flown(exc: BaseException, client) -> str:
+    """One phrase for a run whose task did not come back."""
+    name = type(exc).__name__
+    text = " ".join(str(exc).split())[:160]
+    if name == "KilledWorker":
+        return "a Dask worker died while flying it, on every try (KilledWorker)"
+    reason = str(getattr(exc, "reason", "") or "")  # distributed's FutureCancelledError says why
+    if "scheduler" in reason or (client is not None and
+                                 getattr(client, "status", "running") not in ("running", "connecting")):
+        return f"the Dask scheduler was lost ({name}: {reason or 'connection closed'})"
+    if "cancel" in name.lower():
+        return f"its task was cancelled ({name}: {reason or 'no reason given'})"
+    return f"on the worker: {name}{': ' + text if text else ''}"
 
 
 def _atomic_json(path: Path, obj) -> None:
@@ -87,7 +125,7 @@ def run_one(spec: Spec, seed: int, index: int, blobs: dict, timeseries_dir: str 
                        fmt="%.10g")
             os.replace(str(p) + ".part", p)
     except BaseException as exc:  # noqa: BLE001 -- a failed run is a result, recorded with its message
-        if isinstance(exc, KeyboardInterrupt):
+        if isinstance(exc, (KeyboardInterrupt, SystemExit)) or _environmental(exc):
             raise
         rec["status"] = "failed"
         rec["error"] = f"{type(exc).__name__}: {' '.join(str(exc).split())}"
@@ -116,6 +154,8 @@ def _load_done(runs_dir: Path) -> dict:
         r = _read_record(p)
         if r is None:
             p.unlink(missing_ok=True)  # a damaged record is run again, never half-read
+        elif r["status"] == "failed" and str(r.get("error") or "").startswith("worker: "):
+            pass  # an older version recorded a lost worker as a failed run: it was never flown; fly it
         else:
             done[int(r["index"])] = r
     return done
@@ -212,6 +252,11 @@ def _campaign(spec, runs, out, runs_dir, seed, workers, scheduler, fmu_dir, prog
     from .stats import statistics, write_outputs
 
     done = _load_done(runs_dir)
+    beyond = sorted(i for i in done if i >= runs)
+    if beyond:
+        raise CampaignError(f"{out}: holds runs up to run {beyond[-1]} ({len(done)} in all); --runs {runs} would "
+                            f"leave {len(beyond)} of them out of the statistics: give --runs {beyond[-1] + 1} or "
+                            "more, or another --out")
     todo = [i for i in range(runs) if i not in done]
     blobs = fmu_blobs(spec, fmus_ready(fmu_dir))
     own = client is None
@@ -231,6 +276,7 @@ def _campaign(spec, runs, out, runs_dir, seed, workers, scheduler, fmu_dir, prog
         on_client(client)
     t0 = time.perf_counter()
     failed = sum(1 for r in done.values() if r["status"] != "ok")
+    not_flown: dict = {}  # reason -> number of runs
     try:
         if todo:
             # One future for the whole dict: scattering the dict itself would use its keys (the file
@@ -239,33 +285,58 @@ def _campaign(spec, runs, out, runs_dir, seed, workers, scheduler, fmu_dir, prog
             blob_f = client.scatter([blobs], broadcast=True, hash=False)[0]
             ts = str(out / "timeseries") if spec.timeseries else None
             # retries: a worker process that dies (not an FMU error, which run_one records itself) gets
-            # the run once more elsewhere; if that fails too the run is recorded as failed.
+            # the run once more elsewhere; if that fails too the run is not flown (left for the next start).
             futs = client.map(run_one, [spec] * len(todo), [seed] * len(todo), todo, [blob_f] * len(todo),
                               [ts] * len(todo), pure=False, retries=1)
             index_of = {f.key: i for f, i in zip(futs, todo)}
             for k, fut in enumerate(as_completed(futs), 1):
+                i = index_of[fut.key]
                 try:
                     rec = fut.result()
-                except Exception as exc:  # noqa: BLE001 -- the worker, not the simulation, failed
-                    i = index_of[fut.key]
-                    rec = {"index": i, "seed": seed, "parameters": spec.draw(seed, i), "status": "failed",
-                           "error": f"worker: {type(exc).__name__}: {' '.join(str(exc).split())}", "summary": None}
-                _atomic_json(runs_dir / f"run_{rec['index']:06d}.json", rec)
-                done[rec["index"]] = rec
+                except (Exception, asyncio.CancelledError) as exc:  # noqa: BLE001 -- the machine, not the model
+                    reason = _why_not_flown(exc, client)
+                    not_flown[reason] = not_flown.get(reason, 0) + 1
+                    continue
+                path = runs_dir / f"run_{i:06d}.json"
+                try:
+                    _atomic_json(path, rec)
+                except OSError as exc:
+                    path.with_name(path.name + ".part").unlink(missing_ok=True)
+                    not_flown[f"cannot write {path}: {exc.strerror or exc}"] = 1
+                    client.cancel(futs)  # a full disk takes every later record too: stop here
+                    break
+                done[i] = rec
                 failed += rec["status"] != "ok"
                 if progress is not None:
                     progress(len(done), failed, runs, k / (time.perf_counter() - t0))
     finally:
         if own:
-            client.close()
-            if cluster is not None:
-                cluster.close()
+            _close_quietly(client, cluster, lost=bool(not_flown))
+    if not_flown or len(done) < runs:
+        reasons = [f"{r}: {n} run{'s' if n != 1 else ''}" for r, n in not_flown.items()] or ["not all came back"]
+        raise CampaignIncomplete(out, sum(1 for i in done if i < runs), runs, reasons)
     records = [done[i] for i in sorted(done) if i < runs]
     stats = statistics(records, spec)
     stats["wall_time_s"] = time.perf_counter() - t0
     stats["ran_now"] = len(todo)
     write_outputs(out, records, stats, spec, plots=plots)
     return stats
+
+
+def _close_quietly(client, cluster, lost: bool) -> None:
+    """Close our client (and cluster); after a lost scheduler, distributed logs each failed reconnect as
+    an ERROR with a traceback: the campaign has said what happened in one line, so those are held back."""
+    import logging
+    log = logging.getLogger("distributed.client")
+    level = log.level
+    if lost:
+        log.setLevel(logging.CRITICAL)
+    try:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+    finally:
+        log.setLevel(level)
 
 
 def rerun(out, index: int, fmu_dir=None) -> tuple[dict, dict | None]:
