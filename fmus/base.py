@@ -1,15 +1,16 @@
 """The wrapper machinery every Ares-I FMU shares.
 
 pythonfmu 0.7 maps a Python exception to fmi2Fatal and a False from do_step to
-fmi2Discard; it has no way to return fmi2Error. So: a bad parameter at
+fmi2Discard; it has no way to return fmi2Error. So: a bad parameter or input at
 fmi2ExitInitializationMode is logged (category logStatusError) with the variable and
-value, then raised (fmi2Fatal: the instance cannot start); a bad input or step size in
-fmi2DoStep is logged the same way and the step is refused (fmi2Discard), the state
-left at the start of the step.
+value, and the loader in front, which calls the model for it, answers fmi2Error (the
+instance may be reset); a bad input or step size in fmi2DoStep is logged the same way
+and the step is refused (fmi2Discard), the state left at the start of the step.
 """
 
 from __future__ import annotations
 
+import math
 import operator
 import re
 from pathlib import Path
@@ -19,6 +20,7 @@ from pythonfmu.enums import Fmi2Causality, Fmi2Status, Fmi2Variability
 from pythonfmu.variables import Boolean, Integer, Real, String
 
 from aresi_cosim.components.common.model import ModelError
+from aresi_cosim.components.common.state_check import state_fault
 from aresi_cosim.fmus import state_codec
 
 _CAUSALITY = {"parameter": Fmi2Causality.parameter, "input": Fmi2Causality.input,
@@ -238,6 +240,16 @@ class AresiSlave(Fmi2Slave):
         for note in self.model.notes():
             self.log(f"{self.instance_name}: {note}", Fmi2Status.ok, "logAll")
 
+    def _aresi_exit_init(self):
+        """exit_initialization_mode for the loader (fmus/loader/model_refusals.c): the model's refusal,
+        logged, is returned as its message instead of raised, so that the host gets fmi2Error (the
+        instance may be reset) rather than the fmi2Fatal pythonfmu makes of any exception."""
+        try:
+            self.exit_initialization_mode()
+        except ModelError as exc:
+            return str(exc)
+        return None
+
     def do_step(self, current_time, step_size):
         # A step of zero length changes nothing: some hosts (syssimx) make one after initialization to
         # settle the outputs, which are brought up to date when read anyway.
@@ -257,7 +269,7 @@ class AresiSlave(Fmi2Slave):
         return True
 
     def _get_fmu_state(self):
-        return {"model": self.model.get_state(), "start_time": self.start_time}
+        return {"model": self.model.get_state(), "start_time": self.start_time, "in_init": self._in_init}
 
     def _set_fmu_state(self, state):
         if isinstance(state, _FromBytes):
@@ -265,17 +277,20 @@ class AresiSlave(Fmi2Slave):
         else:
             self.model.set_state(state["model"])
         self.start_time = state["start_time"]
+        self._in_init = bool(state.get("in_init", False))
         self._dirty = True
+        self._init_dirty = True
 
     # Serialized states travel (a host may keep them in files), so their bytes are data, never code:
     # fmus/state_codec holds only numbers, text, arrays and records of the model's own state
     # classes, and reading them runs nothing. The loader in front adds the FMU's GUID, the instance
     # and a checksum; the bytes here name the model class, so another model's state is refused too.
+    # What they restore is checked whole before any of it is (components/common/state_check.py).
     @classmethod
     def _fmu_state_to_bytes(cls, state) -> bytes:
         model = cls.model_class
         payload = {"model_class": model.__name__, "start_time": state["start_time"],
-                   "model": model.serial_state(state["model"])}
+                   "in_init": bool(state.get("in_init", False)), "model": model.serial_state(state["model"])}
         try:
             return state_codec.dumps(payload, model.state_classes)
         except state_codec.StateFormatError as exc:
@@ -284,20 +299,56 @@ class AresiSlave(Fmi2Slave):
     @classmethod
     def _fmu_state_from_bytes(cls, data: bytes):
         model = cls.model_class
+        role = model.interface.role
         payload = state_codec.loads(data)
         if not isinstance(payload, dict) or payload.get("model_class") != model.__name__:
             found = payload.get("model_class") if isinstance(payload, dict) else None
-            raise ModelError(f"{model.interface.role}: the serialized state is of {found!r}, not of this "
-                             f"FMU's model {model.__name__}")
+            raise ModelError(f"{role}: the serialized state is of {found!r}, not of this FMU's model {model.__name__}")
         start = payload.get("start_time")
-        if isinstance(start, bool) or not isinstance(start, (int, float)):
-            raise ModelError(f"{model.interface.role}: the serialized state has no start time")
-        return _FromBytes(state_codec.build(payload.get("model"), model.state_classes), float(start))
+        if isinstance(start, bool) or not isinstance(start, (int, float)) or not math.isfinite(start):
+            raise ModelError(f"{role}: the serialized state has no start time")
+        in_init = payload.get("in_init", False)
+        if not isinstance(in_init, bool):
+            raise ModelError(f"{role}: the serialized state's initialization flag is not true or false")
+        attrs = state_codec.build(payload.get("model"), model.state_classes)
+        fault = state_fault(model(**cls.parameter_defaults), attrs)
+        if fault:
+            raise ModelError(f"{role}: {fault}")
+        return _FromBytes(attrs, float(start), in_init)
+
+    # The FMI state a state was taken in (the loader's state word: fmus/loader/guard.h) against what
+    # the model's bytes say of it: a state word patched to another valid state is refused too.
+    _WORD_NAMES = {1: "instantiated", 2: "initialization mode", 4: "step complete", 16: "step failed",
+                   32: "step canceled", 64: "terminated", 128: "error"}
+
+    def _aresi_state_refusal(self, data: bytes, word: int):
+        """Why the model's bytes of a serialized state, taken in the FMI state `word`, cannot be
+        restored into this instance, or None; the loader asks before pythonfmu reads them, so that a
+        refusal is fmi2Error and the instance goes on unchanged."""
+        try:
+            state = self._fmu_state_from_bytes(data)
+        except (ModelError, state_codec.StateFormatError) as exc:
+            return str(exc)
+        initialized, in_init = state.model["initialized"], state["in_init"]
+        name = self._WORD_NAMES.get(word, f"the state {word}")
+        if word == 1:
+            ok = not initialized and not in_init
+        elif word == 2:
+            ok = in_init
+        elif word == 128:
+            ok = not in_init
+        else:
+            ok = initialized and not in_init
+        if not ok:
+            return (f"{self.model.interface.role}: the state was taken in '{name}' (the state word), but its model "
+                    f"is {'in initialization' if in_init else 'initialized' if initialized else 'not initialized'}")
+        return None
 
 
 class _FromBytes(dict):
-    """A state read from bytes: the model's serialized attributes, applied by restore_serial_state."""
+    """A state read from bytes and checked whole: the model's serialized attributes, applied by
+    restore_serial_state."""
 
-    def __init__(self, model: dict, start_time: float):
-        super().__init__(start_time=start_time)
+    def __init__(self, model: dict, start_time: float, in_init: bool):
+        super().__init__(start_time=start_time, in_init=in_init)
         self.model = model

@@ -33,6 +33,7 @@ class PulsedRCS(Model):
         self.propellant_used = 0.0
         self.fail_latched = False
         self._period_sampled = False
+        self._h_last = 0.01  # the step size a torque is averaged over before the first step
 
     @property
     def t_max_nominal(self) -> float:
@@ -76,7 +77,7 @@ class PulsedRCS(Model):
         return torque + stuck, fired
 
     def _step_size_hint(self) -> float:
-        return getattr(self, "_h_last", 0.01)
+        return self._h_last
 
     def evaluate(self) -> None:
         if not self.initialized:

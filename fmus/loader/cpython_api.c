@@ -36,6 +36,7 @@ int cpython_api_load(char *missing, size_t n)
         FIND(FloatAsDouble, "PyFloat_AsDouble");
         FIND(LongAsLong, "PyLong_AsLong");
         FIND(LongFromUnsignedLong, "PyLong_FromUnsignedLong");
+        FIND(BytesFromStringAndSize, "PyBytes_FromStringAndSize");
         FIND(ListNew, "PyList_New");
         FIND(ListSetItem, "PyList_SetItem");
         FIND(ListGetItem, "PyList_GetItem");

@@ -26,6 +26,7 @@ typedef struct {
     double (*FloatAsDouble)(PyObject *);
     long (*LongAsLong)(PyObject *);
     PyObject *(*LongFromUnsignedLong)(unsigned long);
+    PyObject *(*BytesFromStringAndSize)(const char *, Py_ssize_t);
     PyObject *(*ListNew)(Py_ssize_t);
     int (*ListSetItem)(PyObject *, Py_ssize_t, PyObject *);
     PyObject *(*ListGetItem)(PyObject *, Py_ssize_t);

@@ -30,27 +30,9 @@
 
 #include "cpython_api.h"
 #include "guard.h"
+#include "model_ref.h"
 
 #define MAX_PLANS 64 /* per instance: a host that never asks for the same list twice starts over */
-
-typedef struct Plan {
-    char kind;          /* 'R' get Real, 'I' get Integer, 'W' set Real */
-    size_t n;
-    fmi2ValueReference *vr;
-    PyObject *fn;       /* the model's prepared reader or writer of this list */
-    PyObject *values;   /* a writer's list of values, filled at each call */
-    struct Plan *next;
-} Plan;
-
-struct ModelRef {
-    PyObject *slave;    /* the model's pythonfmu object */
-    PyObject *queue;    /* its log queue, the list pythonfmu reads too */
-    PyObject *cls;      /* its class */
-    Plan *plans;
-    int n_plans;
-    double last_successful_time;
-    int terminated;
-};
 
 /* Interned attribute names, made once per process with the GIL held. */
 static PyObject *s_take, *s_real_reader, *s_integer_reader, *s_real_writer, *s_do_step, *s_log_queue,
@@ -244,7 +226,7 @@ static const char *text_of(PyObject *o, PyObject **owned)
 }
 
 /* The model's log queue, delivered and emptied, as pythonfmu does after each call. */
-static void deliver_queue(Instance *m, ModelRef *f)
+void model_deliver_queue(Instance *m, ModelRef *f)
 {
     Py_ssize_t n = py.ListSize(f->queue);
     if (n <= 0) {
@@ -277,7 +259,7 @@ static void deliver_queue(Instance *m, ModelRef *f)
 
 /* A Python exception (or a result that breaks the model's contract) as pythonfmu reports one: the
  * messages logged before it, then one naming it, fmi2Fatal. */
-static fmi2Status fatal(Instance *m, ModelRef *f, const char *function, const char *what)
+fmi2Status model_fatal(Instance *m, ModelRef *f, const char *function, const char *what)
 {
     char text[1024];
     if (py.ErrOccurred()) {
@@ -295,7 +277,7 @@ static fmi2Status fatal(Instance *m, ModelRef *f, const char *function, const ch
     } else {
         snprintf(text, sizeof text, "%s: the model of '%s' %s", function, m->name, what);
     }
-    deliver_queue(m, f);
+    model_deliver_queue(m, f);
     loader_emit(m, fmi2Fatal, "logStatusFatal", text);
     return fmi2Fatal;
 }
@@ -355,28 +337,28 @@ static fmi2Status read_values(Instance *m, const char *function, char kind, cons
     Plan *p = plan_for(f, kind, vr, n);
     PyObject *got = p ? py.Vectorcall(p->fn, NULL, 0, NULL) : NULL;
     if (!got) {
-        status = fatal(m, f, function, "could not read the values");
+        status = model_fatal(m, f, function, "could not read the values");
     } else if (py.ListSize(got) != (Py_ssize_t)n) {
         py.ErrClear();
-        status = fatal(m, f, function, "returned a number of values other than asked");
+        status = model_fatal(m, f, function, "returned a number of values other than asked");
     } else {
         for (size_t k = 0; k < n && status == fmi2OK; k++) {
             PyObject *item = py.ListGetItem(got, (Py_ssize_t)k);
             if (kind == 'R') {
                 double x = py.FloatAsDouble(item);
-                if (x == -1.0 && py.ErrOccurred()) status = fatal(m, f, function, "");
+                if (x == -1.0 && py.ErrOccurred()) status = model_fatal(m, f, function, "");
                 ((fmi2Real *)out)[k] = x;
             } else {
                 long x = py.LongAsLong(item);
-                if (x == -1 && py.ErrOccurred()) status = fatal(m, f, function, "");
+                if (x == -1 && py.ErrOccurred()) status = model_fatal(m, f, function, "");
                 else if (x < -2147483647L - 1 || x > 2147483647L)
-                    status = fatal(m, f, function, "gave an Integer outside the range of fmi2Integer");
+                    status = model_fatal(m, f, function, "gave an Integer outside the range of fmi2Integer");
                 ((fmi2Integer *)out)[k] = (fmi2Integer)x;
             }
         }
     }
     if (got) py.DecRef(got);
-    if (status == fmi2OK) deliver_queue(m, f);
+    if (status == fmi2OK) model_deliver_queue(m, f);
     py.GILState_Release(gil);
     return status;
 }
@@ -407,9 +389,9 @@ fmi2Status fast_path_set_real(Instance *m, const fmi2ValueReference vr[], size_t
     }
     PyObject *args[1] = {p ? p->values : NULL};
     PyObject *done = p ? py.Vectorcall(p->fn, args, 1, NULL) : NULL;
-    if (!done) status = fatal(m, f, "fmi2SetReal", "could not set the values");
+    if (!done) status = model_fatal(m, f, "fmi2SetReal", "could not set the values");
     else py.DecRef(done);
-    if (status == fmi2OK) deliver_queue(m, f);
+    if (status == fmi2OK) model_deliver_queue(m, f);
     py.GILState_Release(gil);
     return status;
 }
@@ -424,12 +406,12 @@ fmi2Status fast_path_do_step(Instance *m, fmi2Real t, fmi2Real h)
     PyObject *done = ft && fh ? py.VectorcallMethod(s_do_step, args, 3, NULL) : NULL;
     int ok = done ? py.IsTrue(done) : -1;
     if (ok < 0) {
-        status = fatal(m, f, "fmi2DoStep", "could not step");
+        status = model_fatal(m, f, "fmi2DoStep", "could not step");
     } else {
         status = ok ? fmi2OK : fmi2Discard;
         f->last_successful_time = ok ? t + h : t;
         f->terminated = !ok;
-        deliver_queue(m, f);
+        model_deliver_queue(m, f);
     }
     if (done) py.DecRef(done);
     if (ft) py.DecRef(ft);

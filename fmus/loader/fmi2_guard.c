@@ -22,6 +22,7 @@
 #include <sys/stat.h>
 
 #include "guard.h"
+#include "model_ref.h"
 
 const char *loader_state_name(int s)
 {
@@ -476,6 +477,9 @@ fmi2Status fmi2ExitInitializationMode(fmi2Component c)
 {
     Instance *m = checked(c, "fmi2ExitInitializationMode", M_EXIT_INIT);
     if (!m) return fmi2Error;
+    fmi2Status status;
+    /* the model's refusal is fmi2Error through its object (model_refusals.c); pythonfmu's is fmi2Fatal */
+    if (model_exit_initialization(m, &status)) return after_fast(m, status, S_STEP_COMPLETE);
     return after(m, g_inner.ExitInitializationMode(m->inner), S_STEP_COMPLETE);
 }
 

@@ -21,7 +21,8 @@
  *
  * Refused with fmi2Error and one message, the instance unchanged: bytes of another format or FMU,
  * a buffer shorter than the length the header gives (a longer one is read up to that length),
- * damaged bytes (the CRC), a state word that is not a state in which a state can be taken, and, for
+ * damaged bytes (the CRC), a state word that is not a state in which a state can be taken, model
+ * bytes the model refuses, checked whole before pythonfmu reads them (model_refusals.c), and, for
  * fmi2SerializeFMUstate, a buffer smaller than fmi2SerializedFMUstateSize said.
  */
 #include <stdint.h>
@@ -29,6 +30,7 @@
 #include <string.h>
 
 #include "guard.h"
+#include "model_ref.h"
 
 static const char MAGIC[8] = {'A', 'R', 'E', 'S', 'I', 'S', 'T', '2'};
 #define VERSION 2u
@@ -251,6 +253,12 @@ fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte bytes[], size
     }
     Box *b = NULL;
     if (*state && !(b = state_of(m, *state, "fmi2DeSerializeFMUstate"))) return fmi2Error;
+    char model_why[700];
+    if (model_state_refusal(m, (const unsigned char *)bytes + HEADER, total - HEADER, machine, model_why,
+                            sizeof model_why) == 1) {
+        log_error(m, "fmi2DeSerializeFMUstate: the %zu bytes are refused: %s", size, model_why);
+        return fmi2Error;
+    }
     fmi2FMUstate fresh = NULL;
     fmi2Status status = g_inner.DeSerializeFMUstate(m->inner, bytes + HEADER, total - HEADER, &fresh);
     if (status > fmi2Warning) return after(m, status, 0);

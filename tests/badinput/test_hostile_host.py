@@ -250,8 +250,9 @@ def test_forged_or_damaged_state_bytes_are_refused_and_run_nothing(case, host, t
     assert run.returncode == 0, run.stderr[-2000:]
     assert not (tmp_path / "PWNED").exists() and not list(tmp_path.glob("**/PWNED"))
     if pattern is None:  # past the loader's checks (a forger recomputed the CRC): the model's reader refuses it
-        assert run.calls("restore")[0] in ("3", "4"), run.lines
+        assert run.calls("restore") == ["3"], run.lines
         assert run.logs(r"not a serialized Ares-I FMU state"), run.lines
+        assert run.calls("step")[-1] == "0", run.lines  # fmi2Error, not fmi2Fatal: the instance goes on
         return
     assert run.calls("restore") == ["3"], run.lines
     errors = run.logs(r"^LOG a 3 ")
