@@ -49,6 +49,22 @@ def _num(x) -> str:
     return _e(x)
 
 
+def _count(x) -> str:
+    """A count read from a file, as text: a whole number >= 0, or ValueError (a damaged file)."""
+    if isinstance(x, bool) or not isinstance(x, int) or x < 0:
+        raise ValueError(f"{str(x)[:40]!r} where a count belongs")
+    return str(x)
+
+
+def _fraction(x) -> float:
+    """A rate or bound read from a file: a number or null (taken as 0), or ValueError."""
+    if x is None:
+        return 0.0
+    if isinstance(x, bool) or not isinstance(x, (int, float)):
+        raise ValueError(f"{str(x)[:40]!r} where a number belongs")
+    return float(x)
+
+
 def _table(head, rows, num_cols=()) -> str:
     # a wide table scrolls inside the page rather than run off its right-hand side
     out = ["<div class=\"scroll\"><table><tr>" + "".join(f"<th>{_e(h)}</th>" for h in head) + "</tr>"]
@@ -233,11 +249,14 @@ def _montecarlo_page(folder: Path) -> str:
         raise MissingFile(f"{folder}: no statistics.json (the campaign has not finished: run it again to finish it)")
     loc = st["loss_of_control"]
     ci = loc.get("ci95") or [None, None]
+    # every value of a file goes into the page as text made here or escaped: counts as checked whole
+    # numbers, rates as numbers
+    runs, ok, failed, lost = (_count(x) for x in (st["runs"], st["ok"], st["failed"], loc["count"]))
+    rate, lo, hi = (100 * _fraction(x) for x in (loc["rate"], ci[0], ci[1]))
     body = [f"<p class=\"meta\">{_e(folder)} &middot; spec {_e(meta.get('spec_file'))} &middot; seed "
-            f"{_e(meta.get('seed'))} &middot; {st['runs']} runs, {st['ok']} ok, {st['failed']} failed</p>",
+            f"{_e(meta.get('seed'))} &middot; {runs} runs, {ok} ok, {failed} failed</p>",
             "<h2>Loss of control</h2>",
-            f"<p>{loc['count']} of {st['ok']} runs ({_num(100 * (loc['rate'] or 0))} %, 95 % Wilson interval "
-            f"{_num(100 * (ci[0] or 0))} to {_num(100 * (ci[1] or 0))} %).</p>",
+            f"<p>{lost} of {ok} runs ({_num(rate)} %, 95 % Wilson interval {_num(lo)} to {_num(hi)} %).</p>",
             "<h2>Statistics</h2>",
             _table(["output", "unit", "n", "mean", "std", "p1", "p5", "p50", "p95", "p99", "min", "max"],
                    [(_e(k), _e(o["unit"]), _num(o["n"]), *(_num(o[q]) for q in ("mean", "std", "p1", "p5", "p50",
@@ -256,11 +275,11 @@ def _montecarlo_page(folder: Path) -> str:
     if figs:
         body.append("<h2>Figures</h2>")
         body += [_image(p, p.stem) for p in figs]
-    if st["ok"] < 30:
-        body.insert(1, f"<p class=\"warn\">Only {st['ok']} runs: the percentiles and rank correlations of so few runs "
+    if int(ok) < 30:
+        body.insert(1, f"<p class=\"warn\">Only {ok} runs: the percentiles and rank correlations of so few runs "
                        "are rough, and the loss-of-control interval is wide; 30 or more runs give usable ones.</p>")
-    verdict = (f"{st['runs']} runs: {loc['count']} lost control ({_num(100 * (loc['rate'] or 0))} %), {st['failed']} "
-               "failed to run.", loc["count"] == 0 and st["failed"] == 0)
+    verdict = (f"{runs} runs: {lost} lost control ({_num(rate)} %), {failed} failed to run.",
+               lost == "0" and failed == "0")
     return _page(f"Monte Carlo campaign: {folder.name}", body, verdict)
 
 

@@ -121,3 +121,57 @@ def test_a_summary_that_is_a_fifo_is_refused_not_waited_for(tmp_path):
                           timeout=120)
     assert done.returncode == 2, done.stderr[-1500:]
     assert "summary.json: is not a regular file" in done.stderr
+
+
+EVIL = "<b id=evil>x</b><script>alert(1)</script>"
+
+
+def _campaign_files(**stats_over):
+    stats = {"runs": 3, "ok": 2, "failed": 1,
+             "loss_of_control": {"count": 1, "rate": 0.5, "ci95": [0.1, 0.9]},
+             "outputs": {EVIL: {"unit": EVIL, "n": 2, **{q: 1.0 for q in ("mean", "std", "p1", "p5", "p50", "p95",
+                                                                        "p99", "min", "max")}}},
+             "sensitivity": [{"input": EVIL, "output": EVIL, "rho": 0.5}],
+             "failed_runs": [{"index": 2, "error": EVIL}]}
+    stats.update(stats_over)
+    return {"campaign.json": json.dumps({"spec_file": EVIL, "seed": EVIL, "spec": "", "spec_digest": ""}),
+            "statistics.json": json.dumps(stats)}
+
+
+def test_a_report_of_a_hostile_campaign_folder_holds_no_markup_from_it(tmp_path, capsys):
+    """Every text a campaign's files hold goes into the page escaped."""
+    d = run_folder(tmp_path, _campaign_files())
+    assert main(["report", str(d)]) == 0, capsys.readouterr().err
+    page = (d / "report.html").read_text()
+    assert "<b id=evil>" not in page and "<script>" not in page
+    assert page.count("&lt;b id=evil&gt;") >= 6  # spec, seed, output, unit, input, error: shown, as text
+
+
+@pytest.mark.parametrize("where", ["runs", "ok", "failed", "count", "rate", "ci95"])
+def test_a_count_or_rate_that_is_not_a_number_is_a_damaged_file(where, tmp_path, capsys):
+    """Counts and rates go into the page as numbers: markup (or any text) in their place is a damaged
+    statistics.json, said in one line, and no page is written."""
+    over = {where: EVIL} if where in ("runs", "ok", "failed") else \
+        {"loss_of_control": {"count": 1, "rate": 0.5, "ci95": [0.1, 0.9], where: EVIL if where != "ci95" else [EVIL, 1]}}
+    d = run_folder(tmp_path, _campaign_files(**over))
+    one_line(main(["report", str(d)]), capsys.readouterr().err, r"damaged or not of this project: it holds a value of "
+                                                                 r"the wrong kind \('<b id=evil>.*where a (count|number)")
+    assert not (d / "report.html").exists()
+
+
+def test_a_report_of_hostile_run_and_validation_folders_holds_no_markup_from_them(tmp_path, capsys):
+    run = run_folder(tmp_path, {"results.csv": CSV, "summary.json": json.dumps(
+        {"scenario": EVIL, "complete": False, "error": EVIL, "stop_time_s": 1.0, "step_size_s": 0.5, "backend": EVIL,
+         "run_id": EVIL, "outcomes_note": EVIL, "final_values": {EVIL: 1.0}, "units": {EVIL: EVIL},
+         "components": {EVIL: {"fmu": EVIL, "file": EVIL, "sha256": EVIL}},
+         "fmu_log": [{"instance": EVIL, "time_s": 0.0, "status": EVIL, "message": EVIL}]})})
+    assert main(["report", str(run)]) == 0, capsys.readouterr().err
+    v = tmp_path / "val"
+    v.mkdir()
+    (v / "validation.json").write_text(json.dumps([{"id": EVIL, "status": "pass", "description": EVIL,
+                                                    "source": EVIL, "reference": EVIL, "value": EVIL,
+                                                    "tolerance": EVIL, "unit": EVIL}]))
+    assert main(["report", str(v)]) == 0, capsys.readouterr().err
+    for page in ((run / "report.html").read_text(), (v / "report.html").read_text()):
+        assert "<b id=evil>" not in page and "<script>" not in page
+        assert "&lt;b id=evil&gt;" in page
