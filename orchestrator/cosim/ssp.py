@@ -281,12 +281,27 @@ def _fmt(v) -> tuple[str, str]:
     return "Real", repr(float(v))
 
 
+def xml_text_fault(text: str) -> str | None:
+    """Why `text` cannot be written into an XML 1.0 file and read back as it is, or None: XML has no
+    way to write NUL and most control characters, and UTF-8 none to write a lone surrogate."""
+    for k, ch in enumerate(text):
+        o = ord(ch)
+        if o < 0x20 and ch not in "\t\n\r" or o in (0xFFFE, 0xFFFF):
+            return f"it holds the control character U+{o:04X} at {k}, which XML cannot carry"
+        if 0xD800 <= o <= 0xDFFF:
+            return f"it holds a lone surrogate U+{o:04X} at {k}, which is no character"
+    return None
+
+
 def parameter_set_xml(name: str, params: dict) -> ET.Element:
     ps = ET.Element(_q("ssv:ParameterSet"), {"version": "1.0", "name": name})
     pe = ET.SubElement(ps, _q("ssv:Parameters"))
     for k, v in params.items():
-        p = ET.SubElement(pe, _q("ssv:Parameter"), {"name": k})
         typ, txt = _fmt(v)
+        why = xml_text_fault(txt) if typ == "String" else None
+        if why:
+            raise SspError(f"{name}.{k} = {v!r}: a String start value an .ssv cannot hold: {why}")
+        p = ET.SubElement(pe, _q("ssv:Parameter"), {"name": k})
         ET.SubElement(p, _q(f"ssv:{typ}"), {"value": txt})
     return ps
 
@@ -305,12 +320,20 @@ def write_ssp(path, name: str, components: list, connections: list, start_time: 
     elements = ET.SubElement(sys_el, _q("ssd:Elements"))
     files: list[tuple[str, bytes]] = []
     units: dict = {}
+    packed: dict = {}  # the FMU's bytes -> its name in the archive: one copy of each FMU
     for inst, fmu, params in components:
         fmu = Path(fmu)
         md = read_model_description(str(fmu))
-        src = f"resources/{fmu.name}"
-        if src not in [f for f, _ in files]:
-            files.append((src, fmu.read_bytes()))
+        data = fmu.read_bytes()
+        src = packed.get(data)
+        if src is None:
+            # two different FMUs of one file name (from two folders) are two files, never one
+            src = f"resources/{fmu.name}"
+            if src in packed.values():
+                import hashlib
+                src = f"resources/{fmu.stem}-{hashlib.sha256(data).hexdigest()[:16]}{fmu.suffix}"
+            packed[data] = src
+            files.append((src, data))
         comp = ET.SubElement(elements, _q("ssd:Component"), {"name": inst, "source": src, "type": FMU_TYPE})
         cons = ET.SubElement(comp, _q("ssd:Connectors"))
         for v in md.modelVariables:

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 
 import numpy as np
 import pytest
@@ -257,3 +258,53 @@ def test_the_same_chain_in_process(algorithm):
     assert len(res.time) == 11
     check_chain(res.columns, 11)
     assert res.types["B.s_out"] == "String" and res.columns["B.s_out"][-1] == 'B:A:wörld, "quoted"/10/10'
+
+
+@pytest.mark.parametrize("mode, output, why", [
+    (1, "b_out", r"A\.b_out = 2 .*not a Boolean \(fmi2True 1 or fmi2False 0\)"),
+    (2, "b_out", r"A\.b_out = -1 .*not a Boolean"),
+    (3, "e_out", r"A\.e_out = 7 .*no item of its Enumeration type Colour \(red 1, green 2, blue 3\)"),
+    (4, "s_out", r"A\.s_out .*a NULL pointer for a String"),
+    (5, "s_out", r"A\.s_out = b'caf\\xe9 \\xff' .*not UTF-8"),
+])
+@pytest.mark.parametrize("algorithm", ["jacobi", "gauss-seidel"])
+def test_an_output_fmi_does_not_allow_is_refused_naming_its_sender(mode, output, why, algorithm, tmp_path, typed):
+    """An FMU that gives a Boolean other than 0 or 1, an Enumeration value that is no item of its type,
+    a NULL String or text that is not UTF-8: the run ends at once with the sending FMU named (not the
+    FMU it feeds), nothing recorded or passed on as something else."""
+    from aresi_cosim.orchestrator.cosim.backends.fmu import FmuError
+    with System.from_ssp(chain_ssp(tmp_path, typed, a_extra={"misbehave": mode})) as system:
+        with pytest.raises(FmuError, match=why) as ei:
+            system.simulate(algorithm=algorithm, record={"A": OUTS, "B": OUTS + INS})
+    assert "A (" in str(ei.value) and "B (" not in str(ei.value)
+
+
+def test_two_different_fmus_of_one_file_name_stay_two_in_an_ssp(tmp_path, typed):
+    """A system of two FMUs that share a file name (from two folders) packs both, each component its own."""
+    import shutil
+    import zipfile
+    other = tmp_path / "other" / typed.name
+    other.parent.mkdir()
+    shutil.copy(typed, other)
+    with zipfile.ZipFile(other, "a") as zf:  # another FMU: the same file name, other bytes
+        zf.writestr("documentation/note.txt", "a different build")
+    ssp = write_ssp(tmp_path / "two.ssp", "Two", [("A", typed, {}), ("B", other, {})], [], 0.0, 0.2, 0.1)
+    with zipfile.ZipFile(ssp) as zf:
+        fmus = [n for n in zf.namelist() if n.endswith(".fmu")]
+        assert len(fmus) == 2
+        ssd = zf.read("SystemStructure.ssd").decode()
+        sources = re.findall(r'<ssd:Component name="(\w)" source="([^"]+)"', ssd)
+        assert len({s for _, s in sources}) == 2
+        packed = {name: zf.read(src) for name, src in sources}
+    assert packed["A"] == typed.read_bytes() and packed["B"] == other.read_bytes()
+    same = write_ssp(tmp_path / "same.ssp", "Same", [("A", typed, {}), ("B", typed, {})], [], 0.0, 0.2, 0.1)
+    with zipfile.ZipFile(same) as zf:  # one FMU used twice is packed once
+        assert len([n for n in zf.namelist() if n.endswith(".fmu")]) == 1
+
+
+@pytest.mark.parametrize("text, why", [("a\x00b", "control character U\\+0000"), ("caf\udce9", "lone surrogate U\\+DCE9")])
+def test_a_string_start_value_an_ssv_cannot_hold_is_refused_by_the_writer(text, why, tmp_path, typed):
+    from aresi_cosim.orchestrator.cosim.ssp import SspError
+    with pytest.raises(SspError, match=rf"A\.s_prefix = .*: a String start value an \.ssv cannot hold: it holds (a|the) {why}"):
+        write_ssp(tmp_path / "s.ssp", "S", [("A", typed, {"s_prefix": text})], [], 0.0, 0.2, 0.1)
+    assert not (tmp_path / "s.ssp").exists() and not list(tmp_path.glob("*.part"))

@@ -16,6 +16,10 @@ fmi2GetBooleanStatus(fmi2Terminated) true and fmi2LastSuccessfulTime the step's 
 lets an FMU ask the master to end the simulation; discard_at >= 0 does the same without the
 request (a step it could not complete). The model description declares one event indicator, which
 a co-simulation FMU may, and every output's dependencies.
+
+misbehave (an Integer parameter) makes it give an output FMI 2.0 does not allow, from the first read
+on: 1 b_out = 2, 2 b_out = -1, 3 e_out = 7 (no item of Colour), 4 s_out a NULL pointer, 5 s_out bytes
+that are not UTF-8.
 """
 
 from __future__ import annotations
@@ -34,7 +38,7 @@ C_SOURCE = r'''
 
 #define GUID "@GUID@"
 enum { R_IN = 0, R_OUT = 1, GAIN = 2, T_OUT = 3, TERMINATE_AT = 4, DISCARD_AT = 5 };   /* Real */
-enum { I_IN = 0, I_OUT = 1, I_OFFSET = 2, E_IN = 3, E_OUT = 4 };                      /* Integer, Enumeration */
+enum { I_IN = 0, I_OUT = 1, I_OFFSET = 2, E_IN = 3, E_OUT = 4, MISBEHAVE = 5 };       /* Integer, Enumeration */
 enum { B_IN = 0, B_OUT = 1, B_INVERT = 2 };                                           /* Boolean */
 enum { S_IN = 0, S_OUT = 1, S_PREFIX = 2 };                                           /* String */
 
@@ -42,7 +46,7 @@ typedef struct {
     const fmi2CallbackFunctions *cb;
     char name[64];
     double t, r_in, gain, terminate_at, discard_at, last_ok;
-    int n, i_in, i_offset, e_in, b_in, b_invert, terminated;
+    int n, i_in, i_offset, e_in, b_in, b_invert, terminated, misbehave;
     char s_in[256], s_prefix[256], s_out[600];
 } Inst;
 
@@ -103,7 +107,8 @@ fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t
         case I_OUT: v[i] = m->i_in + m->i_offset + m->n; break;
         case I_OFFSET: v[i] = m->i_offset; break;
         case E_IN: v[i] = m->e_in; break;
-        case E_OUT: v[i] = (m->e_in - 1 + m->n) % 3 + 1; break;
+        case E_OUT: v[i] = m->misbehave == 3 ? 7 : (m->e_in - 1 + m->n) % 3 + 1; break;
+        case MISBEHAVE: v[i] = m->misbehave; break;
         default: refuse(m, "fmi2GetInteger", vr[i]); return fmi2Error;
         }
     }
@@ -114,7 +119,8 @@ fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t
     for (size_t i = 0; i < n; i++) {
         switch (vr[i]) {
         case B_IN: v[i] = m->b_in; break;
-        case B_OUT: v[i] = (m->b_in ^ m->b_invert ^ (m->n & 1)) ? fmi2True : fmi2False; break;
+        case B_OUT: v[i] = m->misbehave == 1 ? 2 : m->misbehave == 2 ? -1 :
+            (m->b_in ^ m->b_invert ^ (m->n & 1)) ? fmi2True : fmi2False; break;
         case B_INVERT: v[i] = m->b_invert; break;
         default: refuse(m, "fmi2GetBoolean", vr[i]); return fmi2Error;
         }
@@ -126,7 +132,10 @@ fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t 
     for (size_t i = 0; i < n; i++) {
         switch (vr[i]) {
         case S_IN: v[i] = m->s_in; break;
-        case S_OUT: snprintf(m->s_out, sizeof m->s_out, "%s%s/%d", m->s_prefix, m->s_in, m->n); v[i] = m->s_out; break;
+        case S_OUT:
+            snprintf(m->s_out, sizeof m->s_out, "%s%s/%d", m->s_prefix, m->s_in, m->n);
+            if (m->misbehave == 5) snprintf(m->s_out, sizeof m->s_out, "caf\xe9 \xff");
+            v[i] = m->misbehave == 4 ? NULL : m->s_out; break;
         case S_PREFIX: v[i] = m->s_prefix; break;
         default: refuse(m, "fmi2GetString", vr[i]); return fmi2Error;
         }
@@ -152,6 +161,7 @@ fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t
         switch (vr[i]) {
         case I_IN: m->i_in = v[i]; break;
         case I_OFFSET: m->i_offset = v[i]; break;
+        case MISBEHAVE: m->misbehave = v[i]; break;
         case E_IN:
             if (v[i] < 1 || v[i] > 3) { refuse(m, "fmi2SetInteger (Colour 1-3)", vr[i]); return fmi2Error; }
             m->e_in = v[i]; break;
@@ -227,6 +237,7 @@ VARIABLES = [
     ("i_offset", 2, "Integer", "parameter", "fixed", "0"),
     ("e_in", 3, "Enumeration", "input", "discrete", "2"),
     ("e_out", 4, "Enumeration", "output", "discrete", None),
+    ("misbehave", 5, "Integer", "parameter", "fixed", "0"),
     ("b_in", 0, "Boolean", "input", "discrete", "true"),
     ("b_out", 1, "Boolean", "output", "discrete", None),
     ("b_invert", 2, "Boolean", "parameter", "fixed", "false"),

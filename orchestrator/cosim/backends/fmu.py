@@ -294,19 +294,40 @@ class FmuSlave(SlaveBase):
             if all(t == "Real" for t in types):
                 return self.fmu.getReal(vrs)
             out = []
-            for vr, t in zip(vrs, types):
+            for name, vr, t in zip(names, vrs, types):
                 if t == "Real":
                     out.append(self.fmu.getReal([vr])[0])
                 elif t in ("Integer", "Enumeration"):
-                    out.append(self.fmu.getInteger([vr])[0])
+                    x = self.fmu.getInteger([vr])[0]
+                    if t == "Enumeration" and name in self.enumeration_items and \
+                            x not in self.enumeration_items[name].values():
+                        items = ", ".join(f"{k} {v}" for k, v in self.enumeration_items[name].items())
+                        self._bad_value(name, x, f"no item of its Enumeration type {self.enumerations[name]} ({items})")
+                    out.append(x)
                 elif t == "Boolean":
-                    out.append(self.fmu.getBoolean([vr])[0])
+                    x = self.fmu.getBoolean([vr])[0]
+                    if x not in (0, 1):  # fmi2Boolean is an int: FMI 2.0 allows fmi2True (1) and fmi2False (0)
+                        self._bad_value(name, x, "not a Boolean (fmi2True 1 or fmi2False 0)")
+                    out.append(x)
                 else:  # fmpy gives the bytes of the FMU's C string: text is decoded once, here
                     got = self.fmu.getString([vr])[0]
-                    out.append(got.decode("utf-8", "replace") if isinstance(got, bytes) else got)
+                    if got is None:
+                        self._bad_value(name, None, "a NULL pointer for a String")
+                    try:
+                        out.append(got.decode("utf-8") if isinstance(got, bytes) else str(got))
+                    except UnicodeDecodeError:
+                        self._bad_value(name, got, "not UTF-8, so not text FMI 2.0 can carry")
             return out
+        except FmuError:
+            raise
         except Exception as exc:
             self._fail("fmi2Get", exc)
+
+    def _bad_value(self, name: str, value, why: str):
+        """A value FMI 2.0 does not allow, from this FMU: the run ends, the sender named, the value not
+        passed on as something else."""
+        shown = "" if value is None else f" = {value!r}"
+        raise FmuError(f"{self.name} ({self.path.name}): {self.name}.{name}{shown} at t = {self.time:g} s: {why}")
 
     # The hot loop calls the FMU's fmi2GetReal/fmi2SetReal/fmi2GetInteger/fmi2DoStep through ctypes
     # with value-reference and value arrays built once, and hands a source's value array straight to
