@@ -140,10 +140,11 @@ def test_reset_returns_to_instantiated_and_the_instance_runs_again(host, unpacke
     assert run.calls("step") == ["0", "3", "0"] and run.calls("reset") == ["0"]
 
 
-def test_twenty_instantiate_fatal_free_cycles_then_a_good_run_and_exit_0(host, unpacked, tmp_path):
+def test_twenty_instantiate_refused_initialization_free_cycles_then_a_good_run_and_exit_0(host, unpacked, tmp_path):
     """An initial position at the Earth's centre (each coordinate within its declaration, the whole
-    not) makes fmi2ExitInitializationMode fatal. With logging off (fmpy's default) the host still
-    sees why, under FMI's status categories."""
+    not) makes the model refuse fmi2ExitInitializationMode: fmi2Error, not fmi2Fatal (the instance
+    could be reset). With logging off (fmpy's default) the host still sees why, under FMI's status
+    categories."""
     u = unpacked["AresiVehicle"]
     script = [f"load 0 {u.dir} {u.id}"]
     for k in range(20):
@@ -152,9 +153,9 @@ def test_twenty_instantiate_fatal_free_cycles_then_a_good_run_and_exit_0(host, u
     script += lifecycle(0, u, "good")[1:] + ["step 0 0 0.01", "free 0"]
     run = run_host(host, script, tmp_path)
     assert run.returncode == 0, run.stderr[-2000:]
-    assert run.calls("exit") == ["4"] * 20 + ["0"] and run.calls("step") == ["3"] * 20 + ["0"]
+    assert run.calls("exit") == ["3"] * 20 + ["0"] and run.calls("step") == ["3"] * 20 + ["0"]
     assert len(run.logs(r"3 logStatusError v\d+: vehicle: initial position \|r0\| = 0 ft is inside the Earth")) == 20
-    assert len(run.logs(r"4 logStatusFatal ")) == 20
+    assert not run.logs(r" 4 logStatusFatal ")
     assert not run.logs("(null)")  # every message has a category
 
 
