@@ -81,6 +81,65 @@ class FmuBuildError(ValueError):
     """The FMUs cannot be built as asked (a folder that is a file); the message says why."""
 
 
+# The FMU folder may hold the user's own files (an FMU of theirs, named as one of ours): the build
+# replaces a file only when a marker of ours proves it wrote it and its bytes are still those it wrote,
+# as a results folder's marker does. One marker a file (OWNED/NAME holds NAME's sha256), so that two
+# builds need no lock to record what they wrote.
+OWNED = ".aresi-built"
+
+
+def _sha256(path: Path) -> str:
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
+
+
+def claim(path: Path) -> None:
+    """Refuse (FmuBuildError) to write `path` over a file that is not one this build wrote there, or
+    that was changed since; a missing file is free. A folder the build cannot write is said too."""
+    path = Path(path)
+    folder = path.parent
+    if folder.exists() and not folder.is_dir():
+        raise FmuBuildError(f"{folder}: not a folder (the FMU folder must be one, or not exist yet)")
+    if os.path.lexists(path):
+        marker = folder / OWNED / path.name
+        try:
+            ours = path.is_file() and not path.is_symlink() and marker.read_text().strip() == _sha256(path)
+        except OSError:
+            ours = False
+        if not ours:
+            raise FmuBuildError(f"{path}: there already, and not a file the build wrote into this folder (or changed "
+                                "since); move it away, or build into another --fmu-dir")
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        (folder / OWNED).mkdir(exist_ok=True)
+        probe = part_name(folder / ".write-test")
+        probe.write_bytes(b"")
+        probe.unlink()
+    except OSError as exc:
+        raise FmuBuildError(f"{folder}: the FMU folder cannot be written ({exc.strerror or exc}); give --fmu-dir "
+                            "a folder you can write, or build there with the rights to") from None
+
+
+def record(path: Path) -> None:
+    """Note that the build wrote `path` (as its bytes are now)."""
+    path = Path(path)
+    marker = path.parent / OWNED / path.name
+    marker.parent.mkdir(exist_ok=True)
+    tmp = part_name(marker)
+    tmp.write_text(_sha256(path) + "\n")
+    os.replace(tmp, marker)
+
+
+def part_name(path: Path) -> Path:
+    """A temporary name beside `path` that no other writer, in this process or another, uses: the
+    file is written there and renamed into place whole."""
+    import secrets
+    return Path(path).with_name(f".{Path(path).name}.{os.getpid()}-{secrets.token_hex(6)}.part")
+
+
 @dataclass(frozen=True)
 class FmuSpec:
     """One FMU to build: a wrapper class, its name, and (for variants) other parameter defaults."""
@@ -195,7 +254,8 @@ def fmus_ready(specs: list[FmuSpec], fmu_dir: Path | None = None, names=None, qu
     # Two processes starting on a fresh folder (two runs at once, parallel tests) build it once: the
     # second waits for the first, then finds the FMUs current.
     import fcntl
-    fmu_dir.mkdir(parents=True, exist_ok=True)
+    for spec in stale_specs(fmu_dir, specs, sources=sources):  # what would be replaced, proven ours first
+        claim(fmu_dir / f"{spec.name or spec.wrapper_class().fmu_name}.fmu")
     with open(fmu_dir / ".build.lock", "w") as lock:
         fcntl.flock(lock, fcntl.LOCK_EX)
         todo = stale_specs(fmu_dir, specs, sources=sources)
@@ -337,9 +397,9 @@ def build(spec: FmuSpec, out_dir: Path, sources: list | None = None, loader: byt
     stub_name = f"{pkg}_slave"
     stub = STUB.format(fmu_name=name, pkg=pkg, module=module, wrapper=wrapper, defaults=dict(spec.defaults),
                        guid=guid)
-    out_dir.mkdir(parents=True, exist_ok=True)
     path = out_dir / f"{name}.fmu"
-    tmp = path.with_suffix(f".fmu.{os.getpid()}.part")  # a build of another process writes its own
+    claim(path)
+    tmp = part_name(path)
     with zipfile.ZipFile(tmp, "w") as zf:
         md = model_description(cls, spec, name, guid, date)
         _zip_write(zf, "modelDescription.xml", md)
@@ -359,6 +419,7 @@ def build(spec: FmuSpec, out_dir: Path, sources: list | None = None, loader: byt
             _zip_write(zf, f"resources/{pkg}/{rel}", content)
         _zip_write(zf, "documentation/interface.md", interface_markdown(cls, name, spec.defaults).encode())
     tmp.replace(path)
+    record(path)
     itf = cls.model_class.interface
     return {"name": name, "path": path, "guid": guid, "package": pkg, "size": path.stat().st_size,
             "variables": len(itf.variables), "inputs": len(itf.inputs), "outputs": len(itf.outputs),
@@ -367,6 +428,8 @@ def build(spec: FmuSpec, out_dir: Path, sources: list | None = None, loader: byt
 
 def build_all(out_dir: Path, specs: list[FmuSpec], quiet: bool = False, sources: list | None = None) -> list[dict]:
     made = []
+    for spec in specs:  # every file the build would replace proven ours before any is written
+        claim(Path(out_dir) / f"{spec.name or spec.wrapper_class().fmu_name}.fmu")
     sources = bundled_sources() if sources is None else sources
     loader = compile_loader()
     for spec in specs:

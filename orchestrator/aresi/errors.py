@@ -12,7 +12,8 @@ from ..cosim.errors import UserError
 
 # The user's mistakes, the failures of the FMUs and models they run, a build that cannot be done
 # here, an interrupt. Anything else is a fault of ours.
-USER_ERRORS = (UserError, ModelError, FmuBuildError, LoaderBuildError, KeyboardInterrupt)
+ONE_LINE_ERRORS = (UserError, ModelError, FmuBuildError, LoaderBuildError)
+USER_ERRORS = (*ONE_LINE_ERRORS, KeyboardInterrupt)
 
 
 def check_environment() -> None:

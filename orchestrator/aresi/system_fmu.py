@@ -15,6 +15,7 @@ import xml.etree.ElementTree as ET
 import zipfile
 from pathlib import Path
 
+from aresi_cosim.fmus.build import claim, part_name, record
 from aresi_cosim.fmus.loader import CONFIG_NAME, config_text, variable_lines
 
 from ..cosim.archive import PrivateDir
@@ -151,6 +152,7 @@ def build_system_fmu(fmu_dir: Path, out: Path | None = None, quiet: bool = True)
 
     fmu_dir = Path(fmu_dir)
     out = Path(out) if out else fmu_dir / f"{NAME}.fmu"
+    claim(out)  # the user's own file of that name is never replaced
     files = {role: f"{name}.fmu" for role, (_, name) in WRAPPERS.items()}
     params = scenario_parameters(get_scenario("nominal"))
     tool_log = logging.getLogger("fmu_manipulation_toolbox")
@@ -190,7 +192,7 @@ def build_system_fmu(fmu_dir: Path, out: Path | None = None, quiet: bool = True)
             # the loader every role FMU carries: the same binary, not a second compilation
             vehicle = WRAPPERS["vehicle"][1]
             the_loader = zipfile.ZipFile(work / files["vehicle"]).read(f"binaries/linux64/{vehicle}.so")
-            part = out.with_suffix(".fmu.part")
+            part = part_name(out)
             with zipfile.ZipFile(built) as src, zipfile.ZipFile(part, "w", zipfile.ZIP_DEFLATED) as dst:
                 md = _complete(src.read("modelDescription.xml"), embedded)
                 for item in src.infolist():
@@ -212,6 +214,7 @@ def build_system_fmu(fmu_dir: Path, out: Path | None = None, quiet: bool = True)
                                   inner=CONTAINER_RUNTIME, python=False, inner_formats=True, notes=CONTAINER_NOTES)
                 dst.writestr(zipfile.ZipInfo(f"resources/{CONFIG_NAME}", (2020, 1, 1, 0, 0, 0)), cfg)
             part.replace(out)
+            record(out)
     except FMUContainerError as exc:
         raise SystemFmuError(f"{NAME}.fmu: fmu-manipulation-toolbox refused the system: {exc}") from None
     finally:

@@ -21,7 +21,7 @@ import sys
 from pathlib import Path
 
 from . import campaigns, fmus, results, runs, studies
-from .common import Help, Parser, UserError
+from .common import Help, Parser
 
 # the order `aresi --help` lists the commands in
 GROUPS = (fmus, runs, campaigns, studies, results)
@@ -67,6 +67,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
+    from ..aresi.errors import ONE_LINE_ERRORS
     from ..cosim import interrupts
     parser = build_parser()
     args = parser.parse_args(argv)
@@ -76,10 +77,15 @@ def main(argv=None) -> int:
             from ..aresi.errors import check_environment
             check_environment()
         return args.func(args)
-    except UserError as exc:
+    except ONE_LINE_ERRORS as exc:  # the user's mistake, or what cannot be done here: one line, status 2
         if args.debug:
             raise
         print(f"aresi: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt as exc:  # Ctrl-C or SIGTERM where no command handles it (reading a scenario)
+        if args.debug:
+            raise
+        print(f"aresi: error: {str(exc) or 'interrupted'}", file=sys.stderr)
         return 2
     except Exception as exc:  # a fault of ours, not the user's: say so, and keep the traceback
         if args.debug:

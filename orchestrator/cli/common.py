@@ -62,6 +62,8 @@ def parse_params(items) -> dict:
                 raise UserError(f"--param {item!r}: {val!r} is not a number (or true or false)") from None
             if value.is_integer() and abs(value) < 2 ** 53 and "." not in val and "e" not in val.lower():
                 value = int(value)  # 3 stays 3 for an Integer; a Real takes it as 3.0
+        if var in out.get(inst, {}):
+            raise UserError(f"--param {item!r}: {inst}.{var} is set twice (keep one --param for it)")
         out.setdefault(inst, {})[var] = value
     return out
 

@@ -44,6 +44,8 @@ def _default_out(name: str, swaps: dict, overrides: dict, settings: dict | None 
     stop time, step or algorithm in the name: a variant of a scenario never writes over the
     scenario's own results."""
     import hashlib
+
+    from ..cosim.outdir import folder_name
     parts = [name, *(f"{role}-{Path(p).stem}" for role, p in sorted(swaps.items()))]
     if overrides:
         parts.append("params-" + hashlib.sha256(json.dumps(overrides, sort_keys=True).encode()).hexdigest()[:8])
@@ -56,7 +58,7 @@ def _default_out(name: str, swaps: dict, overrides: dict, settings: dict | None 
         parts.append(settings["algorithm"])
     if settings.get("stop_on_loss_of_control"):
         parts.append("stop-on-loss-of-control")
-    return Path("results") / "+".join(parts)
+    return Path("results") / folder_name(parts)
 
 
 def _variant(swaps: dict, overrides: dict, res, settings: dict | None = None) -> dict:
@@ -237,7 +239,8 @@ def _run_ssp(args) -> int:
         raise UserError("--stop-on-loss-of-control applies to the Ares-I scenarios: an SSP system has no loss of "
                         "control defined")
     check_times(args)
-    out = Path(args.out or f"results/{Path(args.ssp).stem}")
+    from ..cosim.outdir import folder_name
+    out = Path(args.out) if args.out else Path("results") / folder_name([Path(args.ssp).stem])
     try:
         sources = {name: fmu_file(text, f"--set {name}={text}")
                    for name, text in parse_sets(args.set, "COMPONENT").items()}

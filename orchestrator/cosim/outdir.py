@@ -26,8 +26,10 @@ from __future__ import annotations
 
 import errno
 import fcntl
+import hashlib
 import json
 import os
+import re
 import shutil
 import stat
 import uuid
@@ -42,6 +44,23 @@ MARKER_NAME = ".aresi-run.json"
 STAGING_MARKER = ".aresi-staging"
 KEPT_PREFIX = "incomplete-"
 MARKER_FORMAT = "aresi-cosim output folder 1"
+
+
+def folder_name(parts) -> str:
+    """A folder name made of `parts` (a scenario's name, a swapped FMU's stem, ...) joined by '+' that
+    is one name in results/ and nothing else: characters other than letters, digits and . _ -
+    become '_' (no separator, newline or control character gets through), a name that begins with
+    a dot ('.', '..', a hidden folder) gets a '_' before it, and a name too long for a file system
+    (255 bytes) keeps its first 100 bytes and a digest of the whole, so two long names stay two
+    folders."""
+    name = "+".join(re.sub(r"[^\w.\-]", "_", str(part)) or "_" for part in parts)
+    if name.startswith("."):
+        name = "_" + name
+    data = name.encode("utf-8", "replace")
+    if len(data) > 150:
+        digest = hashlib.sha256("+".join(map(str, parts)).encode("utf-8", "surrogatepass")).hexdigest()[:16]
+        name = f"{data[:100].decode('utf-8', 'ignore')}-{digest}"
+    return name
 
 
 class OutputError(UserError):
@@ -74,6 +93,14 @@ def make_folder(path, option: str = "--out", error=OutputError) -> Path:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise error(f"{option} {out}: cannot create the folder ({_reason(exc)})") from None
+    # a folder that is there but cannot be written (read-only, another user's) is said now, not when
+    # the first file of a long job fails to land
+    probe = out / f".aresi-write-test-{os.getpid()}-{uuid.uuid4().hex[:8]}"
+    try:
+        os.close(os.open(probe, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600))
+        os.unlink(probe)
+    except OSError as exc:
+        raise error(f"{option} {out}: cannot write there ({_reason(exc)})") from None
     return out
 
 

@@ -10,6 +10,7 @@ are refused with a message, not ignored.
 from __future__ import annotations
 
 import math
+import os
 import xml.etree.ElementTree as ET
 import zipfile
 from dataclasses import dataclass, field
@@ -385,7 +386,8 @@ def write_ssp(path, name: str, components: list, connections: list, start_time: 
     tree = ET.ElementTree(root)
     ET.indent(tree)
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(path.name + ".part")
+    import secrets
+    tmp = path.with_name(f".{path.name}.{os.getpid()}-{secrets.token_hex(6)}.part")  # its own, beside another writer's
     with zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as zf:
         for arc, data in [("SystemStructure.ssd", _xml_bytes(tree))] + files:
             info = zipfile.ZipInfo(arc, date_time=(2020, 1, 1, 0, 0, 0))

@@ -28,18 +28,30 @@ def test_missing_fmus_are_built_once_and_then_left_alone(tmp_path, capsys):
     assert {p.name: p.stat().st_mtime_ns for p in d.glob("*.fmu")} == stamps
 
 
-def test_an_fmu_from_other_sources_is_rebuilt_alone(fmu_dir, tmp_path, capsys):
-    d = tmp_path / "fmus"
-    d.mkdir()
-    for n in NAMES:
-        (d / f"{n}.fmu").write_bytes((fmu_dir / f"{n}.fmu").read_bytes())
-    other = d / "AresiRCS.fmu"
-    with zipfile.ZipFile(fmu_dir / "AresiRCS.fmu") as src, zipfile.ZipFile(other, "w") as dst:
+def _other_sources(src_fmu, dest):
+    """An FMU as a build from other sources made it: another GUID."""
+    with zipfile.ZipFile(src_fmu) as src, zipfile.ZipFile(dest, "w") as dst:
         for item in src.infolist():
             data = src.read(item)
             if item.filename == "modelDescription.xml":
                 data = re.sub(rb'guid="[^"]*"', b'guid="{00000000-0000-0000-0000-000000000001}"', data)
             dst.writestr(item, data)
+
+
+def _as_built_here(d, fmu_dir):
+    """The FMUs in d as a build into d wrote them: each file and the marker that proves it."""
+    d.mkdir()
+    for n in NAMES:
+        (d / f"{n}.fmu").write_bytes((fmu_dir / f"{n}.fmu").read_bytes())
+        fmu_build.record(d / f"{n}.fmu")
+
+
+def test_an_fmu_from_other_sources_is_rebuilt_alone(fmu_dir, tmp_path, capsys):
+    d = tmp_path / "fmus"
+    _as_built_here(d, fmu_dir)
+    other = d / "AresiRCS.fmu"
+    _other_sources(fmu_dir / "AresiRCS.fmu", other)
+    fmu_build.record(other)  # built here by an earlier version
     before = {n: (d / f"{n}.fmu").stat().st_mtime_ns for n in NAMES if n != "AresiRCS"}
     fmus_ready(d)
     err = capsys.readouterr().err
@@ -83,4 +95,46 @@ def test_two_processes_starting_on_a_fresh_folder_build_it_once(tmp_path):
     with zipfile.ZipFile(d / "AresiRCS.fmu") as z:
         assert z.testzip() is None and "modelDescription.xml" in z.namelist()
     assert fmu_build.stale_specs(d, [s for s in fmu_specs() if (s.name or s.wrapper_class().fmu_name) == "AresiRCS"]) == []
-    assert not list(d.glob("*.part"))
+    assert not list(d.glob("*.part")) and not list(d.glob(".*.part"))
+
+
+def test_the_users_own_file_of_an_fmus_name_is_never_replaced(fmu_dir, tmp_path):
+    """A file named as one of the FMUs that the build did not write into the folder (the user's own
+    FMU, or ours copied in and then edited) is refused by name, and nothing in the folder changes."""
+    d = tmp_path / "fmus"
+    _as_built_here(d, fmu_dir)
+    mine = d / "AresiRCS.fmu"
+    _other_sources(fmu_dir / "AresiRCS.fmu", mine)  # stale, so the build would replace it: not proven ours
+    before = {p.name: p.read_bytes() for p in d.iterdir() if p.is_file()}
+    with pytest.raises(fmu_build.FmuBuildError, match=r"AresiRCS\.fmu: there already, and not a file the build "
+                                                      r"wrote into this folder \(or changed since\); move it away"):
+        fmus_ready(d)
+    assert {p.name: p.read_bytes() for p in d.iterdir() if p.is_file()} == before
+
+
+def test_a_read_only_fmu_folder_is_said_in_one_line(tmp_path, capsys, monkeypatch):
+    """`aresi build` into a folder it cannot write: one line naming the folder, exit 2, before any
+    work. (Run as root, which writes anywhere, the folder's refusal is made by the file system's
+    call itself.)"""
+    import os
+    from pathlib import Path
+
+    from aresi_cosim.orchestrator.cli import main
+    d = tmp_path / "ro"
+    d.mkdir()
+    d.chmod(0o555)
+    if os.access(d, os.W_OK):
+        real = Path.write_bytes
+
+        def refused(self, data):
+            if self.parent == d:
+                raise PermissionError(13, "Permission denied", str(self))
+            return real(self, data)
+        monkeypatch.setattr(Path, "write_bytes", refused)
+    try:
+        assert main(["build", "--out", str(d), "--quiet"]) == 2
+    finally:
+        d.chmod(0o755)
+    err = capsys.readouterr().err
+    assert re.fullmatch(r"aresi: error: .*ro: the FMU folder cannot be written \(Permission denied\).*\n", err), err
+    assert not list(d.iterdir()) or [p.name for p in d.iterdir()] == [fmu_build.OWNED]
