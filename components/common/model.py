@@ -70,11 +70,20 @@ class Model:
         self.initialized = True
         self.evaluate()
 
+    # how far a host's communication point may fall short of the model's time, relative to it: the
+    # host's t and the model's t + h are sums of the same steps, rounded in another order
+    TIME_SLACK = 1e-9
+
     def step(self, t: float, h: float, evaluate: bool = True) -> None:
         """Advance from t to t + h. evaluate=False leaves the outputs to the caller's next
         evaluate(): an FMU whose outputs feed inputs through recomputes them when read anyway."""
         if not h > 0:
             raise ModelError(f"{self.interface.role}: step size must be > 0 s, got {h}")
+        # a step starts where the last one ended (or at a restored state's time): a host's time that is
+        # not finite or goes back would otherwise be integrated from as if it were the model's
+        if not math.isfinite(t) or t < self.time - self.TIME_SLACK * max(1.0, abs(self.time)):
+            raise ModelError(f"{self.interface.role}: a step from t = {t:g} s, but the model is at t = "
+                             f"{self.time:g} s (a step starts where the last one ended)")
         self.check_inputs()
         self._step(t, h)
         self.time = t + h

@@ -14,6 +14,7 @@
  */
 #define _GNU_SOURCE
 #include <dlfcn.h>
+#include <math.h>
 #include <pthread.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -463,6 +464,13 @@ fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean tolerance_defined, f
 {
     Instance *m = checked(c, "fmi2SetupExperiment", M_SETUP);
     if (!m) return fmi2Error;
+    /* an experiment the model could never fly is the caller's error, refused before the model sees it */
+    if (!isfinite(start) || (stop_defined && !(stop >= start))) {
+        if (stop_defined) log_error(m, "fmi2SetupExperiment: startTime %g s, stopTime %g s: the start must be finite and "
+                                       "the stop not before it", start, stop);
+        else log_error(m, "fmi2SetupExperiment: startTime %g s is not finite", start);
+        return fmi2Error;
+    }
     return after(m, g_inner.SetupExperiment(m->inner, tolerance_defined, tolerance, start, stop_defined, stop), 0);
 }
 
@@ -579,6 +587,12 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean no_se
 {
     Instance *m = checked(c, "fmi2DoStep", M_DO_STEP);
     if (!m) return fmi2Error;
+    /* refused before either path runs, so both answer alike; the model refuses a time that goes back */
+    if (!isfinite(t) || !isfinite(h) || h < 0) {
+        log_error(m, "fmi2DoStep: currentCommunicationPoint %g s, communicationStepSize %g s: both must be finite "
+                     "and the step not negative", t, h);
+        return fmi2Error;
+    }
     fmi2Status status = m->fast ? fast_path_do_step(m, t, h) : g_inner.DoStep(m->inner, t, h, no_set_prior);
     int next = status == fmi2Discard ? S_STEP_FAILED : status == fmi2Pending ? S_STEP_IN_PROGRESS : S_STEP_COMPLETE;
     return m->fast ? after_fast(m, status, next) : after(m, status, next);

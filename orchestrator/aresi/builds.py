@@ -8,7 +8,7 @@ from dataclasses import replace
 from pathlib import Path
 
 from aresi_cosim.fmus import build as fmu_build
-from aresi_cosim.fmus.build import FmuSpec
+from aresi_cosim.fmus.build import FmuBuildError, FmuSpec
 
 from .catalogue import NOMINAL_STEP_S, NOMINAL_STOP_S, ROLES, WRAPPERS
 from .liftoff import liftoff_inputs
@@ -85,6 +85,8 @@ def fmu_inventory(fmu_dir=None) -> dict:
     at all ("missing"); the whole system's files beside them."""
     given = fmu_dir is not None
     folder = Path(fmu_dir) if given else default_fmu_dir()
+    if folder.exists() and not folder.is_dir():
+        raise FmuBuildError(f"{folder}: not a folder (the FMU folder must be one, or not exist yet)")
     if given:
         kind = "given"
     elif folder == fmu_build.ROOT / "fmus":

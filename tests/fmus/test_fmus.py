@@ -241,7 +241,7 @@ def test_negative_step_is_refused(fmu_dir):
         s.set(["q1", "q2", "q3", "q4"], [0.0, 0.0, 0.0, 1.0])
         s.set(["r_eci_x", "r_eci_y", "r_eci_z"], [-8.7899e4, -1.8385e7, 9.9605e6])
         s.initialize(0.0)
-        with pytest.raises(FmuError, match=r"step size must be > 0"):
+        with pytest.raises(FmuError, match=r"communicationStepSize -0.01 s: both must be finite and the step not negative"):
             s.step(0.0, -0.01)
     finally:
         s.close()

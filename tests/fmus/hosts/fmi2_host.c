@@ -9,7 +9,7 @@
  *   load SLOT DIR ID              dlopen DIR/binaries/linux64/ID.so
  *   unload SLOT                   dlclose it
  *   inst SLOT NAME GUID LOGGING   fmi2Instantiate (resources of DIR)
- *   setup SLOT T0 | enter SLOT | exit SLOT | term SLOT | reset SLOT | free SLOT
+ *   setup SLOT T0 | setupto SLOT T0 STOP | enter SLOT | exit SLOT | term SLOT | reset SLOT | free SLOT
  *   setr SLOT VR VALUE | seti SLOT VR VALUE | getr SLOT VR
  *   sets SLOT VR TEXT             fmi2SetString of TEXT's bytes (NULL: a NULL pointer)
  *   step SLOT T H
@@ -211,6 +211,9 @@ int main(int argc, char **argv)
             printf("serbuf %d %d %s\n", k, st, intact ? "intact" : "overrun");
         } else if (!strcmp(cmd, "setup")) {
             say(cmd, k, s->setup(s->c, fmi2False, 0.0, atof(arg(&save, cmd)), fmi2False, 0.0));
+        } else if (!strcmp(cmd, "setupto")) {
+            double start = atof(arg(&save, cmd)), stop = atof(arg(&save, cmd));
+            say(cmd, k, s->setup(s->c, fmi2False, 0.0, start, fmi2True, stop));
         } else if (!strcmp(cmd, "enter")) {
             say(cmd, k, s->enter(s->c));
         } else if (!strcmp(cmd, "exit")) {
