@@ -56,6 +56,33 @@ def pytest_configure(config):
         return  # an xdist worker: the controller's folder is in the inherited environment
     config._aresi_runs = tempfile.mkdtemp(prefix="aresi-test-runs-")
     os.environ[run_cache.ENV] = config._aresi_runs
+    config._aresi_checkout_fmus = _checkout_fmus()
+
+
+# The tests build and run FMUs in folders of their own: one that writes into the checkout's fmus/
+# (a command run without --fmu-dir) would replace what the user built, and is failed here.
+CHECKOUT_FMUS = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "fmus")
+
+
+def _checkout_fmus() -> dict:
+    import glob
+    files = [*glob.glob(os.path.join(CHECKOUT_FMUS, "*.fmu")), *glob.glob(os.path.join(CHECKOUT_FMUS, "*.ssp"))]
+    return {p: (st.st_size, st.st_mtime_ns) for p in files if (st := os.stat(p))}
+
+
+def pytest_sessionfinish(session, exitstatus):
+    before = getattr(session.config, "_aresi_checkout_fmus", None)
+    if before is None:
+        return
+    after = _checkout_fmus()
+    changed = sorted(os.path.basename(p) for p in before.keys() | after.keys() if before.get(p) != after.get(p))
+    if changed:
+        writer = session.config.get_terminal_writer()
+        writer.line()
+        writer.line(
+            f"the tests wrote into the checkout's fmus/ (give such a command --fmu-dir): {', '.join(changed)}", red=True)
+        if session.exitstatus == 0:
+            session.exitstatus = 1
 
 
 def pytest_unconfigure(config):

@@ -33,8 +33,14 @@ def test_nominal_and_wind_prints_the_in_flight_alpha(tmp_path):
     assert out.count("loss of control: none") == 2, out
 
 
-def test_ssp_swap_and_events_runs_the_three_parts(tmp_path):
-    """It builds the checkout's FMUs first if they are missing or stale, as it says."""
-    out = run_example("ssp_swap_and_events.py", cwd=tmp_path)
+def test_ssp_swap_and_events_runs_the_three_parts(tmp_path, fmu_dir):
+    """It builds the FMUs first if they are missing or stale, as it says, and writes its SSP here."""
+    fresh = tmp_path / "fmus"
+    fresh.mkdir()
+    for f in fmu_dir.glob("*.fmu"):
+        (fresh / f.name).write_bytes(f.read_bytes())
+    (fresh / "AresiRCS.fmu").unlink()
+    out = run_example("ssp_swap_and_events.py", "--fmu-dir", str(fresh), cwd=tmp_path)
+    assert (fresh / "AresiRCS.fmu").is_file() and (tmp_path / "example.ssp").is_file()
     assert re.search(r"SSP run: altitude \d+ ft at 20 s", out), out
     assert "degraded RCS: largest roll torque" in out and "events applied:" in out, out

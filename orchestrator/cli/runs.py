@@ -242,7 +242,7 @@ def _run_ssp(args) -> int:
     from ..cosim.outdir import folder_name
     out = Path(args.out) if args.out else Path("results") / folder_name([Path(args.ssp).stem])
     try:
-        sources = {name: fmu_file(text, f"--set {name}={text}")
+        sources = {name: fmu_file(text, f"--set {name}={text}", fmu_dir=args.fmu_dir)
                    for name, text in parse_sets(args.set, "COMPONENT").items()}
         system = System.from_ssp(args.ssp, sources=sources)
     except USER_ERRORS as exc:

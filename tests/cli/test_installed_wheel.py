@@ -5,6 +5,7 @@ package, and from a new venv and another folder the swap by name, the shipped sp
 import json
 import os
 import shutil
+import site
 import subprocess
 import sys
 import zipfile
@@ -35,8 +36,11 @@ def installed(tmp_path_factory):
     assert done.returncode == 0, done.stderr[-3000:]
     wheel = next((tmp / "dist").glob("aresi_cosim-*.whl"))
     venv = tmp / "venv"
-    # the venv sees this interpreter's packages (numpy, fmpy, Dask ...) and installs only the wheel
-    subprocess.run([sys.executable, "-m", "venv", "--system-site-packages", str(venv)], check=True, timeout=300)
+    # the venv sees the packages of the environment the suite runs in (numpy, fmpy, Dask ...: a venv's,
+    # a conda env's or the system's) and installs only the wheel. `--system-site-packages` would not do:
+    # from a venv it shows the base interpreter's packages, not the venv's.
+    subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True, timeout=300)
+    _see_our_packages(venv)
     done = subprocess.run([str(venv / "bin" / "python"), "-m", "pip", "install", "-q", "--no-deps", str(wheel)],
                           capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stderr[-3000:]
@@ -45,6 +49,17 @@ def installed(tmp_path_factory):
     env = {**os.environ, "XDG_CACHE_HOME": str(tmp / "cache")}
     env.pop("PYTHONPATH", None)
     return {"wheel": wheel, "venv": venv, "cwd": elsewhere, "env": env, "cache": tmp / "cache"}
+
+
+def _see_our_packages(venv: Path) -> None:
+    """List this environment's package folders in a .pth file of the venv, after its own: the wheel
+    installed there wins over anything of the same name here. Plain path lines only: this
+    environment's own .pth files (an editable install of the checkout among them) are not run."""
+    ours = [*site.getsitepackages(), *([site.getusersitepackages()] if site.ENABLE_USER_SITE else [])]
+    target = subprocess.run([str(venv / "bin" / "python"), "-c", "import sysconfig; print(sysconfig.get_path('purelib'))"],
+                            capture_output=True, text=True, check=True).stdout.strip()
+    lines = [p for p in ours if Path(p).is_dir() and Path(p).resolve() != Path(target).resolve()]
+    (Path(target) / "_suite_environment.pth").write_text("".join(f"{p}\n" for p in lines))
 
 
 def aresi(inst, *argv, timeout=600):

@@ -2,6 +2,7 @@
 scenario's [components], --ssp's --set, describe), a shipped dispersion spec by its name, a path
 otherwise; a misspelt name gets a suggestion. And `aresi fmus`, which lists the built FMUs."""
 
+import hashlib
 import json
 import shutil
 import zipfile
@@ -67,13 +68,14 @@ def test_a_shipped_spec_is_found_by_name_from_any_folder_and_a_path_stays_a_path
 
 
 def test_a_component_by_name_in_an_ssp_override(fmu_dir, tmp_path, monkeypatch):
-    """--ssp's --set takes a built FMU's name too: the system flies with it in place."""
+    """--ssp's --set takes a built FMU's name too, found in --fmu-dir: the system flies with it in place."""
     monkeypatch.chdir(tmp_path)
     out = tmp_path / "ssp"
     assert main(["run", "--ssp", str(fmu_dir / "AresI.ssp"), "--set", "rcs=AresiRCSDegraded", "--stop-time", "0.05",
-                 "--quiet", "--out", str(out)]) == 0
+                 "--quiet", "--out", str(out), "--fmu-dir", str(fmu_dir)]) == 0
     s = json.loads((out / "summary.json").read_text())
     assert s["components"]["rcs"]["file"] == "AresiRCSDegraded.fmu", s["components"]["rcs"]
+    assert s["components"]["rcs"]["sha256"] == hashlib.sha256((fmu_dir / "AresiRCSDegraded.fmu").read_bytes()).hexdigest()
 
 
 def test_aresi_fmus_says_where_the_fmus_are_and_which_are_current(fmu_dir, tmp_path, capsys):
