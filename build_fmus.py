@@ -6,11 +6,15 @@ Usage: python build_fmus.py [--out DIR] [--quiet]
 """
 
 import sys
+from pathlib import Path
+
+# the checkout's package (src/aresi_cosim links its folders), installed or not
+sys.path.insert(0, str(Path(__file__).resolve().parent / "src"))
 
 try:
     from aresi_cosim.orchestrator.cli import main
-except ModuleNotFoundError as exc:  # the checkout's folders become the package only when installed
-    sys.exit(f"build_fmus.py: aresi-cosim is not installed here ({exc}): run `python3 -m pip install -e .` first")
+except ModuleNotFoundError as exc:  # a dependency, not our package: the install brings them
+    sys.exit(f"build_fmus.py: {exc.name} is not installed here: run `python3 -m pip install -e .` first")
 
 if __name__ == "__main__":
     sys.exit(main(["build", *sys.argv[1:]]))

@@ -1,9 +1,11 @@
 """The layout of the one import package, and its compiled part.
 
 The repository's top-level folders components/, fmus/, analysis/ and orchestrator/ are the
-subpackages aresi_cosim.components, .fmus, .analysis and .orchestrator of one package, aresi_cosim
-(its __init__ in aresi_cosim/): mapped here with package_dir, so that a wheel installs exactly one
-top-level name and the checkout keeps its folders.
+subpackages aresi_cosim.components, .fmus, .analysis and .orchestrator of one package, aresi_cosim.
+src/aresi_cosim/ holds its __init__ and one link to each folder, so the package is a plain folder
+tree: a wheel installs exactly one top-level name, `pip install -e .` adds src/ to sys.path (a
+path, not an import hook, so mypy, pyright and jedi resolve every import), and the checkout keeps
+its folders (docs/decisions.md, "One package, four folders").
 
 The vehicle's step in C (components/vehicle/compiled_step.c) is optional: where no C compiler is at
 hand the install goes on, and the vehicle steps in Python (components/vehicle/compiled_step.py).
@@ -16,10 +18,7 @@ from pathlib import Path
 from setuptools import Extension, find_packages, setup
 
 PACKAGE = "aresi_cosim"
-FOLDERS = ("components", "fmus", "analysis", "orchestrator")
-PACKAGE_DIR = {PACKAGE: PACKAGE, **{f"{PACKAGE}.{top}": top for top in FOLDERS}}
-PACKAGES = [PACKAGE] + [f"{PACKAGE}.{top}" + (f".{sub}" if sub else "")
-                        for top in FOLDERS for sub in ("", *find_packages(top))]
+PACKAGES = find_packages("src")  # through the links: aresi_cosim and every subpackage of the four folders
 
 SOURCE = "components/vehicle/compiled_step.c"
 # the Python side uses the binary only when it was built from the compiled_step.c beside it
@@ -27,7 +26,7 @@ DIGEST = hashlib.sha256((Path(__file__).parent / SOURCE).read_bytes()).hexdigest
 
 setup(
     packages=PACKAGES,
-    package_dir=PACKAGE_DIR,
+    package_dir={"": "src"},
     ext_modules=[
         Extension(
             f"{PACKAGE}.components.vehicle._compiled_step",

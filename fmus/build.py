@@ -165,7 +165,7 @@ def bundled_sources() -> list[tuple[str, bytes]]:
         for pat in patterns:
             for p in (ROOT / top).rglob(pat):
                 # the build and the loader's sources run in no FMU; the axisymmetric plant serves tests
-                if "__pycache__" in p.parts or p.parent.name in ("loader", "axisym") or p == Path(__file__):
+                if "__pycache__" in p.parts or p.parent.name in ("loader", "axisym") or p == Path(__file__).resolve():
                     continue
                 files.append((p.relative_to(ROOT).as_posix(), p.read_bytes()))
     return sorted(files)

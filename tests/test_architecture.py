@@ -22,28 +22,26 @@ pytest.importorskip("importlinter")
 FOLDERS = ("components", "fmus", "analysis", "orchestrator")
 
 
-def package_tree(tmp: Path, copy: bool = False) -> Path:
-    """The import package as a wheel lays it out: aresi_cosim/ holding the repository's folders
-    (linked, or copied to be edited). grimp walks a package's own folder, not setup.py's mapping."""
+def package_tree(tmp: Path) -> Path:
+    """A copy of the import package to be edited: src/aresi_cosim/ with the repository's folders in it
+    (as a wheel lays it out)."""
     pkg = tmp / "aresi_cosim"
     pkg.mkdir()
-    shutil.copy(ROOT / "aresi_cosim" / "__init__.py", pkg / "__init__.py")
+    shutil.copy(ROOT / "src" / "aresi_cosim" / "__init__.py", pkg / "__init__.py")
     for top in FOLDERS:
-        if copy:
-            shutil.copytree(ROOT / top, pkg / top, ignore=shutil.ignore_patterns("__pycache__", "*.fmu", "*.ssp"))
-        else:
-            (pkg / top).symlink_to(ROOT / top)
+        shutil.copytree(ROOT / top, pkg / top, ignore=shutil.ignore_patterns("__pycache__", "*.fmu", "*.ssp"))
     shutil.copy(ROOT / "pyproject.toml", tmp / "pyproject.toml")
     return tmp
 
 
-def lint(tree: Path):
+def lint(tree: Path, path: Path | None = None):
+    """lint-imports with the pyproject.toml of `tree`, the package found on `path` (default: tree)."""
     return subprocess.run([sys.executable, "-c", LINT], cwd=tree, capture_output=True, text=True, timeout=300,
-                          env={"PATH": "/usr/bin:/bin", "PYTHONPATH": str(tree), "COLUMNS": "400"})
+                          env={"PATH": "/usr/bin:/bin", "PYTHONPATH": str(path or tree), "COLUMNS": "400"})
 
 
-def test_the_import_contracts_are_kept(tmp_path):
-    done = lint(package_tree(tmp_path))
+def test_the_import_contracts_are_kept():
+    done = lint(ROOT, ROOT / "src")  # the package as the checkout lays it out: src/aresi_cosim and its links
     assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-2000:]
     assert "7 kept, 0 broken" in done.stdout
 
@@ -54,7 +52,7 @@ def test_the_import_contracts_are_kept(tmp_path):
 ], ids=["engine-imports-a-model", "command-line-imports-an-analysis"])
 def test_a_broken_layer_is_caught(tmp_path, module, imported):
     """The control: the same contracts over a copy of the tree in which one layer reaches past another."""
-    tree = package_tree(tmp_path, copy=True)
+    tree = package_tree(tmp_path)
     path = tree / "aresi_cosim" / module
     pkg, _, name = imported.rpartition(".")
     path.write_text(path.read_text() + f"\nfrom {pkg} import {name}  # noqa: E402,F401\n")
@@ -70,7 +68,7 @@ def test_every_import_of_ours_names_the_one_package():
     # at a line's start, or inside a string of code run by `python -c`
     bare = re.compile(r"(?:^\s*|[\"';]\s*)(from|import) (components|fmus|analysis|orchestrator)[.\s]", re.MULTILINE)
     found = [f"{p.relative_to(ROOT)}: {m.group(0).strip()}"
-             for top in (*FOLDERS, "tests", "tools", "examples", "aresi_cosim")
+             for top in (*FOLDERS, "tests", "tools", "examples", "src")
              for p in sorted((ROOT / top).rglob("*.py")) if "__pycache__" not in p.parts
              for m in bare.finditer(p.read_text(encoding="utf-8"))]
     assert not found, found

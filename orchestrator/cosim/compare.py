@@ -253,8 +253,9 @@ def compare(folders, out, signals=None) -> dict:
     except OSError as exc:
         raise InvalidInput(f"--out {out}: cannot create the folder ({exc.strerror or exc})") from None
     ref = runs[0]
-    report = {"reference": str(folders[0]), "reference_label": run_label(folders[0]), "compared": []}
-    figures = []
+    compared: list[dict] = []
+    report = {"reference": str(folders[0]), "reference_label": run_label(folders[0]), "compared": compared}
+    figures: list[str] = []
     for folder, other in zip(folders[1:], runs[1:]):
         try:
             diffs = differences(ref, other)
@@ -278,7 +279,7 @@ def compare(folders, out, signals=None) -> dict:
                  "equal_where_compared": equal, "identical": bool(equal and same_span and not only_a and not only_b),
                  "outcomes": outcomes_side_by_side(_summary(folders[0]), _summary(folder)),
                  "most_different": ranked[:10], "signals": diffs}
-        report["compared"].append(entry)
+        compared.append(entry)
         top = [n for n in ranked if diffs[n]["max_abs_diff"] > 0 and diffs[n].get("type") != "String"][:6]
         if top:
             fig, axes = plt.subplots(len(top), 1, figsize=(9, 2.4 * len(top) + 0.8), sharex=True, squeeze=False)

@@ -15,6 +15,7 @@ from __future__ import annotations
 import json
 import os
 import re
+from collections.abc import Set as AbstractSet
 from pathlib import Path
 
 import numpy as np
@@ -55,7 +56,7 @@ def matlab_name(signal: str, taken: set) -> str:
 def write_mat(res: Results, path: Path) -> Path:
     from scipy.io import savemat
     taken = {"time", "units", "signals"}
-    data = {"time": np.asarray(res.time, dtype=float).reshape(-1, 1)}
+    data: dict[str, object] = {"time": np.asarray(res.time, dtype=float).reshape(-1, 1)}
     units, signals = {"time": "s"}, {"time": "time"}
     for key, col in res.columns.items():
         name = matlab_name(key, taken)
@@ -144,7 +145,7 @@ def load_results(folder) -> Results:
     return res
 
 
-def _read_csv(path: Path, text: set = frozenset()):
+def _read_csv(path: Path, text: AbstractSet[str] = frozenset()):
     """time and {column: values}; the columns in `text` (String signals, as the summary says) as text."""
     import csv
     with open(path, newline="") as f:

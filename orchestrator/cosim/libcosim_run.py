@@ -54,10 +54,11 @@ def main(argv=None) -> int:
         print(f"libcosim_run: simulation failed: {get_last_error_message()}", file=sys.stderr)
         return 1
     wall = time.perf_counter() - t1
-    out = {"setup_s": setup, "wall_time_s": wall, "values": {}}
+    values: dict[str, float] = {}
     for inst, (idx, vr) in refs.items():
         for n, v in zip(wanted[inst], obs.last_real_values(idx, vr)):
-            out["values"][f"{inst}.{n}"] = v
+            values[f"{inst}.{n}"] = v
+    out = {"setup_s": setup, "wall_time_s": wall, "values": values}
     print(json.dumps(out))
     sys.stdout.flush()
     return 0

@@ -1,16 +1,14 @@
 """The fixed-step master algorithm, independent of how a component is run.
 
-A component is any object with the slave protocol of `backends`:
-  inputs, outputs, feedthrough_inputs, units, unit_defs, variability   (by variable name)
-  set(names, values), get(names) -> list
-  initialize(t0), evaluate(), step(t, h)
-  and optionally reader(names) / writer(names): prepared callables for the hot loop
-Communication points are t0 + n*h (never a running sum). A component with rate m steps
-every m base steps, with step m*h, and its inputs are set only at its own points.
+A component is any object that keeps the contract of component.py (Component: names, units, set,
+get, enter_initialization, exit_initialization, evaluate, step; optionally PreparedAccess's reader
+and writer for the hot loop), in the call order written there. Communication points are t0 + n*h
+(never a running sum). A component with rate m steps every m base steps, with step m*h, and its
+inputs are set only at its own points.
 
-Jacobi: at each point, resolve direct feedthrough in dependency order, then step
-every component with the inputs of that point. Gauss-Seidel: step components in
-dependency order, each with the outputs its sources have after their own step.
+What happens at one point is the algorithm's (algorithms.py): Jacobi resolves direct feedthrough in
+dependency order, then steps every component with the inputs of that point; Gauss-Seidel steps
+components in dependency order, each with the outputs its sources have after their own step.
 
 Connections convert units from the FMUs' own unit definitions (units.py) and then apply
 the connection's linear transformation: dst = factor * convert(src) + offset.
@@ -27,6 +25,8 @@ import threading
 from dataclasses import dataclass, field, replace
 
 from . import interrupts
+from .algorithms import Algorithm, algorithm_of
+from .component import Component
 from .units import conversion
 from .wiring import Wiring, WiringError, check_wiring, step_order
 from .errors import InvalidInput, RunFailed, TerminateRequest, did_you_mean
@@ -52,17 +52,15 @@ class Event:
 
 
 class Master:
-    def __init__(self, slaves: dict, wiring: Wiring, algorithm: str = "jacobi", rates: dict | None = None,
+    def __init__(self, slaves: dict[str, Component], wiring: Wiring, algorithm: str | Algorithm = "jacobi", rates: dict | None = None,
                  events: list | None = None, step_timeout: float | None = None, reads: dict | None = None):
         """reads: {instance: [variables]} an observer will ask for through read() (a recorder), read with
         the connections' outputs in one call."""
-        if algorithm not in ("jacobi", "gauss-seidel"):
-            raise InvalidInput(f"unknown algorithm {algorithm!r}: use 'jacobi' or 'gauss-seidel'")
+        self.algorithm = algorithm_of(algorithm)
         self.slaves = slaves
         self.wiring = wiring
         self._check_held({(c.dst, c.dst_var) for c in wiring.connections})
         check_wiring(wiring, slaves)
-        self.algorithm = algorithm
         self.warnings: list[str] = []
         self.order = step_order(wiring, slaves, self.warnings)
         self.rates = {n: 1 for n in slaves}
@@ -231,7 +229,7 @@ class Master:
     def _step(self, s, t: float, h: float) -> None:
         """One component's step under the wall-clock timeout (used only when one is set)."""
         self._fired = False
-        signal.setitimer(signal.ITIMER_REAL, self.step_timeout)
+        signal.setitimer(signal.ITIMER_REAL, self.step_timeout or 0.0)
         try:
             s.step(t, h)
         except BaseException:
@@ -277,6 +275,7 @@ class Master:
 
     def _loop(self, t0, h, n_steps, observer, pending, step, names, order, rates, multirate) -> int:
         check = interrupts.check
+        point = self.algorithm.point
         for n in range(n_steps):
             t = t0 + n * h
             if n:
@@ -284,28 +283,8 @@ class Master:
             if pending and pending[0].time <= t + self._event_tol:
                 pending = self._apply_events(pending, t)
             due = [n % m == 0 for m in rates] if multirate else None
-            if self.algorithm == "jacobi":
-                self._resolve_outputs(order, due)
-                if not self._observe(observer, t):
-                    return n
-                for k, s in enumerate(order):
-                    if due is None:
-                        step(s, t, h)
-                    elif due[k]:
-                        step(s, t, h * rates[k])
-                    else:
-                        continue
-                    self._changed(names[k])
-            else:
-                if not self._observe(observer, t):
-                    return n
-                for k, (name, s) in enumerate(zip(names, order)):
-                    if due is not None and not due[k]:
-                        continue
-                    self._pull_inputs(name)
-                    s.evaluate()
-                    step(s, t, h * rates[k])
-                    self._changed(name)
+            if not point(self, t, h, due, observer, step, names, order, rates):
+                return n
         self._resolve_outputs(order, None)
         self._observe(observer, t0 + n_steps * h)
         return n_steps

@@ -195,17 +195,20 @@ class OutputDir:
         now in the folder. Only files the marker proves ours (listed, same digest) are removed or
         replaced; if another has taken a staged file's name meanwhile, nothing is replaced and the
         results stay in a visible folder."""
-        staged = sorted(p for p in self.staging.iterdir() if p.is_file() and p.name != STAGING_MARKER)
+        staging = self.staging
+        if staging is None:
+            raise OutputError(f"{self._name()}: the results were committed already")
+        staged = sorted(p for p in staging.iterdir() if p.is_file() and p.name != STAGING_MARKER)
         owned = owned_files(self.path)
         clash = [p.name for p in staged if os.path.lexists(self.path / p.name) and p.name not in owned]
         if clash:
             kept = self.path / f"{KEPT_PREFIX}{self.run_id}"
             try:
-                (self.staging / STAGING_MARKER).unlink(missing_ok=True)
-                os.rename(self.staging, kept)
+                (staging / STAGING_MARKER).unlink(missing_ok=True)
+                os.rename(staging, kept)
                 self.staging = None
             except OSError:
-                kept = self.staging
+                kept = staging
             raise OutputError(f"{self._name()}: {clash[0]} there was not written by an aresi run; the results are "
                               f"in {kept}")
         digests = {p.name: sha256_of(p) for p in staged}
@@ -217,9 +220,9 @@ class OutputDir:
             _write_marker(self.path, self.run_id, digests)
         except OSError as exc:
             raise OutputError(f"{self._name()}: cannot move the results into place ({_reason(exc)}); they are "
-                              f"in {self.staging}") from None
-        (self.staging / STAGING_MARKER).unlink(missing_ok=True)
-        self.staging.rmdir()
+                              f"in {staging}") from None
+        (staging / STAGING_MARKER).unlink(missing_ok=True)
+        staging.rmdir()
         self.staging = None
         self.committed = True
         return [self.path / p.name for p in staged]

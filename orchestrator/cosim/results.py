@@ -47,7 +47,7 @@ class CsvSink:
 
     def __init__(self, path: Path, flush_every: int = 100):
         self.path = Path(path)
-        self.fd = os.open(self.path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o644)
+        self.fd: int | None = os.open(self.path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o644)
         self.n = 0  # rows taken (the recorder compares it with its own count)
         self.good = 0  # bytes of the file that end on a whole row
         self.failed: str | None = None

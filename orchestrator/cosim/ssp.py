@@ -89,7 +89,7 @@ def _parameter_set(el, label: str) -> dict:
     if el.tag != _q("ssv:ParameterSet"):
         raise SspError(f"{label}: expected an ssv:ParameterSet, found {el.tag}")
     params_el = el.find("ssv:Parameters", NS)
-    out = {}
+    out: dict[str, object] = {}
     for p in ([] if params_el is None else params_el.findall("ssv:Parameter", NS)):
         name = p.get("name")
         if not name:
@@ -111,7 +111,8 @@ def _parameter_set(el, label: str) -> dict:
                     out[name] = conv(raw)
             except ValueError:
                 raise SspError(f"{label}: parameter {name!r}: {raw!r} is not a valid {typ}") from None
-            if typ == "Real" and not math.isfinite(out[name]):
+            number = out[name]
+            if isinstance(number, float) and not math.isfinite(number):
                 raise SspError(f"{label}: parameter {name!r}: {raw!r} is not finite")
             break
         else:

@@ -14,6 +14,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from .algorithms import Algorithm
 from .archive import sha256_of
 from .errors import InvalidInput, did_you_mean
 from .values import check_value
@@ -39,6 +40,12 @@ class Results:
     # column -> FMI type, for the columns that are not Real ("Integer", "Enumeration", "Boolean",
     # "String"); a String column holds text (an object array), every other column floats
     types: dict = field(default_factory=dict)
+    components: dict = field(default_factory=dict)  # instance -> what flew (model name, file, sha256)
+    held: dict = field(default_factory=dict)  # "instance.variable" -> value of an input held, not connected
+    warnings: list = field(default_factory=list)
+    stopped: tuple | None = None  # (t, reason) when stop_when ended the run
+    # {"instance", "time_s", "message", "last_successful_time_s"} when a component asked to end the run
+    terminated_by: dict | None = None
 
     def __getitem__(self, key: str) -> np.ndarray:
         return self.columns[key]
@@ -175,7 +182,8 @@ class System:
     def all_outputs(self) -> dict:
         return {n: list(s.outputs) for n, s in self.slaves.items()}
 
-    def simulate(self, stop_time: float | None = None, step: float | None = None, algorithm: str = "jacobi",
+    def simulate(self, stop_time: float | None = None, step: float | None = None,
+                 algorithm: str | Algorithm = "jacobi",
                  record: dict | None = None, events: list | None = None, sink=None, progress=None,
                  label: str | None = None, keep: bool = True, step_timeout: float | None = None,
                  output_interval: float | None = None, stop_when=None) -> Results:
@@ -214,7 +222,8 @@ class System:
             master.run(self.start_time, t_stop, h, recorder)
         except BaseException as exc:
             recorder.stream_the_rest()
-            exc.partial_results = self._results(label, recorder, master, time.perf_counter() - t0, h, late)
+            exc.partial_results = self._results(  # type: ignore[attr-defined]  # read by the callers' handlers
+label, recorder, master, time.perf_counter() - t0, h, late)
             raise
         return self._results(label, recorder, master, time.perf_counter() - t0, h, late)
 

@@ -28,7 +28,10 @@ def installed(tmp_path_factory):
     src = tmp / "src"
     for rel in filter(None, files):
         p = ROOT / rel
-        if p.is_file() and not rel.endswith((".fmu", ".ssp")):
+        if p.is_symlink():  # src/aresi_cosim's links to the folders, as git holds them
+            (src / rel).parent.mkdir(parents=True, exist_ok=True)
+            (src / rel).symlink_to(os.readlink(p))
+        elif p.is_file() and not rel.endswith((".fmu", ".ssp")):
             (src / rel).parent.mkdir(parents=True, exist_ok=True)
             shutil.copy2(p, src / rel)
     done = subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", ".", "-w", str(tmp / "dist")],
@@ -106,3 +109,22 @@ def test_from_another_folder_the_fmus_are_listed_swapped_by_name_and_a_spec_foun
     assert misspelt.stderr.strip().splitlines()[-1].startswith(
         "aresi: error: 'table43': no shipped dispersion spec of that name (did you mean 'table34'?)")
     assert not (installed["cwd"] / "mc2").exists()
+
+
+def test_static_tools_find_every_module_in_the_installed_wheel(installed, tmp_path):
+    """mypy and jedi, given the venv's interpreter, find each module of ours in the wheel's files."""
+    from tests.test_static_tools import mypy_resolves, our_modules, probe
+    jedi = pytest.importorskip("jedi")
+    pytest.importorskip("mypy")
+    python = str(installed["venv"] / "bin" / "python")
+    script = probe(tmp_path)
+    done = mypy_resolves(script, python, installed["cwd"])
+    assert done.returncode == 0 and "Success" in done.stdout, done.stdout[-3000:]
+    code = jedi.Script(path=str(script), environment=jedi.create_environment(python, safe=False))
+    elsewhere = []
+    for line, name in enumerate(our_modules(), start=1):
+        found = code.goto(line, len("import ") + len(name) - 1, follow_imports=True)
+        where = [str(d.module_path) for d in found if d.module_path]
+        if not where or not where[0].startswith(str(installed["venv"])):
+            elsewhere.append((name, where))
+    assert not elsewhere, elsewhere[:5]

@@ -167,3 +167,34 @@ def test_enumerations_go_through_the_integer_calls_and_strings_arrive_as_text(fm
     finally:
         s.fmu = real
         s.close()
+
+
+def test_an_algorithm_is_a_class_the_master_takes_by_name_or_as_an_instance():
+    """A third algorithm is a class of its own: here Jacobi that counts its points. Given as an
+    instance it runs exactly as the named one (the same inputs at every point); an unknown name is
+    refused naming both."""
+    import pytest
+
+    from aresi_cosim.orchestrator.cosim.algorithms import ALGORITHMS, Jacobi
+    from aresi_cosim.orchestrator.cosim.errors import InvalidInput
+
+    class Counting(Jacobi):
+        points = 0
+
+        def point(self, master, *args):
+            Counting.points += 1
+            return super().point(master, *args)
+
+    def run(algorithm):
+        s, conns = system()
+        m = Master(s, Wiring(conns, {}), algorithm)
+        seen = []
+        m.run(0.0, 1.0, 0.1, lambda t, _m: seen.append([dict(s[k].u) for k in "abcd"]))
+        return seen
+
+    assert sorted(ALGORITHMS) == ["gauss-seidel", "jacobi"]
+    assert run(Counting()) == run("jacobi") != run("gauss-seidel")
+    assert Counting.points == 10  # the points before the stop time; the last is only observed
+    s, conns = system()
+    with pytest.raises(InvalidInput, match=r"unknown algorithm 'newton': use 'jacobi' or 'gauss-seidel'"):
+        Master(s, Wiring(conns, {}), "newton")

@@ -6,9 +6,24 @@ from ..values import check_value
 
 
 class SlaveBase:
+    """The part of the contract (component.py) both backends implement alike; each backend
+    implements the calls themselves."""
+
     name: str
     vr: dict
     types: dict
+
+    def set(self, names, values) -> None:
+        raise NotImplementedError
+
+    def get(self, names) -> list:
+        raise NotImplementedError
+
+    def enter_initialization(self, t0: float) -> None:
+        raise NotImplementedError
+
+    def exit_initialization(self) -> None:
+        raise NotImplementedError
 
     def _refs(self, names):
         """(value references, types) of a list of names, cached: the master asks for the same lists

@@ -14,6 +14,7 @@ import weakref
 import xml.etree.ElementTree as ET
 import zipfile
 from pathlib import Path
+from typing import NoReturn
 
 from ctypes import byref
 
@@ -177,7 +178,7 @@ class FmuSlave(SlaveBase):
         self._do_step = None  # the C function, looked up at the first step (the bench may wrap it before)
         self._cache: dict = {}
         self.time = 0.0
-        self._dir = None
+        self._dir: PrivateDir | None = None
         self.sha256 = sha256_of(self.path)  # of the file loaded: the run's checksum and the shared folder's key
         try:
             unzip = self._extract()
@@ -260,7 +261,7 @@ class FmuSlave(SlaveBase):
         """A call returned fmi2Warning: FMI says go on; the user is told (Results.fmu_log)."""
         self._keep({"time_s": self.time, "status": "warning", "category": "", "message": f"{call} returned fmi2Warning"})
 
-    def _fail(self, call: str, exc: Exception):
+    def _fail(self, call: str, exc: Exception) -> NoReturn:
         status = getattr(exc, "status", None)
         if status == 4:
             self.fatal = True
