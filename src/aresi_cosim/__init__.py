@@ -1,7 +1,7 @@
 """aresi-cosim: FMI 2.0 co-simulation component set of the Ares-I first-stage ascent flight control.
 
 The one import package of the distribution. Its subpackages are the repository's top-level folders,
-mapped into it when the package is built (setup.py, package_dir):
+linked into src/aresi_cosim/ (a wheel holds their files):
 
   aresi_cosim.components     the models of the five roles, pure Python (components/)
   aresi_cosim.fmus           the FMU wrappers, their build and the loader (fmus/)
