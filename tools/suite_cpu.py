@@ -61,10 +61,10 @@ def pytest_configure(config):
     import matplotlib.figure
     import slycot
 
-    import aresi_cosim.analysis.robust
+    from aresi_cosim.analysis import robust
     from aresi_cosim.orchestrator.cosim import master
     _count(master.Master, "_steps", "flights")
-    _count(analysis.robust, "mu_analysis", "mu_analyses")
+    _count(robust, "mu_analysis", "mu_analyses")
     _count(slycot, "ab13md", "ab13md")  # imported inside mu_upper, so the counted one is taken
     _count(matplotlib.figure.Figure, "savefig", "savefig")
 

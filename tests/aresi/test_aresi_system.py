@@ -22,6 +22,7 @@ STATE = ["altitude", "v_rel", "q1", "q2", "q3", "q4", "r_eci_x", "r_eci_y", "r_e
          "v_eci_z"]
 
 
+@pytest.mark.slow  # another importer: libcosim flies the SSP
 def test_exported_ssp_runs_in_libcosim_and_agrees_with_our_jacobi_run(fmu_dir):
     """20 s of flight (vertical rise, roll maneuver, pitch-over) at 0.01 s. libcosim moves values between
     FMUs only after each step, so every direct-feedthrough link (guidance -> controller -> rcs ->

@@ -114,24 +114,31 @@ CASES = {
 
 
 @pytest.mark.parametrize("fast", ["1", "0"])
-@pytest.mark.parametrize("case", CASES, ids=list(CASES))
-def test_a_forged_state_content_is_refused_whole_and_the_instance_goes_on(case, fast, host, roles, saved, tmp_path):
-    name, edit, word, pattern = CASES[case]
+@pytest.mark.parametrize("name", ROLES)
+def test_a_forged_state_content_is_refused_whole_and_the_instance_goes_on(name, fast, host, roles, saved, tmp_path):
+    """Every forged case of the role in turn, on one instance of one host process: each is refused with
+    its message, nothing of it is applied (the probe reads the same before and after), and the
+    instance steps at the end."""
     u = roles[name]
-    f = tmp_path / "forged.bin"
-    f.write_bytes(forged(saved[name], name, edit, word))
+    cases = [c for c, (role, *_) in CASES.items() if role == name]
     probe = u.vr[{"AresiRCS": "T_rcs", "AresiVehicle": "r_eci_x", "AresiController": "delta_y_cmd"}[name]]
-    script = start(u) + [f"getr 0 {probe}", f"restore 0 2 {f}", "setstate 0 2", f"getr 0 {probe}",
-                         "step 0 0.01 0.01", "free 0"]
-    run = run_host(host, script, tmp_path, env={"ARESI_LOADER_FAST_PATH": fast})
+    script = start(u)
+    for k, case in enumerate(cases):
+        _, edit, word, _ = CASES[case]
+        f = tmp_path / f"forged-{k}.bin"
+        f.write_bytes(forged(saved[name], name, edit, word))
+        script += [f"getr 0 {probe}", f"restore 0 2 {f}", "setstate 0 2", f"getr 0 {probe}"]
+    run = run_host(host, script + ["step 0 0.01 0.01", "free 0"], tmp_path, env={"ARESI_LOADER_FAST_PATH": fast})
     assert run.returncode == 0, run.stderr[-2000:]
-    assert run.calls("restore") == ["3"], run.lines
+    assert run.calls("restore") == ["3"] * len(cases), run.lines
     errors = run.logs(r"^LOG a 3 ")
-    assert len(errors) == 2, run.lines  # the refusal, then the state slot it left empty
-    assert re.search(pattern, errors[0]), errors[0]
-    assert "is not a live FMU state" in errors[1]
+    assert len(errors) == 2 * len(cases), run.lines  # per case the refusal, then the state slot it left empty
     got = [ln.split()[3] for ln in run.lines if ln.startswith("getr")]
-    assert got[0] == got[1], run.lines  # nothing of the state was applied
+    for k, case in enumerate(cases):
+        refusal, empty = errors[2 * k], errors[2 * k + 1]
+        assert re.search(CASES[case][3], refusal), (case, refusal)
+        assert "is not a live FMU state" in empty, (case, empty)
+        assert got[2 * k] == got[2 * k + 1], (case, run.lines)  # nothing of the state was applied
     assert run.calls("step") == ["0", "0"], run.lines
 
 

@@ -62,6 +62,7 @@ sim.free()
 """
 
 
+@pytest.mark.slow  # another importer: ecos flies 20 s of the SSP
 def test_ecos_runs_the_exported_ssp_and_agrees_with_our_jacobi_run(fmu_dir):
     """20 s (vertical rise, roll maneuver, pitch-over) of AresI.ssp in ecos, in a process of its own
     that must exit 0, against our master on the same SSP. ecos moves values between FMUs after each
@@ -129,6 +130,7 @@ def reference(fmu_dir):
     return json.loads(done.stdout.splitlines()[-1])["values"]
 
 
+@pytest.mark.slow  # another importer: fmpy in a venv of another CPython
 @pytest.mark.parametrize("version", ["3.12", "3.13"])
 def test_an_fmpy_host_on_another_python_runs_the_five_fmus_alike(fmu_dir, reference, version):
     """A Python host of another minor version: the loader uses the host's own interpreter (it never

@@ -66,6 +66,7 @@ def test_table_44_cases_converge_to_the_set_M(case, q0):
         assert np.max(np.abs(q2)) < 3 * abs(q0[1]) + 1e-3
 
 
+@pytest.mark.slow  # a long flight of the body (hundreds of seconds)
 def test_table_53_original_law_settles_in_the_steady_oscillation_m2():
     """p = 0.005 rad/s, the original law (Figures 5.10-5.18): the trajectory does not return to M1 but
     circles M2, librating about it: over 200-1500 s |(q2, q3)| averages R = 0.0598 and never falls below
@@ -80,6 +81,7 @@ def test_table_53_original_law_settles_in_the_steady_oscillation_m2():
     assert np.abs(tail[:, 1] - 0.7768).max() < 0.03
 
 
+@pytest.mark.slow  # a long flight of the body
 def test_table_53_modified_law_drives_the_axis_home_with_a_lyapunov_function():
     """The modified law 5.15 drives q2, q3, q, r to zero, and V of 5.17 never increases."""
     x = run_case((0.7769, 0.0598, 0.0, 0.6268), 0.005, mode=3, t_end=400.0)
