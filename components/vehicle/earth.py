@@ -83,10 +83,3 @@ def launch_pad_axes(lat_geodetic: float, lon_inertial: float) -> np.ndarray:
     east = np.array([-so, co, 0.0])
     north = np.array([-sl * co, -sl * so, cl])
     return np.vstack([up, east, north])
-
-
-def earth_rotation_dcm(t: float, greenwich_angle0: float) -> np.ndarray:
-    """C^{E/I}(t): Earth-fixed from inertial, E's x-axis on the Greenwich meridian."""
-    a = greenwich_angle0 + OMEGA_EARTH_RAD_S * t
-    c, s = math.cos(a), math.sin(a)
-    return np.array([[c, s, 0.0], [-s, c, 0.0], [0.0, 0.0, 1.0]])

@@ -64,7 +64,7 @@ int python_ensure(const LoaderConfig *cfg, char *report, size_t n);
 /* Flush the interpreter's standard streams if this loader started it (called at exit). */
 void python_flush(void);
 
-/* report.c */
+/* config.c: append one problem to a report (what went wrong, and what to do), "; "-separated */
 void report_add(char *report, size_t n, const char *fmt, ...) __attribute__((format(printf, 3, 4)));
 
 #endif

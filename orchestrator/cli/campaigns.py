@@ -48,7 +48,7 @@ def _cmd_montecarlo(args) -> int:
             raise UserError(f"montecarlo: unexpected argument {args.dir!r}")
         if args.runs is None or args.out is None:
             raise UserError("montecarlo: give --runs N and --out DIR")
-        from ..terminal import campaign_progress
+        from .terminal import campaign_progress
         progress, stop_progress = campaign_progress(args.quiet)
         try:
             stats = run_campaign(args.target, args.runs, args.out, seed=args.seed, workers=args.workers,

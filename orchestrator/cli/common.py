@@ -117,7 +117,7 @@ def report_summary(args, summary: dict, out: Path, files: list, table: bool = Tr
     if args.json or not table:
         print(json.dumps({k: v for k, v in summary.items() if k not in ("units", "files", "final_values")}, indent=2))
     else:
-        from ..terminal import outcome_table
+        from .terminal import outcome_table
         print(outcome_table(summary, out))
     names = ["results.csv", *[Path(f).name for f in files], "summary.json"]
     print(f"wrote {out}/: {', '.join(names)}", file=sys.stderr)

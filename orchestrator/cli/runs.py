@@ -140,7 +140,7 @@ def _run_into(out: Path, args, simulate, summarize, products, previous: list):
             sink = CsvSink(staging / "results.csv")
         except OSError as exc:
             raise OutputError(f"{out}: cannot write results.csv ({exc.strerror})") from None
-        from ..terminal import progress as make_progress
+        from .terminal import progress as make_progress
         progress, stop_progress = make_progress(args.quiet)
         res, error = None, None
         try:

@@ -95,7 +95,7 @@ def test_the_outcome_table_by_default_and_the_summary_with_json(tmp_path, capsys
 
 
 def test_progress_in_a_log_is_a_line_every_few_seconds_with_what_is_left(monkeypatch, capsys):
-    from aresi_cosim.orchestrator import terminal
+    from aresi_cosim.orchestrator.cli import terminal
     clock = iter([0.0, 1.0, 5.5, 7.0, 11.0])
     monkeypatch.setattr(terminal.time, "perf_counter", lambda: next(clock))
     show, close = terminal._log_lines("simulating")

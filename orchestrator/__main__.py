@@ -1,5 +1,0 @@
-import sys
-
-from aresi_cosim.orchestrator.cli import main
-
-sys.exit(main())
