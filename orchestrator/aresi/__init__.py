@@ -8,11 +8,12 @@ from .builds import fmu_specs, fmus_ready
 from .catalogue import MODEL_CLASSES, ROLES, WRAPPERS, wrapper_class
 from .outcomes import loss_of_control, nominal_outcomes, trajectory_distance
 from .roles import OPTIONAL_CONNECTIONS, aresi_wiring, aresi_wiring_for, check_role, role_requirements
+from .run_request import RunRequest
 from .runner import RECORD, export_ssp, make_slaves, run, run_inprocess, scenario_parameters
 from .scenarios import SCENARIO_DIR, Scenario, ScenarioError, get_scenario, load_scenario, read_toml, shipped
 
 __all__ = [
-    "MODEL_CLASSES", "OPTIONAL_CONNECTIONS", "RECORD", "ROLES", "SCENARIO_DIR", "Scenario", "ScenarioError",
+    "MODEL_CLASSES", "OPTIONAL_CONNECTIONS", "RECORD", "ROLES", "RunRequest", "SCENARIO_DIR", "Scenario", "ScenarioError",
     "WRAPPERS", "aresi_wiring", "aresi_wiring_for", "check_role", "export_ssp", "fmu_specs", "fmus_ready",
     "get_scenario", "load_scenario", "loss_of_control", "make_slaves", "nominal_outcomes", "read_toml",
     "role_requirements", "run", "run_inprocess", "scenario_parameters", "shipped", "trajectory_distance",

@@ -24,6 +24,7 @@ from .names import is_path
 from .catalogue import ROLES, WRAPPERS
 from .outcomes import LOC_SIGNALS, loss_of_control_at
 from .roles import aresi_wiring_for, check_role
+from .run_request import RunRequest
 from .scenarios import Scenario, ScenarioError, get_scenario
 from ..cosim.errors import InvalidInput, MissingFile, did_you_mean
 
@@ -124,15 +125,10 @@ def make_slaves(backend: str = "inprocess", fmu_dir: Path | None = None, swaps: 
     return {role: slaves[role] for role in ROLES}
 
 
-def run(name="nominal", overrides: dict | None = None, stop_time: float | None = None,
-        step: float | None = None, algorithm: str = "jacobi", backend: str = "fmu",
-        fmu_dir: Path | None = None, swaps: dict | None = None, data=None, record: dict | None = None,
-        sink=None, progress=None, rates: dict | None = None, keep: bool = True,
-        step_timeout: float | None = None, build_missing: bool = True,
-        overrides_from: str = "overrides", record_patterns: list | None = None,
-        output_interval: float | None = None, reuse: bool = True,
-        stop_on_loss_of_control: bool = False, events: list | None = None) -> Results:
-    """Run a scenario (a shipped name, a TOML path, or a Scenario) and return its recorded signals.
+def run(scenario="nominal", /, **options) -> Results:
+    """Run a scenario (a shipped name, a TOML path, a Scenario, or a RunRequest) and return its recorded
+    signals. The options are RunRequest's fields (run_request.py), by keyword:
+    `run("nominal", stop_time=30)`; a misspelt one is a TypeError naming it.
 
     backend: "fmu" (the default, as `aresi run`'s) flies the built FMUs, building any that are
     missing; "inprocess" the same wrapper classes in this process, the same numbers to the last bit
@@ -161,51 +157,49 @@ def run(name="nominal", overrides: dict | None = None, stop_time: float | None =
     that streams nothing, reports no progress and uses the shipped reference data may be read back
     from an earlier identical run; reuse=False always flies (the benchmark's timings).
     """
-    sc = get_scenario(name)
-    if events:
-        sc = replace(sc, events=[*sc.events, *(_event(e, k) for k, e in enumerate(events))])
+    req = RunRequest.of(scenario, **options)
+    sc = get_scenario(req.scenario)
+    if req.events:
+        sc = replace(sc, events=[*sc.events, *(_event(e, k) for k, e in enumerate(req.events))])
     # a component given as an .fmu file runs its own binary, which the key's code digest does not cover
     fmu_files = any(is_path(str(c)) for c in sc.components.values())
-    if (reuse and backend == "inprocess" and not swaps and not fmu_files and data is None and sink is None
-            and progress is None and keep and step_timeout is None and run_cache.folder() is not None):
-        parts = {"scenario": repr(sc), "overrides": overrides, "stop_time": stop_time, "step": step,
-                 "algorithm": algorithm, "components": sc.components, "record": record, "rates": rates,
-                 "overrides_from": overrides_from, "record_patterns": record_patterns,
-                 "output_interval": output_interval, "vehicle_step": _vehicle_step(),
-                 "stop_on_loss_of_control": stop_on_loss_of_control}
-        return run_cache.cached("run", parts, lambda: run(
-            sc, overrides=overrides, stop_time=stop_time, step=step, algorithm=algorithm, backend=backend,
-            record=record, rates=rates, overrides_from=overrides_from, record_patterns=record_patterns,
-            output_interval=output_interval, reuse=False, stop_on_loss_of_control=stop_on_loss_of_control))
-    params = scenario_parameters(sc, overrides)
-    slaves = make_slaves(backend, fmu_dir, swaps, sc.components, build_missing)
+    if req.cacheable() and not fmu_files and run_cache.folder() is not None:
+        parts = {**req.key_parts(), "scenario": repr(sc), "events": None, "vehicle_step": _vehicle_step()}
+        return run_cache.cached("run", parts, lambda: run(req.changed(scenario=sc, events=None, reuse=False)))
+    return _fly(req, sc)
+
+
+def _fly(req: RunRequest, sc) -> Results:
+    params = scenario_parameters(sc, req.overrides)
+    slaves = make_slaves(req.backend, req.fmu_dir, req.swaps, sc.components, req.build_missing)
     system = System(slaves, aresi_wiring_for(lambda i, v: v in slaves[i].vr), name=sc.name,
-                    rates={**sc.rates, **(rates or {})})
+                    rates={**sc.rates, **(req.rates or {})})
     try:
-        if data is not None:
-            slaves["vehicle"].model.data = data
-        where = _origins(sc, overrides, overrides_from)
+        if req.data is not None:
+            slaves["vehicle"].model.data = req.data
+        where = _origins(sc, req.overrides, req.overrides_from)
         for role, vals in params.items():
             system.set_start_values(role, vals, lambda var, role=role: where(role, var))
         for (inst, var), value in sc.held.items():
             system.hold(inst, var, value, f"{sc.origin}: held.{inst}.{var}")
-        if record_patterns:
-            rec = system.select(record_patterns, "--record")
-        elif record or sc.record:  # asked for by name: every name must exist
-            rec = record or sc.record
-            Recorder.check(slaves, rec, "record" if record else f"{sc.origin}: record")
+        if req.record_patterns:
+            rec = system.select(req.record_patterns, "--record")
+        elif req.record or sc.record:  # asked for by name: every name must exist
+            rec = req.record or sc.record
+            Recorder.check(slaves, rec, "record" if req.record else f"{sc.origin}: record")
         else:  # a replacement may lack a diagnostic the Ares-I parts have; record what it has
             rec = {i: [v for v in vs if v in slaves[i].vr] for i, vs in RECORD.items()}
         stop_when = None
-        if stop_on_loss_of_control:
+        if req.stop_on_loss_of_control:
             names = {f"{i}.{v}" for i, vs in rec.items() for v in vs}
             need = [n for n in LOC_SIGNALS if n not in names]
             if need:
                 raise InvalidInput(f"--stop-on-loss-of-control needs {', '.join(need)} recorded")
             stop_when = loss_of_control_at
-        res = system.simulate(stop_time or sc.stop_time, step or sc.step, algorithm, record=rec,
-                              events=sc.events, sink=sink, progress=progress, label=sc.name, keep=keep,
-                              step_timeout=step_timeout, output_interval=output_interval, stop_when=stop_when)
+        res = system.simulate(req.stop_time or sc.stop_time, req.step or sc.step, req.algorithm, record=rec,
+                              events=sc.events, sink=req.sink, progress=req.progress, label=sc.name, keep=req.keep,
+                              step_timeout=req.step_timeout, output_interval=req.output_interval,
+                              stop_when=stop_when)
     finally:
         system.close()
     return res
@@ -234,8 +228,8 @@ def _vehicle_step() -> str:
         return os.environ.get(compiled_step.ENV_VAR, "")
 
 
-def run_inprocess(name: str = "nominal", **kw) -> Results:
-    return run(name, backend="inprocess", **kw)
+def run_inprocess(scenario="nominal", /, **options) -> Results:
+    return run(scenario, backend="inprocess", **options)
 
 
 def export_ssp(path, fmu_dir: Path | None = None, scenario="nominal") -> Path:
