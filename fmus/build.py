@@ -155,6 +155,11 @@ class FmuSpec:
         mod, cls = self.wrapper.split(":")
         return getattr(importlib.import_module(mod), cls)
 
+    @property
+    def fmu_name(self) -> str:
+        """The FMU's model name and file stem: the spec's own name, else its wrapper's."""
+        return self.name or self.wrapper_class().fmu_name
+
 
 def bundled_sources() -> list[tuple[str, bytes]]:
     """(relative path, content) of every file of ours an FMU carries, in a fixed order."""
@@ -227,7 +232,7 @@ def stale_specs(fmu_dir: Path, specs: list[FmuSpec], sources: list | None = None
     base = _sources_hash(files)
     out = []
     for spec in specs:
-        name = spec.name or spec.wrapper_class().fmu_name
+        name = spec.fmu_name
         try:
             with zipfile.ZipFile(Path(fmu_dir) / f"{name}.fmu") as zf:
                 found = _GUID_RE.search(zf.read("modelDescription.xml"))
@@ -248,20 +253,20 @@ def fmus_ready(specs: list[FmuSpec], fmu_dir: Path | None = None, names=None, qu
     if fmu_dir.exists() and not fmu_dir.is_dir():
         raise FmuBuildError(f"{fmu_dir}: not a folder (the FMU folder must be one, or not exist yet)")
     sources = bundled_sources()
-    specs = [s for s in specs if names is None or (s.name or s.wrapper_class().fmu_name) in names]
+    specs = [s for s in specs if names is None or s.fmu_name in names]
     if not stale_specs(fmu_dir, specs, sources=sources):
         return fmu_dir
     # Two processes starting on a fresh folder (two runs at once, parallel tests) build it once: the
     # second waits for the first, then finds the FMUs current.
     import fcntl
     for spec in stale_specs(fmu_dir, specs, sources=sources):  # what would be replaced, proven ours first
-        claim(fmu_dir / f"{spec.name or spec.wrapper_class().fmu_name}.fmu")
+        claim(fmu_dir / f"{spec.fmu_name}.fmu")
     with open(fmu_dir / ".build.lock", "w") as lock:
         fcntl.flock(lock, fcntl.LOCK_EX)
         todo = stale_specs(fmu_dir, specs, sources=sources)
         if todo:
             if not quiet:
-                names = ", ".join(s.name or s.wrapper_class().fmu_name for s in todo)
+                names = ", ".join(s.fmu_name for s in todo)
                 print(f"building {len(todo)} FMU(s) into {fmu_dir} (missing or from other sources): {names}",
                       file=sys.stderr, flush=True)
             build_all(fmu_dir, todo, quiet=True, sources=sources)
@@ -385,7 +390,7 @@ def _zip_write(zf: zipfile.ZipFile, arcname: str, data: bytes, executable: bool 
 def build(spec: FmuSpec, out_dir: Path, sources: list | None = None, loader: bytes | None = None) -> dict:
     """Build one FMU into out_dir; return what was made. `loader`: the compiled loader, if at hand."""
     cls = spec.wrapper_class()
-    name = spec.name or cls.fmu_name
+    name = spec.fmu_name
     files = bundled_sources() if sources is None else sources
     loader = compile_loader() if loader is None else loader
     digest = digest_of(files, spec, name)
@@ -429,7 +434,7 @@ def build(spec: FmuSpec, out_dir: Path, sources: list | None = None, loader: byt
 def build_all(out_dir: Path, specs: list[FmuSpec], quiet: bool = False, sources: list | None = None) -> list[dict]:
     made = []
     for spec in specs:  # every file the build would replace proven ours before any is written
-        claim(Path(out_dir) / f"{spec.name or spec.wrapper_class().fmu_name}.fmu")
+        claim(Path(out_dir) / f"{spec.fmu_name}.fmu")
     sources = bundled_sources() if sources is None else sources
     loader = compile_loader()
     for spec in specs:
@@ -446,7 +451,7 @@ def write_interface_docs(doc_dir: Path, specs: list[FmuSpec]) -> list[Path]:
     paths = []
     for spec in specs:
         cls = spec.wrapper_class()
-        name = spec.name or cls.fmu_name
+        name = spec.fmu_name
         p = doc_dir / f"{name}.md"
         p.write_text(interface_markdown(cls, name, spec.defaults))
         paths.append(p)

@@ -49,7 +49,7 @@ def fmus_ready(fmu_dir=None, names=None, quiet: bool = False):
 
 def fmu_names() -> list[str]:
     """The names of the FMUs the build makes, in fmu_specs() order."""
-    return [s.name or s.wrapper_class().fmu_name for s in fmu_specs()]
+    return [s.fmu_name for s in fmu_specs()]
 
 
 def fmu_file(text: str, where: str, fmu_dir=None, build_missing: bool = True) -> Path:
@@ -97,7 +97,7 @@ def fmu_inventory(fmu_dir=None) -> dict:
     stale = {id(s) for s in fmu_build.stale_specs(folder, specs)} if folder.is_dir() else {id(s) for s in specs}
     rows = []
     for s in specs:
-        name = s.name or s.wrapper_class().fmu_name
+        name = s.fmu_name
         state = "current" if id(s) not in stale else "stale" if (folder / f"{name}.fmu").is_file() else "missing"
         rows.append({"name": name, "state": state, "path": str(folder / f"{name}.fmu"),
                      "role": s.wrapper_class().model_class.interface.role,

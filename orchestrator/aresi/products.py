@@ -17,7 +17,7 @@ def build_everything(out=None, quiet: bool = False) -> Path:
     FMUs' interface pages; the folder they went into."""
     out = Path(out) if out else default_fmu_dir()
     # every file the build would replace is proven its own before any is written
-    for name in [f"{s.name or s.wrapper_class().fmu_name}.fmu" for s in fmu_specs()] + ["AresI.ssp", "AresISystem.fmu"]:
+    for name in [f"{s.fmu_name}.fmu" for s in fmu_specs()] + ["AresI.ssp", "AresISystem.fmu"]:
         fmu_build.claim(out / name)
     fmu_build.build_all(out, fmu_specs(), quiet=quiet)
     ssp = export_ssp(out / "AresI.ssp", fmu_dir=out)

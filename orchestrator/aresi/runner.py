@@ -71,7 +71,7 @@ def _component_source(role: str, comp: str | None, backend: str, fmu_dir: Path |
         comp = WRAPPERS[role][1]
     if is_path(comp):
         return "fmu", Path(comp)
-    specs = {s.name or s.wrapper_class().fmu_name: s for s in fmu_specs()}
+    specs = {s.fmu_name: s for s in fmu_specs()}
     if comp not in specs:
         raise ScenarioError(f"{role}: unknown component {comp!r}{did_you_mean(comp, specs)}; built ones: "
                             f"{', '.join(specs)} (`aresi fmus`), or a path to an .fmu file")

@@ -14,7 +14,7 @@ from aresi_cosim.orchestrator.aresi import fmu_specs
 from aresi_cosim.orchestrator.aresi.montecarlo.spec import SPEC_DIR, spec_file
 from aresi_cosim.orchestrator.cli import main
 
-BUILT = [s.name or s.wrapper_class().fmu_name for s in fmu_specs()]
+BUILT = [s.fmu_name for s in fmu_specs()]
 
 
 def guid(path):

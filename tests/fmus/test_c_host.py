@@ -20,7 +20,7 @@ from aresi_cosim.orchestrator.aresi import fmu_specs
 
 from .c_host import compile_host, find_python, run_host, unpack
 
-NAMES = [spec.name or spec.wrapper_class().fmu_name for spec in fmu_specs()]
+NAMES = [spec.fmu_name for spec in fmu_specs()]
 ROLE_FMUS = ["AresiVehicle", "AresiGuidance", "AresiController", "AresiRCS", "AresiFlex"]
 STEPS, H = 100, 0.01
 

@@ -11,7 +11,7 @@ import pytest
 
 from aresi_cosim.orchestrator.aresi import fmu_specs
 
-SPECS = {spec.name or spec.wrapper_class().fmu_name: spec for spec in fmu_specs()}
+SPECS = {spec.fmu_name: spec for spec in fmu_specs()}
 
 
 @pytest.mark.parametrize("name", SPECS)

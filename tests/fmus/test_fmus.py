@@ -14,7 +14,7 @@ from aresi_cosim.fmus.build import FmuSpec, build, bundled_sources
 
 from aresi_cosim.orchestrator.aresi import fmu_specs  # noqa: E402
 
-NAMES = [spec.name or spec.wrapper_class().fmu_name for spec in fmu_specs()]
+NAMES = [spec.fmu_name for spec in fmu_specs()]
 
 
 @pytest.mark.parametrize("name", NAMES)

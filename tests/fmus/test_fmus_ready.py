@@ -13,7 +13,7 @@ from aresi_cosim.fmus import build as fmu_build
 from aresi_cosim.fmus.build import default_fmu_dir
 from aresi_cosim.orchestrator.aresi import fmu_specs, fmus_ready
 
-NAMES = [spec.name or spec.wrapper_class().fmu_name for spec in fmu_specs()]
+NAMES = [spec.fmu_name for spec in fmu_specs()]
 
 
 def test_missing_fmus_are_built_once_and_then_left_alone(tmp_path, capsys):
@@ -94,7 +94,7 @@ def test_two_processes_starting_on_a_fresh_folder_build_it_once(tmp_path):
     assert sum("building 1 FMU(s)" in e for e in errs) == 1, errs
     with zipfile.ZipFile(d / "AresiRCS.fmu") as z:
         assert z.testzip() is None and "modelDescription.xml" in z.namelist()
-    assert fmu_build.stale_specs(d, [s for s in fmu_specs() if (s.name or s.wrapper_class().fmu_name) == "AresiRCS"]) == []
+    assert fmu_build.stale_specs(d, [s for s in fmu_specs() if s.fmu_name == "AresiRCS"]) == []
     assert not list(d.glob("*.part")) and not list(d.glob(".*.part"))
 
 

@@ -18,7 +18,7 @@ from aresi_cosim.orchestrator.cosim.system import System
 
 from .c_host import find_python
 
-NAMES = [spec.name or spec.wrapper_class().fmu_name for spec in fmu_specs()]
+NAMES = [spec.fmu_name for spec in fmu_specs()]
 ROLE_FMUS = ["AresiVehicle", "AresiGuidance", "AresiController", "AresiRCS", "AresiFlex"]
 STATE = ["altitude", "v_rel", "q1", "q2", "q3", "q4", "r_eci_x", "r_eci_y", "r_eci_z"]
 
