@@ -192,6 +192,13 @@ def saved_state(host, u, tmp_path):
     return out.read_bytes()
 
 
+@pytest.fixture(scope="module")
+def rcs_state(host, two, tmp_path_factory) -> bytes:
+    """The RCS's state after one step, as the loader serializes it: taken once for the cases that
+    alter it (each restores its own altered copy in a process of its own)."""
+    return saved_state(host, two["AresiRCS"], tmp_path_factory.mktemp("rcs-state"))
+
+
 def with_crc(data: bytes) -> bytes:
     """The loader's CRC-32 recomputed over altered bytes, as a forger would."""
     body = bytearray(data)
@@ -242,10 +249,10 @@ FORGED = {
 
 
 @pytest.mark.parametrize("case", FORGED, ids=list(FORGED))
-def test_forged_or_damaged_state_bytes_are_refused_and_run_nothing(case, host, two, tmp_path):
+def test_forged_or_damaged_state_bytes_are_refused_and_run_nothing(case, host, two, rcs_state, tmp_path):
     u = two["AresiRCS"]
     make, pattern = FORGED[case]
-    data = make(saved_state(host, u, tmp_path))
+    data = make(rcs_state)
     run = restore(host, u, tmp_path, data)
     assert run.returncode == 0, run.stderr[-2000:]
     assert not (tmp_path / "PWNED").exists() and not list(tmp_path.glob("**/PWNED"))
