@@ -19,8 +19,8 @@ import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
-SOURCES = ("config.c", "python_runtime.c", "fmi2_guard.c", "fmu_state.c", "values.c", "cpython_api.c", "fast_path.c",
-           "model_refusals.c")
+SOURCES = ("config.c", "log.c", "python_runtime.c", "fmi2_guard.c", "fmu_state.c", "values.c", "cpython_api.c",
+           "model_ref.c", "fast_path.c", "model_refusals.c")
 HERE = Path(__file__).resolve().parent
 INNER_NAME = "libpythonfmu-export.so"  # pythonfmu's library, beside the loader in binaries/linux64
 CONFIG_NAME = "aresi_loader.cfg"  # in resources/

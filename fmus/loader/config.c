@@ -24,6 +24,26 @@ void report_add(char *report, size_t n, const char *fmt, ...)
     va_end(ap);
 }
 
+/* One recorded variable ("var=VR TYPE CAUSALITY VARIABILITY MIN MAX NAME") into the record. */
+static int add_variable(LoaderConfig *cfg, const char *line)
+{
+    LoaderVar v;
+    char min[64], max[64];
+    memset(&v, 0, sizeof v);
+    if (sscanf(line, "%u %c %c %c %63s %63s %255s", &v.vr, &v.type, &v.causality, &v.variability, min, max,
+               v.name) != 7)
+        return -1;
+    v.has_min = strcmp(min, "-") != 0;
+    v.has_max = strcmp(max, "-") != 0;
+    v.min = v.has_min ? strtod(min, NULL) : 0.0;
+    v.max = v.has_max ? strtod(max, NULL) : 0.0;
+    LoaderVar *grown = realloc(cfg->vars, (cfg->n_vars + 1) * sizeof *grown);
+    if (!grown) return -1;
+    cfg->vars = grown;
+    cfg->vars[cfg->n_vars++] = v;
+    return 0;
+}
+
 static void copy_value(char *dst, size_t n, const char *src)
 {
     snprintf(dst, n, "%s", src);
@@ -64,7 +84,7 @@ int loader_read_config(const char *path, LoaderConfig *cfg, char *err, size_t n)
         else if (!strcmp(key, "inner_formats")) cfg->inner_formats = !strcmp(value, "1");
         else if (!strcmp(key, "note") && cfg->n_notes < 8)
             copy_value(cfg->notes[cfg->n_notes++], sizeof cfg->notes[0], value);
-        else if (!strcmp(key, "var") && loader_add_variable(cfg, value) != 0) {
+        else if (!strcmp(key, "var") && add_variable(cfg, value) != 0) {
             report_add(err, n, "%s: malformed variable line 'var=%s' (rebuild the FMU)", path, value);
             fclose(f);
             return -1;

@@ -36,11 +36,11 @@
 
 /* Interned attribute names, made once per process with the GIL held. */
 static PyObject *s_take, *s_real_reader, *s_integer_reader, *s_real_writer, *s_do_step, *s_log_queue,
-    *s_instance_name, *s_status, *s_category, *s_msg;
+    *s_instance_name;
 
 static int intern_names(void)
 {
-    if (s_msg) return 0;
+    if (s_instance_name) return 0;
     s_take = py.InternFromString("_aresi_take");
     s_real_reader = py.InternFromString("real_reader");
     s_integer_reader = py.InternFromString("integer_reader");
@@ -48,11 +48,8 @@ static int intern_names(void)
     s_do_step = py.InternFromString("do_step");
     s_log_queue = py.InternFromString("_get_log_queue");
     s_instance_name = py.InternFromString("instance_name");
-    s_status = py.InternFromString("status");
-    s_category = py.InternFromString("category");
-    s_msg = py.InternFromString("msg");
     return s_take && s_real_reader && s_integer_reader && s_real_writer && s_do_step && s_log_queue &&
-                   s_instance_name && s_status && s_category && s_msg ? 0 : -1;
+                   s_instance_name ? 0 : -1;
 }
 
 static void clear_plans(ModelRef *f)
@@ -70,7 +67,7 @@ static void clear_plans(ModelRef *f)
 
 /* ---- the choice ----------------------------------------------------------------------------- */
 
-int fast_path_choice(char *why, size_t n)
+int fast_path_choice(const LoaderConfig *cfg, char *why, size_t n)
 {
     const char *env = getenv("ARESI_LOADER_FAST_PATH");
     if (env && *env) {
@@ -84,7 +81,7 @@ int fast_path_choice(char *why, size_t n)
             return 0;
         }
     }
-    if (!g_cfg.fast_path || !g_cfg.slave_module[0]) {
+    if (!cfg->fast_path || !cfg->slave_module[0]) {
         snprintf(why, n, "this FMU was built without it");
         return 0;
     }
@@ -116,10 +113,10 @@ static void emit_path(const Instance *m, const char *function, const char *why)
 /* The object pythonfmu just made on this thread, from the stub's registry (a new reference), or NULL.
  * The stub is looked up among the modules pythonfmu has imported, never imported here: a name read
  * from the FMU's record runs no code. */
-static PyObject *take_new_object(void)
+static PyObject *take_new_object(const LoaderConfig *cfg)
 {
     static PyObject *name;
-    if (!name) name = py.InternFromString(g_cfg.slave_module);
+    if (!name) name = py.InternFromString(cfg->slave_module);
     PyObject *module = name ? py.GetModule(name) : NULL;
     if (!module) {
         py.ErrClear();
@@ -153,12 +150,12 @@ static int has_name(PyObject *slave, const char *name)
 void fast_path_adopt(Instance *m, int wanted, const char *function, const char *why)
 {
     m->fast = 0;
-    if (!g_cfg.slave_module[0] || cpython_api_load(NULL, 0) != 0) {
+    if (!m->cfg->slave_module[0] || cpython_api_load(NULL, 0) != 0) {
         emit_path(m, function, why);
         return;
     }
     int gil = py.GILState_Ensure();
-    PyObject *slave = intern_names() == 0 ? take_new_object() : NULL;
+    PyObject *slave = intern_names() == 0 ? take_new_object(m->cfg) : NULL;
     const char *failed = NULL;
     if (slave && !has_name(slave, m->name)) {
         py.DecRef(slave);
@@ -208,78 +205,6 @@ void fast_path_release(Instance *m)
     }
     py.GILState_Release(gil);
     free(f);
-}
-
-/* ---- messages and exceptions ---------------------------------------------------------------- */
-
-static const char *text_of(PyObject *o, PyObject **owned)
-{
-    *owned = NULL;
-    if (!o) return NULL;
-    const char *text = py.AsUTF8AndSize(o, NULL);
-    if (text) return text;
-    py.ErrClear();
-    *owned = py.Repr(o);
-    text = *owned ? py.AsUTF8AndSize(*owned, NULL) : NULL;
-    if (!text) py.ErrClear();
-    return text;
-}
-
-/* The model's log queue, delivered and emptied, as pythonfmu does after each call. */
-void model_deliver_queue(Instance *m, ModelRef *f)
-{
-    Py_ssize_t n = py.ListSize(f->queue);
-    if (n <= 0) {
-        if (n < 0) py.ErrClear();
-        return;
-    }
-    for (Py_ssize_t k = 0; k < n; k++) {
-        PyObject *msg = py.ListGetItem(f->queue, k); /* borrowed */
-        if (!msg) { /* the host's logger called back and emptied the queue */
-            py.ErrClear();
-            break;
-        }
-        PyObject *status = py.GetAttr(msg, s_status), *category = py.GetAttr(msg, s_category),
-                 *text = py.GetAttr(msg, s_msg);
-        long st = status ? py.LongAsLong(status) : fmi2Error;
-        if (st < fmi2OK || st > fmi2Pending) st = fmi2Error;
-        PyObject *own_cat, *own_text;
-        const char *cat = category && category != py.None ? text_of(category, &own_cat) : (own_cat = NULL, NULL);
-        const char *body = text_of(text, &own_text);
-        py.ErrClear();
-        loader_emit(m, (fmi2Status)st, cat, body ? body : "(a message that is not text)");
-        if (own_cat) py.DecRef(own_cat);
-        if (own_text) py.DecRef(own_text);
-        if (status) py.DecRef(status);
-        if (category) py.DecRef(category);
-        if (text) py.DecRef(text);
-    }
-    if (py.ListSetSlice(f->queue, 0, n, NULL) != 0) py.ErrClear();
-}
-
-/* A Python exception (or a result that breaks the model's contract) as pythonfmu reports one: the
- * messages logged before it, then one naming it, fmi2Fatal. */
-fmi2Status model_fatal(Instance *m, ModelRef *f, const char *function, const char *what)
-{
-    char text[1024];
-    if (py.ErrOccurred()) {
-        PyObject *type = NULL, *value = NULL, *trace = NULL;
-        py.ErrFetch(&type, &value, &trace);
-        PyObject *repr = value ? py.Repr(value) : NULL;
-        const char *shown = repr ? py.AsUTF8AndSize(repr, NULL) : NULL;
-        snprintf(text, sizeof text, "%s: Python exception in the model of '%s': %s", function, m->name,
-                 shown ? shown : "(an exception that cannot be shown)");
-        py.ErrClear();
-        if (repr) py.DecRef(repr);
-        if (type) py.DecRef(type);
-        if (value) py.DecRef(value);
-        if (trace) py.DecRef(trace);
-    } else {
-        snprintf(text, sizeof text, "%s: the model of '%s' %s", function, m->name, what);
-    }
-    model_deliver_queue(m, f);
-    loader_emit(m, fmi2Fatal, "logStatusFatal", text);
-    return fmi2Fatal;
 }
 
 /* ---- plans ---------------------------------------------------------------------------------- */

@@ -25,93 +25,13 @@
 #include "guard.h"
 #include "model_ref.h"
 
-const char *loader_state_name(int s)
-{
-    switch (s) {
-    case S_INSTANTIATED: return "instantiated";
-    case S_INIT_MODE: return "initialization mode";
-    case S_STEP_COMPLETE: return "step complete";
-    case S_STEP_IN_PROGRESS: return "step in progress";
-    case S_STEP_FAILED: return "step failed";
-    case S_STEP_CANCELED: return "step canceled";
-    case S_TERMINATED: return "terminated";
-    case S_ERROR: return "error";
-    case S_FATAL: return "fatal";
-    default: return "?";
-    }
-}
-
 static pthread_mutex_t g_lock = PTHREAD_MUTEX_INITIALIZER;
 static int g_prepared;              /* 0 not yet, 1 ready, -1 failed (g_report says why) */
 static char g_report[LOADER_REPORT];
-LoaderConfig g_cfg;
+static LoaderConfig g_cfg;          /* the FMU's record (resources/aresi_loader.cfg), read once */
 Inner g_inner;
 static Instance *g_live;            /* instances not yet freed */
 static Instance *g_tombstones;      /* freed ones: their name and logger, for late calls */
-
-/* ---- logging ---------------------------------------------------------------------------------- */
-
-static const char *status_category(fmi2Status status)
-{
-    switch (status) {
-    case fmi2Warning: return "logStatusWarning";
-    case fmi2Discard: return "logStatusDiscard";
-    case fmi2Error: return "logStatusError";
-    case fmi2Fatal: return "logStatusFatal";
-    case fmi2Pending: return "logStatusPending";
-    default: return "logAll";
-    }
-}
-
-static int category_index(const char *category)
-{
-    for (int k = 0; k < g_cfg.n_categories; k++)
-        if (category && !strcmp(g_cfg.categories[k], category)) return k;
-    return -1;
-}
-
-/* The host's logger takes a printf format: a message goes to it with each % doubled. */
-static void deliver(const Instance *m, fmi2Status status, const char *category, const char *message)
-{
-    if (!m->host_logger) return;
-    size_t n = strlen(message), extra = 0;
-    for (size_t k = 0; k < n; k++) extra += message[k] == '%';
-    char stack[1024];
-    char *escaped = n + extra + 1 <= sizeof stack ? stack : malloc(n + extra + 1);
-    if (!escaped) return;
-    size_t j = 0;
-    for (size_t k = 0; k < n; k++) {
-        escaped[j++] = message[k];
-        if (message[k] == '%') escaped[j++] = '%';
-    }
-    escaped[j] = '\0';
-    m->host_logger(m->host_env, m->name ? m->name : "", status, category, escaped);
-    if (escaped != stack) free(escaped);
-}
-
-void loader_emit(const Instance *m, fmi2Status status, const char *category, const char *message)
-{
-    if (status != fmi2OK && status != fmi2Pending) {
-        deliver(m, status, status_category(status), message);
-        return;
-    }
-    if (!m->logging_on) return;
-    int k = category_index(category);
-    int all = category_index("logAll");
-    int on = m->categories == ~0ULL || (k >= 0 && (m->categories >> k & 1)) ||
-             (all >= 0 && (m->categories >> all & 1)) || g_cfg.n_categories == 0;
-    if (on) deliver(m, status, category && *category ? category : "logAll", message);
-}
-
-void log_error(const Instance *m, const char *fmt, ...)
-{
-    char message[LOADER_REPORT + 256];
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(message, sizeof message, fmt, ap);
-    va_end(ap);
-    deliver(m, fmi2Error, "logStatusError", message);
-}
 
 /* pythonfmu hands over finished text in the format argument (its messages carry the model's and the
  * host's strings, an instance name with % among them) and passes no arguments: the text is used as
@@ -327,7 +247,7 @@ fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid, f
         fprintf(stderr, "fmi2Instantiate: no logger in the callback functions; FMI 2.0 requires one\n");
         return NULL;
     }
-    Instance probe = {.name = (char *)(name ? name : ""), .host_logger = functions->logger,
+    Instance probe = {.cfg = &g_cfg, .name = (char *)(name ? name : ""), .host_logger = functions->logger,
                       .host_env = functions->componentEnvironment};
     if (!name || !*name) {
         log_error(&probe, "fmi2Instantiate: the instance name is empty; FMI 2.0 requires one");
@@ -367,7 +287,7 @@ fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid, f
     }
     int fast = 0;
     if (g_cfg.needs_python) {
-        fast = fast_path_choice(probe_why, sizeof probe_why);
+        fast = fast_path_choice(&g_cfg, probe_why, sizeof probe_why);
         if (fast < 0) {
             log_error(&probe, "fmi2Instantiate: %s", probe_why);
             return NULL;
@@ -379,6 +299,7 @@ fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid, f
         log_error(&probe, "fmi2Instantiate: out of memory");
         return NULL;
     }
+    m->cfg = &g_cfg;
     m->state = S_INSTANTIATED;
     m->logging_on = logging_on == fmi2True;
     m->categories = ~0ULL;
@@ -441,7 +362,7 @@ fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean on, size_t n, const 
     if (!m) return fmi2Error;
     unsigned long long mask = n == 0 ? ~0ULL : 0;
     for (size_t k = 0; k < n; k++) {
-        int i = categories ? category_index(categories[k]) : -1;
+        int i = categories ? loader_category_index(m->cfg, categories[k]) : -1;
         if (i < 0) {
             char known[LOADER_MAX_CATEGORIES * 66] = "";
             for (int j = 0; j < g_cfg.n_categories; j++) report_add(known, sizeof known, "%s", g_cfg.categories[j]);

@@ -208,7 +208,7 @@ fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate state, fmi2Byte b
     put_u32(out + 12, HEADER);
     put_u64(out + 16, (uint64_t)total);
     put_u32(out + 24, (uint32_t)b->machine);
-    strncpy((char *)out + GUID_AT, g_cfg.guid, FIELD - 1);
+    strncpy((char *)out + GUID_AT, m->cfg->guid, FIELD - 1);
     strncpy((char *)out + NAME_AT, m->name, FIELD - 1);
     status = g_inner.SerializeFMUstate(m->inner, b->inner, bytes + HEADER, b->inner_size);
     if (status > fmi2Warning) return after(m, status, 0);
@@ -217,7 +217,8 @@ fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate state, fmi2Byte b
 }
 
 /* Why `bytes` are not a state of this FMU, or NULL. */
-static const char *refusal(const unsigned char *bytes, size_t size, int *machine, size_t *total_out)
+static const char *refusal(const Instance *m, const unsigned char *bytes, size_t size, int *machine,
+                           size_t *total_out)
 {
     if (!bytes || size < HEADER || memcmp(bytes, MAGIC, 8) != 0) return "they are not a state serialized by an Ares-I FMU";
     if (get_u32(bytes + 8) != VERSION || get_u32(bytes + 12) != HEADER) return "their format version is not this FMU's";
@@ -227,7 +228,7 @@ static const char *refusal(const unsigned char *bytes, size_t size, int *machine
     char guid[FIELD];
     memcpy(guid, bytes + GUID_AT, FIELD);
     guid[FIELD - 1] = '\0';
-    if (strcmp(guid, g_cfg.guid) != 0) return "they are a state of another FMU or build (another GUID)";
+    if (strcmp(guid, m->cfg->guid) != 0) return "they are a state of another FMU or build (another GUID)";
     uint32_t word = get_u32(bytes + 24);
     if (word == 0 || (word & (word - 1)) != 0 || !(word & (uint32_t)M_FMU_STATE))
         return "their FMI state word is not a state in which a state can be taken";
@@ -246,7 +247,7 @@ fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte bytes[], size
     }
     int machine = 0;
     size_t total = 0; /* a host may hand back a larger buffer: what follows the state is ignored */
-    const char *why = refusal((const unsigned char *)bytes, size, &machine, &total);
+    const char *why = refusal(m, (const unsigned char *)bytes, size, &machine, &total);
     if (why) {
         log_error(m, "fmi2DeSerializeFMUstate: the %zu bytes are refused: %s", bytes ? size : (size_t)0, why);
         return fmi2Error;

@@ -91,6 +91,7 @@ struct Box { /* an FMU state handed to the host */
 };
 
 struct Instance {
+    const LoaderConfig *cfg;               /* the FMU's record (config.c), the same for every instance */
     fmi2Component inner;
     int state;
     int logging_on;
@@ -109,24 +110,25 @@ struct Instance {
 };
 
 extern Inner g_inner;
-extern LoaderConfig g_cfg;
 
 /* The live instance c, if `function` is allowed in its state; otherwise NULL, with a message. */
 Instance *checked(fmi2Component c, const char *function, int allowed);
 /* A call's outcome moves the instance on: to `next` (if not 0) when it succeeded. */
 fmi2Status after(Instance *m, fmi2Status status, int next);
-/* A message to the host's logger, filtered as pythonfmu's are (errors and warnings always, others
- * while debug logging is on for their category). */
+/* log.c: a message to the host's logger, filtered as pythonfmu's are (errors and warnings always,
+ * others while debug logging is on for their category). */
 void loader_emit(const Instance *m, fmi2Status status, const char *category, const char *message);
 void log_error(const Instance *m, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
 const char *loader_state_name(int state);
+/* The position of a log category among cfg's, or -1. */
+int loader_category_index(const LoaderConfig *cfg, const char *category);
 /* values.c: 1 (with a message) when a value reference, or a value set, breaks the model description. */
 int loader_values_refused(Instance *m, const char *function, char type, int set,
                           const fmi2ValueReference vr[], size_t nvr, const void *values);
 
 /* fast_path.c: 1 for the fast path, 0 for pythonfmu (why says which and why), -1 for a value of
  * ARESI_LOADER_FAST_PATH that is no choice (why is the message). */
-int fast_path_choice(char *why, size_t n);
+int fast_path_choice(const LoaderConfig *cfg, char *why, size_t n);
 /* After pythonfmu made the model's object (fmi2Instantiate, fmi2Reset): take it from the stub's
  * registry and hold it (on both paths); its calls take the fast path if `wanted`. */
 void fast_path_adopt(Instance *m, int wanted, const char *function, const char *why);

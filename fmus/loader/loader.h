@@ -55,9 +55,6 @@ void loader_dirname(char *path);
 int loader_valid_utf8(const char *text);
 void loader_escape_bytes(const char *text, char *out, size_t n);
 
-/* values.c: a "var=" line of the config added to cfg; 0, or -1 if malformed. */
-int loader_add_variable(LoaderConfig *cfg, const char *line);
-
 /* python_runtime.c: 0 when a Python >= 3.11 runs in the process (started here if need be); otherwise
  * -1 and `report` says what was tried and what to set. */
 int python_ensure(const LoaderConfig *cfg, char *report, size_t n);

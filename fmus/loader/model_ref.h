@@ -25,7 +25,7 @@ struct ModelRef {
     int terminated;
 };
 
-/* The model's log queue, delivered and emptied, as pythonfmu does after each call (GIL held). */
+/* model_ref.c. The model's log queue, delivered and emptied, as pythonfmu does after each call (GIL held). */
 void model_deliver_queue(Instance *m, ModelRef *f);
 /* A Python exception (or a result that breaks the model's contract) as pythonfmu reports one: the
  * messages logged before it, then one naming it, fmi2Fatal (GIL held). */

@@ -18,32 +18,13 @@ static const char *type_name(char t)
     return t == 'R' ? "Real" : t == 'I' ? "Integer" : t == 'B' ? "Boolean" : "String";
 }
 
-int loader_add_variable(LoaderConfig *cfg, const char *line)
-{
-    LoaderVar v;
-    char min[64], max[64];
-    memset(&v, 0, sizeof v);
-    if (sscanf(line, "%u %c %c %c %63s %63s %255s", &v.vr, &v.type, &v.causality, &v.variability, min, max,
-               v.name) != 7)
-        return -1;
-    v.has_min = strcmp(min, "-") != 0;
-    v.has_max = strcmp(max, "-") != 0;
-    v.min = v.has_min ? strtod(min, NULL) : 0.0;
-    v.max = v.has_max ? strtod(max, NULL) : 0.0;
-    LoaderVar *grown = realloc(cfg->vars, (cfg->n_vars + 1) * sizeof *grown);
-    if (!grown) return -1;
-    cfg->vars = grown;
-    cfg->vars[cfg->n_vars++] = v;
-    return 0;
-}
-
-static const LoaderVar *find(char type, fmi2ValueReference vr)
+static const LoaderVar *find(const LoaderConfig *cfg, char type, fmi2ValueReference vr)
 {
     /* value references are 0..n-1 in the build's order: try the direct slot first */
-    if (vr < (fmi2ValueReference)g_cfg.n_vars && g_cfg.vars[vr].vr == vr && g_cfg.vars[vr].type == type)
-        return &g_cfg.vars[vr];
-    for (int k = 0; k < g_cfg.n_vars; k++)
-        if (g_cfg.vars[k].vr == vr && g_cfg.vars[k].type == type) return &g_cfg.vars[k];
+    if (vr < (fmi2ValueReference)cfg->n_vars && cfg->vars[vr].vr == vr && cfg->vars[vr].type == type)
+        return &cfg->vars[vr];
+    for (int k = 0; k < cfg->n_vars; k++)
+        if (cfg->vars[k].vr == vr && cfg->vars[k].type == type) return &cfg->vars[k];
     return NULL;
 }
 
@@ -75,9 +56,9 @@ static void show(char *buf, size_t n, char type, const void *values, size_t k)
 int loader_values_refused(Instance *m, const char *function, char type, int set,
                           const fmi2ValueReference vr[], size_t nvr, const void *values)
 {
-    if (g_cfg.n_vars == 0) return 0; /* an FMU built before variables were recorded */
+    if (m->cfg->n_vars == 0) return 0; /* an FMU built before variables were recorded */
     for (size_t k = 0; k < nvr; k++) {
-        const LoaderVar *v = find(type, vr[k]);
+        const LoaderVar *v = find(m->cfg, type, vr[k]);
         if (!v) {
             log_error(m, "%s: no %s variable has the value reference %u", function, type_name(type), vr[k]);
             return 1;
