@@ -138,3 +138,17 @@ def test_a_read_only_fmu_folder_is_said_in_one_line(tmp_path, capsys, monkeypatc
     err = capsys.readouterr().err
     assert re.fullmatch(r"aresi: error: .*ro: the FMU folder cannot be written \(Permission denied\).*\n", err), err
     assert not list(d.iterdir()) or [p.name for p in d.iterdir()] == [fmu_build.OWNED]
+
+
+def test_another_pythonfmu_than_the_build_was_written_against_is_refused_in_one_line(monkeypatch, tmp_path, capsys):
+    """What the loader and the stub assume of pythonfmu was read off 0.7.0 (fmus/pythonfmu_export.py):
+    another version is refused before anything is built."""
+    import pythonfmu
+
+    from aresi_cosim.orchestrator.cli import main
+    monkeypatch.setattr(pythonfmu, "__version__", "0.8.1")
+    assert main(["build", "--out", str(tmp_path / "f"), "--quiet"]) == 2
+    line = capsys.readouterr().err.strip()
+    assert line == ("aresi: error: pythonfmu 0.8.1 is installed; the FMUs are built against pythonfmu 0.7.x "
+                    "(python3 -m pip install -e . installs it)"), line
+    assert not list((tmp_path / "f").glob("*.fmu"))
