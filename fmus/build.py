@@ -26,6 +26,7 @@ import hashlib
 import importlib
 import os
 import re
+import secrets
 import uuid
 import zipfile
 from dataclasses import dataclass, field
@@ -42,7 +43,6 @@ ROOT = Path(__file__).resolve().parents[1]
 BUILD_ONLY = {Path(__file__).resolve(), Path(pythonfmu_export.__file__).resolve()}
 GUID_NAMESPACE = uuid.UUID("5b0f3a52-7c1e-4a8e-9d2e-aa51c0de0001")
 ZIP_DATE = (2020, 1, 1, 0, 0, 0)
-
 
 
 class FmuBuildError(ValueError):
@@ -104,7 +104,6 @@ def record(path: Path) -> None:
 def part_name(path: Path) -> Path:
     """A temporary name beside `path` that no other writer, in this process or another, uses: the
     file is written there and renamed into place whole."""
-    import secrets
     return Path(path).with_name(f".{Path(path).name}.{os.getpid()}-{secrets.token_hex(6)}.part")
 
 
@@ -225,12 +224,13 @@ def fmus_ready(specs: list[FmuSpec], fmu_dir: Path | None = None, names=None, qu
         raise FmuBuildError(f"{fmu_dir}: not a folder (the FMU folder must be one, or not exist yet)")
     sources = bundled_sources()
     specs = [s for s in specs if names is None or s.fmu_name in names]
-    if not stale_specs(fmu_dir, specs, sources=sources):
+    stale = stale_specs(fmu_dir, specs, sources=sources)
+    if not stale:
         return fmu_dir
     # Two processes starting on a fresh folder (two runs at once, parallel tests) build it once: the
     # second waits for the first, then finds the FMUs current.
     import fcntl
-    for spec in stale_specs(fmu_dir, specs, sources=sources):  # what would be replaced, proven ours first
+    for spec in stale:  # what would be replaced, proven ours first
         claim(fmu_dir / f"{spec.fmu_name}.fmu")
     with open(fmu_dir / ".build.lock", "w") as lock:
         fcntl.flock(lock, fcntl.LOCK_EX)
@@ -371,8 +371,8 @@ def build(spec: FmuSpec, out_dir: Path, sources: list | None = None, loader: byt
     module, wrapper = spec.wrapper.split(":")
     module = module.removeprefix("aresi_cosim.fmus.")
     stub_name = f"{pkg}_slave"
-    stub = pythonfmu_export.STUB.format(fmu_name=name, pkg=pkg, module=module, wrapper=wrapper, defaults=dict(spec.defaults),
-                       guid=guid)
+    stub = pythonfmu_export.STUB.format(fmu_name=name, pkg=pkg, module=module, wrapper=wrapper,
+                                        defaults=dict(spec.defaults), guid=guid)
     path = out_dir / f"{name}.fmu"
     claim(path)
     tmp = part_name(path)

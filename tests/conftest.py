@@ -47,6 +47,24 @@ def fmu_dir(tmp_path_factory):
     return out
 
 
+@pytest.fixture(scope="session")
+def host(tmp_path_factory):
+    """The C host of the tests (tests/fmus/hosts: no Python in it), compiled once per session."""
+    from tests.fmus.c_host import compile_host
+    return compile_host(tmp_path_factory.mktemp("host"))
+
+
+ROLE_FMUS = ("AresiVehicle", "AresiGuidance", "AresiController", "AresiRCS", "AresiFlex")
+
+
+@pytest.fixture(scope="session")
+def roles(fmu_dir, tmp_path_factory):
+    """The five role FMUs unpacked once per session, for the C host (read, never written)."""
+    from tests.fmus.c_host import unpack
+    root = tmp_path_factory.mktemp("roles")
+    return {n: unpack(fmu_dir / f"{n}.fmu", root / n) for n in ROLE_FMUS}
+
+
 # The ascents many tests read are flown once per test session and read back by the others
 # (orchestrator/aresi/run_cache.py): the controller makes a fresh folder before the xdist workers
 # start, and they inherit it through the environment.

@@ -10,12 +10,7 @@ import re
 
 import pytest
 
-from tests.fmus.c_host import compile_host, run_host, unpack
-
-
-@pytest.fixture(scope="module")
-def host(tmp_path_factory):
-    return compile_host(tmp_path_factory.mktemp("host"))
+from tests.fmus.c_host import run_host, unpack
 
 
 @pytest.fixture(scope="module")

@@ -13,14 +13,9 @@ import zlib
 
 import pytest
 
-from tests.fmus.c_host import compile_host, run_host, unpack
+from tests.fmus.c_host import run_host, unpack
 
 HEADER = 160
-
-
-@pytest.fixture(scope="module")
-def host(tmp_path_factory):
-    return compile_host(tmp_path_factory.mktemp("host"))
 
 
 @pytest.fixture(scope="module")
@@ -115,12 +110,6 @@ def test_an_instance_name_is_text_never_a_format(name, host, odd, tmp_path):
 NOT_UTF8 = {"latin1": "caf\udce9", "ff-fe": "\udcff\udcfe", "overlong-slash": "x\udcc0\udcaf",
             "surrogate": "x\udced\udca0\udc80", "cut-short": "ab\udce2\udc82"}
 ROLES = ["AresiVehicle", "AresiGuidance", "AresiController", "AresiRCS", "AresiFlex"]
-
-
-@pytest.fixture(scope="module")
-def roles(fmu_dir, tmp_path_factory):
-    root = tmp_path_factory.mktemp("roles")
-    return {n: unpack(fmu_dir / f"{n}.fmu", root / n) for n in ROLES}
 
 
 def refuse_then_run(host, u, bad, tmp_path):

@@ -15,20 +15,9 @@ import pytest
 
 from aresi_cosim.fmus import state_codec
 from tests.badinput.test_hostile_host import HEADER, with_crc
-from tests.fmus.c_host import compile_host, run_host, unpack
+from tests.fmus.c_host import run_host, unpack
 
 ROLES = ("AresiVehicle", "AresiRCS", "AresiController")
-
-
-@pytest.fixture(scope="module")
-def host(tmp_path_factory):
-    return compile_host(tmp_path_factory.mktemp("host"))
-
-
-@pytest.fixture(scope="module")
-def roles(fmu_dir, tmp_path_factory):
-    root = tmp_path_factory.mktemp("roles")
-    return {n: unpack(fmu_dir / f"{n}.fmu", root / n) for n in ROLES}
 
 
 def wrapper(name):
@@ -46,7 +35,7 @@ def start(u):
 def saved(host, roles, tmp_path_factory):
     """Each role's state after one step, as the loader serializes it."""
     out = {}
-    for name, u in roles.items():
+    for name, u in ((n, roles[n]) for n in ROLES):
         f = tmp_path_factory.mktemp("saved") / f"{name}.bin"
         run = run_host(host, start(u) + ["getstate 0 1", f"save 0 1 {f}", "free 0"], f.parent)
         assert run.returncode == 0 and run.calls("save") == ["0"], (run.lines, run.stderr[-2000:])
@@ -144,7 +133,7 @@ def test_a_forged_state_content_is_refused_whole_and_the_instance_goes_on(name, 
 
 def test_the_same_state_unforged_restores(host, roles, saved, tmp_path):
     """The control case: the re-encoded state with no edit restores and steps."""
-    for name, u in roles.items():
+    for name, u in ((n, roles[n]) for n in ROLES):
         f = tmp_path / f"{name}.bin"
         f.write_bytes(forged(saved[name], name, lambda p: None))
         run = run_host(host, start(u) + [f"restore 0 2 {f}", "setstate 0 2", "step 0 0.01 0.01", "free 0"], tmp_path)

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import pytest
 
-from tests.fmus.c_host import compile_host, run_host, unpack
+from tests.fmus.c_host import run_host
 
 ROLES = ["AresiVehicle", "AresiGuidance", "AresiController", "AresiRCS", "AresiFlex"]
 OK, DISCARD, ERROR = "0", "2", "3"
@@ -24,17 +24,6 @@ STEPS = ["setup 0 0", "enter 0", "exit 0", "step 0 nan 0.01", "step 0 inf 0.01",
 #    discarded; a state restored to an earlier time, which is how a host goes back, runs
 BACK = ["setup 0 0", "enter 0", "exit 0", "getstate 0 1", "step 0 0 0.01", "step 0 0.02 0.01", "step 0 0.01 0.01",
         "setstate 0 1", "step 0 0 0.01"]
-
-
-@pytest.fixture(scope="module")
-def host(tmp_path_factory):
-    return compile_host(tmp_path_factory.mktemp("host"))
-
-
-@pytest.fixture(scope="module")
-def roles(fmu_dir, tmp_path_factory):
-    root = tmp_path_factory.mktemp("roles")
-    return {n: unpack(fmu_dir / f"{n}.fmu", root / n) for n in ROLES}
 
 
 @pytest.mark.parametrize("fast", ["1", "0"])

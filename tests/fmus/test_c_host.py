@@ -18,16 +18,11 @@ import pytest
 from aresi_cosim.fmus.loader import CONFIG_NAME
 from aresi_cosim.orchestrator.aresi import fmu_specs
 
-from .c_host import compile_host, find_python, run_host, unpack
+from .c_host import find_python, run_host, unpack
 
 NAMES = [spec.fmu_name for spec in fmu_specs()]
 ROLE_FMUS = ["AresiVehicle", "AresiGuidance", "AresiController", "AresiRCS", "AresiFlex"]
 STEPS, H = 100, 0.01
-
-
-@pytest.fixture(scope="module")
-def host(tmp_path_factory):
-    return compile_host(tmp_path_factory.mktemp("host"))
 
 
 @pytest.fixture(scope="module")
