@@ -6,7 +6,7 @@ Usage: python examples/run_nominal_and_wind.py [--backend fmu|inprocess]
 
 import argparse
 
-from aresi_cosim.orchestrator.aresi.results import summary_of
+from aresi_cosim.orchestrator.aresi.runs.results import summary_of
 from aresi_cosim.orchestrator.aresi import run
 
 

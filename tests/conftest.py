@@ -33,7 +33,7 @@ sys.meta_path.insert(0, _BareNames)
 from aresi_cosim.orchestrator.aresi import export_ssp  # noqa: E402
 from aresi_cosim.fmus.build import build_all  # noqa: E402
 from aresi_cosim.orchestrator.aresi import fmu_specs  # noqa: E402
-from aresi_cosim.orchestrator.aresi.system_fmu import build_system_fmu  # noqa: E402
+from aresi_cosim.orchestrator.aresi.exports.system_fmu import build_system_fmu  # noqa: E402
 
 
 @pytest.fixture(scope="session")
@@ -66,10 +66,10 @@ def roles(fmu_dir, tmp_path_factory):
 
 
 # The ascents many tests read are flown once per test session and read back by the others
-# (orchestrator/aresi/run_cache.py): the controller makes a fresh folder before the xdist workers
+# (orchestrator/aresi/runs/run_cache.py): the controller makes a fresh folder before the xdist workers
 # start, and they inherit it through the environment.
 def pytest_configure(config):
-    from aresi_cosim.orchestrator.aresi import run_cache
+    from aresi_cosim.orchestrator.aresi.runs import run_cache
     if hasattr(config, "workerinput"):
         return  # an xdist worker: the controller's folder is in the inherited environment
     config._aresi_runs = tempfile.mkdtemp(prefix="aresi-test-runs-")

@@ -43,7 +43,7 @@ def lint(tree: Path, path: Path | None = None):
 def test_the_import_contracts_are_kept():
     done = lint(ROOT, ROOT / "src")  # the package as the checkout lays it out: src/aresi_cosim and its links
     assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-2000:]
-    assert "7 kept, 0 broken" in done.stdout
+    assert "8 kept, 0 broken" in done.stdout
 
 
 @pytest.mark.parametrize("module, imported", [

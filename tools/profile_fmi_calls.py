@@ -17,7 +17,7 @@ import pstats
 import fmpy.fmi1
 
 from aresi_cosim.orchestrator.aresi import run
-from aresi_cosim.orchestrator.aresi.catalogue import NOMINAL_STEP_S
+from aresi_cosim.orchestrator.aresi.system.catalogue import NOMINAL_STEP_S
 
 
 def main() -> None:

@@ -1,7 +1,9 @@
-"""The dissertation's linear analyses by name, each writing its JSON and figures into a folder."""
+"""`aresi analyze NAME`: the dissertation's analyses by name, each writing its JSON and figures into a
+folder."""
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 ANALYSES = {
@@ -24,7 +26,7 @@ def analyze(name: str, out: Path, progress=None) -> list:
     if name in ("loci", "linearize"):
         from aresi_cosim.analysis import linearize, loci
 
-        from .linear import operating_point
+        from .studies.linear import operating_point
         return (loci if name == "loci" else linearize).analyze(out, operating_point(60.0, "rigid"))
     if name == "rolldrift":
         from aresi_cosim.analysis.rolldrift import analyze as run
@@ -36,7 +38,28 @@ def analyze(name: str, out: Path, progress=None) -> list:
         from aresi_cosim.analysis.robust import analyze as run
         return run(out, progress=say)
     if name == "axisym":
-        from .axisym_analysis import analyze as run
-        return run(out, progress=say)
+        return analyze_axisym(out, progress=say)
     from ..cosim.errors import InvalidInput, did_you_mean
     raise InvalidInput(f"unknown analysis {name!r}{did_you_mean(name, ANALYSES)}; known: {', '.join(ANALYSES)}")
+
+
+# the figures of Tables 4.4 and 5.3
+AXISYM_FIGURES = ["4.9", "4.10", "4.11", *(f"4.{k}" for k in range(12, 26)), *(f"5.{k}" for k in range(1, 25))]
+
+
+def analyze_axisym(out_dir, progress=lambda m: None) -> list:
+    """`aresi analyze axisym`: Tables 4.4 and 5.3 flown on the axisymmetric body (studies.axisym).
+    axisym.json holds each case (what the run does, against the reference's claim, as `aresi validate`
+    checks it); the figures of both tables beside it."""
+    from .figures import write_figures
+    from .figures.context import Context
+    from .studies.validation.axisym import axisym_checks
+
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    ctx = Context(progress)
+    checks = axisym_checks(progress, ctx.table44, ctx.table53)
+    path = out_dir / "axisym.json"
+    path.write_text(json.dumps({c["id"]: c for c in checks}, indent=2, default=float) + "\n")
+    entries = write_figures(out_dir, AXISYM_FIGURES, progress, ctx)
+    return [path] + [out_dir / e["file"] for e in entries if e.get("made") and e["id"] in AXISYM_FIGURES]

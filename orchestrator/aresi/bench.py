@@ -31,7 +31,7 @@ from contextlib import contextmanager
 from pathlib import Path
 
 from ..cosim.archive import PrivateDir
-from .catalogue import NOMINAL_STEP_S, NOMINAL_STOP_S
+from .system.catalogue import NOMINAL_STEP_S, NOMINAL_STOP_S
 
 PATHS = {"fast": "1", "pythonfmu": "0"}  # the loader's paths, by the value of its switch
 
@@ -67,7 +67,7 @@ def _timed(fn, acc: list):
 
 def _run_fmu(fmu_dir, stop, swaps=None, breakdown=False, output_interval=None):
     """One nominal run through fmpy; with breakdown, the time spent inside the FMI calls."""
-    from . import runner as aresi
+    from .runs import runner as aresi
     from ..cosim.backends import fmu as fmu_backend
 
     acc: dict = {}
@@ -208,8 +208,8 @@ def vehicle_step(fmu_dir: Path) -> dict:
 
 def bench(fmu_dir: Path, repeats: int = 3, stop: float = NOMINAL_STOP_S, progress=print, mc_runs: int = 8) -> dict:
     """mc_runs: runs of the Monte Carlo throughput measurement per worker count (0: not measured)."""
-    from . import runner as aresi
-    from .runner import export_ssp
+    from .runs import runner as aresi
+    from .runs.runner import export_ssp
 
     fmu_dir = Path(fmu_dir)
     steps = int(round(stop / NOMINAL_STEP_S))
@@ -224,7 +224,7 @@ def bench(fmu_dir: Path, repeats: int = 3, stop: float = NOMINAL_STOP_S, progres
         fmu_py_w, floor_py_w, host_w, host_total_w = [], [], [], []
         system_fmu = fmu_dir / "AresISystem.fmu"
         if not system_fmu.is_file():  # an installed package's cache holds the role FMUs only
-            from .system_fmu import build_system_fmu
+            from .exports.system_fmu import build_system_fmu
             progress("building the system FMU for the C host ...")
             build_system_fmu(fmu_dir)
         host = compile_c_host(Path(tmp))
@@ -376,7 +376,7 @@ def table(r: dict) -> str:
 
 
 def main(args) -> int:
-    from .builds import fmus_ready
+    from .system.builds import fmus_ready
     fmu_dir = fmus_ready(args.fmu_dir)
     quiet = args.quiet
     r = bench(fmu_dir, repeats=args.repeats, stop=args.stop_time, mc_runs=args.mc_runs,

@@ -17,7 +17,7 @@ from pathlib import Path
 from ..cosim.errors import InvalidInput, MissingFile, UserError
 from ..cosim.outdir import adopt, owned_files
 from ..cosim.results import atomic_write
-from .results import OUTCOMES
+from .runs.results import OUTCOMES
 
 STYLE = """
 body { font-family: system-ui, sans-serif; margin: 2em auto; max-width: 1100px; color: #222; }
@@ -284,8 +284,8 @@ def _montecarlo_page(folder: Path) -> str:
 
 
 def _validation_page(folder: Path) -> str:
-    from .validation import ordered
-    from .validation.common import short
+    from .studies.validation import ordered
+    from .studies.validation.common import short
     checks = _read_json(folder / "validation.json")
     count = {s: sum(c["status"] == s for c in checks) for s in ("pass", "fail", "reported", "not_implemented")}
     body = [f"<p class=\"meta\">{_e(folder)} &middot; {count['pass']} pass, {count['fail']} fail, "

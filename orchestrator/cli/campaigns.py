@@ -6,7 +6,7 @@ import argparse
 import json
 import sys
 
-from ..aresi.catalogue import NOMINAL_STOP_S
+from ..aresi.system.catalogue import NOMINAL_STOP_S
 from .common import Help, UserError
 
 

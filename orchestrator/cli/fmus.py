@@ -9,7 +9,7 @@ from .common import UserError
 
 
 def _cmd_build(args) -> int:
-    from ..aresi.products import build_everything
+    from ..aresi.exports.products import build_everything
     build_everything(args.out, quiet=args.quiet)
     return 0
 
@@ -21,7 +21,7 @@ def _headline(text: str, width: int = 64) -> str:
 
 
 def _cmd_fmus(args) -> int:
-    from ..aresi.builds import fmu_inventory
+    from ..aresi.system.builds import fmu_inventory
     inv = fmu_inventory(args.fmu_dir)
     if args.json:
         print(json.dumps(inv, indent=2))
@@ -43,8 +43,8 @@ def _cmd_fmus(args) -> int:
 
 
 def _cmd_describe(args) -> int:
-    from ..aresi.builds import fmu_file
-    from ..aresi.names import is_path
+    from ..aresi.system.builds import fmu_file
+    from ..aresi.system.names import is_path
     from ..cosim.backends.fmu import describe
     try:
         print(describe(args.fmu if is_path(args.fmu) else fmu_file(args.fmu, "describe", build_missing=False)))

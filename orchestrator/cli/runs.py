@@ -64,7 +64,7 @@ def _default_out(name: str, swaps: dict, overrides: dict, settings: dict | None 
 def _variant(swaps: dict, overrides: dict, res, settings: dict | None = None) -> dict:
     """How a run differs from its scenario, for its summary: swapped FMUs by role, file name and the
     digest the run computed when it loaded them (a built FMU named by its name is its file); the overrides; another stop time, step or algorithm."""
-    from ..aresi.names import is_path
+    from ..aresi.system.names import is_path
     return {"swaps": {role: {"file": Path(p).name if is_path(p) else f"{p}.fmu", "sha256": res.checksums.get(role)}
                       for role, p in sorted(swaps.items())}, "overrides": overrides, **(settings or {})}
 
@@ -77,8 +77,8 @@ def _cmd_run(args) -> int:
     if not args.scenario:
         raise UserError("run: give a scenario name (see `aresi scenarios`), a .toml file, or --ssp FILE")
     from ..aresi import get_scenario, run
-    from ..aresi.plots import PLOT_NAMES, plot_run
-    from ..aresi.results import write_results
+    from ..aresi.runs.plots import PLOT_NAMES, plot_run
+    from ..aresi.runs.results import write_results
     from ..cosim.compare import variant_label
     from ..cosim.formats import parse_formats, write_formats
 
@@ -229,7 +229,7 @@ def _run_fields(outdir, files: dict) -> dict:
 def _run_ssp(args) -> int:
     from ..cosim.formats import parse_formats, write_formats
     from ..cosim.results import write_system_summary
-    from ..aresi.builds import fmu_file
+    from ..aresi.system.builds import fmu_file
     from ..cosim.system import System
 
     if args.param or args.backend != "fmu":

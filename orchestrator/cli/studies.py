@@ -8,10 +8,10 @@ from ..cosim.outdir import make_folder
 
 
 def _cmd_validate(args) -> int:
-    from ..aresi.validation import validate
+    from ..aresi.studies.validation import validate
     out = make_folder(args.out or "results/validation")
     checks = validate(out, progress=(lambda m: None) if args.quiet else (lambda m: print(m, file=sys.stderr)))
-    from ..aresi.validation import KIND_ORDER, counts_by_kind, ordered
+    from ..aresi.studies.validation import KIND_ORDER, counts_by_kind, ordered
     n = {s: sum(c["status"] == s for c in checks) for s in ("pass", "fail", "reported", "not_implemented")}
     by_kind = counts_by_kind(checks)
     if not args.quiet:

@@ -11,7 +11,7 @@ from __future__ import annotations
 import sys
 import time
 
-from ..aresi.results import OUTCOMES  # the outcome table's rows, declared with the summary
+from ..aresi.runs.results import OUTCOMES  # the outcome table's rows, declared with the summary
 
 LOG_EVERY_S = 5.0
 

@@ -10,7 +10,7 @@ import pytest
 from aresi_cosim.analysis import filter_design as fd
 from aresi_cosim.analysis import pitch_plane as pp
 from aresi_cosim.components.controller.filters import NMP_FILTERS
-from aresi_cosim.orchestrator.aresi.scenarios import get_scenario
+from aresi_cosim.orchestrator.aresi.system.scenarios import get_scenario
 
 KP, KD = pp.TABLE_4_1_GAINS
 G341 = pp.rigid_pitch_tf() + pp.flex_tf(pp.TABLE_3_1.Tc, "pitch")

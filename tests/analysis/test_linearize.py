@@ -9,7 +9,7 @@ import pytest
 
 from aresi_cosim.analysis import linearize as L
 from aresi_cosim.analysis import pitch_plane as pp
-from aresi_cosim.orchestrator.aresi.linear import operating_point
+from aresi_cosim.orchestrator.aresi.studies.linear import operating_point
 
 
 @pytest.fixture(scope="module")

@@ -67,7 +67,7 @@ def test_the_interconnection_satisfies_the_determinant_identity(w):
 @pytest.fixture(scope="module")
 def mu():
     """The analysis on its default grid, the one `aresi validate` reports (computed once per session)."""
-    from aresi_cosim.orchestrator.aresi.mu import mu_bounds
+    from aresi_cosim.orchestrator.aresi.studies.mu import mu_bounds
     return mu_bounds()
 
 

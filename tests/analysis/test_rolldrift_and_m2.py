@@ -54,7 +54,7 @@ def test_table_43_loci_and_the_gamma_bound_on_e7():
     import numpy as np
 
     from aresi_cosim.analysis import rolldrift as rd
-    from aresi_cosim.orchestrator.aresi.linear import operating_point
+    from aresi_cosim.orchestrator.aresi.studies.linear import operating_point
     par = rd.table43_params_from(operating_point(60.0, "rigid"))
     res = rd.table43_loci(par, gains=np.array([1.0]))
     assert res[1]["max_real_k1"] < res[2]["max_real_k1"] < 0 < res[3]["max_real_k1"]

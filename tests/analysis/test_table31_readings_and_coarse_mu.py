@@ -26,7 +26,7 @@ def rotate_into_body(q, v):
 
 @pytest.fixture(scope="module")
 def op():
-    from aresi_cosim.orchestrator.aresi.linear import operating_point
+    from aresi_cosim.orchestrator.aresi.studies.linear import operating_point
     return operating_point(60.0, "rigid")
 
 

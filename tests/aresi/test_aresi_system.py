@@ -194,8 +194,8 @@ def test_aerodynamic_extremes_count_only_the_points_in_flight():
     pressure. Checked on the design-wind run against the arrays themselves."""
     import math
 
-    from aresi_cosim.orchestrator.aresi.outcomes import IN_FLIGHT_QBAR_PSF
-    from aresi_cosim.orchestrator.aresi.results import summary_of
+    from aresi_cosim.orchestrator.aresi.runs.outcomes import IN_FLIGHT_QBAR_PSF
+    from aresi_cosim.orchestrator.aresi.runs.results import summary_of
 
     res = run("wind", backend="inprocess")
     s = summary_of(res)

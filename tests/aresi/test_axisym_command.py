@@ -7,8 +7,8 @@ import json
 
 import pytest
 
-from aresi_cosim.orchestrator.aresi import axisym
-from aresi_cosim.orchestrator.aresi.rolldrift_onset import verdict
+from aresi_cosim.orchestrator.aresi.studies import axisym
+from aresi_cosim.orchestrator.aresi.studies.rolldrift_onset import verdict
 from aresi_cosim.orchestrator.cli import main
 
 

@@ -84,7 +84,7 @@ def test_pitch_plane_angles_of_figure_2_8():
     from aresi_cosim.components.common.quaternion import dcm_from_quat
     from aresi_cosim.components.vehicle import earth
     from aresi_cosim.orchestrator.aresi.figures.ascent import pitch_plane_angles_deg
-    from aresi_cosim.orchestrator.aresi.runner import run
+    from aresi_cosim.orchestrator.aresi.runs.runner import run
     res = run("nominal", stop_time=100.0, backend="inprocess")
     ang = pitch_plane_angles_deg(res)
     r0 = np.array([res[f"vehicle.r_eci_{a}"][0] for a in "xyz"])

@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 from aresi_cosim.orchestrator.aresi import run
-from aresi_cosim.orchestrator.aresi.outcomes import IN_FLIGHT_QBAR_PSF, loss_of_control
-from aresi_cosim.orchestrator.aresi.results import summary_of
+from aresi_cosim.orchestrator.aresi.runs.outcomes import IN_FLIGHT_QBAR_PSF, loss_of_control
+from aresi_cosim.orchestrator.aresi.runs.results import summary_of
 
 pytestmark = pytest.mark.slow  # two ascents of degraded-rcs
 
@@ -59,7 +59,7 @@ def test_the_roll_maneuver_flown_is_read_from_the_vehicles_attitude():
     """The same decomposition applied to the commanded quaternion gives guidance's own roll_maneuver
     (90 deg - azimuth) to 1e-9 deg; applied to the vehicle's attitude it gives the roll flown, which on
     the nominal ascent is within 1.5 deg of the command at the end of the transition."""
-    from aresi_cosim.orchestrator.aresi.outcomes import roll_maneuver_deg
+    from aresi_cosim.orchestrator.aresi.runs.outcomes import roll_maneuver_deg
     r = run("nominal", backend="inprocess", stop_time=25.0)
     assert roll_maneuver_deg(r, "guidance") == pytest.approx(math.degrees(r["guidance.roll_maneuver"][-1]), abs=1e-9)
     flown = roll_maneuver_deg(r)

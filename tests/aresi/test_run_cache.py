@@ -4,7 +4,8 @@ run flown afresh, and never for a run that streams, reports progress or is timed
 import numpy as np
 import pytest
 
-from aresi_cosim.orchestrator.aresi import run, run_cache
+from aresi_cosim.orchestrator.aresi import run
+from aresi_cosim.orchestrator.aresi.runs import run_cache
 
 
 @pytest.fixture

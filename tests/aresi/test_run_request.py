@@ -9,8 +9,9 @@ import dataclasses
 import numpy as np
 import pytest
 
-from aresi_cosim.orchestrator.aresi import RunRequest, run, run_cache
-from aresi_cosim.orchestrator.aresi.run_request import CACHED_ONLY_UNSET, NOT_IN_KEY
+from aresi_cosim.orchestrator.aresi import RunRequest, run
+from aresi_cosim.orchestrator.aresi.runs import run_cache
+from aresi_cosim.orchestrator.aresi.runs.run_request import CACHED_ONLY_UNSET, NOT_IN_KEY
 
 
 def test_every_field_is_in_the_key_or_says_why_not():

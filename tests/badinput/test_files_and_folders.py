@@ -103,7 +103,7 @@ def test_an_interrupt_while_a_scenario_is_read_is_one_line(tmp_path, fmu_dir, mo
     written."""
     import tomllib
 
-    from aresi_cosim.orchestrator.aresi import scenarios
+    from aresi_cosim.orchestrator.aresi.system import scenarios
     real = tomllib.load
 
     def load(f):

@@ -100,7 +100,7 @@ def test_a_bad_scenario_file_is_one_line_naming_the_file_and_key(case, refused, 
 def test_a_component_path_in_a_scenario_is_the_scenario_files_own(tmp_path, monkeypatch):
     """[components] rcs = "X.fmu" names the file beside the scenario, not one of that name in the
     folder the run is started from."""
-    from aresi_cosim.orchestrator.aresi.scenarios import load_scenario
+    from aresi_cosim.orchestrator.aresi.system.scenarios import load_scenario
     (tmp_path / "cfg").mkdir()
     (tmp_path / "elsewhere").mkdir()
     sc_file = tmp_path / "cfg" / "mine.toml"

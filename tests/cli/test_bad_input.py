@@ -135,7 +135,7 @@ def test_a_vehicle_that_comes_down_ends_the_run_with_the_altitude_named(backend,
 def test_a_fault_of_ours_is_not_dressed_as_a_user_error(monkeypatch, tmp_path, capsys):
     """A bug (here a ZeroDivisionError inside the runner) gives exit 1 and one line that calls it a
     bug and names the file holding its traceback; a user error would give exit 2."""
-    from aresi_cosim.orchestrator.aresi import runner
+    from aresi_cosim.orchestrator.aresi.runs import runner
 
     def broken(*a, **k):
         return 1 / 0

@@ -240,7 +240,7 @@ def test_report_refuses_a_folder_that_is_not_a_results_folder(tmp_path, capsys):
 
 def test_euler_angles_are_unwrapped_through_a_full_roll():
     from aresi_cosim.components.common.quaternion import quat_from_euler123
-    from aresi_cosim.orchestrator.aresi.plots import euler_unwrapped_deg
+    from aresi_cosim.orchestrator.aresi.runs.plots import euler_unwrapped_deg
     roll = np.radians(np.linspace(0.0, 350.0, 71))
     q = np.array([quat_from_euler123(r, 0.1, 0.2) for r in roll])
     eul = euler_unwrapped_deg(q)

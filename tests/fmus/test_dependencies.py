@@ -35,7 +35,7 @@ def test_every_output_and_initial_unknown_lists_its_dependencies(fmu_dir, name):
 
 def _nominal_t0():
     """Each role's inputs and parameters as the nominal ascent has them at t = 0."""
-    from aresi_cosim.orchestrator.aresi import runner
+    from aresi_cosim.orchestrator.aresi.runs import runner
     from aresi_cosim.orchestrator.cosim.system import System
     kept = {}
     close = System.close
@@ -142,8 +142,8 @@ def test_the_ares_i_system_has_no_loop_in_the_declared_dependencies(fmu_dir, kin
 
     from fmpy import read_model_description
 
-    from aresi_cosim.orchestrator.aresi.catalogue import WRAPPERS
-    from aresi_cosim.orchestrator.aresi.roles import aresi_wiring_for
+    from aresi_cosim.orchestrator.aresi.system.catalogue import WRAPPERS
+    from aresi_cosim.orchestrator.aresi.system.roles import aresi_wiring_for
     graph = TopologicalSorter()
     for role, (_, name) in WRAPPERS.items():
         md = read_model_description(str(fmu_dir / f"{name}.fmu"))
@@ -200,7 +200,7 @@ def test_a_role_fmu_alone_starts_where_the_nominal_ascent_starts(role, fmu_dir):
     system's at lift-off, so its outputs at t = 0 are those of the nominal ascent at t = 0 (a host that
     initializes each FMU on its own gets the lift-off state, not zeros)."""
     from aresi_cosim.orchestrator.aresi import run
-    from aresi_cosim.orchestrator.aresi.catalogue import WRAPPERS
+    from aresi_cosim.orchestrator.aresi.system.catalogue import WRAPPERS
     from aresi_cosim.orchestrator.cosim.backends.fmu import FmuSlave
     nominal = run("nominal", stop_time=0.01, backend="inprocess")
     s = FmuSlave(fmu_dir / f"{WRAPPERS[role][1]}.fmu", role)

@@ -18,7 +18,7 @@ WRAPPERS = list(dict.fromkeys(spec.wrapper_class() for spec in fmu_specs()))
 
 def started(cls):
     """An instance initialized at the nominal lift-off state (the start values its FMU declares)."""
-    from aresi_cosim.orchestrator.aresi.liftoff import liftoff_inputs
+    from aresi_cosim.orchestrator.aresi.system.liftoff import liftoff_inputs
     s = cls(instance_name="i")
     s.model.set(**{k: v for k, v in liftoff_inputs()[s.model.interface.role].items() if k in s.model.interface.by_name})
     s.setup_experiment(0.0)
@@ -67,7 +67,7 @@ def test_the_mixed_read_is_what_a_master_takes_from_guidance():
     reals = [n for n in s.outputs if s.types[n] == "Real"]
     assert ints and len(reals) > 1
     names = [reals[0], *ints, *reals[1:]]
-    from aresi_cosim.orchestrator.aresi.liftoff import liftoff_inputs
+    from aresi_cosim.orchestrator.aresi.system.liftoff import liftoff_inputs
     lift = liftoff_inputs()["guidance"]
     s.set(list(lift), list(lift.values()))
     s.enter_initialization(0.0)

@@ -10,7 +10,7 @@ from fmpy import read_model_description, simulate_fmu
 from fmpy.validation import validate_fmu
 
 from aresi_cosim.orchestrator.aresi import run
-from aresi_cosim.orchestrator.aresi.system_fmu import INPUTS, OUTPUTS, PARAMETERS
+from aresi_cosim.orchestrator.aresi.exports.system_fmu import INPUTS, OUTPUTS, PARAMETERS
 
 from .c_host import blas_env, compile_host, run_host, unpack
 

@@ -7,8 +7,8 @@ import numpy as np
 from aresi_cosim.components.common.quaternion import dcm_from_quat
 from aresi_cosim.components.vehicle import earth
 
-from ..outcomes import in_flight, loss_of_control
-from ..plots import DEG, euler_unwrapped_deg, panel
+from ..runs.outcomes import in_flight, loss_of_control
+from ..runs.plots import DEG, euler_unwrapped_deg, panel
 from .registry import figure
 
 NMI_FT = 6076.1

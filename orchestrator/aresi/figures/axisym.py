@@ -1,12 +1,12 @@
 """Chapters 4.3.3 and 5: the axisymmetric body of Tables 4.4 and 5.3 flown with the flight controller
-(orchestrator.aresi.axisym), on the sphere q1^2 + q4^2 + z^2 = 1 (z^2 = q2^2 + q3^2) and in time."""
+(orchestrator.aresi.studies.axisym), on the sphere q1^2 + q4^2 + z^2 = 1 (z^2 = q2^2 + q3^2) and in time."""
 
 from __future__ import annotations
 
 import numpy as np
 
-from .. import axisym as ax
-from ..plots import DEG
+from ..studies import axisym as ax
+from ..runs.plots import DEG
 from .registry import figure
 
 T44 = "Table 4.4 case {k} on the axisymmetric body (p = 0, the original law, h = 0.01 s, 300 s)"

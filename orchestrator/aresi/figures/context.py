@@ -5,7 +5,7 @@ from __future__ import annotations
 from functools import cached_property
 
 from ...cosim.errors import RunFailed
-from .. import axisym as ax
+from ..studies import axisym as ax
 
 
 class Context:
@@ -20,7 +20,7 @@ class Context:
         """A shipped scenario's run, with controller overrides (e.g. mode=1), cached."""
         key = (scenario, tuple(sorted(overrides.items())))
         if key not in self._runs:
-            from ..runner import run
+            from ..runs.runner import run
             self.progress(f"running {scenario}{' ' + str(overrides) if overrides else ''} (in-process) ...")
             try:
                 self._runs[key] = run(scenario, overrides={"controller": overrides} if overrides else None, backend="inprocess")
@@ -40,7 +40,7 @@ class Context:
 
     @cached_property
     def operating_point(self):
-        from ..linear import operating_point
+        from ..studies.linear import operating_point
         self.progress("the rigid ascent to 60 s, for the operating point ...")
         return operating_point(60.0, "rigid")
 
@@ -73,6 +73,6 @@ class Context:
 
     @cached_property
     def mu(self) -> dict:
-        from ..mu import mu_bounds
+        from ..studies.mu import mu_bounds
         self.progress("mu bounds (under a minute) ...")
         return mu_bounds()

@@ -9,7 +9,7 @@ import numpy as np
 from aresi_cosim.components.vehicle.atmosphere import StandardAtmosphere
 from aresi_cosim.components.vehicle.reference_data import ReferenceData
 
-from ..vehicle_facts import G0
+from ..studies.vehicle_facts import G0
 from .ascent import one
 from .registry import figure
 

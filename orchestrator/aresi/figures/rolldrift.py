@@ -8,7 +8,7 @@ import numpy as np
 from aresi_cosim.analysis import rolldrift as rd
 from aresi_cosim.components.common.quaternion import euler123_from_quat, quat_from_euler123
 
-from ..outcomes import trajectory_distance
+from ..runs.outcomes import trajectory_distance
 from . import ascent
 from .registry import figure
 

@@ -71,9 +71,9 @@ def _atomic_json(path: Path, obj) -> None:
 
 def fmu_blobs(spec: Spec, fmu_dir: Path) -> dict:
     """{file name: bytes} of the FMUs the spec's scenario uses."""
-    from ..names import is_path
-    from ..catalogue import ROLES, WRAPPERS
-    from ..scenarios import get_scenario
+    from ..system.names import is_path
+    from ..system.catalogue import ROLES, WRAPPERS
+    from ..system.scenarios import get_scenario
     sc = get_scenario(spec.scenario)
     names = {sc.components.get(r, WRAPPERS[r][1]) for r in ROLES}
     out = {}
@@ -103,8 +103,8 @@ def _worker_fmu_dir(blobs: dict) -> Path:
 
 def run_one(spec: Spec, seed: int, index: int, blobs: dict, timeseries_dir: str | None = None) -> dict:
     """Run `index` of the campaign; never raises for a failed simulation: it returns the record."""
-    from ..runner import run
-    from ..results import summary_of
+    from ..runs.runner import run
+    from ..runs.results import summary_of
     params = spec.draw(seed, index)
     rec = {"index": index, "seed": seed, "parameters": params, "status": "ok", "error": None, "summary": None}
     t0 = time.perf_counter()
@@ -248,7 +248,7 @@ def _campaign(spec, runs, out, runs_dir, seed, workers, scheduler, fmu_dir, prog
               plots=True) -> dict:
     from dask.distributed import Client, LocalCluster, as_completed
 
-    from ..builds import fmus_ready
+    from ..system.builds import fmus_ready
     from .stats import statistics, write_outputs
 
     done = _load_done(runs_dir)
@@ -341,7 +341,7 @@ def _close_quietly(client, cluster, lost: bool) -> None:
 
 def rerun(out, index: int, fmu_dir=None) -> tuple[dict, dict | None]:
     """Run `index` of the campaign in DIR again, alone, here; (new record, stored record or None)."""
-    from ..builds import fmus_ready
+    from ..system.builds import fmus_ready
     out = Path(out)
     if isinstance(index, bool) or not isinstance(index, int) or index < 0:
         raise CampaignError(f"--index {index}: a run index >= 0")

@@ -15,7 +15,7 @@ import time
 from pathlib import Path
 
 from ...cosim.archive import PrivateDir
-from ..catalogue import NOMINAL_STOP_S
+from ..system.catalogue import NOMINAL_STOP_S
 
 SPEC = Path(__file__).resolve().parent / "specs" / "table34.toml"
 

@@ -40,7 +40,7 @@ def shipped_specs() -> dict:
 def spec_file(text) -> Path:
     """The spec a user names: a shipped one by its name, a .toml file by its path (names.is_path)."""
     from ...cosim.errors import did_you_mean
-    from ..names import is_path
+    from ..system.names import is_path
 
     if is_path(text, ".toml"):
         return Path(text)
@@ -106,7 +106,7 @@ class Spec:
 
 
 def _num(x, where):
-    from ..scenarios import number
+    from ..system.scenarios import number
     return number(x, where, SpecError)
 
 
@@ -119,7 +119,7 @@ def _flag(e: dict, key: str, where: str) -> bool:
 
 
 def _connected_inputs() -> set:
-    from ..roles import aresi_wiring_for
+    from ..system.roles import aresi_wiring_for
     return {(c.dst, c.dst_var) for c in aresi_wiring_for(lambda i, v: True).connections}
 
 
@@ -150,8 +150,8 @@ def _sum(disp: Dispersion, base: float) -> str:
 
 
 def load_spec(path) -> Spec:
-    from ..catalogue import MODEL_CLASSES, ROLES
-    from ..scenarios import get_scenario, read_toml
+    from ..system.catalogue import MODEL_CLASSES, ROLES
+    from ..system.scenarios import get_scenario, read_toml
 
     path = spec_file(path)
     d = read_toml(path, SpecError, "dispersion spec")
@@ -173,7 +173,7 @@ def load_spec(path) -> Spec:
             raise SpecError(f"{path}: stop_time {spec.stop_time:g} s is shorter than one step of the scenario "
                             f"({sc.step:g} s)")
     if "keep" in d:
-        from ..results import SUMMARY_UNITS
+        from ..runs.results import SUMMARY_UNITS
         known_out = sorted({*SUMMARY_UNITS, "loss_of_control"})
         if not isinstance(d["keep"], list) or not all(isinstance(k, str) for k in d["keep"]):
             raise SpecError(f"{path}: keep must be a list of summary output names")

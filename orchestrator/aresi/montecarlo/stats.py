@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..results import SUMMARY_UNITS
+from ..runs.results import SUMMARY_UNITS
 
 PERCENTILES = (1, 5, 50, 95, 99)
 HISTOGRAMS = [("max_q_alpha_psf_deg", "max Q-alpha (psf*deg)"), ("max_abs_gimbal_deg", "max |gimbal| (deg)"),
@@ -142,7 +142,7 @@ def plot(out: Path, records: list, spec) -> list[Path]:
 
 
 def _unit(d) -> str:
-    from ..catalogue import MODEL_CLASSES
+    from ..system.catalogue import MODEL_CLASSES
     v = MODEL_CLASSES[d.instance].interface.by_name.get(d.variable)
     return v.unit if v else "?"
 

@@ -1,5 +1,5 @@
 """The same flight-controller component driven against the axisymmetric plant (chapters 4.3.3, 5), through
-the runs of orchestrator.aresi.axisym:
+the runs of orchestrator.aresi.studies.axisym:
 Table 4.4 (p = 0) and Table 5.3 (p = 0.005 rad/s), original and modified laws, Lyapunov 5.17."""
 
 
@@ -11,7 +11,7 @@ import math
 from aresi_cosim.components.axisym.plant import AxisymmetricBody
 from aresi_cosim.components.controller.baseline import BaselineController
 from aresi_cosim.components.vehicle.rigid_body import rk4_step
-from aresi_cosim.orchestrator.aresi import axisym
+from aresi_cosim.orchestrator.aresi.studies import axisym
 
 
 def run_case(q0, p0, mode, t_end=200.0, h=0.01):

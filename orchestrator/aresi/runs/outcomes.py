@@ -8,7 +8,7 @@ import numpy as np
 
 from aresi_cosim.components.common.quaternion import rotation_angle
 
-from ..cosim.system import Results
+from ...cosim.system import Results
 
 # Loss of control: the first time any of these is exceeded (documented in docs/decisions.md).
 LOC_ATTITUDE_ERROR_DEG = 30.0  # axis pointing error

@@ -25,7 +25,7 @@ def _plot_onset(path: Path, t, q4e, crit, t_lin, t_nl) -> Path:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from ..plots import save_figure
+    from ...runs.plots import save_figure
     fig, ax = plt.subplots(figsize=(7, 4))
     ax.plot(t, q4e, label="|q4e| along the roll-drift run")
     ax.plot(t, crit, "--", label="4.11 bound, B(t) = K(t) Kd^2/Kp")
@@ -46,8 +46,8 @@ def _plot_fig432(path: Path, runs: dict, azimuth: float) -> Path:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from ..outcomes import trajectory_distance
-    from ..plots import save_figure
+    from ...runs.outcomes import trajectory_distance
+    from ...runs.plots import save_figure
     fig, (a, b) = plt.subplots(1, 2, figsize=(11, 4))
     ref = None
     for label, r in runs.items():
@@ -194,8 +194,8 @@ def _gamma4_flexible(progress) -> dict:
     from aresi_cosim.analysis import pitch_plane as pp
     from aresi_cosim.components.controller.filters import NMP_FILTERS
 
-    from ..outcomes import nominal_outcomes, trajectory_distance
-    from ..runner import run
+    from ...runs.outcomes import nominal_outcomes, trajectory_distance
+    from ...runs.runner import run
     kp, kd = pp.TABLE_4_1_GAINS
     gains = (kp, 4.0 * kd)
     g341 = pp.rigid_pitch_tf() + pp.flex_tf(pp.TABLE_3_1.Tc, "pitch")
@@ -244,9 +244,9 @@ def _gamma4_flexible(progress) -> dict:
 def _wind_alpha_feedback(progress, nom) -> dict:
     """The abstract's claim for angle-of-attack feedback in a large wind, flown: the design wind with and
     without K_alpha = 0.5, with its gust and without it."""
-    from ..outcomes import in_flight, trajectory_distance
-    from ..results import summary_of
-    from ..runner import run
+    from ...runs.outcomes import in_flight, trajectory_distance
+    from ...runs.results import summary_of
+    from ...runs.runner import run
     keys = ("max_q_alpha_psf_deg", "max_abs_alpha_deg", "max_abs_gimbal_deg")
     rows = {}
     for label, extra in (("gust", {}), ("no_gust", {"vehicle": {"gust_speed": 0.0}})):
@@ -282,8 +282,8 @@ def _wind_alpha_feedback(progress, nom) -> dict:
 
 
 def nonlinear_checks(progress=print, out_dir: Path | None = None) -> list:
-    from ..outcomes import nominal_outcomes, trajectory_distance
-    from ..runner import run
+    from ...runs.outcomes import nominal_outcomes, trajectory_distance
+    from ...runs.runner import run
     out = []
     progress("nominal ascent (in-process) ...")
     nom = run("nominal", backend="inprocess")

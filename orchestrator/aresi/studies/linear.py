@@ -6,7 +6,7 @@ import functools
 
 from aresi_cosim.analysis.linearize import OperatingPoint, operating_point_from
 
-from .runner import run
+from ..runs.runner import run
 
 
 @functools.lru_cache(maxsize=8)

@@ -18,11 +18,11 @@ from pathlib import Path
 from aresi_cosim.fmus.build import claim, part_name, record
 from aresi_cosim.fmus.loader import CONFIG_NAME, config_text, variable_lines
 
-from ..cosim.archive import PrivateDir
-from .catalogue import NOMINAL_STEP_S as STEP, NOMINAL_STOP_S as STOP, WRAPPERS
-from .roles import aresi_wiring_for
-from .runner import scenario_parameters
-from .scenarios import get_scenario
+from ...cosim.archive import PrivateDir
+from ..system.catalogue import NOMINAL_STEP_S as STEP, NOMINAL_STOP_S as STOP, WRAPPERS
+from ..system.roles import aresi_wiring_for
+from ..runs.runner import scenario_parameters
+from ..system.scenarios import get_scenario
 
 NAME = "AresISystem"
 CONTAINER_RUNTIME = "libfmu-container.so"  # the container's runtime, behind our loader in binaries/linux64

@@ -53,7 +53,7 @@ def table53_check(runs: dict) -> dict:
 
 
 def axisym_checks(progress=print, r44: dict | None = None, r53: dict | None = None) -> list:
-    """Both checks; r44, r53: the runs of orchestrator.aresi.axisym.table44_runs/table53_runs if made."""
+    """Both checks; r44, r53: the runs of orchestrator.aresi.studies.axisym.table44_runs/table53_runs if made."""
     if r44 is None:
         progress("Table 4.4 on the axisymmetric body (3 runs of 300 s) ...")
         r44 = ax.table44_runs()

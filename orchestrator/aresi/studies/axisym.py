@@ -16,9 +16,9 @@ from aresi_cosim.analysis import rolldrift as rd
 from aresi_cosim.components.axisym.plant import AxisymmetricBody
 from aresi_cosim.components.controller.baseline import BaselineController
 
-from ..cosim.master import Master
-from ..cosim.wiring import Connection, Wiring
-from . import run_cache
+from ...cosim.master import Master
+from ...cosim.wiring import Connection, Wiring
+from ..runs import run_cache
 
 # Table 4.4: initial (q1, q2, q3, q4), p = 0, the original law
 TABLE_4_4 = {1: (0.0, 0.01, 0.01, 0.9999), 2: (0.5, 0.01, 0.01, 0.8659), 3: (0.85, 0.01, 0.01, 0.5266)}
@@ -180,6 +180,6 @@ def lyapunov_5_17(run: Run, khat_p: float = rd.TABLE_5_1["Kp_hat"]) -> np.ndarra
 
 def euler_deg(run: Run) -> np.ndarray:
     """Euler angles 1-2-3 (the vehicle's convention) in degrees, unwrapped, one row per point."""
-    from .plots import euler_unwrapped_deg
+    from ..runs.plots import euler_unwrapped_deg
     return euler_unwrapped_deg(run.data[:, 1:5])
 

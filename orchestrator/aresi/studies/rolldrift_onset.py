@@ -15,9 +15,9 @@ import numpy as np
 
 from aresi_cosim.analysis import rolldrift as rd
 
-from ..cosim.errors import RunFailed
-from .outcomes import pointing_error_deg
-from .scenarios import get_scenario
+from ...cosim.errors import RunFailed
+from ..runs.outcomes import pointing_error_deg
+from ..system.scenarios import get_scenario
 
 POINTING_LIMIT_DEG = 5.0
 T_FROM_S = 30.0  # the roll error is checked after the vertical rise and the transition turn
@@ -51,7 +51,7 @@ def onset(res) -> dict:
 def profile_runs(stop_time: float = 100.0, progress=lambda m: None) -> tuple[list[dict], list[dict]]:
     """Each profile of PROFILES flown on the roll-drift scenario (in-process): a row per profile (its
     onsets, the lag, the roll error at divergence) and the onset() of each, with its time series."""
-    from .runner import run
+    from ..runs.runner import run
     base = get_scenario("roll-drift")
     out, series = [], []
     for label, torque, rate_deg_s in PROFILES:

@@ -32,7 +32,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..cosim.errors import InvalidInput
+from ...cosim.errors import InvalidInput
 
 ENV = "ARESI_RUN_CACHE"
 _PACKAGES = ("components", "fmus", "analysis", "orchestrator")
@@ -111,7 +111,7 @@ def kept(cls):
 
 def _classes() -> dict:
     """The only objects a kept file may hold: the result classes, rebuilt from their attributes."""
-    from ..cosim.system import Results
+    from ...cosim.system import Results
     return {"Results": Results, **_KEPT}
 
 

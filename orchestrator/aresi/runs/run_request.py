@@ -13,7 +13,7 @@ from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import Any
 
-from ..cosim.errors import did_you_mean
+from ...cosim.errors import did_you_mean
 
 # why a field is not in the run cache's key
 NOT_IN_KEY = "not_in_key"

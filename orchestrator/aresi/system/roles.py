@@ -7,8 +7,8 @@ from __future__ import annotations
 
 from aresi_cosim.components.common.units import si_signature
 
-from ..cosim.units import UnitDef, conversion
-from ..cosim.wiring import Connection, Wiring, WiringError
+from ...cosim.units import UnitDef, conversion
+from ...cosim.wiring import Connection, Wiring, WiringError
 from .catalogue import MODEL_CLASSES
 
 def _c(src, sv, dst, dv):

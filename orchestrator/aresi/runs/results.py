@@ -8,8 +8,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..cosim.results import atomic_write, json_safe, units_of, write_csv
-from ..cosim.system import Results
+from ...cosim.results import atomic_write, json_safe, units_of, write_csv
+from ...cosim.system import Results
 from .outcomes import OUTCOME_SIGNALS, in_flight, loss_of_control, nominal_outcomes, roll_maneuver_deg
 
 

@@ -7,7 +7,7 @@ read back (run_cache); the key holds the code's digest, as a run's does.
 
 from __future__ import annotations
 
-from . import run_cache
+from ..runs import run_cache
 
 
 def mu_bounds(ki: float = 0.0) -> dict:

@@ -55,7 +55,7 @@ def fmu_names() -> list[str]:
 def fmu_file(text: str, where: str, fmu_dir=None, build_missing: bool = True) -> Path:
     """The FMU file that `text` names (a built FMU's name, or a path: names.is_path), with a built one made first
     when it is missing or was built from other sources (and build_missing). `where` starts messages."""
-    from ..cosim.errors import InvalidInput, MissingFile, did_you_mean
+    from ...cosim.errors import InvalidInput, MissingFile, did_you_mean
 
     if is_path(text):
         path = Path(text)

@@ -12,8 +12,8 @@ from functools import lru_cache
 
 from aresi_cosim.components.common.units import si_signature
 
-from ..cosim.backends.inprocess import InProcessSlave
-from ..cosim.master import Master
+from ...cosim.backends.inprocess import InProcessSlave
+from ...cosim.master import Master
 from .catalogue import ROLES, wrapper_class
 from .roles import aresi_wiring_for
 from .scenarios import get_scenario

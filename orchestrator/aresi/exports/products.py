@@ -7,8 +7,8 @@ from pathlib import Path
 
 from aresi_cosim.fmus import build as fmu_build
 
-from .builds import default_fmu_dir, fmu_specs
-from .runner import export_ssp
+from ..system.builds import default_fmu_dir, fmu_specs
+from ..runs.runner import export_ssp
 from .system_fmu import build_system_fmu
 
 

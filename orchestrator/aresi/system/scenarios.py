@@ -9,10 +9,10 @@ import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from ..cosim.master import Event
+from ...cosim.master import Event
 from .catalogue import NOMINAL_STEP_S, NOMINAL_STOP_S, ROLES
 from .names import is_path
-from ..cosim.errors import InvalidInput, did_you_mean
+from ...cosim.errors import InvalidInput, did_you_mean
 
 
 class ScenarioError(InvalidInput):

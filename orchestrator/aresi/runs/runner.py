@@ -12,21 +12,21 @@ from fmpy import read_model_description
 from aresi_cosim.components.common.units import si_signature
 from aresi_cosim.fmus.build import default_fmu_dir
 
-from ..cosim.backends.fmu import FmuSlave
-from ..cosim.backends.inprocess import InProcessSlave
-from ..cosim.master import Event
-from ..cosim.ssp import write_ssp
-from ..cosim.recorder import Recorder
-from ..cosim.system import Results, System, nest
+from ...cosim.backends.fmu import FmuSlave
+from ...cosim.backends.inprocess import InProcessSlave
+from ...cosim.master import Event
+from ...cosim.ssp import write_ssp
+from ...cosim.recorder import Recorder
+from ...cosim.system import Results, System, nest
 from . import run_cache
-from .builds import fmu_file, fmu_specs, fmus_ready
-from .names import is_path
-from .catalogue import ROLES, WRAPPERS
+from ..system.builds import fmu_file, fmu_specs, fmus_ready
+from ..system.names import is_path
+from ..system.catalogue import ROLES, WRAPPERS
 from .outcomes import LOC_SIGNALS, loss_of_control_at
-from .roles import aresi_wiring_for, check_role
+from ..system.roles import aresi_wiring_for, check_role
 from .run_request import RunRequest
-from .scenarios import Scenario, ScenarioError, get_scenario
-from ..cosim.errors import InvalidInput, MissingFile, did_you_mean
+from ..system.scenarios import Scenario, ScenarioError, get_scenario
+from ...cosim.errors import InvalidInput, MissingFile, did_you_mean
 
 RECORD = {
     "vehicle": ["r_eci_x", "r_eci_y", "r_eci_z", "v_eci_x", "v_eci_y", "v_eci_z", "q1", "q2", "q3", "q4",
