@@ -253,7 +253,7 @@ def _run_ssp(args) -> int:
 
     def simulate(sink, progress):
         record = system.select(args.record, "--record") if args.record else None
-        return system.simulate(args.stop_time, args.step, args.algorithm, sink=sink, progress=progress,
+        return system.simulate(args.stop_time, step=args.step, algorithm=args.algorithm, sink=sink, progress=progress,
                                step_timeout=args.step_timeout, record=record, output_interval=interval)
 
     try:

@@ -5,7 +5,8 @@ descriptions (and, in the in-process backend, pythonfmu-style wrapper classes)."
 
 from .errors import UserError
 from .master import Event, Master
+from .simulation import Simulation
 from .system import Results, System
 from .wiring import Connection, Wiring, WiringError
 
-__all__ = ["Connection", "Event", "Master", "Results", "System", "UserError", "Wiring", "WiringError"]
+__all__ = ["Connection", "Event", "Master", "Results", "Simulation", "System", "UserError", "Wiring", "WiringError"]

@@ -14,11 +14,11 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from .algorithms import Algorithm
 from .archive import sha256_of
 from .errors import InvalidInput, did_you_mean
 from .values import check_value
 from .master import Event, Master
+from .simulation import Simulation
 from .recorder import NonFiniteOutput, Recorder  # noqa: F401 -- NonFiniteOutput is part of this API
 from .ssp import EnumerationItem
 from .wiring import Wiring
@@ -182,20 +182,15 @@ class System:
     def all_outputs(self) -> dict:
         return {n: list(s.outputs) for n, s in self.slaves.items()}
 
-    def simulate(self, stop_time: float | None = None, step: float | None = None,
-                 algorithm: str | Algorithm = "jacobi",
-                 record: dict | None = None, events: list | None = None, sink=None, progress=None,
-                 label: str | None = None, keep: bool = True, step_timeout: float | None = None,
-                 output_interval: float | None = None, stop_when=None) -> Results:
-        """Run from the start time to stop_time at a fixed step; record {instance: [variables]}
-        (default: every output). If the run fails, the exception carries the partial Results as
-        `exc.partial_results`. keep=False holds only the last point in memory (give a sink to
-        have the rest): a run of any length then needs the memory of one row. output_interval:
-        record every so many seconds (a whole number of steps; the last point always).
-        stop_when(t, values): asked at every recorded point ({"instance.variable": value}); the text
-        it returns ends the run there, the point kept, and the Results' `stopped` = (t, text)."""
-        h = step if step is not None else self.step
-        t_stop = stop_time if stop_time is not None else self.stop_time
+    def simulate(self, stop_time: Simulation | float | None = None, /, **options) -> Results:
+        """Fly the run `Simulation.of(stop_time, **options)` describes: from the start time to its stop
+        time at a fixed step, recording {instance: [variables]} (default: every output). If the run
+        fails, the exception carries the partial Results as `exc.partial_results`. keep=False holds
+        only the last point in memory (give a sink to have the rest): a run of any length then needs
+        the memory of one row. The other options are Simulation's."""
+        req = Simulation.of(stop_time, **options)
+        h = req.step if req.step is not None else self.step
+        t_stop = req.stop_time if req.stop_time is not None else self.stop_time
         if h is None:
             raise InvalidInput(f"{self.name}: no step size given and none in the system's DefaultExperiment"
                                + self._disagree("step", "stepSize", "s"))
@@ -203,16 +198,16 @@ class System:
             raise InvalidInput(f"{self.name}: no stop time given and none in the system's DefaultExperiment"
                                + self._disagree("stop time", "stopTime", "s"))
         planned = check_steps(self.start_time, t_stop, h) + 1
-        record = record if record is not None else self.all_outputs()
+        record = req.record if req.record is not None else self.all_outputs()
         Recorder.check(self.slaves, record)
-        every = output_every(output_interval, h)
+        every = output_every(req.output_interval, h)
         # recording every point, the recorder shares the connections' reads; recording fewer, it reads
         # on its own at its points rather than widen every connection read
-        master = Master(self.slaves, self.wiring, algorithm, rates=self.rates, events=events or [],
-                        step_timeout=step_timeout, reads=record if every == 1 else None)
-        recorder = Recorder(self.slaves, record, planned // every + 2 if every > 1 else planned, keep=keep, sink=sink,
-                            progress=progress, t_stop=t_stop, every=every, step=h, master=master,
-                            stop_when=stop_when)
+        master = Master(self.slaves, self.wiring, req.algorithm, rates=self.rates, events=req.events or [],
+                        step_timeout=req.step_timeout, reads=record if every == 1 else None)
+        recorder = Recorder(self.slaves, record, planned // every + 2 if every > 1 else planned, keep=req.keep,
+                            sink=req.sink, progress=req.progress, t_stop=t_stop, every=every, step=h, master=master,
+                            stop_when=req.stop_when)
         # an event at or after the stop time would never act: said, and kept in the summary
         late = [f"the event {e.instance}.{e.variable} = {e.value} at t = {e.time:g} s is at or after the "
                              f"stop time {t_stop:g} s and was not applied" + (f" ({e.where})" if e.where else "")
@@ -222,10 +217,11 @@ class System:
             master.run(self.start_time, t_stop, h, recorder)
         except BaseException as exc:
             recorder.stream_the_rest()
-            exc.partial_results = self._results(  # type: ignore[attr-defined]  # read by the callers' handlers
-label, recorder, master, time.perf_counter() - t0, h, late)
+            # read by the callers' handlers
+            exc.partial_results = self._results(  # type: ignore[attr-defined]
+                req.label, recorder, master, time.perf_counter() - t0, h, late)
             raise
-        return self._results(label, recorder, master, time.perf_counter() - t0, h, late)
+        return self._results(req.label, recorder, master, time.perf_counter() - t0, h, late)
 
     def _results(self, label, recorder: Recorder, master: Master, wall: float, h: float, late: list) -> Results:
         keys = recorder.keys

@@ -353,3 +353,27 @@ def test_a_workers_fmu_copies_are_removed_at_its_exit_and_swept_after_a_kill(tmp
             assert (d / "A.fmu").is_file()  # os._exit runs no exit handler, as a killed worker
             assert str(d) in sweep_stale(force=True)
             assert not d.exists()
+
+
+def test_one_campaign_request_whichever_way_it_is_given(tmp_path, fmu_dir, monkeypatch, threads_client):
+    """run_campaign(spec, runs, out, **options) and run_campaign(Campaign(...)) fly the same campaign; a
+    request is checked when it is made, before any folder is touched; a misspelt option names itself."""
+    from aresi_cosim.orchestrator.aresi.montecarlo import campaign
+    from aresi_cosim.orchestrator.aresi.montecarlo.request import Campaign, CampaignError
+    monkeypatch.setattr(campaign, "run_one", lambda spec, seed, index, blobs, ts=None: _ok(spec, seed, index))
+    spec = spec_file(tmp_path)
+    a = run_campaign(spec, 3, tmp_path / "a", seed=4, fmu_dir=fmu_dir, client=threads_client, plots=False)
+    req = Campaign(spec, 3, tmp_path / "b", seed=4, fmu_dir=fmu_dir, client=threads_client, plots=False)
+    b = run_campaign(req)
+    assert a["runs"] == b["runs"] == 3 and records(tmp_path / "a") == records(tmp_path / "b")
+    c = run_campaign(req.changed(seed=5, out=tmp_path / "c", plots=True))
+    assert json.loads((tmp_path / "c" / "campaign.json").read_text())["seed"] == 5 and c["runs"] == 3
+    # plots reached the writer
+    assert (tmp_path / "c" / "histograms.png").is_file() and not (tmp_path / "b" / "histograms.png").exists()
+    for bad, says in [({"runs": 0}, "--runs 0: at least one run"), ({"seed": -1}, "--seed -1"),
+                      ({"workers": 0}, "--workers 0"), ({"scheduler": "nowhere"}, "--scheduler 'nowhere'")]:
+        with pytest.raises(CampaignError, match=says):
+            req.changed(out=tmp_path / "never", **bad)
+    assert not (tmp_path / "never").exists()
+    with pytest.raises(TypeError, match="'sead'.*did you mean 'seed'"):
+        run_campaign(spec, 3, tmp_path / "d", sead=1)

@@ -216,3 +216,31 @@ def test_suppress_unit_conversion_passes_the_value_as_it_is(osc_ssd):
     period = 2 * float(np.mean(np.diff(res.time[crossings])))
     assert period == pytest.approx(2 * math.pi / (OMEGA * math.sqrt(1000.0)), rel=0.02)
 
+
+
+def test_one_simulation_request_whichever_way_it_is_given(osc_ssd):
+    """simulate(2.0, ...), simulate(stop_time=2.0, ...) and simulate(Simulation(...)) fly the same run;
+    a request changed flies the change; a misspelt option is refused naming it."""
+    from aresi_cosim.orchestrator.cosim import Simulation
+
+    req = Simulation(1.0, step=0.01, algorithm="gauss-seidel", record={"pos": ["x_mm"]}, output_interval=0.05)
+    with System.from_ssp(osc_ssd) as s:
+        a = s.simulate(1.0, step=0.01, algorithm="gauss-seidel", record={"pos": ["x_mm"]}, output_interval=0.05)
+    with System.from_ssp(osc_ssd) as s:
+        b = s.simulate(stop_time=1.0, step=0.01, algorithm="gauss-seidel", record={"pos": ["x_mm"]},
+                       output_interval=0.05)
+    with System.from_ssp(osc_ssd) as s:
+        c = s.simulate(req)
+    with System.from_ssp(osc_ssd) as s:
+        d = s.simulate(req.changed(algorithm="jacobi"))
+    assert len(a.time) == 21 and a.time[-1] == pytest.approx(1.0)
+    for other in (b, c):
+        np.testing.assert_array_equal(other.time, a.time)
+        np.testing.assert_array_equal(other["pos.x_mm"], a["pos.x_mm"])
+    # the algorithm reached the master: Jacobi and Gauss-Seidel differ at first order in h
+    assert np.max(np.abs(d["pos.x_mm"] - a["pos.x_mm"])) > 1e-3
+    with System.from_ssp(osc_ssd) as s:
+        with pytest.raises(TypeError, match="'stpe'.*did you mean 'step'"):
+            s.simulate(1.0, stpe=0.01)
+    with pytest.raises(TypeError, match="'algoritm'"):
+        req.changed(algoritm="jacobi")

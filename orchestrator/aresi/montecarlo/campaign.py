@@ -20,15 +20,15 @@ import json
 import os
 import time
 from pathlib import Path
+from typing import Any
 
 from ...cosim.archive import PrivateDir
 from ...cosim.outdir import lock_folder, make_folder
-from ...cosim.errors import InvalidInput, MissingFile
+from ...cosim.errors import MissingFile
+
+# CampaignError, MAX_RUNS and the checks are this module's API too
+from .request import MAX_RUNS, Campaign, CampaignError, check_scheduler, check_seed  # noqa: F401
 from .spec import Spec, load_spec
-
-
-class CampaignError(InvalidInput):
-    pass
 
 
 class CampaignIncomplete(Exception):
@@ -202,54 +202,27 @@ def prepare_dir(out: Path, spec: Spec, seed: int) -> Path:
     return out / "runs"
 
 
-def check_seed(seed) -> int:
-    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
-        raise CampaignError(f"--seed {seed}: a whole number >= 0")
-    return seed
-
-
-def check_scheduler(address: str) -> str:
-    """A Dask scheduler address with its port: tcp://HOST:PORT (or HOST:PORT, or tls://...)."""
-    import re
-    if not re.fullmatch(r"((tcp|tls|ucx)://)?\[?[\w.:-]*[\w\]]:\d{1,5}", address or ""):
-        raise CampaignError(f"--scheduler {address!r}: expected an address with a port, e.g. tcp://host:8786")
-    return address
-
-
-MAX_RUNS = 1_000_000  # one JSON record a run in one folder; more is a campaign split over folders
-
-
-def run_campaign(spec_path, runs: int, out, seed: int = 0, workers: int | None = None, scheduler: str | None = None,
-                 fmu_dir=None, progress=None, client=None, on_client=None, plots: bool = True) -> dict:
-    """Run (or resume) a campaign; returns the statistics. progress(done, failed, total, rate);
-    on_client(client) once the Dask client is up (the CLI prints its dashboard address); plots=False
-    writes runs.csv and statistics.json without the figures."""
-    if runs < 1:
-        raise CampaignError(f"--runs {runs}: at least one run")
-    if runs > MAX_RUNS:
-        raise CampaignError(f"--runs {runs}: at most {MAX_RUNS:,} runs in one campaign folder")
-    check_seed(seed)
-    if workers is not None and workers < 1:
-        raise CampaignError(f"--workers {workers}: at least one worker (leave it out for one per core)")
-    if scheduler is not None:
-        check_scheduler(scheduler)
-    spec = load_spec(spec_path)
-    out = Path(out)
-    lock_fd = lock_folder(make_folder(out, error=CampaignError))  # one campaign writes a folder at a time
+def run_campaign(spec: Campaign | Any, runs: int | None = None, out=None, /, **options) -> dict:
+    """Run (or resume) the campaign `Campaign.of(spec, runs, out, **options)` (or a Campaign given
+    whole); returns the statistics."""
+    req = spec if isinstance(spec, Campaign) and runs is None and out is None and not options \
+        else Campaign.of(spec, runs, out, **options)
+    loaded = load_spec(req.spec)
+    lock_fd = lock_folder(make_folder(req.out, error=CampaignError))  # one campaign writes a folder at a time
     try:
-        runs_dir = prepare_dir(out, spec, seed)
-        return _campaign(spec, runs, out, runs_dir, seed, workers, scheduler, fmu_dir, progress, client, on_client,
-                         plots)
+        runs_dir = prepare_dir(req.out, loaded, req.seed)
+        return _campaign(req, loaded, runs_dir)
     finally:
         os.close(lock_fd)
 
 
-def _campaign(spec, runs, out, runs_dir, seed, workers, scheduler, fmu_dir, progress, client, on_client,
-              plots=True) -> dict:
+def _campaign(req: Campaign, spec: Spec, runs_dir: Path) -> dict:
     from dask.distributed import Client, LocalCluster, as_completed
 
     from ..system.builds import fmus_ready
     from .stats import statistics, write_outputs
+
+    runs, out, seed, progress, client = req.runs, req.out, req.seed, req.progress, req.client
 
     done = _load_done(runs_dir)
     beyond = sorted(i for i in done if i >= runs)
@@ -258,22 +231,22 @@ def _campaign(spec, runs, out, runs_dir, seed, workers, scheduler, fmu_dir, prog
                             f"leave {len(beyond)} of them out of the statistics: give --runs {beyond[-1] + 1} or "
                             "more, or another --out")
     todo = [i for i in range(runs) if i not in done]
-    blobs = fmu_blobs(spec, fmus_ready(fmu_dir))
+    blobs = fmu_blobs(spec, fmus_ready(req.fmu_dir))
     own = client is None
     cluster = None
     if own:
-        if scheduler:
+        if req.scheduler:
             try:
-                client = Client(scheduler, timeout=10)
+                client = Client(req.scheduler, timeout=10)
             except (OSError, TimeoutError) as exc:
-                raise CampaignError(f"--scheduler {scheduler}: cannot reach it ({' '.join(str(exc).split())[:160]})") \
-                    from None
+                why = " ".join(str(exc).split())[:160]
+                raise CampaignError(f"--scheduler {req.scheduler}: cannot reach it ({why})") from None
         else:
-            n = workers or os.cpu_count() or 1
+            n = req.workers or os.cpu_count() or 1
             cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0")
             client = Client(cluster)
-    if on_client is not None and todo:
-        on_client(client)
+    if req.on_client is not None and todo:
+        req.on_client(client)
     t0 = time.perf_counter()
     failed = sum(1 for r in done.values() if r["status"] != "ok")
     not_flown: dict = {}  # reason -> number of runs
@@ -319,7 +292,7 @@ def _campaign(spec, runs, out, runs_dir, seed, workers, scheduler, fmu_dir, prog
     stats = statistics(records, spec)
     stats["wall_time_s"] = time.perf_counter() - t0
     stats["ran_now"] = len(todo)
-    write_outputs(out, records, stats, spec, plots=plots)
+    write_outputs(out, records, stats, spec, plots=req.plots)
     return stats
 
 

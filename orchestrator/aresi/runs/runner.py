@@ -196,7 +196,7 @@ def _fly(req: RunRequest, sc) -> Results:
             if need:
                 raise InvalidInput(f"--stop-on-loss-of-control needs {', '.join(need)} recorded")
             stop_when = loss_of_control_at
-        res = system.simulate(req.stop_time or sc.stop_time, req.step or sc.step, req.algorithm, record=rec,
+        res = system.simulate(req.stop_time or sc.stop_time, step=req.step or sc.step, algorithm=req.algorithm, record=rec,
                               events=sc.events, sink=req.sink, progress=req.progress, label=sc.name, keep=req.keep,
                               step_timeout=req.step_timeout, output_interval=req.output_interval,
                               stop_when=stop_when)
