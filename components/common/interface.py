@@ -26,6 +26,9 @@ class Var:
     init_depends_on: for outputs, the inputs its value at the end of initialization depends on
     besides depends_on (what the model latches from its inputs when it initializes, such as the
     guidance's liftoff state); the model description's InitialUnknowns are made of both.
+    recorded: whether a run of the application records it by default (results.csv): None is
+    every output and nothing else; True records an input too (what a role was given), False
+    leaves out an output a reader of the flight has no use for.
     """
 
     name: str
@@ -39,6 +42,7 @@ class Var:
     depends_on: tuple[str, ...] = ()
     type: str = "Real"
     init_depends_on: tuple[str, ...] = ()
+    recorded: bool | None = None
 
     @property
     def initial_dependencies(self) -> tuple[str, ...]:
@@ -59,6 +63,8 @@ class Var:
             object.__setattr__(self, "variability", var)
         if self.variability not in VARIABILITIES:
             raise ValueError(f"{self.name}: variability {self.variability!r} not in {VARIABILITIES}")
+        if self.recorded is None:
+            object.__setattr__(self, "recorded", self.causality == "output")
 
 
 @dataclass(frozen=True)
@@ -106,6 +112,12 @@ class Interface:
     @property
     def outputs(self):
         return self.of("output")
+
+    @property
+    def recorded(self) -> tuple[str, ...]:
+        """What a run records of this role by default: its recorded outputs, then its recorded inputs,
+        each in declaration order."""
+        return tuple(v.name for c in ("output", "input") for v in self.of(c) if v.recorded)
 
 
 def vec(prefix: str, axes: str, causality: str, unit: str, description: str, starts=None, **kw) -> list[Var]:

@@ -39,7 +39,8 @@ FLEX = Interface(
         + [Var(f"{n}m", "output", "rad/s", 0.0, f"Measured body rate {n} (2.58)", depends_on=(n,))
            for n in _RATE]
         + [Var(f"eta_{i}", "output", "1", 0.0, f"Modal displacement of mode {i}") for i in range(1, 7)]
-        + [Var(f"eta_dot_{i}", "output", "1/s", 0.0, f"Modal velocity of mode {i}") for i in range(1, 7)]
+        + [Var(f"eta_dot_{i}", "output", "1/s", 0.0, f"Modal velocity of mode {i}", recorded=False)
+           for i in range(1, 7)]
         + [Var(f"theta_b_{a}", "output", "rad", 0.0, f"Bending rotation at the IU about body {a} (Psi eta)")
            for a in "xyz"]
     ),

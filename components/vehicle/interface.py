@@ -53,7 +53,8 @@ VEHICLE = Interface(
             # --- inputs
             Var("delta_y_cmd", "input", "rad", 0.0, "Pitch gimbal command (rotation about body y)"),
             Var("delta_z_cmd", "input", "rad", 0.0, "Yaw gimbal command (rotation about body z)"),
-            Var("T_rcs", "input", "ft*lbf", 0.0, "Roll torque delivered by the RCS about body x (2.45)"),
+            Var("T_rcs", "input", "ft*lbf", 0.0, "Roll torque delivered by the RCS about body x (2.45)",
+                recorded=True),
         ]
         # --- outputs (all from the state: no direct feedthrough)
         + vec("r_eci", "xyz", "output", "ft", "Position of the cg in ECI")
@@ -69,10 +70,10 @@ VEHICLE = Interface(
             Var("qbar", "output", "psf", 0.0, "Dynamic pressure (2.27)", min=0.0),
             Var("v_rel", "output", "ft/s", 0.0, "Air-relative speed V_m", min=0.0),
             Var("altitude", "output", "ft", 0.0, "Geodetic altitude (2.35-2.40)"),
-            Var("latitude", "output", "rad", 0.0, "Geodetic latitude"),
+            Var("latitude", "output", "rad", 0.0, "Geodetic latitude", recorded=False),
             Var("thrust", "output", "lbf", 0.0, "Delivered thrust T (2.42)", min=0.0),
         ]
-        + vec("F_rkt", "xyz", "output", "lbf", "Gimballed thrust force in body axes (2.43)")
+        + vec("F_rkt", "xyz", "output", "lbf", "Gimballed thrust force in body axes (2.43)", recorded=False)
         + [
             Var("delta_y", "output", "rad", 0.0, "Actual pitch gimbal angle"),
             Var("delta_z", "output", "rad", 0.0, "Actual yaw gimbal angle"),

@@ -69,3 +69,24 @@ def test_a_request_runs_as_its_keywords_do_and_is_read_back_from_the_cache(tmp_p
     for k in a.columns:
         np.testing.assert_array_equal(a[k], b[k], err_msg=k)
     assert len(c.time) == len(a.time) + 10
+
+
+def test_a_run_records_what_the_interfaces_mark_recorded():
+    """The default record is each role's recorded outputs, then its recorded inputs: every output of
+    the role interfaces but the four the vehicle and the six the flex model mark unrecorded, plus
+    the two inputs marked recorded, whose values are those their sources delivered."""
+    from aresi_cosim.orchestrator.aresi import MODEL_CLASSES, ROLES
+
+    res = run("nominal", stop_time=0.2, backend="inprocess", reuse=False)
+    expected = []
+    for role in ROLES:
+        itf = MODEL_CLASSES[role].interface
+        outs = [v.name for v in itf.outputs]
+        left_out = {"vehicle": ["latitude", "F_rkt_x", "F_rkt_y", "F_rkt_z"],
+                    "flex": [f"eta_dot_{i}" for i in range(1, 7)]}.get(role, [])
+        given = {"vehicle": ["T_rcs"], "rcs": ["T_disturbance"]}.get(role, [])
+        expected += [f"{role}.{n}" for n in outs if n not in left_out] + [f"{role}.{n}" for n in given]
+    assert list(res.columns) == expected
+    # the input as recorded is what the connection delivered at the same point
+    np.testing.assert_array_equal(res["vehicle.T_rcs"], res["rcs.T_rcs"])
+    assert np.ptp(res["rcs.T_rcs"]) > 1.0  # ft*lbf: a signal that moves, not two zeros

@@ -21,24 +21,16 @@ from ...cosim.system import Results, System, nest
 from . import run_cache
 from ..system.builds import fmu_file, fmu_specs, fmus_ready
 from ..system.names import is_path
-from ..system.catalogue import ROLES, WRAPPERS
+from ..system.catalogue import MODEL_CLASSES, ROLES, WRAPPERS
 from .outcomes import LOC_SIGNALS, loss_of_control_at
 from ..system.roles import aresi_wiring_for, check_role
 from .run_request import RunRequest
 from ..system.scenarios import Scenario, ScenarioError, get_scenario
 from ...cosim.errors import InvalidInput, MissingFile, did_you_mean
 
-RECORD = {
-    "vehicle": ["r_eci_x", "r_eci_y", "r_eci_z", "v_eci_x", "v_eci_y", "v_eci_z", "q1", "q2", "q3", "q4",
-                "p", "q", "r", "alpha", "beta", "mach", "qbar", "v_rel", "altitude", "thrust", "delta_y",
-                "delta_z", "mass", "cg_x", "x_cg", "x_cp", "Ixx", "Iyy", "Izz", "C_N_alpha", "pos_pad_up",
-                "pos_pad_east", "pos_pad_north", "T_rcs"],
-    "guidance": ["q1c", "q2c", "q3c", "q4c", "phase", "launch_azimuth", "roll_maneuver"],
-    "controller": ["delta_y_cmd", "delta_z_cmd", "T_rcs_cmd", "q1e", "q2e", "q3e", "q4e"],
-    "rcs": ["T_rcs", "T_disturbance"],
-    "flex": ["q1m", "q2m", "q3m", "q4m", "pm", "qm", "rm", "theta_b_x", "theta_b_y", "theta_b_z"]
-    + [f"eta_{i}" for i in range(1, 7)],
-}
+# What a run records by default, by role: the variables each role's interface marks recorded (its
+# outputs but those a reader of the flight has no use for, and the inputs worth seeing beside them)
+RECORD = {role: list(MODEL_CLASSES[role].interface.recorded) for role in ROLES}
 
 
 def scenario_parameters(scenario: Scenario, overrides: dict | None = None) -> dict:
