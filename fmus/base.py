@@ -22,6 +22,7 @@ from pythonfmu.variables import Boolean, Integer, Real, String
 from aresi_cosim.components.common.model import ModelError
 from aresi_cosim.components.common.state_check import state_fault
 from aresi_cosim.fmus import state_codec
+from aresi_cosim.fmus.loader_contract import LOADER_CONTRACT
 
 _CAUSALITY = {"parameter": Fmi2Causality.parameter, "input": Fmi2Causality.input,
               "output": Fmi2Causality.output, "local": Fmi2Causality.local}
@@ -58,6 +59,7 @@ class AresiSlave(Fmi2Slave):
     parameter_defaults: dict = {}
     author = "aresi-cosim developers"
     license = "BSD-3-Clause"
+    _aresi_contract = LOADER_CONTRACT  # what the loader may call on this object (fmus/loader_contract.py)
     version = "0.1.0"
 
     build_guid = ""  # set by the stub build_fmus.py writes into each FMU

@@ -19,8 +19,10 @@ import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
-SOURCES = ("config.c", "log.c", "python_runtime.c", "fmi2_guard.c", "fmu_state.c", "values.c", "cpython_api.c",
-           "model_ref.c", "fast_path.c", "model_refusals.c")
+from aresi_cosim.fmus.loader_contract import LOADER_CONTRACT
+
+SOURCES = ("config.c", "log.c", "pythonfmu.c", "python_runtime.c", "fmi2_guard.c", "fmu_state.c", "values.c",
+           "cpython_api.c", "model_ref.c", "fast_path.c", "model_refusals.c")
 HERE = Path(__file__).resolve().parent
 INNER_NAME = "libpythonfmu-export.so"  # pythonfmu's library, beside the loader in binaries/linux64
 CONFIG_NAME = "aresi_loader.cfg"  # in resources/
@@ -61,8 +63,18 @@ def find_compiler() -> Compiler:
                            "the ziglang package (`python3 -m pip install ziglang`), or name one in CC")
 
 
+def header_contract() -> int | None:
+    """The LOADER_CONTRACT loader.h defines, or None."""
+    import re
+    found = re.search(r"^#define LOADER_CONTRACT (\d+)\s*$", (HERE / "loader.h").read_text(), re.M)
+    return int(found.group(1)) if found else None
+
+
 def compile_loader(compiler: Compiler | None = None) -> bytes:
     """The loader shared library for linux64, as bytes."""
+    if header_contract() != LOADER_CONTRACT:
+        raise LoaderBuildError(f"{HERE / 'loader.h'}: LOADER_CONTRACT is {header_contract()}, and "
+                               f"fmus/loader_contract.py says {LOADER_CONTRACT}: change both together")
     compiler = compiler or find_compiler()
     # named as orchestrator.cosim.archive names private folders, so a killed build's is swept
     with tempfile.TemporaryDirectory(prefix=f"aresi-loader-{os.getpid()}-") as tmp:
@@ -127,7 +139,7 @@ def config_text(guid: str, categories, record: dict | None = None, variables: li
     the stub module pythonfmu imports, whose registry gives the loader's fast path the model's object
     (the FMU then takes the fast path unless ARESI_LOADER_FAST_PATH=0 is set where it runs)."""
     lines = ["# Read by the FMU's loader (binaries/linux64): written by the FMU build, do not edit.",
-             f"guid={guid}", f"inner={inner}"]
+             f"contract={LOADER_CONTRACT}", f"guid={guid}", f"inner={inner}"]
     if python:
         record = record or python_record()
         lines += [f"python_executable={record['python_executable']}",

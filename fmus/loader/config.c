@@ -68,6 +68,7 @@ int loader_read_config(const char *path, LoaderConfig *cfg, char *err, size_t n)
         const char *key = line, *value = eq + 1;
         if (!strcmp(key, "guid")) copy_value(cfg->guid, sizeof cfg->guid, value);
         else if (!strcmp(key, "inner")) copy_value(cfg->inner, sizeof cfg->inner, value);
+        else if (!strcmp(key, "contract")) cfg->contract = atoi(value);
         else if (!strcmp(key, "python_executable"))
             copy_value(cfg->python_executable, sizeof cfg->python_executable, value);
         else if (!strcmp(key, "python_library"))
@@ -91,6 +92,11 @@ int loader_read_config(const char *path, LoaderConfig *cfg, char *err, size_t n)
         }
     }
     fclose(f);
+    if (cfg->contract != LOADER_CONTRACT) {
+        report_add(err, n, "%s was written for loader contract %d, and this FMU's loader reads contract %d (the "
+                           "FMU holds parts of two builds: rebuild it)", path, cfg->contract, LOADER_CONTRACT);
+        return -1;
+    }
     if (!cfg->guid[0]) {
         report_add(err, n, "%s records no GUID (the FMU is incomplete: rebuild it)", path);
         return -1;
@@ -110,9 +116,8 @@ static int hex(int c)
     return -1;
 }
 
-/* Strict UTF-8, as CPython decodes it: no overlong form, no surrogate, nothing above U+10FFFF. A
- * string pythonfmu turns into a Python str must pass, or its library dereferences the NULL that
- * PyUnicode_FromString returns. */
+/* Strict UTF-8, as CPython decodes it: no overlong form, no surrogate, nothing above U+10FFFF (FMI 2.0
+ * strings are UTF-8; what pythonfmu is handed must be, pythonfmu.c 1). */
 int loader_valid_utf8(const char *text)
 {
     const unsigned char *s = (const unsigned char *)text;
@@ -147,10 +152,8 @@ void loader_escape_bytes(const char *text, char *out, size_t n)
  * Taken: file:///a/b, file:/a/b, file://localhost/a/b (scheme and host in any case), percent-escapes
  * of any byte but NUL, raw UTF-8. A raw '?' or '#', and a '%' that begins no escape, are part of the
  * path: a resources folder has no query or fragment, and hosts that build the URI by pasting a path
- * mean the character. Refused,
- * with the reason in `why`: NULL, empty, another scheme or host, a relative path,
- * text that is not UTF-8 (pythonfmu reads the path as UTF-8), and a decoded "%20" (pythonfmu would
- * read it as a space). */
+ * mean the character. Refused, with the reason in `why`: NULL, empty, another scheme or host, a
+ * relative path (what pythonfmu cannot take of a path is pythonfmu_resources_uri's). */
 int loader_uri_to_path(const char *uri, char *path, size_t n, char *why, size_t wn)
 {
     if (!uri) {
@@ -196,15 +199,6 @@ int loader_uri_to_path(const char *uri, char *path, size_t n, char *why, size_t 
     }
     path[k] = '\0';
     while (k > 1 && path[k - 1] == '/') path[--k] = '\0';
-    if (!loader_valid_utf8(path)) {
-        snprintf(why, wn, "the resource folder's path is not UTF-8");
-        return -1;
-    }
-    if (strstr(path, "%20")) {
-        snprintf(why, wn, "the resource folder's path holds the characters %%20, which the FMU's runtime "
-                          "(pythonfmu) reads as a space: move the FMU to another folder");
-        return -1;
-    }
     return 0;
 }
 

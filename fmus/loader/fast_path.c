@@ -36,7 +36,7 @@
 
 /* Interned attribute names, made once per process with the GIL held. */
 static PyObject *s_take, *s_real_reader, *s_integer_reader, *s_real_writer, *s_do_step, *s_log_queue,
-    *s_instance_name;
+    *s_contract, *s_instance_name;
 
 static int intern_names(void)
 {
@@ -47,9 +47,10 @@ static int intern_names(void)
     s_real_writer = py.InternFromString("real_writer");
     s_do_step = py.InternFromString("do_step");
     s_log_queue = py.InternFromString("_get_log_queue");
-    s_instance_name = py.InternFromString("instance_name");
+    s_contract = py.InternFromString("_aresi_contract");
+    s_instance_name = py.InternFromString("instance_name"); /* last: the mark that all were made */
     return s_take && s_real_reader && s_integer_reader && s_real_writer && s_do_step && s_log_queue &&
-                   s_instance_name ? 0 : -1;
+                   s_contract && s_instance_name ? 0 : -1;
 }
 
 static void clear_plans(ModelRef *f)
@@ -147,6 +148,16 @@ static int has_name(PyObject *slave, const char *name)
     return same;
 }
 
+/* The LOADER_CONTRACT the model's object carries (_aresi_contract), or -1. */
+static long contract_of(PyObject *slave)
+{
+    PyObject *attr = py.GetAttr(slave, s_contract);
+    long n = attr ? py.LongAsLong(attr) : -1;
+    if (attr) py.DecRef(attr);
+    if (py.ErrOccurred()) py.ErrClear();
+    return n;
+}
+
 void fast_path_adopt(Instance *m, int wanted, const char *function, const char *why)
 {
     m->fast = 0;
@@ -161,6 +172,11 @@ void fast_path_adopt(Instance *m, int wanted, const char *function, const char *
         py.DecRef(slave);
         slave = NULL;
         failed = "the model's object is not this instance's";
+    }
+    if (slave && contract_of(slave) != LOADER_CONTRACT) {
+        py.DecRef(slave);
+        slave = NULL;
+        failed = "the model's object speaks another loader contract (rebuild the FMU)";
     }
     PyObject *queue = NULL, *cls = NULL;
     if (slave) {
@@ -194,11 +210,9 @@ void fast_path_release(Instance *m)
     m->fast = 0;
     int gil = py.GILState_Ensure();
     clear_plans(f);
-    /* pythonfmu 0.7.0 releases its references to the model's object, its log queue and its class
-     * once when a Python exception reaches it (cleanPyObject) and once more when the instance is
-     * freed, one release too many of each: after that the loader's own references are left to
-     * make up for it, where releasing them too would free objects still in use. */
-    if (!m->inner_fatal) {
+    /* after pythonfmu released its references once too often, the loader's own make up for it:
+     * releasing them too would free objects still in use */
+    if (!pythonfmu_released_references(m)) {
         py.DecRef(f->queue);
         py.DecRef(f->slave);
         py.DecRef(f->cls);

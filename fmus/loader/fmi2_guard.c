@@ -27,18 +27,16 @@
 
 static pthread_mutex_t g_lock = PTHREAD_MUTEX_INITIALIZER;
 static int g_prepared;              /* 0 not yet, 1 ready, -1 failed (g_report says why) */
+static int g_cfg_read;              /* the record was read and is whole: a failure after is Python's */
 static char g_report[LOADER_REPORT];
 static LoaderConfig g_cfg;          /* the FMU's record (resources/aresi_loader.cfg), read once */
 Inner g_inner;
 static Instance *g_live;            /* instances not yet freed */
 static Instance *g_tombstones;      /* freed ones: their name and logger, for late calls */
 
-/* pythonfmu hands over finished text in the format argument (its messages carry the model's and the
- * host's strings, an instance name with % among them) and passes no arguments: the text is used as
- * it is, never as a format. A C runtime in front of which the loader sits (the system FMU's container,
- * "inner_formats=1") passes a format of its own with its arguments, and is formatted. A message the
- * build names as a start-up trace of that runtime ("note=") is passed on as the information it is,
- * whatever status the runtime gave it. */
+/* A message of the inner library: pythonfmu's is finished text, a C runtime's a format with its
+ * arguments (pythonfmu_message). A message the build names as a start-up trace of that runtime
+ * ("note=") is passed on as the information it is, whatever status the runtime gave it. */
 static void log_from_inner(fmi2ComponentEnvironment env, fmi2String instance, fmi2Status status,
                            fmi2String category, fmi2String text, ...)
 {
@@ -46,14 +44,10 @@ static void log_from_inner(fmi2ComponentEnvironment env, fmi2String instance, fm
     Instance *m = (Instance *)env;
     if (!m || !text) return;
     char stack[2048];
-    const char *message = text;
-    if (g_cfg.inner_formats) {
-        va_list ap;
-        va_start(ap, text);
-        vsnprintf(stack, sizeof stack, text, ap);
-        va_end(ap);
-        message = stack;
-    }
+    va_list ap;
+    va_start(ap, text);
+    const char *message = pythonfmu_message(&g_cfg, stack, sizeof stack, text, ap);
+    va_end(ap);
     for (int k = 0; k < g_cfg.n_notes; k++) {
         if (!strcmp(message, g_cfg.notes[k])) {
             loader_emit(m, fmi2OK, "logAll", message);
@@ -120,11 +114,7 @@ static void teardown(void)
 {
     python_flush();
     if (!g_inner.handle) return;
-    /* pythonfmu 0.7.0 releases its interpreter state twice when its library goes (the static's
-     * destructor, then onLibraryUnload): resetting it here first, while the library is whole, makes
-     * both later releases no-ops. This handler is registered after the library was opened, so it
-     * runs before the library's own exit handlers, at exit and when the host unloads this FMU. */
-    if (g_inner.finalize) g_inner.finalize();
+    pythonfmu_before_unload(&g_inner);
     if (!g_live) {
         dlclose(g_inner.handle);
         memset(&g_inner, 0, sizeof g_inner);
@@ -200,8 +190,8 @@ static int prepare(const char *resources)
         snprintf(dir, sizeof dir, "%s", own);
         loader_dirname(dir); /* binaries/<platform> */
         snprintf(cfg_path, sizeof cfg_path, "%s/%s", resources, "aresi_loader.cfg");
-        ok = loader_read_config(cfg_path, &g_cfg, g_report, sizeof g_report) == 0 &&
-             (!g_cfg.needs_python || python_ensure(&g_cfg, g_report, sizeof g_report) == 0) && open_inner(dir) == 0;
+        ok = g_cfg_read = loader_read_config(cfg_path, &g_cfg, g_report, sizeof g_report) == 0;
+        ok = ok && (!g_cfg.needs_python || python_ensure(&g_cfg, g_report, sizeof g_report) == 0) && open_inner(dir) == 0;
     }
     if (ok) atexit(teardown);
     else if (g_inner.handle) {
@@ -215,10 +205,12 @@ static int prepare(const char *resources)
 
 /* The resource location as a folder of this FMU's (its record is there), in `path`; otherwise -1 and
  * one message to the host. */
-static int resources_folder(const Instance *probe, const char *uri, char *path, size_t n)
+static int resources_folder(const Instance *probe, const char *uri, char *path, size_t n, char *inner_uri,
+                            size_t un)
 {
     char why[512];
-    if (loader_uri_to_path(uri, path, n, why, sizeof why) != 0) {
+    if (loader_uri_to_path(uri, path, n, why, sizeof why) != 0 ||
+        pythonfmu_resources_uri(path, inner_uri, un, why, sizeof why) != 0) {
         log_error(probe, "fmi2Instantiate: %s; give the URI of the unpacked FMU's resources folder, such as "
                          "file:///path/to/fmu/resources", why);
         return -1;
@@ -253,9 +245,8 @@ fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid, f
         log_error(&probe, "fmi2Instantiate: the instance name is empty; FMI 2.0 requires one");
         return NULL;
     }
-    if (!loader_valid_utf8(name)) {
-        /* pythonfmu makes a Python str of the name and crashes on the NULL it gets for other bytes;
-         * the refusal names it escaped, and so does the instance name it is logged under */
+    if (!pythonfmu_takes_string(name)) {
+        /* the refusal names it escaped, and so does the instance name it is logged under */
         char shown[256];
         loader_escape_bytes(name, shown, sizeof shown);
         probe.name = shown;
@@ -267,11 +258,9 @@ fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid, f
         return NULL;
     }
     char folder[LOADER_PATH], inner_uri[LOADER_PATH + 16], probe_why[256];
-    if (resources_folder(&probe, resources, folder, sizeof folder) != 0) return NULL;
-    /* pythonfmu takes the folder as it is after its "file://" (it decodes nothing but %20) */
-    snprintf(inner_uri, sizeof inner_uri, "file://%s", folder);
+    if (resources_folder(&probe, resources, folder, sizeof folder, inner_uri, sizeof inner_uri) != 0) return NULL;
     if (prepare(folder) != 0) {
-        if (g_cfg.needs_python)
+        if (g_cfg.needs_python && g_cfg_read)
             log_error(&probe, "fmi2Instantiate: this FMU needs CPython 3.11 or newer with numpy and scipy, "
                               "and none could be used. Tried: %s", g_report);
         else

@@ -3,6 +3,8 @@
 #ifndef ARESI_GUARD_H
 #define ARESI_GUARD_H
 
+#include <stdarg.h>
+
 #include "fmi2Functions.h"
 #include "loader.h"
 
@@ -140,5 +142,18 @@ fmi2Status fast_path_do_step(Instance *m, fmi2Real t, fmi2Real h);
 /* 1 when the fast path answered the inquiry (its own steps' record), 0 to ask pythonfmu. */
 int fast_path_real_status(Instance *m, fmi2StatusKind kind, fmi2Real *value);
 int fast_path_boolean_status(Instance *m, fmi2StatusKind kind, fmi2Boolean *value);
+
+/* pythonfmu.c: what the loader assumes of pythonfmu 0.7's library, each numbered there. */
+/* 1: a string pythonfmu can be handed (not NULL, strict UTF-8) */
+int pythonfmu_takes_string(const char *text);
+/* 2: the URI pythonfmu is handed for the resources folder; -1 (why says why) for a folder it would misread */
+int pythonfmu_resources_uri(const char *folder, char *uri, size_t n, char *why, size_t wn);
+/* 3: the text of a message the inner library logged (formatted into buf only for a C runtime that
+ * passes printf formats, cfg->inner_formats) */
+const char *pythonfmu_message(const LoaderConfig *cfg, char *buf, size_t n, const char *text, va_list ap);
+/* 4: before the library goes */
+void pythonfmu_before_unload(const Inner *inner);
+/* 5: 1 once pythonfmu has released its references to m's model object (after a Python exception) */
+int pythonfmu_released_references(const Instance *m);
 
 #endif

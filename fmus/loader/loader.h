@@ -15,6 +15,16 @@
 #define LOADER_MAX_CATEGORIES 32
 #define LOADER_REPORT 4096
 
+/* The contract between the FMU build and the model's object on one side and this loader on the
+ * other: the record's lines (config.c), the stub's _aresi_take (fmus/pythonfmu_export.py) and the
+ * methods of the model's object the loader calls (fmus/base.py: real_reader, integer_reader,
+ * real_writer, do_step, _get_log_queue, instance_name, _aresi_exit_init, _aresi_state_refusal), with
+ * their arguments and results. A change to any of them is a new number on both sides: the build
+ * writes its number into the record ("contract="), the model's object carries it (_aresi_contract),
+ * and this loader refuses a record, and keeps off the fast path a model, of another number.
+ * fmus/loader/__init__.py and fmus/base.py hold the Python side's LOADER_CONTRACT. */
+#define LOADER_CONTRACT 1
+
 /* One variable of the model description, as the build recorded it ("var=" lines). */
 typedef struct {
     unsigned int vr;
@@ -45,6 +55,7 @@ typedef struct {
     int fast_path;                         /* 1: the fast path is the default ("fast_path=1") */
     int n_notes;
     char notes[8][128];                    /* inner messages that are start-up traces, not errors ("note=") */
+    int contract;                          /* the LOADER_CONTRACT the build wrote it for ("contract=") */
 } LoaderConfig;
 
 /* config.c */

@@ -71,9 +71,8 @@ int loader_values_refused(Instance *m, const char *function, char type, int set,
             return 1;
         }
         if (type == 'S') {
-            /* pythonfmu makes a Python str of each: a NULL or other bytes than UTF-8 would crash it */
             const char *text = ((const fmi2String *)values)[k];
-            if (!text || !loader_valid_utf8(text)) {
+            if (!pythonfmu_takes_string(text)) {
                 log_error(m, "%s: %s.%s: %s", function, m->name, v->name,
                           text ? "the value is not UTF-8; FMI 2.0 strings are UTF-8" : "the value is a NULL pointer");
                 return 1;
