@@ -299,6 +299,35 @@ def test_a_config_without_a_guid_refuses_to_instantiate(host, fmu_dir, tmp_path)
     assert run.logs(r"records no GUID"), run.lines
 
 
+
+def test_a_record_of_another_loader_contract_refuses_to_instantiate(host, fmu_dir, tmp_path):
+    """A record the build wrote for another contract than the loader reads (parts of two builds in one
+    FMU) is one message naming both numbers, not a failure said to be Python's."""
+    u = unpack(fmu_dir / "AresiRCS.fmu", tmp_path / "rcs")
+    cfg = u.dir / "resources" / "aresi_loader.cfg"
+    assert "\ncontract=1\n" in cfg.read_text()
+    cfg.write_text(cfg.read_text().replace("\ncontract=1\n", "\ncontract=2\n"))
+    run = run_host(host, [f"load 0 {u.dir} {u.id}", f"inst 0 x {u.guid} 0"], tmp_path)
+    assert run.returncode == 0 and run.calls("inst") == ["null"], run.lines
+    said = run.logs(r"fmi2Instantiate")
+    assert len(said) == 1 and re.search(r"the FMU cannot start: .*aresi_loader.cfg was written for loader contract 2, "
+                                        r"and this FMU's loader reads contract 1 \(the FMU holds parts of two "
+                                        r"builds: rebuild it\)", said[0]), said
+
+
+def test_a_model_object_of_another_loader_contract_is_kept_off_the_fast_path(host, fmu_dir, tmp_path):
+    """The model's object says which contract it keeps; of another number than the loader's, every call
+    goes through pythonfmu (which calls none of the contract's methods), and the instance runs."""
+    u = unpack(fmu_dir / "AresiRCS.fmu", tmp_path / "rcs")
+    [mine] = (u.dir / "resources").glob("*/fmus/loader_contract.py")
+    mine.write_text(mine.read_text().replace("LOADER_CONTRACT = 1", "LOADER_CONTRACT = 2"))
+    script = [f"load 0 {u.dir} {u.id}", f"inst 0 x {u.guid} 1", "setup 0 0", "enter 0", "exit 0",
+              "step 0 0 0.01", "free 0"]
+    run = run_host(host, script, tmp_path, env={"ARESI_LOADER_FAST_PATH": "1"})
+    assert run.returncode == 0 and run.calls("inst") == ["ok"] and run.calls("step") == ["0"], run.lines
+    assert run.logs(r"every call of 'x' goes through pythonfmu \(the model's object speaks another loader "
+                    r"contract \(rebuild the FMU\)\)"), run.logs()
+
 @pytest.mark.slow
 def test_a_run_through_the_fmus_with_tmpdir_under_an_odd_folder(fmu_dir, tmp_path):
     """fmpy unpacks the FMUs under TMPDIR and names their resources by a percent-escaped URI: a folder

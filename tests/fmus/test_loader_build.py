@@ -41,6 +41,16 @@ def test_without_a_system_compiler_the_build_says_what_to_install(monkeypatch):
         loader.find_compiler()
 
 
+def test_a_loader_h_of_another_contract_than_the_python_side_is_not_built(monkeypatch):
+    """loader.h and fmus/loader_contract.py number the contract together: a change on one side only is
+    refused before anything is compiled."""
+    monkeypatch.setattr(loader, "LOADER_CONTRACT", loader.header_contract() + 1)
+    monkeypatch.setattr(loader, "find_compiler", lambda: pytest.fail("compiled"))
+    with pytest.raises(LoaderBuildError, match=r"loader\.h: LOADER_CONTRACT is 1, and fmus/loader_contract\.py says "
+                                               r"2: change both together"):
+        loader.compile_loader()
+
+
 @pytest.mark.skipif(shutil.which("objdump") is None, reason="objdump (binutils) is not installed")
 def test_with_only_ziglang_the_loader_is_built_for_glibc_2_17_and_runs(monkeypatch, fmu_dir, tmp_path):
     pytest.importorskip("ziglang")
