@@ -10,7 +10,7 @@ import re
 
 import pytest
 
-from tests.fmus.c_host import run_host, unpack
+from tests.fmus.c_host import run_cases, unpack
 
 
 @pytest.fixture(scope="module")
@@ -56,13 +56,13 @@ CASES = [
 ]
 
 
-@pytest.mark.parametrize("case", CASES, ids=lambda c: c[0])
-def test_a_forbidden_call_gets_fmi2error_one_message_and_changes_nothing(case, host, fmus, tmp_path):
-    _, name, when, command, pattern = case
-    u = fmus[name]
+def case_script(case, u) -> list:
+    """The case's calls on a new instance "x" of u: the bad call before, during or after initialization,
+    an output read around it, a step after it."""
+    _, _, when, command, _ = case
     bad = command.replace("{vr:", "{").format(**u.vr)
     probe = u.outputs[0]
-    head = [f"load 0 {u.dir} {u.id}", f"inst 0 x {u.guid} 0"]
+    head = [f"inst 0 x {u.guid} 0"]
     init = ["setup 0 0", "enter 0"]
     if when == BEFORE:
         script = head + [bad] + init + ["exit 0"]
@@ -70,8 +70,24 @@ def test_a_forbidden_call_gets_fmi2error_one_message_and_changes_nothing(case, h
         script = head + init + [bad, "exit 0"]
     else:
         script = head + init + ["exit 0", "step 0 0 0.01", f"getr 0 {u.vr[probe]}", bad]
-    script += [f"getr 0 {u.vr[probe]}", "step 0 0.01 0.01", "free 0"]
-    run = run_host(host, script, tmp_path)
+    return script + [f"getr 0 {u.vr[probe]}", "step 0 0.01 0.01", "free 0"]
+
+
+@pytest.fixture(scope="module")
+def call_runs(host, fmus, tmp_path_factory):
+    """Every case, each on an instance of its own, in one host process per FMU."""
+    runs = {}
+    for name, u in fmus.items():
+        mine = {c[0]: case_script(c, u) for c in CASES if c[1] == name}
+        runs.update(run_cases(host, [f"load 0 {u.dir} {u.id}"], mine, tmp_path_factory.mktemp(name)))
+    return runs
+
+
+@pytest.mark.parametrize("case", CASES, ids=lambda c: c[0])
+def test_a_forbidden_call_gets_fmi2error_one_message_and_changes_nothing(case, call_runs, fmus):
+    _, name, when, command, pattern = case
+    bad = command.replace("{vr:", "{").format(**fmus[name].vr)
+    run = call_runs[case[0]]
     assert run.returncode == 0, run.stderr[-2000:]
     cmd = bad.split()[0]
     statuses = [ln.split()[2] for ln in run.lines if ln.split()[:1] == [cmd]]

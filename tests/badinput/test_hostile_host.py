@@ -1,8 +1,9 @@
 """The bad-input matrix, a hostile C host: resource locations of every legal and illegal form, instance
 names that are printf formats, FMU-state bytes that were altered, forged or belong to another FMU, and
 stale state handles. The C host (tests/fmus/hosts) has no Python in it and runs with an empty
-environment (no locale: LC_CTYPE is "C"), each case in its own process. Every case must end with the
-host's exit status 0: a refusal is fmi2Error (or NULL) and one message, never a crash."""
+environment (no locale: LC_CTYPE is "C"). The cases of one kind run one after the other in one host
+process (run_cases), each in an instance of its own: every case must leave the process alive to its
+exit status 0, and a refusal is fmi2Error (or NULL) and one message, never a crash."""
 
 from __future__ import annotations
 
@@ -13,7 +14,7 @@ import zlib
 
 import pytest
 
-from tests.fmus.c_host import run_host, unpack
+from tests.fmus.c_host import run_cases, run_host, unpack
 
 HEADER = 160
 
@@ -46,11 +47,17 @@ LEGAL = {
 }
 
 
+@pytest.fixture(scope="module")
+def legal_runs(host, odd, tmp_path_factory):
+    return run_cases(host, [f"load 0 {odd.dir} {odd.id}"], {
+        form: [f"insturi 0 x {odd.guid} 0 {make(odd)}", "setup 0 0", "enter 0", "exit 0", "step 0 0 0.01",
+               f"getr 0 {odd.vr['T_rcs']}", "free 0"] for form, make in LEGAL.items()},
+        tmp_path_factory.mktemp("legal"))
+
+
 @pytest.mark.parametrize("form", LEGAL, ids=list(LEGAL))
-def test_every_legal_resource_location_runs(form, host, odd, tmp_path):
-    uri = LEGAL[form](odd)
-    run = run_host(host, [f"load 0 {odd.dir} {odd.id}", f"insturi 0 x {odd.guid} 0 {uri}", "setup 0 0", "enter 0",
-                          "exit 0", "step 0 0 0.01", f"getr 0 {odd.vr['T_rcs']}", "free 0"], tmp_path)
+def test_every_legal_resource_location_runs(form, legal_runs):
+    run = legal_runs[form]
     assert run.returncode == 0, run.stderr[-2000:]
     assert run.calls("insturi") == ["ok"], run.lines
     assert run.calls("step") == ["0"] and run.calls("getr") == ["0"], run.lines
@@ -72,13 +79,18 @@ ILLEGAL = {
 }
 
 
+@pytest.fixture(scope="module")
+def illegal_runs(host, odd, tmp_path_factory):
+    return run_cases(host, [f"load 0 {odd.dir} {odd.id}", f"load 1 {odd.dir} {odd.id}"], {
+        form: [f"insturi 0 x {odd.guid} 0 {make(odd)}", f"inst 1 y {odd.guid} 0", "setup 1 0", "enter 1", "exit 1",
+               "step 1 0 0.01", "free 1"] for form, (make, _) in ILLEGAL.items()},
+        tmp_path_factory.mktemp("illegal"))
+
+
 @pytest.mark.parametrize("form", ILLEGAL, ids=list(ILLEGAL))
-def test_an_unusable_resource_location_is_null_after_one_message(form, host, odd, tmp_path):
-    make, pattern = ILLEGAL[form]
-    run = run_host(host, [f"load 0 {odd.dir} {odd.id}", f"insturi 0 x {odd.guid} 0 {make(odd)}",
-                          f"load 1 {odd.dir} {odd.id}", f"inst 1 y {odd.guid} 0", "setup 1 0", "enter 1", "exit 1",
-                          "step 1 0 0.01", "free 1"],
-                   tmp_path)
+def test_an_unusable_resource_location_is_null_after_one_message(form, illegal_runs):
+    pattern = ILLEGAL[form][1]
+    run = illegal_runs[form]
     assert run.returncode == 0, run.stderr[-2000:]
     assert run.calls("insturi") == ["null"], run.lines
     errors = run.logs(r"^LOG x 3 ")
@@ -91,13 +103,20 @@ def test_an_unusable_resource_location_is_null_after_one_message(form, host, odd
 NAMES = ["a%n%s%s%s%n", "%x%x%x%x%x%x%x%x", "%999999999d", "%s", "name with spaces%"]
 
 
+@pytest.fixture(scope="module")
+def name_runs(host, odd, tmp_path_factory):
+    return run_cases(host, [f"load 0 {odd.dir} {odd.id}"], {
+        k: [f"inst 0 {name.replace(' ', '_')} {odd.guid} 1", "setup 0 0", "enter 0", "exit 0",
+            f"setr 0 {odd.vr['T_rcs_cmd']} nan", "step 0 0 0.01", "free 0"] for k, name in enumerate(NAMES)},
+        tmp_path_factory.mktemp("names"))
+
+
 @pytest.mark.parametrize("name", NAMES)
-def test_an_instance_name_is_text_never_a_format(name, host, odd, tmp_path):
+def test_an_instance_name_is_text_never_a_format(name, name_runs):
     """The name reaches every message the FMU writes (debug logging on, and an error provoked): each
     arrives with the name as it was, and the host lives."""
     word = name.replace(" ", "_")
-    run = run_host(host, [f"load 0 {odd.dir} {odd.id}", f"inst 0 {word} {odd.guid} 1", "setup 0 0", "enter 0",
-                          "exit 0", f"setr 0 {odd.vr['T_rcs_cmd']} nan", "step 0 0 0.01", "free 0"], tmp_path)
+    run = name_runs[NAMES.index(name)]
     assert run.returncode == 0, run.stderr[-2000:]
     assert run.calls("inst") == ["ok"] and run.calls("step") == ["0"], run.lines
     logs = run.logs()
@@ -155,13 +174,22 @@ def test_names_categories_and_guids_of_any_bytes_are_shown_escaped(host, roles, 
     assert "\\xe9 does not match" in errors[0] and "'log\\xff'" in errors[1], errors
 
 
-@pytest.mark.parametrize("text", ["NULL", "caf\udce9", "plain"])
-def test_a_string_set_is_refused_with_the_variable_named(text, host, roles, tmp_path):
+STRINGS = ["NULL", "caf\udce9", "plain"]
+
+
+@pytest.fixture(scope="module")
+def string_runs(host, roles, tmp_path_factory):
+    u = roles["AresiGuidance"]
+    return run_cases(host, [f"load 0 {u.dir} {u.id}"], {
+        k: [f"inst 0 g {u.guid} 0", "setup 0 0", "enter 0", "exit 0", f"sets 0 0 {text}", "step 0 0 0.01", "free 0"]
+        for k, text in enumerate(STRINGS)}, tmp_path_factory.mktemp("strings"))
+
+
+@pytest.mark.parametrize("text", STRINGS)
+def test_a_string_set_is_refused_with_the_variable_named(text, string_runs):
     """Our FMUs declare no String variable: any fmi2SetString is an error naming the reference, and a
     NULL or non-UTF-8 text is never read as a Python str."""
-    u = roles["AresiGuidance"]
-    run = run_host(host, [f"load 0 {u.dir} {u.id}", f"inst 0 g {u.guid} 0", "setup 0 0", "enter 0", "exit 0",
-                          f"sets 0 0 {text}", "step 0 0 0.01", "free 0"], tmp_path)
+    run = string_runs[STRINGS.index(text)]
     assert run.returncode == 0, run.stderr[-2000:]
     assert run.calls("sets") == ["3"] and run.calls("step") == ["0"], run.lines
     assert len(run.logs(r" 3 ")) == 1, run.lines
@@ -196,11 +224,14 @@ def with_crc(data: bytes) -> bytes:
     return bytes(body)
 
 
+def restore_script(u, f, *tail):
+    return state_script(u, f"restore 0 2 {f}", *tail, f"getr 0 {u.vr['T_rcs']}", "step 0 0.01 0.01", "free 0")
+
+
 def restore(host, u, tmp_path, data: bytes, *tail):
     f = tmp_path / "bad.bin"
     f.write_bytes(data)
-    return run_host(host, state_script(u, f"restore 0 2 {f}", *tail, f"getr 0 {u.vr['T_rcs']}",
-                                       "step 0 0.01 0.01", "free 0"), tmp_path)
+    return run_host(host, restore_script(u, f, *tail), tmp_path)
 
 
 def test_a_serialized_state_restores_in_a_new_process_and_instance(host, two, tmp_path):
@@ -237,14 +268,25 @@ FORGED = {
 }
 
 
+@pytest.fixture(scope="module")
+def forged_runs(host, two, rcs_state, tmp_path_factory):
+    """Each forged case restored into an instance of its own, all in one host process run in `tmp`."""
+    u, tmp = two["AresiRCS"], tmp_path_factory.mktemp("forged")
+    cases = {}
+    for case, (make, _) in FORGED.items():
+        f = tmp / f"{case}.bin"
+        f.write_bytes(make(rcs_state))
+        cases[case] = restore_script(u, f)[1:]  # the FMU is loaded once, by the head
+    return tmp, run_cases(host, restore_script(u, "-")[:1], cases, tmp)
+
+
 @pytest.mark.parametrize("case", FORGED, ids=list(FORGED))
-def test_forged_or_damaged_state_bytes_are_refused_and_run_nothing(case, host, two, rcs_state, tmp_path):
-    u = two["AresiRCS"]
-    make, pattern = FORGED[case]
-    data = make(rcs_state)
-    run = restore(host, u, tmp_path, data)
+def test_forged_or_damaged_state_bytes_are_refused_and_run_nothing(case, forged_runs):
+    pattern = FORGED[case][1]
+    tmp, runs = forged_runs
+    run = runs[case]
     assert run.returncode == 0, run.stderr[-2000:]
-    assert not (tmp_path / "PWNED").exists() and not list(tmp_path.glob("**/PWNED"))
+    assert not (tmp / "PWNED").exists() and not list(tmp.glob("**/PWNED"))
     if pattern is None:  # past the loader's checks (a forger recomputed the CRC): the model's reader refuses it
         assert run.calls("restore") == ["3"], run.lines
         assert run.logs(r"not a serialized Ares-I FMU state"), run.lines

@@ -75,6 +75,27 @@ class HostRun:
     def logs(self, pattern: str = "") -> list:
         return [ln for ln in self.lines if ln.startswith("LOG ") and re.search(pattern, ln)]
 
+    def case(self, name: str) -> HostRun:
+        """The lines of one case of a batch (run_cases): from its mark to the next case's or the end;
+        none if the host never reached it."""
+        start = f"MARK {name}"
+        if start not in self.lines:
+            return HostRun(self.returncode, [], self.stderr)
+        rest = self.lines[self.lines.index(start) + 1:]
+        end = next((k for k, ln in enumerate(rest) if ln.startswith("MARK ") or ln == "END"), len(rest))
+        return HostRun(self.returncode, rest[:end], self.stderr)
+
+
+def run_cases(exe: Path, head: list[str], cases: dict, tmp: Path, env: dict | None = None) -> dict:
+    """Several cases in one host process, one after the other: the `head` lines (loading the FMUs),
+    then each case's lines after a mark. {name: its HostRun}, each with the process's exit status:
+    a crash in one case is the failure of that case and of every case after it."""
+    script = list(head)
+    for name, lines in cases.items():
+        script += [f"mark {name}", *lines]
+    run = run_host(exe, script, tmp, env)
+    return {name: run.case(name) for name in cases}
+
 
 def blas_env() -> dict:
     """The variables of this process's environment that choose the BLAS kernel and its threads

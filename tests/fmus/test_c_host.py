@@ -18,7 +18,7 @@ import pytest
 from aresi_cosim.fmus.loader import CONFIG_NAME
 from aresi_cosim.orchestrator.aresi import fmu_specs
 
-from .c_host import find_python, run_host, unpack
+from .c_host import find_python, run_cases, run_host, unpack
 
 NAMES = [spec.fmu_name for spec in fmu_specs()]
 ROLE_FMUS = ["AresiVehicle", "AresiGuidance", "AresiController", "AresiRCS", "AresiFlex"]
@@ -109,7 +109,7 @@ def test_freed_and_foreign_fmu_states_are_refused(host, unpacked, tmp_path):
     assert len(run.logs(r"LOG b 3 .*is not a live FMU state of the instance 'b'")) == 2
 
 
-@pytest.mark.parametrize("script, refused", [
+OUTSIDE = [
     (["step 0 0 0.01"], "fmi2DoStep is not allowed in the state 'instantiated'"),
     (["getr 0 0"], "fmi2GetReal is not allowed in the state 'instantiated'"),
     (["exit 0"], "fmi2ExitInitializationMode is not allowed in the state 'instantiated'"),
@@ -117,14 +117,26 @@ def test_freed_and_foreign_fmu_states_are_refused(host, unpacked, tmp_path):
     (["setup 0 0", "enter 0", "setup 0 0"], "fmi2SetupExperiment is not allowed in the state 'initialization mode'"),
     (["setup 0 0", "enter 0", "exit 0", "enter 0"], "fmi2EnterInitializationMode is not allowed in the state 'step complete'"),
     (["setup 0 0", "enter 0", "exit 0", "term 0", "step 0 0 0.01"], "fmi2DoStep is not allowed in the state 'terminated'"),
-])
-def test_calls_outside_the_fmi_state_machine_are_refused(host, unpacked, tmp_path, script, refused):
+]
+
+
+@pytest.fixture(scope="module")
+def outside_runs(host, unpacked, tmp_path_factory):
+    """Each case on an instance of its own, all in one host process."""
     u = unpacked["AresiGuidance"]
-    run = run_host(host, [f"load 0 {u.dir} {u.id}", f"inst 0 g {u.guid} 0", *script, "free 0"], tmp_path)
+    return run_cases(host, [f"load 0 {u.dir} {u.id}"], {
+        k: [f"inst 0 g {u.guid} 0", *script, "free 0"] for k, (script, _) in enumerate(OUTSIDE)},
+        tmp_path_factory.mktemp("outside"))
+
+
+@pytest.mark.parametrize("k", range(len(OUTSIDE)), ids=[refused for _, refused in OUTSIDE])
+def test_calls_outside_the_fmi_state_machine_are_refused(k, outside_runs):
+    refused = OUTSIDE[k][1]
+    run = outside_runs[k]
     assert run.returncode == 0, run.stderr[-2000:]
     assert run.logs("LOG g 3 logStatusError " + refused.replace("(", r"\(")), run.lines
     calls = [ln for ln in run.lines if not ln.startswith("LOG ")]
-    assert calls[-3].split()[2] == "3", run.lines  # the last call before "free 0 ok" and "END"
+    assert calls[-1] == "free 0 ok" and calls[-2].split()[2] == "3", run.lines  # the last call before the free
 
 
 def test_reset_returns_to_instantiated_and_the_instance_runs_again(host, unpacked, tmp_path):

@@ -23,31 +23,67 @@ ROLE_FMUS = ["AresiVehicle", "AresiGuidance", "AresiController", "AresiRCS", "Ar
 STATE = ["altitude", "v_rel", "q1", "q2", "q3", "q4", "r_eci_x", "r_eci_y", "r_eci_z"]
 
 
-def fmutool_check(fmu: Path):
-    code = "import sys\nfrom fmu_manipulation_toolbox.cli.fmutool import fmutool\nfmutool()\n"
-    return subprocess.run([sys.executable, "-c", code, "-input", str(fmu), "-check"], capture_output=True,
-                          text=True, timeout=300)
+# fmu-manipulation-toolbox's own command, run on each FMU in turn in one interpreter (starting it
+# costs more than a check): each FMU's output and exit status are told apart by marks.
+FMUTOOL = """
+import sys
+from fmu_manipulation_toolbox.cli.fmutool import fmutool
+for path in sys.argv[1:]:
+    for stream in (sys.stdout, sys.stderr):
+        print("=== FMU " + path, file=stream, flush=True)
+    sys.argv = ["fmutool", "-input", path, "-check"]
+    try:
+        fmutool()
+        code = 0
+    except SystemExit as e:
+        code = e.code if isinstance(e.code, int) else 1
+    print("=== EXIT " + str(code), flush=True)
+"""
 
 
-@pytest.mark.parametrize("name", [*NAMES, "AresISystem"])
-def test_fmu_manipulation_toolbox_checker_finds_nothing(fmu_dir, name):
-    done = fmutool_check(fmu_dir / f"{name}.fmu")
-    text = done.stdout + done.stderr
-    assert done.returncode == 0, text[-2000:]
-    assert "compliant with FMI-2.0" in text and "No semantic error" in text, text[-2000:]
+def fmutool_check(fmus: list[Path]) -> dict:
+    """{fmu: (exit status of fmutool -check, its output)} for each FMU."""
+    done = subprocess.run([sys.executable, "-c", FMUTOOL, *map(str, fmus)], capture_output=True, text=True,
+                          timeout=600)
+    assert done.returncode == 0, done.stderr[-2000:]
+    parts: dict = {str(f): ["", None] for f in fmus}
+    for stream in (done.stdout, done.stderr):
+        for chunk in stream.split("=== FMU ")[1:]:
+            path, _, text = chunk.partition("\n")
+            exit_at = text.rfind("=== EXIT ")
+            if exit_at >= 0:
+                parts[path][1] = int(text[exit_at + 9:].split()[0])
+                text = text[:exit_at]
+            parts[path][0] += text
+    return {Path(p): (code, text) for p, (text, code) in parts.items()}
 
 
-def test_the_checker_does_find_a_broken_description(fmu_dir, tmp_path):
-    """The control: two variables with one name is a semantic error to the checker."""
-    bad = tmp_path / "AresiRCS.fmu"
+@pytest.fixture(scope="module")
+def checked(fmu_dir, tmp_path_factory):
+    """Every FMU we build and the system FMU checked, with the control: an RCS FMU whose description
+    names two variables alike, a semantic error to the checker."""
+    bad = tmp_path_factory.mktemp("broken") / "AresiRCS.fmu"
     with zipfile.ZipFile(fmu_dir / "AresiRCS.fmu") as src, zipfile.ZipFile(bad, "w") as dst:
         for item in src.infolist():
             data = src.read(item)
             if item.filename == "modelDescription.xml":
                 data = data.replace(b'name="T_rcs"', b'name="T_max"')
             dst.writestr(item, data)
-    done = fmutool_check(bad)
-    assert done.returncode != 0 and "T_max" in done.stdout + done.stderr
+    return fmutool_check([*(fmu_dir / f"{n}.fmu" for n in [*NAMES, "AresISystem"]), bad]), bad
+
+
+@pytest.mark.parametrize("name", [*NAMES, "AresISystem"])
+def test_fmu_manipulation_toolbox_checker_finds_nothing(fmu_dir, checked, name):
+    code, text = checked[0][fmu_dir / f"{name}.fmu"]
+    assert code == 0, text[-2000:]
+    assert "compliant with FMI-2.0" in text and "No semantic error" in text, text[-2000:]
+
+
+def test_the_checker_does_find_a_broken_description(checked):
+    """The control, checked in the same interpreter as the others."""
+    results, bad = checked
+    code, text = results[bad]
+    assert code != 0 and "T_max" in text, text[-2000:]
 
 
 ECOS = """

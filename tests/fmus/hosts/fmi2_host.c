@@ -150,6 +150,12 @@ int main(int argc, char **argv)
         char *save = NULL;
         char *cmd = strtok_r(line, " ", &save);
         if (!cmd || cmd[0] == '#') continue;
+        if (!strcmp(cmd, "mark")) { /* "mark TEXT": a case of a batch begins, holding no FMU state yet */
+            memset(states, 0, sizeof states);
+            printf("MARK %s\n", save && *save ? save : "");
+            fflush(stdout);
+            continue;
+        }
         int k = atoi(arg(&save, cmd));
         Slot *s = &slots[k & 15];
         if (strcmp(cmd, "load") != 0 && !s->lib) {
