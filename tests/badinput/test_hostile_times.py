@@ -1,14 +1,14 @@
 """Times a host hands in: an experiment that stops before it starts, a communication point or step
 size that is not finite, a negative step, a step from a time before the model's. Each is refused
 with a message naming the call and the values, on every role and on both of the loader's paths,
-and the instance goes on: a good step afterwards runs. One host process per role and path runs the
-three parts in turn on one instance, reset between them."""
+and the instance goes on: a good step afterwards runs. One host process per path runs, for each role
+in turn, the three parts on one instance, reset between them."""
 
 from __future__ import annotations
 
 import pytest
 
-from tests.fmus.c_host import run_host
+from tests.fmus.c_host import run_cases
 
 ROLES = ["AresiVehicle", "AresiGuidance", "AresiController", "AresiRCS", "AresiFlex"]
 OK, DISCARD, ERROR = "0", "2", "3"
@@ -26,12 +26,19 @@ BACK = ["setup 0 0", "enter 0", "exit 0", "getstate 0 1", "step 0 0 0.01", "step
         "setstate 0 1", "step 0 0 0.01"]
 
 
+@pytest.fixture(scope="module")
+def time_runs(host, roles, tmp_path_factory):
+    """{path: {role: its HostRun}}, each path's roles in one host process."""
+    return {fast: run_cases(host, [], {
+        role: [f"load 0 {roles[role].dir} {roles[role].id}", f"inst 0 x {roles[role].guid} 0", *SETUP, "reset 0",
+               *STEPS, "reset 0", *BACK, "free 0"] for role in ROLES},
+        tmp_path_factory.mktemp(f"times-{fast}"), env={"ARESI_LOADER_FAST_PATH": fast}) for fast in ("1", "0")}
+
+
 @pytest.mark.parametrize("fast", ["1", "0"])
 @pytest.mark.parametrize("role", ROLES)
-def test_times_that_cannot_be_flown_are_refused_and_the_instance_goes_on(role, fast, host, roles, tmp_path):
-    u = roles[role]
-    run = run_host(host, [f"load 0 {u.dir} {u.id}", f"inst 0 x {u.guid} 0", *SETUP, "reset 0", *STEPS, "reset 0",
-                          *BACK, "free 0"], tmp_path, env={"ARESI_LOADER_FAST_PATH": fast})
+def test_times_that_cannot_be_flown_are_refused_and_the_instance_goes_on(role, fast, time_runs):
+    run = time_runs[fast][role]
     assert run.returncode == 0, run.stderr[-2000:]
     assert run.calls("reset") == [OK, OK], run.lines
     assert run.calls("setupto") == [ERROR, ERROR, ERROR, OK] and run.calls("setup") == [ERROR, OK, OK], run.lines
