@@ -48,8 +48,8 @@ AXISYM_FIGURES = ["4.9", "4.10", "4.11", *(f"4.{k}" for k in range(12, 26)), *(f
 
 
 def analyze_axisym(out_dir, progress=lambda m: None) -> list:
-    """`aresi analyze axisym`: Tables 4.4 and 5.3 flown on the axisymmetric body (studies.axisym).
-    axisym.json holds each case (what the run does, against the reference's claim, as `aresi validate`
+    """`aresi analyze axisym`: Tables 4.4 and 5.3 and section 5.4's spin rates flown on the axisymmetric
+    body (studies.axisym). axisym.json holds each case (what the run does, against the reference's claim, as `aresi validate`
     checks it); the figures of both tables beside it."""
     from .figures import write_figures
     from .figures.context import Context

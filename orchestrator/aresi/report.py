@@ -25,6 +25,7 @@ h1 { font-size: 1.5em; } h2 { font-size: 1.2em; margin-top: 1.6em; border-bottom
 table { border-collapse: collapse; margin: 0.6em 0; } td, th { padding: 0.2em 0.8em; border-bottom: 1px solid #eee; }
 th { text-align: left; background: #f4f4f4; } td.num { text-align: right; font-variant-numeric: tabular-nums; }
 .pass { color: #17702a; font-weight: 600; } .fail { color: #b00020; font-weight: 600; }
+.not_reproduced { color: #8a5300; font-weight: 600; }
 .reported, .not_implemented { color: #666; } img { max-width: 100%; border: 1px solid #ddd; margin: 0.5em 0; }
 .meta { color: #555; font-size: 0.9em; } code { background: #f4f4f4; padding: 0 0.2em; word-break: break-all; }
 .scroll { overflow-x: auto; max-width: 100%; } .verdict { font-size: 1.1em; padding: 0.5em 0.8em; background: #f4f4f4;
@@ -284,14 +285,17 @@ def _montecarlo_page(folder: Path) -> str:
 
 
 def _validation_page(folder: Path) -> str:
-    from .studies.validation import ordered
+    from .studies.validation import ordered, tally, tally_line
     from .studies.validation.common import short
     checks = _read_json(folder / "validation.json")
-    count = {s: sum(c["status"] == s for c in checks) for s in ("pass", "fail", "reported", "not_implemented")}
-    body = [f"<p class=\"meta\">{_e(folder)} &middot; {count['pass']} pass, {count['fail']} fail, "
-            f"{count['reported']} reported, {count['not_implemented']} not implemented</p>",
-            _table(["kind", "status", "check", "source", "reference", "value", "tolerance", "unit"],
-                   [(_e(c.get("kind", "")), f"<span class=\"{_e(c['status'])}\">{_e(c['status'])}</span>",
+    count = tally(checks)
+    body = [f"<p class=\"meta\">{_e(folder)} &middot; {_e(tally_line(checks))}</p>"]
+    missed = [c for c in checks if c["status"] == "not_reproduced"]
+    if missed:
+        body.append("<p>Not reproduced (claims of the reference the model does not meet; the notes in "
+                    "validation.md say why): " + ", ".join(f"<b>{_e(c['id'])}</b>" for c in missed) + "</p>")
+    body += [_table(["kind", "status", "check", "source", "reference", "value", "tolerance", "unit"],
+                   [(_e(c.get("kind", "")), f"<span class=\"{_e(c['status'])}\">{_e(c['status'].replace('_', ' '))}</span>",
                      f"<b>{_e(c['id'])}</b><br>{_e(c.get('description', ''))}", _e(c.get("source", "")),
                      _e(short(c.get("reference"))), _e(short(c.get("value"))), _e(c.get("tolerance") or ""),
                      _e(c.get("unit", ""))) for c in ordered(checks)])]
@@ -299,8 +303,9 @@ def _validation_page(folder: Path) -> str:
     if figs:
         body.append("<h2>Figures</h2>")
         body += [_image(p, p.stem.replace("_", " ")) for p in figs]
-    verdict = (f"{count['fail']} of {len(checks)} checks fail; {count['pass']} pass, {count['reported']} reported "
-               "with both numbers.", count["fail"] == 0)
+    verdict = (f"{count['fail']} of {len(checks)} checks fail; {count['pass']} pass, {count['not_reproduced']} "
+               f"claims of the reference not reproduced, {count['reported']} reported with both numbers.",
+               count["fail"] == 0)
     return _page("Validation against the dissertation", body, verdict)
 
 

@@ -11,18 +11,17 @@ def _cmd_validate(args) -> int:
     from ..aresi.studies.validation import validate
     out = make_folder(args.out or "results/validation")
     checks = validate(out, progress=(lambda m: None) if args.quiet else (lambda m: print(m, file=sys.stderr)))
-    from ..aresi.studies.validation import KIND_ORDER, counts_by_kind, ordered
-    n = {s: sum(c["status"] == s for c in checks) for s in ("pass", "fail", "reported", "not_implemented")}
+    from ..aresi.studies.validation import KIND_ORDER, counts_by_kind, ordered, tally, tally_line
     by_kind = counts_by_kind(checks)
     if not args.quiet:
         for kind in KIND_ORDER:
             print(f"{kind}: " + ", ".join(f"{k} {st.replace('_', ' ')}" for st, k in by_kind[kind].items() if k))
             for c in ordered(checks):
                 if c.get("kind") == kind:
-                    print(f"  {c['status']:16s} {c['id']}")
-    print(f"{n['pass']} pass, {n['fail']} fail, {n['reported']} reported, {n['not_implemented']} not implemented; "
-          f"wrote {out}/validation.json and validation.md")
-    return 1 if n["fail"] else 0
+                    print(f"  {c['status'].replace('_', ' '):16s} {c['id']}")
+    print(f"{tally_line(checks)}; wrote {out}/validation.json and validation.md")
+    # a claim of the reference the model does not meet is a finding, not a fault: only "fail" exits 1
+    return 1 if tally(checks)["fail"] else 0
 
 
 def _cmd_figures(args) -> int:
@@ -35,9 +34,12 @@ def _cmd_figures(args) -> int:
     entries = write_figures(out, only or None, say)
     made = [e for e in entries if e.get("made")]
     stand_ins = sum(e.get("kind") == "stand-in" for e in made)
+    disagree = [e["id"] for e in made if e.get("agrees") is False]
     print(f"{len(made)} of {len(entries)} figures of the dissertation in {out} ({len(made) - stand_ins} reproduced, "
           f"{stand_ins} stand-ins drawn from our reference data; {sum('why' in e for e in entries)} cannot be made: "
-          "diagrams, photographs, a profile the text does not hold); figures.json lists them all")
+          "diagrams, drawings, photographs); "
+          + (f"{len(disagree)} disagree with the dissertation ({', '.join(disagree)}); " if disagree else "")
+          + "figures.json lists them all and says why")
     return 0
 
 

@@ -56,8 +56,9 @@ def test_drift_minimum_gains_hold_the_drift_below_the_wind_3_25_to_3_28():
 
 @pytest.mark.parametrize("k3", [0.3, 1.0, 2.0, 5.0])
 def test_load_minimum_is_unstable_3_33(k3):
-    """K1 = 0: unstable for every K3 tried; where M_delta K3 > M_alpha, through B0 < 0 as 3.33 says
-    (below that, B1 < 0 does it)."""
+    """K1 = 0 with Table 4.1's K2: unstable at these K3; where M_delta K3 > M_alpha, through B0 < 0 as
+    3.33 says, and at K3 = 0.3 through B1 < 0 (between 0.605 and 0.664 the loop is stable, which
+    3.33's premise leaves aside: aresi validate's load_minimum_unstable_3_33)."""
     d = H.drift_tf((0.0, KD, k3))
     assert max(np.linalg.eigvals(H.closed_loop((0.0, KD, k3)).A).real) > 0
     if P.M_delta * k3 > P.M_alpha:

@@ -24,16 +24,20 @@ def test_every_figure_of_the_dissertation_is_made_or_says_why():
 
 
 def test_at_least_88_of_the_100_result_figures_reproduce_the_dissertations():
-    """The result figures are those made and B.3 (a wind profile the text does not hold); the rest of
-    NOT_MADE are diagrams, drawings and photographs. Each made figure is reproduced or a stand-in that
-    says why; the stand-ins are appendix B's input data, drawn from our reference data."""
-    results = set(MAKERS) | {"B.3"}
-    assert len(results) == 100
+    """The result figures are those made; NOT_MADE holds diagrams, drawings and photographs. Each made
+    figure is reproduced or a stand-in that says why: appendix B's input data and the surrogate tables
+    of 2.10-2.11, drawn from our reference data, and B.3 from the design wind we fly. Each agrees with
+    the dissertation or says why not: 3.17 (the weight under its samples), 3.21 (mu above 1) and 4.32
+    (trajectories not identical)."""
+    assert len(MAKERS) == 100
     reproduced = [i for i, m in MAKERS.items() if m.kind == "reproduced"]
     stand_ins = {i: m.stand_in for i, m in MAKERS.items() if m.kind == "stand-in"}
     assert len(reproduced) >= 88, sorted(stand_ins)
-    assert set(stand_ins) == {f"B.{k}" for k in (4, 5, 6, 7, 8, 9, 10, 11, 12)}
-    assert all("our reference data in place of the dissertation's curve" in why for why in stand_ins.values())
+    assert set(stand_ins) == {f"B.{k}" for k in range(3, 13)} | {"2.10", "2.11"}
+    assert all("our reference data in place of the dissertation's curve" in stand_ins[f"B.{k}"] for k in range(4, 13))
+    assert all("stand in for the dissertation's tables" in stand_ins[i] for i in ("2.10", "2.11"))
+    assert "caption only" in stand_ins["B.3"] and "design wind" in stand_ins["B.3"]
+    assert {i for i, m in MAKERS.items() if m.disagrees} == {"3.17", "3.21", "4.32"}
     # section 2.4 shows the rigid vehicle; Figures 5.3-5.9 a run on M2 itself
     for k in (6, 7, 8, 9, 10, 11, 12, 13, 14, 16, 17, 18, 19, 20, 21, 22, 23):
         assert "scenario rigid" in MAKERS[f"2.{k}"].made_by, k
@@ -42,7 +46,7 @@ def test_at_least_88_of_the_100_result_figures_reproduce_the_dissertations():
 
 
 def test_a_selection_writes_its_pngs_and_the_whole_manifest(tmp_path, capsys):
-    picked = ["3.3", "4.5", "4.11", "5.1", "5.2", "B.1", "B.5", "B.8", "3.8"]
+    picked = ["3.3", "4.5", "4.11", "5.1", "5.2", "B.1", "B.5", "B.8", "3.8", "3.17"]
     assert main(["figures", "--out", str(tmp_path), "--only", ",".join(picked[:3]), *picked[3:], "--quiet"]) == 0
     entries = json.loads((tmp_path / "figures.json").read_text())
     assert [e["id"] for e in entries][:3] == ["1.1", "1.2", "1.3"] and len(entries) == 121
@@ -56,10 +60,14 @@ def test_a_selection_writes_its_pngs_and_the_whole_manifest(tmp_path, capsys):
     assert not by_id["2.12"]["made"] and by_id["2.12"]["made_by"]  # not selected: listed, not drawn
     assert not by_id["3.2"]["made"] and "drawing" in by_id["3.2"]["why"]
     assert by_id["3.2"]["kind"] == "not made" and by_id["B.5"]["kind"] == "stand-in"
-    assert "caption only" in by_id["B.3"]["why"]
+    assert "caption only" in by_id["B.3"]["stand_in_because"] and not by_id["B.3"]["made"]
+    # whether each agrees with the dissertation: not made, nothing to agree; 3.17 says why it does not
+    assert by_id["3.2"]["agrees"] is None and by_id["3.3"]["agrees"] is True and "disagrees_because" not in by_id["3.3"]
+    assert by_id["3.17"]["agrees"] is False and "below the envelope" in by_id["3.17"]["disagrees_because"]
     assert sorted(p.name for p in tmp_path.iterdir()) == sorted([by_id[i]["file"] for i in picked] + ["figures.json"])
     out = capsys.readouterr().out
-    assert f"{len(picked)} of 121 figures" in out and "(7 reproduced, 2 stand-ins drawn from our reference data;" in out
+    assert f"{len(picked)} of 121 figures" in out and "(8 reproduced, 2 stand-ins drawn from our reference data;" in out
+    assert "1 disagree with the dissertation (3.17)" in out
 
 
 @pytest.mark.parametrize("item, message", [("2.15", "has no Figure 2.15"), ("3.2", "is not made"),
@@ -73,7 +81,7 @@ def test_a_figure_that_cannot_be_drawn_is_one_line(tmp_path, capsys, item, messa
 
 def test_chapters_select_their_figures():
     assert select(["5"]) == [f"5.{k}" for k in range(1, 25)]
-    assert select(["B"]) == [f"B.{k}" for k in (1, 2, 4, 5, 6, 7, 8, 9, 10, 11, 12)]
+    assert select(["B"]) == [f"B.{k}" for k in range(1, 13)]
 
 
 @pytest.mark.slow

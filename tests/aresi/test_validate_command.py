@@ -19,12 +19,18 @@ REQUIRED = ["initial_quaternion", "initial_velocity_eci_ftps", "table31_from_tra
             "vehicle_liftoff_thrust_to_weight", "vehicle_peak_thrust_lbf", "vehicle_burnout_mass_lb",
             "vehicle_public_mass_budget", "axisym_table44", "axisym_table53", "rolldrift_onset_profiles",
             "table31_net_acceleration", "mu_coarse_grid_peak", "weight_covers_samples_3_17",
-            "wind_alpha_feedback_benefit", "appendix_c_flex_model_vs_341", "gamma4_flex_redesigned_filters"]
+            "wind_alpha_feedback_benefit", "appendix_c_flex_model_vs_341", "gamma4_flex_redesigned_filters",
+            "flex_vs_rigid_nonlinear_3_5", "load_minimum_unstable_3_33", "lqr_gains_3_34", "modified_law_spin_rates_5_4",
+            "vehicle_mass_buildup", "vehicle_total_impulse_lbf_s"]
+# claims of the reference the model does not meet (each note says why)
+NOT_REPRODUCED = {"margins_pd_nmp_t60", "mu_peak", "weight_covers_samples_3_17", "gamma4_flex_redesigned_filters",
+                  "modified_command_max_deviation_ft"}
 FIELDS = {"id", "kind", "description", "source", "reference", "value", "tolerance", "unit", "status", "note"}
 
 
-def test_validate_writes_every_id(tmp_path):
+def test_validate_writes_every_id(tmp_path, capsys):
     code = main(["validate", "--out", str(tmp_path), "--quiet"])
+    last = capsys.readouterr().out.strip().splitlines()[-1]
     checks = json.loads((tmp_path / "validation.json").read_text())
     by_id = {c["id"]: c for c in checks}
     assert not set(REQUIRED) - set(by_id)
@@ -34,11 +40,57 @@ def test_validate_writes_every_id(tmp_path):
                  "rigid_tf_t60_gain", "flex_tf_t60_gain", "pd_no_filters_max_real_pole", "pd_nmp_max_real_pole",
                  "rolldrift_B_t60", "rolldrift_q4e_critical_t60", "oscillation_m2", "nominal_mach_120s",
                  "nominal_altitude_120s_ft", "table31_from_trajectory", "rigid_tf_from_vehicle_t60", "axisym_table44",
-                 "axisym_table53"]
+                 "axisym_table53", "flex_vs_rigid_nonlinear_3_5", "load_minimum_unstable_3_33", "lqr_gains_3_34",
+                 "modified_law_spin_rates_5_4"]
     for i in must_pass:
         assert by_id[i]["status"] == "pass", by_id[i]
-    # the reference's 0.8858 is not reproduced by its stated data (DESIGN.md): reported, with both bounds
-    assert by_id["mu_peak"]["status"] == "reported" and 1.0 < by_id["mu_peak"]["value"] < 1.05
+    # the claims the model does not meet are counted on their own, and the last line names the count
+    assert {c["id"] for c in checks if c["status"] == "not_reproduced"} == NOT_REPRODUCED
+    n = {st: sum(c["status"] == st for c in checks) for st in ("pass", "fail", "not_reproduced", "reported")}
+    assert last.startswith(f"{n['pass']} pass, 0 fail, {len(NOT_REPRODUCED)} not reproduced, {n['reported']} reported;")
+    # the margins and mu: false on the reference's own tables, with both numbers in the note
+    margins = by_id["margins_pd_nmp_t60"]
+    assert -6.0 < margins["value"]["gain_margin_db"] < 0 and margins["value"]["phase_margin_deg"] < 30.0
+    assert "own data" in margins["note"] and f"{margins['value']['gain_margin_db']:.2f} dB" in margins["note"]
+    assert 1.0 < by_id["mu_peak"]["value"] < 1.05
+    # the kinds as they are: the fit targets and what follows from them are calibration
+    for i in ("rigid_tf_from_vehicle_t60", "appendix_c_flex_model_vs_341", "nominal_max_qbar_psf",
+              "table31_net_acceleration"):
+        assert by_id[i]["kind"] == "calibration", i
+    for i in ("margins_flown_loop_t60", "rolldrift_gamma_bound", "rolldrift_q4e_critical_t60"):
+        assert by_id[i]["kind"] == "consistency", i
+    # max Q: reported beside the Q Table 3.1 fixes at 60 s, not passed
+    qbar = by_id["nominal_max_qbar_psf"]
+    assert qbar["status"] == "reported" and qbar["reference"]["at_60_s"] == pytest.approx(704, abs=1)
+    assert qbar["value"]["at_60_s"] == pytest.approx(qbar["reference"]["at_60_s"], rel=0.01)
+    assert qbar["value"]["at_60_s"] < qbar["value"]["max"] < qbar["reference"]["max"]
+    # the modified command against 'identical': 0.1 % of the distance flown
+    dev = by_id["modified_command_max_deviation_ft"]
+    assert "identical" in dev["reference"] and dev["value"] > 500.0
+    assert by_id["modified_command_vs_rcs_ft"]["status"] == "reported"
+    assert by_id["modified_command_vs_rcs_ft"]["reference"] == "identical"
+    # the claims checked now: flexible beside rigid, load minimum, LQR, the modified law's spin rates
+    fvr = by_id["flex_vs_rigid_nonlinear_3_5"]["value"]
+    assert fvr["loss_of_control_s"] == {"flexible": None, "rigid": None}
+    assert max(max(f["peak_rel"]) for f in fvr["figures"].values()) < 0.2
+    lm = by_id["load_minimum_unstable_3_33"]["value"]
+    assert lm["stable_above"] == 0 and lm["grid_points_above"] > 1000 and lm["B0_vs_characteristic_polynomial_rel"] < 1e-9
+    lqr = by_id["lqr_gains_3_34"]["value"]
+    assert lqr["max_real_part_1_s"] < 0 and lqr["cost_lqr"] < lqr["cost_table41_pd"]
+    assert lqr["steady_drift_ratio"] == pytest.approx(-1.0)
+    spins = by_id["modified_law_spin_rates_5_4"]["value"]
+    assert len(spins) == 5 and all(v["end_residual"] < 1e-3 and v["never_increases_unsaturated"] for v in spins.values())
+    assert any(v["original_law_end_residual"] > 1e-2 for v in spins.values())
+    # the mass build-up moves the cg forward where the dissertation's anchors move it aft
+    build = by_id["vehicle_mass_buildup"]
+    assert build["status"] == "reported" and build["value"]["cg_travel_to_60s_ft"]["buildup"] < 0
+    assert build["value"]["cg_travel_to_60s_ft"]["data"] == pytest.approx(22.5, abs=0.01)
+    assert all(v > 142.0 for v in build["value"]["upper_cg_needed_ft"].values())
+    imp = by_id["vehicle_total_impulse_lbf_s"]
+    assert imp["status"] == "reported" and 0.78 < imp["value"]["propellant_lb"] / imp["reference"]["propellant_lb"] < 0.84
+    # M2: 5.13b's sign is the misprint; the invariant oscillation has Table 5.2's positive c4
+    m2 = by_id["oscillation_m2"]["value"]
+    assert m2["c4"] == pytest.approx(0.6268, abs=1e-4) and m2["c4_5_13b_as_printed"] == -m2["c4"]
     # ... and the plain grids a study might have used miss the narrow bending peak: below it, and below 0.8858
     coarse = by_id["mu_coarse_grid_peak"]
     assert coarse["status"] == "reported" and coarse["kind"] == "reference" and coarse["reference"] == 0.8858
@@ -47,7 +99,7 @@ def test_validate_writes_every_id(tmp_path):
     assert 0.05 < coarse["value"]["band_above_reference_rad_s"] < 0.25
     # Figure 3.17's weight does not cover the samples Table 3.4 gives: reported with where and by how much
     cover = by_id["weight_covers_samples_3_17"]
-    assert cover["status"] == "reported" and cover["value"]["worst_ratio"] < 1.0 < 1.0 + cover["value"]["fraction_below"]
+    assert cover["value"]["worst_ratio"] < 1.0 < 1.0 + cover["value"]["fraction_below"]
     assert cover["value"]["w_i_dc"] < cover["value"]["envelope_dc"]
     # the abstract's alpha feedback in a large wind: less drift in both cases, more Q-alpha with the gust
     wind = by_id["wind_alpha_feedback_benefit"]["value"]
@@ -66,16 +118,16 @@ def test_validate_writes_every_id(tmp_path):
     assert net["value"]["thrust_minus_drag_over_m"] > 2 * 26.10
     # 4 Kd on the flexible vehicle: the printed filters fail at once, the redesign holds at 60 s but not to 120 s
     g4 = by_id["gamma4_flex_redesigned_filters"]
-    assert g4["status"] == "reported" and g4["note"].startswith("not reproduced")
+    assert g4["note"].startswith("not reproduced")
     assert g4["value"]["loss_of_control_s"]["rigid"] is None and g4["value"]["loss_of_control_s"]["flexible_printed"] < 10
     assert 60.0 < g4["value"]["loss_of_control_s"]["flexible_redesigned"] < 120.0
     assert g4["value"]["linear_t60"]["redesigned"]["max_real_part_1_s"] < 0 < g4["value"]["linear_t60"]["printed_3_42_3_43"]["max_real_part_1_s"]
     # Appendix C's flexible model of our vehicle is eq 3.41 over the band the loop acts in
     flex = by_id["appendix_c_flex_model_vs_341"]
-    assert flex["status"] == "pass" and flex["kind"] == "reference"
+    assert flex["status"] == "pass" and flex["kind"] == "calibration"
     assert flex["value"]["band_0.1_40"]["magnitude_rel"] < 0.05 and flex["value"]["bending_pole_frequency_rel"] < 1e-3
     assert flex["value"]["gain"] == pytest.approx(-0.9036, rel=0.02)
-    for i in ("drift_minimum_steady_drift_ratio", "bending_weights_3_51", "modified_command_vs_rcs_ft"):
+    for i in ("drift_minimum_steady_drift_ratio", "bending_weights_3_51"):
         assert by_id[i]["status"] == "pass", by_id[i]
     # the loop as flown (with the pitch integral): stable, and its margins below the PD loop's, as the
     # integral's phase lag makes them
@@ -111,5 +163,6 @@ def test_validate_writes_every_id(tmp_path):
     # a clean checkout validates: no check fails, and the command exits 0
     assert [c["id"] for c in checks if c["status"] == "fail"] == [] and code == 0
     md = (tmp_path / "validation.md").read_text()
+    assert last.split(";")[0] + "." in md and "Not reproduced" in md
     assert "fig432_trajectories.png" in md and (tmp_path / "fig432_trajectories.png").stat().st_size > 10_000
     assert all(f"`{i}`" in md for i in REQUIRED)

@@ -227,10 +227,31 @@ def test_the_report_of_a_monte_carlo_folder_and_of_a_validation_folder(tmp_path)
         {"id": "a", "kind": "reference", "description": "one", "source": "Table 1", "reference": 1.0, "value": 1.0,
          "tolerance": "absolute 0", "unit": "s", "status": "pass", "note": ""},
         {"id": "b", "kind": "reference", "description": "two", "source": "Fig. 2", "reference": [1, 2], "value": [1, 3],
-         "tolerance": None, "unit": "", "status": "fail", "note": ""}]))
+         "tolerance": None, "unit": "", "status": "fail", "note": ""},
+        {"id": "c", "kind": "reference", "description": "three", "source": "sec 3", "reference": "< 1", "value": 1.02,
+         "tolerance": None, "unit": "-", "status": "not_reproduced", "note": "the claim is not met"}]))
     assert main(["report", str(v), "--quiet"]) == 0
     page = _parse(v / "report.html")
-    assert page.cells[0::8] == ["reference", "reference"] and page.cells[1::8] == ["fail", "pass"]  # failures first
+    # failures first, then the claims not reproduced, named above the table and in the verdict
+    assert page.cells[0::8] == ["reference"] * 3 and page.cells[1::8] == ["fail", "not reproduced", "pass"]
+    html = (v / "report.html").read_text()
+    assert "1 pass, 1 fail, 1 not reproduced, 0 reported" in html and "1 claims of the reference not reproduced" in html
+
+
+def test_a_check_status_is_computed_or_one_of_five():
+    from aresi_cosim.orchestrator.aresi.studies.validation import tally_line
+    from aresi_cosim.orchestrator.aresi.studies.validation.common import check, claim
+    ok = check("rolldrift_B_t60", "d", "s", 0.9595, 0.9596, "-", 2e-3)
+    off = check("rolldrift_B_t60", "d", "s", 0.9595, 0.99, "-", 2e-3)
+    held = check("mu_peak", "d", "s", 0.8858, 1.0247, "-", status=claim(1.0247 < 1.0))
+    assert (ok["status"], off["status"], held["status"]) == ("pass", "fail", "not_reproduced")
+    assert claim(True) == "pass" and held["kind"] == "reference"
+    with pytest.raises(ValueError, match="status 'maybe' is not one of fail, not_reproduced, reported"):
+        check("mu_peak", "d", "s", 1, 1, "-", status="maybe")
+    with pytest.raises(KeyError, match="no kind"):
+        check("no_such_check", "d", "s", 1, 1, "-", 0.1)
+    assert tally_line([ok, off, held]) == "1 pass, 1 fail, 1 not reproduced, 0 reported"
+    assert tally_line([{"status": "not_implemented"}]).endswith(", 1 not implemented")
 
 
 def test_report_refuses_a_folder_that_is_not_a_results_folder(tmp_path, capsys):

@@ -1,7 +1,7 @@
 """`aresi figures`: every result figure of the dissertation's chapters 2-5 and appendix B that the model
 can make, as fig_<chapter>_<number>.png with the dissertation's caption, and figures.json: for each
-figure its id, file, caption, what made it and its kind (reproduced, or a stand-in and why), or, for
-one not made, why."""
+figure its id, file, caption, what made it, its kind (reproduced, or a stand-in and why) and whether it
+agrees with the dissertation (and why not), or, for one not made, why."""
 
 from __future__ import annotations
 
@@ -64,13 +64,16 @@ def write_figures(out_dir: Path, only: list[str] | None = None, progress=lambda 
         caption = CAPTIONS[fig_id]
         if fig_id not in MAKERS:
             entries.append({"id": fig_id, "caption": caption, "made": False, "kind": "not made",
-                            "why": NOT_MADE[fig_id]})
+                            "why": NOT_MADE[fig_id], "agrees": None})
             continue
         maker = MAKERS[fig_id]
         entry = {"id": fig_id, "file": file_name(fig_id), "caption": caption, "made_by": maker.made_by,
                  "kind": maker.kind}
         if maker.stand_in:
             entry["stand_in_because"] = maker.stand_in
+        entry["agrees"] = not maker.disagrees
+        if maker.disagrees:
+            entry["disagrees_because"] = maker.disagrees
         if fig_id in ids:
             fig = plt.figure(figsize=maker.size)
             try:

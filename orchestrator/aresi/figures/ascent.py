@@ -89,7 +89,14 @@ def _f2_9(ctx, fig):
     ax.set_zlabel("ECI z (nmi)")
 
 
-@figure("2.10", f"{RIGID}: vehicle.cg_x and the cp station cg_x - x_cp (eq 2.62)")
+# the dissertation's mass and aerodynamic tables behind 2.10-2.11 are not in its text: ours are drawn
+SURROGATE = ("drawn from our reference data (docs/reference_data.md), which stand in for the dissertation's "
+             "tables: {how}")
+
+
+@figure("2.10", f"{RIGID}: vehicle.cg_x and the cp station cg_x - x_cp (eq 2.62)",
+        stand_in=SURROGATE.format(how="the cg through the two points the dissertation gives (lift-off, 60 s), the cp "
+                                  "from our C_Mp_alpha / C_N_alpha tables"))
 def _f2_10(ctx, fig):
     r = ctx.rigid
     one(fig, r, [(r["vehicle.cg_x"], "center of gravity"), (r["vehicle.cg_x"] - r["vehicle.x_cp"], "center of pressure")],
@@ -97,7 +104,9 @@ def _f2_10(ctx, fig):
 
 
 @figure("2.11", f"{RIGID}: the lateral cg of the reference data (mass properties) at each point's propellant "
-                "consumed")
+                "consumed", stand_in=SURROGATE.format(how="the lift-off offset (0.02, 0.01) ft of the dissertation's "
+                                                      "nomenclature held constant over the flight: the text gives no "
+                                                      "later value"))
 def _f2_11(ctx, fig):
     from aresi_cosim.components.vehicle.reference_data import ReferenceData
     r = ctx.rigid

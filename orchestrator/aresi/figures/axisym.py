@@ -196,9 +196,11 @@ def _f5_2(ctx, fig):
     a.legend(fontsize=8)
 
 
-STEADY = (f"a run started on M2 of 5.9-5.13 with Table 5.1's constants (q1 = c1, q4 = |c4|, |(q2, q3)| = R, "
-          f"(q, r) = tau rot(theta) (q2, q3)), the original law, p = 0.005 rad/s, {ax.M2_RUN_S:g} s (axisym.m2_start); "
-          "|(q2, q3)| stays within 4 % of R")
+STEADY = (f"a run started on M2 of 5.9-5.13 with Table 5.1's constants (q1 = c1, q4 = +0.6268, the sign of "
+          f"Table 5.2, |(q2, q3)| = R, (q, r) = tau rot(theta) (q2, q3)), the original law, p = 0.005 rad/s, "
+          f"{ax.M2_RUN_S:g} s stepped at {1000 * ax.M2_STEP_S:g} ms (axisym.m2_start); |(q2, q3)| stays within 1 % of "
+          "R and |(q, r)| / |(q2, q3)| within 0.1 % of |tau|; the departure shrinks with the step, over which the "
+          "controller holds its command (at the tables' 20 ms, 4 % and 0.4 %)")
 
 
 @figure("5.3", f"{STEADY}: q, r")

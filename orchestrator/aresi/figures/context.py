@@ -59,7 +59,7 @@ class Context:
         """Figures 5.3-5.9: the axisymmetric body started on the steady oscillation M2 (5.13)."""
         self.progress(f"the axisymmetric body started on M2 ({ax.M2_RUN_S:g} s) ...")
         q0, rates = ax.m2_start()
-        return ax.run_case(q0, ax.SPIN_5_3, 0, ax.M2_RUN_S, h=0.02, label="on M2", rates=rates)
+        return ax.run_case(q0, ax.SPIN_5_3, 0, ax.M2_RUN_S, h=ax.M2_STEP_S, label="on M2", rates=rates)
 
     @cached_property
     def q1_family(self) -> dict:

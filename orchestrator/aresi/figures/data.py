@@ -99,6 +99,31 @@ def _b9(ctx, fig):
     _coefficient(fig, "C_My_beta", "1/rad")
 
 
+@figure("B.3", "the design wind of scenario wind (components/vehicle/wind.py): the scalar speed against altitude, "
+                "with its 1-cosine gust and without it", stand_in="the dissertation's wind profile is a caption only "
+                "in its text (no curve, no numbers); the design wind we fly (public-facts.md, NASA-HDBK-1001 shape) "
+                "is drawn in its place")
+def _b3(ctx, fig):
+    from dataclasses import replace
+
+    from aresi_cosim.components.vehicle.interface import VEHICLE
+    from aresi_cosim.components.vehicle.wind import WindProfile
+
+    from ..system.scenarios import get_scenario
+    given = {**{v.name: v.start for v in VEHICLE.parameters}, **get_scenario("wind").parameters.get("vehicle", {})}
+    wind = WindProfile(given["wind_peak_speed"], given["wind_peak_altitude"], given["wind_shear_thickness"],
+                       given["wind_decay_thickness"], given["wind_surface_speed"], given["wind_from_azimuth"],
+                       given["gust_speed"], given["gust_center_altitude"], given["gust_thickness"])
+    h = np.linspace(0.0, 100_000.0, 2001)
+    ax = fig.add_subplot(1, 1, 1)
+    ax.plot([wind.speed(x) for x in h], h / 1000.0, label="with the gust")
+    ax.plot([replace(wind, gust_speed=0.0).speed(x) for x in h], h / 1000.0, "--", label="without it")
+    ax.set_xlabel(f"wind speed, from {np.degrees(wind.from_azimuth):.0f} deg azimuth (ft/s)")
+    ax.set_ylabel("altitude (kft)")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+
+
 @figure("B.10", f"{NOMINAL}: vehicle.mass times g0 = {G0} ft/s^2",
         stand_in=OURS.format(how="liftoff mass and propellant fitted to Table 3.1 and section 1.3"))
 def _b10(ctx, fig):

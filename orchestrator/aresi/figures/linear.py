@@ -142,7 +142,9 @@ def _f3_16(ctx, fig):
 
 
 @figure("3.17", "the relative errors |G_k/G - 1| of the 50 dispersed rigid plants, their envelope and |W_I| of 3.45, "
-                "shaded where it lies below the envelope (analysis.robust)")
+                "shaded where it lies below the envelope (analysis.robust)",
+        disagrees="the dissertation draws |W_I| above every sample; with Table 3.4's ranges the printed weight 3.45 "
+                  "lies below the envelope over much of the band (aresi validate: weight_covers_samples_3_17)")
 def _f3_17(ctx, fig):
     w = np.geomspace(1e-3, 100.0, 400)
     errs = rb.relative_errors(w)
@@ -185,7 +187,9 @@ def _f3_19(ctx, fig):
 
 
 @figure("3.21", "mixed mu of the PD loop with the NMP filters (W_I of 3.45 complex, bending frequencies +-10 % "
-                "real, 3.44-3.53): upper bound by SLICOT AB13MD, lower bound by a destabilising Delta (analysis.robust)")
+                "real, 3.44-3.53): upper bound by SLICOT AB13MD, lower bound by a destabilising Delta (analysis.robust)",
+        disagrees="the dissertation's peak is 0.8858, below 1 (robustly stable); both bounds drawn here peak above 1 "
+                  "at the bending peak near 21.9 rad/s (aresi validate: mu_peak)")
 def _f3_21(ctx, fig):
     m = ctx.mu
     ax = fig.add_subplot(1, 1, 1)

@@ -4,7 +4,8 @@ others are not drawn.
 A made figure is `reproduced` when it draws what the dissertation's figure shows, the same quantity
 from the same kind of run or analysis, so that the two can be laid side by side; it is a `stand-in`
 when it draws our counterpart of it instead (our reference data where the dissertation's own curve
-is not in its text), and says why."""
+is not in its text), and says why. Either way it `agrees` with the dissertation unless what it draws
+contradicts what the text or the dissertation's figure says; then it says why (`disagrees`)."""
 
 from __future__ import annotations
 
@@ -19,6 +20,7 @@ class Maker:
     made_by: str  # what the figure is drawn from, for the manifest
     size: tuple  # inches
     stand_in: str = ""  # why this is a stand-in for the dissertation's figure; "" when it reproduces it
+    disagrees: str = ""  # how the drawing contradicts the dissertation's text or figure; "" when it agrees
 
     @property
     def kind(self) -> str:
@@ -28,11 +30,11 @@ class Maker:
 MAKERS: dict[str, Maker] = {}
 
 
-def figure(fig_id: str, made_by: str, size=(8.0, 4.8), stand_in: str = ""):
+def figure(fig_id: str, made_by: str, size=(8.0, 4.8), stand_in: str = "", disagrees: str = ""):
     def register(draw):
         if fig_id in MAKERS:
             raise ValueError(f"figure {fig_id} registered twice")
-        MAKERS[fig_id] = Maker(fig_id, draw, made_by, size, stand_in)
+        MAKERS[fig_id] = Maker(fig_id, draw, made_by, size, stand_in, disagrees)
         return draw
     return register
 
@@ -66,7 +68,4 @@ NOT_MADE = {
     "3.20": _DIAGRAM,
     "4.4": _DIAGRAM,
     "4.26": _DIAGRAM,
-    "B.3": "the dissertation's wind profile is a caption only in its text (no curve, no numbers), so it cannot be "
-           "digitised; the design wind of scenario wind (public-facts.md, NASA-HDBK-1001 shape) is a different "
-           "profile and is not drawn in its place",
 }

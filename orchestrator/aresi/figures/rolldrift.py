@@ -149,7 +149,10 @@ def _trajectories(fig, runs: dict):
 
 
 @figure("4.32", "the nominal ascent (baseline law, RCS working), roll-drift-modified-command (RCS failed) and the "
-                "same law with the RCS working (nominal with controller mode 1), in-process", (11, 4.5))
+                "same law with the RCS working (nominal with controller mode 1), in-process", (11, 4.5),
+        disagrees="the text calls the modified command's trajectory identical to the nominal; the distance panel shows "
+                  "them up to about 840 ft apart, 0.4 % of the distance flown (aresi validate: "
+                  "modified_command_max_deviation_ft)")
 def _f4_32(ctx, fig):
     _trajectories(fig, {"nominal: baseline law, RCS": ctx.nominal,
                         "modified command, RCS failed": ctx.run("roll-drift-modified-command"),

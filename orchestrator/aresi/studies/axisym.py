@@ -73,35 +73,40 @@ class Run:
 
 
 def run_case(q0, p0: float = 0.0, mode: int = 0, t_end: float = 300.0, h: float = 0.01, label: str = "",
-             rates=(0.0, 0.0)) -> Run:
+             rates=(0.0, 0.0), torque: float = 0.0) -> Run:
     """Fly the plant from quaternion q0, spin p0 and transverse rates (q, r) (rad/s) with the
     controller's law `mode` (0: the original law 4.2, 3: the modified law 5.15), the command the
-    identity quaternion. With ARESI_RUN_CACHE set, an identical run flown before is read back
-    (run_cache)."""
+    identity quaternion; `torque` (ft*lbf) about the symmetry axis makes the spin rate change along the
+    run. With ARESI_RUN_CACHE set, an identical run flown before is read back (run_cache)."""
     parts = {"q0": [float(x) for x in q0], "p0": float(p0), "mode": int(mode), "t_end": float(t_end), "h": float(h)}
     if any(rates):  # the key of a run from rest stays what it was
         parts["rates"] = [float(x) for x in rates]
-    run = run_cache.cached("axisym", parts, lambda: _fly(q0, p0, mode, t_end, h, rates))
+    if torque:
+        parts["torque"] = float(torque)
+    run = run_cache.cached("axisym", parts, lambda: _fly(q0, p0, mode, t_end, h, rates, torque))
     return Run(run.data, label)
 
 
 M2_RUN_S = 200.0  # the run started on M2 (Figures 5.3-5.9): about 22 periods of its 2 pi / omega = 9.0 s
+# its step: the controller holds its command over each step, and the run's departure from M2 shrinks with it;
+# at the tables' 20 ms |(q, r)| / |(q2, q3)| wanders 0.4 % from |tau|, at 2 ms 0.07 % (the figures' captions)
+M2_STEP_S = 0.002
 
 
 def m2_start(phase: float = 0.0):
-    """The state on M2 (5.9-5.13, Table 5.1's constants): q1 = c1, q4 = |c4|, (q2, q3) of length R at
-    `phase` (rad) and (q, r) = tau rot(theta) (q2, q3) of 5.12. The quaternion is normalised when the
-    plant starts (c1^2 + c4^2 + R^2 = 1.00004 with the constants as computed). q4 is taken positive, the
-    side Table 5.3 case 1 settles on (5.13b gives c4 < 0 for the other half of the symmetric pair)."""
+    """The state on M2 (5.9-5.13, Table 5.1's constants): q1 = c1, q4 = -c4 of 5.13b, (q2, q3) of length R
+    at `phase` (rad) and (q, r) = tau rot(theta) (q2, q3) of 5.12. 5.13b as printed gives c4 = -0.6268,
+    but the body flown from there leaves at once, and from q4 = +0.6268 it stays (tests/aresi/
+    test_axisym_command.py): the sign of 5.13b is the misprint, Table 5.2's positive c4 the right one."""
     m = m2()
     q2, q3 = m["R"] * math.cos(phase), m["R"] * math.sin(phase)
     th = math.radians(m["theta_deg"])
     q = m["tau"] * (math.cos(th) * q2 + math.sin(th) * q3)
     r = m["tau"] * (-math.sin(th) * q2 + math.cos(th) * q3)
-    return (float(m["c1"]), q2, q3, abs(float(m["c4"]))), (q, r)
+    return (float(m["c1"]), q2, q3, -float(m["c4"])), (q, r)
 
 
-def _fly(q0, p0, mode, t_end, h, rates=(0.0, 0.0)) -> Run:
+def _fly(q0, p0, mode, t_end, h, rates=(0.0, 0.0), torque=0.0) -> Run:
     plant = AxisymmetricBody(q1_0=q0[0], q2_0=q0[1], q3_0=q0[2], q4_0=q0[3], p_0=p0, q_0=rates[0], r_0=rates[1])
     ctrl = BaselineController(mode=mode, nmp_filters=0, Kiy=0.0, Kpx=0.0, Kdx=0.0)
     conns = [Connection("plant", n, "controller", m) for n, m in
@@ -109,7 +114,7 @@ def _fly(q0, p0, mode, t_end, h, rates=(0.0, 0.0)) -> Run:
     conns += [Connection("controller", "delta_y_cmd", "plant", "delta_y_cmd"),
               Connection("controller", "delta_z_cmd", "plant", "delta_z_cmd")]
     held = {("controller", "q1c"): 0.0, ("controller", "q2c"): 0.0, ("controller", "q3c"): 0.0,
-            ("controller", "q4c"): 1.0, ("plant", "T_rcs"): 0.0,
+            ("controller", "q4c"): 1.0, ("plant", "T_rcs"): float(torque),
             # the air-data inputs of the angle-of-attack option (off: K_alpha = 0); this plant has no air
             ("controller", "alpha_m"): 0.0, ("controller", "beta_m"): 0.0, ("controller", "v_rel_m"): 0.0}
     rows = []
@@ -131,6 +136,39 @@ def table53_runs(t_end: float = 1500.0) -> dict:
     # 0.02 s: the slow libration about M2 needs 1500 s; the PD loop's fastest pole is near 1 rad/s
     return {k: run_case(q0, SPIN_5_3, mode, t_end, h=0.02, label=f"Table 5.3 case {k}")
             for k, (q0, mode) in TABLE_5_3.items()}
+
+
+# Section 5.4: the modified law 5.15 has "no restriction on the spinning rate p" and works "even if p
+# keeps changing due to some disturbance torque", from "an arbitrary initial orientation". Each case:
+# (label, q0, p0 in rad/s, torque about the symmetry axis in ft*lbf); a torque of Ix dp / 1500 s changes
+# p by dp over the run.
+_IX = 9.2356e5  # slug*ft^2, Table 4.1 (the plant's default)
+_FAR = (0.0, 0.95, 0.0, 0.3122)  # the symmetry axis 144 deg from the command
+SPIN_RATES_5_4 = (
+    ("p = 0.05 rad/s", TABLE_5_3[2][0], 0.05, 0.0),
+    ("p = 0.5 rad/s", TABLE_5_3[2][0], 0.5, 0.0),
+    ("p = -0.05 rad/s", TABLE_5_3[2][0], -0.05, 0.0),
+    ("p from 0.005 to 0.105 rad/s (a torque)", TABLE_5_3[2][0], 0.005, _IX * 0.1 / 1500.0),
+    ("144 deg off, p from 0.05 to -0.15 rad/s (a torque)", _FAR, 0.05, -_IX * 0.2 / 1500.0),
+)
+
+
+def spin_rate_runs(t_end: float = 1500.0) -> dict:
+    """{label: (modified-law run, original-law run)} of SPIN_RATES_5_4, at Table 5.3's step."""
+    return {label: tuple(run_case(q0, p0, mode, t_end, h=0.02, label=label, torque=tq) for mode in (3, 0))
+            for label, q0, p0, tq in SPIN_RATES_5_4}
+
+
+def lyapunov_outcome(run: Run, gimbal_limit: float) -> dict:
+    """Whether V of 5.17 never increases along a run (5.19), over every step and over the steps on which
+    neither gimbal command is at its limit (5.19 is derived for the law unclipped)."""
+    v = lyapunov_5_17(run)
+    dv = np.diff(v)
+    free = (np.abs(run["delta_y"][:-1]) < gimbal_limit) & (np.abs(run["delta_z"][:-1]) < gimbal_limit)
+    return {"never_increases": bool(np.all(dv <= 1e-9)),
+            "never_increases_unsaturated": bool(np.all(dv[free] <= 1e-9)),
+            "largest_increase": float(dv.max()), "steps_saturated": int(np.count_nonzero(~free)),
+            "end_over_start": float(v[-1] / v[0])}
 
 
 def sign_changes(x: np.ndarray, floor: float) -> int:

@@ -1,9 +1,11 @@
 """`aresi validate`: every check against the dissertation, as validation.json and validation.md.
 
 Each check is an object with id, description, source (equation/table/figure), reference, value,
-tolerance, unit, status and note. status: "pass" / "fail" against the tolerance; "reported" where the
-reference states no number to meet or is itself inconsistent (both values are given, with which one is
-self-consistent); "not_implemented" for an analysis this version does not have yet.
+tolerance, unit, status and note. status: "pass" / "fail" against the tolerance ("fail" is a fault of
+the software: the command exits 1); "not_reproduced" where a claim of the reference is not met by the
+model, flown or analysed (the note says why, and where the claim is false on the reference's own data
+it gives both numbers); "reported" where the reference states no number or claim to hold the value to
+(both are given); "not_implemented" for an analysis this version does not have yet.
 """
 
 from __future__ import annotations
@@ -12,7 +14,7 @@ import json
 from pathlib import Path
 
 from .axisym import axisym_checks
-from .common import short
+from .common import STATUSES, short
 from .flights import nonlinear_checks
 from .linear import linear_checks
 
@@ -33,7 +35,20 @@ KIND_TEXT = {"reference": "against a number the reference states, which the mode
              "calibration": "against a number the reference data were fitted to reproduce (agreement shows the fit "
                             "holds)",
              "consistency": "two computations of our own against each other"}
-STATUS_ORDER = ("fail", "reported", "pass", "not_implemented")
+STATUS_ORDER = STATUSES
+
+
+def tally(checks: list) -> dict:
+    """{status: n} over every status."""
+    return {st: sum(c["status"] == st for c in checks) for st in STATUS_ORDER}
+
+
+def tally_line(checks: list) -> str:
+    """"26 pass, 0 fail, 5 not reproduced, 10 reported" (and the checks not implemented, where any are):
+    the line that ends `aresi validate` and heads validation.md and the report."""
+    n = tally(checks)
+    line = f"{n['pass']} pass, {n['fail']} fail, {n['not_reproduced']} not reproduced, {n['reported']} reported"
+    return line + (f", {n['not_implemented']} not implemented" if n["not_implemented"] else "")
 
 
 def counts_by_kind(checks: list) -> dict:
@@ -48,11 +63,11 @@ def ordered(checks: list) -> list:
 
 
 def markdown(checks: list) -> str:
-    count = {s: sum(c["status"] == s for c in checks) for s in ("pass", "fail", "reported", "not_implemented")}
     by_kind = counts_by_kind(checks)
-    lines = ["# Validation against the dissertation", "",
-             f"{count['pass']} pass, {count['fail']} fail, {count['reported']} reported, "
-             f"{count['not_implemented']} not implemented.", ""]
+    lines = ["# Validation against the dissertation", "", tally_line(checks) + ".", ""]
+    if tally(checks)["not_reproduced"]:
+        lines += ["Not reproduced (claims of the reference the model does not meet; the notes say why): "
+                  + ", ".join(f"`{c['id']}`" for c in checks if c["status"] == "not_reproduced") + ".", ""]
     lines += [f"- **{k}** ({KIND_TEXT[k]}): " + ", ".join(f"{n} {st.replace('_', ' ')}" for st, n in by_kind[k].items()
                                                           if n) for k in KIND_ORDER]
     lines += ["", "| kind | id | source | reference | value | unit | tolerance | status |",

@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from .. import axisym as ax
-from .common import check
+from .common import check, claim
 
 # tolerances on the steady oscillation M2 (Table 5.2): the run librates about M2, so its means are
 # compared to M2's constants and its radius must never come near M1
@@ -52,12 +54,44 @@ def table53_check(runs: dict) -> dict:
                       f"{c2['lyapunov_end_over_start']:.1e} of its start")
 
 
+def spin_rates_check(runs: dict) -> dict:
+    """Section 5.4's claim for the modified law 5.15: any spin rate, a changing one, any start."""
+    from aresi_cosim.components.controller.baseline import BaselineController
+    limit = BaselineController().gimbal_limit
+    got = {}
+    for label, (mod, orig) in runs.items():
+        t_from = min(200.0, float(mod["time"][-1]) / 2.0)  # the tail Table 5.3's outcome averages over
+        got[label] = {**ax.table53_outcome(mod, t_from), **ax.lyapunov_outcome(mod, limit),
+                      "p_end_rad_s": float(mod["p"][-1]),
+                      "original_law_end_residual": ax.table53_outcome(orig, t_from)["end_residual"]}
+    holds = all(v["end_residual"] < 1e-3 and v["never_increases_unsaturated"] for v in got.values())
+    end = float(next(iter(runs.values()))[0]["time"][-1])
+    saturated = [k for k, v in got.items() if not v["never_increases"]]
+    stuck = [k for k, v in got.items() if v["original_law_end_residual"] >= 1e-3]
+    return check("modified_law_spin_rates_5_4", "Section 5.4: the modified law 5.15 drives the symmetry axis home "
+                 "(M1) at other spin rates, a spin rate a torque keeps changing, and a start far from the command",
+                 "section 5.4, eqs 5.15-5.21", "converges to M1 at any p, constant or changing, from any start; "
+                 "V of 5.17 never increases", got, "-, rad/s", status=claim(holds),
+                 note=f"after {end:g} s the largest distance from M1 is "
+                      f"{max(v['end_residual'] for v in got.values()):.1e} (bound 1e-3), and V never increases while "
+                      f"the gimbal commands are inside their {math.degrees(limit):g} deg limit in "
+                      f"{sum(v['never_increases_unsaturated'] for v in got.values())} of {len(got)} cases. "
+                      + (f"V does rise while a command is clipped ({', '.join(saturated)}: largest rise per step "
+                         f"{max(got[k]['largest_increase'] for k in saturated):.1e}): 5.19 is derived for the law "
+                         "unclipped, and the run converges all the same. " if saturated else "")
+                      + f"The original law from the same starts does not reach M1 in "
+                        f"{len(stuck)} of {len(got)} cases ({', '.join(stuck) or 'none'}); its end residuals are in "
+                        "original_law_end_residual")
+
+
 def axisym_checks(progress=print, r44: dict | None = None, r53: dict | None = None) -> list:
-    """Both checks; r44, r53: the runs of orchestrator.aresi.studies.axisym.table44_runs/table53_runs if made."""
+    """The checks of the axisymmetric body; r44, r53: the runs of orchestrator.aresi.studies.axisym.
+    table44_runs/table53_runs if made."""
     if r44 is None:
         progress("Table 4.4 on the axisymmetric body (3 runs of 300 s) ...")
         r44 = ax.table44_runs()
     if r53 is None:
         progress("Table 5.3 on the axisymmetric body (2 runs of 1500 s) ...")
         r53 = ax.table53_runs()
-    return [table44_check(r44), table53_check(r53)]
+    progress("section 5.4's spin rates on the axisymmetric body (10 runs of 1500 s) ...")
+    return [table44_check(r44), table53_check(r53), spin_rates_check(ax.spin_rate_runs())]

@@ -6,30 +6,42 @@ import numpy as np
 
 
 # What each check is, so that a reader can tell a validation from a fit: "reference" compares with a
-# number the reference material states (the dissertation, or the public facts where it shows only
-# figures) that the model was not fitted to; "calibration" with a number the reference data were
-# fitted to reproduce (docs/reference_data.md), so agreement shows the fit holds, not that the model is
-# right; "consistency" compares two computations of our own (an analysis against the simulation, a
-# linearisation against finite differences, the table the inputs were typed from).
+# number or a claim the reference material states (the dissertation, or the public facts where it shows
+# only figures) that the model was not fitted to; "calibration" with a number the reference data were
+# fitted to reproduce, or that follows from one (docs/reference_data.md), so agreement shows the fit
+# holds, not that the model is right; "consistency" compares two computations of our own (an analysis
+# against the simulation, a linearisation against finite differences, a formula against the bisection
+# it stands for, the table the inputs were typed from).
 KINDS = {
     "reference": (
-        "nominal_max_qbar_psf", "nominal_launch_azimuth_deg", "nominal_roll_maneuver_deg", "initial_velocity_eci_ftps",
-        "rigid_tf_from_vehicle_t60", "rigid_tf_t60_poles", "rigid_tf_t60_zeros", "rigid_tf_t60_gain",
+        "nominal_launch_azimuth_deg", "nominal_roll_maneuver_deg", "initial_velocity_eci_ftps",
+        "rigid_tf_t60_poles", "rigid_tf_t60_zeros", "rigid_tf_t60_gain",
         "flex_tf_t60_poles", "flex_tf_t60_zeros", "flex_tf_t60_gain", "pd_no_filters_max_real_pole",
-        "pd_nmp_max_real_pole", "margins_pd_nmp_t60", "margins_flown_loop_t60", "bending_weights_3_51", "mu_peak",
-        "drift_minimum_steady_drift_ratio", "rolldrift_B_t60", "rolldrift_q4e_critical_t60", "table43_root_loci",
-        "rolldrift_gamma_bound", "oscillation_m2", "axisym_table44", "axisym_table53",
+        "pd_nmp_max_real_pole", "margins_pd_nmp_t60", "bending_weights_3_51", "mu_peak",
+        "drift_minimum_steady_drift_ratio", "rolldrift_B_t60", "table43_root_loci",
+        "oscillation_m2", "axisym_table44", "axisym_table53",
         "modified_command_max_deviation_ft", "modified_command_vs_rcs_ft", "vehicle_liftoff_thrust_to_weight",
-        "vehicle_peak_thrust_lbf", "vehicle_burnout_mass_lb", "mu_coarse_grid_peak", "table31_net_acceleration",
-        "weight_covers_samples_3_17", "wind_alpha_feedback_benefit", "appendix_c_flex_model_vs_341",
-        "gamma4_flex_redesigned_filters"),
+        "vehicle_peak_thrust_lbf", "vehicle_burnout_mass_lb", "vehicle_total_impulse_lbf_s", "mu_coarse_grid_peak",
+        "weight_covers_samples_3_17", "wind_alpha_feedback_benefit", "gamma4_flex_redesigned_filters",
+        "flex_vs_rigid_nonlinear_3_5", "load_minimum_unstable_3_33", "lqr_gains_3_34", "modified_law_spin_rates_5_4"),
     "calibration": ("table31_from_trajectory", "nominal_mach_120s", "nominal_altitude_120s_ft",
-                    "rolldrift_onset_linear_s"),
+                    "rolldrift_onset_linear_s", "rigid_tf_from_vehicle_t60", "appendix_c_flex_model_vs_341",
+                    "nominal_max_qbar_psf", "table31_net_acceleration"),
     "consistency": ("initial_quaternion", "linearization_analytic_vs_numerical", "rolldrift_onset_nonlinear_s",
                     "rolldrift_onset_profiles", "vehicle_public_mass_budget", "mu_peak_flown_loop",
-                    "mu_exact_frequency_shifts"),
+                    "mu_exact_frequency_shifts", "margins_flown_loop_t60", "rolldrift_gamma_bound", "vehicle_mass_buildup",
+                    "rolldrift_q4e_critical_t60"),
 }
 KIND_OF = {id_: kind for kind, ids in KINDS.items() for id_ in ids}
+# in the order a reader must see them: a fault of the software, a claim of the reference the model does
+# not meet, a number given beside the reference's with no claim to hold it to, agreement, a gap
+STATUSES = ("fail", "not_reproduced", "reported", "pass", "not_implemented")
+
+
+def claim(holds: bool) -> str:
+    """The status of a claim of the reference the model is held to: "pass" where it meets it, and
+    "not_reproduced" where, flown or analysed, it does not (the claim stays in the count on its own)."""
+    return "pass" if holds else "not_reproduced"
 
 
 def check(id, description, source, reference, value, unit, tol=None, rel=True, status=None, note=""):
@@ -40,6 +52,8 @@ def check(id, description, source, reference, value, unit, tol=None, rel=True, s
         val = np.atleast_1d(np.asarray(value, dtype=float))
         err = np.abs(val - ref) / (np.abs(ref) if rel else 1.0)
         status = "pass" if val.shape == ref.shape and np.all(err <= tol) else "fail"
+    if status not in STATUSES:
+        raise ValueError(f"validation check {id!r}: status {status!r} is not one of {', '.join(STATUSES)}")
     return {"id": id, "kind": KIND_OF[id], "description": description, "source": source, "reference": reference,
             "value": value, "tolerance": None if tol is None else (f"relative {tol:g}" if rel else f"absolute {tol:g}"),
             "unit": unit, "status": status, "note": note}

@@ -10,8 +10,77 @@ import numpy as np
 from aresi_cosim.analysis import rolldrift as rd
 
 from ..linear import operating_point
-from .common import check, matched, zpk
+from .common import check, claim, matched, zpk
 from .vehicle import vehicle_checks
+
+
+# "identical" trajectories (section 4.4): within this fraction of the distance flown from the pad,
+# about a line's width at the scale of Figure 4.32 (docs/decisions.md)
+IDENTICAL_FRACTION = 1e-3
+# "similar" runs (section 3.5, Figures 2.19-2.23): each signal's peak and its RMS difference within this
+# fraction of the rigid run's (docs/decisions.md)
+SIMILAR_FRACTION = 0.2
+
+
+def _figure_signals(res) -> dict:
+    """The signals of Figures 2.19-2.23, one array of columns each (deg/s, deg, -, -, deg)."""
+    from ...runs.plots import euler_unwrapped_deg
+    quat = np.column_stack([res[f"vehicle.q{k}"] for k in (1, 2, 3, 4)])
+    return {"2.19 body rates p, q, r (deg/s)": np.degrees(np.column_stack([res[f"vehicle.{a}"] for a in "pqr"])),
+            "2.20 Euler angles (deg)": euler_unwrapped_deg(quat),
+            "2.21 attitude quaternion (-)": quat,
+            "2.22 attitude-error quaternion (-)": np.column_stack([res[f"controller.q{k}e"] for k in (1, 2, 3, 4)]),
+            "2.23 gimbal angles delta_y, delta_z (deg)": np.degrees(np.column_stack([res[f"vehicle.delta_{a}"]
+                                                                                    for a in "yz"]))}
+
+
+def _flex_vs_rigid(nom) -> dict:
+    """Section 3.5: the flexible vehicle with the NMP filters (the nominal) flown beside the rigid one
+    without them (chapter 2's vehicle), signal by signal of Figures 2.19-2.23."""
+    from ...runs.outcomes import nominal_outcomes, trajectory_distance
+    from ...runs.runner import run
+    rig = run("rigid", backend="inprocess")
+    flex_s, rig_s = _figure_signals(nom), _figure_signals(rig)
+    figures, worst = {}, ("", 0.0)
+    for name, f in flex_s.items():
+        r = rig_s[name]
+        peak_f, peak_r = np.abs(f).max(axis=0), np.abs(r).max(axis=0)
+        rms_r = np.sqrt((r ** 2).mean(axis=0))
+        peak_rel = np.abs(peak_f / peak_r - 1.0)
+        rms_rel = np.sqrt(((f - r) ** 2).mean(axis=0)) / rms_r
+        figures[name] = {"peak_flexible": peak_f.tolist(), "peak_rigid": peak_r.tolist(),
+                         "peak_rel": peak_rel.tolist(), "rms_difference_rel": rms_rel.tolist()}
+        here = float(max(peak_rel.max(), rms_rel.max()))
+        if here > worst[1]:
+            worst = (name, here)
+    loc = {"flexible": nominal_outcomes(nom)["t_loss_of_control_s"], "rigid": nominal_outcomes(rig)["t_loss_of_control_s"]}
+    eta = np.abs(np.column_stack([nom[f"flex.eta_{k}"] for k in range(1, 7)]))
+    late = nom.time >= nom.time[-1] - 20.0
+    bending = {"largest": float(eta.max()), "largest_last_20_s": float(eta[late].max())}
+    holds = loc["flexible"] is None and loc["rigid"] is None and worst[1] <= SIMILAR_FRACTION
+    gimbal = figures["2.23 gimbal angles delta_y, delta_z (deg)"]
+    t_apart = float(nom.time[int(np.argmax(np.abs(nom["vehicle.delta_y"] - rig["vehicle.delta_y"])))])
+    eta_unit = nom.units.get("flex.eta_1", "1")
+    eta_unit = "" if eta_unit in ("1", "-") else f" {eta_unit}"
+    return check("flex_vs_rigid_nonlinear_3_5", "Section 3.5: the flexible vehicle with the NMP filters flown "
+                 "nonlinearly (the nominal) beside the rigid vehicle without them (Figures 2.19-2.23)", "section 3.5, "
+                 "Figures 2.19-2.23", f"similar (each signal's peak and RMS difference within "
+                 f"{100 * SIMILAR_FRACTION:g} % of the rigid run's)",
+                 {"figures": figures, "loss_of_control_s": loc, "bending_coordinates": bending,
+                  "trajectory_distance_ft": float(trajectory_distance(nom, rig).max())}, "-, s, ft",
+                 status=claim(holds),
+                 note=f"both runs keep control to 120 s; the largest difference is in {worst[0]}: "
+                      f"{100 * worst[1]:.1f} % (the flexible run's peak gimbal {gimbal['peak_flexible'][0]:.3f} deg "
+                      f"against {gimbal['peak_rigid'][0]:.3f}; the pitch gimbals are furthest apart at {t_apart:.1f} s), and "
+                      "every other figure within "
+                      f"{100 * max(max(v['peak_rel'] + v['rms_difference_rel']) for k, v in figures.items() if k != worst[0]):.1f} %. "
+                      f"The bending coordinates stay bounded (largest {bending['largest']:.3g}{eta_unit}, "
+                      f"{bending['largest_last_20_s']:.3g}{eta_unit} in the last 20 s)")
+
+
+def _reference_area_ft2() -> float:
+    from aresi_cosim.components.vehicle.reference_data import ReferenceData
+    return float(ReferenceData().geometry.reference_area_ft2)
 
 
 def _distance_flown(res) -> float:
@@ -226,7 +295,7 @@ def _gamma4_flexible(progress) -> dict:
     holds = loc["rigid"] is None and loc["flexible_redesigned"] is None
     return check("gamma4_flex_redesigned_filters", "Section 4.5.1: the flexible vehicle with 4 Kd and structural "
                  "filters adjusted to it flies as the rigid one (Figures 4.34-4.37)", "section 4.5.1",
-                 "similar to Figures 4.34-4.37", value, "-, 1/s, s, ft", status="reported",
+                 "similar to Figures 4.34-4.37", value, "-, 1/s, s, ft", status=claim(holds),
                  note=("holds" if holds else "not reproduced") + ": the dissertation prints no adjusted filter. With "
                       "4 Kd the 3.42-3.43 filters leave the loop on 3.41 unstable (largest real part "
                       f"{linear['printed_3_42_3_43']['max_real_part_1_s']:+.2f} /s) and the flexible vehicle loses "
@@ -337,9 +406,16 @@ def nonlinear_checks(progress=print, out_dir: Path | None = None) -> list:
                            "difference is du/dt by u (drag against speed), which Appendix C leaves out"))
     out.append(_rigid_tf_from_vehicle(op, cmp))
     out.append(_flex_tf_from_vehicle(op, cmp))
-    out.append(check("nominal_max_qbar_psf", "Maximum dynamic pressure of the nominal ascent", "section 1.3",
-                      800.0, o["max_qbar_psf"], "psf", 0.15, note=f"at {o['t_max_qbar_s']:.1f} s; the reference says "
-                      "'approximately 800 psf'"))
+    q_t31 = ref31["N_alpha_lbf_per_rad"] / (ref31["C_N_alpha_per_rad"] * _reference_area_ft2())
+    out.append(check("nominal_max_qbar_psf", "Maximum dynamic pressure of the nominal ascent, beside the dynamic "
+                      "pressure Table 3.1 fixes at 60 s", "section 1.3, Table 3.1", {"max": 800.0, "at_60_s": q_t31},
+                      {"max": o["max_qbar_psf"], "at_s": o["t_max_qbar_s"], "at_60_s": o["qbar_60s_psf"]}, "psf, s",
+                      status="reported",
+                      note=f"{o['max_qbar_psf']:.0f} psf at {o['t_max_qbar_s']:.1f} s against the text's 'approximately "
+                           f"800 psf'. Reported, not passed: the trajectory is fitted to Table 3.1, whose N_alpha / "
+                           f"(S C_N_alpha) = {q_t31:.0f} psf at 60 s (ours {o['qbar_60s_psf']:.0f} psf), and the peak "
+                           "follows from that fit a few seconds later; an 800 psf peak would need Q to fall 12 % "
+                           "between the peak and 60 s (docs/reference_data.md)"))
     out.append(check("nominal_mach_120s", "Mach number at 120 s", "section 1.3", 4.5, o["mach_120s"], "-", 0.03))
     out.append(check("nominal_altitude_120s_ft", "Altitude at 120 s", "section 1.3", 130_000.0, o["altitude_120s_ft"],
                       "ft", 0.03))
@@ -351,21 +427,30 @@ def nonlinear_checks(progress=print, out_dir: Path | None = None) -> list:
     progress("roll drift with the modified command (in-process) ...")
     mc = run("roll-drift-modified-command", backend="inprocess")
     d = trajectory_distance(mc, nom)
+    flown = _distance_flown(nom)
+    identical = IDENTICAL_FRACTION * flown
     out.append(check("modified_command_max_deviation_ft", "Largest distance of the modified-command trajectory "
-                      "(no roll control) from the nominal one (baseline law, with RCS)", "Figure 4.32",
-                      "a few hundred ft", float(d.max()), "ft", status="reported",
-                      note=f"{float(d[np.searchsorted(nom.time, 60.0)]):.0f} ft at 60 s, "
-                           f"{100 * float(d.max()) / _distance_flown(nom):.2f} % of the distance flown from the pad: "
-                           "'identical' at the scale of Figure 4.32, but more than a few hundred ft read strictly. "
-                           "docs/decisions.md 29 accounts for it: the nominal's 47 deg roll maneuver with the "
-                           "body-axis pitch integral, and the 0.02 ft lateral cg offset of the reference data"))
+                      "(no roll control) from the nominal one (baseline law, with RCS)", "section 4.4, Figure 4.32",
+                      f"identical (within {100 * IDENTICAL_FRACTION:g} % of the distance flown: {identical:.0f} ft)",
+                      float(d.max()), "ft", status=claim(float(d.max()) <= identical),
+                      note=f"{float(d.max()):.0f} ft at most ({float(d[np.searchsorted(nom.time, 60.0)]):.0f} ft at "
+                           f"60 s), {100 * float(d.max()) / flown:.2f} % of the {flown:,.0f} ft flown from the pad: "
+                           "the text says 'identical'; read as within a tenth of a percent of the distance flown (a "
+                           "line's width on Figure 4.32), the trajectories are not. docs/decisions.md 29 accounts "
+                           "for the difference: the nominal's 47 deg roll maneuver with the body-axis pitch integral, "
+                           "and the 0.02 ft lateral cg offset of the reference data"))
     progress("the same law with the RCS working (in-process) ...")
     same = run("nominal", overrides={"controller": {"mode": 1}}, backend="inprocess")
     d1 = trajectory_distance(mc, same)
     out.append(check("modified_command_vs_rcs_ft", "Largest distance of the modified-command trajectory with the "
-                      "RCS failed from the same law's with the RCS working", "Figure 4.32", "a few hundred ft",
-                      float(d1.max()), "ft", status="pass" if d1.max() < 500 else "fail",
-                      note="what the uncontrolled roll itself does to the trajectory; bound 500 ft"))
+                      "RCS failed from the same law's with the RCS working", "section 4.4, Figure 4.32",
+                      "identical", float(d1.max()), "ft", status="reported",
+                      note=f"what the uncontrolled roll itself does to the trajectory: {float(d1.max()):.0f} ft at "
+                           f"most, {100 * float(d1.max()) / _distance_flown(same):.3f} % of the distance flown from "
+                           "the pad, against the text's 'identical'; the text compares with the nominal (modified_"
+                           "command_max_deviation_ft), so this is reported"))
+    progress("the rigid vehicle without filters beside the nominal (in-process) ...")
+    out.append(_flex_vs_rigid(nom))
     out.append(_wind_alpha_feedback(progress, nom))
     out.append(_gamma4_flexible(progress))
     if out_dir is not None:

@@ -12,7 +12,7 @@ from aresi_cosim.analysis import rolldrift as rd
 
 from ..linear import operating_point
 from ..mu import mu_bounds, mu_coarse_peaks
-from .common import check, cplx, matched, zpk
+from .common import check, claim, cplx, matched, zpk
 
 
 def _our_b() -> float:
@@ -66,16 +66,17 @@ def _flex_tf_and_loop_checks() -> list:
     m = pp.all_margins(pp.loop_tf(g, filters=True))
     low = int(np.argmin(m["phase_crossover_rad_s"]))
     pm0 = int(np.argmin(m["gain_crossover_rad_s"]))
+    gm, pm = m["gain_margins_db"][low], m["phase_margins_deg"][pm0]
     out.append(check("margins_pd_nmp_t60", "Rigid-body gain and phase margins of the filtered PD loop", "section 3.5",
                       {"gain_margin_db": 6.0, "phase_margin_deg": 30.0},
-                      {"gain_margin_db": m["gain_margins_db"][low], "at_rad_s": m["phase_crossover_rad_s"][low],
-                       "phase_margin_deg": m["phase_margins_deg"][pm0], "all": m}, "dB, deg", status="reported",
-                      note=f"the dissertation's +-6 dB / 30 deg claim is false on its own data: the Table 4.1 "
-                           f"gains with the filters 3.42-3.43 on the Table 3.1 plant and the modes of Tables 3.2-3.3 "
-                           f"(the printed numbers alone, nothing of our model in them) give a gain margin of "
-                           f"{m['gain_margins_db'][low]:.2f} dB at {m['phase_crossover_rad_s'][low]:.3f} rad/s and a "
-                           f"phase margin of {m['phase_margins_deg'][pm0]:.1f} deg. Reported, as a statement of the "
-                           "reference that its tables contradict, not as a fault of the model (DESIGN.md)"))
+                      {"gain_margin_db": gm, "at_rad_s": m["phase_crossover_rad_s"][low],
+                       "phase_margin_deg": pm, "all": m}, "dB, deg", status=claim(abs(gm) >= 6.0 and pm >= 30.0),
+                      note=f"the dissertation says the design meets +-6 dB and 30 deg; its own data say otherwise: "
+                           f"the Table 4.1 gains with the filters 3.42-3.43 on the Table 3.1 plant and the modes of "
+                           f"Tables 3.2-3.3 (the printed numbers alone, nothing of our model in them) give a gain "
+                           f"margin of {gm:.2f} dB at {m['phase_crossover_rad_s'][low]:.3f} rad/s (against 6 dB) and a "
+                           f"phase margin of {pm:.1f} deg (against 30 deg). Not reproduced: a statement of the reference "
+                           "that its tables contradict, not a fault of the model (DESIGN.md)"))
     # the loop every flight runs: the same PD law and filters plus the pitch integral (Kiy)
     ki = pp.flown_pitch_integral_gain()
     flown = pp.loop_tf(g, filters=True, ki=ki)
@@ -112,8 +113,10 @@ def _robust_and_wind_checks(progress, out_dir: Path | None) -> list:
     cover = rb.weight_coverage()
     out.append(check("weight_covers_samples_3_17", "The rigid multiplicative weight |W_I| of eq 3.45 against the "
                       "envelope of the relative errors of 50 plants dispersed by Table 3.4", "Figure 3.17, eq 3.45",
-                      "covers every sample at every frequency", cover, "-, rad/s", status="reported",
-                      note=f"|W_I| lies below the envelope at {100 * cover['fraction_below']:.0f} % of 400 frequencies "
+                      "covers every sample at every frequency", cover, "-, rad/s",
+                      status=claim(cover["fraction_below"] == 0.0),
+                      note=f"false on the reference's own data: the printed weight 3.45 lies below the envelope of "
+                           f"Table 3.4's dispersions at {100 * cover['fraction_below']:.0f} % of 400 frequencies "
                            f"(0.01-100 rad/s), down to {cover['worst_ratio']:.2f} of it at "
                            f"{cover['w_worst_rad_s']:.2f} rad/s; near DC {cover['w_i_dc']:.3f} against "
                            f"{cover['envelope_dc']:.3f}. Figure 3.17 draws the weight above its samples; with Table "
@@ -127,8 +130,10 @@ def _robust_and_wind_checks(progress, out_dir: Path | None) -> list:
         rb.plot_mu(mu, Path(out_dir) / "mu.png")
     out.append(check("mu_peak", "Peak of mixed mu (rigid multiplicative W_I of 3.45, complex; bending frequencies "
                       "+-10 %, real)", "Figure 3.21, eqs 3.44-3.53", rb.MU_REFERENCE, mu["peak_upper"], "-",
-                      status="reported",
-                      note=f"upper bound (slycot AB13MD) {mu['peak_upper']:.4f} at {mu['w_peak_upper']:.3f} rad/s; the "
+                      status=claim(mu["peak_upper"] < 1.0 and abs(mu["peak_upper"] / rb.MU_REFERENCE - 1) <= 0.05),
+                      note=f"the reference's claim (robustly stable, a peak of {rb.MU_REFERENCE}) is met when the "
+                           f"upper bound is below 1 and within 5 % of {rb.MU_REFERENCE}. Upper bound (slycot AB13MD) "
+                           f"{mu['peak_upper']:.4f} at {mu['w_peak_upper']:.3f} rad/s; the "
                            f"lower bound (a destabilising Delta) reaches {mu['peak_lower']:.4f} there, so mu itself is "
                            "above 1: the loop is not robustly stable for this uncertainty set by about 2.5 %, where "
                            "the reference reports 0.8858. The interconnection is written out in analysis/robust.py "
@@ -190,6 +195,82 @@ def _robust_and_wind_checks(progress, out_dir: Path | None) -> list:
     return out
 
 
+def _hoelkner_checks() -> list:
+    """The load-minimum choice K1 = 0 and its instability (3.33), and LQR gains (3.34), on the model 3.11
+    with the Table 3.1 numbers."""
+    import scipy.linalg
+
+    from aresi_cosim.analysis import hoelkner as hk
+    p = pp.TABLE_3_1
+    out = []
+    # 3.33 presumes M_delta K3 > M_alpha, the condition 3.27 states for a stable loop; the grid covers
+    # both sides of it, and B0 of 3.33 is compared with the state space's own constant coefficient
+    grid = [(float(k2), float(k3)) for k2 in np.linspace(0.0, 10.0, 41) for k3 in np.linspace(-2.0, 6.0, 81)]
+    above, below, worst_b0 = [], [], 0.0
+    for k2, k3 in grid:
+        a = hk.closed_loop((0.0, k2, k3)).A
+        c0 = float(np.real(np.poly(a))[-1])
+        b0 = -p.F_minus_D_over_m * p.m / (p.m * p.V) * (p.M_delta * k3 - p.M_alpha)
+        worst_b0 = max(worst_b0, abs(c0 - b0) / max(abs(b0), 1e-12))
+        (above if p.M_delta * k3 > p.M_alpha else below).append((float(max(np.linalg.eigvals(a).real)), k2, k3, b0))
+    stable_above = [r for r in above if r[0] < 0]
+    stable_below = [r for r in below if r[0] < 0]
+    least = min(above)
+    value = {"grid_points_above": len(above), "stable_above": len(stable_above),
+             "least_unstable_above": {"max_real_part_1_s": least[0], "K2": least[1], "K3": least[2], "B0": least[3]},
+             "all_B0_negative_above": all(r[3] < 0 for r in above), "B0_vs_characteristic_polynomial_rel": worst_b0,
+             "grid_points_below": len(below), "stable_below": len(stable_below)}
+    if stable_below:
+        best = min(stable_below)
+        value["most_stable_below"] = {"max_real_part_1_s": best[0], "K2": best[1], "K3": best[2]}
+    holds = not stable_above and value["all_B0_negative_above"] and worst_b0 < 1e-9
+    out.append(check("load_minimum_unstable_3_33", "The load-minimum choice K1 = 0: the closed loop 3.11 under 3.16 "
+                      "is unstable, B0 of 3.33 negative (K2 0-10 s, K3 -2 to 6)", "eqs 3.31-3.33",
+                      "unstable for every K2, K3 with M_delta K3 > M_alpha", value, "1/s, s, -", status=claim(holds),
+                      note=f"{len(above)} grid points with M_delta K3 > M_alpha (K3 > {p.M_alpha / p.M_delta:.4f}): "
+                           f"{len(stable_above)} stable; the least unstable has a real pole at {least[0]:+.4f} /s "
+                           f"(K2 {least[1]:g} s, K3 {least[2]:g}). B0 of 3.33 equals the constant coefficient of the "
+                           f"closed loop's characteristic polynomial to {worst_b0:.1e}. Below that K3, which 3.33 "
+                           f"leaves aside, B0 > 0 and {len(stable_below)} of {len(below)} points are stable (the slow "
+                           "pole then barely in the left half-plane)"
+                           + (f", the most stable at {value['most_stable_below']['max_real_part_1_s']:+.4f} /s "
+                              f"(K2 {value['most_stable_below']['K2']:g} s, K3 {value['most_stable_below']['K3']:g})"
+                              if stable_below else "")
+                           + ": 'the closed-loop system with K1 = 0 is unstable' holds under 3.33's own premise"))
+    k, az, bz = hk.lqr_gains()
+    q = np.eye(3)
+    # an independent solve of the Riccati equation of 3.34 (R = 1): K = B' P
+    pare = scipy.linalg.solve_continuous_are(az, bz[:, None], q, np.array([[1.0]]))
+    k_are = bz @ pare
+    acl = az - np.outer(bz, k)
+    kd_pd = pp.TABLE_4_1_GAINS
+
+    def cost(gain):
+        """The integral of x'Qx + delta^2 from x0 ~ (0, I), trace of the closed loop's Lyapunov solution."""
+        a = az - np.outer(bz, gain)
+        if max(np.linalg.eigvals(a).real) >= 0:
+            return math.inf
+        return float(np.trace(scipy.linalg.solve_continuous_lyapunov(a.T, -(q + np.outer(gain, gain)))))
+    j_lqr, j_pd = cost(np.array(k)), cost(np.array([kd_pd[0], kd_pd[1], 0.0]))
+    worst = float(max(np.linalg.eigvals(acl).real))
+    ratio = hk.steady_drift_ratio(k)
+    k_rel = float(np.max(np.abs(np.array(k) - k_are)) / np.max(np.abs(k_are)))
+    holds = worst < 0 and k_rel < 1e-6 and j_lqr <= j_pd
+    out.append(check("lqr_gains_3_34", "Full-state gains (K1, K2, K3) from the LQR problem 3.34, x = (theta, "
+                      "theta_dot, alpha), Q = I, on the Table 3.1 plant", "eq 3.34",
+                      "a stabilising set of (K1, K2, K3)",
+                      {"K1_K2_K3": list(k), "riccati_solve_rel": k_rel, "max_real_part_1_s": worst,
+                       "cost_lqr": j_lqr, "cost_table41_pd": j_pd, "steady_drift_ratio": ratio}, "-, s, -",
+                      status=claim(holds),
+                      note=f"K = ({k[0]:.4f}, {k[1]:.4f} s, {k[2]:.4f}) from python-control's lqr, the same as "
+                           f"scipy's Riccati solve to {k_rel:.1e}; the closed loop's slowest real part {worst:+.4f} /s. "
+                           f"Its cost from unit initial states is {j_lqr:.3f} against {j_pd:.3f} for the Table 4.1 PD "
+                           f"gains (K3 = 0). The dissertation prints no Q and no gains ([43] holds its results): the "
+                           f"claim checked is that 3.34 gives stabilising gains. They do not meet the drift-minimum "
+                           f"condition: the steady drift for a step wind is {ratio:.3f} V_w (3.24)"))
+    return out
+
+
 def _roll_drift_checks() -> list:
     """The roll-drift criterion 4.10-4.11, the Table 4.3 loci and the 4.34 gamma bound."""
     out = []
@@ -204,7 +285,8 @@ def _roll_drift_checks() -> list:
                            f"{our_b:.4f}, {100 * (our_b / 0.9595 - 1):+.2f} % from the reference"))
     out.append(check("rolldrift_q4e_critical_t60", "Critical q4e of the 4.11 criterion at the reference B",
                       "eq 4.11", 0.6294, rd.q4e_critical(0.9595), "-", 2e-4,
-                      note=f"with our B = {b:.4f}: {rd.q4e_critical(b):.4f}, a roll error of "
+                      note=f"a consistency check of our solve of 4.11 against the reference's arithmetic at its own "
+                           f"B. With our B = {b:.4f}: {rd.q4e_critical(b):.4f}, a roll error of "
                            f"{2 * math.degrees(math.acos(rd.q4e_critical(b))):.1f} deg (reference: about 102 deg)"))
     par = rd.table43_params_from(operating_point(60.0, "rigid"))
     loci = rd.table43_loci(par, gains=np.array([1.0]))
@@ -228,7 +310,9 @@ def _roll_drift_checks() -> list:
                       "smallest gamma that stabilises E.7", "eqs 4.30-4.34, Figure 4.33", bound,
                       {"case2_no_aero": g2, "case3_aero": g3}, "-",
                       status="pass" if abs(g2 - bound) <= 1e-4 * bound and g3 < 4.0 else "fail",
-                      note=f"4.34 from 4.6 gives {bound:.4f}; bisection on the eigenvalues of 4.6 gives {g2:.4f}. "
+                      note=f"a consistency check: 4.34 is the closed form of the boundary the bisection finds, so the "
+                           f"two agree by construction. 4.34 from 4.6 gives {bound:.4f}; bisection on the eigenvalues "
+                           f"of 4.6 gives {g2:.4f}. "
                            f"With the aerodynamics of case 3 the bound is higher, {g3:.4f}, and gamma = 4 "
                            "(Figure 4.33) is above it. Along the nonlinear roll-drift run the bound is checked in "
                            "tests/system/test_roll_drift.py (gamma 1.5 fails, 4 holds)"))
@@ -244,16 +328,19 @@ def _oscillation_checks() -> list:
     ok = all(abs(m2[k] - v) <= 5e-4 * abs(v) + 5e-5 for k, v in ref.items())
     out.append(check("oscillation_m2", "Steady oscillation M2 from the quartic 5.14 and the constants 5.13",
                       "Table 5.2, eqs 5.13-5.14", {**ref, "c4": 0.6242, "theta_deg": -36.90},
-                      {k: m2[k] for k in ("c1", "omega", "tau", "R", "R_hat", "c4", "theta_deg")}, "rad, rad/s, deg",
+                      {**{k: m2[k] for k in ("c1", "omega", "tau", "R", "R_hat")}, "c4": -m2["c4"],
+                       "c4_5_13b_as_printed": m2["c4"], "theta_deg": m2["theta_deg"]}, "rad, rad/s, deg",
                       status="pass" if ok else "fail",
-                      note="c1, omega, tau, R, R_hat checked to the printed digits. The reference's c4 = 0.6242 and "
-                           f"theta = -36.90 deg are not consistent with 5.13: c4 = {m2['c4']:.4f} (|c4| = "
-                           f"sqrt(1 - c1^2 - R^2) = {math.sqrt(1 - m2['c1']**2 - m2['R']**2):.4f}, the q4 of Table "
-                           f"5.3) and theta = {m2['theta_deg']:.2f} deg are the self-consistent values"))
+                      note="c1, omega, tau, R, R_hat checked to the printed digits. 5.13b as printed gives c4 = "
+                           f"{m2['c4']:.4f}; the body flown from that state leaves M2 at once, and from q4 = "
+                           f"{-m2['c4']:.4f} it stays on it (tests/aresi/test_axisym_command.py), so 5.13b's sign is "
+                           "the misprint and Table 5.2's positive sign the right one. Its 0.6242 is off in the third "
+                           f"digit: |c4| = sqrt(1 - c1^2 - R^2) = {math.sqrt(1 - m2['c1']**2 - m2['R']**2):.4f}, the "
+                           f"q4 of Table 5.3. theta = {m2['theta_deg']:.2f} deg of 5.13e against the printed -36.90"))
     return out
 
 
 def linear_checks(progress=print, out_dir: Path | None = None) -> list:
     return [*_rigid_tf_checks(), *_flex_tf_and_loop_checks(), *_robust_and_wind_checks(progress, out_dir),
-            *_roll_drift_checks(), *_oscillation_checks()]
+            *_hoelkner_checks(), *_roll_drift_checks(), *_oscillation_checks()]
 

@@ -3,6 +3,7 @@ that shows why they cannot all hold with Table 3.1."""
 
 from __future__ import annotations
 
+from .. import mass_buildup as mb
 from ..vehicle_facts import PUBLIC, public_derived, velocity_budget
 from ..vehicle_facts import ours as our_values
 from .common import check
@@ -11,6 +12,8 @@ from .common import check
 def vehicle_checks(nom) -> list:
     """nom: the nominal ascent's Results (in-process)."""
     o, d, b = our_values(nom), public_derived(), velocity_budget(nom)
+    build, imp = mb.compare(), mb.total_impulse()
+    lo, t60, bo = build["liftoff"], build["t60"], build["burnout"]
     why = ("Table 3.1 wins (public-facts.md): with its 60 s mass and speed the velocity budget fixes the liftoff "
            "mass (vehicle_public_mass_budget)")
     return [
@@ -36,6 +39,39 @@ def vehicle_checks(nom) -> list:
                    f"Mlb less {o['propellant_lb'] / 1e6:.3f} Mlb, burnout at {o['burn_time_s']:g} s (public "
                    f"{PUBLIC['burn_time_s'][0]:g} s). The cg moves {o['cg_travel_ft']:.1f} ft aft by burnout, "
                    "extrapolated past the dissertation's two points (liftoff, 60 s). " + why),
+        check("vehicle_mass_buildup", "The reference data's cg and pitch inertia against a mass build-up of the "
+              "stack from the public figures (upper part, motor case, a grain burning radially) at lift-off, 60 s "
+              "and burnout", "nomenclature, Table 3.1, public-facts.md",
+              {k: build[k]["buildup"] for k in ("liftoff", "t60", "burnout")},
+              {**{k: build[k]["data"] for k in ("liftoff", "t60", "burnout")},
+               "upper_cg_needed_ft": {k: build[k]["upper_cg_needed_ft"] for k in ("liftoff", "t60", "burnout")},
+               "cg_travel_to_60s_ft": build["cg_travel_to_60s_ft"]}, "slug, ft, slug*ft^2",
+              status="reported",
+              note=f"the build-up ({mb.BASIS}) puts the lift-off cg at {lo['buildup']['cg_ft']:.1f} ft and moves it "
+                   f"{-build['cg_travel_to_60s_ft']['buildup']:.1f} ft forward by 60 s, as burning the motor's "
+                   f"propellant leaves the mass forward of it; the dissertation's cg is {lo['data']['cg_ft']:.2f} ft "
+                   f"at lift-off and moves {build['cg_travel_to_60s_ft']['data']:.1f} ft aft by 60 s (gimbal to cg "
+                   f"{lo['data']['gimbal_to_cg_ft']:.1f} -> {t60['data']['gimbal_to_cg_ft']:.2f} ft, Table 3.1). For the "
+                   f"stack's cg to sit there the upper part's cg would have to be at {lo['upper_cg_needed_ft']:.0f} ft "
+                   f"at lift-off and {t60['upper_cg_needed_ft']:.0f} ft at 60 s, inside the motor's span "
+                   f"({build['motor_span_ft'][0]:g}-{build['motor_span_ft'][1]:g} ft): no stack with its upper stage "
+                   "forward of the motor meets both anchors. The pitch inertia agrees better: the data's is "
+                   f"{100 * lo['Iyy_rel']:+.0f} % from the build-up's at lift-off, {100 * t60['Iyy_rel']:+.0f} % at 60 s "
+                   f"and {100 * bo['Iyy_rel']:+.0f} % at burnout. The data keep the dissertation's anchors (every "
+                   "chapter 3-5 analysis rests on Table 3.1's 53.19 ft arm) and after 60 s extrapolate them in a "
+                   f"straight line, to a cg {bo['cg_difference_ft']:.0f} ft aft of the build-up's at burnout"),
+        check("vehicle_total_impulse_lbf_s", "Total vacuum impulse and propellant of the first-stage motor",
+              "public-facts.md (first stage)", {"total_impulse_lbf_s": imp["public_total_impulse_lbf_s"],
+                                                "propellant_lb": imp["public_propellant_lb"]},
+              {"total_impulse_lbf_s": imp["total_impulse_lbf_s"], "propellant_lb": imp["propellant_lb"],
+               "burn_time_s": imp["burn_time_s"]}, "lbf*s, lb, s", status="reported",
+              note=f"ours {imp['total_impulse_lbf_s'] / 1e6:.1f} million lbf*s from {imp['propellant_lb'] / 1e6:.3f} "
+                   f"Mlb at Isp {imp['isp_vacuum_s']:g} s, {100 * (imp['ratio'] - 1):+.0f} % from the public "
+                   f"{PUBLIC['propellant_lb'][0] / 1e6:.3f} Mlb motor's {imp['public_total_impulse_lbf_s'] / 1e6:.1f} "
+                   f"million, over the public {PUBLIC['burn_time_s'][0]:g} s: a four-segment motor's load burned "
+                   "over the five-segment time. The dissertation's envelope forces it: Table 3.1's mass at 60 s and "
+                   "Mach 4.5 at 130,000 ft at 120 s fix the liftoff mass and the propellant "
+                   "(vehicle_public_mass_budget)"),
         check("vehicle_public_mass_budget", "Velocity budget from liftoff to 60 s: the ideal gain Isp g0 ln(m0/m60), "
               "the speed of Table 3.1 and the losses between them, with our liftoff mass and the public one",
               "Table 3.1, public-facts.md", {"public_m0_slug": b["public_m0_slug"],
