@@ -24,8 +24,21 @@ from .ssp import EnumerationItem
 from .wiring import Wiring
 
 
-@dataclass
+class UnknownSignal(KeyError):
+    """A signal the run did not record; the message names the closest one it did."""
+
+    def __str__(self) -> str:  # KeyError's own str() quotes the message as a repr
+        return str(self.args[0])
+
+
+@dataclass(repr=False)
 class Results:
+    """What a run recorded: `time` (s) and one array per signal, read as res["vehicle.altitude"]; the
+    unit of each in `units`, the events applied, the FMU messages, what flew (`components`, `checksums`)
+    and how the run ended (`stopped`, `terminated_by`). `to_pandas()` and `to_structured()` give the
+    signals as a DataFrame or as fmpy's structured array; `at(signal, t)` interpolates one; `until(t)`
+    cuts the run."""
+
     scenario: str
     time: np.ndarray
     columns: dict  # "instance.variable" -> array
@@ -48,7 +61,16 @@ class Results:
     terminated_by: dict | None = None
 
     def __getitem__(self, key: str) -> np.ndarray:
-        return self.columns[key]
+        try:
+            return self.columns[key]
+        except KeyError:
+            raise UnknownSignal(f"{key!r}: not a signal of this run{did_you_mean(key, self.columns)}; "
+                                f"it recorded {len(self.columns)} (res.columns lists them)") from None
+
+    def __repr__(self) -> str:
+        span = f"{self.time[0]:g}-{self.time[-1]:g} s" if len(self.time) else "no points"
+        return (f"<Results of {self.scenario!r}: {len(self.time)} points over {span} at a {self.step:g} s step, "
+                f"{len(self.columns)} signals, backend {self.backend}>")
 
     def to_pandas(self):
         """A pandas DataFrame indexed by time (s), one column per signal; units in df.attrs["units"]."""
@@ -84,6 +106,10 @@ class Results:
 
 
 class System:
+    """Slaves (FMUs, or models in this process) and their wiring, run by the master: `System.from_ssp`
+    loads any FMI 2.0 co-simulation system an SSP file describes; `set_values` and `bind` set start
+    values; `simulate(stop_time, step=..., algorithm=..., events=...)` runs it and returns Results."""
+
     def __init__(self, slaves: dict, wiring: Wiring, name: str = "system", rates: dict | None = None,
                  start_time: float = 0.0, stop_time: float | None = None, step: float | None = None,
                  on_close=None):

@@ -21,6 +21,11 @@ class ScenarioError(InvalidInput):
 
 @dataclass
 class Scenario:
+    """A run of the Ares-I system as a shipped TOML file or your own gives it: its stop time and step
+    (s), parameter values per instance, inputs held unconnected, components swapped in, timed events,
+    what to record and the roles' step rates. get_scenario("nominal") reads a shipped one;
+    `aresi scenarios` lists them."""
+
     name: str
     description: str
     stop_time: float = NOMINAL_STOP_S
