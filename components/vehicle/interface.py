@@ -46,7 +46,7 @@ VEHICLE = Interface(
                 min=1.0),
             Var("wind_surface_speed", "parameter", "ft/s", 0.0, "Design wind: speed at the ground", min=0.0),
             Var("wind_from_azimuth", "parameter", "rad", 3 * math.pi / 2,
-                "Design wind: direction it blows from, clockwise from north"),
+                "Design wind: direction it blows from, clockwise from north", min=0.0, max=2 * math.pi),
             Var("gust_speed", "parameter", "ft/s", 0.0, "1-cosine gust amplitude (0 = none)"),
             Var("gust_center_altitude", "parameter", "ft", 40_000.0, "1-cosine gust centre altitude", min=0.0),
             Var("gust_thickness", "parameter", "ft", 2_000.0, "1-cosine gust full width", min=1.0),

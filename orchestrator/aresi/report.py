@@ -108,6 +108,21 @@ def _read_bytes(folder: Path, path: Path) -> bytes:
         return f.read(MAX_READ + 1)
 
 
+# what each figure shows, by file stem: a caption a reader can use, not the file's name
+_CAPTIONS = {
+    "histograms": "The outcomes' distributions over the campaign's runs",
+    "scatter": "Each outcome against each dispersed input, one point per run",
+    "rolldrift_onset": "Roll drift: |q4e| along the roll-drift run against the 4.11 bound, and when each is crossed",
+    "fig432_trajectories": "Figure 4.32: the ascent trajectories with and without roll control, and their distance",
+    "mu": "Figure 3.21: the upper and lower bounds of mixed mu against frequency",
+}
+
+
+def _caption(path: Path) -> str:
+    from .runs.plots import CAPTIONS
+    return {**CAPTIONS, **_CAPTIONS}.get(path.stem, path.stem.replace("_", " "))
+
+
 def _image(path: Path, alt: str) -> str:
     mime = {".png": "image/png", ".svg": "image/svg+xml"}.get(path.suffix.lower())
     if mime is None:
@@ -228,7 +243,7 @@ def _run_page(folder: Path) -> str:
     figs = [p for p in sorted(folder.iterdir()) if p.suffix.lower() in (".png", ".svg")]
     if figs:
         body.append("<h2>Figures</h2>")
-        body += [_image(p, p.stem.replace("_", " ")) for p in figs]
+        body += [_image(p, _caption(p)) for p in figs]
     if not s.get("complete"):
         verdict = (f"Incomplete: {s.get('error')}", False)
     elif system:
@@ -275,7 +290,7 @@ def _montecarlo_page(folder: Path) -> str:
     figs = [p for p in (folder / "histograms.png", folder / "scatter.png") if p.is_file()]
     if figs:
         body.append("<h2>Figures</h2>")
-        body += [_image(p, p.stem) for p in figs]
+        body += [_image(p, _caption(p)) for p in figs]
     if int(ok) < 30:
         body.insert(1, f"<p class=\"warn\">Only {ok} runs: the percentiles and rank correlations of so few runs "
                        "are rough, and the loss-of-control interval is wide; 30 or more runs give usable ones.</p>")
@@ -302,7 +317,7 @@ def _validation_page(folder: Path) -> str:
     figs = [p for p in sorted(folder.iterdir()) if p.suffix.lower() in (".png", ".svg")]
     if figs:
         body.append("<h2>Figures</h2>")
-        body += [_image(p, p.stem.replace("_", " ")) for p in figs]
+        body += [_image(p, _caption(p)) for p in figs]
     verdict = (f"{count['fail']} of {len(checks)} checks fail; {count['pass']} pass, {count['not_reproduced']} "
                f"claims of the reference not reproduced, {count['reported']} reported with both numbers.",
                count["fail"] == 0)

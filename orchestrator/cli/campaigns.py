@@ -32,6 +32,10 @@ def _cmd_montecarlo(args) -> int:
         if args.target == "scaling":
             from ..aresi.montecarlo.scaling import main as scaling_main
             return scaling_main(args)
+        if args.stop_time is not None:
+            # a campaign's stop time is part of what it is (its spec's digest): it lives in the spec
+            raise UserError(f"montecarlo --stop-time {args.stop_time:g}: only `montecarlo scaling` takes it; a "
+                            "campaign flies its spec's stop time (write `stop_time = ...` in the spec)")
         if args.target == "rerun":
             if not args.dir or args.index is None:
                 raise UserError("montecarlo rerun: usage `aresi montecarlo rerun DIR --index I`")
@@ -114,6 +118,7 @@ def add_parsers(sub) -> None:
     mc.add_argument("--scheduler", help="address of an existing Dask scheduler, e.g. tcp://host:8786")
     mc.add_argument("--index", type=int, help="with rerun: the run to repeat")
     mc.add_argument("--fmu-dir", help="folder of the FMUs (default: as for run)")
-    mc.add_argument("--stop-time", type=float, help=f"with scaling: simulated seconds per run (default {NOMINAL_STOP_S:g})")
+    mc.add_argument("--stop-time", type=float, help=f"with scaling only: simulated seconds per run (default "
+                    f"{NOMINAL_STOP_S:g}); a campaign takes its spec's stop_time")
     mc.add_argument("--quiet", action="store_true", help="print no progress")
     mc.set_defaults(func=_cmd_montecarlo, flies_vehicle=True)

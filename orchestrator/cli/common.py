@@ -3,6 +3,8 @@
 
 from __future__ import annotations
 
+import re
+
 import argparse
 import json
 import sys
@@ -46,6 +48,27 @@ def parse_sets(items, what: str = "ROLE") -> dict:
     return out
 
 
+_WITH_UNIT = re.compile(r"\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*([A-Za-z][A-Za-z0-9*/^_]*)\s*")
+
+
+def parse_value(val: str, where: str):
+    """A value as the command line writes it: true or false, a number, or a number with its unit
+    (270deg, 150 ft/s) as {"value": 270.0, "unit": "deg"}, which the values gate converts."""
+    if val.strip().lower() in ("true", "false"):
+        return val.strip().lower() == "true"  # for Boolean variables; a Real refuses it
+    try:
+        value = float(val)
+    except ValueError:
+        m = _WITH_UNIT.fullmatch(val)
+        if m is None or m.group(2).lower() in ("inf", "infinity", "nan"):
+            raise UserError(f"{where}: {val!r} is not a number (or true or false, or a number with its unit, "
+                            "e.g. 270deg)") from None
+        return {"value": float(m.group(1)), "unit": m.group(2)}
+    if value.is_integer() and abs(value) < 2 ** 53 and "." not in val and "e" not in val.lower():
+        value = int(value)  # 3 stays 3 for an Integer; a Real takes it as 3.0
+    return value
+
+
 def parse_params(items) -> dict:
     out: dict = {}
     for item in items or []:
@@ -53,15 +76,7 @@ def parse_params(items) -> dict:
         inst, dot, var = key.partition(".")
         if not sep or not dot or not var:
             raise UserError(f"--param {item!r}: expected INSTANCE.VARIABLE=VALUE")
-        if val.strip().lower() in ("true", "false"):
-            value = val.strip().lower() == "true"  # for Boolean variables; a Real refuses it
-        else:
-            try:
-                value = float(val)
-            except ValueError:
-                raise UserError(f"--param {item!r}: {val!r} is not a number (or true or false)") from None
-            if value.is_integer() and abs(value) < 2 ** 53 and "." not in val and "e" not in val.lower():
-                value = int(value)  # 3 stays 3 for an Integer; a Real takes it as 3.0
+        value = parse_value(val, f"--param {item!r}")
         if var in out.get(inst, {}):
             raise UserError(f"--param {item!r}: {inst}.{var} is set twice (keep one --param for it)")
         out.setdefault(inst, {})[var] = value
@@ -110,12 +125,15 @@ def print_fmu_log(res, limit: int = 10) -> None:
 
 
 def report_summary(args, summary: dict, out: Path, files: list, table: bool = True) -> None:
-    """The outcome table (or, with --json or for a system that has no outcomes, the summary) on
-    stdout; what was written on stderr."""
+    """The outcome table (for a system that has no outcomes, its final values; with --json the
+    summary) on stdout; what was written on stderr."""
     if args.quiet:
         return
-    if args.json or not table:
+    if args.json:
         print(json.dumps({k: v for k, v in summary.items() if k not in ("units", "files", "final_values")}, indent=2))
+    elif not table:  # a system with no outcomes of ours: its signals' final values
+        from .terminal import final_value_table
+        print(final_value_table(summary, out))
     else:
         from .terminal import outcome_table
         print(outcome_table(summary, out))

@@ -12,6 +12,9 @@ import sys
 import time
 
 from ..aresi.runs.results import OUTCOMES  # the outcome table's rows, declared with the summary
+from ..cosim.values import quantity
+
+FINAL_ROWS = 40  # the final values an SSP run prints; summary.json holds them all
 
 LOG_EVERY_S = 5.0
 
@@ -25,7 +28,8 @@ def outcome_table(summary: dict, out) -> str:
     status = "complete" if summary.get("complete") else "incomplete"
     variant = summary.get("variant") or {}
     swaps = ", ".join(f"{r}={v['file']}" for r, v in (variant.get("swaps") or {}).items())
-    params = ", ".join(f"{i}.{k}={v}" for i, vs in (variant.get("overrides") or {}).items() for k, v in vs.items())
+    params = ", ".join(f"{i}.{k}={shown_value(v)}" for i, vs in (variant.get("overrides") or {}).items()
+                       for k, v in vs.items())
     title = f"{summary.get('scenario') or summary.get('system')} ({summary.get('backend', '')}), {status}: " \
             f"{summary.get('stop_time_s') or 0:g} s simulated at {summary.get('step_size_s') or 0:g} s steps in " \
             f"{summary.get('wall_time_s') or 0:.1f} s"
@@ -56,6 +60,43 @@ def outcome_table(summary: dict, out) -> str:
     rows = [buf.getvalue().rstrip()] if table.row_count else []
     return "\n".join([title, *rows, *lines, f"results in {out} (summary.json has every field; "
                       "--json prints it)"])
+
+
+def shown_value(v) -> str:
+    """A parameter's value as the user typed it: 270deg for a value with its unit."""
+    q = quantity(v)
+    return f"{q[0]:g}{q[1]}" if q is not None and isinstance(q[0], (int, float)) else str(v)
+
+
+def final_value_table(summary: dict, out) -> str:
+    """An SSP system's run: what ran, and each recorded signal's final value with its unit (the first
+    FINAL_ROWS; summary.json holds every one)."""
+    from rich.console import Console
+    from rich.table import Table
+
+    status = "complete" if summary.get("complete") else f"incomplete: {summary.get('error')}"
+    title = f"{summary.get('system')} ({summary.get('backend', '')}), {status}: " \
+            f"{summary.get('stop_time_s') or 0:g} s simulated at {summary.get('step_size_s') or 0:g} s steps in " \
+            f"{summary.get('wall_time_s') or 0:.1f} s"
+    finals = summary.get("final_values") or {}
+    units = summary.get("units") or {}
+    table = Table(show_edge=False, box=None, pad_edge=False)
+    for name, justify in (("signal", "left"), ("final value", "right"), ("unit", "left")):
+        table.add_column(name, justify=justify)
+    for name, v in list(finals.items())[:FINAL_ROWS]:
+        table.add_row(name, "-" if v is None else (f"{v:.6g}" if isinstance(v, (int, float)) and not isinstance(v, bool)
+                                                   else str(v)), units.get(name) or "")
+    lines = what_flew(summary)
+    if len(finals) > FINAL_ROWS:
+        lines.append(f"... and {len(finals) - FINAL_ROWS} more signals in summary.json")
+    term = summary.get("terminated_by")
+    if isinstance(term, dict):
+        lines.append(f"ended by {term.get('instance')} at {term.get('time_s')} s: {term.get('message')}")
+    import io
+    buf = io.StringIO()
+    Console(file=buf, width=100, color_system=None, force_terminal=False).print(table)
+    rows = [buf.getvalue().rstrip()] if table.row_count else []
+    return "\n".join([title, *rows, *lines, f"results in {out} (summary.json has every field; --json prints it)"])
 
 
 def what_flew(summary: dict) -> list[str]:

@@ -75,14 +75,15 @@ QUANTITY = {"deg": "angle", "rad": "angle", "deg/s": "angular rate", "rad/s": "a
 
 
 def _display_units(res, names, radians: bool):
-    """{unit shown: [(name, values)]}: angles in degrees and unwrapped across +-180 deg unless radians,
-    every other signal as recorded."""
+    """{unit shown: [(name, values)]}: angles in degrees unless radians, every signal as recorded. An
+    angle is not unwrapped: an angle of attack after a loss of control stays within +-180 deg, as the
+    FMU computes it, rather than winding up to 720."""
     groups: dict = {}
     for n in names:
         unit = res.units.get(n, "") or "-"
         y = np.asarray(res[n], dtype=float)
         if not radians and unit in ("rad", "rad/s"):
-            y = np.degrees(np.unwrap(y) if unit == "rad" else y)
+            y = np.degrees(y)
             unit = "deg" if unit == "rad" else "deg/s"
         groups.setdefault(unit, []).append((n, y))
     return groups
@@ -91,7 +92,7 @@ def _display_units(res, names, radians: bool):
 def plot_signals(folder, patterns, out=None, radians: bool = False, show: bool = False, notes=None) -> Path:
     """One figure of the chosen signals against time: one axis per unit (never two quantities on one
     axis), each labelled with its quantity and unit, the run named in the title. Angles are drawn in
-    degrees, unwrapped (an angle through +-180 deg stays continuous), unless radians. out: the figure
+    degrees as recorded (never unwrapped), unless radians. out: the figure
     file (default DIR/plot_<first signal>.png); show: open it in a window as well. A String signal has
     no axis to be drawn on: it is left out, said in `notes` (a list) and under the figure."""
     import matplotlib

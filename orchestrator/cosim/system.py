@@ -16,7 +16,7 @@ import numpy as np
 
 from .archive import sha256_of
 from .errors import InvalidInput, did_you_mean
-from .values import check_value
+from .values import check_value, quantity
 from .master import Event, Master
 from .simulation import Simulation
 from .recorder import NonFiniteOutput, Recorder  # noqa: F401 -- NonFiniteOutput is part of this API
@@ -329,8 +329,8 @@ def nest(values: dict, origin: str = "overrides") -> dict:
     {instance: {variable: value}}; InvalidInput for a key that names no instance."""
     out: dict = {}
     for key, value in (values or {}).items():
-        if isinstance(value, dict):
-            out.setdefault(key, {}).update(value)
+        if isinstance(value, dict) and not ("." in str(key) and quantity(value) is not None):
+            out.setdefault(key, {}).update(value)  # the nested form (a value with a unit is not one)
             continue
         instance, _, variable = str(key).partition(".")
         if not instance or not variable:

@@ -30,6 +30,33 @@ class UnitDef:
         return f"{self.name!r} ({dims})"
 
 
+_FT, _LBF = 0.3048, 4.4482216152605
+_E = {b: k for k, b in enumerate(BASE)}
+
+
+def _u(name: str, factor: float = 1.0, offset: float = 0.0, **exps: int) -> UnitDef:
+    v = [0] * len(BASE)
+    for b, e in exps.items():
+        v[_E[b]] = e
+    return UnitDef(name, tuple(v), factor, offset)
+
+
+# Units a user may write beside a value (270deg, {"value": 270, "unit": "deg"}) when the FMU's own
+# UnitDefinitions do not define them; an FMU's definition of a name comes first.
+COMMON_UNITS: dict[str, UnitDef] = {u.name: u for u in (
+    _u("rad", rad=1), _u("deg", 3.141592653589793 / 180.0, rad=1),
+    _u("rad/s", rad=1, s=-1), _u("deg/s", 3.141592653589793 / 180.0, rad=1, s=-1),
+    _u("s", s=1), _u("min", 60.0, s=1), _u("h", 3600.0, s=1),
+    _u("m", m=1), _u("km", 1000.0, m=1), _u("ft", _FT, m=1), _u("kft", 1000.0 * _FT, m=1),
+    _u("m/s", m=1, s=-1), _u("ft/s", _FT, m=1, s=-1), _u("m/s2", m=1, s=-2), _u("ft/s2", _FT, m=1, s=-2),
+    _u("kg", kg=1), _u("lb", 0.45359237, kg=1), _u("slug", 14.593902937206364, kg=1),
+    _u("N", kg=1, m=1, s=-2), _u("kN", 1000.0, kg=1, m=1, s=-2), _u("lbf", _LBF, kg=1, m=1, s=-2),
+    _u("N*m", kg=1, m=2, s=-2), _u("ft*lbf", _LBF * _FT, kg=1, m=2, s=-2),
+    _u("Pa", kg=1, m=-1, s=-2), _u("psf", _LBF / _FT ** 2, kg=1, m=-1, s=-2),
+    _u("K", K=1), _u("degC", 1.0, 273.15, K=1),
+)}
+
+
 def unit_defs_from_model_description(md) -> dict[str, UnitDef]:
     out = {}
     for u in md.unitDefinitions or []:

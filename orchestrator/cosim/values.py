@@ -12,9 +12,11 @@ Outputs, locals, calculated parameters, constants and connected inputs are refus
 setting them either breaks the FMI state machine or has no effect, and a run that ignores a
 user's value silently is worse than one that does not start. The value must then suit the
 variable's declared type (an Integer an integral number in the 32-bit range, a Boolean true or
-false, a Real a finite number) and its declared min and max. A refusal names where the value
-came from (the caller's `where`: a file and key, or an option), the variable, the value and the
-rule it breaks.
+false, a Real a finite number) and its declared min and max. A number may come with a unit
+({"value": 270, "unit": "deg"}; the CLI's 270deg): it is converted to the variable's declared unit
+by the FMU's UnitDefinitions (or, for a unit the FMU does not define, units.COMMON_UNITS), and
+refused when the two are not units of one quantity. A refusal names where the value came from (the
+caller's `where`: a file and key, or an option), the variable, the value and the rule it breaks.
 """
 
 from __future__ import annotations
@@ -23,6 +25,7 @@ import math
 from dataclasses import dataclass
 
 from .errors import InvalidInput, did_you_mean
+from .units import COMMON_UNITS
 
 ROUTES = ("start", "held", "event")
 _INT32 = (-(2 ** 31), 2 ** 31 - 1)
@@ -57,6 +60,46 @@ def declared_from_interface(itf) -> dict:
     initial = {"parameter": "exact", "input": None, "output": "calculated", "local": "calculated"}
     return {v.name: Declared(v.type, v.causality, v.variability, initial[v.causality], v.min, v.max)
             for v in itf.variables}
+
+
+def quantity(value) -> tuple | None:
+    """(number, unit) of a value given with its unit ({"value": x, "unit": "deg"}), or None."""
+    if isinstance(value, dict) and set(value) == {"value", "unit"}:
+        return value["value"], value["unit"]
+    return None
+
+
+def shown(value) -> str:
+    """A value as a user writes it: 270deg for a value with a unit, the number or text otherwise."""
+    q = quantity(value)
+    if q is not None:
+        return f"{q[0]:g}{q[1]}" if isinstance(q[0], (int, float)) else repr(value)
+    return repr(value)
+
+
+def in_declared_unit(slave, variable: str, number, unit, where: str, label: str) -> float:
+    """`number` in `unit` as a number in the variable's declared unit; RefusedValue otherwise."""
+    if isinstance(number, bool) or not isinstance(number, (int, float)) or not math.isfinite(number):
+        raise RefusedValue(f"{where}: {label}: the value with a unit must be a finite number, not {number!r}")
+    if not isinstance(unit, str) or not unit.strip():
+        raise RefusedValue(f"{where}: {label}: the unit must be a unit's name, not {unit!r}")
+    declared = (getattr(slave, "units", None) or {}).get(variable)
+    if not declared:
+        raise RefusedValue(f"{where}: {label} declares no unit to convert {unit!r} to: give the number alone")
+    if unit == declared:
+        return float(number)
+    defs = getattr(slave, "unit_defs", None) or {}
+    src, dst = defs.get(unit) or COMMON_UNITS.get(unit), defs.get(declared) or COMMON_UNITS.get(declared)
+    if src is None:
+        raise RefusedValue(f"{where}: {label}: unknown unit {unit!r}{did_you_mean(unit, [*defs, *COMMON_UNITS])} "
+                           f"(the variable is in {declared!r})")
+    if dst is None or dst.exponents is None or src.exponents is None:
+        raise RefusedValue(f"{where}: {label} is in {declared!r}, which its FMU defines by no base units: "
+                           f"{unit!r} cannot be converted to it")
+    if src.exponents != dst.exponents:
+        raise RefusedValue(f"{where}: {label} is in {dst.describe()}; {src.describe()} is not a unit of the "
+                           "same quantity")
+    return (src.factor * float(number) + src.offset - dst.offset) / dst.factor
 
 
 def _route_rule(d: Declared, route: str, connected: bool) -> str | None:
@@ -137,14 +180,22 @@ def check_value(slave, variable: str, value, route: str, where: str, connected: 
     rule = _route_rule(d, route, connected)
     if rule is not None:
         raise RefusedValue(f"{where}: {label} cannot be set: it is {rule}" + _hint(route, d))
+    said = repr(value)
+    q = quantity(value)
+    if q is not None:
+        value = in_declared_unit(slave, variable, q[0], q[1], where, label)
+        said = f"{q[0]:g} {q[1]} ({value:g} {(getattr(slave, 'units', None) or {}).get(variable)})"
     v, rule = coerce(d, value)
     if rule is not None:
-        raise RefusedValue(f"{where}: {label} = {value!r}: {rule}")
+        raise RefusedValue(f"{where}: {label} = {said}: {rule}")
     if d.type in ("Real", "Integer"):
+        unit = (getattr(slave, "units", None) or {}).get(variable)
+        # a number typed in degrees for a variable in radians is the likeliest slip: say how to write it
+        tip = f" (it is in {unit}: write a value with its unit, e.g. {value:g}deg)" if unit == "rad" and q is None else ""
         if d.min is not None and v < d.min:
-            raise RefusedValue(f"{where}: {label} = {value!r}: below its declared minimum {d.min:g}")
+            raise RefusedValue(f"{where}: {label} = {said}: below its declared minimum {d.min:g}{tip}")
         if d.max is not None and v > d.max:
-            raise RefusedValue(f"{where}: {label} = {value!r}: above its declared maximum {d.max:g}")
+            raise RefusedValue(f"{where}: {label} = {said}: above its declared maximum {d.max:g}{tip}")
     return v
 
 

@@ -187,6 +187,22 @@ def test_cli_runs_an_ssp(fmu_dir, tmp_path):
     assert s["final_values"]["vehicle.altitude"] > 300.0 and s["units"]["vehicle.altitude"] == "ft"
 
 
+def test_an_ssp_run_prints_its_final_values_as_a_table_and_json_on_request(fmu_dir, tmp_path, capsys):
+    from aresi_cosim.orchestrator.cli.terminal import FINAL_ROWS
+    out = tmp_path / "ssp"
+    assert main(["run", "--ssp", str(fmu_dir / "AresI.ssp"), "--stop-time", "0.5", "--out", str(out)]) == 0
+    printed = capsys.readouterr().out.splitlines()
+    s = json.loads((out / "summary.json").read_text())
+    assert printed[0].startswith("AresI (fmu), complete: 0.5 s simulated at 0.01 s steps")
+    assert printed[1].split() == ["signal", "final", "value", "unit"]
+    rows = {line.split()[0]: line.split()[1:] for line in printed[2:2 + FINAL_ROWS]}
+    assert len(rows) == FINAL_ROWS and rows["vehicle.altitude"] == [f"{s['final_values']['vehicle.altitude']:.6g}", "ft"]
+    assert f"... and {len(s['final_values']) - FINAL_ROWS} more signals in summary.json" in printed
+    assert main(["run", "--ssp", str(fmu_dir / "AresI.ssp"), "--stop-time", "0.5", "--out", str(tmp_path / "j"),
+                 "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["system"] == "AresI"
+
+
 @pytest.mark.slow
 def test_aerodynamic_extremes_count_only_the_points_in_flight():
     """On the pad the air speed is the wind's (about 1 ft/s) and alpha reads up to 90 deg: the

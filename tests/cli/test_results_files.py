@@ -268,10 +268,10 @@ def test_euler_angles_are_unwrapped_through_a_full_roll():
     np.testing.assert_allclose(eul[:, 0], np.degrees(roll), atol=1e-6)  # no jump at 180 deg
 
 
-def test_plot_draws_angles_in_degrees_unwrapped_into_the_run_folder_by_default(tmp_path, capsys, monkeypatch):
-    """An angle recorded in rad that passes +-pi is drawn in degrees and continuous; the axis names the
-    signal and the unit; with no --out the figure goes into the run folder; --show with no display is
-    one line."""
+def test_plot_draws_angles_in_degrees_as_recorded_into_the_run_folder_by_default(tmp_path, capsys, monkeypatch):
+    """An angle recorded in rad that passes +-pi (an angle of attack after a loss of control) is drawn in
+    degrees as recorded, within +-180 deg, never unwound to 540; the axis names the signal and the
+    unit; with no --out the figure goes into the run folder; --show with no display is one line."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -298,10 +298,53 @@ def test_plot_draws_angles_in_degrees_unwrapped_into_the_run_folder_by_default(t
                                                                                         real_ylabel(ax, text, *a, **kw)))
     path = compare.plot_signals(d, ["vehicle.*"])
     assert path == d / "plot_vehicle_alpha.png" and path.is_file()
-    np.testing.assert_allclose(drawn["vehicle.alpha"], np.degrees(np.linspace(0.0, 3 * np.pi, 11)), atol=1e-9)
+    np.testing.assert_allclose(drawn["vehicle.alpha"], np.degrees(angle), atol=1e-9)
+    assert np.abs(drawn["vehicle.alpha"]).max() <= 180.0
     assert labels == ["alpha (deg)", "altitude (ft)"]
     plt.close("all")
     monkeypatch.delenv("DISPLAY", raising=False)
     monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
     assert main(["plot", str(d), "vehicle.alpha", "--show"]) == 2
     assert "no display here" in capsys.readouterr().err
+
+
+def test_a_loss_of_control_is_marked_on_every_panel_against_time_and_captions_say_what_each_shows(tmp_path,
+                                                                                                 monkeypatch):
+    """The roll-drift run loses control: every panel drawn against time carries the marker, in black
+    dash-dot (the disturbance is red dotted), and the report captions each figure by what it shows."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.axes
+
+    from aresi_cosim.orchestrator.aresi.runs import plots
+    from aresi_cosim.orchestrator.aresi.runs.outcomes import loss_of_control
+    from aresi_cosim.orchestrator.aresi.runs.results import write_results
+    from aresi_cosim.orchestrator.aresi.runs.runner import run
+    res = run("roll-drift", backend="inprocess")
+    t_loc = loss_of_control(res)
+    assert t_loc is not None
+    marked, time_panels = [], []
+    real_vline, real_xlabel = matplotlib.axes.Axes.axvline, matplotlib.axes.Axes.set_xlabel
+
+    def vline(ax, x, *a, **kw):
+        if str(kw.get("label", "")).startswith("loss of control"):
+            marked.append((id(ax), kw.get("color"), kw.get("linestyle")))
+        return real_vline(ax, x, *a, **kw)
+
+    def xlabel(ax, text, *a, **kw):
+        if text == "time (s)":
+            time_panels.append(id(ax))
+        return real_xlabel(ax, text, *a, **kw)
+    monkeypatch.setattr(matplotlib.axes.Axes, "axvline", vline)
+    monkeypatch.setattr(matplotlib.axes.Axes, "set_xlabel", xlabel)
+    paths = plots.plot_run(res, tmp_path / "figs")
+    assert len(time_panels) == 15 and {m[0] for m in marked} == set(time_panels)
+    assert {(c, ls) for _, c, ls in marked} == {("black", "-.")}
+    out = tmp_path / "run"
+    write_results(res, out)
+    for p in paths:
+        (out / p.name).write_bytes(p.read_bytes())
+    assert main(["report", str(out), "--quiet"]) == 0
+    html = (out / "report.html").read_text()
+    caps = re.findall(r"<figcaption>(.*?)</figcaption>", html)
+    assert caps and all(c in {v.replace("<", "&lt;") for v in plots.CAPTIONS.values()} for c in caps), caps

@@ -37,6 +37,19 @@ def save_figure(fig, path: Path, label: str | None = None) -> Path:
     return path
 
 
+LOSS_OF_CONTROL_COLOR = "black"
+# what each figure of a run shows, for the report's captions (by file stem)
+CAPTIONS = {
+    "trajectory": "Trajectory in the launch-pad frame (east, north, up) and in the pitch plane (downrange, up)",
+    "envelope": "Altitude, Mach number, dynamic pressure and relative speed against time",
+    "aero_angles": "Angle of attack and sideslip in flight, and the bending load Q alpha_total",
+    "controls": "Gimbal angles and their commands, and the roll torques: RCS, disturbance and command",
+    "rates_euler": "Body rates p, q, r and the Euler angles C1<-C2<-C3 (unwrapped)",
+    "quaternions": "Attitude quaternion with the guidance command, and the attitude-error quaternion",
+    "mass_thrust": "Centre of gravity and pressure stations, delivered thrust and mass",
+}
+
+
 def panel(ax, t, series, ylabel, title, t_loc=None):
     """series: (y, label) or (y, label, style); a style "--" marks a command against its measurement."""
     for item in series:
@@ -48,8 +61,9 @@ def panel(ax, t, series, ylabel, title, t_loc=None):
     ax.set_ylabel(ylabel)
     ax.set_title(title)
     ax.grid(True, alpha=0.3)
-    if t_loc is not None:
-        ax.axvline(t_loc, color="tab:red", linestyle=":", linewidth=1.2, label=f"loss of control, {t_loc:.1f} s")
+    if t_loc is not None:  # black dash-dot: red dotted is the roll disturbance's
+        ax.axvline(t_loc, color=LOSS_OF_CONTROL_COLOR, linestyle="-.", linewidth=1.2,
+                   label=f"loss of control, {t_loc:.1f} s")
     if len(series) > 1 or t_loc is not None:
         ax.legend(fontsize=8)
 
@@ -97,10 +111,11 @@ def plot_run(res, out_dir: Path, fmt: str = "png", label: str | None = None) -> 
     save(fig, "trajectory")
 
     fig, axs = plt.subplots(2, 2, figsize=(11, 7))
-    panel(axs[0, 0], t, [(c["vehicle.altitude"] / 1e3, "altitude")], "altitude (kft)", "Altitude (Fig. 2.13)")
-    panel(axs[0, 1], t, [(c["vehicle.mach"], "Mach")], "Mach (-)", "Mach number (Fig. 2.14)")
-    panel(axs[1, 0], t, [(c["vehicle.qbar"], "Q")], "dynamic pressure (psf)", "Dynamic pressure")
-    panel(axs[1, 1], t, [(c["vehicle.v_rel"], "V_rel")], "relative speed (ft/s)", "Relative velocity (Fig. 2.12)")
+    panel(axs[0, 0], t, [(c["vehicle.altitude"] / 1e3, "altitude")], "altitude (kft)", "Altitude (Fig. 2.13)", t_loc)
+    panel(axs[0, 1], t, [(c["vehicle.mach"], "Mach")], "Mach (-)", "Mach number (Fig. 2.14)", t_loc)
+    panel(axs[1, 0], t, [(c["vehicle.qbar"], "Q")], "dynamic pressure (psf)", "Dynamic pressure", t_loc)
+    panel(axs[1, 1], t, [(c["vehicle.v_rel"], "V_rel")], "relative speed (ft/s)", "Relative velocity (Fig. 2.12)",
+          t_loc)
     save(fig, "envelope")
 
     # alpha and beta in flight only (dynamic pressure >= IN_FLIGHT_QBAR_PSF): on the pad the air speed is
@@ -158,8 +173,8 @@ def plot_run(res, out_dir: Path, fmt: str = "png", label: str | None = None) -> 
 
     fig, axs = plt.subplots(1, 3, figsize=(14, 4))
     panel(axs[0], t, [(c["vehicle.cg_x"], "cg station"), (c["vehicle.cg_x"] - c["vehicle.x_cp"], "cp station")],
-          "station aft of top (ft)", "Centre of pressure and gravity (Fig. 2.10)")
-    panel(axs[1], t, [(c["vehicle.thrust"] / 1e6, "thrust")], "thrust (Mlbf)", "Thrust (Fig. B.11)")
-    panel(axs[2], t, [(c["vehicle.mass"] / 1e3, "mass")], "mass (1000 slug)", "Mass (Fig. B.10)")
+          "station aft of top (ft)", "Centre of pressure and gravity (Fig. 2.10)", t_loc)
+    panel(axs[1], t, [(c["vehicle.thrust"] / 1e6, "thrust")], "thrust (Mlbf)", "Thrust (Fig. B.11)", t_loc)
+    panel(axs[2], t, [(c["vehicle.mass"] / 1e3, "mass")], "mass (1000 slug)", "Mass (Fig. B.10)", t_loc)
     save(fig, "mass_thrust")
     return paths

@@ -27,6 +27,7 @@ from ..system.roles import aresi_wiring_for, check_role
 from .run_request import RunRequest
 from ..system.scenarios import Scenario, ScenarioError, get_scenario
 from ...cosim.errors import InvalidInput, MissingFile, did_you_mean
+from ...cosim.values import shown
 
 # What a run records by default, by role: the variables each role's interface marks recorded (its
 # outputs but those a reader of the flight has no use for, and the inputs worth seeing beside them)
@@ -52,7 +53,7 @@ def _origins(sc: Scenario, overrides: dict | None, overrides_from: str):
 
     def where(role, var):
         if var in nested.get(role, {}):
-            return f"{overrides_from} {role}.{var}={nested[role][var]!r}"
+            return f"{overrides_from} {role}.{var}={shown(nested[role][var])}"
         return f"{sc.origin}: parameters.{role}.{var}"
     return where
 

@@ -58,9 +58,14 @@ def number(x, where: str, error=ScenarioError) -> float:
 
 def setting(x, where: str, error=ScenarioError):
     """A value for a variable read from a TOML file, kept as written (a boolean stays a boolean and
-    an integer an integer): whether it suits its variable is decided where it is set (cosim.values)."""
+    an integer an integer, a number with its unit, {value = 270, unit = "deg"}, a table of the two):
+    whether it suits its variable is decided where it is set (cosim.values)."""
     if isinstance(x, bool):
         return x
+    if isinstance(x, dict):
+        if set(x) != {"value", "unit"} or not isinstance(x["unit"], str):
+            raise error(f"{where}: a value with a unit is {{value = NUMBER, unit = \"NAME\"}}, not {x!r}")
+        return {"value": number(x["value"], f"{where}.value", error), "unit": x["unit"]}
     return int(x) if isinstance(x, int) else number(x, where, error)
 
 
