@@ -25,6 +25,19 @@ def _cmd_bench(args) -> int:
         raise UserError(str(exc)) from None
 
 
+def _units_of(parameters: dict) -> dict:
+    """{"instance.variable": unit} of the dispersed inputs of a record, as their roles declare them
+    (None where a swapped component's variable is not one of its role's)."""
+    from ..aresi.system.catalogue import MODEL_CLASSES
+    out = {}
+    for inst, vals in (parameters or {}).items():
+        cls = MODEL_CLASSES.get(inst)
+        for var in vals:
+            v = cls.interface.by_name.get(var) if cls is not None else None
+            out[f"{inst}.{var}"] = v.unit if v is not None else None
+    return out
+
+
 def _cmd_montecarlo(args) -> int:
     from ..aresi.montecarlo.campaign import CampaignError, CampaignIncomplete, rerun, run_campaign, same_result
     from ..aresi.montecarlo.spec import SpecError
@@ -40,7 +53,9 @@ def _cmd_montecarlo(args) -> int:
             if not args.dir or args.index is None:
                 raise UserError("montecarlo rerun: usage `aresi montecarlo rerun DIR --index I`")
             rec, stored = rerun(args.dir, args.index, fmu_dir=args.fmu_dir)
-            print(json.dumps({k: rec[k] for k in ("index", "status", "error", "parameters", "summary")}, indent=2))
+            shown = {k: rec[k] for k in ("index", "status", "error", "parameters", "summary")}
+            shown["parameter_units"] = _units_of(rec["parameters"])
+            print(json.dumps(shown, indent=2))
             if stored is None:
                 print(f"run {args.index} is not in {args.dir}/runs (not run yet)", file=sys.stderr)
             else:

@@ -36,9 +36,14 @@ def _cmd_fmus(args) -> int:
         print(f"  {f['name']:{width}s}  {'present' if f['present'] else 'missing':7s}  {'system':10s}  "
               f"{'the nominal system as SSP' if f['name'].endswith('.ssp') else 'the nominal system as one FMU'}")
     todo = [f["name"] for f in inv["fmus"] if f["state"] != "current"]
-    if todo:
-        print(f"{len(todo)} not current ({', '.join(todo)}): built on first use, or now with `aresi build`"
-              + (f" --out {inv['folder']}" if inv["kind"] == "given" else ""), file=sys.stderr)
+    absent = [f["name"] for f in inv["system"] if not f["present"]]
+    if todo or absent:
+        parts = ([f"{len(todo)} FMU{'s' if len(todo) > 1 else ''} not current ({', '.join(todo)})"] if todo else []) \
+            + ([f"{len(absent)} system file{'s' if len(absent) > 1 else ''} missing ({', '.join(absent)})"]
+               if absent else [])
+        build = "`aresi build" + (f" --out {inv['folder']}" if inv["kind"] == "given" else "") + "`"
+        print(" and ".join(parts) + ": " + ("the FMUs are built on first use; " if todo else "")
+              + f"{build} builds {'them all' if todo else 'them'}, the system files with the FMUs", file=sys.stderr)
     return 0
 
 

@@ -25,18 +25,8 @@ def _cmd_scenarios(args) -> int:
 
 
 def _settings(sc, args) -> dict:
-    """What a run sets differently from its scenario besides swaps and parameters: the stop time, the
-    step and the master algorithm, where they differ."""
-    out = {}
-    if args.stop_time is not None and args.stop_time != sc.stop_time:
-        out["stop_time_s"] = args.stop_time
-    if args.step is not None and args.step != sc.step:
-        out["step_s"] = args.step
-    if args.algorithm != "jacobi":
-        out["algorithm"] = args.algorithm
-    if getattr(args, "stop_on_loss_of_control", False):
-        out["stop_on_loss_of_control"] = True
-    return out
+    from ..aresi.runs.runner import settings_of
+    return settings_of(sc, args.stop_time, args.step, args.algorithm, getattr(args, "stop_on_loss_of_control", False))
 
 
 def _default_out(name: str, swaps: dict, overrides: dict, settings: dict | None = None) -> Path:
@@ -62,11 +52,8 @@ def _default_out(name: str, swaps: dict, overrides: dict, settings: dict | None 
 
 
 def _variant(swaps: dict, overrides: dict, res, settings: dict | None = None) -> dict:
-    """How a run differs from its scenario, for its summary: swapped FMUs by role, file name and the
-    digest the run computed when it loaded them (a built FMU named by its name is its file); the overrides; another stop time, step or algorithm."""
-    from ..aresi.system.names import is_path
-    return {"swaps": {role: {"file": Path(p).name if is_path(p) else f"{p}.fmu", "sha256": res.checksums.get(role)}
-                      for role, p in sorted(swaps.items())}, "overrides": overrides, **(settings or {})}
+    from ..aresi.runs.runner import variant_of
+    return variant_of(swaps, overrides, res.checksums, settings)
 
 
 def _cmd_run(args) -> int:

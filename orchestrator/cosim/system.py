@@ -59,6 +59,7 @@ class Results:
     stopped: tuple | None = None  # (t, reason) when stop_when ended the run
     # {"instance", "time_s", "message", "last_successful_time_s"} when a component asked to end the run
     terminated_by: dict | None = None
+    variant: dict = field(default_factory=dict)  # how the run differs from its scenario (the application's)
 
     def __getitem__(self, key: str) -> np.ndarray:
         try:

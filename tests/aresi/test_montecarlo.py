@@ -88,6 +88,16 @@ def test_reproducible_and_rerun_alone_equals_the_campaign(tmp_path, fmu_dir, cli
     assert same_result(new, stored)
 
 
+def test_rerun_prints_the_dispersed_inputs_with_their_units(tmp_path, fmu_dir, client, capsys):
+    from aresi_cosim.orchestrator.cli import main
+    run_campaign(spec_file(tmp_path, stop=1.0), 2, tmp_path / "a", seed=3, fmu_dir=fmu_dir, client=client)
+    capsys.readouterr()
+    assert main(["montecarlo", "rerun", str(tmp_path / "a"), "--index", "1", "--fmu-dir", str(fmu_dir)]) == 0
+    shown = json.loads(capsys.readouterr().out)
+    assert shown["parameter_units"] == {"vehicle.thrust_scale": "1", "flex.zeta": "1", "vehicle.euler0_2": "rad"}
+    assert set(shown["parameters"]["vehicle"]) == {"thrust_scale", "euler0_2"}
+
+
 def test_interrupted_campaign_resumes_with_every_run_exactly_once(tmp_path, fmu_dir):
     spec = spec_file(tmp_path, stop=3.0)
     out = tmp_path / "camp"

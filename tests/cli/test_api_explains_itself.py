@@ -42,3 +42,20 @@ def test_a_runs_repr_is_one_line_and_a_misspelt_signal_names_the_right_one():
         res["vehicle.altitud"]
     assert str(err.value).startswith("'vehicle.altitud': not a signal of this run (did you mean 'vehicle.altitude'?)")
     assert res["vehicle.altitude"][0] == res.columns["vehicle.altitude"][0]
+
+
+def test_an_api_runs_summary_records_what_the_clis_does(tmp_path):
+    """The same run from the API and from `aresi run`: the summaries record the same variant (overrides,
+    another stop time and algorithm) and the same events."""
+    from aresi_cosim.orchestrator.aresi.runs.results import write_results
+    from aresi_cosim.orchestrator.cli import main
+    import json
+    res = aresi_cosim.run("nominal", stop_time=1.0, backend="inprocess", algorithm="gauss-seidel",
+                          overrides={"vehicle.thrust_scale": 1.01})
+    api = write_results(res, tmp_path / "api")
+    assert main(["run", "nominal", "--stop-time", "1", "--backend", "inprocess", "--algorithm", "gauss-seidel",
+                 "--param", "vehicle.thrust_scale=1.01", "--no-plots", "--quiet", "--out", str(tmp_path / "cli")]) == 0
+    cli = json.loads((tmp_path / "cli" / "summary.json").read_text())
+    assert api["variant"] == cli["variant"] == {"swaps": {}, "overrides": {"vehicle": {"thrust_scale": 1.01}},
+                                                "stop_time_s": 1.0, "algorithm": "gauss-seidel"}
+    assert api["events"] == cli["events"]

@@ -335,5 +335,6 @@ def same_result(a: dict, b: dict) -> bool:
         r.pop("wall_time_s", None)
         if r.get("summary"):
             r["summary"].pop("wall_time_s", None)
+            r["summary"].pop("variant", None)  # how the run was asked for (its parameters are compared)
         return r
     return strip(a) == strip(b)

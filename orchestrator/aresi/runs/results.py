@@ -47,7 +47,10 @@ def _max_in_flight(x: np.ndarray, flying: np.ndarray) -> float:
 
 def summary_of(res: Results, complete: bool = True, error: str | None = None, variant: dict | None = None) -> dict:
     """The run summary (what summary.json holds), JSON-ready: NaN as None. variant: how the run
-    differs from its scenario ({"swaps": {role: {"file", "sha256"}}, "overrides": {...}})."""
+    differs from its scenario ({"swaps": {role: {"file", "sha256"}}, "overrides": {...}}); by default
+    what the run itself records of it (runner.variant_of)."""
+    if variant is None:
+        variant = getattr(res, "variant", None) or {}
     if len(res.time) == 0:
         return json_safe({"scenario": res.scenario, "variant": variant or {}, "complete": False, "error": error,
                           "stop_time_s": None, "events": [], "fmu_sha256": res.checksums, "fmu_log": res.fmu_log})

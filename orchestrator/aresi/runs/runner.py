@@ -47,6 +47,30 @@ def scenario_parameters(scenario: Scenario, overrides: dict | None = None) -> di
     return params
 
 
+def variant_of(swaps: dict | None, overrides: dict | None, checksums: dict, settings: dict | None = None) -> dict:
+    """How a run differs from its scenario, for its summary: swapped FMUs by role, file name and the
+    digest the run computed when it loaded them (a built FMU named by its name is its file); the
+    overrides; settings: another stop time, step or algorithm."""
+    return {"swaps": {role: {"file": Path(p).name if is_path(str(p)) else f"{p}.fmu", "sha256": checksums.get(role)}
+                      for role, p in sorted((swaps or {}).items())},
+            "overrides": nest(overrides), **(settings or {})}
+
+
+def settings_of(sc: Scenario, stop_time, step, algorithm: str, stop_on_loss_of_control: bool = False) -> dict:
+    """What a run sets differently from its scenario besides swaps and parameters."""
+    out: dict = {}
+    if stop_time is not None and stop_time != sc.stop_time:
+        out["stop_time_s"] = stop_time
+    if step is not None and step != sc.step:
+        out["step_s"] = step
+    name = algorithm if isinstance(algorithm, str) else getattr(algorithm, "name", type(algorithm).__name__)
+    if name != "jacobi":
+        out["algorithm"] = name
+    if stop_on_loss_of_control:
+        out["stop_on_loss_of_control"] = True
+    return out
+
+
 def _origins(sc: Scenario, overrides: dict | None, overrides_from: str):
     """where(role, variable) -> how the user wrote the value set there, for messages."""
     nested = nest(overrides)
@@ -158,8 +182,13 @@ def run(scenario="nominal", /, **options) -> Results:
     fmu_files = any(is_path(str(c)) for c in sc.components.values())
     if req.cacheable() and not fmu_files and run_cache.folder() is not None:
         parts = {**req.key_parts(), "scenario": repr(sc), "events": None, "vehicle_step": _vehicle_step()}
-        return run_cache.cached("run", parts, lambda: run(req.changed(scenario=sc, events=None, reuse=False)))
-    return _fly(req, sc)
+        res = run_cache.cached("run", parts, lambda: run(req.changed(scenario=sc, events=None, reuse=False)))
+    else:
+        res = _fly(req, sc)
+    # what the run's summary records of how it differs from its scenario, as `aresi run` writes it
+    res.variant = variant_of(req.swaps, req.overrides, res.checksums,
+                             settings_of(sc, req.stop_time, req.step, req.algorithm, req.stop_on_loss_of_control))
+    return res
 
 
 def _fly(req: RunRequest, sc) -> Results:
