@@ -17,7 +17,7 @@ from pathlib import Path
 from ..cosim.errors import InvalidInput, MissingFile, UserError
 from ..cosim.outdir import adopt, owned_files
 from ..cosim.results import atomic_write
-from .runs.results import OUTCOMES
+from .runs.results import OUTCOMES, SUMMARY_LABELS
 
 STYLE = """
 body { font-family: system-ui, sans-serif; margin: 2em auto; max-width: 1100px; color: #222; }
@@ -26,6 +26,7 @@ table { border-collapse: collapse; margin: 0.6em 0; } td, th { padding: 0.2em 0.
 th { text-align: left; background: #f4f4f4; } td.num { text-align: right; font-variant-numeric: tabular-nums; }
 .pass { color: #17702a; font-weight: 600; } .fail { color: #b00020; font-weight: 600; }
 .not_reproduced { color: #8a5300; font-weight: 600; }
+table.compact td, table.compact th { padding: 0.2em 0.45em; }
 .reported, .not_implemented { color: #666; } img { max-width: 100%; border: 1px solid #ddd; margin: 0.5em 0; }
 .meta { color: #555; font-size: 0.9em; } code { background: #f4f4f4; padding: 0 0.2em; word-break: break-all; }
 .scroll { overflow-x: auto; max-width: 100%; } .verdict { font-size: 1.1em; padding: 0.5em 0.8em; background: #f4f4f4;
@@ -36,6 +37,13 @@ border-left: 4px solid #888; } .verdict.bad { border-color: #b00020; } .verdict.
 
 def _e(x) -> str:
     return html.escape(str(x))
+
+
+def _short(x) -> str:
+    """A statistic to four significant digits ("-" where there is none)."""
+    if isinstance(x, float) and math.isfinite(x) and not isinstance(x, bool):
+        return f"{x:,.4g}" if abs(x) < 1e6 else f"{x:,.0f}"
+    return _num(x)
 
 
 def _num(x) -> str:
@@ -66,9 +74,11 @@ def _fraction(x) -> float:
     return float(x)
 
 
-def _table(head, rows, num_cols=()) -> str:
-    # a wide table scrolls inside the page rather than run off its right-hand side
-    out = ["<div class=\"scroll\"><table><tr>" + "".join(f"<th>{_e(h)}</th>" for h in head) + "</tr>"]
+def _table(head, rows, num_cols=(), compact: bool = False) -> str:
+    # a wide table scrolls inside the page rather than run off its right-hand side; a compact one has
+    # narrower cells, for a table of many numbers
+    kind = ' class="compact"' if compact else ""
+    out = [f"<div class=\"scroll\"><table{kind}><tr>" + "".join(f"<th>{_e(h)}</th>" for h in head) + "</tr>"]
     for r in rows:
         cells = []
         for k, c in enumerate(r):
@@ -272,12 +282,16 @@ def _montecarlo_page(folder: Path) -> str:
     body = [f"<p class=\"meta\">{_e(folder)} &middot; spec {_e(meta.get('spec_file'))} &middot; seed "
             f"{_e(meta.get('seed'))} &middot; {runs} runs, {ok} ok, {failed} failed</p>",
             "<h2>Loss of control</h2>",
-            f"<p>{lost} of {ok} runs ({_num(rate)} %, 95 % Wilson interval {_num(lo)} to {_num(hi)} %).</p>",
+            f"<p>{lost} of {ok} runs ({_short(rate)} %, 95 % Wilson interval {_short(lo)} to {_short(hi)} %).</p>",
             "<h2>Statistics</h2>",
-            _table(["output", "unit", "n", "mean", "std", "p1", "p5", "p50", "p95", "p99", "min", "max"],
-                   [(_e(k), _e(o["unit"]), _num(o["n"]), *(_num(o[q]) for q in ("mean", "std", "p1", "p5", "p50",
-                                                                              "p95", "p99", "min", "max")))
-                    for k, o in st["outputs"].items()], num_cols=tuple(range(2, 12)))]
+            # the outcome table's names and units, four digits: the table fits a laptop's screen
+            f"<p>Over the {ok} runs that finished (an outcome some runs lack says over how many); the 1st and "
+            "99th percentiles, and each outcome's name in the files, are in statistics.json.</p>",
+            _table(["outcome", "unit", "mean", "std", "p5", "p50", "p95", "min", "max"],
+                   [(f"<span title=\"{_e(k)}\">{_e(SUMMARY_LABELS.get(k, k))}</span>"
+                     + ("" if str(o["n"]) == ok else f" ({_num(o['n'])} runs)"), _e(o["unit"] or "-"),
+                     *(_short(o[q]) for q in ("mean", "std", "p5", "p50", "p95", "min", "max")))
+                    for k, o in st["outputs"].items()], num_cols=tuple(range(2, 9)), compact=True)]
     if st.get("sensitivity"):
         body += ["<h2>The inputs that matter most</h2>",
                  "<p>Spearman rank correlation of each dispersed input with each output, largest first.</p>",

@@ -117,25 +117,27 @@ def plot(out: Path, records: list, spec) -> list[Path]:
     by_target = {d.target: d for d in spec.dispersions}
     disp = [by_target[t] for t in order[:MAX_SCATTER_INPUTS]] or spec.dispersions[:MAX_SCATTER_INPUTS]
     rho = {(r["input"], r["output"]): r["rho"] for r in rank}
-    fig, axes = plt.subplots(len(HISTOGRAMS), len(disp), figsize=(2.8 * len(disp) + 1.2, 2.4 * len(HISTOGRAMS)),
+    # the ticks at 8 points and the figure at 110 dpi: readable at the report's width
+    fig, axes = plt.subplots(len(HISTOGRAMS), len(disp), figsize=(3.4 * len(disp) + 1.4, 2.6 * len(HISTOGRAMS)),
                              squeeze=False)
     for j, d in enumerate(disp):
         x = [r["parameters"][d.instance][d.variable] for r in ok]
         for i, (key, label) in enumerate(HISTOGRAMS):
             y = [r["summary"].get(key) for r in ok]
             ax = axes[i, j]
-            ax.scatter(x, [np.nan if v is None else v for v in y], s=6)
+            ax.scatter(x, [np.nan if v is None else v for v in y], s=8)
             if (d.target, key) in rho:
-                ax.set_title(f"rho = {rho[(d.target, key)]:+.2f}", fontsize=7)
+                ax.set_title(f"rho = {rho[(d.target, key)]:+.2f}", fontsize=9)
             if i == len(HISTOGRAMS) - 1:
-                ax.set_xlabel(f"{d.target} ({_unit(d)})", fontsize=7)
+                ax.set_xlabel(f"{d.target} ({_unit(d)})", fontsize=9)
             if j == 0:
-                ax.set_ylabel(label, fontsize=7)
-            ax.tick_params(labelsize=6)
+                ax.set_ylabel(label, fontsize=9)
+            ax.tick_params(labelsize=8)
+            ax.grid(True, alpha=0.3)
     fig.suptitle(f"The {len(disp)} inputs with the largest rank correlation (Spearman rho), {len(ok)} runs of "
-                 f"{spec.scenario}", fontsize=9)
+                 f"{spec.scenario}", fontsize=10)
     fig.tight_layout()
-    fig.savefig(out / "scatter.png", dpi=90)
+    fig.savefig(out / "scatter.png", dpi=110)
     plt.close(fig)
     paths.append(out / "scatter.png")
     return paths
@@ -144,7 +146,7 @@ def plot(out: Path, records: list, spec) -> list[Path]:
 def _unit(d) -> str:
     from ..system.catalogue import MODEL_CLASSES
     v = MODEL_CLASSES[d.instance].interface.by_name.get(d.variable)
-    return v.unit if v else "?"
+    return ("-" if v.unit == "1" else v.unit) if v else "?"  # a number without a unit is written "-"
 
 
 def runs_csv(records: list, path: Path) -> None:

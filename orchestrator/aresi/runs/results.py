@@ -32,12 +32,18 @@ OUTCOMES = [
 ]
 
 
-# The unit of each number of the run summary (the Monte Carlo statistics use the same).
-SUMMARY_UNITS = {"max_qbar_psf": "psf", "t_max_qbar_s": "s", "max_q_alpha_psf_deg": "psf*deg", "mach_final": "1",
+# The unit of each number of the run summary (the Monte Carlo statistics use the same); a number
+# without one is written "-", as the outcome table writes it.
+SUMMARY_UNITS = {"max_qbar_psf": "psf", "t_max_qbar_s": "s", "max_q_alpha_psf_deg": "psf*deg", "mach_final": "-",
          "altitude_final_ft": "ft", "launch_azimuth_deg": "deg", "roll_maneuver_deg": "deg",
          "roll_maneuver_command_deg": "deg",
          "max_abs_gimbal_deg": "deg", "max_abs_alpha_deg": "deg", "max_abs_beta_deg": "deg",
-         "t_loss_of_control_s": "s", "max_bending_rotation_deg": "deg", "stop_time_s": "s"}
+         "t_loss_of_control_s": "s", "max_bending_rotation_deg": "deg", "stop_time_s": "s",
+         "outcomes_until_s": "s"}
+# What each number of the summary is, as the terminal's outcome table names it
+SUMMARY_LABELS = {**{k: label.strip() for k, label, _, _ in OUTCOMES}, "t_max_qbar_s": "time of max dynamic pressure",
+                  "roll_maneuver_command_deg": "roll maneuver commanded", "stop_time_s": "stop time",
+                  "outcomes_until_s": "outcomes until"}
 
 
 def _max_in_flight(x: np.ndarray, flying: np.ndarray) -> float:
