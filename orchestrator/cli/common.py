@@ -3,8 +3,6 @@
 
 from __future__ import annotations
 
-import re
-
 import argparse
 import json
 import sys
@@ -48,9 +46,6 @@ def parse_sets(items, what: str = "ROLE") -> dict:
     return out
 
 
-_WITH_UNIT = re.compile(r"\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*([A-Za-z][A-Za-z0-9*/^_]*)\s*")
-
-
 def parse_value(val: str, where: str):
     """A value as the command line writes it: true or false, a number, or a number with its unit
     (270deg, 150 ft/s) as {"value": 270.0, "unit": "deg"}, which the values gate converts."""
@@ -59,11 +54,12 @@ def parse_value(val: str, where: str):
     try:
         value = float(val)
     except ValueError:
-        m = _WITH_UNIT.fullmatch(val)
-        if m is None or m.group(2).lower() in ("inf", "infinity", "nan"):
+        from ..cosim.values import number_with_unit
+        q = number_with_unit(val)
+        if q is None:
             raise UserError(f"{where}: {val!r} is not a number (or true or false, or a number with its unit, "
                             "e.g. 270deg)") from None
-        return {"value": float(m.group(1)), "unit": m.group(2)}
+        return q
     if value.is_integer() and abs(value) < 2 ** 53 and "." not in val and "e" not in val.lower():
         value = int(value)  # 3 stays 3 for an Integer; a Real takes it as 3.0
     return value

@@ -13,7 +13,7 @@ setting them either breaks the FMI state machine or has no effect, and a run tha
 user's value silently is worse than one that does not start. The value must then suit the
 variable's declared type (an Integer an integral number in the 32-bit range, a Boolean true or
 false, a Real a finite number) and its declared min and max. A number may come with a unit
-({"value": 270, "unit": "deg"}; the CLI's 270deg): it is converted to the variable's declared unit
+({"value": 270, "unit": "deg"}, or the text "270deg" for a number): it is converted to the variable's declared unit
 by the FMU's UnitDefinitions (or, for a unit the FMU does not define, units.COMMON_UNITS), and
 refused when the two are not units of one quantity. A refusal names where the value came from (the
 caller's `where`: a file and key, or an option), the variable, the value and the rule it breaks.
@@ -22,6 +22,7 @@ caller's `where`: a file and key, or an option), the variable, the value and the
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass
 
 from .errors import InvalidInput, did_you_mean
@@ -60,6 +61,17 @@ def declared_from_interface(itf) -> dict:
     initial = {"parameter": "exact", "input": None, "output": "calculated", "local": "calculated"}
     return {v.name: Declared(v.type, v.causality, v.variability, initial[v.causality], v.min, v.max)
             for v in itf.variables}
+
+
+_WITH_UNIT = re.compile(r"\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*([A-Za-z][A-Za-z0-9*/^_]*)\s*")
+
+
+def number_with_unit(text: str) -> dict | None:
+    """{"value": 270.0, "unit": "deg"} of a text such as "270deg" or "150 ft/s", or None."""
+    m = _WITH_UNIT.fullmatch(text)
+    if m is None or m.group(2).lower() in ("inf", "infinity", "nan"):
+        return None
+    return {"value": float(m.group(1)), "unit": m.group(2)}
 
 
 def quantity(value) -> tuple | None:
@@ -181,6 +193,8 @@ def check_value(slave, variable: str, value, route: str, where: str, connected: 
     if rule is not None:
         raise RefusedValue(f"{where}: {label} cannot be set: it is {rule}" + _hint(route, d))
     said = repr(value)
+    if isinstance(value, str) and d.type in ("Real", "Integer"):  # "270deg" for a number: a value with its unit
+        value = number_with_unit(value) or value
     q = quantity(value)
     if q is not None:
         value = in_declared_unit(slave, variable, q[0], q[1], where, label)

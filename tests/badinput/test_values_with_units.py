@@ -98,3 +98,12 @@ def test_the_fmus_declare_the_ranges_of_their_angles(fmu_dir):
     assert (float(v["wind_from_azimuth"].min), float(v["wind_from_azimuth"].max)) == (0.0, 2 * math.pi)
     # the initial Euler angles keep no range: the dispersion specs draw them from a normal about the pad's
     assert v["euler0_2"].min is None and v["euler0_2"].max is None
+
+
+def test_the_api_takes_the_text_270deg_for_a_number_and_a_string_variable_keeps_its_text():
+    assert _set("x", "270deg") == 270 * math.pi / 180 == _set("x", " 270 deg ")
+    with pytest.raises(RefusedValue, match=r"a Real takes a number"):
+        _set("x", "270 degrees of arc")
+    text = check_value(type("S", (), {"name": "s", "declared": {"s": Declared("String", "parameter", "fixed")},
+                                      "units": {}})(), "s", "270deg", "start", "here")
+    assert text == "270deg"

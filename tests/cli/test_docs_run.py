@@ -1,0 +1,47 @@
+"""The examples of docs/orchestration.md run as written (with shorter stop times and the test
+session's FMU folder for fmus/): its first Python example, and its scenario file."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import pytest
+
+from aresi_cosim.orchestrator.cli import main
+
+DOC = Path(__file__).resolve().parents[2] / "docs" / "orchestration.md"
+
+
+def blocks(kind: str) -> list[str]:
+    return re.findall(rf"```{kind}\n(.*?)```", DOC.read_text(), re.S)
+
+
+def test_the_first_python_example_runs(fmu_dir, monkeypatch, tmp_path):
+    from aresi_cosim.fmus import build
+    from aresi_cosim.orchestrator.aresi.runs import runner
+    from aresi_cosim.orchestrator.aresi.system import builds
+    code = blocks("python")[0]
+    code = re.sub(r"stop_time=\d+(\.\d*)?", "stop_time=31.0", code)  # past the event at 30 s, not to 120 s
+    code = code.replace('"fmus/', f'"{fmu_dir}/')
+    monkeypatch.chdir(tmp_path)
+    # the FMUs the example flies by default are the session's (the checkout's fmus/ stays as it is)
+    for module in (build, builds, runner):
+        monkeypatch.setattr(module, "default_fmu_dir", lambda: fmu_dir)
+    scope: dict = {}
+    exec(compile(code, str(DOC), "exec"), scope)  # noqa: S102 -- the project's own documentation
+    res = scope["res"]  # the last run of the example: the SSP system's
+    assert res.time[-1] == pytest.approx(31.0) and set(res.columns) == {"vehicle.altitude", "vehicle.mach"}
+
+
+def test_the_scenario_file_example_runs(fmu_dir, tmp_path):
+    toml = blocks("toml")[0]
+    toml = re.sub(r"^stop_time = [\d.]+", "stop_time = 31.0", toml, flags=re.M)
+    path = tmp_path / "my.toml"
+    path.write_text(toml)
+    out = tmp_path / "out"
+    assert main(["run", str(path), "--fmu-dir", str(fmu_dir), "--no-plots", "--quiet", "--out", str(out)]) == 0
+    import json
+    s = json.loads((out / "summary.json").read_text())
+    assert s["components"]["rcs"]["file"] == "AresiRCSDegraded.fmu"
+    assert s["events"] == [{"time_s": 30.0, "target": "rcs.T_disturbance", "value": -600.0}]
