@@ -24,15 +24,20 @@ def _cmd_plot(args) -> int:
 
 
 def _cmd_compare(args) -> int:
+    from ..aresi.runs.results import COMPARE_PRIORITY, SUMMARY_UNITS
     from ..cosim.compare import compare, summary_line
+    from ..cosim.tolerances import parse_tolerances
+    rules = parse_tolerances(args.tol)  # a wrong one is refused before any folder is read
     out = Path(args.out or "results/comparison")
-    report = compare(args.dirs, out, signals=args.signals)
+    report = compare(args.dirs, out, signals=args.signals, tolerances=rules, priority=COMPARE_PRIORITY,
+                     outcome_units=SUMMARY_UNITS)
     if not args.quiet:
         for line in summary_line(report):
             print(line)
         print(f"wrote {out}/comparison.json" + (f" and {len(report['figures'])} figure(s)" if report["figures"] else ""),
               file=sys.stderr)
-    return 0
+    # as diff does: 1 when a signal is out of its tolerance
+    return 0 if report["pass"] else 1
 
 
 def _cmd_report(args) -> int:
@@ -59,6 +64,11 @@ def add_parsers(sub) -> None:
     cm.add_argument("--out", help="output folder (default results/comparison)")
     cm.add_argument("--signals", nargs="+", metavar="PATTERN", help="compare only these signals (globs, "
                                                                     "'vehicle.*'); the outcomes are always compared")
+    cm.add_argument("--tol", action="append", metavar="GLOB=SPEC",
+                    help="the tolerance of the signals a glob matches: abs:X (in the signal's unit), rel:Y (of the "
+                         "reference's magnitude), time:Z (s), comma-separated, e.g. 'vehicle.alpha=abs:1e-4,time:0.02'; "
+                         "repeatable, a later one wins; a signal none names may differ by 1e-6 of its largest "
+                         "magnitude. Exit status 1 when a signal is out of its tolerance")
     cm.add_argument("--quiet", action="store_true", help="print nothing but errors")
     cm.set_defaults(func=_cmd_compare)
     rp = sub.add_parser("report", help="a self-contained report.html of a run, Monte Carlo or validation folder")

@@ -14,6 +14,8 @@ import numpy as np
 from .errors import InvalidInput, did_you_mean
 from .formats import load_results
 from .results import atomic_write, json_safe
+from .tolerances import band, tolerance_for, verdict
+from .values import quantity
 
 FIGURE_FORMATS = (".png", ".svg", ".pdf")
 
@@ -47,8 +49,12 @@ def variant_label(name: str, variant: dict | None) -> str:
     v = variant or {}
     parts = [str(name)]
     parts += [f"{r}={w.get('file', '?')}" for r, w in (v.get("swaps") or {}).items()]
-    parts += [f"{i}.{k}={x:g}" if isinstance(x, float) else f"{i}.{k}={x}"
-              for i, xs in (v.get("overrides") or {}).items() for k, x in xs.items()]
+    def said(x):
+        q = quantity(x)
+        if q is not None and isinstance(q[0], (int, float)):
+            return f"{q[0]:g}{q[1]}"
+        return f"{x:g}" if isinstance(x, float) else f"{x}"
+    parts += [f"{i}.{k}={said(x)}" for i, xs in (v.get("overrides") or {}).items() for k, x in xs.items()]
     if isinstance(v.get("stop_time_s"), (int, float)):
         parts.append(f"to {v['stop_time_s']:g} s")
     if isinstance(v.get("step_s"), (int, float)):
@@ -138,12 +144,13 @@ def plot_signals(folder, patterns, out=None, radians: bool = False, show: bool =
     return out
 
 
-def differences(a, b) -> dict:
-    """Per signal both runs hold: the largest absolute difference and when, and the largest
-    difference relative to the signal's largest magnitude in either run. The second run is
-    interpolated onto the first's time points where they overlap (identical grids compare point by
-    point). A point where one run has NaN and the other a number differs without bound (inf); NaN
-    in both is equal. InvalidInput if the runs share no time."""
+def differences(a, b, tolerances=None) -> dict:
+    """Per signal both runs hold: the largest absolute difference and when, the largest difference
+    relative to the signal's largest magnitude in either run, and the verdict against its tolerance
+    (tolerances.py: `tolerances` are [(glob, Tolerance)], a signal none names keeps the default of its
+    own scale). The second run is interpolated onto the first's time points where they overlap
+    (identical grids compare point by point). A point where one run has NaN and the other a number
+    differs without bound (inf); NaN in both is equal. InvalidInput if the runs share no time."""
     lo, hi = max(a.time[0], b.time[0]), min(a.time[-1], b.time[-1])
     if hi < lo - 1e-9:
         raise InvalidInput(f"the runs share no time: one covers {a.time[0]:g} to {a.time[-1]:g} s, the other "
@@ -181,7 +188,8 @@ def differences(a, b) -> dict:
         rel, of_range = (float(d[k] / x) if x > 0 else (0.0 if d[k] == 0 else float("inf")) for x in (scale, span))
         out[name] = {"unit": a.units.get(name, ""), "max_abs_diff": float(d[k]), "t_max_abs_diff_s": float(t[k]),
                      "max_rel_diff": rel, "max_diff_of_range": of_range, "a_at_max": float(ya[k]),
-                     "b_at_max": float(yb[k]), "points_nan_in_one_run": int(np.count_nonzero(na ^ nb))}
+                     "b_at_max": float(yb[k]), "points_nan_in_one_run": int(np.count_nonzero(na ^ nb)),
+                     **verdict(t, ya, yb, tolerance_for(name, ya, tolerances))}
     return out
 
 
@@ -196,7 +204,8 @@ def _text_differences(a, b, name: str, keep) -> dict:
     inf = float("inf") if diff else 0.0
     return {"unit": "", "type": "String", "points_compared": len(pairs), "points_different": len(diff),
             "t_first_difference_s": first[0], "a_at_first": first[1], "b_at_first": first[2],
-            "max_abs_diff": inf, "max_diff_of_range": inf, "t_max_abs_diff_s": first[0] if diff else 0.0}
+            "max_abs_diff": inf, "max_diff_of_range": inf, "t_max_abs_diff_s": first[0] if diff else 0.0,
+            "pass": not diff, "excess_of_tolerance": inf}
 
 
 def _span(res) -> list:
@@ -207,9 +216,9 @@ def _span(res) -> list:
 _NOT_OUTCOMES = {"wall_time_s", "step_size_s", "complete", "error", "backend", "run_id"}
 
 
-def outcomes_side_by_side(ref: dict, other: dict) -> list:
+def outcomes_side_by_side(ref: dict, other: dict, units: dict | None = None) -> list:
     """The numbers both summaries give at their top level (a run's outcomes), reference and this run
-    beside each other with the difference, those that differ first."""
+    beside each other with the difference and the unit (units: {name: unit}), in the summary's order."""
     rows = []
     for key in ref:
         a, b = ref.get(key), other.get(key)
@@ -223,7 +232,10 @@ def outcomes_side_by_side(ref: dict, other: dict) -> list:
                 or b is None and isinstance(a, (int, float)):
             diff = b - a if a is not None and b is not None else None
             rows.append({"name": key, "reference": a, "this": b, "difference": diff, "differs": a != b})
-    return sorted(rows, key=lambda r: not r["differs"])
+    for r in rows:
+        r["unit"] = (units or {}).get(r["name"], "")
+    order = list(units or {})  # the outcomes in the order `units` lists them, then the summary's others
+    return sorted(rows, key=lambda r: order.index(r["name"]) if r["name"] in order else len(order))
 
 
 def _summary(folder) -> dict:
@@ -234,15 +246,69 @@ def _summary(folder) -> dict:
     return s if isinstance(s, dict) else {}
 
 
-def compare(folders, out, signals=None) -> dict:
-    """Compare results folders, the first the reference: DIR/comparison.json and overlay figures of
-    the signals that differ most. The outcomes of the summaries come first, side by side; the signals
-    (all, or those matching the globs of `signals`) are ranked by their largest difference relative to
-    the signal's range over both runs. Returns what comparison.json holds."""
+def ranked_signals(diffs: dict, priority=None) -> list[str]:
+    """The signals in the order an engineer reads them: those `priority` names (globs, in its order),
+    then the rest out of tolerance, furthest first, then the rest within it, by their difference
+    relative to their range."""
+    first: list[str] = []
+    for pat in priority or []:
+        first += [n for n in diffs if fnmatchcase(n, pat) and n not in first]
+    rest = [n for n in diffs if n not in first]
+    rest.sort(key=lambda n: (diffs[n]["pass"], -diffs[n].get("excess_of_tolerance", 0.0) if not diffs[n]["pass"]
+                             else -diffs[n]["max_diff_of_range"]))
+    return first + rest
+
+
+MAX_FIGURE_SIGNALS = 6
+
+
+def _difference_figure(path: Path, ref, other, names, diffs, tolerances, labels) -> None:
+    """For each signal: both runs overlaid, and beside it the difference (this run less the reference)
+    with the tolerance band drawn about zero."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    fig, axes = plt.subplots(len(names), 2, figsize=(12, 2.4 * len(names) + 0.9), squeeze=False)
+    lo_t, hi_t = max(ref.time[0], other.time[0]), min(ref.time[-1], other.time[-1])
+    keep = (ref.time >= lo_t - 1e-9) & (ref.time <= hi_t + 1e-9)
+    t = ref.time[keep]
+    for (left, right), n in zip(axes, names):
+        unit = "-" if diffs[n]["unit"] in ("", "1") else diffs[n]["unit"]
+        ya = np.asarray(ref[n], dtype=float)[keep]
+        yb = np.interp(t, other.time, np.asarray(other[n], dtype=float))
+        left.plot(ref.time, ref[n], label=labels[0])
+        left.plot(other.time, other[n], "--", label=labels[1])
+        left.set_ylabel(f"{n}\n({unit})", fontsize=8)
+        tol = tolerance_for(n, ya, tolerances)
+        lo, hi = band(t, ya, tol)
+        right.fill_between(t, lo - ya, hi - ya, color="tab:green", alpha=0.2, label="tolerance")
+        right.plot(t, yb - ya, color="tab:red" if not diffs[n]["pass"] else "tab:blue", lw=1,
+                   label="difference" + ("" if diffs[n]["pass"] else " (out of tolerance)"))
+        right.set_ylabel(f"difference ({unit})", fontsize=8)
+        right.set_title(f"{n}: {'within' if diffs[n]['pass'] else 'OUT OF'} tolerance (abs {tol.abs:.3g}, rel "
+                        f"{tol.rel:.3g}, time {tol.time:g} s{'' if tol.given else ', the default'})", fontsize=8)
+        for ax in (left, right):
+            ax.grid(True, alpha=0.3)
+    axes[0, 0].legend(fontsize=8)
+    axes[0, 1].legend(fontsize=8)
+    for ax in axes[-1]:
+        ax.set_xlabel("time (s)")
+    fig.suptitle(f"{labels[1]} against {labels[0]}", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+
+
+def compare(folders, out, signals=None, tolerances=None, priority=None, outcome_units=None) -> dict:
+    """Compare results folders, the first the reference, as Simulink's Data Inspector does: each signal
+    (all, or those matching the globs of `signals`) against its tolerance (`tolerances`: [(glob,
+    Tolerance)] of tolerances.parse_tolerances; a signal none names keeps the default of its own scale),
+    a verdict per signal and for each run (`pass`), over the time the runs share. DIR/comparison.json,
+    and a figure per run compared of the signals that matter most (out of tolerance first), each
+    overlaid and its difference drawn with the tolerance band. The summaries' outcomes come first,
+    side by side with their units (outcome_units: {name: unit}); the signals follow in the order of
+    `priority` (globs), then the rest. Returns what comparison.json holds."""
     if len(folders) < 2:
         raise InvalidInput("compare: give at least two results folders (the first is the reference)")
     runs = [load_results(f) for f in folders]
@@ -255,11 +321,12 @@ def compare(folders, out, signals=None) -> dict:
         raise InvalidInput(f"--out {out}: cannot create the folder ({exc.strerror or exc})") from None
     ref = runs[0]
     compared: list[dict] = []
-    report = {"reference": str(folders[0]), "reference_label": run_label(folders[0]), "compared": compared}
+    report = {"reference": str(folders[0]), "reference_label": run_label(folders[0]), "compared": compared,
+              "tolerances": [{"signals": g, **t.as_dict()} for g, t in (tolerances or [])]}
     figures: list[str] = []
     for folder, other in zip(folders[1:], runs[1:]):
         try:
-            diffs = differences(ref, other)
+            diffs = differences(ref, other, tolerances)
         except InvalidInput as exc:
             raise InvalidInput(f"compare {folders[0]} {folder}: {exc}") from None
         if signals:
@@ -271,35 +338,29 @@ def compare(folders, out, signals=None) -> dict:
                                + (" among --signals" if signals else ""))
         only_a = sorted(set(ref.columns) - set(other.columns))
         only_b = sorted(set(other.columns) - set(ref.columns))
-        ranked = sorted(diffs, key=lambda n: -diffs[n]["max_diff_of_range"])
+        ranked = ranked_signals(diffs, priority)
         same_span = np.allclose(_span(ref), _span(other), rtol=0, atol=1e-9) and len(ref.time) == len(other.time)
         equal = all(d["max_abs_diff"] == 0.0 for d in diffs.values())
+        failing = [n for n in ranked if not diffs[n]["pass"]]
+        common_span = [max(ref.time[0], other.time[0]), min(ref.time[-1], other.time[-1])]
         entry = {"folder": str(folder), "label": run_label(folder), "common_signals": common,
+                 "pass": not failing, "failing": failing, "common_time_s": [float(x) for x in common_span],
                  "only_in_reference": only_a, "only_in_this": only_b,
                  "reference_time_s": _span(ref), "this_time_s": _span(other), "same_time_points": bool(same_span),
                  "equal_where_compared": equal, "identical": bool(equal and same_span and not only_a and not only_b),
-                 "outcomes": outcomes_side_by_side(_summary(folders[0]), _summary(folder)),
-                 "most_different": ranked[:10], "signals": diffs}
+                 "outcomes": outcomes_side_by_side(_summary(folders[0]), _summary(folder), outcome_units),
+                 "order": ranked, "most_different": ranked[:10], "signals": diffs}
         compared.append(entry)
-        top = [n for n in ranked if diffs[n]["max_abs_diff"] > 0 and diffs[n].get("type") != "String"][:6]
-        if top:
-            fig, axes = plt.subplots(len(top), 1, figsize=(9, 2.4 * len(top) + 0.8), sharex=True, squeeze=False)
-            for ax, n in zip(axes[:, 0], top):
-                ax.plot(ref.time, ref[n], label=run_label(folders[0]))
-                ax.plot(other.time, other[n], "--", label=run_label(folder))
-                ax.set_ylabel(f"{n}\n({diffs[n]['unit'] or '-'})", fontsize=8)
-                ax.axvline(diffs[n]["t_max_abs_diff_s"], color="0.6", linestyle=":", linewidth=1)
-                ax.grid(True, alpha=0.3)
-            axes[0, 0].legend(fontsize=8)
-            axes[-1, 0].set_xlabel("time (s)")
-            fig.suptitle(f"Largest differences: {run_label(folder)} against {run_label(folders[0])}", fontsize=9)
-            fig.tight_layout()
-            path = out / f"overlay_{len(figures) + 1}.png"
-            fig.savefig(path, dpi=100)
-            plt.close(fig)
+        numeric = [n for n in ranked if diffs[n].get("type") != "String"]
+        drawn = ([n for n in numeric if not diffs[n]["pass"]]
+                 or [n for n in numeric if diffs[n]["max_abs_diff"] > 0])[:MAX_FIGURE_SIGNALS]
+        if drawn:
+            path = out / f"differences_{len(figures) + 1}.png"
+            _difference_figure(path, ref, other, drawn, diffs, tolerances, (run_label(folders[0]), run_label(folder)))
             figures.append(path.name)
             entry["figure"] = path.name
     report["figures"] = figures
+    report["pass"] = all(e["pass"] for e in compared)
     atomic_write(out / "comparison.json", json.dumps(json_safe(report), indent=2) + "\n")
     return report
 
@@ -308,44 +369,60 @@ def _num(x) -> str:
     return "-" if x is None else (f"{x:.6g}" if isinstance(x, float) else str(x))
 
 
+def _outcome_table(rows: list) -> list[str]:
+    """The outcomes side by side as text: name, reference, this run, difference, unit."""
+    if not rows:
+        return []
+    cells = [("outcome", "reference", "this run", "difference", "unit")]
+    cells += [(r["name"], _num(r["reference"]), _num(r["this"]),
+               "" if not isinstance(r["difference"], (int, float)) else f"{r['difference']:+.4g}",
+               r.get("unit") or "") for r in rows]
+    width = [max(len(c[k]) for c in cells) for k in range(5)]
+    return ["  " + "  ".join(c[k].ljust(width[k]) if k in (0, 4) else c[k].rjust(width[k]) for k in range(5)).rstrip()
+            for c in cells]
+
+
 def summary_line(report: dict) -> list[str]:
+    """What `aresi compare` prints: per run compared, its verdict, the outcomes as a table, and the
+    signals out of tolerance in the order an engineer reads them."""
     lines = []
     for e in report["compared"]:
-        differing = [o for o in e.get("outcomes", []) if o["differs"]]
-        if differing:
-            lines.append(f"{e['label']} against {report['reference_label']}, outcomes: " + "; ".join(
-                f"{o['name']} {_num(o['reference'])} -> {_num(o['this'])}"
-                + (f" ({o['difference']:+.4g})" if isinstance(o["difference"], (int, float)) else "")
-                for o in differing[:8]) + (f"; {len(differing) - 8} more" if len(differing) > 8 else ""))
-        if e["identical"]:
-            lines.append(f"{e['label']}: identical to {report['reference_label']} in all {e['common_signals']} "
-                         "signals, at every time point")
-            continue
         caveats = []
         if not e["same_time_points"]:
             (a0, a1), (b0, b1) = e["reference_time_s"], e["this_time_s"]
-            caveats.append(f"compared over the common time only: the reference covers {a0:g} to {a1:g} s, this run "
-                           f"{b0:g} to {b1:g} s")
+            c0, c1 = e.get("common_time_s") or (max(a0, b0), min(a1, b1))
+            caveats.append(f"compared over the time both runs cover, {c0:g} to {c1:g} s (the reference covers "
+                           f"{a0:g} to {a1:g} s, this run {b0:g} to {b1:g} s)")
         if e["only_in_reference"] or e["only_in_this"]:
             caveats.append(f"{len(e['only_in_reference'])} signals only in the reference, {len(e['only_in_this'])} "
                            "only in this run")
-        if e["equal_where_compared"]:
-            lines.append(f"{e['label']}: equal to {report['reference_label']} in all {e['common_signals']} common "
-                         f"signals where compared, but not identical ({'; '.join(caveats)})")
-            continue
-        top = e["most_different"][0]
-        d = e["signals"][top]
-        if d.get("type") == "String":
-            lines.append(f"{e['label']} against {report['reference_label']}: {e['common_signals']} signals compared; "
-                         f"the text of {top} differs at {d['points_different']} of {d['points_compared']} points, "
-                         f"first at t = {d['t_first_difference_s']:g} s ({d['a_at_first']!r} -> {d['b_at_first']!r})"
-                         + (f"; {'; '.join(caveats)}" if caveats else ""))
-            continue
-        unit = "" if d["unit"] in ("1", "") else f" {d['unit']}"
-        lines.append(f"{e['label']} against {report['reference_label']}: {e['common_signals']} signals compared; "
-                     f"largest difference for its range {top}: {d['max_abs_diff']:.4g}{unit} at t = "
-                     f"{d['t_max_abs_diff_s']:g} s, {100 * d['max_diff_of_range']:.3g} % of its range"
-                     + (f"; {'; '.join(caveats)}" if caveats else ""))
+        if e["identical"]:
+            head = f"PASS {e['label']}: identical to {report['reference_label']} in all {e['common_signals']} " \
+                   "signals, at every time point"
+        elif e["pass"]:
+            head = (f"PASS {e['label']} against {report['reference_label']}: all {e['common_signals']} signals within "
+                    "tolerance" + (" (equal where compared)" if e["equal_where_compared"] else ""))
+        else:
+            head = (f"FAIL {e['label']} against {report['reference_label']}: {len(e['failing'])} of "
+                    f"{e['common_signals']} signals out of tolerance")
+        lines.append(head + (f"; {'; '.join(caveats)}" if caveats else ""))
+        if any(o["differs"] for o in e.get("outcomes", [])):
+            lines += _outcome_table(e.get("outcomes", []))
+        for n in e["failing"][:10]:
+            d = e["signals"][n]
+            if d.get("type") == "String":
+                lines.append(f"  out of tolerance: {n}: the text differs at {d['points_different']} of "
+                             f"{d['points_compared']} points, first at t = {d['t_first_difference_s']:g} s "
+                             f"({d['a_at_first']!r} -> {d['b_at_first']!r})")
+                continue
+            unit = "" if d["unit"] in ("1", "", "-") else f" {d['unit']}"
+            tol = d["tolerance"]
+            lines.append(f"  out of tolerance: {n}: {d['max_excess']:.4g}{unit} outside the band at t = "
+                         f"{d['t_max_excess_s']:g} s ({d['points_outside']} points; largest difference "
+                         f"{d['max_abs_diff']:.4g}{unit}; tolerance abs {tol['abs']:.3g}, rel {tol['rel']:.3g}, "
+                         f"time {tol['time_s']:g} s{'' if tol['given'] else ', the default of its scale'})")
+        if len(e["failing"]) > 10:
+            lines.append(f"  ... and {len(e['failing']) - 10} more out of tolerance (comparison.json lists them)")
     return lines
 
 

@@ -26,7 +26,7 @@ TWO_S = ONE_S + "1.5,380,0.03\n2,420,0.04\n"
 def compare(tmp_path, *folders):
     out = tmp_path / "cmp"
     rc = main(["compare", *map(str, folders), "--out", str(out), "--quiet"])
-    return rc, (json.loads((out / "comparison.json").read_text()) if rc == 0 else None)
+    return rc, (json.loads((out / "comparison.json").read_text()) if rc in (0, 1) else None)
 
 
 def test_a_longer_run_is_not_identical_to_its_first_second(tmp_path, capsys):
@@ -39,7 +39,8 @@ def test_a_longer_run_is_not_identical_to_its_first_second(tmp_path, capsys):
     main(["compare", str(a), str(b), "--out", str(tmp_path / "c2")])
     err = capsys.readouterr()
     text = err.out + err.err
-    assert "not identical" in text and "the reference covers 0 to 2 s, this run 0 to 1 s" in text, text
+    assert text.startswith("PASS ") and "(equal where compared)" in text, text
+    assert "compared over the time both runs cover, 0 to 1 s (the reference covers 0 to 2 s, this run 0 to 1 s)" in text
 
 
 def test_runs_with_no_common_time_are_refused(tmp_path, capsys):
@@ -60,10 +61,11 @@ def test_a_signal_nan_in_one_run_differs_and_is_not_dropped(tmp_path):
     a = folder(tmp_path, "a", ONE_S)
     b = folder(tmp_path, "b", ONE_S.replace("330,0.01", "nan,0.01"))
     rc, rep = compare(tmp_path, a, b)
-    assert rc == 0
+    assert rc == 1  # out of tolerance: a point one run lacks
     e = rep["compared"][0]
     alt = e["signals"]["vehicle.altitude"]
     assert e["identical"] is False and alt["points_nan_in_one_run"] == 1 and alt["t_max_abs_diff_s"] == 0.5
+    assert alt["pass"] is False and e["failing"] == ["vehicle.altitude"] and rep["pass"] is False
     assert e["most_different"][0] == "vehicle.altitude"
 
 

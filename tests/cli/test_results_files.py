@@ -114,42 +114,95 @@ def test_plot_writes_the_chosen_signals_in_the_format_of_its_suffix(three_format
     assert b"<svg" in svg.read_bytes()[:2000]
 
 
-def test_compare_names_the_signals_that_differ_most_and_when(tmp_path):
+def test_compare_names_the_signals_that_differ_most_and_when(tmp_path, capsys):
+    from aresi_cosim.orchestrator.aresi.runs.results import COMPARE_PRIORITY, SUMMARY_UNITS
     a, b = tmp_path / "a", tmp_path / "b"
     assert main(RUN + ["--out", str(a), "--no-plots", "--quiet"]) == 0
     assert main(RUN + ["--param", "vehicle.thrust_scale=1.05", "--out", str(b), "--no-plots", "--quiet"]) == 0
-    assert main(["compare", str(a), str(a), str(b), "--out", str(tmp_path / "cmp"), "--quiet"]) == 0
+    # as diff does: 1 when a signal is out of tolerance (5 % more thrust is, by the default of 1e-6)
+    assert main(["compare", str(a), str(a), str(b), "--out", str(tmp_path / "cmp"), "--quiet"]) == 1
     rep = json.loads((tmp_path / "cmp" / "comparison.json").read_text())
     same, diff = rep["compared"]
-    assert same["identical"] is True and "figure" not in same
-    assert diff["identical"] is False and (tmp_path / "cmp" / diff["figure"]).is_file()
+    assert same["identical"] is True and same["pass"] is True and "figure" not in same
+    assert diff["identical"] is False and diff["pass"] is False and rep["pass"] is False
+    assert (tmp_path / "cmp" / diff["figure"]).is_file()
     # 5 % more thrust: the altitude differs most at the end, by an amount the test computes itself
     alt = diff["signals"]["vehicle.altitude"]
     ra, rb = load_results(a), load_results(b)
     assert alt["max_abs_diff"] == pytest.approx(np.max(np.abs(ra["vehicle.altitude"] - rb["vehicle.altitude"])))
     assert alt["t_max_abs_diff_s"] == pytest.approx(2.0) and alt["unit"] == "ft" and alt["max_abs_diff"] > 1.0
+    # its default tolerance is 1e-6 of its own largest magnitude; the excess is the difference less it
+    tol = 1e-6 * np.max(np.abs(ra["vehicle.altitude"]))
+    assert alt["tolerance"] == {"abs": pytest.approx(tol), "rel": 0.0, "time_s": 0.0, "given": False}
+    assert alt["max_excess"] == pytest.approx(alt["max_abs_diff"] - tol) and alt["pass"] is False
     # 5 % more vacuum thrust: the delivered thrust (vacuum less the nozzle's back-pressure term) rises a
     # little more than 5 %, so relative to the larger thrust the difference is just above 0.05 / 1.05
     ta, tb = ra["vehicle.thrust"], rb["vehicle.thrust"]
     thrust = diff["signals"]["vehicle.thrust"]
     assert thrust["max_rel_diff"] == pytest.approx(np.max(np.abs(ta - tb)) / max(np.max(ta), np.max(tb)))
     assert 0.05 / 1.05 < thrust["max_rel_diff"] < 0.06
-    # ranked by the largest difference relative to each signal's range over both runs
-    of_range = [diff["signals"][n]["max_diff_of_range"] for n in diff["most_different"]]
-    assert of_range == sorted(of_range, reverse=True)
-    both = np.concatenate([ra["vehicle.altitude"], rb["vehicle.altitude"]])
-    assert alt["max_diff_of_range"] == pytest.approx(alt["max_abs_diff"] / (both.max() - both.min()))
-    # the outcomes come first, side by side, those that differ first
+    # in the order an engineer reads them: the envelope, the air angles, the gimbal, the attitude
+    assert diff["order"][:8] == COMPARE_PRIORITY[:8]
+    # the outcomes come first, side by side with their units, in the outcome table's order
     sa, sb = (json.loads((f / "summary.json").read_text()) for f in (a, b))
     qbar = next(o for o in diff["outcomes"] if o["name"] == "max_qbar_psf")
-    assert (qbar["reference"], qbar["this"]) == (sa["max_qbar_psf"], sb["max_qbar_psf"])
+    assert (qbar["reference"], qbar["this"], qbar["unit"]) == (sa["max_qbar_psf"], sb["max_qbar_psf"], "psf")
     assert qbar["difference"] == pytest.approx(sb["max_qbar_psf"] - sa["max_qbar_psf"])
-    assert [o["differs"] for o in diff["outcomes"]] == sorted((o["differs"] for o in diff["outcomes"]), reverse=True)
+    assert diff["outcomes"][0]["name"] == next(iter(SUMMARY_UNITS))
     assert not any(o["differs"] for o in same["outcomes"])
-    # --signals compares only those
-    assert main(["compare", str(a), str(b), "--signals", "vehicle.alt*", "--out", str(tmp_path / "c2"), "--quiet"]) == 0
+    # a tolerance that covers the difference passes the signal: exit 0 when every one compared passes
+    capsys.readouterr()
+    assert main(["compare", str(a), str(b), "--signals", "vehicle.alt*", "--tol",
+                 f"vehicle.altitude=abs:{alt['max_abs_diff'] * 1.01}", "--out", str(tmp_path / "c2")]) == 0
     only = json.loads((tmp_path / "c2" / "comparison.json").read_text())["compared"][0]
-    assert list(only["signals"]) == ["vehicle.altitude"]
+    assert list(only["signals"]) == ["vehicle.altitude"] and only["pass"] is True
+    assert capsys.readouterr().out.startswith("PASS ")
+
+
+def _series(tmp_path, name, t, y):
+    d = tmp_path / name
+    d.mkdir()
+    (d / "results.csv").write_text("time,x.y\n" + "".join(f"{float(a)!r},{float(b)!r}\n" for a, b in zip(t, y)))
+    return d
+
+
+def test_a_tolerance_is_absolute_relative_or_in_time_as_the_data_inspector_has_it(tmp_path):
+    """A step 0.05 s late differs by the whole step at two points: out of any absolute tolerance below
+    the step, within a time tolerance of 0.05 s; a 1 % scaling is within rel:0.011, not rel:0.009."""
+    from aresi_cosim.orchestrator.cosim.compare import differences
+    from aresi_cosim.orchestrator.cosim.formats import load_results as load
+    from aresi_cosim.orchestrator.cosim.tolerances import parse_tolerances
+    t = np.round(np.arange(0.0, 1.0001, 0.01), 10)
+    step = np.where(t >= 0.5, 1.0, 0.0)
+    late = np.where(t >= 0.55, 1.0, 0.0)
+    ref, other = (load(_series(tmp_path, n, t, y)) for n, y in (("ref", step), ("late", late)))
+    assert differences(ref, other, parse_tolerances(["x.y=abs:0.5"]))["x.y"]["pass"] is False
+    assert differences(ref, other, parse_tolerances(["x.y=time:0.05"]))["x.y"]["pass"] is True
+    assert differences(ref, other, parse_tolerances(["x.y=time:0.04"]))["x.y"]["points_outside"] == 1
+    ramp = 1.0 + t
+    scaled = load(_series(tmp_path, "scaled", t, 1.01 * ramp))
+    ref2 = load(_series(tmp_path, "ramp", t, ramp))
+    assert differences(ref2, scaled, parse_tolerances(["x.*=rel:0.011"]))["x.y"]["pass"] is True
+    worse = differences(ref2, scaled, parse_tolerances(["x.*=rel:0.009"]))["x.y"]
+    assert worse["pass"] is False and worse["t_max_excess_s"] == pytest.approx(1.0)
+    assert worse["max_excess"] == pytest.approx(0.01 * 2.0 - 0.009 * 2.0)
+    # the last rule that names a signal wins; a CSV rounding of a constant passes by the default
+    assert differences(ref2, scaled, parse_tolerances(["x.y=rel:0.009", "x.*=rel:0.02"]))["x.y"]["pass"] is True
+    const = load(_series(tmp_path, "c1", t, np.full_like(t, 3.0)))
+    rounded = load(_series(tmp_path, "c2", t, np.full_like(t, 3.0 + 4e-11)))
+    assert differences(const, rounded)["x.y"]["pass"] is True
+
+
+@pytest.mark.parametrize("item, message", [
+    ("x.y", "expected GLOB=abs:X,rel:Y,time:Z"), ("x.y=abs=1", "is not abs:X, rel:Y or time:Z"),
+    ("x.y=abs:-1", "must be a finite number of 0 or more"), ("x.y=rel:a", "rel:a is not a number"),
+    ("x.y=abs:1,abs:2", "abs is given twice"),
+])
+def test_a_wrong_tolerance_is_one_line(tmp_path, capsys, item, message):
+    assert main(["compare", str(tmp_path), str(tmp_path), "--tol", item, "--out", str(tmp_path / "c")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and f"--tol {item!r}" in err and message in err
+    assert not (tmp_path / "c").exists()
 
 
 class _Page(HTMLParser):

@@ -40,6 +40,11 @@ SUMMARY_UNITS = {"max_qbar_psf": "psf", "t_max_qbar_s": "s", "max_q_alpha_psf_de
          "max_abs_gimbal_deg": "deg", "max_abs_alpha_deg": "deg", "max_abs_beta_deg": "deg",
          "t_loss_of_control_s": "s", "max_bending_rotation_deg": "deg", "stop_time_s": "s",
          "outcomes_until_s": "s"}
+# The signals `aresi compare` lists first, after the outcomes: the envelope (altitude, Mach, Q), the
+# air angles, the gimbal, the attitude; then the rest, out of tolerance first
+COMPARE_PRIORITY = ["vehicle.altitude", "vehicle.mach", "vehicle.qbar", "vehicle.v_rel", "vehicle.alpha",
+                    "vehicle.beta", "vehicle.delta_y", "vehicle.delta_z", "vehicle.q1", "vehicle.q2", "vehicle.q3",
+                    "vehicle.q4", "controller.q?e", "vehicle.p", "vehicle.q", "vehicle.r"]
 # What each number of the summary is, as the terminal's outcome table names it
 SUMMARY_LABELS = {**{k: label.strip() for k, label, _, _ in OUTCOMES}, "t_max_qbar_s": "time of max dynamic pressure",
                   "roll_maneuver_command_deg": "roll maneuver commanded", "stop_time_s": "stop time",
