@@ -321,7 +321,7 @@ def compare(folders, out, signals=None, tolerances=None, priority=None, outcome_
         raise InvalidInput(f"--out {out}: cannot create the folder ({exc.strerror or exc})") from None
     ref = runs[0]
     compared: list[dict] = []
-    report = {"reference": str(folders[0]), "reference_label": run_label(folders[0]), "compared": compared,
+    report: dict = {"reference": str(folders[0]), "reference_label": run_label(folders[0]), "compared": compared,
               "tolerances": [{"signals": g, **t.as_dict()} for g, t in (tolerances or [])]}
     figures: list[str] = []
     for folder, other in zip(folders[1:], runs[1:]):
