@@ -45,3 +45,14 @@ def test_the_scenario_file_example_runs(fmu_dir, tmp_path):
     s = json.loads((out / "summary.json").read_text())
     assert s["components"]["rcs"]["file"] == "AresiRCSDegraded.fmu"
     assert s["events"] == [{"time_s": 30.0, "target": "rcs.T_disturbance", "value": -600.0}]
+
+
+def test_the_results_folder_example_runs(monkeypatch, tmp_path):
+    """The second Python example reads results/nominal back: made here by `aresi run` (1 s)."""
+    monkeypatch.chdir(tmp_path)
+    assert main(["run", "nominal", "--backend", "inprocess", "--stop-time", "1", "--no-plots", "--quiet",
+                 "--out", "results/nominal"]) == 0
+    scope: dict = {}
+    exec(compile(blocks("python")[1], str(DOC), "exec"), scope)  # noqa: S102 -- the project's own documentation
+    assert scope["df"].attrs["units"]["vehicle.altitude"] == "ft" and len(scope["arr"]) == 101
+    assert (tmp_path / "run.mat").stat().st_size > 1000
