@@ -10,9 +10,8 @@ from pathlib import Path
 
 import numpy as np
 
-from aresi_cosim.orchestrator.aresi import export_ssp, fmus_ready, get_scenario, run
-from aresi_cosim.orchestrator.cosim.master import Event
-from aresi_cosim.orchestrator.cosim.system import System
+from aresi_cosim import System, run
+from aresi_cosim.orchestrator.aresi import export_ssp, fmus_ready
 
 
 def main() -> None:
@@ -27,13 +26,12 @@ def main() -> None:
     print(f"SSP run: altitude {res['vehicle.altitude'][-1]:.0f} {res.units['vehicle.altitude']} at 20 s")
 
     # 2. a role swapped for another FMU, checked against the role before step 0
-    deg = run("nominal", backend="fmu", stop_time=20.0, swaps={"rcs": fmu_dir / "AresiRCSDegraded.fmu"}, fmu_dir=fmu_dir)
+    deg = run("nominal", stop_time=20.0, swaps={"rcs": fmu_dir / "AresiRCSDegraded.fmu"}, fmu_dir=fmu_dir)
     print(f"degraded RCS: largest roll torque {np.abs(deg['rcs.T_rcs']).max():.0f} ft*lbf")
 
-    # 3. an event: the ideal RCS fails at 10 s, during the roll maneuver
-    sc = get_scenario("nominal")
-    sc = type(sc)(**{**sc.__dict__, "events": [Event(10.0, "rcs", "T_max", 0.0)], "stop_time": 20.0})
-    fail = run(sc, backend="fmu", fmu_dir=fmu_dir)
+    # 3. an event: the ideal RCS fails at 10 s, during the roll maneuver (its authority set to 0)
+    fail = run("nominal", stop_time=20.0, fmu_dir=fmu_dir,
+               events=[{"time": 10.0, "set": "rcs.T_max", "value": 0.0}])
     print(f"RCS failed at 10 s: peak roll rate {np.degrees(np.abs(fail['vehicle.p'])).max():.2f} deg/s, "
           f"events applied: {fail.events}")
 

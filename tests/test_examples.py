@@ -25,8 +25,8 @@ def test_every_example_has_a_test():
     assert sorted(p.name for p in EXAMPLES.glob("*.py")) == ["run_nominal_and_wind.py", "ssp_swap_and_events.py"]
 
 
-def test_nominal_and_wind_prints_the_in_flight_alpha(tmp_path):
-    out = run_example("run_nominal_and_wind.py", cwd=tmp_path)
+def test_nominal_and_wind_prints_the_in_flight_alpha(tmp_path, fmu_dir):
+    out = run_example("run_nominal_and_wind.py", "--fmu-dir", str(fmu_dir), cwd=tmp_path)  # through the FMUs
     rows = {m.group(1): float(m.group(2)) for m in re.finditer(r"^(\w+)\s.*max \|alpha\|\s+([\d.]+) deg", out, re.M)}
     assert set(rows) == {"nominal", "wind"}, out
     assert rows["nominal"] < 5.0 and rows["wind"] < 15.0, out  # not the 90 deg of the pad
