@@ -100,7 +100,8 @@ def _cmd_run(args) -> int:
         return files
 
     if not args.quiet:
-        print(f"running {sc.name} ({args.backend}) ...", file=sys.stderr)
+        from .terminal import printable
+        print(f"running {printable(sc.name)} ({args.backend}) ...", file=sys.stderr)
     res, summary, files = _run_into(out, args, simulate, summarize, products,
                                     ["results.csv", "results.mat", "results.parquet", "summary.json", "report.html",
                                      *PLOT_NAMES])

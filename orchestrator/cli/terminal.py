@@ -20,6 +20,13 @@ LOG_EVERY_S = 5.0
 
 
 
+def printable(text) -> str:
+    """A name as one line a terminal shows as it is: quoted, its control characters escaped, when it
+    holds any (a file named with a newline in it stays on one line)."""
+    text = str(text)
+    return text if text.isprintable() else repr(text)
+
+
 def outcome_table(summary: dict, out) -> str:
     """The run's outcomes as a short table (text, no colour)."""
     from rich.console import Console
@@ -30,9 +37,9 @@ def outcome_table(summary: dict, out) -> str:
     swaps = ", ".join(f"{r}={v['file']}" for r, v in (variant.get("swaps") or {}).items())
     params = ", ".join(f"{i}.{k}={shown_value(v)}" for i, vs in (variant.get("overrides") or {}).items()
                        for k, v in vs.items())
-    title = f"{summary.get('scenario') or summary.get('system')} ({summary.get('backend', '')}), {status}: " \
-            f"{summary.get('stop_time_s') or 0:g} s simulated at {summary.get('step_size_s') or 0:g} s steps in " \
-            f"{summary.get('wall_time_s') or 0:.1f} s"
+    title = f"{printable(summary.get('scenario') or summary.get('system'))} ({summary.get('backend', '')}), " \
+            f"{status}: {summary.get('stop_time_s') or 0:g} s simulated at {summary.get('step_size_s') or 0:g} s " \
+            f"steps in {summary.get('wall_time_s') or 0:.1f} s"
     table = Table(show_edge=False, box=None, pad_edge=False)
     table.add_column("outcome")
     table.add_column("value", justify="right")
@@ -75,7 +82,7 @@ def final_value_table(summary: dict, out) -> str:
     from rich.table import Table
 
     status = "complete" if summary.get("complete") else f"incomplete: {summary.get('error')}"
-    title = f"{summary.get('system')} ({summary.get('backend', '')}), {status}: " \
+    title = f"{printable(summary.get('system'))} ({summary.get('backend', '')}), {status}: " \
             f"{summary.get('stop_time_s') or 0:g} s simulated at {summary.get('step_size_s') or 0:g} s steps in " \
             f"{summary.get('wall_time_s') or 0:.1f} s"
     finals = summary.get("final_values") or {}

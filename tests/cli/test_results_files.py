@@ -401,3 +401,13 @@ def test_a_loss_of_control_is_marked_on_every_panel_against_time_and_captions_sa
     html = (out / "report.html").read_text()
     caps = re.findall(r"<figcaption>(.*?)</figcaption>", html)
     assert caps and all(c in {v.replace("<", "&lt;") for v in plots.CAPTIONS.values()} for c in caps), caps
+
+
+def test_a_scenario_named_with_a_newline_is_printed_on_one_line(tmp_path, capsys):
+    """A file's name is data: a newline in it is shown escaped, never as a second line."""
+    sc = tmp_path / "a\nb.toml"
+    sc.write_text("stop_time = 0.5\n")
+    assert main(["run", str(sc), "--backend", "inprocess", "--no-plots", "--out", str(tmp_path / "o")]) == 0
+    out, err = capsys.readouterr()
+    assert "running 'a\\nb' (inprocess) ..." in err.splitlines()
+    assert out.splitlines()[0].startswith("'a\\nb' (inprocess), complete: 0.5 s simulated")
