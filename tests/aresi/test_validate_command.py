@@ -1,6 +1,7 @@
 """`aresi validate` writes every check id, with the statuses its checks earn."""
 
 import json
+from pathlib import Path
 
 import pytest
 
@@ -25,6 +26,7 @@ REQUIRED = ["initial_quaternion", "initial_velocity_eci_ftps", "table31_from_tra
 # claims of the reference the model does not meet (each note says why)
 NOT_REPRODUCED = {"margins_pd_nmp_t60", "mu_peak", "weight_covers_samples_3_17", "gamma4_flex_redesigned_filters",
                   "modified_command_max_deviation_ft"}
+ROOT = Path(__file__).resolve().parents[2]
 FIELDS = {"id", "kind", "description", "source", "reference", "value", "tolerance", "unit", "status", "note"}
 
 
@@ -162,6 +164,15 @@ def test_validate_writes_every_id(tmp_path, capsys):
                                                                      "nominal_altitude_120s_ft"}
     # a clean checkout validates: no check fails, and the command exits 0
     assert [c["id"] for c in checks if c["status"] == "fail"] == [] and code == 0
+    # the numbers README.md and docs/analysis.md state of these checks are the ones measured here
+    docs = (ROOT / "README.md").read_text() + (ROOT / "docs" / "analysis.md").read_text()
+    flown = by_id["modified_command_max_deviation_ft"]
+    assert f"{flown['value']:.0f} ft of the nominal trajectory" in docs
+    gimbal = by_id["flex_vs_rigid_nonlinear_3_5"]["value"]["figures"]["2.23 gimbal angles delta_y, delta_z (deg)"]
+    assert f"{gimbal['peak_flexible'][0]:.3f} deg against {gimbal['peak_rigid'][0]:.3f}" in docs
+    assert f"K = ({lqr['K1_K2_K3'][0]:.4f}"[4:] in docs and f"{lqr['cost_lqr']:.1f} from unit initial states" in docs
+    assert f"{lm['grid_points_above']:,} points" in docs and f"{lm['stable_below']} of {lm['grid_points_below']:,} points" in docs
+    assert f"{by_id['mu_peak']['value']:.4f}" in docs
     md = (tmp_path / "validation.md").read_text()
     assert last.split(";")[0] + "." in md and "Not reproduced" in md
     assert "fig432_trajectories.png" in md and (tmp_path / "fig432_trajectories.png").stat().st_size > 10_000
