@@ -56,3 +56,36 @@ def test_the_results_folder_example_runs(monkeypatch, tmp_path):
     exec(compile(blocks("python")[1], str(DOC), "exec"), scope)  # noqa: S102 -- the project's own documentation
     assert scope["df"].attrs["units"]["vehicle.altitude"] == "ft" and len(scope["arr"]) == 101
     assert (tmp_path / "run.mat").stat().st_size > 1000
+
+
+def _commands() -> list[tuple[str, list[str]]]:
+    """Every `aresi ...` line of the shell blocks of README.md and docs/, as (file, argv)."""
+    import shlex
+    root = DOC.parents[1]
+    out = []
+    for path in [root / "README.md", *sorted((root / "docs").glob("*.md"))]:
+        for block in re.findall(r"```bash\n(.*?)```", path.read_text(), re.S):
+            for line in block.splitlines():
+                line = line.split("#", 1)[0].strip()
+                for part in line.split("&&"):
+                    words = shlex.split(part.strip())
+                    if words and words[0] == "aresi":
+                        out.append((path.name, words[1:]))
+    return out
+
+
+def test_every_command_of_the_docs_shell_blocks_is_one_the_cli_takes():
+    """Each parses with the command line's own parser (a renamed option or command fails here), and
+    names what exists: an analysis, a shipped dispersion spec."""
+    from aresi_cosim.orchestrator.aresi.analyses import ANALYSES
+    from aresi_cosim.orchestrator.cli import build_parser
+    commands = _commands()
+    assert len(commands) >= 14, commands
+    parser = build_parser()
+    for where, argv in commands:
+        args = parser.parse_args(argv)
+        if argv[0] == "analyze":
+            assert args.analysis in ANALYSES, (where, argv)
+        if argv[0] == "montecarlo" and argv[1] not in ("rerun", "scaling") and not argv[1].endswith(".toml"):
+            from aresi_cosim.orchestrator.aresi.montecarlo.spec import shipped_specs
+            assert argv[1] in shipped_specs(), (where, argv)
