@@ -31,6 +31,7 @@ table.compact td, table.compact th { padding: 0.2em 0.45em; }
 .meta { color: #555; font-size: 0.9em; } code { background: #f4f4f4; padding: 0 0.2em; word-break: break-all; }
 .scroll { overflow-x: auto; max-width: 100%; } .verdict { font-size: 1.1em; padding: 0.5em 0.8em; background: #f4f4f4;
 border-left: 4px solid #888; } .verdict.bad { border-color: #b00020; } .verdict.good { border-color: #17702a; }
+.verdict.mixed { border-color: #8a5300; }
 .warn { color: #8a5300; }
 """
 
@@ -172,10 +173,12 @@ def provenance() -> str:
 
 
 def _page(title: str, body: list[str], verdict: tuple | None = None) -> str:
-    """verdict: (text, good) for the line at the top of the page."""
+    """verdict: (text, good) for the line at the top of the page; good may be "mixed" (no fault, but
+    something the reader must see: claims of the reference not reproduced)."""
     top = ""
     if verdict:
-        top = f"<p class=\"verdict {'good' if verdict[1] else 'bad'}\">{_e(verdict[0])}</p>\n"
+        kind = "mixed" if verdict[1] == "mixed" else ("good" if verdict[1] else "bad")
+        top = f"<p class=\"verdict {kind}\">{_e(verdict[0])}</p>\n"
     return ("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
             "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">"
             f"<title>{_e(title)}</title><style>{STYLE}</style></head><body>\n<h1>{_e(title)}</h1>\n" + top
@@ -334,7 +337,7 @@ def _validation_page(folder: Path) -> str:
         body += [_image(p, _caption(p)) for p in figs]
     verdict = (f"{count['fail']} of {len(checks)} checks fail; {count['pass']} pass, {count['not_reproduced']} "
                f"claims of the reference not reproduced, {count['reported']} reported with both numbers.",
-               count["fail"] == 0)
+               False if count["fail"] else ("mixed" if count["not_reproduced"] else True))
     return _page("Validation against the dissertation", body, verdict)
 
 

@@ -289,6 +289,13 @@ def test_the_report_of_a_monte_carlo_folder_and_of_a_validation_folder(tmp_path)
     assert page.cells[0::8] == ["reference"] * 3 and page.cells[1::8] == ["fail", "not reproduced", "pass"]
     html = (v / "report.html").read_text()
     assert "1 pass, 1 fail, 1 not reproduced, 0 reported" in html and "1 claims of the reference not reproduced" in html
+    assert 'class="verdict bad"' in html  # a fault of the software outweighs the rest
+    import json as _json
+    checks = _json.loads((v / "validation.json").read_text())
+    (v / "validation.json").write_text(_json.dumps([c for c in checks if c["status"] != "fail"]))
+    assert main(["report", str(v), "--quiet"]) == 0
+    # no fault, but a claim not reproduced: neither the green of all well nor the red of a fault
+    assert 'class="verdict mixed"' in (v / "report.html").read_text()
 
 
 def test_a_check_status_is_computed_or_one_of_five():
