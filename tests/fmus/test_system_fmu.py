@@ -4,6 +4,8 @@ master's `aresi run nominal`."""
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 from fmpy import read_model_description, simulate_fmu
@@ -84,6 +86,9 @@ def test_its_120_s_nominal_in_fmpy_and_in_a_c_host_matches_aresi_run_nominal(sys
     assert d_fmpy <= 1e-3 * flown and d_c <= 1e-3 * flown, (d_fmpy, d_c, flown)
     for k in COMPARED:  # fmpy and the C host run the very same container: the same numbers
         np.testing.assert_array_equal(c_run[k], fm[k], err_msg=k)
+    # what the README states of it is what this measures
+    readme = (Path(__file__).resolve().parents[2] / "README.md").read_text()
+    assert f"stays within {d_fmpy:.0f} ft ({100 * d_fmpy / flown:.2f} % of the distance flown)" in readme, d_fmpy
     print(f"\nsystem FMU vs aresi run nominal: max distance {d_fmpy:.3g} ft over {flown:.0f} ft flown "
           f"({100 * d_fmpy / flown:.2g} %); altitude at 120 s {fm['vehicle.altitude'][-1]:.3f} vs "
           f"{mr['vehicle.altitude'][-1]:.3f} ft")
