@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import json
 
+from pathlib import Path
+
 import pytest
 
 from aresi_cosim.orchestrator.aresi import shipped
@@ -76,6 +78,8 @@ def test_a_degraded_rcs_defeats_the_baseline_but_not_the_roll_drift_controller(t
     assert [e["time_s"] for e in base["events"]] == [20.0, 40.0]
     alt = summary(tmp_path, "degraded-rcs-roll-drift-controller")
     assert alt["loss_of_control"] is False and alt["mach_final"] > 4.0
+    readme = (Path(__file__).resolve().parents[2] / "README.md").read_text()
+    assert f"the baseline loses control\n  at {base['t_loss_of_control_s']:.1f} s" in readme  # as the README says
 
 
 def test_angle_of_attack_feedback_in_the_design_wind(tmp_path):
@@ -104,6 +108,11 @@ def test_angle_of_attack_feedback_in_the_design_wind(tmp_path):
     d_base, d_fb = drift(run("wind", backend="inprocess"), calm), drift(run("wind-alpha-feedback", backend="inprocess"), calm)
     assert d_fb < 0.9 * d_base
     assert d_base == pytest.approx(36_460, rel=0.03)
+    # docs/analysis.md states what this measures
+    doc = " ".join((Path(__file__).resolve().parents[2] / "docs" / "analysis.md").read_text().split())
+    assert (f"ends {round(d_fb, -1):,.0f} ft from the windless nominal at 120 s, against {round(d_base, -1):,.0f} ft "
+            f"for the baseline. Max Q-alpha is {fb['max_q_alpha_psf_deg']:,.0f} against "
+            f"{base['max_q_alpha_psf_deg']:,.0f} psf*deg") in doc
     vp = {"guidance": {"plane_hold": 0}}
     wind_vp = run("wind", overrides=vp, backend="inprocess")
     assert drift(wind_vp, run("nominal", overrides=vp, backend="inprocess")) > 1.5 * d_base
