@@ -173,6 +173,11 @@ def test_validate_writes_every_id(tmp_path, capsys):
     assert f"K = ({lqr['K1_K2_K3'][0]:.4f}"[4:] in docs and f"{lqr['cost_lqr']:.1f} from unit initial states" in docs
     assert f"{lm['grid_points_above']:,} points" in docs and f"{lm['stable_below']} of {lm['grid_points_below']:,} points" in docs
     assert f"{by_id['mu_peak']['value']:.4f}" in docs
+    g4v = by_id["gamma4_flex_redesigned_filters"]["value"]
+    flat = " ".join(docs.split())
+    assert f"loses control at {g4v['loss_of_control_s']['flexible_printed']:.1f} s" in flat
+    assert (f"keeps control to {g4v['loss_of_control_s']['flexible_redesigned']:.1f} s (within "
+            f"{g4v['distance_to_the_rigid_run_before_it_ft']:,.0f} ft of the rigid run") in flat
     md = (tmp_path / "validation.md").read_text()
     assert last.split(";")[0] + "." in md and "Not reproduced" in md
     assert "fig432_trajectories.png" in md and (tmp_path / "fig432_trajectories.png").stat().st_size > 10_000
