@@ -12,7 +12,7 @@ import sys
 import time
 
 from ..aresi.runs.results import OUTCOMES  # the outcome table's rows, declared with the summary
-from ..cosim.values import quantity
+from ..cosim.values import shown
 
 FINAL_ROWS = 40  # the final values an SSP run prints; summary.json holds them all
 
@@ -35,7 +35,7 @@ def outcome_table(summary: dict, out) -> str:
     status = "complete" if summary.get("complete") else "incomplete"
     variant = summary.get("variant") or {}
     swaps = ", ".join(f"{r}={v['file']}" for r, v in (variant.get("swaps") or {}).items())
-    params = ", ".join(f"{i}.{k}={shown_value(v)}" for i, vs in (variant.get("overrides") or {}).items()
+    params = ", ".join(f"{i}.{k}={shown(v, str)}" for i, vs in (variant.get("overrides") or {}).items()
                        for k, v in vs.items())
     title = f"{printable(summary.get('scenario') or summary.get('system'))} ({summary.get('backend', '')}), " \
             f"{status}: {summary.get('stop_time_s') or 0:g} s simulated at {summary.get('step_size_s') or 0:g} s " \
@@ -67,12 +67,6 @@ def outcome_table(summary: dict, out) -> str:
     rows = [buf.getvalue().rstrip()] if table.row_count else []
     return "\n".join([title, *rows, *lines, f"results in {out} (summary.json has every field; "
                       "--json prints it)"])
-
-
-def shown_value(v) -> str:
-    """A parameter's value as the user typed it: 270deg for a value with its unit."""
-    q = quantity(v)
-    return f"{q[0]:g}{q[1]}" if q is not None and isinstance(q[0], (int, float)) else str(v)
 
 
 def final_value_table(summary: dict, out) -> str:

@@ -14,8 +14,8 @@ import numpy as np
 from .errors import InvalidInput, did_you_mean
 from .formats import load_results
 from .results import atomic_write, json_safe
-from .tolerances import band, tolerance_for, verdict
-from .values import quantity
+from .tolerances import Tolerance, band, tolerance_for, verdict
+from .values import shown
 
 FIGURE_FORMATS = (".png", ".svg", ".pdf")
 
@@ -49,12 +49,9 @@ def variant_label(name: str, variant: dict | None) -> str:
     v = variant or {}
     parts = [str(name)]
     parts += [f"{r}={w.get('file', '?')}" for r, w in (v.get("swaps") or {}).items()]
-    def said(x):
-        q = quantity(x)
-        if q is not None and isinstance(q[0], (int, float)):
-            return f"{q[0]:g}{q[1]}"
+    def short(x):
         return f"{x:g}" if isinstance(x, float) else f"{x}"
-    parts += [f"{i}.{k}={said(x)}" for i, xs in (v.get("overrides") or {}).items() for k, x in xs.items()]
+    parts += [f"{i}.{k}={shown(x, short)}" for i, xs in (v.get("overrides") or {}).items() for k, x in xs.items()]
     if isinstance(v.get("stop_time_s"), (int, float)):
         parts.append(f"to {v['stop_time_s']:g} s")
     if isinstance(v.get("step_s"), (int, float)):
@@ -262,9 +259,9 @@ def ranked_signals(diffs: dict, priority=None) -> list[str]:
 MAX_FIGURE_SIGNALS = 6
 
 
-def _difference_figure(path: Path, ref, other, names, diffs, tolerances, labels) -> None:
+def _difference_figure(path: Path, ref, other, names, diffs, labels) -> None:
     """For each signal: both runs overlaid, and beside it the difference (this run less the reference)
-    with the tolerance band drawn about zero."""
+    with the band of the tolerance its verdict used drawn about zero."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -280,7 +277,7 @@ def _difference_figure(path: Path, ref, other, names, diffs, tolerances, labels)
         left.plot(ref.time, ref[n], label=labels[0])
         left.plot(other.time, other[n], "--", label=labels[1])
         left.set_ylabel(f"{n}\n({unit})", fontsize=8)
-        tol = tolerance_for(n, ya, tolerances)
+        tol = Tolerance.of(diffs[n]["tolerance"])
         lo, hi = band(t, ya, tol)
         right.fill_between(t, lo - ya, hi - ya, color="tab:green", alpha=0.2, label="tolerance")
         right.plot(t, yb - ya, color="tab:red" if not diffs[n]["pass"] else "tab:blue", lw=1,
@@ -312,6 +309,12 @@ def compare(folders, out, signals=None, tolerances=None, priority=None, outcome_
     if len(folders) < 2:
         raise InvalidInput("compare: give at least two results folders (the first is the reference)")
     runs = [load_results(f) for f in folders]
+    ref = runs[0]
+    for pattern, _ in tolerances or []:  # a misspelt glob would leave its signals at the strict default
+        if not any(fnmatchcase(n, pattern) for n in ref.columns):
+            raise InvalidInput(f"--tol {pattern}=...: matches no signal of the reference"
+                               f"{did_you_mean(pattern, list(ref.columns))} (globs over INSTANCE.VARIABLE, "
+                               "e.g. 'vehicle.*')")
     out = Path(out)
     if out.exists() and not out.is_dir():
         raise InvalidInput(f"--out {out}: is a file, not a folder")
@@ -319,10 +322,9 @@ def compare(folders, out, signals=None, tolerances=None, priority=None, outcome_
         out.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise InvalidInput(f"--out {out}: cannot create the folder ({exc.strerror or exc})") from None
-    ref = runs[0]
     compared: list[dict] = []
     report: dict = {"reference": str(folders[0]), "reference_label": run_label(folders[0]), "compared": compared,
-              "tolerances": [{"signals": g, **t.as_dict()} for g, t in (tolerances or [])]}
+                    "tolerances": [{"signals": g, **t.as_dict()} for g, t in (tolerances or [])]}
     figures: list[str] = []
     for folder, other in zip(folders[1:], runs[1:]):
         try:
@@ -356,7 +358,7 @@ def compare(folders, out, signals=None, tolerances=None, priority=None, outcome_
                  or [n for n in numeric if diffs[n]["max_abs_diff"] > 0])[:MAX_FIGURE_SIGNALS]
         if drawn:
             path = out / f"differences_{len(figures) + 1}.png"
-            _difference_figure(path, ref, other, drawn, diffs, tolerances, (run_label(folders[0]), run_label(folder)))
+            _difference_figure(path, ref, other, drawn, diffs, (run_label(folders[0]), run_label(folder)))
             figures.append(path.name)
             entry["figure"] = path.name
     report["figures"] = figures

@@ -11,6 +11,19 @@ def did_you_mean(name: str, known) -> str:
     return f" (did you mean {close[0]!r}?)" if close else ""
 
 
+def known_options(options: dict, record, call: str, positional=()) -> dict:
+    """`options` when each names a field of the dataclass `record` other than `positional` (those the
+    call takes by position); a TypeError naming `call` and the closest field otherwise, as Python's
+    own for a misspelt keyword."""
+    import dataclasses
+
+    names = [f.name for f in dataclasses.fields(record) if f.name not in positional]
+    for k in options:
+        if k not in names:
+            raise TypeError(f"{call}() got an unexpected option {k!r}{did_you_mean(k, names)}")
+    return options
+
+
 class UserError(Exception):
     """A mistake in what the user gave: the message names the file, option or variable at fault."""
 

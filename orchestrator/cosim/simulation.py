@@ -7,11 +7,11 @@ choices changed keeps one and changes it (`request.changed(step=0.005)`).
 from __future__ import annotations
 
 import dataclasses
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 from typing import Any, Callable
 
 from .algorithms import Algorithm
-from .errors import did_you_mean
+from .errors import known_options
 
 
 @dataclass(frozen=True)
@@ -52,8 +52,4 @@ class Simulation:
 
 
 def _checked(options: dict, stop_time: bool = True) -> dict:
-    names = [f.name for f in fields(Simulation) if stop_time or f.name != "stop_time"]
-    for k in options:
-        if k not in names:
-            raise TypeError(f"simulate() got an unexpected option {k!r}{did_you_mean(k, names)}")
-    return options
+    return known_options(options, Simulation, "simulate", () if stop_time else ("stop_time",))

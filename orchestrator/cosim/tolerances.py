@@ -37,6 +37,11 @@ class Tolerance:
     def as_dict(self) -> dict:
         return {"abs": self.abs, "rel": self.rel, "time_s": self.time, "given": self.given}
 
+    @classmethod
+    def of(cls, d: dict) -> "Tolerance":
+        """The tolerance as_dict wrote (a verdict's, in comparison.json)."""
+        return cls(d["abs"], d["rel"], d["time_s"], d["given"])
+
 
 def parse_tolerances(items, origin: str = "--tol") -> list[tuple[str, Tolerance]]:
     """[(glob, Tolerance)] of items "GLOB=abs:1e-3,rel:0.01,time:0.05" (any of the three, in any order);

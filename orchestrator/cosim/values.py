@@ -81,12 +81,13 @@ def quantity(value) -> tuple | None:
     return None
 
 
-def shown(value) -> str:
-    """A value as a user writes it: 270deg for a value with a unit, the number or text otherwise."""
+def shown(value, plain=repr) -> str:
+    """A value as a user writes it: 270deg for a value with its unit, plain(value) otherwise (repr in a
+    message, str or a shorter form in a table or a title)."""
     q = quantity(value)
-    if q is not None:
-        return f"{q[0]:g}{q[1]}" if isinstance(q[0], (int, float)) else repr(value)
-    return repr(value)
+    if q is not None and isinstance(q[0], (int, float)) and not isinstance(q[0], bool):
+        return f"{q[0]:g}{q[1]}"
+    return plain(value)
 
 
 def in_declared_unit(slave, variable: str, number, unit, where: str, label: str) -> float:

@@ -418,3 +418,12 @@ def test_a_scenario_named_with_a_newline_is_printed_on_one_line(tmp_path, capsys
     out, err = capsys.readouterr()
     assert "running 'a\\nb' (inprocess) ..." in err.splitlines()
     assert out.splitlines()[0].startswith("'a\\nb' (inprocess), complete: 0.5 s simulated")
+
+
+def test_a_tolerance_that_names_no_signal_is_refused(tmp_path, capsys):
+    t = np.round(np.arange(0.0, 1.0001, 0.5), 10)
+    a, b = _series(tmp_path, "a", t, t), _series(tmp_path, "b", t, t)
+    assert main(["compare", str(a), str(b), "--tol", "x.z=abs:1", "--out", str(tmp_path / "c")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "--tol x.z=...: matches no signal of the reference (did you mean 'x.y'?)" in err
+    assert not (tmp_path / "c").exists()  # refused before the output folder is made

@@ -5,11 +5,11 @@ from __future__ import annotations
 
 import dataclasses
 import re
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable
 
-from ...cosim.errors import InvalidInput, did_you_mean
+from ...cosim.errors import InvalidInput, known_options
 
 MAX_RUNS = 1_000_000  # one JSON record a run in one folder; more is a campaign split over folders
 
@@ -72,8 +72,4 @@ class Campaign:
 
 
 def _checked(options: dict, all_fields: bool = False) -> dict:
-    names = [f.name for f in fields(Campaign) if all_fields or f.name not in ("spec", "runs", "out")]
-    for k in options:
-        if k not in names:
-            raise TypeError(f"run_campaign() got an unexpected option {k!r}{did_you_mean(k, names)}")
-    return options
+    return known_options(options, Campaign, "run_campaign", () if all_fields else ("spec", "runs", "out"))

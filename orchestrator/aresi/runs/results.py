@@ -32,14 +32,9 @@ OUTCOMES = [
 ]
 
 
-# The unit of each number of the run summary (the Monte Carlo statistics use the same); a number
-# without one is written "-", as the outcome table writes it.
-SUMMARY_UNITS = {"max_qbar_psf": "psf", "t_max_qbar_s": "s", "max_q_alpha_psf_deg": "psf*deg", "mach_final": "-",
-         "altitude_final_ft": "ft", "launch_azimuth_deg": "deg", "roll_maneuver_deg": "deg",
-         "roll_maneuver_command_deg": "deg",
-         "max_abs_gimbal_deg": "deg", "max_abs_alpha_deg": "deg", "max_abs_beta_deg": "deg",
-         "t_loss_of_control_s": "s", "max_bending_rotation_deg": "deg", "stop_time_s": "s",
-         "outcomes_until_s": "s"}
+# The unit of each number of the run summary (the Monte Carlo statistics use the same): the outcome
+# table's, and the run's span; a number without one is written "-", as the outcome table writes it.
+SUMMARY_UNITS = {**{k: unit for k, _, unit, _ in OUTCOMES}, "stop_time_s": "s", "outcomes_until_s": "s"}
 # The signals `aresi compare` lists first, after the outcomes: the envelope (altitude, Mach, Q), the
 # air angles, the gimbal, the attitude; then the rest, out of tolerance first
 COMPARE_PRIORITY = ["vehicle.altitude", "vehicle.mach", "vehicle.qbar", "vehicle.v_rel", "vehicle.alpha",

@@ -13,7 +13,7 @@ from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import Any
 
-from ...cosim.errors import did_you_mean
+from ...cosim.errors import known_options
 
 # why a field is not in the run cache's key
 NOT_IN_KEY = "not_in_key"
@@ -82,8 +82,4 @@ class RunRequest:
 
 
 def _checked(options: dict, scenario: bool = False) -> dict:
-    names = [f.name for f in fields(RunRequest) if scenario or f.name != "scenario"]
-    for k in options:
-        if k not in names:
-            raise TypeError(f"run() got an unexpected option {k!r}{did_you_mean(k, names)}")
-    return options
+    return known_options(options, RunRequest, "run", () if scenario else ("scenario",))

@@ -142,7 +142,7 @@ def table53_runs(t_end: float = 1500.0) -> dict:
 # keeps changing due to some disturbance torque", from "an arbitrary initial orientation". Each case:
 # (label, q0, p0 in rad/s, torque about the symmetry axis in ft*lbf); a torque of Ix dp / 1500 s changes
 # p by dp over the run.
-_IX = 9.2356e5  # slug*ft^2, Table 4.1 (the plant's default)
+_IX = AxisymmetricBody.interface.by_name["Ix"].start  # slug*ft^2, the plant's (Table 4.1)
 _FAR = (0.0, 0.95, 0.0, 0.3122)  # the symmetry axis 144 deg from the command
 SPIN_RATES_5_4 = (
     ("p = 0.05 rad/s", TABLE_5_3[2][0], 0.05, 0.0),

@@ -28,7 +28,7 @@ MOTOR_RADIUS_FT = 6.0  # public-facts.md: 12 ft diameter [S]
 GRAIN_OUTER_RADIUS_FT = 5.5  # the case and its insulation take the outer half foot (an assumption)
 GRAIN_DENSITY_SLUG_FT3 = 3.44  # PBAN propellant, about 0.064 lb/in^3 (an assumption of the usual figure)
 UPPER_RADIUS_FT = 9.0  # the upper stage's 18 ft diameter (an assumption: not in public-facts.md)
-BOOSTER_INERT_LB = 1.6e6 - PUBLIC["propellant_lb"][0]  # [D] gross 1.6 Mlb less 1.385 Mlb of propellant
+BOOSTER_INERT_LB = PUBLIC["booster_gross_lb"][0] - PUBLIC["propellant_lb"][0]  # [D] gross less propellant
 
 BASIS = (f"motor {MOTOR_LENGTH_FT:g} ft long and {2 * MOTOR_RADIUS_FT:g} ft across, its aft end at the gimbal "
          f"station; inert {BOOSTER_INERT_LB:,.0f} lb (public gross 1.6 Mlb less 1.385 Mlb of propellant) as a thin "

@@ -22,6 +22,7 @@ PUBLIC = {
     "peak_thrust_lbf": (3.6e6, "about 3.6 million lbf at or shortly after ignition [P] (DM-1 static test, sea level)"),
     "gross_liftoff_weight_lb": (2.0e6, "about 2.0 million lb [P]"),
     "propellant_lb": (1.385e6, "about 1,385,000 lb [S]"),
+    "booster_gross_lb": (1.6e6, "about 1.6 million lb [P] (Northrop Grumman press)"),
     "burn_time_s": (126.0, "about 126 s [P]"),
     "isp_vacuum_s": (268.0, "about 268 s [P]"),
 }

@@ -57,7 +57,7 @@ def table53_check(runs: dict) -> dict:
 def spin_rates_check(runs: dict) -> dict:
     """Section 5.4's claim for the modified law 5.15: any spin rate, a changing one, any start."""
     from aresi_cosim.components.controller.baseline import BaselineController
-    limit = BaselineController().gimbal_limit
+    limit = BaselineController.interface.by_name["gimbal_limit"].start  # the limit the runs fly with
     got = {}
     for label, (mod, orig) in runs.items():
         t_from = min(200.0, float(mod["time"][-1]) / 2.0)  # the tail Table 5.3's outcome averages over
