@@ -6,6 +6,7 @@ Both work on any results folder (formats.load_results), whatever system wrote it
 from __future__ import annotations
 
 import json
+import os
 from fnmatch import fnmatchcase
 from pathlib import Path
 
@@ -13,6 +14,7 @@ import numpy as np
 
 from .errors import InvalidInput, did_you_mean
 from .formats import load_results
+from .outdir import adopt, owned_files
 from .results import atomic_write, json_safe
 from .tolerances import Tolerance, band, tolerance_for, verdict
 from .values import shown
@@ -293,8 +295,13 @@ def _difference_figure(path: Path, ref, other, names, diffs, labels) -> None:
         ax.set_xlabel("time (s)")
     fig.suptitle(f"{labels[1]} against {labels[0]}", fontsize=9)
     fig.tight_layout()
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
+    part = path.with_name(f".{path.name}.part")  # a comparison killed here leaves no half figure
+    try:
+        fig.savefig(part, dpi=100, format="png")
+        os.replace(part, path)
+    finally:
+        plt.close(fig)
+        part.unlink(missing_ok=True)
 
 
 def compare(folders, out, signals=None, tolerances=None, priority=None, outcome_units=None) -> dict:
@@ -322,6 +329,13 @@ def compare(folders, out, signals=None, tolerances=None, priority=None, outcome_
         out.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise InvalidInput(f"--out {out}: cannot create the folder ({exc.strerror or exc})") from None
+    # the files a comparison writes replace only files an earlier one of ours wrote (the folder's marker)
+    ours = owned_files(out)
+    mine = [out / "comparison.json", *sorted(out.glob("differences_*.png"))]
+    foreign = [p for p in mine if os.path.lexists(p) and p.name not in ours]
+    if foreign:
+        raise InvalidInput(f"{foreign[0]}: there already, and not written by aresi (or changed since); move it away "
+                           "or compare into another --out folder")
     compared: list[dict] = []
     report: dict = {"reference": str(folders[0]), "reference_label": run_label(folders[0]), "compared": compared,
                     "tolerances": [{"signals": g, **t.as_dict()} for g, t in (tolerances or [])]}
@@ -364,6 +378,11 @@ def compare(folders, out, signals=None, tolerances=None, priority=None, outcome_
     report["figures"] = figures
     report["pass"] = all(e["pass"] for e in compared)
     atomic_write(out / "comparison.json", json.dumps(json_safe(report), indent=2) + "\n")
+    for name in ["comparison.json", *figures]:
+        adopt(out, name)
+    for stale in mine[1:]:  # an earlier comparison's figures this one did not draw again
+        if stale.name not in figures:
+            stale.unlink(missing_ok=True)
     return report
 
 

@@ -69,8 +69,8 @@ _WITH_UNIT = re.compile(r"\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*([A-Z
 def number_with_unit(text: str) -> dict | None:
     """{"value": 270.0, "unit": "deg"} of a text such as "270deg" or "150 ft/s", or None."""
     m = _WITH_UNIT.fullmatch(text)
-    if m is None or m.group(2).lower() in ("inf", "infinity", "nan"):
-        return None
+    if m is None or m.group(2).lower() in ("inf", "infinity", "nan") or not math.isfinite(float(m.group(1))):
+        return None  # 1e400deg overflows: refused as the text it is, not as the inf it became
     return {"value": float(m.group(1)), "unit": m.group(2)}
 
 

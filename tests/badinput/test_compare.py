@@ -74,3 +74,21 @@ def test_a_signal_nan_in_both_runs_is_equal(tmp_path):
     rc, rep = compare(tmp_path, folder(tmp_path, "a", text), folder(tmp_path, "b", text))
     assert rc == 0 and rep["compared"][0]["identical"] is True
     assert "vehicle.altitude" in rep["compared"][0]["signals"]
+
+
+def test_a_comparison_replaces_only_files_of_ours(tmp_path, capsys):
+    """A comparison.json or differences figure in the --out folder that no comparison of ours wrote is
+    refused, untouched; ours are replaced, and a figure the new comparison does not draw goes."""
+    a, b = folder(tmp_path, "a", TWO_S), folder(tmp_path, "b", TWO_S.replace("420,0.04", "421,0.04"))
+    out = tmp_path / "cmp"
+    out.mkdir()
+    (out / "comparison.json").write_text('{"mine": 1}')
+    one_line(main(["compare", str(a), str(b), "--out", str(out)]), capsys.readouterr().err,
+             r"comparison\.json: there already, and not written by aresi")
+    assert (out / "comparison.json").read_text() == '{"mine": 1}' and not list(out.glob("differences_*"))
+    (out / "comparison.json").unlink()
+    assert main(["compare", str(a), str(b), "--out", str(out), "--quiet"]) == 1  # differs: a figure drawn
+    assert (out / "differences_1.png").is_file()
+    assert main(["compare", str(a), str(a), "--out", str(out), "--quiet"]) == 0  # identical: none drawn
+    assert not (out / "differences_1.png").exists() and json.loads((out / "comparison.json").read_text())["pass"]
+    assert not [p.name for p in out.iterdir() if p.name.endswith(".part")]

@@ -61,7 +61,7 @@ def test_the_command_line_reads_a_number_with_its_unit(text, value):
     assert got == value and type(got) is type(value)
 
 
-@pytest.mark.parametrize("text", ["deg", "infdeg", "270 d e g", "1..2deg"])
+@pytest.mark.parametrize("text", ["deg", "infdeg", "270 d e g", "1..2deg", "1e400deg", "270°", "270%n", "270 deg,3"])
 def test_the_command_line_refuses_what_is_no_number_with_a_unit(text):
     with pytest.raises(UserError, match="is not a number"):
         parse_value(text, "--param x")
