@@ -24,7 +24,7 @@ GUIDANCE = Interface(
                 "it from the inclination", max=2 * math.pi),
             Var("t_vertical", "parameter", "s", 6.0, "End of the vertical rise (tower clear)", min=0.0),
             Var("t_transition", "parameter", "s", 14.0, "Duration of the roll/pitch transition", min=0.1),
-            Var("pitch_over", "parameter", "rad", math.radians(8.097), "Pitch angle from vertical reached at the "
+            Var("pitch_over", "parameter", "rad", math.radians(7.7065), "Pitch angle from vertical reached at the "
                 "end of the transition (the gravity-turn kick)", min=0.0, max=math.radians(60.0)),
             Var("t_blend", "parameter", "s", 6.0, "Blend from the transition attitude into the "
                 "velocity-following gravity turn", min=0.01),

@@ -124,7 +124,7 @@ def test_a_vehicle_that_comes_down_ends_the_run_with_the_altitude_named(backend,
     assert rc == 2 and len(err) == 1, err
     m = re.search(r"altitude = (-?[\d.]+) ft at t = ([\d.]+) s is below the ground \(0 ft geodetic\)", err[0])
     assert m, err[0]
-    assert -20.0 < float(m.group(1)) < 0.0
+    assert m.group(1).startswith("-") and -20.0 < float(m.group(1)) <= 0.0  # printed to 0.1 ft
     # free fall from 322 ft with 20 % thrust: about 0.66 g net down, so roughly sqrt(2 * 322 / 21) = 5.5 s
     assert 3.0 < float(m.group(2)) < 8.0
     s = json.loads((out / "summary.json").read_text())

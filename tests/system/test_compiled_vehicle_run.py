@@ -22,4 +22,4 @@ def test_the_nominal_ascent_is_the_same_in_c_and_in_python(monkeypatch):
     assert set(py.columns) == set(c.columns)
     for k in py.columns:
         assert np.array_equal(py[k], c[k]), k
-    assert 716.0 < float(np.max(c["vehicle.qbar"])) < 718.0  # the nominal max Q, 716.9 psf
+    assert 712.0 < float(np.max(c["vehicle.qbar"])) < 713.5  # the nominal max Q, 712.5 psf

@@ -30,8 +30,8 @@ def linear_onset(r, kp=1.3484, kd=1.5023):
 def test_onset_agrees_with_the_linear_criterion_411(runs):
     """Issue 4: q4e(t) first falls below the 4.11 bound (B from the model along the run) near
     60 s, and the nonlinear baseline diverges (pointing error past 5 deg) within 5 s of it, then loses
-    control slightly after 60 s as in Figures 4.1-4.3. Measured: 62.4 s and 63.9 s; control lost at
-    64.3 s."""
+    control slightly after 60 s as in Figures 4.1-4.3. Measured: 60.95 s and 61.24 s; control lost at
+    64.0 s."""
     r = runs["roll-drift"]
     t_lin = linear_onset(r)
     q2e, q3e = r["controller.q2e"], r["controller.q3e"]
@@ -47,7 +47,7 @@ def test_onset_agrees_with_the_linear_criterion_411(runs):
 
 def test_modified_command_keeps_control_and_the_trajectory(runs):
     """Figure 4.32: the recomputed command with the RCS failed against the nominal run with the RCS.
-    Measured: 843 ft at most (at 120 s), 72 ft at 60 s, 0.40 % of the 209,400 ft flown from the pad;
+    Measured: 865 ft at most (at 120 s), 74 ft at 60 s, 0.42 % of the 207,600 ft flown from the pad;
     docs/decisions.md 29 says where the rest comes from."""
     r, nom = runs["roll-drift-modified-command"], runs["nominal"]
     assert nominal_outcomes(r)["t_loss_of_control_s"] is None
@@ -66,11 +66,12 @@ def gamma_required(r, kp=1.3484, kd=1.5023):
     return np.sqrt((1 - q4**2) * kp / (q4 * np.maximum(k, 1e-9))) / kd
 
 
-@pytest.mark.parametrize("gamma,holds", [(4.0, True), (1.5, False)])
+@pytest.mark.parametrize("gamma,holds", [(4.0, True), (1.2, False)])
 def test_gain_adjustment_against_the_bound_434(gamma, holds):
     """Rigid vehicle (4.5.1), roll drift, laws 4.30-4.31. With gamma = 4 the ascent is stable (and
-    dispersed, Figure 4.37) and gamma stays above the 4.34 bound; with gamma = 1.5 the bound rises above
-    gamma (at 75.7 s, q4e = 0.35) and control is lost (96.1 s). The bound is singular at q4e = 0 (a roll
+    dispersed, Figure 4.37) and gamma stays above the 4.34 bound; with gamma = 1.2 the bound rises above
+    gamma (from 73.1 s) and control is lost (90.9 s). The bound is sufficient, not necessary: with
+    gamma = 1.5 it rises above gamma from 80.5 s and control holds. The bound is singular at q4e = 0 (a roll
     error of 180 deg, where sgn(q4e) switches): the gamma = 4 run passes through it near 93 s for a few
     seconds and holds, so the bound is checked where the roll error is below 160 deg (q4e > 0.17)."""
     r = run("roll-drift-gain-adjust", backend="inprocess", overrides={"controller": {"gamma": gamma}})
@@ -95,18 +96,18 @@ def _cross_range(a, b, azimuth):
 
 def test_where_the_modified_command_trajectory_differs_from_the_nominal_one(tmp_path, runs):
     """Issue 4 asks for "within a few hundred feet of the nominal run with RCS". Changing one thing at a
-    time pins down what the 843 ft are made of (docs/decisions.md 29-30, the numbers in the issue 4 note):
+    time pins down what the 865 ft are made of (docs/decisions.md 29-30, the numbers in the issue 4 note):
     - a gravity turn that follows the velocity's own plane (plane_hold = 0, the guidance before
       decision 30) is neutral in heading: the nominal's roll maneuver, flown at a few hundred ft/s,
-      gives its velocity a heading apart from the rolling vehicle's, which it keeps: 1,398 ft, 1,120 ft
-      of it across the track (188 ft with the plane held). Holding the launch-azimuth plane removes that part;
-    - what the roll drift itself does: the same law with the RCS working flies within 173 ft;
-    - with the cg on the axis the recomputed command with the RCS failed flies within 5 ft of the same
-      law with the RCS working, and 434 ft from the baseline nominal. Without the pitch integral that
-      434 ft falls to 37 ft: the baseline integrates the pitch error in body axes, and the nominal's roll
+      gives its velocity a heading apart from the rolling vehicle's, which it keeps: 1,299 ft, 968 ft
+      of it across the track (151 ft with the plane held). Holding the launch-azimuth plane removes that part;
+    - what the roll drift itself does: the same law with the RCS working flies within 120 ft;
+    - with the cg on the axis the recomputed command with the RCS failed flies within 4 ft of the same
+      law with the RCS working, and 428 ft from the baseline nominal. Without the pitch integral that
+      428 ft falls to 34 ft: the baseline integrates the pitch error in body axes, and the nominal's roll
       lags its command by up to 6 deg in the roll maneuver;
     - the reference mass data put the cg 0.02 ft and 0.01 ft off the axis, which alone moves the nominal
-      path by 1,008 ft (its trim is held with an attitude error fixed in the body, and the two vehicles
+      path by 951 ft (its trim is held with an attitude error fixed in the body, and the two vehicles
       roll differently while they are slow)."""
     import re
 
@@ -116,13 +117,12 @@ def test_where_the_modified_command_trajectory_differs_from_the_nominal_one(tmp_
     velocity_plane = {"guidance": {"plane_hold": 0}}
     mc0, nom0 = run("roll-drift-modified-command", overrides=velocity_plane, backend="inprocess"), run("nominal", overrides=velocity_plane, backend="inprocess")
     assert trajectory_distance(mc0, nom0).max() > 1200.0
-    assert abs(_cross_range(mc0, nom0, az)[-1]) > 1000.0
+    assert abs(_cross_range(mc0, nom0, az)[-1]) > 900.0
     assert abs(_cross_range(mc, nom, az)[-1]) < 300.0
     assert trajectory_distance(mc, run("nominal", overrides={"controller": {"mode": 1}}, backend="inprocess")).max() < 300.0
 
     text = DATA_PATH.read_text()
-    text = re.sub(r"cg_y_ft = \[.*\]", "cg_y_ft = [0.0, 0.0, 0.0]", text)
-    text = re.sub(r"cg_z_ft = \[.*\]", "cg_z_ft = [0.0, 0.0, 0.0]", text)
+    text = re.sub(r"(cg_[yz]_ft) = \[(.*)\]", lambda m: f"{m[1]} = [{', '.join(['0.0'] * len(m[2].split(',')))}]", text)
     (tmp_path / "centred.toml").write_text(text)
     centred = ReferenceData(tmp_path / "centred.toml")
     mc_c = run("roll-drift-modified-command", data=centred, backend="inprocess")

@@ -84,14 +84,14 @@ def test_a_degraded_rcs_defeats_the_baseline_but_not_the_roll_drift_controller(t
 
 def test_angle_of_attack_feedback_in_the_design_wind(tmp_path):
     """3.16 with K3 = K_alpha = 0.5 in the design wind, with the plane-holding gravity turn (decision
-    30). Measured: the feedback ends 30,150 ft from the windless nominal at 120 s against 36,460 ft, and
-    the peak Q-alpha is 2,897 psf*deg against 2,660. That peak is the gust's, at 67 s, on top of what
-    the shear left: without the gust the peak (56-60 s) falls, slightly, from 2,470 to 2,458 with the
+    30). Measured: the feedback ends 28,560 ft from the windless nominal at 120 s against 35,240 ft, and
+    the peak Q-alpha is 2,818 psf*deg against 2,589. That peak is the gust's, at 66 s, on top of what
+    the shear left: without the gust the peak (54-60 s) falls, slightly, from 2,488 to 2,431 with the
     feedback.
     Both as Hoelkner's 3.11 says: K3 lowers the first alpha peak of a wind, but below the drift minimum
     it keeps more of the later alpha that a K3 = 0 vehicle sheds by drifting with the wind (step wind
     at the Table 3.1 point: 0.24 against 0.07 of alpha_w after 30 s). The velocity-plane gravity turn
-    (plane_hold = 0) lets the wind turn the whole trajectory: 4,258 psf*deg and 74,300 ft."""
+    (plane_hold = 0) lets the wind turn the whole trajectory: 4,109 psf*deg and 70,740 ft."""
     import numpy as np
 
     from aresi_cosim.orchestrator.aresi import run, trajectory_distance
@@ -99,15 +99,15 @@ def test_angle_of_attack_feedback_in_the_design_wind(tmp_path):
     base = summary(tmp_path, "wind")
     fb = summary(tmp_path, "wind-alpha-feedback")
     assert base["loss_of_control"] is False and fb["loss_of_control"] is False
-    assert base["max_q_alpha_psf_deg"] == pytest.approx(2660, rel=0.02)
-    assert fb["max_q_alpha_psf_deg"] == pytest.approx(2897, rel=0.02)
+    assert base["max_q_alpha_psf_deg"] == pytest.approx(2589, rel=0.02)
+    assert fb["max_q_alpha_psf_deg"] == pytest.approx(2818, rel=0.02)
 
     def drift(r, ref):
         return float(trajectory_distance(r, ref)[-1])
     calm = run("nominal", backend="inprocess")
     d_base, d_fb = drift(run("wind", backend="inprocess"), calm), drift(run("wind-alpha-feedback", backend="inprocess"), calm)
     assert d_fb < 0.9 * d_base
-    assert d_base == pytest.approx(36_460, rel=0.03)
+    assert d_base == pytest.approx(35_240, rel=0.03)
     # docs/analysis.md states what this measures
     doc = " ".join((Path(__file__).resolve().parents[2] / "docs" / "analysis.md").read_text().split())
     assert (f"ends {round(d_fb, -1):,.0f} ft from the windless nominal at 120 s, against {round(d_base, -1):,.0f} ft "
@@ -124,4 +124,4 @@ def test_angle_of_attack_feedback_in_the_design_wind(tmp_path):
     shear_only = peak_q_alpha(run("wind", overrides=no_gust, stop_time=90.0, backend="inprocess"))
     shear_only_fb = peak_q_alpha(run("wind-alpha-feedback", overrides=no_gust, stop_time=90.0, backend="inprocess"))
     assert shear_only_fb < shear_only
-    assert shear_only == pytest.approx(2470, rel=0.02)
+    assert shear_only == pytest.approx(2488, rel=0.02)

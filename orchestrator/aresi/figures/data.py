@@ -9,7 +9,7 @@ import numpy as np
 from aresi_cosim.components.vehicle.atmosphere import StandardAtmosphere
 from aresi_cosim.components.vehicle.reference_data import ReferenceData
 
-from ..studies.vehicle_facts import G0
+from ..studies.vehicle_facts import G0, RSRM4_VACUUM_TRACE
 from .ascent import one
 from .registry import figure
 
@@ -131,19 +131,22 @@ def _b10(ctx, fig):
     one(fig, r, [(r["vehicle.mass"] * G0 / 1e6, "weight")], "weight (Mlb)")
 
 
-@figure("B.11", f"{NOMINAL}: vehicle.thrust (delivered, 2.42) and the vacuum thrust table of {DATA}",
-        stand_in=OURS.format(how="a public thrust shape, its level fitted to Table 3.1"))
+@figure("B.11", f"{NOMINAL}: vehicle.thrust (delivered, 2.42) and the vacuum thrust table of {DATA}, beside "
+        "the public 4-segment RSRM trace (public-facts.md)",
+        stand_in=OURS.format(how="a smooth curve of the public 4-segment trace's kind through Table 3.1's thrust, "
+                                 "its levels fitted"))
 def _b11(ctx, fig):
     r = ctx.nominal
     p = ReferenceData().table("propulsion")
     a = one(fig, r, [(r["vehicle.thrust"] / 1e6, "delivered thrust")], "thrust (Mlbf)")
     a.plot(p["time_s"], np.array(p["vacuum_thrust_lbf"]) / 1e6, "--", color="0.4", label="vacuum thrust (table)")
+    a.plot(*RSRM4_VACUUM_TRACE, ":", color="0.55", label="4-segment RSRM, vacuum (public)")
     a.set_xlim(0, max(p["time_s"]))
     a.legend(fontsize=8)
 
 
 @figure("B.12", f"{NOMINAL}: vehicle.Ixx, Iyy, Izz",
-        stand_in=OURS.format(how="the dissertation's values at liftoff and at 60 s, extrapolated linearly"))
+        stand_in=OURS.format(how="the dissertation's values at liftoff and at 60 s, then a mass build-up's change"))
 def _b12(ctx, fig):
     r = ctx.nominal
     a = one(fig, r, [(r[f"vehicle.I{k}"], f"I{k}") for k in ("xx", "yy", "zz")], "moment of inertia (slug ft^2)")

@@ -43,14 +43,12 @@ def _grain_bore_radius(mass_slug: float) -> float:
     return math.sqrt(max(GRAIN_OUTER_RADIUS_FT ** 2 - area / math.pi, 0.0))
 
 
-def stack(consumed_slug: float, data: ReferenceData | None = None, upper_cg_ft: float | None = None) -> dict:
-    """Mass (slug), cg station (ft), Iyy and Ixx about the cg (slug*ft^2) of the build-up once
-    `consumed_slug` of propellant has burned; upper_cg_ft moves the upper part's cg from the middle of
-    its span (its own inertia kept)."""
-    data = data or ReferenceData()
-    mp = data.table("mass_properties")
-    m0, prop = float(mp["liftoff_mass_slug"]), float(mp["propellant_consumed_slug"][-1])
-    x_g = data.geometry.gimbal_station_ft
+def stack_of(consumed_slug: float, liftoff_mass_slug: float, propellant_slug: float, gimbal_station_ft: float,
+             upper_cg_ft: float | None = None) -> dict:
+    """Mass (slug), cg station (ft), Iyy and Ixx about the cg (slug*ft^2) of the build-up of a stack of
+    this liftoff mass and propellant once `consumed_slug` of propellant has burned; upper_cg_ft moves
+    the upper part's cg from the middle of its span (its own inertia kept)."""
+    m0, prop, x_g = liftoff_mass_slug, propellant_slug, gimbal_station_ft
     fwd = x_g - MOTOR_LENGTH_FT
     mid = x_g - MOTOR_LENGTH_FT / 2.0
     inert = BOOSTER_INERT_LB / G0
@@ -71,6 +69,14 @@ def stack(consumed_slug: float, data: ReferenceData | None = None, upper_cg_ft: 
             "upper_mass_slug": upper, "upper_cg_ft": x_u}
 
 
+def stack(consumed_slug: float, data: ReferenceData | None = None, upper_cg_ft: float | None = None) -> dict:
+    """stack_of with the reference data's liftoff mass, propellant and gimbal station."""
+    data = data or ReferenceData()
+    mp = data.table("mass_properties")
+    return stack_of(consumed_slug, float(mp["liftoff_mass_slug"]), float(mp["propellant_consumed_slug"][-1]),
+                    data.geometry.gimbal_station_ft, upper_cg_ft)
+
+
 def upper_cg_for(cg_ft: float, consumed_slug: float = 0.0, data: ReferenceData | None = None) -> float:
     """The upper part's cg (ft) that would put the stack's cg at cg_ft: where the reference data's cg
     asks the mass forward of the motor to sit."""
@@ -89,7 +95,8 @@ def compare(data: ReferenceData | None = None) -> dict:
     props = data.mass_properties()
     x_g = data.geometry.gimbal_station_ft
     out = {}
-    for label, consumed in zip(("liftoff", "t60", "burnout"), mp["propellant_consumed_slug"]):
+    points = mp["propellant_consumed_slug"]
+    for label, consumed in zip(("liftoff", "t60", "burnout"), (points[0], points[1], points[-1])):
         st = props.at(float(consumed))
         ours = {"mass_slug": st.mass, "cg_ft": st.cg_s[0], "gimbal_to_cg_ft": x_g - st.cg_s[0],
                 "Iyy": st.inertia[1, 1], "Ixx": st.inertia[0, 0]}

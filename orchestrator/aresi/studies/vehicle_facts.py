@@ -14,6 +14,7 @@ import math
 
 import numpy as np
 
+from aresi_cosim.components.vehicle.atmosphere import StandardAtmosphere
 from aresi_cosim.components.vehicle.reference_data import ReferenceData
 
 G0 = 32.174  # ft/s^2: standard gravity, for weights in lb and for Isp
@@ -26,6 +27,13 @@ PUBLIC = {
     "burn_time_s": (126.0, "about 126 s [P]"),
     "isp_vacuum_s": (268.0, "about 268 s [P]"),
 }
+# public-facts.md: the Shuttle 4-segment RSRM's vacuum thrust (Mlbf) against time (s), the shape the
+# five-segment curve resembles
+RSRM4_VACUUM_TRACE = (
+    (0.2, 10, 20, 30, 40, 50, 52, 60, 70, 77, 80, 90, 100, 110, 112, 114, 116, 118, 120, 122, 124, 125),
+    (3.060, 3.309, 3.332, 2.937, 2.625, 2.389, 2.372, 2.454, 2.554, 2.583, 2.520, 2.213, 1.988, 1.682, 1.490, 1.082,
+     0.671, 0.430, 0.264, 0.137, 0.068, 0.0),
+)
 TABLE_3_1_SPEED_FTPS = 1347.0
 TABLE_3_1_MASS_SLUG = 38_901.0
 
@@ -45,10 +53,13 @@ def ours(res, data: ReferenceData | None = None) -> dict:
     m0 = float(mp["liftoff_mass_slug"])
     cg = mp["cg_x_ft"]
     thrust = res["vehicle.thrust"]
+    peak_vacuum = float(max(data.table("propulsion")["vacuum_thrust_lbf"]))
+    peak_sea_level = peak_vacuum - StandardAtmosphere()(0.0)[1] * data.geometry.nozzle_exit_area_ft2  # eq 2.42
     return {"liftoff_thrust_lbf": float(thrust[0]), "liftoff_weight_lb": m0 * G0,
             "liftoff_thrust_to_weight": float(thrust[0]) / (m0 * G0),
             "peak_thrust_lbf": float(thrust.max()), "t_peak_thrust_s": float(res.time[int(np.argmax(thrust))]),
-            "peak_vacuum_thrust_lbf": float(max(data.table("propulsion")["vacuum_thrust_lbf"])),
+            "peak_vacuum_thrust_lbf": peak_vacuum,
+            "early_scale": peak_sea_level / PUBLIC["peak_thrust_lbf"][0],
             "propellant_lb": motor.total_propellant * G0, "burnout_mass_lb": (m0 - motor.total_propellant) * G0,
             "burn_time_s": motor.burnout_time, "isp_vacuum_s": float(data.table("propulsion")["isp_vacuum_s"]),
             "cg_travel_ft": float(cg[-1] - cg[0]), "cg_points_from_dissertation": 2}

@@ -55,10 +55,11 @@ def test_result_does_not_depend_on_the_communication_step():
 
 
 def test_substep_convergence_and_default_accuracy():
-    """From the state at 10 s, 4 s of powered flight: the error falls about 4x per halving of the
-    internal step (RK4 is fourth-order; a knot of the piecewise-linear thrust table inside a step brings
-    the global order down to two), and the default 0.01 s is within 1e-4 ft and 3e-9 of an 8x finer run
-    (measured 1.7e-9 in the quaternion: the window holds five knots of the thrust's fall from its peak)."""
+    """From the state at 10 s, 4 s of powered flight in steps that end on the thrust table's knots
+    (every 0.5 s): the error falls about 16x per halving of the internal step (RK4 is fourth-order
+    inside each linear piece of the table; a knot inside a step would bring the global order down to
+    two; measured 15.2x and 15.6x), and the default 0.01 s is within 1e-6 ft and 1e-12 of an 8x finer
+    run (measured 3.4e-8 ft and 7.8e-14 in the quaternion)."""
     v = VehicleDynamics(delta_y_cmd=0.01, delta_z_cmd=-0.005, T_rcs=2.0e4)
     v.initialize(0.0)
     for k in range(100):
@@ -69,13 +70,13 @@ def test_substep_convergence_and_default_accuracy():
         w = VehicleDynamics()
         w.set_state(s10)
         w.max_substep = ms
-        for k in range(10):
-            w.step(10.0 + k * 0.4, 0.4)
+        for k in range(8):
+            w.step(10.0 + k * 0.5, 0.5)
         return w.x.copy()
 
     ref = go(0.00125)
-    errs = [np.abs(go(ms) - ref) for ms in (0.4, 0.2, 0.1)]
+    errs = [np.abs(go(ms) - ref) for ms in (0.5, 0.25, 0.125)]
     for a, b in zip(errs, errs[1:]):
-        assert a[3:6].max() / b[3:6].max() > 3.5
-    assert np.abs(go(0.01) - ref)[0:6].max() < 1e-4
-    assert np.abs(go(0.01) - ref)[6:10].max() < 3e-9
+        assert a[3:6].max() / b[3:6].max() > 12.0
+    assert np.abs(go(0.01) - ref)[0:6].max() < 1e-6
+    assert np.abs(go(0.01) - ref)[6:10].max() < 1e-12

@@ -21,24 +21,26 @@ def vehicle_checks(nom) -> list:
               "the liftoff weight)", "public-facts.md (first stage, stack masses)", d["liftoff_thrust_to_weight"],
               o["liftoff_thrust_to_weight"], "-", status="reported",
               note=f"public: {PUBLIC['peak_thrust_lbf'][0] / 1e6:.1f} Mlbf over {PUBLIC['gross_liftoff_weight_lb'][0] / 1e6:.1f} "
-                   f"Mlb [D]; ours {o['liftoff_thrust_lbf'] / 1e6:.3f} Mlbf over {o['liftoff_weight_lb'] / 1e6:.3f} Mlb, "
-                   "inside the 1.5-1.9 of a five-segment first stage. The early thrust is the most for which Table "
-                   "3.1's state at 60 s still holds (0.875 times the public peak); docs/reference_data.md shows the "
-                   "trade-off"),
+                   f"Mlb [D]; ours {o['liftoff_thrust_lbf'] / 1e6:.3f} Mlbf over {o['liftoff_weight_lb'] / 1e6:.3f} Mlb. "
+                   f"The early thrust ({o['early_scale']:.3f} times the public) is fitted: the most for which Table "
+                   "3.1's state at 60 s holds with an early hump as long as the public trace's; a higher one needs "
+                   "a shorter hump, down to a spike (docs/reference_data.md shows the trade-off)"),
         check("vehicle_peak_thrust_lbf", "Peak delivered thrust of the first stage", "public-facts.md (first stage)",
               PUBLIC["peak_thrust_lbf"][0], o["peak_thrust_lbf"], "lbf", status="reported",
               note=f"ours at {o['t_peak_thrust_s']:.1f} s ({o['peak_vacuum_thrust_lbf'] / 1e6:.3f} Mlbf in vacuum), "
                    f"{100 * (o['peak_thrust_lbf'] / PUBLIC['peak_thrust_lbf'][0] - 1):+.0f} %. With the public peak "
-                   "the run reaches 60 s 2.5 % slow and 4.7 % high (Q 630 psf against Table 3.1's 704): the faster "
-                   "early climb leaves the dense air sooner, and no bucket after it brings the 60 s state back "
-                   "(docs/reference_data.md)"),
+                   "the run reaches 60 s too slow and too high, even with the early thrust a 1 s spike: the faster "
+                   "early climb leaves the dense air sooner, and no bucket after it brings Table 3.1's state back "
+                   "(docs/reference_data.md, the trade-off)"),
         check("vehicle_burnout_mass_lb", "Mass at first-stage burnout", "public-facts.md (first stage, stack masses)",
               d["burnout_mass_lb"], o["burnout_mass_lb"], "lb", status="reported",
               note=f"public: {PUBLIC['gross_liftoff_weight_lb'][0] / 1e6:.1f} Mlb gross less "
                    f"{PUBLIC['propellant_lb'][0] / 1e6:.3f} Mlb of propellant [D]; ours {o['liftoff_weight_lb'] / 1e6:.3f} "
                    f"Mlb less {o['propellant_lb'] / 1e6:.3f} Mlb, burnout at {o['burn_time_s']:g} s (public "
-                   f"{PUBLIC['burn_time_s'][0]:g} s). The cg moves {o['cg_travel_ft']:.1f} ft aft by burnout, "
-                   "extrapolated past the dissertation's two points (liftoff, 60 s). " + why),
+                   f"{PUBLIC['burn_time_s'][0]:g} s). The cg is {abs(o['cg_travel_ft']):.1f} ft "
+                   f"{'aft' if o['cg_travel_ft'] > 0 else 'forward'} of its lift-off station at burnout: the "
+                   "dissertation's two points (liftoff, 60 s), then the mass build-up's change "
+                   "(vehicle_mass_buildup). " + why),
         check("vehicle_mass_buildup", "The reference data's cg and pitch inertia against a mass build-up of the "
               "stack from the public figures (upper part, motor case, a grain burning radially) at lift-off, 60 s "
               "and burnout", "nomenclature, Table 3.1, public-facts.md",
@@ -58,8 +60,10 @@ def vehicle_checks(nom) -> list:
                    "forward of the motor meets both anchors. The pitch inertia agrees better: the data's is "
                    f"{100 * lo['Iyy_rel']:+.0f} % from the build-up's at lift-off, {100 * t60['Iyy_rel']:+.0f} % at 60 s "
                    f"and {100 * bo['Iyy_rel']:+.0f} % at burnout. The data keep the dissertation's anchors (every "
-                   "chapter 3-5 analysis rests on Table 3.1's 53.19 ft arm) and after 60 s extrapolate them in a "
-                   f"straight line, to a cg {bo['cg_difference_ft']:.0f} ft aft of the build-up's at burnout"),
+                   "chapter 3-5 analysis rests on Table 3.1's 53.19 ft arm); after 60 s the cg moves as the "
+                   "build-up's does and the inertia scales as the build-up's, so the data's cg stays "
+                   f"{bo['cg_difference_ft']:.0f} ft aft of the build-up's to burnout (gimbal to cg "
+                   f"{bo['data']['gimbal_to_cg_ft']:.1f} ft there)"),
         check("vehicle_total_impulse_lbf_s", "Total vacuum impulse and propellant of the first-stage motor",
               "public-facts.md (first stage)", {"total_impulse_lbf_s": imp["public_total_impulse_lbf_s"],
                                                 "propellant_lb": imp["public_propellant_lb"]},
