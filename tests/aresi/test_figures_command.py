@@ -4,6 +4,7 @@ PNGs and a manifest of all 121; the pitch-plane angles of Figure 2.8 agree with 
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -43,6 +44,10 @@ def test_at_least_88_of_the_100_result_figures_reproduce_the_dissertations():
         assert "scenario rigid" in MAKERS[f"2.{k}"].made_by, k
     for k in range(3, 10):
         assert MAKERS[f"5.{k}"].made_by.startswith("a run started on M2"), k
+    # as the README counts them
+    readme = " ".join((Path(__file__).resolve().parents[2] / "README.md").read_text().split())
+    assert f"{len(MAKERS)} of its {len(CAPTIONS)}" in readme
+    assert f"({len(reproduced)} `reproduced`; {len(stand_ins)} `stand-in`s" in readme
 
 
 def test_a_selection_writes_its_pngs_and_the_whole_manifest(tmp_path, capsys):

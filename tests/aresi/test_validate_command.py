@@ -1,6 +1,7 @@
 """`aresi validate` writes every check id, with the statuses its checks earn."""
 
 import json
+import re
 from pathlib import Path
 
 import pytest
@@ -178,6 +179,32 @@ def test_validate_writes_every_id(tmp_path, capsys):
     assert f"loses control at {g4v['loss_of_control_s']['flexible_printed']:.1f} s" in flat
     assert (f"keeps control to {g4v['loss_of_control_s']['flexible_redesigned']:.1f} s (within "
             f"{g4v['distance_to_the_rigid_run_before_it_ft']:,.0f} ft of the rigid run") in flat
+    t43 = by_id["table43_root_loci"]["value"]
+    assert (f"(largest real part {t43['case1']:.3f} and {t43['case2']:.3f}) and case 3 is unstable "
+            f"({t43['case3']:+.3f})") in flat and f"case 3 is stable ({t43['case3_gamma4']:.3f})" in flat
+    gb = by_id["rolldrift_gamma_bound"]
+    assert (f"at q4e = 0.766 is {gb['reference']:.5f}" in flat
+            and f"the smallest stabilising gamma is {gb['value']['case3_aero']:.3f}" in flat)
+    assert f"-g_x = {by_id['table31_net_acceleration']['value']['minus_g_x_body']:.2f} ft/s^2" in flat
+    rows = {r["profile"]: r for r in by_id["rolldrift_onset_profiles"]["value"]}
+    own = rows["torque -600 ft*lbf (the scenario's)"]
+    assert f"It holds for the scenario's profile ({own['lag_s']:+.1f} s)" in flat
+    assert f"-300 ft*lbf diverges at {rows['torque -300 ft*lbf']['t_nonlinear_s']:.1f} s without crossing" in flat
+    assert f"-1 deg/s diverges {-rows['roll rate -1 deg/s, no torque']['lag_s']:.1f} s *before* the crossing" in flat
+    assert (f"(-1200, -2400 ft*lbf) {rows['torque -1200 ft*lbf']['lag_s']:.1f} and "
+            f"{rows['torque -2400 ft*lbf']['lag_s']:.1f} s after it") in flat
+    spans = [r["roll_error_at_divergence_deg"] for r in rows.values() if r["roll_error_at_divergence_deg"]]
+    assert f"The roll error at divergence spans {min(spans):.0f}-{max(spans):.0f} deg" in flat
+    figs = by_id["flex_vs_rigid_nonlinear_3_5"]["value"]["figures"]
+    others = [f for k, f in figs.items() if not k.startswith("2.23")]
+    assert (f"keep their peaks within {100 * max(max(f['peak_rel']) for f in others):.1f} % and their RMS "
+            f"difference within {100 * max(max(f['rms_difference_rel']) for f in others):.1f} %") in flat
+    # the README's last-line counts and the share of the distance flown
+    readme = " ".join((ROOT / "README.md").read_text().split())
+    n_not = sum(c["status"] == "not_reproduced" for c in checks)
+    assert f"fail, {n_not} not reproduced, N reported" in readme
+    share = re.search(r"([\d.]+) % of the ([\d,]+) ft flown", flown["note"])
+    assert f"({float(share[1]):.1f} % of the distance flown)" in readme
     md = (tmp_path / "validation.md").read_text()
     assert last.split(";")[0] + "." in md and "Not reproduced" in md
     assert "fig432_trajectories.png" in md and (tmp_path / "fig432_trajectories.png").stat().st_size > 10_000

@@ -315,7 +315,7 @@ def _roll_drift_checks() -> list:
                            f"of 4.6 gives {g2:.4f}. "
                            f"With the aerodynamics of case 3 the bound is higher, {g3:.4f}, and gamma = 4 "
                            "(Figure 4.33) is above it. Along the nonlinear roll-drift run the bound is checked in "
-                           "tests/system/test_roll_drift.py (gamma 1.5 fails, 4 holds)"))
+                           "tests/system/test_roll_drift.py (gamma 1.2 fails, 4 holds)"))
     return out
 
 
