@@ -4,10 +4,12 @@ from __future__ import annotations
 
 import io
 import json
+import re
 import subprocess
 import sys
 import xml.etree.ElementTree as ET
 import zipfile
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -26,7 +28,7 @@ STATE = ["altitude", "v_rel", "q1", "q2", "q3", "q4", "r_eci_x", "r_eci_y", "r_e
 def test_exported_ssp_runs_in_libcosim_and_agrees_with_our_jacobi_run(fmu_dir):
     """20 s of flight (vertical rise, roll maneuver, pitch-over) at 0.01 s. libcosim moves values between
     FMUs only after each step, so every direct-feedthrough link (guidance -> controller -> rcs ->
-    vehicle) lags one step behind ours; measured: 0.026 ft in altitude, 0.004 ft/s in speed, 7e-5 in
+    vehicle) lags one step behind ours; measured: 0.027 ft in altitude, 0.003 ft/s in speed, 9.7e-5 in
     the quaternion. Bounds: 0.5 ft, 0.1 ft/s, 1e-3."""
     pytest.importorskip("libcosimpy")
     ssp = fmu_dir / "AresI.ssp"
@@ -45,6 +47,12 @@ def test_exported_ssp_runs_in_libcosim_and_agrees_with_our_jacobi_run(fmu_dir):
         assert abs(theirs[f"vehicle.{k}"] - fin[f"vehicle.{k}"]) < 1e-3
     for k in ("r_eci_x", "r_eci_y", "r_eci_z"):
         assert abs(theirs[f"vehicle.{k}"] - fin[f"vehicle.{k}"]) < 1.0
+    # as docs/orchestration.md states them
+    doc = " ".join((Path(__file__).resolve().parents[2] / "docs" / "orchestration.md").read_text().split())
+    said = re.search(r"agree to ([\d.]+) ft in altitude and (\d)e-(\d) in the attitude quaternion", doc)
+    assert said and f"{abs(theirs['vehicle.altitude'] - fin['vehicle.altitude']):.2f}" == said[1]
+    dq = max(abs(theirs[f"vehicle.{k}"] - fin[f"vehicle.{k}"]) for k in ("q1", "q2", "q3", "q4"))
+    assert f"{dq:.0e}" == f"{said[2]}e-0{said[3]}"
 
 
 def test_ssp_run_equals_the_scenario_run(fmu_dir):

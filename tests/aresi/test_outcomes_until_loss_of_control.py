@@ -5,6 +5,7 @@ there with the same points as the full run."""
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -27,6 +28,8 @@ def test_the_outcomes_end_at_the_loss_of_control(full):
     s = summary_of(full)
     assert s["t_loss_of_control_s"] == t_loc and s["outcomes_until_s"] == t_loc
     assert f"up to the loss of control at {t_loc:g} s" in s["outcomes_note"]
+    doc = " ".join((Path(__file__).resolve().parents[2] / "docs" / "orchestration.md").read_text().split())
+    assert f'`outcomes_note` reads "{s["outcomes_note"]}"' in doc  # as docs/orchestration.md quotes it
     upto = full.time <= t_loc + 1e-9
     flying = upto & (full["vehicle.qbar"] >= IN_FLIGHT_QBAR_PSF)
     assert s["max_abs_alpha_deg"] == pytest.approx(math.degrees(np.max(np.abs(full["vehicle.alpha"][flying]))))
