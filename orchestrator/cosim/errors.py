@@ -45,7 +45,11 @@ class TerminateRequest(Exception):
     and fmi2GetBooleanStatus(fmi2Terminated) is true). The master ends the run at the last
     communication point every component completed, that point kept, and says who asked."""
 
-    def __init__(self, instance: str, time_s: float, message: str, last_successful_time_s: float | None = None):
+    def __init__(self, instance: str, time_s: float, message: str, last_successful_time_s: float | None = None,
+                 completed: bool = False):
         super().__init__(message)
         self.instance, self.time_s, self.message = instance, time_s, message
         self.last_successful_time_s = last_successful_time_s
+        # the step completed (its last successful time is the step's end, time_s): the point at time_s
+        # is the run's last, once every other component has made the same step
+        self.completed = completed

@@ -93,7 +93,8 @@ class Master:
             ks, bs = [], []
             for c in cs:
                 k, b = conversion(_unit_def(slaves[src], c.src_var), _unit_def(slaves[dst], c.dst_var),
-                                  f"connection {c}") if c.convert_units else (1.0, 0.0)
+                                  f"connection {c}", _relative(slaves[src], slaves[dst], c)) \
+                    if c.convert_units else (1.0, 0.0)
                 ks.append(float(c.factor) * k)
                 bs.append(float(c.factor) * b + float(c.offset))
             identity = all(k == 1.0 and b == 0.0 for k, b in zip(ks, bs))
@@ -259,7 +260,19 @@ class Master:
     def _steps(self, t0, t_stop, h, n_steps, observer) -> int:
         pending = list(self.events)
         self._event_tol = 1e-9 * h  # an event due at t0 + n*h is applied at that point, not the next
-        step = self._step if self.step_timeout is not None else (lambda s, t, h: s.step(t, h))
+        timed = self._step if self.step_timeout is not None else (lambda s, t, h: s.step(t, h))
+        self._request: TerminateRequest | None = None
+
+        def step(s, t, h):
+            try:
+                timed(s, t, h)
+            except TerminateRequest as req:
+                if not req.completed:
+                    raise
+                # the step completed: the others make theirs too, and the point after it ends the run
+                if self._request is None:
+                    self._request = req
+
         self.initialize(t0)
         names = list(self.order)
         order = [self.slaves[n] for n in names]
@@ -269,9 +282,12 @@ class Master:
             return self._loop(t0, h, n_steps, observer, pending, step, names, order, rates, multirate)
         except TerminateRequest as req:
             # the point the run ends at was recorded before the step that asked
-            self.terminated = {"instance": req.instance, "time_s": req.time_s, "message": req.message,
-                               "last_successful_time_s": req.last_successful_time_s}
+            self._ended_by(req)
             return int(round((req.time_s - t0) / h))
+
+    def _ended_by(self, req: TerminateRequest) -> None:
+        self.terminated = {"instance": req.instance, "time_s": req.time_s, "message": req.message,
+                           "last_successful_time_s": req.last_successful_time_s}
 
     def _loop(self, t0, h, n_steps, observer, pending, step, names, order, rates, multirate) -> int:
         check = interrupts.check
@@ -285,6 +301,15 @@ class Master:
             due = [n % m == 0 for m in rates] if multirate else None
             if not point(self, t, h, due, observer, step, names, order, rates):
                 return n
+            req = self._request
+            if req is not None:
+                self._ended_by(req)
+                if abs(req.time_s - (t + h)) > self._event_tol:  # a slower component's step: its end is no point
+                    self.terminated = {**(self.terminated or {}), "time_s": t}
+                    return n
+                self._resolve_outputs(order, None)
+                self._observe(observer, t + h)
+                return n + 1
         self._resolve_outputs(order, None)
         self._observe(observer, t0 + n_steps * h)
         return n_steps
@@ -340,6 +365,19 @@ def _writer(slave, names):
     if hasattr(slave, "writer"):
         return slave.writer(names)
     return lambda values: slave.set(names, values)
+
+
+def _relative(src, dst, c) -> bool:
+    """Whether the connection carries a relative quantity (a difference); refused when only one end
+    declares it so: a difference and an absolute value are different quantities."""
+    a = c.src_var in (getattr(src, "relative", None) or ())
+    b = c.dst_var in (getattr(dst, "relative", None) or ())
+    if a != b:
+        rel, absolute = (f"{c.src}.{c.src_var}", f"{c.dst}.{c.dst_var}") if a else (f"{c.dst}.{c.dst_var}",
+                                                                                   f"{c.src}.{c.src_var}")
+        raise WiringError(f"connection {c}: {rel} is a relative quantity (relativeQuantity=\"true\": a difference) "
+                          f"and {absolute} is not")
+    return a
 
 
 def _unit_def(slave, var):

@@ -1,7 +1,8 @@
 """SSP 1.0 systems: read an .ssp archive or an .ssd with its FMUs, and write one.
 
 What is read: the components (FMUs) with their sources, component-level parameter bindings
-(inline ssv:ParameterSet or an .ssv file), connections with an optional
+(inline ssv:ParameterSet or an .ssv file; values with their units, the binding's prefix and its
+ssd:ParameterMapping, inline or an .ssm file), connections with an optional
 ssc:LinearTransformation, and the DefaultExperiment (start, stop, and the step from the OSP
 FixedStepAlgorithm annotation that libcosim reads). Nested systems and signal dictionaries
 are refused with a message, not ignored.
@@ -11,19 +12,22 @@ from __future__ import annotations
 
 import math
 import os
+from collections.abc import Callable
 import xml.etree.ElementTree as ET
 import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from .archive import ArchiveError, PrivateDir, safe_extract
-from .wiring import Connection
 from .errors import InvalidInput, did_you_mean
+from .units import BASE, UnitDef
+from .wiring import Connection
 
 NS = {
     "ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
     "ssc": "http://ssp-standard.org/SSP1/SystemStructureCommon",
     "ssv": "http://ssp-standard.org/SSP1/SystemStructureParameterValues",
+    "ssm": "http://ssp-standard.org/SSP1/SystemStructureParameterMapping",
     "osp": "http://opensimulationplatform.com/SSP/OSPAnnotations",
 }
 FMU_TYPE = "application/x-fmu-sharedlibrary"
@@ -85,9 +89,44 @@ class EnumerationItem(str):
     against the FMU's declaration when it is bound (System.bind)."""
 
 
-def _parameter_set(el, label: str) -> dict:
+@dataclass(frozen=True)
+class SspQuantity:
+    """An ssv:Real value with its unit (defined in the file's Units), converted to the FMU variable's
+    declared unit when it is bound (System.bind); then a mapping's linear transformation, if any."""
+    value: float
+    unit: UnitDef
+    factor: float = 1.0
+    offset: float = 0.0
+    convert: bool = True  # False: a mapping's suppressUnitConversion="true"
+
+
+def _units(el, label: str) -> dict:
+    """{name: UnitDef} of an ssv:Units or ssd:Units element (ssc:Unit with its ssc:BaseUnit)."""
+    out: dict[str, UnitDef] = {}
+    for u in ([] if el is None else el.findall("ssc:Unit", NS)):
+        name = u.get("name")
+        b = u.find("ssc:BaseUnit", NS)
+        if not name or b is None:
+            raise SspError(f"{label}: a ssc:Unit without a name or a ssc:BaseUnit")
+        if name in out:
+            raise SspError(f"{label}: unit {name!r} is defined twice")
+        try:
+            exps = tuple(int(b.get(k, "0")) for k in BASE)
+        except ValueError:
+            raise SspError(f"{label}: unit {name!r}: a base-unit exponent is not a whole number") from None
+        factor, offset = _float(b, "factor", f"{label}: unit {name!r}", 1.0), _float(b, "offset", f"{label}: unit {name!r}", 0.0)
+        if factor == 0.0:
+            raise SspError(f"{label}: unit {name!r}: factor 0")
+        out[name] = UnitDef(name, exps, factor, offset)
+    return out
+
+
+def _parameter_set(el, label: str, outer_units: dict | None = None) -> dict:
+    """{name: value} of an ssv:ParameterSet; outer_units: the enclosing SSD's ssd:Units, for a set
+    written inline in it."""
     if el.tag != _q("ssv:ParameterSet"):
         raise SspError(f"{label}: expected an ssv:ParameterSet, found {el.tag}")
+    units = {**(outer_units or {}), **_units(el.find("ssv:Units", NS), label)}
     params_el = el.find("ssv:Parameters", NS)
     out: dict[str, object] = {}
     for p in ([] if params_el is None else params_el.findall("ssv:Parameter", NS)):
@@ -114,10 +153,93 @@ def _parameter_set(el, label: str) -> dict:
             number = out[name]
             if isinstance(number, float) and not math.isfinite(number):
                 raise SspError(f"{label}: parameter {name!r}: {raw!r} is not finite")
+            unit = v.get("unit") if typ == "Real" else None
+            if unit is not None:
+                if unit not in units:
+                    raise SspError(f"{label}: parameter {name!r}: unit {unit!r} is defined in no Units element of "
+                                   f"the file{did_you_mean(unit, units)} (SSP 1.0 asks each file to define its units)")
+                out[name] = SspQuantity(float(number), units[unit])  # type: ignore[arg-type]  # a Real: float
             break
         else:
             raise SspError(f"{label}: parameter {name!r} has no Real, Integer, Boolean, String or Enumeration value")
     return out
+
+
+_MAPPINGS: dict[str, tuple[str, Callable[[str], object]]] = {
+    "BooleanMappingTransformation": ("Boolean", lambda raw: raw in ("true", "1")),
+    "IntegerMappingTransformation": ("Integer", int),
+    "EnumerationMappingTransformation": ("Enumeration", str)}
+
+
+def _transformation(entry, where: str):
+    """("linear", factor, offset), (kind, {source: target}) of a mapping table, or None."""
+    kids = [ch for ch in entry if ch.tag != _q("ssd:Annotations") and ch.tag != _q("ssc:Annotations")]
+    if not kids:
+        return None
+    if len(kids) > 1:
+        raise SspError(f"{where}: more than one transformation")
+    t = kids[0]
+    if t.tag == _q("ssc:LinearTransformation"):
+        return ("linear", _float(t, "factor", where, 1.0), _float(t, "offset", where, 0.0))
+    local = t.tag.rpartition("}")[2]
+    if t.tag == _q(f"ssc:{local}") and local in _MAPPINGS:
+        kind, conv = _MAPPINGS[local]
+        table = {}
+        for me in t.findall("ssc:MapEntry", NS):
+            try:
+                a, b = conv(me.get("source", "")), conv(me.get("target", ""))
+            except ValueError:
+                raise SspError(f"{where}: {local}: a MapEntry that is not a pair of {kind} values") from None
+            table[a] = b
+        return (kind, table)
+    raise SspError(f"{where}: transformation {t.tag} is not supported (LinearTransformation, "
+                   "BooleanMappingTransformation, IntegerMappingTransformation, EnumerationMappingTransformation)")
+
+
+def _parameter_mapping(el, label: str) -> dict:
+    """{source name: [(target name, transformation, convert units)]} of an ssm:ParameterMapping."""
+    if el.tag != _q("ssm:ParameterMapping"):
+        raise SspError(f"{label}: expected an ssm:ParameterMapping, found {el.tag}")
+    out: dict[str, list] = {}
+    targets: set[str] = set()
+    for me in el.findall("ssm:MappingEntry", NS):
+        src, dst = me.get("source"), me.get("target")
+        if not src or not dst:
+            raise SspError(f"{label}: a MappingEntry without a source or a target")
+        where = f"{label}: mapping {src!r} -> {dst!r}"
+        if dst in targets:
+            raise SspError(f"{where}: {dst!r} is the target of two entries (SSP 1.0 forbids it)")
+        targets.add(dst)
+        suppress = (me.get("suppressUnitConversion") or "false").strip()
+        if suppress not in ("true", "false", "1", "0"):
+            raise SspError(f"{where}: suppressUnitConversion={suppress!r}: expected true or false")
+        out.setdefault(src, []).append((dst, _transformation(me, where), suppress in ("false", "0")))
+    return out
+
+
+def _mapped(value, transformation, convert: bool, where: str):
+    """A parameter's value after its mapping entry's transformation (a value with a unit keeps its
+    unit: the transformation follows the unit conversion, made when it is bound)."""
+    if transformation is None:
+        return value if convert or not isinstance(value, SspQuantity) else SspQuantity(value.value, value.unit,
+                                                                                         convert=False)
+    kind = transformation[0]
+    if kind == "linear":
+        _, k, b = transformation
+        if isinstance(value, SspQuantity):
+            return SspQuantity(value.value, value.unit, k, b, convert)
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise SspError(f"{where}: a LinearTransformation of the non-Real value {value!r}")
+        return k * float(value) + b
+    table = transformation[1]
+    want = {"Boolean": bool, "Integer": int, "Enumeration": str}[kind]
+    if not isinstance(value, want) or (want is int and isinstance(value, bool)):
+        raise SspError(f"{where}: a {kind} mapping of the value {value!r}")
+    key = str(value) if kind == "Enumeration" else value
+    if key not in table:
+        raise SspError(f"{where}: {value!r} has no entry in the {kind} mapping")
+    out = table[key]
+    return EnumerationItem(out) if kind == "Enumeration" else out
 
 
 def _parse_xml(path: Path, what: str, label: str | None = None):
@@ -182,6 +304,7 @@ def _read_ssd(ssd: Path, label: str, sources: dict | None = None) -> SspSystem:
     if sys_el is None:
         raise SspError(f"{label}: no ssd:System element")
     base = ssd.parent
+    ssd_units = _units(root.find("ssd:Units", NS), f"{label}: ssd:Units")
     comps: dict[str, SspComponent] = {}
     elements = sys_el.find("ssd:Elements", NS)
     for el in ([] if elements is None else list(elements)):
@@ -213,8 +336,16 @@ def _read_ssd(ssd: Path, label: str, sources: dict | None = None) -> SspSystem:
         pb = el.find("ssd:ParameterBindings", NS)
         for b in ([] if pb is None else pb.findall("ssd:ParameterBinding", NS)):
             prefix = b.get("prefix", "")
+            where_b = f"{label}: component {name!r}"
+            kind = b.get("type", "application/x-ssp-parameter-set")
+            if kind != "application/x-ssp-parameter-set":
+                raise SspError(f"{where_b}: a parameter binding of type {kind!r} (only SSP parameter sets, "
+                               "application/x-ssp-parameter-set)")
             if b.get("source"):
-                ssv = _inside(base, b.get("source"), f"{label}: component {name!r}", "parameter file")
+                if b.get("sourceBase", "SSD") != "SSD":
+                    raise SspError(f"{where_b}: a parameter file inside the component (sourceBase="
+                                   f"{b.get('sourceBase')!r}) is not supported")
+                ssv = _inside(base, b.get("source"), where_b, "parameter file")
                 if not ssv.is_file():
                     raise SspError(f"{label}: component {name!r}: parameter file {b.get('source')!r} not found")
                 binding = f"{label}: {b.get('source')}"
@@ -223,11 +354,14 @@ def _read_ssd(ssd: Path, label: str, sources: dict | None = None) -> SspSystem:
                 pv = b.find("ssd:ParameterValues", NS)
                 pset_el = None if pv is None else pv.find("ssv:ParameterSet", NS)
                 if pset_el is None:
-                    raise SspError(f"{label}: component {name!r}: a parameter binding with neither a source "
-                                   "nor inline values")
-                pset = _parameter_set(pset_el, f"{label}: component {name!r}")
-            for k, v in pset.items():
-                params[k.removeprefix(prefix) if prefix else k] = v
+                    raise SspError(f"{where_b}: a parameter binding with neither a source nor inline values")
+                pset = _parameter_set(pset_el, where_b, ssd_units)
+            # SSP 1.0: the prefix is prepended to every name of the set before names are matched or mapped
+            named = {prefix + k: v for k, v in pset.items()}
+            pm = b.find("ssd:ParameterMapping", NS)
+            if pm is not None:
+                named = _apply_mapping(named, pm, base, label, where_b)
+            params.update(named)
         comps[name] = SspComponent(name, source, src_path, params, comp_label or str(src_path), binding)
     if sources:
         first = sorted(sources)[0]
@@ -269,6 +403,37 @@ def _read_ssd(ssd: Path, label: str, sources: dict | None = None) -> SspSystem:
         if fs is not None:
             step = _float(fs, "baseStepSize", f"{label}: FixedStepAlgorithm")
     return SspSystem(root.get("name") or sys_el.get("name") or ssd.stem, comps, conns, start, stop, step)
+
+
+def _apply_mapping(named: dict, pm, base: Path, label: str, where: str) -> dict:
+    """The parameters a binding's ssd:ParameterMapping applies, under their target names: SSP 1.0
+    applies none that no entry names."""
+    kind = pm.get("type", "application/x-ssp-parameter-mapping")
+    if kind != "application/x-ssp-parameter-mapping":
+        raise SspError(f"{where}: a parameter mapping of type {kind!r} (only application/x-ssp-parameter-mapping)")
+    if pm.get("source"):
+        if pm.get("sourceBase", "SSD") != "SSD":
+            raise SspError(f"{where}: a parameter mapping inside the component (sourceBase="
+                           f"{pm.get('sourceBase')!r}) is not supported")
+        ssm = _inside(base, pm.get("source"), where, "parameter mapping")
+        if not ssm.is_file():
+            raise SspError(f"{where}: parameter mapping {pm.get('source')!r} not found")
+        mlabel = f"{label}: {pm.get('source')}"
+        mapping = _parameter_mapping(_parse_xml(ssm, "parameter mapping", mlabel), mlabel)
+    else:
+        inline = pm.find("ssm:ParameterMapping", NS)
+        if inline is None:
+            raise SspError(f"{where}: an ssd:ParameterMapping with neither a source nor an inline ssm:ParameterMapping")
+        mlabel = f"{where}: parameter mapping"
+        mapping = _parameter_mapping(inline, mlabel)
+    out: dict = {}
+    for src, entries in mapping.items():
+        if src not in named:
+            raise SspError(f"{mlabel}: maps {src!r}, which the parameter set does not hold"
+                           f"{did_you_mean(src, named)}")
+        for dst, transformation, convert in entries:
+            out[dst] = _mapped(named[src], transformation, convert, f"{mlabel}: {src!r} -> {dst!r}")
+    return out
 
 
 def _fmt(v) -> tuple[str, str]:

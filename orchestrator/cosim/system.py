@@ -20,7 +20,8 @@ from .values import check_value, quantity
 from .master import Event, Master
 from .simulation import Simulation
 from .recorder import NonFiniteOutput, Recorder  # noqa: F401 -- NonFiniteOutput is part of this API
-from .ssp import EnumerationItem
+from .ssp import EnumerationItem, SspQuantity
+from .units import conversion
 from .wiring import Wiring
 
 
@@ -185,6 +186,8 @@ class System:
             slave = self._slave(instance, where(var))
             if isinstance(value, EnumerationItem):
                 value = _enumeration_value(slave, var, value, where(var))
+            elif isinstance(value, SspQuantity):
+                value = _in_declared_unit(slave, var, value, where(var))
             if slave.causality.get(var) == "input":
                 self.hold(instance, var, value, where(var))
             else:
@@ -366,6 +369,32 @@ def _agreed(slaves: dict, attr: str) -> float | None:
     found = _experiments(slaves, attr)
     values = set(found.values())
     return values.pop() if len(found) == len(slaves) and len(values) == 1 else None
+
+
+def _in_declared_unit(slave, var: str, q: SspQuantity, where: str) -> float:
+    """An SSP value with its unit, converted to the unit the FMU declares for the variable (a relative
+    quantity without offsets), then its mapping's linear transformation; InvalidInput where the two
+    units cannot be converted."""
+    v = q.value
+    if q.convert:
+        declared = (getattr(slave, "units", None) or {}).get(var)
+        if not declared:
+            raise InvalidInput(f"{where}: the value is in {q.unit.name!r}, and {slave.name}.{var} declares no unit "
+                               "to convert it to")
+        dst = (getattr(slave, "unit_defs", None) or {}).get(declared)
+        if dst is None or dst.exponents is None:
+            if declared != q.unit.name:
+                raise InvalidInput(f"{where}: the value is in {q.unit.name!r}; {slave.name}.{var} is in {declared!r}, "
+                                   "which its FMU defines by no base units to convert by")
+        elif dst.name == q.unit.name and (dst.exponents, dst.factor, dst.offset) != \
+                (q.unit.exponents, q.unit.factor, q.unit.offset):
+            raise InvalidInput(f"{where}: unit {q.unit.name!r} is defined one way in the SSP file ({q.unit.describe()}, "
+                               f"factor {q.unit.factor:g}, offset {q.unit.offset:g}) and another in the FMU "
+                               f"({dst.describe()}, factor {dst.factor:g}, offset {dst.offset:g})")
+        else:
+            k, b = conversion(q.unit, dst, where, var in (getattr(slave, "relative", None) or ()))
+            v = k * v + b
+    return q.factor * v + q.offset
 
 
 def _enumeration_value(slave, var: str, item: str, where: str) -> int:

@@ -68,8 +68,9 @@ def unit_defs_from_model_description(md) -> dict[str, UnitDef]:
     return out
 
 
-def conversion(src: UnitDef | None, dst: UnitDef | None, where: str) -> tuple[float, float]:
-    """(k, b) with value_dst = k * value_src + b; WiringError naming `where` if incompatible."""
+def conversion(src: UnitDef | None, dst: UnitDef | None, where: str, relative: bool = False) -> tuple[float, float]:
+    """(k, b) with value_dst = k * value_src + b; WiringError naming `where` if incompatible. A relative
+    quantity (a difference: FMI's relativeQuantity) converts by the factors alone, without offsets."""
     if src is None or dst is None or src.name == dst.name:
         return 1.0, 0.0
     if src.exponents is None or dst.exponents is None:
@@ -78,4 +79,4 @@ def conversion(src: UnitDef | None, dst: UnitDef | None, where: str) -> tuple[fl
     if src.exponents != dst.exponents:
         raise WiringError(f"{where}: incompatible units {src.describe()} and {dst.describe()}")
     k = src.factor / dst.factor
-    return k, (src.offset - dst.offset) / dst.factor
+    return k, 0.0 if relative else (src.offset - dst.offset) / dst.factor

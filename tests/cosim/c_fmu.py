@@ -7,7 +7,8 @@ steps y = t; its Integer parameters choose the fault:
   fail_call    0 none, 1 fmi2EnterInitializationMode, 2 fmi2ExitInitializationMode, 3 fmi2DoStep,
                4 fmi2GetReal, 5 fmi2SetReal
   fail_status  1 warning, 2 discard, 3 error, 4 fatal (the call logs a message with that status first)
-  terminate    1: after a discarded step, fmi2GetBooleanStatus(fmi2Terminated) says true
+  terminate    1: after a discarded step, fmi2GetBooleanStatus(fmi2Terminated) says true;
+               2: the same, but the step completes first (its last successful time is its end)
 and the Real parameter fail_time: the fault starts at the first call at or after that time.
 The FMU refuses to instantiate with another GUID than its own, as FMI 2.0 asks.
 """
@@ -139,6 +140,7 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean noPri
     Inst *m = (Inst *)c;
     m->t = t;
     fmi2Status s = fault(m, 3, "fmi2DoStep");
+    if (s == fmi2Discard && m->terminate == 2) { m->t = t + h; m->y = m->t; return s; }
     if (s == fmi2Discard || s >= fmi2Error) return s;
     m->t = t + h;
     m->y = m->t;

@@ -89,14 +89,18 @@ class Gain(_Base):
 }
 
 UNITS = {"m": {"m": "1"}, "mm": {"m": "1", "factor": "0.001"}, "m/s": {"m": "1", "s": "-1"},
-         "N/m": {"kg": "1", "s": "-2"}, "kg": {"kg": "1"}, "s": {"s": "1"}}
+         "N/m": {"kg": "1", "s": "-2"}, "kg": {"kg": "1"}, "s": {"s": "1"},
+         "K": {"K": "1"}, "degC": {"K": "1", "offset": "273.15"}}
 VAR_UNITS = {"OscPos": {"x0": "m", "v": "m/s", "x_mm": "mm"},
              "OscVel": {"k": "N/m", "m": "kg", "x": "m"},  # p: deliberately no unit
              "Gain": {}}
 
 
-def build(name: str, out: Path, units: dict | None = None, declare_dependencies: bool = True) -> Path:
-    """Build FMU `name` into out/ with pythonfmu, then add units and (optionally) dependencies."""
+def build(name: str, out: Path, units: dict | None = None, declare_dependencies: bool = True,
+          relative: tuple = (), fmu_name: str | None = None) -> Path:
+    """Build FMU `name` into out/ with pythonfmu, then add units, relativeQuantity on the variables
+    `relative` names and (optionally) dependencies; fmu_name renames the file (two unit variants of
+    one model)."""
     from pythonfmu.builder import FmuBuilder
 
     out.mkdir(parents=True, exist_ok=True)
@@ -104,11 +108,13 @@ def build(name: str, out: Path, units: dict | None = None, declare_dependencies:
     src.parent.mkdir(parents=True, exist_ok=True)
     src.write_text(textwrap.dedent(_HEADER) + textwrap.dedent(SOURCES[name]))
     fmu = Path(FmuBuilder.build_FMU(str(src), dest=str(out)))
-    _decorate(fmu, VAR_UNITS[name] if units is None else units, declare_dependencies)
+    _decorate(fmu, VAR_UNITS[name] if units is None else units, declare_dependencies, relative)
+    if fmu_name:
+        fmu = fmu.rename(fmu.with_name(fmu_name))
     return fmu
 
 
-def _decorate(fmu: Path, var_units: dict, declare_dependencies: bool) -> None:
+def _decorate(fmu: Path, var_units: dict, declare_dependencies: bool, relative: tuple = ()) -> None:
     with zipfile.ZipFile(fmu) as zf:
         entries = {i.filename: zf.read(i.filename) for i in zf.infolist()}
     root = ET.fromstring(entries["modelDescription.xml"])
@@ -122,6 +128,8 @@ def _decorate(fmu: Path, var_units: dict, declare_dependencies: bool) -> None:
         u = var_units.get(sv.get("name"))
         if u:
             sv.find("Real").set("unit", u)
+        if sv.get("name") in relative:
+            sv.find("Real").set("relativeQuantity", "true")
     if declare_dependencies:
         feed = {"Gain": {"y"}}.get(root.get("modelName"), set())
         names = [sv.get("name") for sv in root.iter("ScalarVariable")]

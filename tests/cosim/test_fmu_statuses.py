@@ -82,6 +82,23 @@ def test_a_request_to_terminate_ends_the_run_cleanly_at_the_last_point(tmp_path,
                                        "returned fmi2Discard with fmi2Terminated)")
 
 
+def test_a_request_to_terminate_after_a_completed_step_keeps_the_point_it_reached(tmp_path, faulty):
+    """An FMU that completes its step to 0.6 s and then asks to end (its last successful time 0.6 s):
+    the point at 0.6 s is the run's last, with a healthy FMU beside it that made the same step."""
+    fault = {"fail_call": CALLS["do_step"], "fail_status": STATUS["discard"], "fail_time": 0.5, "terminate": 2}
+    ssp = write_ssp(tmp_path / "t.ssp", "T", [("a", faulty, {"u": 0.0}), ("f", faulty, {**fault, "u": 0.0})], [],
+                    0.0, 1.0, 0.1)
+    with System.from_ssp(ssp) as s:
+        res = s.simulate(record={"a": ["y"], "f": ["y"]})
+    assert len(res.time) == 7 and res.time[-1] == pytest.approx(0.6)
+    assert res["f.y"][-1] == pytest.approx(0.6) and res["a.y"][-1] == pytest.approx(0.6)
+    ended = res.terminated_by
+    assert ended["instance"] == "f" and ended["time_s"] == pytest.approx(0.6)
+    assert ended["last_successful_time_s"] == pytest.approx(0.6)
+    assert ended["message"].startswith("f (Faulty.fmu) asked to end the simulation at t = 0.6 s after its step "
+                                       "from 0.5 s completed (fmi2DoStep returned fmi2Discard with fmi2Terminated)")
+
+
 @pytest.mark.parametrize("status", ["error", "fatal"])
 @pytest.mark.parametrize("call, fname, t_fail, t_last", [
     ("do_step", "fmi2DoStep", 0.5, 0.5),

@@ -129,6 +129,29 @@ def read_checked_description(path: Path, label: str | None = None):
         raise InvalidInput(f"{label}: invalid modelDescription.xml ({_first_problem(exc)})") from None
 
 
+def _relative_quantities(path: Path) -> set:
+    """The Real variables declared relativeQuantity="true" (on the variable, else on its declared type):
+    differences, converted without the units' offsets. Read from the XML: fmpy 0.3 reads the attribute
+    on a type but not on a variable."""
+    with zipfile.ZipFile(path) as zf:
+        root = ET.fromstring(zf.read("modelDescription.xml"))
+    truth = ("true", "1")
+    types = {}
+    for t in root.iterfind("TypeDefinitions/SimpleType"):
+        r = t.find("Real")
+        if r is not None:
+            types[t.get("name")] = r.get("relativeQuantity") in truth
+    out = set()
+    for sv in root.iterfind("ModelVariables/ScalarVariable"):
+        real = sv.find("Real")
+        if real is None:
+            continue
+        own = real.get("relativeQuantity")
+        if (own in truth) if own is not None else types.get(real.get("declaredType"), False):
+            out.add(sv.get("name"))
+    return out
+
+
 def _first_problem(exc: Exception, limit: int = 240) -> str:
     """The first problem of a schema validation (fmpy lists them all, each with the XSD's wording)."""
     problems = getattr(exc, "problems", None) or [str(exc)]
@@ -158,6 +181,7 @@ class FmuSlave(SlaveBase):
         self.parameters = [v.name for v in md.modelVariables if v.causality == "parameter"]
         self.units = {v.name: v.unit or (v.declaredType.unit if v.declaredType else None) for v in md.modelVariables}
         self.unit_defs = unit_defs_from_model_description(md)
+        self.relative = _relative_quantities(self.path)
         self.variability = {v.name: v.variability for v in md.modelVariables}
         self.causality = {v.name: v.causality for v in md.modelVariables}
         self.feedthrough_inputs = set()
@@ -478,9 +502,15 @@ class FmuSlave(SlaveBase):
             last_time, last = None, ""
         log = self.log_excerpt()
         if terminated and not failed:
-            raise TerminateRequest(self.name, t, f"{self.name} ({self.path.name}) asked to end the simulation at "
-                                   f"t = {t:g} s (fmi2DoStep returned fmi2Discard with fmi2Terminated){last}"
-                                   + (f" -- FMU log: {log}" if log else ""), last_time) from None
+            end = t + h
+            done = last_time is not None and abs(last_time - end) <= 1e-9 * max(1.0, abs(end))
+            at, how = (end, f"after its step from {t:g} s completed (fmi2DoStep returned fmi2Discard with "
+                            "fmi2Terminated") if done else (t, "(fmi2DoStep returned fmi2Discard with fmi2Terminated")
+            if done:
+                self.time = end
+            raise TerminateRequest(self.name, at, f"{self.name} ({self.path.name}) asked to end the simulation at "
+                                   f"t = {at:g} s {how}){last}" + (f" -- FMU log: {log}" if log else ""), last_time,
+                                   completed=done) from None
         why = ("asks to terminate the simulation (fmi2Terminated) after logging an error" if terminated
                else "could not complete the step")
         raise FmuDiscard(f"{self.name} ({self.path.name}): fmi2DoStep from t = {t:g} s by {h:g} s returned "
