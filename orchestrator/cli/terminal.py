@@ -69,6 +69,21 @@ def outcome_table(summary: dict, out) -> str:
                       "--json prints it)"])
 
 
+def _number(v, fmi_kind) -> str:
+    """A value as a table shows it: an integer whole (an Integer's or Enumeration's recorded float too,
+    up to 2^53, where floats stop holding every integer); a Boolean as true or false; a float to 6
+    digits; text as it is."""
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, int) or (isinstance(v, float) and fmi_kind in ("Integer", "Enumeration") and v.is_integer()
+                              and abs(v) <= 2 ** 53):  # beyond, a recorded float holds the integer only roughly
+        return str(int(v))
+    if isinstance(v, float):
+        return "True" if fmi_kind == "Boolean" and v == 1.0 else "False" if fmi_kind == "Boolean" and v == 0.0 \
+            else f"{v:.6g}"
+    return str(v)
+
+
 def final_value_table(summary: dict, out) -> str:
     """An SSP system's run: what ran, and each recorded signal's final value with its unit (the first
     FINAL_ROWS; summary.json holds every one)."""
@@ -84,9 +99,9 @@ def final_value_table(summary: dict, out) -> str:
     table = Table(show_edge=False, box=None, pad_edge=False)
     for name, justify in (("signal", "left"), ("final value", "right"), ("unit", "left")):
         table.add_column(name, justify=justify)
+    types = summary.get("types") or {}
     for name, v in list(finals.items())[:FINAL_ROWS]:
-        table.add_row(name, "-" if v is None else (f"{v:.6g}" if isinstance(v, (int, float)) and not isinstance(v, bool)
-                                                   else str(v)), units.get(name) or "")
+        table.add_row(name, "-" if v is None else _number(v, types.get(name)), units.get(name) or "")
     lines = what_flew(summary)
     if len(finals) > FINAL_ROWS:
         lines.append(f"... and {len(finals) - FINAL_ROWS} more signals in summary.json")
@@ -117,8 +132,7 @@ def what_flew(summary: dict) -> list[str]:
         lines.append("flew: " + ", ".join(parts))
     held = summary.get("held_inputs") or {}
     if isinstance(held, dict) and held:
-        lines.append("held: " + ", ".join(f"{k} = {v:g}" if isinstance(v, (int, float)) else f"{k} = {v}"
-                                          for k, v in held.items()))
+        lines.append("held: " + ", ".join(f"{k} = {_number(v, None)}" for k, v in held.items()))
     events = summary.get("events") or []
     if isinstance(events, list) and events:
         lines.append("events: " + "; ".join(f"t = {e.get('time_s', 0):g} s {e.get('target')} = {e.get('value')}"

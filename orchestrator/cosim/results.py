@@ -150,13 +150,15 @@ def files_of(folder: Path) -> dict:
 
 def final_value(res: Results, key: str):
     """A signal's last value as its type reads: text for a String, an int for an Integer or an
-    Enumeration, true or false for a Boolean, a float otherwise."""
+    Enumeration (a float beyond 2^53), true or false for a Boolean, a float otherwise."""
     v = res.columns[key][-1]
     t = res.types.get(key)
     if t == "String":
         return str(v)
     if t in ("Integer", "Enumeration"):
-        return int(v)
+        # a column of floats holds every integer only up to 2^53 (an FMI 3.0 64-bit one may pass it):
+        # beyond, the float it holds is what is known, not an integer it would pretend to be exactly
+        return int(v) if abs(v) <= 2 ** 53 else float(v)
     if t == "Boolean":
         return bool(v)
     return float(v)

@@ -507,8 +507,10 @@ def write_ssp(path, name: str, components: list, connections: list, start_time: 
             if v.causality not in ("input", "output", "parameter"):
                 continue
             ce = ET.SubElement(cons, _q("ssd:Connector"), {"name": v.name, "kind": v.causality})
-            attrs = {"unit": v.unit} if v.type == "Real" and v.unit else {}
-            ET.SubElement(ce, _q(f"ssc:{v.type}"), attrs)
+            # SSP 1.0 types a connector as FMI 2.0 does: an FMI 3.0 Float64 is a Real, an Int8 an Integer
+            kind = "Real" if v.type.startswith("Float") else "Integer" if v.type.startswith(("Int", "UInt")) else v.type
+            attrs = {"unit": v.unit} if kind == "Real" and v.unit else {}
+            ET.SubElement(ce, _q(f"ssc:{kind}"), attrs)
         for u in md.unitDefinitions or []:
             units.setdefault(u.name, u)
         if params:

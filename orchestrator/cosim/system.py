@@ -128,14 +128,14 @@ class System:
         parameter binding (they are then held at it); otherwise the set-up is refused.
         sources: {component: FMU path} for components whose FMU is not in the archive (an SSP
         source outside the archive is refused unless named here)."""
-        from .backends.fmu import FmuSlave
+        from .backends.fmu import open_fmu
         from .ssp import read_ssp
 
         ssp = read_ssp(path, sources)
         slaves: dict = {}
         try:
             for name, comp in ssp.components.items():
-                slaves[name] = FmuSlave(comp.path, name, label=comp.label)
+                slaves[name] = open_fmu(comp.path, name, label=comp.label)
             step = ssp.step if ssp.step is not None else _agreed(slaves, "stepSize")
             stop = ssp.stop_time if ssp.stop_time is not None else _agreed(slaves, "stopTime")
             system = cls(slaves, Wiring(list(ssp.connections)), name=ssp.name, start_time=ssp.start_time,

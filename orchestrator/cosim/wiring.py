@@ -45,6 +45,9 @@ def check_types(c: Connection, interfaces: dict) -> None:
         raise WiringError(f"connection {c}: {_a(a)} output cannot feed {_a(b)} input (FMI connects a Real to a "
                           "Real, an Integer or Enumeration to an Integer or Real, a Boolean to a Boolean, a String "
                           "to a String)")
+    narrow = _narrowing(interfaces[c.src], c.src_var, a, interfaces[c.dst], c.dst_var, b)
+    if narrow:
+        raise WiringError(f"connection {c}: {narrow}")
     if a == b == "Enumeration":
         ea = getattr(interfaces[c.src], "enumerations", {}).get(c.src_var)
         eb = getattr(interfaces[c.dst], "enumerations", {}).get(c.dst_var)
@@ -53,6 +56,40 @@ def check_types(c: Connection, interfaces: dict) -> None:
     if (c.factor != 1.0 or c.offset != 0.0) and not (a == b == "Real"):
         raise WiringError(f"connection {c}: a linear transformation (factor {c.factor:g}, offset {c.offset:g}) "
                           f"applies between Reals only, not from {_a(a)} to {_a(b)}")
+
+
+_INT_RANGES = {"Int8": (-2 ** 7, 2 ** 7 - 1), "UInt8": (0, 2 ** 8 - 1), "Int16": (-2 ** 15, 2 ** 15 - 1),
+               "UInt16": (0, 2 ** 16 - 1), "Int32": (-2 ** 31, 2 ** 31 - 1), "UInt32": (0, 2 ** 32 - 1),
+               "Int64": (-2 ** 63, 2 ** 63 - 1), "UInt64": (0, 2 ** 64 - 1)}
+_FLOAT_BITS = {"Float32": 32, "Float64": 64}
+
+
+def _fmi_type(itf, var: str, kind: str) -> str:
+    """A variable's own FMI type: an FMI 3.0 one's, else what its FMI 2.0 kind is (Integer an Int32,
+    Enumeration an Int32 too, Real a Float64)."""
+    own = (getattr(itf, "fmi_types", None) or {}).get(var)
+    if own:
+        return "Int64" if own == "Enumeration" else own
+    return {"Integer": "Int32", "Enumeration": "Int32", "Real": "Float64"}.get(kind, kind)
+
+
+def _narrowing(src_itf, src_var, a, dst_itf, dst_var, b) -> str | None:
+    """Why a connection would lose values (an Int64 into an Int32, a Float64 into a Float32), or None:
+    a value crosses unchanged or is refused, never cut. An Enumeration's values are its items."""
+    if a == "Enumeration":
+        return None
+    ta, tb = _fmi_type(src_itf, src_var, a), _fmi_type(dst_itf, dst_var, b)
+    if ta in _INT_RANGES and tb in _INT_RANGES:
+        (la, ha), (lb, hb) = _INT_RANGES[ta], _INT_RANGES[tb]
+        if la < lb or ha > hb:
+            return f"an {ta} output cannot feed an {tb} input: its values do not all fit"
+    if ta in _FLOAT_BITS and tb in _FLOAT_BITS and _FLOAT_BITS[ta] > _FLOAT_BITS[tb]:
+        return f"a {ta} output cannot feed a {tb} input: it would be rounded"
+    if ta in _INT_RANGES and tb in _FLOAT_BITS:
+        lo, hi = _INT_RANGES[ta]
+        if max(-lo, hi) > 2 ** (24 if tb == "Float32" else 53):
+            return f"an {ta} output cannot feed a {tb} input: its values do not all convert exactly"
+    return None
 
 
 def _a(word: str) -> str:

@@ -92,9 +92,9 @@ def test_a_bad_option_is_one_line_and_leaves_the_folder_as_it_was(case, refused)
 
 FMU_CASES = [
     # (id, role swapped or the describe command, file key, pattern)
-    ("swap-fmi1", "{fmi1}", r"Fmi1\.fmu: FMI 1\.0 FMU; only FMI 2\.0 co-simulation FMUs are supported"),
-    ("swap-fmi3", "{fmi3}", r"Fmi3\.fmu: FMI 3\.0 FMU; only FMI 2\.0 co-simulation FMUs are supported"),
-    ("swap-model-exchange", "{me}", r"ModelExchange\.fmu: model-exchange-only FMU; only FMI 2\.0 co-simulation"),
+    ("swap-fmi1", "{fmi1}", r"Fmi1\.fmu: FMI 1\.0 FMU; only FMI 2\.0 and FMI 3\.0 co-simulation FMUs are supported"),
+    ("swap-fmi3", "{fmi3}", r"Fmi3\.fmu: invalid modelDescription\.xml \("),
+    ("swap-model-exchange", "{me}", r"ModelExchange\.fmu: model-exchange-only FMU; only FMI 2\.0 and FMI 3\.0 co-simulation"),
     ("swap-schema-error", "{schema}", r"Schema\.fmu: invalid modelDescription\.xml \(.*'outpt'"),
     ("swap-no-version", "{noversion}", r"NoVersion\.fmu: modelDescription\.xml has no fmiVersion"),
     ("swap-bad-xml", "{badxml}", r"BadXml\.fmu: modelDescription\.xml is not well-formed XML"),

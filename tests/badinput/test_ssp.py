@@ -67,7 +67,7 @@ CASES = [
      r"parameter 'T_mx': rcs has no variable 'T_mx' \(did you mean 'T_max'"),
     ("input-left-unbound", {"resources/rcs.ssv": SSV.format("")}, r"input rcs\.T_disturbance is not connected"),
     ("component-fmi3", _fmu_md(lambda x: x.replace(b'fmiVersion="2.0"', b'fmiVersion="3.0"')),
-     r"AresI\.ssp: resources/AresiRCS\.fmu: FMI 3\.0 FMU; only FMI 2\.0 co-simulation FMUs are supported"),
+     r"AresI\.ssp: resources/AresiRCS\.fmu: invalid modelDescription\.xml \("),
     ("component-model-exchange", _fmu_md(lambda x: re.sub(rb"<CoSimulation[^>]*>", b'<ModelExchange '
                                                           b'modelIdentifier="AresiRCS"/>', x).replace(b"</CoSimulation>", b"")),
      r"AresI\.ssp: resources/AresiRCS\.fmu: model-exchange-only FMU"),

@@ -53,7 +53,7 @@ def _cases():
         ("unknown-role", run + ["--set", "engine={rcs}"], r"engine"),
         ("swap-missing-fmu", run + ["--set", "rcs={dir}/missing.fmu"], r"missing\.fmu"),
         ("swap-fmi1", run + ["--set", "rcs={fmi1}"], r"Fmi1\.fmu: FMI 1\.0 FMU"),
-        ("swap-fmi3", run + ["--set", "rcs={fmi3}"], r"Fmi3\.fmu: FMI 3\.0 FMU"),
+        ("swap-fmi3", run + ["--set", "rcs={fmi3}"], r"Fmi3\.fmu: invalid modelDescription\.xml \("),
         ("swap-model-exchange", run + ["--set", "rcs={me}"], r"ModelExchange\.fmu: model-exchange-only"),
         ("swap-not-a-zip", run + ["--set", "rcs={notzip}"], r"NotZip\.fmu: not a readable FMU archive"),
         ("swap-no-description", run + ["--set", "rcs={nomd}"], r"NoDescription\.fmu: not an FMU"),

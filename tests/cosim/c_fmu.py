@@ -193,9 +193,10 @@ def compiler() -> str | None:
 
 
 def pack(out: Path, identifier: str, c_source: str, description: str, fmu_name: str | None = None,
-         flags=()) -> Path:
+         flags=(), platform: str = "linux64") -> Path:
     """Compile c_source (NO_STATES_C in place of @NO_STATES@) into <identifier>.so, once per folder, and pack
-    it with `description` as <fmu_name or identifier>.fmu in out/."""
+    it with `description` as <fmu_name or identifier>.fmu in out/ (binaries/<platform>/: FMI 3.0 names
+    the folder x86_64-linux)."""
     out.mkdir(parents=True, exist_ok=True)
     lib = out / f"{identifier}.so"
     if not lib.is_file():
@@ -207,7 +208,7 @@ def pack(out: Path, identifier: str, c_source: str, description: str, fmu_name: 
     fmu = out / f"{fmu_name or identifier}.fmu"
     with zipfile.ZipFile(fmu, "w", zipfile.ZIP_DEFLATED) as zf:
         zf.writestr("modelDescription.xml", description)
-        zf.write(lib, f"binaries/linux64/{identifier}.so")
+        zf.write(lib, f"binaries/{platform}/{identifier}.so")
     return fmu
 
 

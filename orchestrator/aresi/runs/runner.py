@@ -12,7 +12,7 @@ from fmpy import read_model_description
 from aresi_cosim.components.common.units import si_signature
 from aresi_cosim.fmus.build import default_fmu_dir
 
-from ...cosim.backends.fmu import FmuSlave
+from ...cosim.backends.fmu import open_fmu
 from ...cosim.backends.inprocess import InProcessSlave
 from ...cosim.master import Event
 from ...cosim.ssp import write_ssp
@@ -131,7 +131,7 @@ def make_slaves(backend: str = "inprocess", fmu_dir: Path | None = None, swaps: 
             else:
                 kind, src = _component_source(role, (components or {}).get(role), backend, fmu_dir)
             if kind == "fmu":
-                slaves[role] = FmuSlave(src, role)
+                slaves[role] = open_fmu(src, role)
                 check_role(slaves[role], role)
             else:
                 slaves[role] = InProcessSlave(src, role, si_signature)

@@ -1,6 +1,7 @@
-"""The FMU backend: an FMI 2.0 co-simulation FMU run through fmpy's FMU2Slave.
+"""The FMU backend: an FMI 2.0 co-simulation FMU run through fmpy's FMU2Slave (an FMI 3.0 one is
+fmu3.py's, on the same ground: open_fmu picks by the model description's version).
 
-Set-up reads and validates the model description, refuses what is not FMI 2.0
+Set-up reads and validates the model description, refuses what is not FMI 2.0 or 3.0
 co-simulation, extracts the archive into a private temporary folder (removed on
 close), and instantiates with a logger that keeps the FMU's messages, so that an
 error reports them with the FMU, the call and the time.
@@ -96,43 +97,59 @@ def _callbacks_for(slave, formats: bool) -> fmi2CallbackFunctions:
     return cb
 
 
-def read_checked_description(path: Path, label: str | None = None):
-    """The model description of an FMI 2.0 co-simulation FMU, or a one-line InvalidInput naming the
-    file (label: how to name it, e.g. an SSP archive and its entry rather than a private copy).
+def fmi_version(path: Path, label: str | None = None) -> str:
+    """The fmiVersion an FMU's model description declares ("2.0", "3.0", ...), or a one-line
+    InvalidInput naming the file."""
+    return _root(path, label or str(path)).get("fmiVersion") or ""
 
-    The FMI version and interface type are read from the XML root first: fmpy reads FMI 1.0 and
-    3.0 too, and its schema errors for them would hide the plain reason the FMU is refused.
-    """
-    label = label or str(path)
+
+def _root(path: Path, label: str):
     if not path.is_file():
         raise MissingFile(f"{label}: FMU file not found")
     try:
         with zipfile.ZipFile(path) as zf:
-            root = ET.fromstring(zf.read("modelDescription.xml"))
+            return ET.fromstring(zf.read("modelDescription.xml"))
     except KeyError:
         raise InvalidInput(f"{label}: not an FMU (no modelDescription.xml in the archive)") from None
     except (zipfile.BadZipFile, OSError) as exc:
         raise InvalidInput(f"{label}: not a readable FMU archive ({exc})") from None
     except ET.ParseError as exc:
         raise InvalidInput(f"{label}: modelDescription.xml is not well-formed XML ({exc})") from None
+
+
+def read_checked_description(path: Path, label: str | None = None, versions: tuple = ("2.0", "3.0")):
+    """The model description of an FMI 2.0 or 3.0 co-simulation FMU, or a one-line InvalidInput naming the
+    file (label: how to name it, e.g. an SSP archive and its entry rather than a private copy).
+
+    The FMI version and interface type are read from the XML root first: fmpy reads FMI 1.0 and
+    3.0 too, and its schema errors for them would hide the plain reason the FMU is refused.
+    """
+    label = label or str(path)
+    root = _root(path, label)
     version = root.get("fmiVersion")
+    supported = " and ".join(f"FMI {v}" for v in versions)
     if version is None:
         raise InvalidInput(f"{label}: modelDescription.xml has no fmiVersion")
-    if version != "2.0":
-        raise InvalidInput(f"{label}: FMI {version} FMU; only FMI 2.0 co-simulation FMUs are supported")
+    if version not in versions:
+        raise InvalidInput(f"{label}: FMI {version} FMU; only {supported} co-simulation FMUs are supported")
     if root.find("CoSimulation") is None:
         kind = "model-exchange-only FMU" if root.find("ModelExchange") is not None else "FMU with no CoSimulation"
-        raise InvalidInput(f"{label}: {kind}; only FMI 2.0 co-simulation FMUs are supported")
+        raise InvalidInput(f"{label}: {kind}; only {supported} co-simulation FMUs are supported")
     try:
-        return read_model_description(str(path), validate=True)
+        md = read_model_description(str(path), validate=True)
     except Exception as exc:
         raise InvalidInput(f"{label}: invalid modelDescription.xml ({_first_problem(exc)})") from None
+    if version == "3.0":
+        from .fmu3 import refuse_unsupported
+        refuse_unsupported(md, label)
+    return md
 
 
 def _relative_quantities(path: Path) -> set:
-    """The Real variables declared relativeQuantity="true" (on the variable, else on its declared type):
+    """The real variables declared relativeQuantity="true" (on the variable, else on its declared type):
     differences, converted without the units' offsets. Read from the XML: fmpy 0.3 reads the attribute
-    on a type but not on a variable."""
+    on a type but not on a variable. FMI 2.0 writes ScalarVariable/Real and SimpleType/Real, FMI 3.0
+    Float64 (or Float32) and Float64Type."""
     with zipfile.ZipFile(path) as zf:
         root = ET.fromstring(zf.read("modelDescription.xml"))
     truth = ("true", "1")
@@ -141,14 +158,18 @@ def _relative_quantities(path: Path) -> set:
         r = t.find("Real")
         if r is not None:
             types[t.get("name")] = r.get("relativeQuantity") in truth
+    for tag in ("Float64Type", "Float32Type"):
+        for t in root.iterfind(f"TypeDefinitions/{tag}"):
+            types[t.get("name")] = t.get("relativeQuantity") in truth
     out = set()
-    for sv in root.iterfind("ModelVariables/ScalarVariable"):
-        real = sv.find("Real")
+    reals = [(sv.get("name"), sv.find("Real")) for sv in root.iterfind("ModelVariables/ScalarVariable")]
+    reals += [(v.get("name"), v) for tag in ("Float64", "Float32") for v in root.iterfind(f"ModelVariables/{tag}")]
+    for name, real in reals:
         if real is None:
             continue
         own = real.get("relativeQuantity")
         if (own in truth) if own is not None else types.get(real.get("declaredType"), False):
-            out.add(sv.get("name"))
+            out.add(name)
     return out
 
 
@@ -160,11 +181,22 @@ def _first_problem(exc: Exception, limit: int = 240) -> str:
     return (text if len(text) <= limit else text[:limit - 3] + "...") + more
 
 
+def open_fmu(path, instance_name: str, label: str | None = None):
+    """The slave of an FMI 2.0 (FmuSlave) or FMI 3.0 (fmu3.Fmu3Slave) co-simulation FMU, by the
+    version its model description declares."""
+    if fmi_version(Path(path), label) == "3.0":
+        from .fmu3 import Fmu3Slave
+        return Fmu3Slave(path, instance_name, label=label)
+    return FmuSlave(path, instance_name, label=label)
+
+
 class FmuSlave(SlaveBase):
     def __init__(self, path, instance_name: str, label: str | None = None):
         """label: how messages name the FMU file (default: its path)."""
         self.path = Path(path)
         md = read_checked_description(self.path, label)
+        if md.fmiVersion != "2.0":  # open_fmu gives an FMI 3.0 FMU its own slave
+            raise InvalidInput(f"{label or self.path}: an FMI {md.fmiVersion} FMU: open it with open_fmu")
         self.md = md
         self.name = instance_name
         self.vars = {v.name: v for v in md.modelVariables}
