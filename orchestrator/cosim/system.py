@@ -128,7 +128,7 @@ class System:
         parameter binding (they are then held at it); otherwise the set-up is refused.
         sources: {component: FMU path} for components whose FMU is not in the archive (an SSP
         source outside the archive is refused unless named here)."""
-        from .backends.fmu import open_fmu
+        from .backends.versions import open_fmu
         from .ssp import read_ssp
 
         ssp = read_ssp(path, sources)

@@ -11,7 +11,8 @@ import numpy as np
 import pytest
 from fmpy import simulate_fmu
 
-from aresi_cosim.orchestrator.cosim.backends.fmu import FmuDiscard, open_fmu
+from aresi_cosim.orchestrator.cosim.backends.fmu import FmuDiscard
+from aresi_cosim.orchestrator.cosim.backends.versions import open_fmu
 from aresi_cosim.orchestrator.cosim.errors import InvalidInput
 from aresi_cosim.orchestrator.cosim.ssp import EnumerationItem, write_ssp
 from aresi_cosim.orchestrator.cosim.system import System

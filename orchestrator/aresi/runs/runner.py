@@ -12,7 +12,7 @@ from fmpy import read_model_description
 from aresi_cosim.components.common.units import si_signature
 from aresi_cosim.fmus.build import default_fmu_dir
 
-from ...cosim.backends.fmu import open_fmu
+from ...cosim.backends.versions import open_fmu
 from ...cosim.backends.inprocess import InProcessSlave
 from ...cosim.master import Event
 from ...cosim.ssp import write_ssp

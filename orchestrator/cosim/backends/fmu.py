@@ -1,5 +1,5 @@
 """The FMU backend: an FMI 2.0 co-simulation FMU run through fmpy's FMU2Slave (an FMI 3.0 one is
-fmu3.py's, on the same ground: open_fmu picks by the model description's version).
+fmu3.py's, on the same ground: versions.open_fmu picks by the model description's version).
 
 Set-up reads and validates the model description, refuses what is not FMI 2.0 or 3.0
 co-simulation, extracts the archive into a private temporary folder (removed on
@@ -139,9 +139,6 @@ def read_checked_description(path: Path, label: str | None = None, versions: tup
         md = read_model_description(str(path), validate=True)
     except Exception as exc:
         raise InvalidInput(f"{label}: invalid modelDescription.xml ({_first_problem(exc)})") from None
-    if version == "3.0":
-        from .fmu3 import refuse_unsupported
-        refuse_unsupported(md, label)
     return md
 
 
@@ -181,21 +178,12 @@ def _first_problem(exc: Exception, limit: int = 240) -> str:
     return (text if len(text) <= limit else text[:limit - 3] + "...") + more
 
 
-def open_fmu(path, instance_name: str, label: str | None = None):
-    """The slave of an FMI 2.0 (FmuSlave) or FMI 3.0 (fmu3.Fmu3Slave) co-simulation FMU, by the
-    version its model description declares."""
-    if fmi_version(Path(path), label) == "3.0":
-        from .fmu3 import Fmu3Slave
-        return Fmu3Slave(path, instance_name, label=label)
-    return FmuSlave(path, instance_name, label=label)
-
-
 class FmuSlave(SlaveBase):
     def __init__(self, path, instance_name: str, label: str | None = None):
         """label: how messages name the FMU file (default: its path)."""
         self.path = Path(path)
         md = read_checked_description(self.path, label)
-        if md.fmiVersion != "2.0":  # open_fmu gives an FMI 3.0 FMU its own slave
+        if md.fmiVersion != "2.0":  # versions.open_fmu gives an FMI 3.0 FMU its own slave
             raise InvalidInput(f"{label or self.path}: an FMI {md.fmiVersion} FMU: open it with open_fmu")
         self.md = md
         self.name = instance_name

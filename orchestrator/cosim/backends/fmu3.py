@@ -67,6 +67,7 @@ class Fmu3Slave(FmuSlave):
     def __init__(self, path, instance_name: str, label: str | None = None):
         self.path = Path(path)
         md = read_checked_description(self.path, label, versions=("3.0",))
+        refuse_unsupported(md, label or str(self.path))
         self.md = md
         self.name = instance_name
         variables = [v for v in md.modelVariables if v.causality != "independent"]
