@@ -41,7 +41,8 @@ def _check_guid(resources, build_guid: str) -> None:
         return
     md = Path(resources).parent / "modelDescription.xml"
     try:
-        found = re.search(r'\sguid="([^"]*)"', md.read_text(encoding="utf-8", errors="replace"))
+        # FMI 2.0 names it guid, FMI 3.0 instantiationToken (the FMI 3.0 twin carries the same one)
+        found = re.search(r'\s(?:guid|instantiationToken)="([^"]*)"', md.read_text(encoding="utf-8", errors="replace"))
     except OSError:
         return  # unpacked without its description (a host's own layout): nothing to compare with
     if found is None or found.group(1) != build_guid:

@@ -17,6 +17,10 @@ All pythonfmu FMUs in a process share one interpreter and one sys.modules, so ou
 under a package name made of the FMU's name and a digest of the bundled sources: two FMUs, or two
 builds from different sources, never import each other's code. The same sources give the same
 package name, GUID and model description (but its generation date), and the same zip entries.
+
+Beside each, fmi3/<name>.fmu is the same FMU for FMI 3.0 hosts (build_fmi3): its model description
+in FMI 3.0's form, its Linux binaries under binaries/x86_64-linux/, the same resources; the loader
+presents both APIs over one core.
 """
 
 from __future__ import annotations
@@ -36,6 +40,7 @@ from xml.dom.minidom import parseString
 
 from aresi_cosim.components.common.units import BASE, UNITS
 from aresi_cosim.fmus import pythonfmu_export
+from aresi_cosim.fmus.fmi3_description import PLATFORMS, fmi3_description
 from aresi_cosim.fmus.loader import CONFIG_NAME, HERE as LOADER_DIR, INNER_NAME, compile_loader, config_text, variable_lines
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -193,7 +198,8 @@ def default_fmu_dir() -> Path:
     return Path(platformdirs.user_cache_dir("aresi-cosim")) / "fmus" / digest[:16]
 
 
-_GUID_RE = re.compile(rb'\sguid="([^"]*)"')
+_GUID_RE = re.compile(rb'\s(?:guid|instantiationToken)="([^"]*)"')
+FMI3_DIR = "fmi3"  # the FMI 3.0 FMUs, beside the FMI 2.0 ones, under the same file names
 
 
 def stale_specs(fmu_dir: Path, specs: list[FmuSpec], sources: list | None = None) -> list[FmuSpec]:
@@ -203,14 +209,20 @@ def stale_specs(fmu_dir: Path, specs: list[FmuSpec], sources: list | None = None
     out = []
     for spec in specs:
         name = spec.fmu_name
-        try:
-            with zipfile.ZipFile(Path(fmu_dir) / f"{name}.fmu") as zf:
-                found = _GUID_RE.search(zf.read("modelDescription.xml"))
-        except (OSError, KeyError, zipfile.BadZipFile):
-            found = None
-        if found is None or found.group(1).decode() != guid_of(digest_of(files, spec, name, base)):
+        want = guid_of(digest_of(files, spec, name, base))
+        if not all(_built_as(p, want) for p in (Path(fmu_dir) / f"{name}.fmu", Path(fmu_dir) / FMI3_DIR / f"{name}.fmu")):
             out.append(spec)
     return out
+
+
+def _built_as(path: Path, guid: str) -> bool:
+    """Whether the FMU at path carries this GUID (FMI 2.0's guid, FMI 3.0's instantiationToken)."""
+    try:
+        with zipfile.ZipFile(path) as zf:
+            found = _GUID_RE.search(zf.read("modelDescription.xml"))
+    except (OSError, KeyError, zipfile.BadZipFile):
+        found = None
+    return found is not None and found.group(1).decode() == guid
 
 
 def fmus_ready(specs: list[FmuSpec], fmu_dir: Path | None = None, names=None, quiet: bool = False) -> Path:
@@ -225,6 +237,15 @@ def fmus_ready(specs: list[FmuSpec], fmu_dir: Path | None = None, names=None, qu
     sources = bundled_sources()
     specs = [s for s in specs if names is None or s.fmu_name in names]
     stale = stale_specs(fmu_dir, specs, sources=sources)
+    if not stale:
+        return fmu_dir
+    # an FMU that is current but lacks its FMI 3.0 twin gets the twin alone, made from it
+    base = _sources_hash(sources)
+    for spec in list(stale):
+        two = fmu_dir / f"{spec.fmu_name}.fmu"
+        if _built_as(two, guid_of(digest_of(sources, spec, spec.fmu_name, base))):
+            build_fmi3(two, fmu_dir / FMI3_DIR / two.name)
+            stale.remove(spec)
     if not stale:
         return fmu_dir
     # Two processes starting on a fresh folder (two runs at once, parallel tests) build it once: the
@@ -396,16 +417,41 @@ def build(spec: FmuSpec, out_dir: Path, sources: list | None = None, loader: byt
         _zip_write(zf, "documentation/interface.md", interface_markdown(cls, name, spec.defaults).encode())
     tmp.replace(path)
     record(path)
+    build_fmi3(path, out_dir / FMI3_DIR / path.name)
     itf = cls.model_class.interface
     return {"name": name, "path": path, "guid": guid, "package": pkg, "size": path.stat().st_size,
             "variables": len(itf.variables), "inputs": len(itf.inputs), "outputs": len(itf.outputs),
             "parameters": len(itf.parameters)}
 
 
+def build_fmi3(fmi2_path: Path, path: Path) -> Path:
+    """The FMI 3.0 FMU of an FMI 2.0 one of ours: its model description in FMI 3.0's form
+    (fmi3_description.py) and its Linux binaries under FMI 3.0's platform name; the loader in them
+    presents both APIs over one core. pythonfmu's Windows library speaks FMI 2.0 only: not included."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    claim(path)
+    tmp = part_name(path)
+    with zipfile.ZipFile(fmi2_path) as src, zipfile.ZipFile(tmp, "w") as dst:
+        for info in src.infolist():
+            name, data = info.filename, src.read(info)
+            if name == "modelDescription.xml":
+                data = fmi3_description(data)
+            elif name.startswith("binaries/"):
+                platform = name.split("/")[1]
+                if platform != "linux64":
+                    continue
+                name = f"binaries/{PLATFORMS[platform]}/" + name.split("/", 2)[2]
+            _zip_write(dst, name, data, executable=bool((info.external_attr >> 16) & 0o111))
+    tmp.replace(path)
+    record(path)
+    return path
+
+
 def build_all(out_dir: Path, specs: list[FmuSpec], quiet: bool = False, sources: list | None = None) -> list[dict]:
     made = []
     for spec in specs:  # every file the build would replace proven ours before any is written
         claim(Path(out_dir) / f"{spec.fmu_name}.fmu")
+        claim(Path(out_dir) / FMI3_DIR / f"{spec.fmu_name}.fmu")
     sources = bundled_sources() if sources is None else sources
     loader = compile_loader()
     for spec in specs:

@@ -22,7 +22,7 @@ from pathlib import Path
 from aresi_cosim.fmus.loader_contract import LOADER_CONTRACT
 
 SOURCES = ("config.c", "log.c", "pythonfmu.c", "python_runtime.c", "fmi2_guard.c", "fmu_state.c", "values.c",
-           "cpython_api.c", "model_ref.c", "fast_path.c", "model_refusals.c")
+           "cpython_api.c", "model_ref.c", "fast_path.c", "model_refusals.c", "fmi3_layer.c")
 HERE = Path(__file__).resolve().parent
 INNER_NAME = "libpythonfmu-export.so"  # pythonfmu's library, beside the loader in binaries/linux64
 CONFIG_NAME = "aresi_loader.cfg"  # in resources/
@@ -79,7 +79,7 @@ def compile_loader(compiler: Compiler | None = None) -> bytes:
     # named as orchestrator.cosim.archive names private folders, so a killed build's is swept
     with tempfile.TemporaryDirectory(prefix=f"aresi-loader-{os.getpid()}-") as tmp:
         out = Path(tmp) / "loader.so"
-        # hidden visibility: only the fmi2 functions are exported, so two of our FMUs loaded
+        # hidden visibility: only the fmi2 and fmi3 functions are exported, so two of our FMUs loaded
         # RTLD_GLOBAL into one host never bind to each other's internals
         cmd = [*compiler.command, *compiler.flags, "-shared", "-fPIC", "-O2", "-std=gnu11", "-Wall", "-Wextra",
                "-Wno-unused-parameter", "-Wno-format-truncation", "-fvisibility=hidden", "-I", str(HERE),

@@ -226,6 +226,14 @@ static int resources_folder(const Instance *probe, const char *uri, char *path, 
     return 0;
 }
 
+const LoaderConfig *loader_config_of(fmi2Component c)
+{
+    pthread_mutex_lock(&g_lock);
+    Instance *m = find_in(g_live, c);
+    pthread_mutex_unlock(&g_lock);
+    return m ? m->cfg : NULL;
+}
+
 /* ---- FMI 2.0: inquiry, creation and destruction --------------------------------------------- */
 
 const char *fmi2GetTypesPlatform(void) { return fmi2TypesPlatform; }

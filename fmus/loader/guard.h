@@ -113,6 +113,8 @@ struct Instance {
 
 extern Inner g_inner;
 
+/* fmi3_layer.c: the record of the live instance c, or NULL; no message */
+const LoaderConfig *loader_config_of(fmi2Component c);
 /* The live instance c, if `function` is allowed in its state; otherwise NULL, with a message. */
 Instance *checked(fmi2Component c, const char *function, int allowed);
 /* A call's outcome moves the instance on: to `next` (if not 0) when it succeeded. */

@@ -87,7 +87,7 @@ def _cmd_run(args) -> int:
                    algorithm=args.algorithm, backend=args.backend, swaps=swaps,
                    fmu_dir=Path(args.fmu_dir) if args.fmu_dir else None, sink=sink, progress=progress,
                    step_timeout=args.step_timeout, overrides_from="--param", record_patterns=args.record,
-                   output_interval=interval, stop_on_loss_of_control=args.stop_on_loss_of_control)
+                   output_interval=interval, stop_on_loss_of_control=args.stop_on_loss_of_control, fmi=args.fmi)
 
     def summarize(res, folder, **kw):
         return write_results(res, folder, streamed=True, variant=_variant(swaps, overrides, res, settings), **kw)
@@ -270,6 +270,8 @@ def add_parsers(sub) -> None:
                    help="fmu: the built FMUs through fmpy (default); inprocess: the same wrapper classes directly")
     r.add_argument("--fmu-dir", help="folder of the FMUs, built there if missing (default: fmus/ of a checkout, "
                    "else the user's cache)")
+    r.add_argument("--fmi", type=int, default=2, choices=[2, 3],
+                   help="fly the built FMI 2.0 FMUs (default) or their FMI 3.0 twins (fmi3/ of the FMU folder)")
     r.add_argument("--param", action="append", metavar="INSTANCE.VAR=VALUE", help="override a parameter")
     r.add_argument("--step", type=float, help="communication step in s (default: the scenario's, 0.01 for the shipped ones)")
     r.add_argument("--stop-time", type=float, help="stop time in s (default: the scenario's, 120 for most shipped ones)")

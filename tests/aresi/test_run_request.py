@@ -25,7 +25,7 @@ def test_every_field_is_in_the_key_or_says_why_not():
         else:
             assert f.name in RunRequest().key_parts(), f.name
     assert set(reasons) == {"fmu_dir", "swaps", "data", "sink", "progress", "keep", "step_timeout", "build_missing",
-                            "reuse"}
+                            "reuse", "fmi"}
 
 
 # a value other than the default for every field the key holds

@@ -82,6 +82,8 @@ def test_aresi_fmus_says_where_the_fmus_are_and_which_are_current(fmu_dir, tmp_p
     folder = tmp_path / "fmus"
     folder.mkdir()
     shutil.copy(fmu_dir / "AresiVehicle.fmu", folder)
+    (folder / "fmi3").mkdir()
+    shutil.copy(fmu_dir / "fmi3" / "AresiVehicle.fmu", folder / "fmi3")  # current: it and its FMI 3.0 twin
     stale = folder / "AresiGuidance.fmu"
     shutil.copy(fmu_dir / "AresiRCS.fmu", stale)  # an FMU of other sources (another GUID) under the name
     assert main(["fmus", "--fmu-dir", str(folder), "--json"]) == 0
@@ -97,6 +99,7 @@ def test_aresi_fmus_says_where_the_fmus_are_and_which_are_current(fmu_dir, tmp_p
     assert out.splitlines()[0] == f"FMU folder: {folder} (given with --fmu-dir)"
     assert any(line.split()[:3] == ["AresiVehicle", "current", "vehicle"] for line in out.splitlines())
     assert "7 FMUs not current" in err and "2 system files missing (AresI.ssp, AresISystem.fmu)" in err and "aresi build" in err
+    assert f"have FMI 3.0 twins of the same names in {folder / 'fmi3'}" in out
 
 
 def test_aresi_fmus_of_a_checkout_names_its_folder(capsys):

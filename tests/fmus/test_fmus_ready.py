@@ -40,10 +40,11 @@ def _other_sources(src_fmu, dest):
 
 def _as_built_here(d, fmu_dir):
     """The FMUs in d as a build into d wrote them: each file and the marker that proves it."""
-    d.mkdir()
+    (d / "fmi3").mkdir(parents=True)
     for n in NAMES:
-        (d / f"{n}.fmu").write_bytes((fmu_dir / f"{n}.fmu").read_bytes())
-        fmu_build.record(d / f"{n}.fmu")
+        for rel in (f"{n}.fmu", f"fmi3/{n}.fmu"):  # each FMU and its FMI 3.0 twin
+            (d / rel).write_bytes((fmu_dir / rel).read_bytes())
+            fmu_build.record(d / rel)
 
 
 def test_an_fmu_from_other_sources_is_rebuilt_alone(fmu_dir, tmp_path, capsys):

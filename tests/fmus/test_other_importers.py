@@ -69,7 +69,8 @@ def checked(fmu_dir, tmp_path_factory):
             if item.filename == "modelDescription.xml":
                 data = data.replace(b'name="T_rcs"', b'name="T_max"')
             dst.writestr(item, data)
-    return fmutool_check([*(fmu_dir / f"{n}.fmu" for n in [*NAMES, "AresISystem"]), bad]), bad
+    return fmutool_check([*(fmu_dir / f"{n}.fmu" for n in [*NAMES, "AresISystem"]),
+                          *(fmu_dir / "fmi3" / f"{n}.fmu" for n in NAMES), bad]), bad
 
 
 @pytest.mark.parametrize("name", [*NAMES, "AresISystem"])
@@ -77,6 +78,13 @@ def test_fmu_manipulation_toolbox_checker_finds_nothing(fmu_dir, checked, name):
     code, text = checked[0][fmu_dir / f"{name}.fmu"]
     assert code == 0, text[-2000:]
     assert "compliant with FMI-2.0" in text and "No semantic error" in text, text[-2000:]
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_the_checker_finds_nothing_in_the_fmi3_fmus(fmu_dir, checked, name):
+    code, text = checked[0][fmu_dir / "fmi3" / f"{name}.fmu"]
+    assert code == 0, text[-2000:]
+    assert "compliant with FMI-3.0" in text and "No semantic error against the FMI-3 standard" in text, text[-2000:]
 
 
 def test_the_checker_does_find_a_broken_description(checked):

@@ -56,6 +56,7 @@ class RunRequest:
     reuse: bool = _not_in_key(True, "whether the cache is read at all")
     stop_on_loss_of_control: bool = False
     events: list | None = None
+    fmi: int = _not_in_key(2, "the FMI version of the FMUs flown: a cached run is an in-process one")
 
     @classmethod
     def of(cls, scenario: Any = "nominal", /, **options) -> RunRequest:

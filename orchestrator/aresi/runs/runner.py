@@ -10,7 +10,7 @@ from pathlib import Path
 from fmpy import read_model_description
 
 from aresi_cosim.components.common.units import si_signature
-from aresi_cosim.fmus.build import default_fmu_dir
+from aresi_cosim.fmus.build import FMI3_DIR, default_fmu_dir
 
 from ...cosim.backends.versions import open_fmu
 from ...cosim.backends.inprocess import InProcessSlave
@@ -82,8 +82,9 @@ def _origins(sc: Scenario, overrides: dict | None, overrides_from: str):
     return where
 
 
-def _component_source(role: str, comp: str | None, backend: str, fmu_dir: Path | None):
-    """('fmu', path) or ('class', wrapper class) for a role's component name or path."""
+def _component_source(role: str, comp: str | None, backend: str, fmu_dir: Path | None, fmi: int = 2):
+    """('fmu', path) or ('class', wrapper class) for a role's component name or path; fmi 3: the
+    built FMU's FMI 3.0 twin (fmus/fmi3/)."""
     if comp is None:
         comp = WRAPPERS[role][1]
     if is_path(comp):
@@ -93,7 +94,7 @@ def _component_source(role: str, comp: str | None, backend: str, fmu_dir: Path |
         raise ScenarioError(f"{role}: unknown component {comp!r}{did_you_mean(comp, specs)}; built ones: "
                             f"{', '.join(specs)} (`aresi fmus`), or a path to an .fmu file")
     if backend == "fmu":
-        path = Path(fmu_dir or default_fmu_dir()) / f"{comp}.fmu"
+        path = Path(fmu_dir or default_fmu_dir()) / (f"{FMI3_DIR}/{comp}.fmu" if fmi == 3 else f"{comp}.fmu")
         if not path.is_file():
             raise MissingFile(f"{path}: no such FMU")
         return "fmu", path
@@ -105,13 +106,15 @@ def _component_source(role: str, comp: str | None, backend: str, fmu_dir: Path |
 
 
 def make_slaves(backend: str = "inprocess", fmu_dir: Path | None = None, swaps: dict | None = None,
-                components: dict | None = None, build_missing: bool = True) -> dict:
+                components: dict | None = None, build_missing: bool = True, fmi: int = 2) -> dict:
     """One slave per role: the wrapper class in-process, or the built FMU through fmpy.
     components: role -> FMU name or path chosen by the scenario; swaps: role -> another FMU, a built
     one's name or a path (the CLI's --set), always run through fmpy and checked against the role. build_missing: build
     the FMUs needed that are missing or from other sources first (builds.fmus_ready)."""
     if backend not in ("inprocess", "fmu"):
         raise InvalidInput(f"unknown backend {backend!r}: use 'inprocess' or 'fmu'")
+    if fmi not in (2, 3) or isinstance(fmi, bool):
+        raise InvalidInput(f"fmi={fmi!r}: the built FMUs are FMI 2 or FMI 3 ones (fmi=2 or fmi=3)")
     swaps = swaps or {}
     bad = set(swaps) - set(ROLES)
     if bad:
@@ -129,7 +132,7 @@ def make_slaves(backend: str = "inprocess", fmu_dir: Path | None = None, swaps: 
             if role in swaps:
                 kind, src = "fmu", Path(swaps[role])
             else:
-                kind, src = _component_source(role, (components or {}).get(role), backend, fmu_dir)
+                kind, src = _component_source(role, (components or {}).get(role), backend, fmu_dir, fmi)
             if kind == "fmu":
                 slaves[role] = open_fmu(src, role)
                 check_role(slaves[role], role)
@@ -149,7 +152,8 @@ def run(scenario="nominal", /, **options) -> Results:
 
     backend: "fmu" (the default, as `aresi run`'s) flies the built FMUs, building any that are
     missing; "inprocess" the same wrapper classes in this process, the same numbers to the last bit
-    in about half the time (what the analyses and the tests that fly many ascents take).
+    in about half the time (what the analyses and the tests that fly many ascents take). fmi: 2
+    (the default) or 3, the FMI version of the built FMUs the fmu backend flies (fmus/fmi3/ for 3).
 
     sink: an object with header(names) and row(t, values), given every communication point as it
     is reached (results/CsvSink streams them to disk). progress: callable(t, t_stop) or None.
@@ -193,7 +197,7 @@ def run(scenario="nominal", /, **options) -> Results:
 
 def _fly(req: RunRequest, sc) -> Results:
     params = scenario_parameters(sc, req.overrides)
-    slaves = make_slaves(req.backend, req.fmu_dir, req.swaps, sc.components, req.build_missing)
+    slaves = make_slaves(req.backend, req.fmu_dir, req.swaps, sc.components, req.build_missing, req.fmi)
     system = System(slaves, aresi_wiring_for(lambda i, v: v in slaves[i].vr), name=sc.name,
                     rates={**sc.rates, **(req.rates or {})})
     try:

@@ -81,8 +81,8 @@ def default_fmu_dir() -> Path:
 
 def fmu_inventory(fmu_dir=None) -> dict:
     """What `aresi fmus` lists: the FMU folder, whose it is, and for each FMU the build makes whether
-    the folder holds it built from the present sources ("current"), from others ("stale") or not
-    at all ("missing"); the whole system's files beside them."""
+    the folder holds it and its FMI 3.0 twin (fmi3/) built from the present sources ("current"),
+    from others ("stale") or not at all ("missing"); the whole system's files beside them."""
     given = fmu_dir is not None
     folder = Path(fmu_dir) if given else default_fmu_dir()
     if folder.exists() and not folder.is_dir():
@@ -100,6 +100,7 @@ def fmu_inventory(fmu_dir=None) -> dict:
         name = s.fmu_name
         state = "current" if id(s) not in stale else "stale" if (folder / f"{name}.fmu").is_file() else "missing"
         rows.append({"name": name, "state": state, "path": str(folder / f"{name}.fmu"),
+                     "fmi3_path": str(folder / fmu_build.FMI3_DIR / f"{name}.fmu"),
                      "role": s.wrapper_class().model_class.interface.role,
                      "description": s.description or s.wrapper_class().fmu_description})
     system = [{"name": f, "present": (folder / f).is_file()} for f in ("AresI.ssp", "AresISystem.fmu")]

@@ -16,7 +16,7 @@ from __future__ import annotations
 from ctypes import byref
 from pathlib import Path
 
-from fmpy.fmi3 import FMU3Slave, fmi3Boolean, fmi3Float64, fmi3LogMessageCallback
+from fmpy.fmi3 import FMU3Slave, fmi3Boolean, fmi3Float64, fmi3Int32, fmi3LogMessageCallback, fmi3ValueReference
 
 from ..errors import InvalidInput, TerminateRequest
 from ..units import unit_defs_from_model_description
@@ -182,13 +182,72 @@ class Fmu3Slave(FmuSlave):
                 out[k] = bool(x) if t == "Boolean" else x
         return out
 
+    # The hot loop reads and writes Float64 lists through fmpy's ctypes functions with the arrays built
+    # once, as FmuSlave does for FMI 2.0's Reals; fmpy's getFloat64/setFloat64 build them at every call.
     def reader(self, names):
         names = list(names)
-        return lambda: self.get(names)
+        types = {self.fmi_types[n] for n in names}
+        if names and types == {"Float64", "Int32"}:
+            return self._mixed_reader3(names)
+        if not names or types != {"Float64"}:
+            return lambda: self.get(names)
+        n = len(names)
+        vr = (fmi3ValueReference * n)(*[self.vr[x] for x in names])
+        buf = (fmi3Float64 * n)()
+        fn, comp, status = self.c_function("fmi3GetFloat64"), self.fmu.component, self._status
+
+        def read():
+            try:
+                st = fn(comp, vr, n, buf, n)
+            except Exception as exc:
+                self._fail("fmi3GetFloat64", exc)
+            if st:
+                status("fmi3GetFloat64", st)
+            return buf[:]
+        return read
+
+    def _mixed_reader3(self, names):
+        """Float64s in one fmi3GetFloat64 and Int32s in one fmi3GetInt32, merged back in the order asked."""
+        fk = [k for k, n in enumerate(names) if self.fmi_types[n] == "Float64"]
+        ik = [k for k, n in enumerate(names) if self.fmi_types[n] == "Int32"]
+        read_f = self.reader([names[k] for k in fk])
+        ivr = (fmi3ValueReference * len(ik))(*[self.vr[names[k]] for k in ik])
+        ibuf = (fmi3Int32 * len(ik))()
+        fn, comp, n, status = self.c_function("fmi3GetInt32"), self.fmu.component, len(names), self._status
+
+        def read():
+            out = [0.0] * n
+            for k, v in zip(fk, read_f()):
+                out[k] = v
+            try:
+                st = fn(comp, ivr, len(ik), ibuf, len(ik))
+            except Exception as exc:
+                self._fail("fmi3GetInt32", exc)
+            if st:
+                status("fmi3GetInt32", st)
+            for k, v in zip(ik, ibuf):
+                out[k] = v
+            return out
+        return read
 
     def writer(self, names):
         names = list(names)
-        return lambda values: self.set(names, values)
+        if not names or any(self.fmi_types[n] != "Float64" for n in names):
+            return lambda values: self.set(names, values)
+        n = len(names)
+        vr = (fmi3ValueReference * n)(*[self.vr[x] for x in names])
+        buf = (fmi3Float64 * n)()
+        fn, comp, status = self.c_function("fmi3SetFloat64"), self.fmu.component, self._status
+
+        def write(values):
+            buf[:] = values if isinstance(values, (list, tuple)) else list(values)
+            try:
+                st = fn(comp, vr, n, buf, n)
+            except Exception as exc:
+                self._fail("fmi3SetFloat64", exc)
+            if st:
+                status("fmi3SetFloat64", st)
+        return write
 
     def enter_initialization(self, t0: float) -> None:
         self.time = t0
@@ -207,12 +266,13 @@ class Fmu3Slave(FmuSlave):
         self.time = t
         errors = self.errors_logged
         fn = self._do_step
-        if fn is None:
+        if fn is None:  # the function and its out-arguments, made once
             fn = self._do_step = self.c_function("fmi3DoStep")
-        event, terminate, early, last = fmi3Boolean(), fmi3Boolean(), fmi3Boolean(), fmi3Float64()
+            self._outs = (fmi3Boolean(), fmi3Boolean(), fmi3Boolean(), fmi3Float64())
+            self._out_refs = tuple(byref(x) for x in self._outs)
+        event, terminate, early, last = self._outs
         try:
-            st = fn(self.fmu.component, t, h, fmi3Boolean(True), byref(event), byref(terminate), byref(early),
-                    byref(last))
+            st = fn(self.fmu.component, t, h, True, *self._out_refs)
         except Exception as exc:
             self._fail("fmi3DoStep", exc)
         end = t + h
