@@ -28,7 +28,9 @@ typedef struct Side {
     fmi3LogMessageCallback log;
     fmi2CallbackFunctions callbacks;  /* what the loader's instance holds on to */
     double time;
+    int time_known;                   /* 0 after restoring a state of unknown time (a deserialized one) */
     unsigned int time_vr;
+    struct { fmi3FMUState state; double time; } taken[64];  /* the time of each state taken, by handle */
     int freed;                        /* kept after fmi3FreeInstance: the loader's tombstone logs through it */
     struct Side *next;
 } Side;
@@ -146,6 +148,7 @@ fmi3Instance fmi3InstantiateCoSimulation(fmi3String name, fmi3String token, fmi3
         return NULL;
     }
     s->c = c;
+    s->time_known = 1;
     const LoaderConfig *cfg = loader_config_of(c);
     for (int k = 0; cfg && k < cfg->n_vars; k++)
         if (cfg->vars[k].vr + 1 > s->time_vr) s->time_vr = cfg->vars[k].vr + 1;
@@ -195,7 +198,10 @@ fmi3Status fmi3EnterInitializationMode(fmi3Instance c, fmi3Boolean tolerance_def
                                        stop_defined ? fmi2True : fmi2False, stop);
     if (a > fmi2Warning) return (fmi3Status)a;
     Side *s = side_of(c);
-    if (s) s->time = start;
+    if (s) {
+        s->time = start;
+        s->time_known = 1;
+    }
     fmi2Status b = fmi2EnterInitializationMode(c);
     return (fmi3Status)(b > a ? b : a);
 }
@@ -207,7 +213,10 @@ fmi3Status fmi3Reset(fmi3Instance c)
 {
     fmi2Status st = fmi2Reset(c);
     Side *s = side_of(c);
-    if (s && st <= fmi2Warning) s->time = 0.0;
+    if (s && st <= fmi2Warning) {
+        s->time = 0.0;
+        s->time_known = 1;
+    }
     return (fmi3Status)st;
 }
 
@@ -228,7 +237,10 @@ fmi3Status fmi3DoStep(fmi3Instance c, fmi3Float64 t, fmi3Float64 h, fmi3Boolean 
     Side *s = side_of(c);
     if (st <= fmi2Warning) {
         *last_successful_time = t + h;
-        if (s) s->time = t + h;
+        if (s) {
+            s->time = t + h;
+            s->time_known = 1;
+        }
     } else if (st == fmi2Discard) {
         fmi2Boolean ended = fmi2False;
         fmi2Real last = t;
@@ -256,6 +268,11 @@ fmi3Status fmi3GetFloat64(fmi3Instance c, const fmi3ValueReference vr[], size_t 
     size_t k = 0;
     while (s && k < nvr && vr[k] != s->time_vr) k++;
     if (!s || k == nvr) return (fmi3Status)fmi2GetReal(c, vr, nvr, v);
+    if (!s->time_known) {
+        refuse(c, "fmi3GetFloat64", "the time of the FMU state set last is not known (it was deserialized): "
+                                    "time reads again after the next fmi3DoStep");
+        return fmi3Error;
+    }
     /* `time` among them: it is this layer's; the rest the core's, in one call */
     fmi2ValueReference *rest = malloc((nvr ? nvr : 1) * sizeof *rest);
     fmi2Real *got = malloc((nvr ? nvr : 1) * sizeof *got);
@@ -380,12 +397,38 @@ fmi3Status fmi3SetBinary(fmi3Instance c, const fmi3ValueReference vr[], size_t n
 
 fmi3Status fmi3GetFMUState(fmi3Instance c, fmi3FMUState *state)
 {
-    return (fmi3Status)fmi2GetFMUstate(c, (fmi2FMUstate *)state);
+    fmi2Status st = fmi2GetFMUstate(c, (fmi2FMUstate *)state);
+    Side *s = side_of(c);
+    if (s && state && st <= fmi2Warning) {  /* the state's time, for time after it is set again */
+        int free_at = -1, k;
+        for (k = 0; k < 64 && s->taken[k].state != *state; k++)
+            if (free_at < 0 && !s->taken[k].state) free_at = k;
+        if (k == 64) k = free_at >= 0 ? free_at : 0;
+        s->taken[k].state = *state;
+        s->taken[k].time = s->time;
+    }
+    return (fmi3Status)st;
 }
-fmi3Status fmi3SetFMUState(fmi3Instance c, fmi3FMUState state) { return (fmi3Status)fmi2SetFMUstate(c, state); }
+fmi3Status fmi3SetFMUState(fmi3Instance c, fmi3FMUState state)
+{
+    fmi2Status st = fmi2SetFMUstate(c, state);
+    Side *s = side_of(c);
+    if (s && st <= fmi2Warning) {
+        int k = 0;
+        while (k < 64 && (!state || s->taken[k].state != state)) k++;
+        s->time_known = k < 64;
+        if (k < 64) s->time = s->taken[k].time;
+    }
+    return (fmi3Status)st;
+}
 fmi3Status fmi3FreeFMUState(fmi3Instance c, fmi3FMUState *state)
 {
-    return (fmi3Status)fmi2FreeFMUstate(c, (fmi2FMUstate *)state);
+    Side *s = side_of(c);
+    fmi3FMUState was = state ? *state : NULL;
+    fmi2Status st = fmi2FreeFMUstate(c, (fmi2FMUstate *)state);
+    for (int k = 0; s && was && st <= fmi2Warning && k < 64; k++)
+        if (s->taken[k].state == was) s->taken[k].state = NULL;
+    return (fmi3Status)st;
 }
 fmi3Status fmi3SerializedFMUStateSize(fmi3Instance c, fmi3FMUState state, size_t *size)
 {
@@ -397,7 +440,12 @@ fmi3Status fmi3SerializeFMUState(fmi3Instance c, fmi3FMUState state, fmi3Byte by
 }
 fmi3Status fmi3DeserializeFMUState(fmi3Instance c, const fmi3Byte bytes[], size_t size, fmi3FMUState *state)
 {
-    return (fmi3Status)fmi2DeSerializeFMUstate(c, (const fmi2Byte *)bytes, size, (fmi2FMUstate *)state);
+    fmi2Status st = fmi2DeSerializeFMUstate(c, (const fmi2Byte *)bytes, size, (fmi2FMUstate *)state);
+    Side *s = side_of(c);
+    /* the bytes' time is not known here, whatever handle now holds them */
+    for (int k = 0; s && state && st <= fmi2Warning && k < 64; k++)
+        if (s->taken[k].state == *state) s->taken[k].state = NULL;
+    return (fmi3Status)st;
 }
 
 /* ---- what this FMU does not offer ------------------------------------------------------------- */

@@ -31,11 +31,13 @@ def find_python(version: str) -> str | None:
     return found[-1] if found else None
 
 
-def compile_host(out: Path) -> Path:
+def compile_host(out: Path, fmi: int = 2) -> Path:
+    """The host of FMI 2.0 (hosts/fmi2_host.c) or FMI 3.0 (hosts/fmi3_host.c), compiled into out/."""
     compiler = find_compiler()
-    exe = out / "fmi2_host"
+    exe = out / f"fmi{fmi}_host"
+    source = SOURCE.with_name(f"fmi{fmi}_host.c")
     subprocess.run([*compiler.command, *compiler.flags, "-O1", "-Wall", "-Wextra", "-Wno-unused-parameter", "-I",
-                    str(fmi_headers()), str(SOURCE), "-o", str(exe), "-ldl"], check=True, capture_output=True)
+                    str(fmi_headers()), str(source), "-o", str(exe), "-ldl", "-lm"], check=True, capture_output=True)
     return exe
 
 
@@ -54,8 +56,9 @@ def unpack(fmu: Path, dest: Path) -> Unpacked:
     dest.mkdir(parents=True, exist_ok=True)
     with zipfile.ZipFile(fmu) as zf:
         zf.extractall(dest)
-    for p in (dest / "binaries" / "linux64").iterdir():
-        p.chmod(0o755)
+    for platform in ("linux64", "x86_64-linux"):  # FMI 2.0's folder, FMI 3.0's
+        for p in (dest / "binaries" / platform).glob("*"):
+            p.chmod(0o755)
     md = read_model_description(str(dest / "modelDescription.xml"))
     return Unpacked(dest, md.coSimulation.modelIdentifier, md.guid,
                     {v.name: v.valueReference for v in md.modelVariables},

@@ -1,0 +1,121 @@
+"""The FMI 3.0 twins of our FMUs in a host with no Python in it: a plain C program
+(tests/fmus/hosts/fmi3_host.c), started with an empty environment, as an FMI 3.0 C/C++ tool would load
+them. Each gives the numbers its FMI 2.0 twin gives in the FMI 2.0 host, to the last bit; what FMI
+3.0 or these FMUs do not allow is refused with fmi3Error and a message, and the host exits 0."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from aresi_cosim.orchestrator.aresi import fmu_specs
+
+from .c_host import compile_host, run_cases, run_host, unpack
+
+NAMES = [spec.fmu_name for spec in fmu_specs()]
+STEPS, H = 100, 0.01
+
+
+@pytest.fixture(scope="module")
+def host3(tmp_path_factory):
+    return compile_host(tmp_path_factory.mktemp("host3"), fmi=3)
+
+
+@pytest.fixture(scope="module")
+def unpacked3(fmu_dir, tmp_path_factory):
+    root = tmp_path_factory.mktemp("unpacked3")
+    return {name: (unpack(fmu_dir / "fmi3" / f"{name}.fmu", root / "3" / name),
+                   unpack(fmu_dir / f"{name}.fmu", root / "2" / name)) for name in NAMES}
+
+
+def lifecycle3(slot, u, name="inst", logging=0):
+    return [f"load {slot} {u.dir} {u.id}", f"inst {slot} {name} {u.guid} {logging}", f"enter {slot} 0",
+            f"exit {slot}"]
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_each_fmi3_fmu_runs_in_a_c_host_and_gives_its_fmi2_twins_numbers(host, host3, unpacked3, tmp_path, name):
+    u3, u2 = unpacked3[name]
+    vrs = " ".join(str(u2.vr[n]) for n in u2.outputs)
+    run3 = run_host(host3, [*lifecycle3(0, u3), f"run 0 0 {H} {STEPS} {tmp_path / 'three.csv'} {vrs}", "term 0",
+                            "free 0"], tmp_path)
+    run2 = run_host(host, [f"load 0 {u2.dir} {u2.id}", f"inst 0 inst {u2.guid} 0", "setup 0 0", "enter 0", "exit 0",
+                           f"run 0 0 {H} {STEPS} {tmp_path / 'two.csv'} {vrs}", "term 0", "free 0"], tmp_path)
+    for run in (run3, run2):
+        assert run.returncode == 0 and run.lines[-1] == "END", (run.lines[-5:], run.stderr[-2000:])
+    assert run3.lines[0].endswith(" ok 3.0")  # fmi3GetVersion
+    assert run3.calls("inst") == ["ok"] and run3.calls("run") == ["0"] and run3.calls("term") == ["0"]
+    three, two = (np.loadtxt(tmp_path / f, delimiter=",", ndmin=2) for f in ("three.csv", "two.csv"))
+    assert three.shape == (STEPS, 1 + len(u2.outputs))
+    np.testing.assert_array_equal(three, two)
+    assert (tmp_path / "three.csv").read_bytes() == (tmp_path / "two.csv").read_bytes()
+
+
+def test_time_reads_the_last_completed_step_and_state_and_serialization_round_trip(host3, unpacked3, tmp_path):
+    u3, _ = unpacked3["AresiRCS"]
+    t_vr = max(u3.vr.values())  # the independent `time`: the first value reference after every variable's
+    assert [n for n, v in u3.vr.items() if v == t_vr] == ["time"]
+    out = u3.vr["T_rcs"]
+    run = run_host(host3, [*lifecycle3(0, u3, "rcs"), f"getf 0 {t_vr}", "step 0 0 0.01", f"getf 0 {t_vr}",
+                           "getstate 0 0", "step 0 0.01 0.01", f"getf 0 {t_vr}", "setstate 0 0", f"getf 0 {t_vr}",
+                           f"getf 0 {out}", "serialize 0 0", "setstate 0 0", f"getf 0 {t_vr}", "step 0 0.01 0.01",
+                           f"getf 0 {t_vr}", f"setf 0 {t_vr} 5", "free 0"], tmp_path)
+    assert run.returncode == 0, run.stderr[-2000:]
+    gets = [ln.split()[2:] for ln in run.lines if ln.startswith("getf 0 ")]
+    times = [float(v) for st, v in gets if st == "0"]
+    # 0 at the start, 0.01 after a step, 0.02 after the next, 0.01 again once the state of 0.01 s is set
+    assert times[:4] == [0.0, 0.01, 0.02, 0.01]
+    # a deserialized state's time is not known: refused, not guessed, until the next step
+    assert gets[5][0] == "3" and run.logs(r"the time of the FMU state set last is not known")
+    assert times[-1] == 0.02
+    steps = [ln.split() for ln in run.lines if ln.startswith("step ")]
+    assert [s[2:7] for s in steps[:2]] == [["0", "0", "0", "0", "0.01"], ["0", "0", "0", "0", "0.02"]]
+    assert run.calls("getstate") == ["0"] and run.calls("setstate") == ["0", "0"]
+    assert [ln.split()[2] for ln in run.lines if ln.startswith("serialize")] == ["0"]
+    assert run.calls("setf") == ["3"] and run.logs(r"LOG 3 logStatusError fmi3SetFloat64: time is the independent "
+                                                   r"variable")
+
+
+MISUSE = {
+    "step before initialization": (["step 0 0 0.01"], "fmi2DoStep is not allowed in the state 'instantiated'"),
+    "get before initialization": (["getf 0 3"], "fmi2GetReal is not allowed in the state 'instantiated'"),
+    "exit before enter": (["exit 0"], "fmi2ExitInitializationMode is not allowed in the state 'instantiated'"),
+    "a set on an output": (["enter 0 0", "setf 0 3 1"], "rcs.T_rcs cannot be set in the state 'initialization mode': "
+                                                      "it is an output"),
+    "a NaN input": (["enter 0 0", "exit 0", "setf 0 1 nan"], r"rcs.T_rcs_cmd = nan: not a finite number"),
+    "an unknown value reference": (["enter 0 0", "exit 0", "getf 0 9999"], "no Real variable has the value reference 9999"),
+    "an array read": (["enter 0 0", "exit 0", "getf2 0 3"], "fmi3GetFloat64: 2 values for 1 value references: this "
+                                                           "FMU has no arrays"),
+    "a type it has none of": (["enter 0 0", "exit 0", "getu8 0 3"], "fmi3GetUInt8: no UInt8 variable has the value "
+                                                                     "reference 3"),
+    "NULL out-arguments": (["enter 0 0", "exit 0", "stepnull 0 0 0.01"], "fmi3DoStep: an out-argument is NULL"),
+    "a negative step": (["enter 0 0", "exit 0", "step 0 0 -0.01"], "fmi2DoStep"),
+}
+
+
+@pytest.fixture(scope="module")
+def misuse_runs(host3, unpacked3, tmp_path_factory):
+    u3, _ = unpacked3["AresiRCS"]
+    return run_cases(host3, [f"load 0 {u3.dir} {u3.id}"], {
+        k: [f"inst 0 rcs {u3.guid} 0", *script, "free 0"] for k, (script, _) in MISUSE.items()},
+        tmp_path_factory.mktemp("misuse3"))
+
+
+@pytest.mark.parametrize("case", MISUSE)
+def test_what_fmi3_or_the_fmu_does_not_allow_is_refused_with_a_message(misuse_runs, case):
+    run = misuse_runs[case]
+    assert run.returncode == 0, run.stderr[-2000:]
+    assert run.logs("LOG 3 logStatusError .*" + MISUSE[case][1].replace("(", r"\(").replace(")", r"\)")), run.lines
+    calls = [ln for ln in run.lines if not ln.startswith("LOG ")]
+    assert calls[-1] == "free 0 ok" and calls[-2].split()[2] == "3", run.lines
+
+
+def test_a_second_free_event_mode_and_a_wrong_token_are_refused_and_the_host_exits_0(host3, unpacked3, tmp_path):
+    u3, _ = unpacked3["AresiRCS"]
+    run = run_host(host3, [*lifecycle3(0, u3, "rcs"), "free 0", "free 0", "step 0 0 0.01",
+                           f"load 1 {u3.dir} {u3.id}", f"instevent 1 rcs2 {u3.guid}", "inst 1 rcs3 {nope} 0"],
+                   tmp_path)
+    assert run.returncode == 0 and run.lines[-1] == "END", run.stderr[-2000:]
+    assert run.calls("step")[0] == "3" and run.logs(r"was freed by fmi2FreeInstance")
+    assert run.calls("instevent") == ["null"] and run.logs(r"this FMU has no event mode")
+    assert run.calls("inst")[-1] == "null" and run.logs(r"does not match this FMU's")
