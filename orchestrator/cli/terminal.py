@@ -126,7 +126,8 @@ def what_flew(summary: dict) -> list[str]:
             if not isinstance(c, dict):
                 continue
             if c.get("file"):
-                parts.append(f"{role} {c['file']} ({str(c.get('sha256') or '')[:12]})")
+                v = f", FMI {c['fmi_version']}" if c.get("fmi_version") == "3.0" else ""
+                parts.append(f"{role} {c['file']} ({str(c.get('sha256') or '')[:12]}{v})")
             else:
                 parts.append(f"{role} {c.get('model', '?')} (in process)")
         lines.append("flew: " + ", ".join(parts))

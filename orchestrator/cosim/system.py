@@ -71,8 +71,10 @@ class Results:
 
     def __repr__(self) -> str:
         span = f"{self.time[0]:g}-{self.time[-1]:g} s" if len(self.time) else "no points"
+        versions = sorted({c.get("fmi_version") for c in self.components.values() if isinstance(c, dict)} - {None})
+        fmi = f" (FMI {' and '.join(versions)})" if versions else ""
         return (f"<Results of {self.scenario!r}: {len(self.time)} points over {span} at a {self.step:g} s step, "
-                f"{len(self.columns)} signals, backend {self.backend}>")
+                f"{len(self.columns)} signals, backend {self.backend}{fmi}>")
 
     def to_pandas(self):
         """A pandas DataFrame indexed by time (s), one column per signal; units in df.attrs["units"]."""
@@ -347,7 +349,7 @@ def _component_of(slave, sha256) -> dict:
     """What flew in an instance: the FMU's model name, file and digest, or the in-process model."""
     md = getattr(slave, "md", None)
     if md is not None:
-        return {"fmu": md.modelName, "file": Path(slave.path).name, "sha256": sha256}
+        return {"fmu": md.modelName, "file": Path(slave.path).name, "sha256": sha256, "fmi_version": md.fmiVersion}
     wrapper = getattr(slave, "slave", None)
     return {"model": type(wrapper).__name__ if wrapper is not None else type(slave).__name__, "in_process": True}
 
