@@ -71,7 +71,8 @@ class Results:
 
     def __repr__(self) -> str:
         span = f"{self.time[0]:g}-{self.time[-1]:g} s" if len(self.time) else "no points"
-        versions = sorted({c.get("fmi_version") for c in self.components.values() if isinstance(c, dict)} - {None})
+        versions = sorted({str(c["fmi_version"]) for c in self.components.values()
+                           if isinstance(c, dict) and c.get("fmi_version")})
         fmi = f" (FMI {' and '.join(versions)})" if versions else ""
         return (f"<Results of {self.scenario!r}: {len(self.time)} points over {span} at a {self.step:g} s step, "
                 f"{len(self.columns)} signals, backend {self.backend}{fmi}>")
