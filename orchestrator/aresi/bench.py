@@ -65,8 +65,9 @@ def _timed(fn, acc: list):
     return wrapper
 
 
-def _run_fmu(fmu_dir, stop, swaps=None, breakdown=False, output_interval=None):
-    """One nominal run through fmpy; with breakdown, the time spent inside the FMI calls."""
+def _run_fmu(fmu_dir, stop, swaps=None, breakdown=False, output_interval=None, fmi=2):
+    """One nominal run through fmpy; with breakdown, the time spent inside the FMI calls; fmi=3: the
+    FMI 3.0 twins of the FMUs."""
     from .runs import runner as aresi
     from ..cosim.backends import fmu as fmu_backend
 
@@ -91,7 +92,7 @@ def _run_fmu(fmu_dir, stop, swaps=None, breakdown=False, output_interval=None):
     try:
         t0 = time.perf_counter()
         aresi.run("nominal", stop_time=stop, backend="fmu", fmu_dir=fmu_dir, swaps=swaps,
-                  output_interval=output_interval)
+                  output_interval=output_interval, fmi=fmi)
         wall = time.perf_counter() - t0
     finally:
         if breakdown:
@@ -221,7 +222,7 @@ def bench(fmu_dir: Path, repeats: int = 3, stop: float = NOMINAL_STOP_S, progres
         if not ssp.is_file():
             export_ssp(ssp, fmu_dir=fmu_dir)
         fmu_w, inproc_w, floor_w, cosim_w, floor_master, fmu_master, sparse_w = [], [], [], [], [], [], []
-        fmu_py_w, floor_py_w, host_w, host_total_w = [], [], [], []
+        fmu_py_w, floor_py_w, host_w, host_total_w, fmu3_w = [], [], [], [], []
         system_fmu = fmu_dir / "AresISystem.fmu"
         if not system_fmu.is_file():  # an installed package's cache holds the role FMUs only
             from .exports.system_fmu import build_system_fmu
@@ -233,6 +234,9 @@ def bench(fmu_dir: Path, repeats: int = 3, stop: float = NOMINAL_STOP_S, progres
             progress(f"repeat {k + 1}/{repeats}: FMUs ...")
             w, _ = _run_fmu(fmu_dir, stop)
             fmu_w.append(w)
+            progress(f"repeat {k + 1}/{repeats}: the FMI 3.0 FMUs ...")
+            w, _ = _run_fmu(fmu_dir, stop, fmi=3)
+            fmu3_w.append(w)
             progress(f"repeat {k + 1}/{repeats}: FMUs, every call through pythonfmu ...")
             with loader_path(PATHS["pythonfmu"]):
                 w, _ = _run_fmu(fmu_dir, stop)
@@ -286,6 +290,7 @@ def bench(fmu_dir: Path, repeats: int = 3, stop: float = NOMINAL_STOP_S, progres
     us = 1e6 / steps
     out.update({
         "fmu_wall_s": med(fmu_w), "fmu_real_time_factor": stop / med(fmu_w),
+        "fmu3_wall_s": med(fmu3_w), "ratio_fmu3_to_fmu": med(fmu3_w) / med(fmu_w),
         "inprocess_wall_s": med(inproc_w), "floor_wall_s": med(floor_w),
         "fmu_wall_s_pythonfmu": med(fmu_py_w), "floor_wall_s_pythonfmu": med(floor_py_w),
         "ratio_fmu_to_inprocess_pythonfmu": med(fmu_py_w) / med(inproc_w),
@@ -304,7 +309,7 @@ def bench(fmu_dir: Path, repeats: int = 3, stop: float = NOMINAL_STOP_S, progres
         "samples": {"fmu_wall_s": fmu_w, "inprocess_wall_s": inproc_w, "floor_wall_s": floor_w,
                     "libcosim_wall_s": cosim_w, "fmu_sparse_output_wall_s": sparse_w,
                     "fmu_wall_s_pythonfmu": fmu_py_w, "floor_wall_s_pythonfmu": floor_py_w,
-                    "c_host_system_fmu_loop_s": host_w},
+                    "c_host_system_fmu_loop_s": host_w, "fmu3_wall_s": fmu3_w},
     })
     if mc is not None:
         out.update({"montecarlo": mc, "mc_runs_per_min_per_worker": mc["workers_1"]["runs_per_min"],
@@ -319,6 +324,8 @@ TARGETS = [  # (key, comparison, bound, what the issue asks)
     ("ratio_fmu_to_inprocess", "<=", 1.25, "(1)/(2) at most 1.25 (the moonshot)"),
     ("ratio_libcosim_to_fmu", ">=", 1.5, "(1) at least 1.5 times faster than libcosim (4)"),
     ("ratio_master_aresi_to_floor", "<=", 1.25, "master time per step within 1.25 x the floor's"),
+    ("ratio_fmu3_to_fmu", "<=", 1.05, "the nominal through the FMI 3.0 FMUs no slower than through the FMI 2.0 "
+                                       "ones (within 5 %, the spread of one run)"),
     ("peak_rss_mb", "<", 400.0, "peak memory under 400 MB"),
     ("mc_parallel_efficiency_2", ">=", 0.85, "(8) Monte Carlo parallel efficiency on 2 workers at least 85 %"),
 ]
@@ -332,6 +339,7 @@ def table(r: dict) -> str:
              f"{'measure':44s} {'value':>12s}",
              f"{'(1) nominal, 5 FMUs (s wall)':44s} {r['fmu_wall_s']:12.2f}",
              f"{'    every call through pythonfmu (s)':44s} {r['fmu_wall_s_pythonfmu']:12.2f}",
+             f"{'    the FMI 3.0 FMUs (s)':44s} {r['fmu3_wall_s']:12.2f}",
              f"{'    real-time factor':44s} {r['fmu_real_time_factor']:12.1f}",
              f"{'(2) in-process (s)':44s} {r['inprocess_wall_s']:12.2f}",
              f"{'(3) floor: 5 trivial FMUs (s)':44s} {r['floor_wall_s']:12.2f}",

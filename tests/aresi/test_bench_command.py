@@ -19,7 +19,8 @@ def test_bench_reports_every_measure(fmu_dir, tmp_path, capsys):
                 "ratio_fmu_to_inprocess", "master_us_per_step_aresi", "master_us_per_step_floor", "peak_rss_mb",
                 "ratio_fmu_to_floor", "fmu_sparse_output_wall_s", "mc_runs_per_min_per_worker",
                 "mc_parallel_efficiency_2", "fmu_wall_s_pythonfmu", "floor_wall_s_pythonfmu",
-                "ratio_fmu_to_inprocess_pythonfmu", "c_host_system_fmu_loop_s", "c_host_system_fmu_total_s"):
+                "ratio_fmu_to_inprocess_pythonfmu", "c_host_system_fmu_loop_s", "c_host_system_fmu_total_s",
+                "fmu3_wall_s", "ratio_fmu3_to_fmu"):
         assert isinstance(r[key], float) and r[key] > 0, key
     assert set(r["per_step_us"]) == {"vehicle", "guidance", "controller", "rcs", "flex"}
     # the breakdown accounts for time inside the FMUs: the vehicle steps cost more than the trivial RCS's
@@ -41,3 +42,4 @@ def test_bench_reports_every_measure(fmu_dir, tmp_path, capsys):
     assert "pythonfmu: GetReal / SetReal / DoStep" in text and "(10) C host, AresISystem.fmu" in text
     assert "the vehicle steps in C in-process (_compiled_step.abi3.so) and in C in its FMU" in text
     assert "real-time factor" in text and "parallel efficiency on 2 workers" in text
+    assert "the FMI 3.0 FMUs (s)" in text and r["ratio_fmu3_to_fmu"] == pytest.approx(r["fmu3_wall_s"] / r["fmu_wall_s"])
