@@ -276,6 +276,9 @@ class Fmu3Slave(FmuSlave):
         except Exception as exc:
             self._fail("fmi3DoStep", exc)
         end = t + h
+        if not st and not terminate.value and not early.value:  # the step of every step: nothing to say
+            self.time = end
+            return
         done = abs(last.value - end) <= 1e-9 * max(1.0, abs(end))
         log = self.log_excerpt()
         if st in (0, 1, 2) and terminate.value and self.errors_logged == errors:
