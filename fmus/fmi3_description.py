@@ -72,9 +72,12 @@ def fmi3_description(fmi2_xml: bytes) -> bytes:
     if de is not None:
         ET.SubElement(root, "DefaultExperiment", dict(de.attrib))
     mv = ET.SubElement(root, "ModelVariables")
-    t_vr = time_value_reference(src)
-    ET.SubElement(mv, "Float64", {"name": "time", "valueReference": str(t_vr), "causality": "independent",
-                                  "variability": "continuous", "description": "Simulation time"})
+    # FMI 3.0 asks for the independent variable; an FMI 2.0 description may have one already (the FMU
+    # container's), which then stays what it is
+    if not any(sv.get("causality") == "independent" for sv in src.iter("ScalarVariable")):
+        ET.SubElement(mv, "Float64", {"name": "time", "valueReference": str(time_value_reference(src)),
+                                      "causality": "independent", "variability": "continuous",
+                                      "description": "Simulation time"})
     vrs: list[int] = []  # by FMI 2.0 index (1-based), for the dependencies
     seen: set[int] = set()
     for sv in src.find("ModelVariables").findall("ScalarVariable"):

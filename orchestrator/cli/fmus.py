@@ -36,8 +36,8 @@ def _cmd_fmus(args) -> int:
     for f in inv["system"]:
         print(f"  {f['name']:{width}s}  {'present' if f['present'] else 'missing':7s}  {'system':10s}  "
               f"{'the nominal system as SSP' if f['name'].endswith('.ssp') else 'the nominal system as one FMU'}")
-    print(f"these are FMI 2.0 FMUs; the {len(inv['fmus'])} above the system files have FMI 3.0 twins of the same "
-          f"names in {Path(inv['folder']) / 'fmi3'}, current when they are (`aresi run --fmi 3` flies them)")
+    print(f"these are FMI 2.0 FMUs; each (AresI.ssp aside) has an FMI 3.0 twin of the same name in "
+          f"{Path(inv['folder']) / 'fmi3'}, current when it is (`aresi run --fmi 3` flies them)")
     todo = [f["name"] for f in inv["fmus"] if f["state"] != "current"]
     absent = [f["name"] for f in inv["system"] if not f["present"]]
     if todo or absent:

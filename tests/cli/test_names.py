@@ -99,7 +99,7 @@ def test_aresi_fmus_says_where_the_fmus_are_and_which_are_current(fmu_dir, tmp_p
     assert out.splitlines()[0] == f"FMU folder: {folder} (given with --fmu-dir)"
     assert any(line.split()[:3] == ["AresiVehicle", "current", "vehicle"] for line in out.splitlines())
     assert "7 FMUs not current" in err and "2 system files missing (AresI.ssp, AresISystem.fmu)" in err and "aresi build" in err
-    assert f"have FMI 3.0 twins of the same names in {folder / 'fmi3'}" in out
+    assert f"has an FMI 3.0 twin of the same name in {folder / 'fmi3'}" in out
 
 
 def test_aresi_fmus_of_a_checkout_names_its_folder(capsys):

@@ -71,3 +71,20 @@ def test_aresi_run_nominal_fmi3_gives_the_same_results_csv(fmu_dir, tmp_path):
     flown = json.loads((tmp_path / "3" / "summary.json").read_text())["fmu_sha256"]
     import hashlib
     assert flown["rcs"] == hashlib.sha256((fmu_dir / "fmi3" / "AresiRCS.fmu").read_bytes()).hexdigest()
+
+
+@pytest.mark.slow  # 20 s of the whole system in fmpy, twice
+def test_the_fmi3_system_fmu_flies_as_the_fmi2_one(fmu_dir):
+    """AresISystem.fmu's twin: the FMU container behind the same loader, its FMI 3.0 API the layer's."""
+    from fmpy.validation import validate_fmu
+    three = fmu_dir / "fmi3" / "AresISystem.fmu"
+    assert validate_fmu(str(three)) == []
+    md = read_model_description(str(three))
+    assert md.fmiVersion == "3.0" and [v.name for v in md.modelVariables if v.causality == "independent"] == ["time"]
+    kw = dict(stop_time=20.0, step_size=0.01, output_interval=0.01,
+              output=["vehicle.altitude", "vehicle.q1", "vehicle.mach", "controller.delta_y_cmd", "guidance.phase"])
+    a, b = simulate_fmu(str(fmu_dir / "AresISystem.fmu"), **kw), simulate_fmu(str(three), **kw)
+    assert len(a) == len(b) == 2001 and a["vehicle.altitude"][-1] > 3000.0
+    for col in a.dtype.names:
+        np.testing.assert_array_equal(a[col], b[col], err_msg=col)
+

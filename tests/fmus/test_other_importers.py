@@ -70,7 +70,7 @@ def checked(fmu_dir, tmp_path_factory):
                 data = data.replace(b'name="T_rcs"', b'name="T_max"')
             dst.writestr(item, data)
     return fmutool_check([*(fmu_dir / f"{n}.fmu" for n in [*NAMES, "AresISystem"]),
-                          *(fmu_dir / "fmi3" / f"{n}.fmu" for n in NAMES), bad]), bad
+                          *(fmu_dir / "fmi3" / f"{n}.fmu" for n in [*NAMES, "AresISystem"]), bad]), bad
 
 
 @pytest.mark.parametrize("name", [*NAMES, "AresISystem"])
@@ -80,7 +80,7 @@ def test_fmu_manipulation_toolbox_checker_finds_nothing(fmu_dir, checked, name):
     assert "compliant with FMI-2.0" in text and "No semantic error" in text, text[-2000:]
 
 
-@pytest.mark.parametrize("name", NAMES)
+@pytest.mark.parametrize("name", [*NAMES, "AresISystem"])
 def test_the_checker_finds_nothing_in_the_fmi3_fmus(fmu_dir, checked, name):
     code, text = checked[0][fmu_dir / "fmi3" / f"{name}.fmu"]
     assert code == 0, text[-2000:]

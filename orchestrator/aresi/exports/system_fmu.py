@@ -15,7 +15,7 @@ import xml.etree.ElementTree as ET
 import zipfile
 from pathlib import Path
 
-from aresi_cosim.fmus.build import claim, part_name, record
+from aresi_cosim.fmus.build import FMI3_DIR, build_fmi3, claim, part_name, record
 from aresi_cosim.fmus.loader import CONFIG_NAME, config_text, variable_lines
 
 from ...cosim.archive import PrivateDir
@@ -215,6 +215,7 @@ def build_system_fmu(fmu_dir: Path, out: Path | None = None, quiet: bool = True)
                 dst.writestr(zipfile.ZipInfo(f"resources/{CONFIG_NAME}", (2020, 1, 1, 0, 0, 0)), cfg)
             part.replace(out)
             record(out)
+            build_fmi3(out, out.parent / FMI3_DIR / out.name)
     except FMUContainerError as exc:
         raise SystemFmuError(f"{NAME}.fmu: fmu-manipulation-toolbox refused the system: {exc}") from None
     finally:
