@@ -88,3 +88,21 @@ def test_the_fmi3_system_fmu_flies_as_the_fmi2_one(fmu_dir):
     for col in a.dtype.names:
         np.testing.assert_array_equal(a[col], b[col], err_msg=col)
 
+
+
+@pytest.mark.slow  # 20 s of the SSP system twice
+def test_the_ssp_of_the_fmi3_twins_flies_as_the_fmi2_one(fmu_dir, tmp_path):
+    """What `aresi build` writes as fmi3/AresI.ssp: the nominal system of the FMI 3.0 twins, in the
+    engine, equal to AresI.ssp of the FMI 2.0 FMUs."""
+    from aresi_cosim.orchestrator.aresi.runs.runner import export_ssp
+    from aresi_cosim.orchestrator.cosim.system import System
+    three = export_ssp(tmp_path / "AresI.ssp", fmu_dir=fmu_dir / "fmi3")
+    rec = {"vehicle": ["altitude", "q1", "mach", "delta_y"], "guidance": ["phase"]}
+    with System.from_ssp(fmu_dir / "AresI.ssp") as s:
+        a = s.simulate(20.0, record=rec)
+    with System.from_ssp(three) as s:
+        b = s.simulate(20.0, record=rec)
+    assert {c["fmi_version"] for c in b.components.values()} == {"3.0"}
+    assert {c["fmi_version"] for c in a.components.values()} == {"2.0"}
+    for k in a.columns:
+        np.testing.assert_array_equal(a[k], b[k], err_msg=k)
