@@ -119,3 +119,25 @@ def test_a_second_free_event_mode_and_a_wrong_token_are_refused_and_the_host_exi
     assert run.calls("step")[0] == "3" and run.logs(r"was freed by fmi2FreeInstance")
     assert run.calls("instevent") == ["null"] and run.logs(r"this FMU has no event mode")
     assert run.calls("inst")[-1] == "null" and run.logs(r"does not match this FMU's")
+
+
+@pytest.mark.slow  # 20 s of the whole system in each C host
+def test_the_fmi3_system_fmu_in_the_c_host_gives_the_fmi2_system_fmus_numbers(host, host3, fmu_dir, tmp_path):
+    """fmi3/AresISystem.fmu (the FMU container behind the loader's FMI 3.0 layer) stepped by the FMI 3.0
+    host, against AresISystem.fmu stepped by the FMI 2.0 host: the same numbers, to the last digit."""
+    from .c_host import blas_env
+    u3 = unpack(fmu_dir / "fmi3" / "AresISystem.fmu", tmp_path / "s3")
+    u2 = unpack(fmu_dir / "AresISystem.fmu", tmp_path / "s2")
+    names = ["vehicle.altitude", "vehicle.mach", "vehicle.q1", "controller.delta_y_cmd", "rcs.T_rcs"]
+    vrs = " ".join(str(u2.vr[n]) for n in names)
+    assert [u3.vr[n] for n in names] == [u2.vr[n] for n in names]
+    run3 = run_host(host3, [*lifecycle3(0, u3, "sys"), f"run 0 0 {H} 2000 {tmp_path / 'three.csv'} {vrs}", "term 0",
+                            "free 0"], tmp_path, env=blas_env(), timeout=600)
+    run2 = run_host(host, [f"load 0 {u2.dir} {u2.id}", f"inst 0 sys {u2.guid} 0", "setup 0 0", "enter 0", "exit 0",
+                           f"run 0 0 {H} 2000 {tmp_path / 'two.csv'} {vrs}", "term 0", "free 0"], tmp_path,
+                    env=blas_env(), timeout=600)
+    for run in (run3, run2):
+        assert run.returncode == 0 and run.calls("run") == ["0"], (run.lines[-5:], run.stderr[-2000:])
+    three = (tmp_path / "three.csv").read_bytes()
+    assert three == (tmp_path / "two.csv").read_bytes()
+    assert float(three.splitlines()[-1].split(b",")[1]) > 3000.0  # it flew: altitude at 20 s
