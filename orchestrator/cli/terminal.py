@@ -79,8 +79,9 @@ def _number(v, fmi_kind) -> str:
                               and abs(v) <= 2 ** 53):  # beyond, a recorded float holds the integer only roughly
         return str(int(v))
     if isinstance(v, float):
-        return "True" if fmi_kind == "Boolean" and v == 1.0 else "False" if fmi_kind == "Boolean" and v == 0.0 \
-            else f"{v:.6g}"
+        if fmi_kind == "Boolean" and v in (0.0, 1.0):
+            return "true" if v else "false"
+        return f"{v:.6g}"
     return str(v)
 
 

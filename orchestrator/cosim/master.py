@@ -260,12 +260,15 @@ class Master:
     def _steps(self, t0, t_stop, h, n_steps, observer) -> int:
         pending = list(self.events)
         self._event_tol = 1e-9 * h  # an event due at t0 + n*h is applied at that point, not the next
-        timed = self._step if self.step_timeout is not None else (lambda s, t, h: s.step(t, h))
+        timed = self._step if self.step_timeout is not None else None
         self._request: TerminateRequest | None = None
 
         def step(s, t, h):
             try:
-                timed(s, t, h)
+                if timed is None:
+                    s.step(t, h)
+                else:
+                    timed(s, t, h)
             except TerminateRequest as req:
                 if not req.completed:
                     raise

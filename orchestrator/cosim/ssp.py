@@ -337,19 +337,11 @@ def _read_ssd(ssd: Path, label: str, sources: dict | None = None) -> SspSystem:
         for b in ([] if pb is None else pb.findall("ssd:ParameterBinding", NS)):
             prefix = b.get("prefix", "")
             where_b = f"{label}: component {name!r}"
-            kind = b.get("type", "application/x-ssp-parameter-set")
-            if kind != "application/x-ssp-parameter-set":
-                raise SspError(f"{where_b}: a parameter binding of type {kind!r} (only SSP parameter sets, "
-                               "application/x-ssp-parameter-set)")
-            if b.get("source"):
-                if b.get("sourceBase", "SSD") != "SSD":
-                    raise SspError(f"{where_b}: a parameter file inside the component (sourceBase="
-                                   f"{b.get('sourceBase')!r}) is not supported")
-                ssv = _inside(base, b.get("source"), where_b, "parameter file")
-                if not ssv.is_file():
-                    raise SspError(f"{label}: component {name!r}: parameter file {b.get('source')!r} not found")
-                binding = f"{label}: {b.get('source')}"
-                pset = _parameter_set(_parse_xml(ssv, "parameter values", binding), binding)
+            file = _source_file(b, base, label, where_b, "parameter binding", "parameter file",
+                                "application/x-ssp-parameter-set", "parameter values")
+            if file is not None:
+                binding = file[1]
+                pset = _parameter_set(*file)
             else:
                 pv = b.find("ssd:ParameterValues", NS)
                 pset_el = None if pv is None else pv.find("ssv:ParameterSet", NS)
@@ -405,21 +397,34 @@ def _read_ssd(ssd: Path, label: str, sources: dict | None = None) -> SspSystem:
     return SspSystem(root.get("name") or sys_el.get("name") or ssd.stem, comps, conns, start, stop, step)
 
 
+def _source_file(el, base: Path, label: str, where: str, what: str, file_what: str, mime: str, contents: str):
+    """(the root element, its label) of the file an ssd:ParameterBinding or ssd:ParameterMapping names,
+    or None when its content is inline; SspError for another MIME type, a file inside the component,
+    outside the archive or missing."""
+    kind = el.get("type", mime)
+    if kind != mime:
+        raise SspError(f"{where}: a {what} of type {kind!r} (only {mime})")
+    source = el.get("source")
+    if not source:
+        return None
+    if el.get("sourceBase", "SSD") != "SSD":
+        raise SspError(f"{where}: a {file_what} inside the component (sourceBase={el.get('sourceBase')!r}) "
+                       "is not supported")
+    path = _inside(base, source, where, file_what)
+    if not path.is_file():
+        raise SspError(f"{where}: {file_what} {source!r} not found")
+    file_label = f"{label}: {source}"
+    return _parse_xml(path, contents, file_label), file_label
+
+
 def _apply_mapping(named: dict, pm, base: Path, label: str, where: str) -> dict:
     """The parameters a binding's ssd:ParameterMapping applies, under their target names: SSP 1.0
     applies none that no entry names."""
-    kind = pm.get("type", "application/x-ssp-parameter-mapping")
-    if kind != "application/x-ssp-parameter-mapping":
-        raise SspError(f"{where}: a parameter mapping of type {kind!r} (only application/x-ssp-parameter-mapping)")
-    if pm.get("source"):
-        if pm.get("sourceBase", "SSD") != "SSD":
-            raise SspError(f"{where}: a parameter mapping inside the component (sourceBase="
-                           f"{pm.get('sourceBase')!r}) is not supported")
-        ssm = _inside(base, pm.get("source"), where, "parameter mapping")
-        if not ssm.is_file():
-            raise SspError(f"{where}: parameter mapping {pm.get('source')!r} not found")
-        mlabel = f"{label}: {pm.get('source')}"
-        mapping = _parameter_mapping(_parse_xml(ssm, "parameter mapping", mlabel), mlabel)
+    file = _source_file(pm, base, label, where, "parameter mapping", "parameter mapping",
+                        "application/x-ssp-parameter-mapping", "parameter mapping")
+    if file is not None:
+        mlabel = file[1]
+        mapping = _parameter_mapping(*file)
     else:
         inline = pm.find("ssm:ParameterMapping", NS)
         if inline is None:

@@ -26,14 +26,12 @@ import re
 from dataclasses import dataclass
 
 from .errors import InvalidInput, did_you_mean
+from .fmi_types import FLOAT32_MAX, INT_RANGES
 from .units import COMMON_UNITS
 
 ROUTES = ("start", "held", "event")
 _INT32 = (-(2 ** 31), 2 ** 31 - 1)
-# FMI 3.0's integer types (an Enumeration is an Int64 there)
-_INT_RANGES = {"Int8": (-2 ** 7, 2 ** 7 - 1), "UInt8": (0, 2 ** 8 - 1), "Int16": (-2 ** 15, 2 ** 15 - 1),
-               "UInt16": (0, 2 ** 16 - 1), "Int32": _INT32, "UInt32": (0, 2 ** 32 - 1),
-               "Int64": (-2 ** 63, 2 ** 63 - 1), "UInt64": (0, 2 ** 64 - 1), "Enumeration": (-2 ** 63, 2 ** 63 - 1)}
+
 
 
 class RefusedValue(InvalidInput):
@@ -166,13 +164,13 @@ def coerce(d: Declared, value):
         if not isinstance(value, int) and float(value) != int(value):  # a Python int is whole at any size
             return None, f"an {d.type} takes a whole number"
         v = int(value)
-        lo, hi = _INT_RANGES.get(d.fmi_type or "", _INT32)
+        lo, hi = INT_RANGES.get(d.fmi_type or "", _INT32)
         if not lo <= v <= hi:
-            if d.fmi_type in _INT_RANGES:
+            if d.fmi_type in INT_RANGES:
                 return None, f"outside the range of an FMI 3.0 {d.fmi_type} ({lo} to {hi})"
             return None, f"outside the 32-bit range of an FMI {d.type}"
         return v, None
-    if d.fmi_type == "Float32" and abs(float(value)) > 3.4028234663852886e38:
+    if d.fmi_type == "Float32" and abs(float(value)) > FLOAT32_MAX:
         return None, "outside the range of an FMI 3.0 Float32"
     return float(value), None
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from .fmi_types import FLOAT_BITS, INT_RANGES
 from .errors import InvalidInput
 
 
@@ -58,10 +59,6 @@ def check_types(c: Connection, interfaces: dict) -> None:
                           f"applies between Reals only, not from {_a(a)} to {_a(b)}")
 
 
-_INT_RANGES = {"Int8": (-2 ** 7, 2 ** 7 - 1), "UInt8": (0, 2 ** 8 - 1), "Int16": (-2 ** 15, 2 ** 15 - 1),
-               "UInt16": (0, 2 ** 16 - 1), "Int32": (-2 ** 31, 2 ** 31 - 1), "UInt32": (0, 2 ** 32 - 1),
-               "Int64": (-2 ** 63, 2 ** 63 - 1), "UInt64": (0, 2 ** 64 - 1)}
-_FLOAT_BITS = {"Float32": 32, "Float64": 64}
 
 
 def _fmi_type(itf, var: str, kind: str) -> str:
@@ -79,14 +76,14 @@ def _narrowing(src_itf, src_var, a, dst_itf, dst_var, b) -> str | None:
     if a == "Enumeration":
         return None
     ta, tb = _fmi_type(src_itf, src_var, a), _fmi_type(dst_itf, dst_var, b)
-    if ta in _INT_RANGES and tb in _INT_RANGES:
-        (la, ha), (lb, hb) = _INT_RANGES[ta], _INT_RANGES[tb]
+    if ta in INT_RANGES and tb in INT_RANGES:
+        (la, ha), (lb, hb) = INT_RANGES[ta], INT_RANGES[tb]
         if la < lb or ha > hb:
             return f"an {ta} output cannot feed an {tb} input: its values do not all fit"
-    if ta in _FLOAT_BITS and tb in _FLOAT_BITS and _FLOAT_BITS[ta] > _FLOAT_BITS[tb]:
+    if ta in FLOAT_BITS and tb in FLOAT_BITS and FLOAT_BITS[ta] > FLOAT_BITS[tb]:
         return f"a {ta} output cannot feed a {tb} input: it would be rounded"
-    if ta in _INT_RANGES and tb in _FLOAT_BITS:
-        lo, hi = _INT_RANGES[ta]
+    if ta in INT_RANGES and tb in FLOAT_BITS:
+        lo, hi = INT_RANGES[ta]
         if max(-lo, hi) > 2 ** (24 if tb == "Float32" else 53):
             return f"an {ta} output cannot feed a {tb} input: its values do not all convert exactly"
     return None

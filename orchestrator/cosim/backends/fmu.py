@@ -179,34 +179,73 @@ def _first_problem(exc: Exception, limit: int = 240) -> str:
 
 
 class FmuSlave(SlaveBase):
+    VERSION = "2.0"
+    # fmpy's names of the FMU-state calls, and the C function that frees an instance
+    STATE_CALLS = ("getFMUstate", "serializeFMUstate", "deSerializeFMUstate", "setFMUstate", "freeFMUstate")
+    FREE_INSTANCE = "fmi2FreeInstance"
+
     def __init__(self, path, instance_name: str, label: str | None = None):
         """label: how messages name the FMU file (default: its path)."""
+        md = self._describe(path, instance_name, label)
+        try:
+            unzip = self._extract()
+            self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzip,
+                                 modelIdentifier=md.coSimulation.modelIdentifier, instanceName=instance_name)
+            self._callbacks = _callbacks_for(self, formats=not (Path(unzip) / "resources" / "slavemodule.txt").is_file())
+            self.fmu.instantiate(callbacks=self._callbacks, loggingOn=True)
+        except ArchiveError:
+            self._release()
+            raise
+        except Exception as exc:
+            self._release()
+            log = self.log_excerpt()
+            raise FmuError(f"{instance_name} ({self.path.name}): fmi2Instantiate failed: {exc}"
+                           + (f" -- FMU log: {log}" if log else "")) from None
+        self.instantiated = True
+        self.fatal = False
+
+    def _refuse(self, md, label: str) -> None:
+        """InvalidInput, in one line, for what of the description the engine does not read."""
+
+    def _variables(self, md) -> list:
+        """The variables the engine addresses (FMI 2.0: every one of the description)."""
+        return list(md.modelVariables)
+
+    def _kinds(self, md, variables) -> tuple[dict, dict]:
+        """(types, declared): each variable's kind (values.Declared's type) and declaration."""
+        return {v.name: v.type for v in variables}, declared_from_model_description(md)
+
+    def _describe(self, path, instance_name: str, label: str | None):
+        """Read and check the model description, and keep what the engine reads of it; the description."""
         self.path = Path(path)
         md = read_checked_description(self.path, label)
-        if md.fmiVersion != "2.0":  # versions.open_fmu gives an FMI 3.0 FMU its own slave
+        if md.fmiVersion != self.VERSION:  # versions.open_fmu gives each version its slave
             raise InvalidInput(f"{label or self.path}: an FMI {md.fmiVersion} FMU: open it with open_fmu")
+        self._refuse(md, label or str(self.path))
         self.md = md
         self.name = instance_name
-        self.vars = {v.name: v for v in md.modelVariables}
-        self.vr = {v.name: v.valueReference for v in md.modelVariables}
-        self.types = {v.name: v.type for v in md.modelVariables}
+        variables = self._variables(md)
+        self.vars = {v.name: v for v in variables}
+        self.vr = {v.name: v.valueReference for v in variables}
+        self.types, declared = self._kinds(md, variables)
+        self.declared = {k: d for k, d in declared.items() if k in self.vr}
         # an Enumeration's declared type, for the connections' check
-        self.enumerations = {v.name: v.declaredType.name for v in md.modelVariables
+        self.enumerations = {v.name: v.declaredType.name for v in variables
                              if v.type == "Enumeration" and v.declaredType is not None}
         self.enumeration_items = {v.name: {it.name: int(it.value) for it in v.declaredType.items}
-                                  for v in md.modelVariables if v.type == "Enumeration" and v.declaredType is not None}
-        self.declared = declared_from_model_description(md)
-        self.inputs = [v.name for v in md.modelVariables if v.causality == "input"]
-        self.outputs = [v.name for v in md.modelVariables if v.causality == "output"]
-        self.parameters = [v.name for v in md.modelVariables if v.causality == "parameter"]
-        self.units = {v.name: v.unit or (v.declaredType.unit if v.declaredType else None) for v in md.modelVariables}
+                                  for v in variables if v.type == "Enumeration" and v.declaredType is not None}
+        self.inputs = [v.name for v in variables if v.causality == "input"]
+        self.outputs = [v.name for v in variables if v.causality == "output"]
+        self.parameters = [v.name for v in variables if v.causality == "parameter"]
+        self.units = {v.name: v.unit or (getattr(v.declaredType, "unit", None) if v.declaredType else None)
+                      for v in variables}
         self.unit_defs = unit_defs_from_model_description(md)
         self.relative = _relative_quantities(self.path)
-        self.variability = {v.name: v.variability for v in md.modelVariables}
-        self.causality = {v.name: v.causality for v in md.modelVariables}
+        self.variability = {v.name: v.variability for v in variables}
+        self.causality = {v.name: v.causality for v in variables}
         self.feedthrough_inputs = set()
         self.assumed_feedthrough = set()  # from outputs that declare no dependencies (FMI: all inputs)
-        all_inputs = {v.name for v in md.modelVariables if v.causality == "input"}
+        all_inputs = set(self.inputs)
         for u in md.outputs:
             if u.dependencies is None:
                 self.assumed_feedthrough |= all_inputs
@@ -224,22 +263,7 @@ class FmuSlave(SlaveBase):
         self.time = 0.0
         self._dir: PrivateDir | None = None
         self.sha256 = sha256_of(self.path)  # of the file loaded: the run's checksum and the shared folder's key
-        try:
-            unzip = self._extract()
-            self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzip,
-                                 modelIdentifier=md.coSimulation.modelIdentifier, instanceName=instance_name)
-            self._callbacks = _callbacks_for(self, formats=not (Path(unzip) / "resources" / "slavemodule.txt").is_file())
-            self.fmu.instantiate(callbacks=self._callbacks, loggingOn=True)
-        except ArchiveError:
-            self._release()
-            raise
-        except Exception as exc:
-            self._release()
-            log = self.log_excerpt()
-            raise FmuError(f"{instance_name} ({self.path.name}): fmi2Instantiate failed: {exc}"
-                           + (f" -- FMU log: {log}" if log else "")) from None
-        self.instantiated = True
-        self.fatal = False
+        return md
 
     def _extract(self) -> str:
         """The FMU's files in a private folder, its entries checked before anything is written.
@@ -275,10 +299,12 @@ class FmuSlave(SlaveBase):
             self._dir.cleanup()
             self._dir = None
 
-    def _log(self, status, category, message):
-        # The message is a printf format with no arguments (FMI 2.0): %% stands for %. One line,
-        # whatever the FMU sent.
-        text = (message or b"").decode(errors="replace").replace("%%", "%")
+    def _log(self, status, category, message, plain: bool = False):
+        # FMI 2.0's message is a printf format with no arguments, where %% stands for %; FMI 3.0's
+        # (plain) is the text itself. One line, whatever the FMU sent.
+        text = (message or b"").decode(errors="replace")
+        if not plain:
+            text = text.replace("%%", "%")
         entry = (_STATUS.get(status, str(status)), (category or b"").decode(errors="replace"), " ".join(text.split()))
         self.messages.append(entry)
         if status >= 3:
@@ -537,18 +563,20 @@ class FmuSlave(SlaveBase):
                          f"fmi2Discard: the FMU {why}{last}" + (f" -- FMU log: {log}" if log else "")) from None
 
     def get_state(self) -> bytes:
-        s = self.fmu.getFMUstate()
+        get, serialize, _, _, free = (getattr(self.fmu, n) for n in self.STATE_CALLS)
+        s = get()
         try:
-            return bytes(self.fmu.serializeFMUstate(s))
+            return bytes(serialize(s))
         finally:
-            self.fmu.freeFMUstate(s)
+            free(s)
 
     def set_state(self, data: bytes) -> None:
-        s = self.fmu.deSerializeFMUstate(data)
+        _, _, deserialize, put, free = (getattr(self.fmu, n) for n in self.STATE_CALLS)
+        s = deserialize(data)
         try:
-            self.fmu.setFMUstate(s)
+            put(s)
         finally:
-            self.fmu.freeFMUstate(s)
+            free(s)
 
     def close(self) -> None:
         # After fmi2Fatal, pythonfmu 0.7.0 has already released the instance's Python objects
@@ -566,7 +594,7 @@ class FmuSlave(SlaveBase):
                 # fmi2FreeInstance without fmpy's freeLibrary: unloading pythonfmu's export library
                 # runs its destructor, which tears down the embedded interpreter state, and in a
                 # Python host process that is this process's interpreter. The library stays mapped.
-                self.fmu.fmi2FreeInstance(self.fmu.component)
+                getattr(self.fmu, self.FREE_INSTANCE)(self.fmu.component)
             except Exception:
                 pass
             self.instantiated = False

@@ -14,22 +14,13 @@ arrays (Dimension) and Binary variables.
 from __future__ import annotations
 
 from ctypes import byref
-from pathlib import Path
 
 from fmpy.fmi3 import FMU3Slave, fmi3Boolean, fmi3Float64, fmi3Int32, fmi3LogMessageCallback, fmi3ValueReference
 
 from ..errors import InvalidInput, TerminateRequest
-from ..units import unit_defs_from_model_description
+from ..fmi_types import INT_RANGES, KIND
 from ..values import Declared
-from .fmu import FmuDiscard, FmuError, FmuSlave, _STATUS, _relative_quantities, read_checked_description
-
-KIND = {"Float64": "Real", "Float32": "Real", "Int8": "Integer", "UInt8": "Integer", "Int16": "Integer",
-        "UInt16": "Integer", "Int32": "Integer", "UInt32": "Integer", "Int64": "Integer", "UInt64": "Integer",
-        "Boolean": "Boolean", "String": "String", "Enumeration": "Enumeration"}
-INT_RANGES = {"Int8": (-2 ** 7, 2 ** 7 - 1), "UInt8": (0, 2 ** 8 - 1), "Int16": (-2 ** 15, 2 ** 15 - 1),
-              "UInt16": (0, 2 ** 16 - 1), "Int32": (-2 ** 31, 2 ** 31 - 1), "UInt32": (0, 2 ** 32 - 1),
-              "Int64": (-2 ** 63, 2 ** 63 - 1), "UInt64": (0, 2 ** 64 - 1), "Enumeration": (-2 ** 63, 2 ** 63 - 1)}
-FLOAT32_MAX = 3.4028234663852886e38
+from .fmu import FmuDiscard, FmuError, FmuSlave
 
 
 def refuse_unsupported(md, label: str) -> None:
@@ -64,55 +55,20 @@ class Fmu3Slave(FmuSlave):
     """An FMI 3.0 co-simulation FMU; what FMI 2.0 and 3.0 share (the log, the folder, the errors) is
     FmuSlave's."""
 
+    VERSION = "3.0"
+    STATE_CALLS = ("getFMUState", "serializeFMUState", "deserializeFMUState", "setFMUState", "freeFMUState")
+    FREE_INSTANCE = "fmi3FreeInstance"
+
     def __init__(self, path, instance_name: str, label: str | None = None):
-        self.path = Path(path)
-        md = read_checked_description(self.path, label, versions=("3.0",))
-        refuse_unsupported(md, label or str(self.path))
-        self.md = md
-        self.name = instance_name
-        variables = [v for v in md.modelVariables if v.causality != "independent"]
-        self.vars = {v.name: v for v in variables}
-        self.vr = {v.name: v.valueReference for v in variables}
-        self.fmi_types = {v.name: v.type for v in variables}
-        self.types = {v.name: KIND[v.type] for v in variables}
-        self.enumerations = {v.name: v.declaredType.name for v in variables
-                             if v.type == "Enumeration" and v.declaredType is not None}
-        self.enumeration_items = {v.name: {it.name: int(it.value) for it in v.declaredType.items}
-                                  for v in variables if v.type == "Enumeration" and v.declaredType is not None}
-        self.declared = {k: d for k, d in _declared(md).items() if k in self.vr}
-        self.inputs = [v.name for v in variables if v.causality == "input"]
-        self.outputs = [v.name for v in variables if v.causality == "output"]
-        self.parameters = [v.name for v in variables if v.causality == "parameter"]
-        self.units = {v.name: v.unit or (getattr(v.declaredType, "unit", None) if v.declaredType else None)
-                      for v in variables}
-        self.unit_defs = unit_defs_from_model_description(md)
-        self.relative = _relative_quantities(self.path)
-        self.variability = {v.name: v.variability for v in variables}
-        self.causality = {v.name: v.causality for v in variables}
-        self.feedthrough_inputs, self.assumed_feedthrough = set(), set()
-        all_inputs = set(self.inputs)
-        for u in md.outputs:
-            if u.dependencies is None:
-                self.assumed_feedthrough |= all_inputs
-            else:
-                self.feedthrough_inputs |= {d.name for d in u.dependencies if d.causality == "input"}
-        self.assumed_feedthrough -= self.feedthrough_inputs
-        self.feedthrough_inputs |= self.assumed_feedthrough
-        self.messages, self.log, self.log_dropped = [], [], 0
-        self.errored, self.errors_logged = False, 0
-        self._do_step = None
-        self._cache: dict = {}
-        self.time = 0.0
-        self._dir = None
-        from ..archive import sha256_of
-        self.sha256 = sha256_of(self.path)
+        md = self._describe(path, instance_name, label)
+        self.fmi_types = {v.name: v.type for v in self.vars.values()}
         try:
             unzip = self._extract()
             self.fmu = FMU3Slave(guid=md.guid, unzipDirectory=unzip, modelIdentifier=md.coSimulation.modelIdentifier,
                                  instanceName=instance_name)
             # FMI 3.0 messages are text, not printf formats: one callback per instance is safe
             self._log_message = fmi3LogMessageCallback(lambda env, status, category, message:
-                                                       self._log(status, category, message, text=True))
+                                                       self._log(status, category, message, plain=True))
             self.fmu.instantiate(loggingOn=True, eventModeUsed=False, earlyReturnAllowed=False,
                                  logMessage=self._log_message)
         except Exception as exc:
@@ -125,19 +81,14 @@ class Fmu3Slave(FmuSlave):
         self.instantiated = True
         self.fatal = False
 
-    def _log(self, status, category, message, text: bool = False):
-        if text:  # FMI 3.0: the message is the text itself; a '%' in it is a '%'
-            msg = (message or b"").decode(errors="replace")
-            entry = (_STATUS.get(status, str(status)), (category or b"").decode(errors="replace"), " ".join(msg.split()))
-            self.messages.append(entry)
-            if status >= 3:
-                self.errors_logged += 1
-            if len(self.messages) > 400:
-                del self.messages[:200]
-            if status != 0:
-                self._keep({"time_s": self.time, "status": entry[0], "category": entry[1], "message": entry[2]})
-            return
-        super()._log(status, category, message)
+    def _refuse(self, md, label: str) -> None:
+        refuse_unsupported(md, label)
+
+    def _variables(self, md) -> list:
+        return [v for v in md.modelVariables if v.causality != "independent"]
+
+    def _kinds(self, md, variables) -> tuple[dict, dict]:
+        return {v.name: KIND[v.type] for v in variables}, _declared(md)
 
     def set(self, names, values) -> None:
         by_type: dict[str, tuple[list, list]] = {}
@@ -299,33 +250,3 @@ class Fmu3Slave(FmuSlave):
             raise FmuDiscard(f"{self.name} ({self.path.name}): fmi3DoStep from t = {t:g} s returned early at "
                              f"{last.value:g} s, though it was instantiated without early return")
         self.time = end
-
-    def get_state(self) -> bytes:
-        s = self.fmu.getFMUState()
-        try:
-            return bytes(self.fmu.serializeFMUState(s))
-        finally:
-            self.fmu.freeFMUState(s)
-
-    def set_state(self, data: bytes) -> None:
-        s = self.fmu.deserializeFMUState(data)
-        try:
-            self.fmu.setFMUState(s)
-        finally:
-            self.fmu.freeFMUState(s)
-
-    def close(self) -> None:
-        if getattr(self, "fatal", False):
-            self.instantiated = False
-        if getattr(self, "instantiated", False):
-            try:
-                if not self.errored:
-                    self.fmu.terminate()
-            except Exception:
-                pass
-            try:
-                self.fmu.fmi3FreeInstance(self.fmu.component)
-            except Exception:
-                pass
-            self.instantiated = False
-        self._release()

@@ -1,0 +1,14 @@
+"""FMI 3.0's scalar types as the engine sees them: each is one of the five kinds of FMI 2.0 (the value
+gate, the connections' rules, the records), with its own range."""
+
+from __future__ import annotations
+
+KIND = {"Float64": "Real", "Float32": "Real", "Int8": "Integer", "UInt8": "Integer", "Int16": "Integer",
+        "UInt16": "Integer", "Int32": "Integer", "UInt32": "Integer", "Int64": "Integer", "UInt64": "Integer",
+        "Boolean": "Boolean", "String": "String", "Enumeration": "Enumeration"}
+# an FMI 3.0 Enumeration is an Int64 of its type's items
+INT_RANGES = {"Int8": (-2 ** 7, 2 ** 7 - 1), "UInt8": (0, 2 ** 8 - 1), "Int16": (-2 ** 15, 2 ** 15 - 1),
+              "UInt16": (0, 2 ** 16 - 1), "Int32": (-2 ** 31, 2 ** 31 - 1), "UInt32": (0, 2 ** 32 - 1),
+              "Int64": (-2 ** 63, 2 ** 63 - 1), "UInt64": (0, 2 ** 64 - 1), "Enumeration": (-2 ** 63, 2 ** 63 - 1)}
+FLOAT_BITS = {"Float32": 32, "Float64": 64}
+FLOAT32_MAX = 3.4028234663852886e38
