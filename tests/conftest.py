@@ -54,6 +54,21 @@ def host(tmp_path_factory):
     return compile_host(tmp_path_factory.mktemp("host"))
 
 
+@pytest.fixture(scope="session")
+def host3(tmp_path_factory):
+    """The FMI 3.0 C host of the tests (tests/fmus/hosts/fmi3_host.c), compiled once per session."""
+    from tests.fmus.c_host import compile_host
+    return compile_host(tmp_path_factory.mktemp("host3"), fmi=3)
+
+
+@pytest.fixture(scope="session", params=[2, 3], ids=["fmi2", "fmi3"])
+def any_host(request, host, host3):
+    """Each C host in turn, with the FMUs of its version: a misuse case runs on the FMI 2.0 FMUs in the
+    FMI 2.0 host and on their FMI 3.0 twins in the FMI 3.0 host."""
+    from tests.fmus.c_host import Host
+    return Host(host if request.param == 2 else host3, request.param)
+
+
 ROLE_FMUS = ("AresiVehicle", "AresiGuidance", "AresiController", "AresiRCS", "AresiFlex")
 
 
@@ -63,6 +78,14 @@ def roles(fmu_dir, tmp_path_factory):
     from tests.fmus.c_host import unpack
     root = tmp_path_factory.mktemp("roles")
     return {n: unpack(fmu_dir / f"{n}.fmu", root / n) for n in ROLE_FMUS}
+
+
+@pytest.fixture(scope="session")
+def any_roles(any_host, fmu_dir, tmp_path_factory):
+    """The five role FMUs of any_host's version, unpacked once per session (read, never written)."""
+    from tests.fmus.c_host import unpack
+    root = tmp_path_factory.mktemp(f"roles{any_host.fmi}")
+    return {n: unpack(any_host.fmu(fmu_dir, n), root / n) for n in ROLE_FMUS}
 
 
 # The ascents many tests read are flown once per test session and read back by the others

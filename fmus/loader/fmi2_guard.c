@@ -330,6 +330,7 @@ fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid, f
 
 void fmi2FreeInstance(fmi2Component c)
 {
+    if (!c) return; /* FMI 2.0, section 2.1.5: a NULL instance is ignored */
     Instance *m = checked(c, "fmi2FreeInstance", M_ANY_LIVE);
     if (!m) return;
     while (m->boxes) {

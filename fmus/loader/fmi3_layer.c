@@ -10,6 +10,11 @@
  * logMessage callback and environment, and the time the independent variable `time` reads (its
  * value reference is the first after every variable of the record). An FMU of ours has no event
  * mode, clocks, arrays or model exchange: those calls are refused with fmi3Error and one message.
+ *
+ * The core's messages name the FMI 2.0 call it checked, in FMI 2.0's words; the host made an FMI
+ * 3.0 call. Each message is told to it in its own terms (host_terms): the fmi3 call it made, FMI 3.0
+ * instead of 2.0, the instantiation token instead of the GUID, its resource path instead of the URI
+ * the core was given.
  */
 #define _GNU_SOURCE
 #include <pthread.h>
@@ -32,6 +37,7 @@ typedef struct Side {
     unsigned int time_vr;
     struct { fmi3FMUState state; double time; } taken[64];  /* the time of each state taken, by handle */
     int freed;                        /* kept after fmi3FreeInstance: the loader's tombstone logs through it */
+    const char *uri, *path;           /* while instantiating: the URI the core reads, the host's path */
     struct Side *next;
 } Side;
 
@@ -47,20 +53,99 @@ static Side *side_of(fmi3Instance c)
     return s;
 }
 
+/* The core's words and the FMI 3.0 host's, longest first where one holds another. A call's name is
+ * replaced only as a whole word (fmi2GetReal, not the start of fmi2GetRealStatus). */
+static const char *const g_terms[][2] = {
+    {"give the URI of the unpacked FMU's resources folder, such as file:///path/to/fmu/resources",
+     "give the path of the unpacked FMU's resources folder, such as /path/to/fmu/resources/"},
+    {"the resource location", "the resource path"},
+    {"FMI 2.0, section 4.2.4", "FMI 3.0, the co-simulation state machine"},
+    {"FMI 2.0", "FMI 3.0"},
+    {"GUID", "instantiation token"},
+    {"no Real variable", "no Float64 variable"},
+    {"no Integer variable", "no Int32 variable"},
+    {"fmi2Instantiate", "fmi3InstantiateCoSimulation"},
+    {"fmi2FreeInstance", "fmi3FreeInstance"},
+    {"fmi2SetupExperiment", "fmi3EnterInitializationMode"},
+    {"fmi2EnterInitializationMode", "fmi3EnterInitializationMode"},
+    {"fmi2ExitInitializationMode", "fmi3ExitInitializationMode"},
+    {"fmi2Terminate", "fmi3Terminate"},
+    {"fmi2Reset", "fmi3Reset"},
+    {"fmi2GetReal", "fmi3GetFloat64"},
+    {"fmi2SetReal", "fmi3SetFloat64"},
+    {"fmi2GetInteger", "fmi3GetInt32"},
+    {"fmi2SetInteger", "fmi3SetInt32"},
+    {"fmi2Integer", "fmi3Int32"},
+    {"fmi2GetBoolean", "fmi3GetBoolean"},
+    {"fmi2SetBoolean", "fmi3SetBoolean"},
+    {"fmi2GetString", "fmi3GetString"},
+    {"fmi2SetString", "fmi3SetString"},
+    {"fmi2GetFMUstate", "fmi3GetFMUState"},
+    {"fmi2SetFMUstate", "fmi3SetFMUState"},
+    {"fmi2FreeFMUstate", "fmi3FreeFMUState"},
+    {"fmi2SerializedFMUstateSize", "fmi3SerializedFMUStateSize"},
+    {"fmi2SerializeFMUstate", "fmi3SerializeFMUState"},
+    {"fmi2DeSerializeFMUstate", "fmi3DeserializeFMUState"},
+    {"fmi2DoStep", "fmi3DoStep"},
+    {"fmi2SetDebugLogging", "fmi3SetDebugLogging"},
+};
+
+static int word_char(char c) { return (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9'); }
+
+/* `text` in the FMI 3.0 host's terms, into out (cut at n - 1 bytes). */
+static void host_terms(const Side *s, const char *text, char *out, size_t n)
+{
+    size_t k = 0;
+    while (*text && k + 1 < n) {
+        const char *from = NULL, *to = NULL;
+        if (s->uri && *s->uri && !strncmp(text, s->uri, strlen(s->uri))) {
+            from = s->uri, to = s->path;
+        } else {
+            for (size_t j = 0; j < sizeof g_terms / sizeof g_terms[0]; j++) {
+                size_t m = strlen(g_terms[j][0]);
+                if (strncmp(text, g_terms[j][0], m) != 0) continue;
+                if (!strncmp(g_terms[j][0], "fmi2", 4) && word_char(text[m])) continue;
+                from = g_terms[j][0], to = g_terms[j][1];
+                break;
+            }
+        }
+        if (!from) {
+            out[k++] = *text++;
+            continue;
+        }
+        for (const char *p = to; *p && k + 1 < n; p++) out[k++] = *p;
+        text += strlen(from);
+    }
+    out[k] = '\0';
+}
+
 /* The loader's messages, in FMI 2.0's logger form (a format and its arguments), to the host's
- * FMI 3.0 logMessage (the text). */
+ * FMI 3.0 logMessage (the text, in the host's terms). */
 static void to_log_message(fmi2ComponentEnvironment env, fmi2String instance, fmi2Status status,
                            fmi2String category, fmi2String message, ...)
 {
     (void)instance;
     Side *s = (Side *)env;
     if (!s || !s->log || !message) return;
-    char text[4096];
+    char text[4096], told[6144];
     va_list ap;
     va_start(ap, message);
     vsnprintf(text, sizeof text, message, ap);
     va_end(ap);
-    s->log(s->env, (fmi3Status)status, category ? category : "", text);
+    host_terms(s, text, told, sizeof told);
+    s->log(s->env, (fmi3Status)status, category ? category : "", told);
+}
+
+/* Whether c is an instance this layer made (live or freed: the core reports a call on a freed one);
+ * if not, the call is said on stderr in the host's terms, there being no logger to say it to. */
+static int known(fmi3Instance c, const char *function)
+{
+    pthread_mutex_lock(&g_sides_lock);
+    Side *s = g_sides;
+    while (s && s->c != c) s = s->next;
+    pthread_mutex_unlock(&g_sides_lock);
+    if (!s || !c) fprintf(stderr, "%s: %p is not an instance of this FMU (never instantiated here)\n", function, c);
+    return s && c;
 }
 
 static void refuse(fmi3Instance c, const char *function, const char *why)
@@ -126,18 +211,25 @@ fmi3Instance fmi3InstantiateCoSimulation(fmi3String name, fmi3String token, fmi3
     s->callbacks.allocateMemory = calloc;
     s->callbacks.freeMemory = free;
     s->callbacks.componentEnvironment = s;
+    /* FMI 3.0 gives a path, FMI 2.0 a URI: what is no absolute path is refused here, in a path's terms */
+    const char *bad = !resources ? "is NULL" : !*resources ? "is empty" : resources[0] != '/' ? "is not absolute" : NULL;
     char uri[LOADER_PATH * 3 + 16];
-    const char *where = NULL;
-    if (resources) {
-        if (path_to_uri(resources, uri, sizeof uri) != 0) {
-            if (log) log(env, fmi3Error, "logStatusError", "fmi3InstantiateCoSimulation: the resource path is too long");
-            free(s);
-            return NULL;
+    if (!bad && path_to_uri(resources, uri, sizeof uri) != 0) bad = "is too long";
+    if (bad) {
+        if (log) {
+            char text[256];
+            snprintf(text, sizeof text, "fmi3InstantiateCoSimulation: the resource path %s; give the path of the "
+                                        "unpacked FMU's resources folder, such as /path/to/fmu/resources/", bad);
+            log(env, fmi3Error, "logStatusError", text);
         }
-        where = uri;
+        free(s);
+        return NULL;
     }
-    fmi2Component c = fmi2Instantiate(name, fmi2CoSimulation, token, where, &s->callbacks,
+    s->uri = uri;
+    s->path = resources;
+    fmi2Component c = fmi2Instantiate(name, fmi2CoSimulation, token, uri, &s->callbacks,
                                       visible ? fmi2True : fmi2False, logging_on ? fmi2True : fmi2False);
+    s->uri = s->path = NULL;
     if (!c) {
         /* the loader said why, through this Side's logger; a late message has nowhere else to go */
         s->freed = 1;
@@ -179,6 +271,7 @@ fmi3Instance fmi3InstantiateScheduledExecution(fmi3String name, fmi3String token
 
 void fmi3FreeInstance(fmi3Instance c)
 {
+    if (!c || !known(c, "fmi3FreeInstance")) return; /* FMI 3.0: a NULL instance is ignored */
     Side *s = side_of(c);
     fmi2FreeInstance(c);
     if (s) s->freed = 1;
@@ -186,6 +279,7 @@ void fmi3FreeInstance(fmi3Instance c)
 
 fmi3Status fmi3SetDebugLogging(fmi3Instance c, fmi3Boolean on, size_t n, const fmi3String categories[])
 {
+    if (!known(c, "fmi3SetDebugLogging")) return fmi3Error;
     return (fmi3Status)fmi2SetDebugLogging(c, on ? fmi2True : fmi2False, n, categories);
 }
 
@@ -194,6 +288,7 @@ fmi3Status fmi3SetDebugLogging(fmi3Instance c, fmi3Boolean on, size_t n, const f
 fmi3Status fmi3EnterInitializationMode(fmi3Instance c, fmi3Boolean tolerance_defined, fmi3Float64 tolerance,
                                        fmi3Float64 start, fmi3Boolean stop_defined, fmi3Float64 stop)
 {
+    if (!known(c, "fmi3EnterInitializationMode")) return fmi3Error;
     fmi2Status a = fmi2SetupExperiment(c, tolerance_defined ? fmi2True : fmi2False, tolerance, start,
                                        stop_defined ? fmi2True : fmi2False, stop);
     if (a > fmi2Warning) return (fmi3Status)a;
@@ -206,11 +301,21 @@ fmi3Status fmi3EnterInitializationMode(fmi3Instance c, fmi3Boolean tolerance_def
     return (fmi3Status)(b > a ? b : a);
 }
 
-fmi3Status fmi3ExitInitializationMode(fmi3Instance c) { return (fmi3Status)fmi2ExitInitializationMode(c); }
-fmi3Status fmi3Terminate(fmi3Instance c) { return (fmi3Status)fmi2Terminate(c); }
+fmi3Status fmi3ExitInitializationMode(fmi3Instance c)
+{
+    if (!known(c, "fmi3ExitInitializationMode")) return fmi3Error;
+    return (fmi3Status)fmi2ExitInitializationMode(c);
+}
+
+fmi3Status fmi3Terminate(fmi3Instance c)
+{
+    if (!known(c, "fmi3Terminate")) return fmi3Error;
+    return (fmi3Status)fmi2Terminate(c);
+}
 
 fmi3Status fmi3Reset(fmi3Instance c)
 {
+    if (!known(c, "fmi3Reset")) return fmi3Error;
     fmi2Status st = fmi2Reset(c);
     Side *s = side_of(c);
     if (s && st <= fmi2Warning) {
@@ -224,6 +329,7 @@ fmi3Status fmi3DoStep(fmi3Instance c, fmi3Float64 t, fmi3Float64 h, fmi3Boolean 
                       fmi3Boolean *event_handling_needed, fmi3Boolean *terminate, fmi3Boolean *early_return,
                       fmi3Float64 *last_successful_time)
 {
+    if (!known(c, "fmi3DoStep")) return fmi3Error;
     if (!event_handling_needed || !terminate || !early_return || !last_successful_time) {
         refuse(c, "fmi3DoStep", "an out-argument is NULL (eventHandlingNeeded, terminateSimulation, earlyReturn "
                                 "and lastSuccessfulTime must each point to a variable)");
@@ -263,6 +369,7 @@ static int scalars(fmi3Instance c, const char *function, size_t nvr, size_t nval
 
 fmi3Status fmi3GetFloat64(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, fmi3Float64 v[], size_t nv)
 {
+    if (!known(c, "fmi3GetFloat64")) return fmi3Error;
     if (!scalars(c, "fmi3GetFloat64", nvr, nv)) return fmi3Error;
     Side *s = side_of(c);
     size_t k = 0;
@@ -295,6 +402,7 @@ fmi3Status fmi3GetFloat64(fmi3Instance c, const fmi3ValueReference vr[], size_t 
 
 fmi3Status fmi3SetFloat64(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, const fmi3Float64 v[], size_t nv)
 {
+    if (!known(c, "fmi3SetFloat64")) return fmi3Error;
     if (!scalars(c, "fmi3SetFloat64", nvr, nv)) return fmi3Error;
     Side *s = side_of(c);
     for (size_t i = 0; s && i < nvr; i++)
@@ -307,18 +415,21 @@ fmi3Status fmi3SetFloat64(fmi3Instance c, const fmi3ValueReference vr[], size_t 
 
 fmi3Status fmi3GetInt32(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, fmi3Int32 v[], size_t nv)
 {
+    if (!known(c, "fmi3GetInt32")) return fmi3Error;
     if (!scalars(c, "fmi3GetInt32", nvr, nv)) return fmi3Error;
     return (fmi3Status)fmi2GetInteger(c, vr, nvr, (fmi2Integer *)v);
 }
 
 fmi3Status fmi3SetInt32(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, const fmi3Int32 v[], size_t nv)
 {
+    if (!known(c, "fmi3SetInt32")) return fmi3Error;
     if (!scalars(c, "fmi3SetInt32", nvr, nv)) return fmi3Error;
     return (fmi3Status)fmi2SetInteger(c, vr, nvr, (const fmi2Integer *)v);
 }
 
 fmi3Status fmi3GetBoolean(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, fmi3Boolean v[], size_t nv)
 {
+    if (!known(c, "fmi3GetBoolean")) return fmi3Error;
     if (!scalars(c, "fmi3GetBoolean", nvr, nv)) return fmi3Error;
     fmi2Boolean *got = malloc((nvr ? nvr : 1) * sizeof *got);
     if (!got) return fmi3Error;
@@ -331,6 +442,7 @@ fmi3Status fmi3GetBoolean(fmi3Instance c, const fmi3ValueReference vr[], size_t 
 
 fmi3Status fmi3SetBoolean(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, const fmi3Boolean v[], size_t nv)
 {
+    if (!known(c, "fmi3SetBoolean")) return fmi3Error;
     if (!scalars(c, "fmi3SetBoolean", nvr, nv)) return fmi3Error;
     fmi2Boolean *put = malloc((nvr ? nvr : 1) * sizeof *put);
     if (!put) return fmi3Error;
@@ -342,12 +454,14 @@ fmi3Status fmi3SetBoolean(fmi3Instance c, const fmi3ValueReference vr[], size_t 
 
 fmi3Status fmi3GetString(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, fmi3String v[], size_t nv)
 {
+    if (!known(c, "fmi3GetString")) return fmi3Error;
     if (!scalars(c, "fmi3GetString", nvr, nv)) return fmi3Error;
     return (fmi3Status)fmi2GetString(c, vr, nvr, v);
 }
 
 fmi3Status fmi3SetString(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, const fmi3String v[], size_t nv)
 {
+    if (!known(c, "fmi3SetString")) return fmi3Error;
     if (!scalars(c, "fmi3SetString", nvr, nv)) return fmi3Error;
     return (fmi3Status)fmi2SetString(c, vr, nvr, v);
 }
@@ -397,6 +511,7 @@ fmi3Status fmi3SetBinary(fmi3Instance c, const fmi3ValueReference vr[], size_t n
 
 fmi3Status fmi3GetFMUState(fmi3Instance c, fmi3FMUState *state)
 {
+    if (!known(c, "fmi3GetFMUState")) return fmi3Error;
     fmi2Status st = fmi2GetFMUstate(c, (fmi2FMUstate *)state);
     Side *s = side_of(c);
     if (s && state && st <= fmi2Warning) {  /* the state's time, for time after it is set again */
@@ -411,6 +526,7 @@ fmi3Status fmi3GetFMUState(fmi3Instance c, fmi3FMUState *state)
 }
 fmi3Status fmi3SetFMUState(fmi3Instance c, fmi3FMUState state)
 {
+    if (!known(c, "fmi3SetFMUState")) return fmi3Error;
     fmi2Status st = fmi2SetFMUstate(c, state);
     Side *s = side_of(c);
     if (s && st <= fmi2Warning) {
@@ -423,6 +539,7 @@ fmi3Status fmi3SetFMUState(fmi3Instance c, fmi3FMUState state)
 }
 fmi3Status fmi3FreeFMUState(fmi3Instance c, fmi3FMUState *state)
 {
+    if (!known(c, "fmi3FreeFMUState")) return fmi3Error;
     Side *s = side_of(c);
     fmi3FMUState was = state ? *state : NULL;
     fmi2Status st = fmi2FreeFMUstate(c, (fmi2FMUstate *)state);
@@ -432,14 +549,17 @@ fmi3Status fmi3FreeFMUState(fmi3Instance c, fmi3FMUState *state)
 }
 fmi3Status fmi3SerializedFMUStateSize(fmi3Instance c, fmi3FMUState state, size_t *size)
 {
+    if (!known(c, "fmi3SerializedFMUStateSize")) return fmi3Error;
     return (fmi3Status)fmi2SerializedFMUstateSize(c, state, size);
 }
 fmi3Status fmi3SerializeFMUState(fmi3Instance c, fmi3FMUState state, fmi3Byte bytes[], size_t size)
 {
+    if (!known(c, "fmi3SerializeFMUState")) return fmi3Error;
     return (fmi3Status)fmi2SerializeFMUstate(c, state, (fmi2Byte *)bytes, size);
 }
 fmi3Status fmi3DeserializeFMUState(fmi3Instance c, const fmi3Byte bytes[], size_t size, fmi3FMUState *state)
 {
+    if (!known(c, "fmi3DeserializeFMUState")) return fmi3Error;
     fmi2Status st = fmi2DeSerializeFMUstate(c, (const fmi2Byte *)bytes, size, (fmi2FMUstate *)state);
     Side *s = side_of(c);
     /* the bytes' time is not known here, whatever handle now holds them */

@@ -14,9 +14,9 @@ from tests.fmus.c_host import run_cases, unpack
 
 
 @pytest.fixture(scope="module")
-def fmus(fmu_dir, tmp_path_factory):
-    root = tmp_path_factory.mktemp("unpacked")
-    return {n: unpack(fmu_dir / f"{n}.fmu", root / n) for n in ("AresiRCS", "AresiVehicle")}
+def any_fmus(any_host, fmu_dir, tmp_path_factory):
+    root = tmp_path_factory.mktemp(f"unpacked{any_host.fmi}")
+    return {n: unpack(any_host.fmu(fmu_dir, n), root / n) for n in ("AresiRCS", "AresiVehicle")}
 
 
 BEFORE, RUNNING = "before initialization", "while stepping"
@@ -74,19 +74,19 @@ def case_script(case, u) -> list:
 
 
 @pytest.fixture(scope="module")
-def call_runs(host, fmus, tmp_path_factory):
+def call_runs(any_host, any_fmus, tmp_path_factory):
     """Every case, each on an instance of its own, in one host process per FMU."""
     runs = {}
-    for name, u in fmus.items():
+    for name, u in any_fmus.items():
         mine = {c[0]: case_script(c, u) for c in CASES if c[1] == name}
-        runs.update(run_cases(host, [f"load 0 {u.dir} {u.id}"], mine, tmp_path_factory.mktemp(name)))
+        runs.update(run_cases(any_host, [f"load 0 {u.dir} {u.id}"], mine, tmp_path_factory.mktemp(name)))
     return runs
 
 
 @pytest.mark.parametrize("case", CASES, ids=lambda c: c[0])
-def test_a_forbidden_call_gets_fmi2error_one_message_and_changes_nothing(case, call_runs, fmus):
+def test_a_forbidden_call_gets_an_error_one_message_and_changes_nothing(case, any_host, call_runs, any_fmus):
     _, name, when, command, pattern = case
-    bad = command.replace("{vr:", "{").format(**fmus[name].vr)
+    bad = command.replace("{vr:", "{").format(**any_fmus[name].vr)
     run = call_runs[case[0]]
     assert run.returncode == 0, run.stderr[-2000:]
     cmd = bad.split()[0]
@@ -94,7 +94,7 @@ def test_a_forbidden_call_gets_fmi2error_one_message_and_changes_nothing(case, c
     assert statuses.count("3") == 1 and set(statuses) <= {"0", "3"}, run.lines  # fmi2Error for the bad call only
     errors = run.logs(r"^LOG x [34] ")
     assert len(errors) == 1, errors
-    assert re.search(pattern, errors[0]), errors[0]
+    assert re.search(any_host.says(pattern), errors[0]), errors[0]
     assert run.calls("step")[-1] == "0", run.lines  # the instance goes on
     if when == RUNNING:  # and the refused call changed nothing
         reads = [ln.split()[3] for ln in run.lines if ln.startswith("getr") and ln.split()[2] == "0"]

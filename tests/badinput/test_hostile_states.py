@@ -32,12 +32,12 @@ def start(u):
 
 
 @pytest.fixture(scope="module")
-def saved(host, roles, tmp_path_factory):
+def saved(any_host, any_roles, tmp_path_factory):
     """Each role's state after one step, as the loader serializes it."""
     out = {}
-    for name, u in ((n, roles[n]) for n in ROLES):
+    for name, u in ((n, any_roles[n]) for n in ROLES):
         f = tmp_path_factory.mktemp("saved") / f"{name}.bin"
-        run = run_host(host, start(u) + ["getstate 0 1", f"save 0 1 {f}", "free 0"], f.parent)
+        run = run_host(any_host, start(u) + ["getstate 0 1", f"save 0 1 {f}", "free 0"], f.parent)
         assert run.returncode == 0 and run.calls("save") == ["0"], (run.lines, run.stderr[-2000:])
         out[name] = f.read_bytes()
     return out
@@ -104,11 +104,11 @@ CASES = {
 
 @pytest.mark.parametrize("fast", ["1", "0"])
 @pytest.mark.parametrize("name", ROLES)
-def test_a_forged_state_content_is_refused_whole_and_the_instance_goes_on(name, fast, host, roles, saved, tmp_path):
+def test_a_forged_state_content_is_refused_whole_and_the_instance_goes_on(name, fast, any_host, any_roles, saved, tmp_path):
     """Every forged case of the role in turn, on one instance of one host process: each is refused with
     its message, nothing of it is applied (the probe reads the same before and after), and the
     instance steps at the end."""
-    u = roles[name]
+    u = any_roles[name]
     cases = [c for c, (role, *_) in CASES.items() if role == name]
     probe = u.vr[{"AresiRCS": "T_rcs", "AresiVehicle": "r_eci_x", "AresiController": "delta_y_cmd"}[name]]
     script = start(u)
@@ -117,7 +117,7 @@ def test_a_forged_state_content_is_refused_whole_and_the_instance_goes_on(name, 
         f = tmp_path / f"forged-{k}.bin"
         f.write_bytes(forged(saved[name], name, edit, word))
         script += [f"getr 0 {probe}", f"restore 0 2 {f}", "setstate 0 2", f"getr 0 {probe}"]
-    run = run_host(host, script + ["step 0 0.01 0.01", "free 0"], tmp_path, env={"ARESI_LOADER_FAST_PATH": fast})
+    run = run_host(any_host, script + ["step 0 0.01 0.01", "free 0"], tmp_path, env={"ARESI_LOADER_FAST_PATH": fast})
     assert run.returncode == 0, run.stderr[-2000:]
     assert run.calls("restore") == ["3"] * len(cases), run.lines
     errors = run.logs(r"^LOG a 3 ")
@@ -131,28 +131,28 @@ def test_a_forged_state_content_is_refused_whole_and_the_instance_goes_on(name, 
     assert run.calls("step") == ["0", "0"], run.lines
 
 
-def test_the_same_state_unforged_restores(host, roles, saved, tmp_path):
+def test_the_same_state_unforged_restores(any_host, any_roles, saved, tmp_path):
     """The control case: the re-encoded state with no edit restores and steps."""
-    for name, u in ((n, roles[n]) for n in ROLES):
+    for name, u in ((n, any_roles[n]) for n in ROLES):
         f = tmp_path / f"{name}.bin"
         f.write_bytes(forged(saved[name], name, lambda p: None))
-        run = run_host(host, start(u) + [f"restore 0 2 {f}", "setstate 0 2", "step 0 0.01 0.01", "free 0"], tmp_path)
+        run = run_host(any_host, start(u) + [f"restore 0 2 {f}", "setstate 0 2", "step 0 0.01 0.01", "free 0"], tmp_path)
         assert run.returncode == 0 and run.calls("restore") == ["0"] and run.calls("setstate") == ["0"], run.lines
         assert run.calls("step") == ["0", "0"], run.lines
 
 
 @pytest.mark.parametrize("fast", ["1", "0"])
-def test_a_model_refusal_at_initialization_is_an_error_and_the_instance_resets(fast, host, fmu_dir, tmp_path):
+def test_a_model_refusal_at_initialization_is_an_error_and_the_instance_resets(fast, any_host, fmu_dir, tmp_path):
     """The guidance given a lift-off position of zero (a host that writes 0 into every input, as
     syssimx does) refuses to initialize: fmi2Error with the model's message, and after fmi2Reset the
     same instance initializes with a real position and steps."""
-    u = unpack(fmu_dir / "AresiGuidance.fmu", tmp_path / "g")
+    u = unpack(any_host.fmu(fmu_dir, "AresiGuidance"), tmp_path / "g")
     pos = [u.vr[f"r_eci_{k}"] for k in "xyz"]
     real = (-8.7899e4, -1.8385e7, 9.9605e6)
     script = [f"load 0 {u.dir} {u.id}", f"inst 0 g {u.guid} 0", "setup 0 0", "enter 0",
               *[f"setr 0 {vr} 0" for vr in pos], "exit 0", "step 0 0 0.01", "reset 0", "setup 0 0", "enter 0",
               *[f"setr 0 {vr} {x}" for vr, x in zip(pos, real)], "exit 0", "step 0 0 0.01", "free 0"]
-    run = run_host(host, script, tmp_path, env={"ARESI_LOADER_FAST_PATH": fast})
+    run = run_host(any_host, script, tmp_path, env={"ARESI_LOADER_FAST_PATH": fast})
     assert run.returncode == 0, run.stderr[-2000:]
     assert run.calls("exit") == ["3", "0"], run.lines
     assert run.calls("reset") == ["0"] and run.calls("step") == ["3", "0"], run.lines

@@ -1,7 +1,10 @@
-"""The C host of tests/fmus/hosts/fmi2_host.c: compiled once per test session, run on unpacked FMUs.
+"""The C hosts of tests/fmus/hosts (fmi2_host.c, fmi3_host.c): compiled once per test session, run on
+unpacked FMUs.
 
-It is a plain C program with no Python in it; run with an empty environment it is what a C/C++
-tool sees of our FMUs.
+Each is a plain C program with no Python in it; run with an empty environment it is what a C/C++
+tool sees of our FMUs. Both read one script language, so that a case written for one runs on the
+other's FMUs (the FMI 3.0 host keeps `setup`'s times for its `enter`, FMI 3.0 having no
+fmi2SetupExperiment); Host says which version a compiled host speaks.
 """
 
 from __future__ import annotations
@@ -41,6 +44,45 @@ def compile_host(out: Path, fmi: int = 2) -> Path:
     return exe
 
 
+# The call an FMI 3.0 host makes where the FMI 2.0 host makes the first, and the other words the two
+# versions say differently: a case's expected message, written in FMI 2.0's terms, in the FMI 3.0 host's.
+FMI3_TERMS = [
+    ("fmi2Instantiate", "fmi3InstantiateCoSimulation"), ("fmi2FreeInstance", "fmi3FreeInstance"),
+    ("fmi2SetupExperiment", "fmi3EnterInitializationMode"),
+    ("fmi2EnterInitializationMode", "fmi3EnterInitializationMode"),
+    ("fmi2ExitInitializationMode", "fmi3ExitInitializationMode"), ("fmi2Terminate", "fmi3Terminate"),
+    ("fmi2Reset", "fmi3Reset"), ("fmi2GetReal", "fmi3GetFloat64"), ("fmi2SetReal", "fmi3SetFloat64"),
+    ("fmi2GetInteger", "fmi3GetInt32"), ("fmi2SetInteger", "fmi3SetInt32"), ("fmi2SetString", "fmi3SetString"),
+    ("fmi2GetFMUstate", "fmi3GetFMUState"), ("fmi2SetFMUstate", "fmi3SetFMUState"),
+    ("fmi2FreeFMUstate", "fmi3FreeFMUState"), ("fmi2SerializeFMUstate", "fmi3SerializeFMUState"),
+    ("fmi2DeSerializeFMUstate", "fmi3DeserializeFMUState"), ("fmi2DoStep", "fmi3DoStep"),
+    ("fmi2SetDebugLogging", "fmi3SetDebugLogging"), ("FMI 2.0", "FMI 3.0"), ("GUID", "instantiation token"),
+    ("no Real variable", "no Float64 variable"), ("no Integer variable", "no Int32 variable"),
+]
+
+
+@dataclass(frozen=True)
+class Host:
+    """A compiled C host and the FMI version it speaks."""
+    exe: Path
+    fmi: int
+
+    def fmu(self, fmu_dir: Path, name: str) -> Path:
+        """The FMU of that name of this host's version: the FMI 3.0 twins are in fmu_dir/fmi3."""
+        return fmu_dir / f"{name}.fmu" if self.fmi == 2 else fmu_dir / "fmi3" / f"{name}.fmu"
+
+    def says(self, text: str) -> str:
+        """A message (or pattern) written in FMI 2.0's terms, in this host's."""
+        if self.fmi == 2:
+            return text
+        for old, new in FMI3_TERMS:
+            text = re.sub(rf"{old}(?![A-Za-z0-9])", new, text)
+        return text
+
+    def __str__(self) -> str:
+        return str(self.exe)
+
+
 @dataclass
 class Unpacked:
     dir: Path
@@ -62,7 +104,7 @@ def unpack(fmu: Path, dest: Path) -> Unpacked:
     md = read_model_description(str(dest / "modelDescription.xml"))
     return Unpacked(dest, md.coSimulation.modelIdentifier, md.guid,
                     {v.name: v.valueReference for v in md.modelVariables},
-                    [v.name for v in md.modelVariables if v.causality == "output" and v.type == "Real"])
+                    [v.name for v in md.modelVariables if v.causality == "output" and v.type in ("Real", "Float64")])
 
 
 @dataclass
@@ -89,7 +131,7 @@ class HostRun:
         return HostRun(self.returncode, rest[:end], self.stderr)
 
 
-def run_cases(exe: Path, head: list[str], cases: dict, tmp: Path, env: dict | None = None) -> dict:
+def run_cases(exe: Path | Host, head: list[str], cases: dict, tmp: Path, env: dict | None = None) -> dict:
     """Several cases in one host process, one after the other: the `head` lines (loading the FMUs),
     then each case's lines after a mark. {name: its HostRun}, each with the process's exit status:
     a crash in one case is the failure of that case and of every case after it."""
@@ -110,7 +152,7 @@ def blas_env() -> dict:
     return {k: v for k, v in os.environ.items() if k.startswith(prefixes)}
 
 
-def run_host(exe: Path, script: list[str], tmp: Path, env: dict | None = None, timeout: float = 300) -> HostRun:
+def run_host(exe: Path | Host, script: list[str], tmp: Path, env: dict | None = None, timeout: float = 300) -> HostRun:
     path = tmp / f"script-{abs(hash(tuple(script)))}.txt"
     # a line may carry bytes that are not UTF-8, as surrogate escapes ("caf\udce9" is b"caf\xe9")
     path.write_bytes(("\n".join(script) + "\n").encode("utf-8", "surrogateescape"))

@@ -1,24 +1,23 @@
 """The FMI 3.0 twins of our FMUs in a host with no Python in it: a plain C program
 (tests/fmus/hosts/fmi3_host.c), started with an empty environment, as an FMI 3.0 C/C++ tool would load
 them. Each gives the numbers its FMI 2.0 twin gives in the FMI 2.0 host, to the last bit; what FMI
-3.0 or these FMUs do not allow is refused with fmi3Error and a message, and the host exits 0."""
+3.0 or these FMUs do not allow is refused with fmi3Error and a message naming the FMI 3.0 call, and
+the host exits 0. The misuses the FMI 2.0 host tries run on both hosts (the any_host fixture:
+tests/fmus/test_c_host.py, tests/badinput); here are the cases only FMI 3.0 has."""
 
 from __future__ import annotations
+
+import re
 
 import numpy as np
 import pytest
 
 from aresi_cosim.orchestrator.aresi import fmu_specs
 
-from .c_host import compile_host, run_cases, run_host, unpack
+from .c_host import run_cases, run_host, unpack
 
 NAMES = [spec.fmu_name for spec in fmu_specs()]
 STEPS, H = 100, 0.01
-
-
-@pytest.fixture(scope="module")
-def host3(tmp_path_factory):
-    return compile_host(tmp_path_factory.mktemp("host3"), fmi=3)
 
 
 @pytest.fixture(scope="module")
@@ -56,12 +55,12 @@ def test_time_reads_the_last_completed_step_and_state_and_serialization_round_tr
     t_vr = max(u3.vr.values())  # the independent `time`: the first value reference after every variable's
     assert [n for n, v in u3.vr.items() if v == t_vr] == ["time"]
     out = u3.vr["T_rcs"]
-    run = run_host(host3, [*lifecycle3(0, u3, "rcs"), f"getf 0 {t_vr}", "step 0 0 0.01", f"getf 0 {t_vr}",
-                           "getstate 0 0", "step 0 0.01 0.01", f"getf 0 {t_vr}", "setstate 0 0", f"getf 0 {t_vr}",
-                           f"getf 0 {out}", "serialize 0 0", "setstate 0 0", f"getf 0 {t_vr}", "step 0 0.01 0.01",
-                           f"getf 0 {t_vr}", f"setf 0 {t_vr} 5", "free 0"], tmp_path)
+    run = run_host(host3, [*lifecycle3(0, u3, "rcs"), f"getr 0 {t_vr}", "step 0 0 0.01", f"getr 0 {t_vr}",
+                           "getstate 0 0", "step 0 0.01 0.01", f"getr 0 {t_vr}", "setstate 0 0", f"getr 0 {t_vr}",
+                           f"getr 0 {out}", "serialize 0 0", "setstate 0 0", f"getr 0 {t_vr}", "step 0 0.01 0.01",
+                           f"getr 0 {t_vr}", f"setr 0 {t_vr} 5", "free 0"], tmp_path)
     assert run.returncode == 0, run.stderr[-2000:]
-    gets = [ln.split()[2:] for ln in run.lines if ln.startswith("getf 0 ")]
+    gets = [ln.split()[2:] for ln in run.lines if ln.startswith("getr 0 ")]
     times = [float(v) for st, v in gets if st == "0"]
     # 0 at the start, 0.01 after a step, 0.02 after the next, 0.01 again once the state of 0.01 s is set
     assert times[:4] == [0.0, 0.01, 0.02, 0.01]
@@ -72,24 +71,22 @@ def test_time_reads_the_last_completed_step_and_state_and_serialization_round_tr
     assert [s[2:7] for s in steps[:2]] == [["0", "0", "0", "0", "0.01"], ["0", "0", "0", "0", "0.02"]]
     assert run.calls("getstate") == ["0"] and run.calls("setstate") == ["0", "0"]
     assert [ln.split()[2] for ln in run.lines if ln.startswith("serialize")] == ["0"]
-    assert run.calls("setf") == ["3"] and run.logs(r"LOG 3 logStatusError fmi3SetFloat64: time is the independent "
+    assert run.calls("setr") == ["3"] and run.logs(r"LOG rcs 3 logStatusError fmi3SetFloat64: time is the independent "
                                                    r"variable")
 
 
 MISUSE = {
-    "step before initialization": (["step 0 0 0.01"], "fmi2DoStep is not allowed in the state 'instantiated'"),
-    "get before initialization": (["getf 0 3"], "fmi2GetReal is not allowed in the state 'instantiated'"),
-    "exit before enter": (["exit 0"], "fmi2ExitInitializationMode is not allowed in the state 'instantiated'"),
-    "a set on an output": (["enter 0 0", "setf 0 3 1"], "rcs.T_rcs cannot be set in the state 'initialization mode': "
-                                                      "it is an output"),
-    "a NaN input": (["enter 0 0", "exit 0", "setf 0 1 nan"], r"rcs.T_rcs_cmd = nan: not a finite number"),
-    "an unknown value reference": (["enter 0 0", "exit 0", "getf 0 9999"], "no Real variable has the value reference 9999"),
-    "an array read": (["enter 0 0", "exit 0", "getf2 0 3"], "fmi3GetFloat64: 2 values for 1 value references: this "
+    "an array read": (["enter 0 0", "exit 0", "getr2 0 3"], "fmi3GetFloat64: 2 values for 1 value references: this "
                                                            "FMU has no arrays"),
     "a type it has none of": (["enter 0 0", "exit 0", "getu8 0 3"], "fmi3GetUInt8: no UInt8 variable has the value "
                                                                      "reference 3"),
     "NULL out-arguments": (["enter 0 0", "exit 0", "stepnull 0 0 0.01"], "fmi3DoStep: an out-argument is NULL"),
-    "a negative step": (["enter 0 0", "exit 0", "step 0 0 -0.01"], "fmi2DoStep"),
+    "a negative step": (["enter 0 0", "exit 0", "step 0 0 -0.01"], "fmi3DoStep: currentCommunicationPoint 0 s, "
+                                                                    "communicationStepSize -0.01 s"),
+    "a second enter": (["enter 0 0", "enter 0 0"], "fmi3EnterInitializationMode is not allowed in the state "
+                                                   "'initialization mode' (FMI 3.0, the co-simulation state machine)"),
+    "a relative resource path": (["instpath 0 rcs2 {guid} 0 resources/"], "fmi3InstantiateCoSimulation: the resource "
+                                                                          "path is not absolute"),
 }
 
 
@@ -97,7 +94,8 @@ MISUSE = {
 def misuse_runs(host3, unpacked3, tmp_path_factory):
     u3, _ = unpacked3["AresiRCS"]
     return run_cases(host3, [f"load 0 {u3.dir} {u3.id}"], {
-        k: [f"inst 0 rcs {u3.guid} 0", *script, "free 0"] for k, (script, _) in MISUSE.items()},
+        k: [f"inst 0 rcs {u3.guid} 0", *(ln.format(guid=u3.guid) for ln in script), "free 0"]
+        for k, (script, _) in MISUSE.items()},
         tmp_path_factory.mktemp("misuse3"))
 
 
@@ -105,9 +103,30 @@ def misuse_runs(host3, unpacked3, tmp_path_factory):
 def test_what_fmi3_or_the_fmu_does_not_allow_is_refused_with_a_message(misuse_runs, case):
     run = misuse_runs[case]
     assert run.returncode == 0, run.stderr[-2000:]
-    assert run.logs("LOG 3 logStatusError .*" + MISUSE[case][1].replace("(", r"\(").replace(")", r"\)")), run.lines
+    assert run.logs("LOG rcs2? 3 logStatusError " + re.escape(MISUSE[case][1])), run.lines
     calls = [ln for ln in run.lines if not ln.startswith("LOG ")]
-    assert calls[-1] == "free 0 ok" and calls[-2].split()[2] == "3", run.lines
+    assert calls[-1] == "free 0 ok" and calls[-2].split()[2] in ("3", "null"), run.lines
+
+
+def test_no_message_to_an_fmi3_host_speaks_of_fmi2(misuse_runs, host3, unpacked3, tmp_path):
+    """The loader's core checks FMI 2.0 calls; an FMI 3.0 host hears of the FMI 3.0 calls it made. Every
+    message of this module's misuses, and of a batch across the API (the state machine, the value gate,
+    FMU states, the token, a folder that is no FMU's), names no fmi2 call, no FMI 2.0, GUID or URI."""
+    u3, _ = unpacked3["AresiRCS"]
+    run = run_host(host3, [f"load 0 {u3.dir} {u3.id}", "inst 0 a {nope} 0", "instpath 0 a x 0 /tmp/",
+                           f"inst 0 a {u3.guid} 0", "exit 0", "step 0 0 0.01", "getr 0 3", "setr 0 9999 1",
+                           "seti 0 0 1", "enter 0 nan", "enter 0 0", "setr 0 3 1", "exit 0", "getstate 0 1",
+                           "freestate 0 1", "setstate 0 1", "freestate 0 1", "serbuf 0 2 1", "debug 0 1 logBogus",
+                           "term 0", "step 0 0 0.01", "free 0", "free 0", "getr 0 3"], tmp_path)
+    assert run.returncode == 0 and run.lines[-1] == "END", run.stderr[-2000:]
+    said = [ln for r in [run, *misuse_runs.values()] for ln in r.logs()]
+    assert len(run.logs(" 3 ")) == 16, run.lines  # one message for each refused call
+    for ln in said:
+        assert not re.search(r"fmi2|FMI 2\.0|GUID|URI|file:", ln), ln
+    for call in ("fmi3InstantiateCoSimulation", "fmi3ExitInitializationMode", "fmi3DoStep", "fmi3GetFloat64",
+                 "fmi3SetFloat64", "fmi3SetInt32", "fmi3EnterInitializationMode", "fmi3SetFMUState",
+                 "fmi3FreeFMUState", "fmi3SerializeFMUState", "fmi3SetDebugLogging", "fmi3FreeInstance"):
+        assert any(call in ln for ln in run.logs(" 3 ")), (call, run.lines)
 
 
 def test_a_second_free_event_mode_and_a_wrong_token_are_refused_and_the_host_exits_0(host3, unpacked3, tmp_path):
@@ -116,7 +135,7 @@ def test_a_second_free_event_mode_and_a_wrong_token_are_refused_and_the_host_exi
                            f"load 1 {u3.dir} {u3.id}", f"instevent 1 rcs2 {u3.guid}", "inst 1 rcs3 {nope} 0"],
                    tmp_path)
     assert run.returncode == 0 and run.lines[-1] == "END", run.stderr[-2000:]
-    assert run.calls("step")[0] == "3" and run.logs(r"was freed by fmi2FreeInstance")
+    assert run.calls("step")[0] == "3" and run.logs(r"was freed by fmi3FreeInstance")
     assert run.calls("instevent") == ["null"] and run.logs(r"this FMU has no event mode")
     assert run.calls("inst")[-1] == "null" and run.logs(r"does not match this FMU's")
 
