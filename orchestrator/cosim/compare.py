@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from .errors import InvalidInput, did_you_mean
+from .fmi_types import TEXT_KINDS
 from .formats import load_results
 from .outdir import adopt, owned_files
 from .results import atomic_write, json_safe
@@ -108,10 +109,10 @@ def plot_signals(folder, patterns, out=None, radians: bool = False, show: bool =
     folder = Path(folder)
     res = load_results(folder)
     names = chosen(res, patterns)
-    text = [n for n in names if res.types.get(n) == "String"]
+    text = [n for n in names if res.types.get(n) in TEXT_KINDS]
     if text and len(text) == len(names):
-        raise InvalidInput(f"{', '.join(text)}: {'a String signal' if len(text) == 1 else 'String signals'}, text "
-                           "with no axis to draw against time; the values are in results.csv")
+        raise InvalidInput(f"{', '.join(text)}: {'a text signal' if len(text) == 1 else 'text signals'} (String "
+                           "or Binary), with no axis to draw against time; the values are in results.csv")
     names = [n for n in names if n not in text]
     if text and notes is not None:
         notes.append(f"not drawn, being text: {', '.join(text)}")
@@ -161,7 +162,7 @@ def differences(a, b, tolerances=None) -> dict:
     for name in a.columns:
         if name not in b.columns:
             continue
-        if "String" in (a.types.get(name), b.types.get(name)):
+        if a.types.get(name) in TEXT_KINDS or b.types.get(name) in TEXT_KINDS:
             out[name] = _text_differences(a, b, name, keep)
             continue
         ya = np.asarray(a[name], dtype=float)[keep]
@@ -201,7 +202,7 @@ def _text_differences(a, b, name: str, keep) -> dict:
     diff = [(t, x, y) for t, x, y in pairs if str(x) != str(y)]
     first = diff[0] if diff else (None, None, None)
     inf = float("inf") if diff else 0.0
-    return {"unit": "", "type": "String", "points_compared": len(pairs), "points_different": len(diff),
+    return {"unit": "", "type": a.types.get(name) or b.types.get(name), "points_compared": len(pairs), "points_different": len(diff),
             "t_first_difference_s": first[0], "a_at_first": first[1], "b_at_first": first[2],
             "max_abs_diff": inf, "max_diff_of_range": inf, "t_max_abs_diff_s": first[0] if diff else 0.0,
             "pass": not diff, "excess_of_tolerance": inf}
@@ -367,7 +368,7 @@ def compare(folders, out, signals=None, tolerances=None, priority=None, outcome_
                  "outcomes": outcomes_side_by_side(_summary(folders[0]), _summary(folder), outcome_units),
                  "order": ranked, "most_different": ranked[:10], "signals": diffs}
         compared.append(entry)
-        numeric = [n for n in ranked if diffs[n].get("type") != "String"]
+        numeric = [n for n in ranked if diffs[n].get("type") not in TEXT_KINDS]
         drawn = ([n for n in numeric if not diffs[n]["pass"]]
                  or [n for n in numeric if diffs[n]["max_abs_diff"] > 0])[:MAX_FIGURE_SIGNALS]
         if drawn:
@@ -431,7 +432,7 @@ def summary_line(report: dict) -> list[str]:
             lines += _outcome_table(e.get("outcomes", []))
         for n in e["failing"][:10]:
             d = e["signals"][n]
-            if d.get("type") == "String":
+            if d.get("type") in TEXT_KINDS:
                 lines.append(f"  out of tolerance: {n}: the text differs at {d['points_different']} of "
                              f"{d['points_compared']} points, first at t = {d['t_first_difference_s']:g} s "
                              f"({d['a_at_first']!r} -> {d['b_at_first']!r})")

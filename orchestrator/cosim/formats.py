@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from .errors import InvalidInput, MissingFile, did_you_mean
+from .fmi_types import TEXT_KINDS
 from .system import Results
 
 FORMATS = ("csv", "mat", "parquet")
@@ -61,7 +62,7 @@ def write_mat(res: Results, path: Path) -> Path:
     for key, col in res.columns.items():
         name = matlab_name(key, taken)
         # a String signal is a column cell array of char arrays, as MATLAB keeps text per sample
-        data[name] = (np.asarray(col, dtype=object) if res.types.get(key) == "String"
+        data[name] = (np.asarray(col, dtype=object) if res.types.get(key) in TEXT_KINDS
                       else np.asarray(col, dtype=float)).reshape(-1, 1)
         units[name] = res.units.get(key, "") or ""
         signals[name] = key
@@ -81,7 +82,7 @@ def write_parquet(res: Results, path: Path) -> Path:
         meta = {b"unit": (res.units.get(key, "") or "").encode()}
         if key in res.types:
             meta[b"fmi_type"] = res.types[key].encode()
-        text = res.types.get(key) == "String"
+        text = res.types.get(key) in TEXT_KINDS
         fields.append(pa.field(key, pa.string() if text else pa.float64(), metadata=meta))
         arrays.append(pa.array([str(v) for v in col], type=pa.string()) if text else pa.array(np.asarray(col, dtype=float)))
     table = pa.Table.from_arrays(arrays, schema=pa.schema(fields))
@@ -126,12 +127,12 @@ def load_results(folder) -> Results:
             raise InvalidInput(f"{folder / 'summary.json'}: not valid JSON ({exc})") from None
     check_summary(summary, folder / "summary.json")
     units = summary.get("units", {})
-    types = {k: t for k, t in (summary.get("types") or {}).items() if t in ("Integer", "Enumeration", "Boolean", "String")}
+    types = {k: t for k, t in (summary.get("types") or {}).items() if t in ("Integer", "Enumeration", "Boolean", *TEXT_KINDS)}
     if (folder / "results.parquet").is_file():
         time, columns, file_units, file_types = _read_parquet(folder / "results.parquet")
         units, types = {**file_units, **units}, {**file_types, **types}
     elif (folder / "results.csv").is_file():
-        time, columns = _read_csv(folder / "results.csv", {k for k, t in types.items() if t == "String"})
+        time, columns = _read_csv(folder / "results.csv", {k for k, t in types.items() if t in TEXT_KINDS})
     else:
         raise MissingFile(f"{folder}: holds no results.csv or results.parquet")
     res = Results(summary.get("scenario") or summary.get("system") or folder.name, time, columns,

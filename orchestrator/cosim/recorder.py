@@ -17,6 +17,7 @@ import math
 import numpy as np
 
 from .errors import RunFailed, did_you_mean
+from .fmi_types import TEXT_KINDS
 from .interrupts import enter, leave
 from .master import picker
 from .wiring import WiringError
@@ -72,8 +73,9 @@ class Recorder:
         self.keys = [(inst, v) for inst, vs in record.items() for v in vs]
         types = [getattr(slaves[inst], "types", {}).get(v, "Real") for inst, v in self.keys]
         self.types = {f"{i}.{v}": t for (i, v), t in zip(self.keys, types)}
-        self._text = [k for k, t in enumerate(types) if t == "String"]
-        self._numbers = [k for k, t in enumerate(types) if t != "String"]
+        self._text = [k for k, t in enumerate(types) if t in TEXT_KINDS]
+        self._binary = [k for k, t in enumerate(types) if t == "Binary"]  # recorded as hexadecimal text
+        self._numbers = [k for k, t in enumerate(types) if t not in TEXT_KINDS]
         self._names = [f"{i}.{v}" for i, v in self.keys]
         self._getters = [self._getter(slaves[inst], inst, list(vs), master) for inst, vs in record.items() if vs]
         self.keep = keep
@@ -112,6 +114,8 @@ class Recorder:
         row = []
         for read in self._getters:
             row.extend(read())
+        for k in self._binary:
+            row[k] = bytes(row[k]).hex()
         if self._text:
             if not all(math.isfinite(row[k]) for k in self._numbers):
                 self._refuse(t, row)

@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from .errors import UserError
+from .fmi_types import TEXT_KINDS
 from .system import Results
 
 
@@ -19,9 +20,12 @@ def units_of(res: Results) -> dict:
 
 
 def json_safe(x):
-    """JSON has no NaN: report a value the run did not reach as null."""
+    """JSON has no NaN: report a value the run did not reach as null. Nor bytes: a Binary value is
+    given as its hexadecimal text, as the records hold it."""
     if isinstance(x, float) and not math.isfinite(x):
         return None
+    if isinstance(x, (bytes, bytearray)):
+        return bytes(x).hex()
     if isinstance(x, dict):
         return {k: json_safe(v) for k, v in x.items()}
     if isinstance(x, list):
@@ -125,7 +129,7 @@ def csv_text(value) -> str:
 def write_csv(res: Results, out_dir: Path) -> None:
     """results.csv of a run held in memory: time, then one column per recorded signal."""
     keys = list(res.columns)
-    text = [k for k, n in enumerate(keys) if res.types.get(n) == "String"]
+    text = [k for k, n in enumerate(keys) if res.types.get(n) in TEXT_KINDS]
     if text:  # rows through the streaming writer, which quotes text
         sink = CsvSink(Path(out_dir) / "results.csv.part")
         sink.header(keys, text=text)
@@ -149,11 +153,11 @@ def files_of(folder: Path) -> dict:
 
 
 def final_value(res: Results, key: str):
-    """A signal's last value as its type reads: text for a String, an int for an Integer or an
+    """A signal's last value as its type reads: text for a String (hexadecimal for a Binary), an int for an Integer or an
     Enumeration (a float beyond 2^53), true or false for a Boolean, a float otherwise."""
     v = res.columns[key][-1]
     t = res.types.get(key)
-    if t == "String":
+    if t in TEXT_KINDS:
         return str(v)
     if t in ("Integer", "Enumeration"):
         # a column of floats holds every integer only up to 2^53 (an FMI 3.0 64-bit one may pass it):

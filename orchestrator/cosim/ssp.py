@@ -134,7 +134,7 @@ def _parameter_set(el, label: str, outer_units: dict | None = None) -> dict:
         if not name:
             raise SspError(f"{label}: a parameter without a name")
         for typ, conv in (("Real", float), ("Integer", int), ("Boolean", None), ("String", str),
-                          ("Enumeration", EnumerationItem)):
+                          ("Enumeration", EnumerationItem), ("Binary", bytes.fromhex)):
             v = p.find(f"ssv:{typ}", NS)
             if v is None:
                 continue
@@ -161,7 +161,8 @@ def _parameter_set(el, label: str, outer_units: dict | None = None) -> dict:
                 out[name] = SspQuantity(float(number), units[unit])  # type: ignore[arg-type]  # a Real: float
             break
         else:
-            raise SspError(f"{label}: parameter {name!r} has no Real, Integer, Boolean, String or Enumeration value")
+            raise SspError(f"{label}: parameter {name!r} has no Real, Integer, Boolean, String, Enumeration or "
+                           "Binary value")
     return out
 
 
@@ -450,6 +451,8 @@ def _fmt(v) -> tuple[str, str]:
         return "Enumeration", str(v)
     if isinstance(v, str):
         return "String", v
+    if isinstance(v, (bytes, bytearray)):
+        return "Binary", bytes(v).hex()
     return "Real", repr(float(v))
 
 

@@ -16,6 +16,7 @@ import numpy as np
 
 from .archive import sha256_of
 from .errors import InvalidInput, did_you_mean
+from .fmi_types import TEXT_KINDS
 from .values import check_value, quantity
 from .master import Event, Master
 from .simulation import Simulation
@@ -52,7 +53,8 @@ class Results:
     # FMU messages above ok and fmi2Warning returns: [{"instance", "time_s", "status", "category", "message"}]
     fmu_log: list = field(default_factory=list)
     # column -> FMI type, for the columns that are not Real ("Integer", "Enumeration", "Boolean",
-    # "String"); a String column holds text (an object array), every other column floats
+    # "String", "Binary"); a String column holds text and a Binary one its bytes in hexadecimal (object
+    # arrays), every other column floats
     types: dict = field(default_factory=dict)
     components: dict = field(default_factory=dict)  # instance -> what flew (model name, file, sha256)
     held: dict = field(default_factory=dict)  # "instance.variable" -> value of an input held, not connected
@@ -87,7 +89,7 @@ class Results:
 
     def to_structured(self) -> np.ndarray:
         """A numpy structured array, as fmpy's simulate_fmu returns: a field 'time' and one per signal."""
-        out = np.empty(len(self.time), dtype=[("time", float)] + [(k, object if self.types.get(k) == "String" else float)
+        out = np.empty(len(self.time), dtype=[("time", float)] + [(k, object if self.types.get(k) in TEXT_KINDS else float)
                                                                    for k in self.columns])
         out["time"] = self.time
         for k, v in self.columns.items():
@@ -105,8 +107,9 @@ class Results:
         """The signal interpolated at t; NaN outside the run (never a clamped end value)."""
         if len(self.time) == 0 or not (self.time[0] - 1e-9 <= t <= self.time[-1] + 1e-9):
             return float("nan")
-        if self.types.get(key) == "String":
-            raise InvalidInput(f"{key} is a String signal: it has no value between its points to interpolate")
+        if self.types.get(key) in TEXT_KINDS:
+            raise InvalidInput(f"{key} is a {self.types[key]} signal: it has no value between its points to "
+                               "interpolate")
         return float(np.interp(t, self.time, self.columns[key]))
 
 
@@ -429,9 +432,9 @@ def fmu_log_of(slaves: dict) -> list:
 def _results(name, keys, times, rows, wall, h, backend, types: dict | None = None) -> Results:
     types = {k: t for k, t in (types or {}).items() if t != "Real"}
     names = [f"{i}.{v}" for i, v in keys]
-    if any(t == "String" for t in types.values()):
+    if any(t in TEXT_KINDS for t in types.values()):
         arr = np.asarray(rows, dtype=object).reshape(len(rows), len(keys))
-        cols = {n: arr[:, k].astype(object if types.get(n) == "String" else float) for k, n in enumerate(names)}
+        cols = {n: arr[:, k].astype(object if types.get(n) in TEXT_KINDS else float) for k, n in enumerate(names)}
     else:
         arr = np.asarray(rows, dtype=float).reshape(len(rows), len(keys))
         cols = {n: arr[:, k] for k, n in enumerate(names)}

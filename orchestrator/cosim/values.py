@@ -156,6 +156,8 @@ def coerce(d: Declared, value):
         return None, f"{_a(d.type)} does not take a Boolean"
     if d.type == "String":
         return (value, None) if isinstance(value, str) else (None, "a String takes text")
+    if d.type == "Binary":
+        return (bytes(value), None) if isinstance(value, (bytes, bytearray)) else (None, "a Binary takes bytes")
     if isinstance(value, str) or not isinstance(value, (int, float)):
         return None, f"{_a(d.type)} takes a number"
     if not math.isfinite(value):

@@ -28,10 +28,10 @@ class Connection:
 
 # FMI 2.0 connects a variable to one of a type that holds every value it can take: a Real to a
 # Real; an Integer or an Enumeration to an Integer or a Real; an Enumeration to an Enumeration of
-# the same declared type; a Boolean to a Boolean; a String to a String. Anything else would be
-# truncated (2.379 -> 2) or cast (3 -> true) silently.
+# the same declared type; a Boolean to a Boolean; a String to a String; FMI 3.0's Binary to a Binary.
+# Anything else would be truncated (2.379 -> 2) or cast (3 -> true) silently.
 CONNECTABLE = {"Real": {"Real"}, "Integer": {"Integer", "Real"}, "Enumeration": {"Integer", "Real", "Enumeration"},
-               "Boolean": {"Boolean"}, "String": {"String"}}
+               "Boolean": {"Boolean"}, "String": {"String"}, "Binary": {"Binary"}}
 
 
 def check_types(c: Connection, interfaces: dict) -> None:
@@ -45,7 +45,7 @@ def check_types(c: Connection, interfaces: dict) -> None:
     if b not in CONNECTABLE.get(a, set()):
         raise WiringError(f"connection {c}: {_a(a)} output cannot feed {_a(b)} input (FMI connects a Real to a "
                           "Real, an Integer or Enumeration to an Integer or Real, a Boolean to a Boolean, a String "
-                          "to a String)")
+                          "to a String, a Binary to a Binary)")
     narrow = _narrowing(interfaces[c.src], c.src_var, a, interfaces[c.dst], c.dst_var, b)
     if narrow:
         raise WiringError(f"connection {c}: {narrow}")

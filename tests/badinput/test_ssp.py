@@ -51,7 +51,7 @@ CASES = [
     ("ssv-no-value", {"resources/rcs.ssv": SSV.format('<ssv:Parameter name="T_max"><ssv:Real/></ssv:Parameter>')},
      r"resources/rcs\.ssv: parameter 'T_max' has no value"),
     ("ssv-no-type", {"resources/rcs.ssv": SSV.format('<ssv:Parameter name="T_max"/>')},
-     r"parameter 'T_max' has no Real, Integer, Boolean, String or Enumeration value"),
+     r"parameter 'T_max' has no Real, Integer, Boolean, String, Enumeration or Binary value"),
     ("ssv-not-a-number", _rcs_ssv(_param("T_max", "Real", "abc")), r"parameter 'T_max': 'abc' is not a valid Real"),
     ("ssv-nan", _rcs_ssv(_param("T_max", "Real", "NaN")), r"parameter 'T_max': 'NaN' is not finite"),
     ("ssv-bad-boolean", _rcs_ssv(_param("T_max", "Boolean", "maybe")), r"'maybe' is not a valid Boolean"),

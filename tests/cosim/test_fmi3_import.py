@@ -1,7 +1,8 @@
 """The engine imports FMI 3.0 co-simulation FMUs beside FMI 2.0 ones, with a compiled FMU of each
 (typed_fmu3.py, typed_fmu.py): every FMI 3.0 scalar type the engine reads carried unchanged, typed
 connections across the two versions where no value is cut, terminateSimulation and a discarded step,
-the FMU's state, fmpy's simulate_fmu as a second opinion, and one-line refusals of what is not read."""
+the FMU's state, fmpy's simulate_fmu as a second opinion, and one-line refusals of what is not read.
+Events and Binary values: test_fmi3_events.py."""
 
 from __future__ import annotations
 
@@ -167,8 +168,6 @@ def test_fmpy_simulate_fmu_gives_the_same_outputs(tmp_path, fmus):
 
 
 @pytest.mark.parametrize("extra, message", [
-    ('<Binary name="blob" valueReference="40" causality="local" variability="discrete"/>',
-     r"blob is a Binary variable; FMI 3.0 Binary is not supported"),
     ('<Clock name="tick" valueReference="41" causality="input" variability="discrete" intervalVariability="triggered"/>',
      r"tick is an FMI 3.0 clock \(or clocked\); clocks are not supported"),
     ('<Float64 name="vec" valueReference="42" causality="parameter" variability="fixed" start="0 0"><Dimension start="2"/>'

@@ -204,13 +204,18 @@ IMPLEMENTED = set(re.findall(r"(?:fmi3Status|fmi3Instance|void|const char \*)\s*
 
 
 def _stubs() -> str:
-    """Every other function of fmi3FunctionTypes.h, returning fmi3Error (or NULL): fmpy loads them all."""
+    return _stubs_except(IMPLEMENTED)
+
+
+def _stubs_except(implemented: set) -> str:
+    """Every function of fmi3FunctionTypes.h not in `implemented`, returning fmi3Error (or NULL): fmpy
+    loads them all."""
     header = (Path(fmpy.__file__).parent / "c-code" / "fmi3FunctionTypes.h").read_text()
     header = re.sub(r"/\*.*?\*/", "", header, flags=re.S)
     out = []
     for ret, name, args in re.findall(r"typedef\s+([\w\s\*]+?)\s*fmi3(\w+)TYPE\s*\((.*?)\);", header, flags=re.S):
         fn = f"fmi3{name}"
-        if fn in IMPLEMENTED:
+        if fn in implemented:
             continue
         ret = " ".join(ret.split())
         body = "return fmi3Error;" if ret == "fmi3Status" else "return NULL;" if "*" in ret or ret == "fmi3Instance" \

@@ -5,10 +5,17 @@ has them; an FMI 3.0 variable is one of those kinds with its own FMI type: Float
 Real, Int8 to UInt64 Integer (each with its own range, which the value gate checks), Enumeration an
 Int64 of its type's items. So connections across the two versions follow the FMI 2.0 rules by kind
 (a Float64 feeds a Real, an Int32 an Integer), and every value is set and read with the call of its
-FMI 3.0 type. The FMU is instantiated without event mode and without early return: a co-simulation
-FMU may then neither ask for event handling nor return early, and one that does ends the run with a
-message. What the engine does not read is refused in one line when the FMU is opened: clocks,
-arrays (Dimension) and Binary variables.
+FMI 3.0 type. Binary is a kind of its own: bytes, connected only to a Binary.
+
+Events: an FMU whose model description says hasEventMode is instantiated with eventModeUsed, and
+the engine keeps FMI 3.0's modes: after initialization, and after each step that ends with
+eventHandlingNeeded, it enters Event Mode, calls fmi3UpdateDiscreteStates until the FMU needs no
+further update (at most MAX_EVENT_ITERATIONS times) and returns to Step Mode, with the inputs as they
+were set for the step (the other components are not iterated with it). An FMU without event mode is
+instantiated without, as is every FMU without early return; one that asks for event handling all the
+same is told nothing and the run goes on, with a warning in the run's FMU log that says its event
+was not handled. What the engine does not read is refused in one line when the FMU is opened:
+clocks and arrays (Dimension).
 """
 
 from __future__ import annotations
@@ -30,8 +37,6 @@ def refuse_unsupported(md, label: str) -> None:
             raise InvalidInput(f"{label}: {v.name} is an FMI 3.0 clock (or clocked); clocks are not supported")
         if getattr(v, "dimensions", None):
             raise InvalidInput(f"{label}: {v.name} is an array (Dimension); FMI 3.0 arrays are not supported")
-        if v.type == "Binary":
-            raise InvalidInput(f"{label}: {v.name} is a Binary variable; FMI 3.0 Binary is not supported")
         if v.type not in KIND and v.causality != "independent":
             raise InvalidInput(f"{label}: {v.name} is of the FMI 3.0 type {v.type}, which is not supported")
 
@@ -51,6 +56,9 @@ def _declared(md) -> dict:
     return out
 
 
+MAX_EVENT_ITERATIONS = 100  # fmi3UpdateDiscreteStates calls of one event before the run is ended
+
+
 class Fmu3Slave(FmuSlave):
     """An FMI 3.0 co-simulation FMU; what FMI 2.0 and 3.0 share (the log, the folder, the errors) is
     FmuSlave's."""
@@ -62,6 +70,9 @@ class Fmu3Slave(FmuSlave):
     def __init__(self, path, instance_name: str, label: str | None = None):
         md = self._describe(path, instance_name, label)
         self.fmi_types = {v.name: v.type for v in self.vars.values()}
+        self.event_mode = bool(md.coSimulation.hasEventMode)
+        self.events_handled = 0
+        self._unhandled_said = False
         try:
             unzip = self._extract()
             self.fmu = FMU3Slave(guid=md.guid, unzipDirectory=unzip, modelIdentifier=md.coSimulation.modelIdentifier,
@@ -69,7 +80,7 @@ class Fmu3Slave(FmuSlave):
             # FMI 3.0 messages are text, not printf formats: one callback per instance is safe
             self._log_message = fmi3LogMessageCallback(lambda env, status, category, message:
                                                        self._log(status, category, message, plain=True))
-            self.fmu.instantiate(loggingOn=True, eventModeUsed=False, earlyReturnAllowed=False,
+            self.fmu.instantiate(loggingOn=True, eventModeUsed=self.event_mode, earlyReturnAllowed=False,
                                  logMessage=self._log_message)
         except Exception as exc:
             self._release()
@@ -98,6 +109,8 @@ class Fmu3Slave(FmuSlave):
                 v = v.decode("utf-8") if isinstance(v, bytes) else str(v)
             elif t == "Boolean":
                 v = bool(v)
+            elif t == "Binary":
+                v = bytes(v)
             elif t.startswith("Float"):
                 v = float(v)
             else:
@@ -132,6 +145,46 @@ class Fmu3Slave(FmuSlave):
                     self._bad_value(name, x, f"no item of its Enumeration type {self.enumerations[name]} ({items})")
                 out[k] = bool(x) if t == "Boolean" else x
         return out
+
+    def _event_iteration(self, t: float, call: str) -> None:
+        """fmi3UpdateDiscreteStates until the FMU needs no more, then fmi3EnterStepMode; a request to end
+        the simulation in it ends the run at t (the step that led to it completed)."""
+        for _ in range(MAX_EVENT_ITERATIONS):
+            try:
+                again, terminate, *_ = self.fmu.updateDiscreteStates()
+            except Exception as exc:
+                self._fail("fmi3UpdateDiscreteStates", exc)
+            if terminate:
+                log = self.log_excerpt()
+                raise TerminateRequest(self.name, t, f"{self.name} ({self.path.name}) asked to end the simulation at "
+                                       f"t = {t:g} s (fmi3UpdateDiscreteStates after {call} set terminateSimulation)"
+                                       + (f" -- FMU log: {log}" if log else ""), t, completed=True)
+            if not again:
+                break
+        else:
+            raise FmuError(f"{self.name} ({self.path.name}): at t = {t:g} s the event after {call} did not settle: "
+                           f"fmi3UpdateDiscreteStates still asked for another update after {MAX_EVENT_ITERATIONS} calls")
+        try:
+            self.fmu.enterStepMode()
+        except Exception as exc:
+            self._fail("fmi3EnterStepMode", exc)
+        self.events_handled += 1
+
+    def _handle_event(self, t: float) -> None:
+        """The step ended with eventHandlingNeeded: handled in Event Mode where the FMU has one, said where not."""
+        if not self.event_mode:
+            if not self._unhandled_said:
+                self._unhandled_said = True
+                self._keep({"time_s": t, "status": "warning", "category": "",
+                            "message": "fmi3DoStep set eventHandlingNeeded, but the FMU declares no event mode "
+                                       "(hasEventMode is not true) and was instantiated without it: its events are "
+                                       "not handled (said once)"})
+            return
+        try:
+            self.fmu.enterEventMode()
+        except Exception as exc:
+            self._fail("fmi3EnterEventMode", exc)
+        self._event_iteration(t, "fmi3DoStep")
 
     # The hot loop reads and writes Float64 lists through fmpy's ctypes functions with the arrays built
     # once, as FmuSlave does for FMI 2.0's Reals; fmpy's getFloat64/setFloat64 build them at every call.
@@ -212,6 +265,8 @@ class Fmu3Slave(FmuSlave):
             self.fmu.exitInitializationMode()
         except Exception as exc:
             self._fail("fmi3ExitInitializationMode", exc)
+        if self.event_mode:  # FMI 3.0: an FMU with event mode used leaves initialization in Event Mode
+            self._event_iteration(self.time, "fmi3ExitInitializationMode")
 
     def step(self, t: float, h: float) -> None:
         self.time = t
@@ -227,7 +282,7 @@ class Fmu3Slave(FmuSlave):
         except Exception as exc:
             self._fail("fmi3DoStep", exc)
         end = t + h
-        if not st and not terminate.value and not early.value:  # the step of every step: nothing to say
+        if not st and not terminate.value and not early.value and not event.value:  # nothing to say
             self.time = end
             return
         done = abs(last.value - end) <= 1e-9 * max(1.0, abs(end))
@@ -250,3 +305,5 @@ class Fmu3Slave(FmuSlave):
             raise FmuDiscard(f"{self.name} ({self.path.name}): fmi3DoStep from t = {t:g} s returned early at "
                              f"{last.value:g} s, though it was instantiated without early return")
         self.time = end
+        if event.value:
+            self._handle_event(end)
