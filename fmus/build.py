@@ -215,6 +215,20 @@ def stale_specs(fmu_dir: Path, specs: list[FmuSpec], sources: list | None = None
     return out
 
 
+def version_states(fmu_dir: Path, specs: list[FmuSpec], sources: list | None = None) -> dict:
+    """{FMU name: (FMI 2.0 state, FMI 3.0 state)}, each "current" (built from the present sources),
+    "stale" (from others: another GUID, or no FMU we built) or "missing"."""
+    files = bundled_sources() if sources is None else sources
+    base = _sources_hash(files)
+    out = {}
+    for spec in specs:
+        name = spec.fmu_name
+        want = guid_of(digest_of(files, spec, name, base))
+        out[name] = tuple("current" if _built_as(p, want) else "stale" if p.is_file() else "missing"
+                          for p in (Path(fmu_dir) / f"{name}.fmu", Path(fmu_dir) / FMI3_DIR / f"{name}.fmu"))
+    return out
+
+
 def _built_as(path: Path, guid: str) -> bool:
     """Whether the FMU at path carries this GUID (FMI 2.0's guid, FMI 3.0's instantiationToken)."""
     try:

@@ -29,17 +29,20 @@ def _cmd_fmus(args) -> int:
         return 0
     whose = {"checkout": "the checkout's fmus/", "per-user cache": "the per-user cache, where an installed "
              "package builds them", "given": "given with --fmu-dir"}[inv["kind"]]
-    print(f"FMU folder: {inv['folder']} ({whose})")
+    print(f"FMU folder: {inv['folder']} ({whose}); the FMI 3.0 twins, of the same names, in "
+          f"{Path(inv['folder']) / 'fmi3'} (`aresi run --fmi 3` flies them)")
     width = max(len(f["name"]) for f in inv["fmus"])
+    print(f"  {'':{width}s}  {'FMI 2.0':7s}  {'FMI 3.0':7s}")
     for f in inv["fmus"]:
-        print(f"  {f['name']:{width}s}  {f['state']:7s}  {f['role']:10s}  {_headline(f['description'])}")
+        print(f"  {f['name']:{width}s}  {f['fmi2']:7s}  {f['fmi3']:7s}  {f['role']:10s}  "
+              f"{_headline(f['description'])}")
     for f in inv["system"]:
-        print(f"  {f['name']:{width}s}  {'present' if f['present'] else 'missing':7s}  {'system':10s}  "
+        said = ["missing", "present"]
+        print(f"  {f['name']:{width}s}  {said[f['present']]:7s}  {said[f['fmi3_present']]:7s}  {'system':10s}  "
               f"{'the nominal system as SSP' if f['name'].endswith('.ssp') else 'the nominal system as one FMU'}")
-    print(f"these are FMI 2.0 FMUs; each (AresI.ssp aside) has an FMI 3.0 twin of the same name in "
-          f"{Path(inv['folder']) / 'fmi3'}, current when it is (`aresi run --fmi 3` flies them)")
     todo = [f["name"] for f in inv["fmus"] if f["state"] != "current"]
-    absent = [f["name"] for f in inv["system"] if not f["present"]]
+    absent = [f["name"] for f in inv["system"] if not f["present"]] + \
+        [f"fmi3/{f['name']}" for f in inv["system"] if not f["fmi3_present"]]
     if todo or absent:
         parts = ([f"{len(todo)} FMU{'s' if len(todo) > 1 else ''} not current ({', '.join(todo)})"] if todo else []) \
             + ([f"{len(absent)} system file{'s' if len(absent) > 1 else ''} missing ({', '.join(absent)})"]

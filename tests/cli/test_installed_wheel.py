@@ -93,9 +93,9 @@ def test_from_another_folder_the_fmus_are_listed_swapped_by_name_and_a_spec_foun
     # nothing built yet: the hint counts the FMUs and the system files, and names the command for all
     assert listed.stderr.strip().splitlines()[-1] == (
         "8 FMUs not current (AresiVehicle, AresiGuidance, AresiController, AresiRCS, AresiFlex, "
-        "AresiRollDriftController, AresiRCSPulsed, AresiRCSDegraded) and 2 system files missing (AresI.ssp, "
-        "AresISystem.fmu): the FMUs are built on first use; `aresi build` builds them all, the system files with "
-        "the FMUs"), listed.stderr
+        "AresiRollDriftController, AresiRCSPulsed, AresiRCSDegraded) and 4 system files missing (AresI.ssp, "
+        "AresISystem.fmu, fmi3/AresI.ssp, fmi3/AresISystem.fmu): the FMUs are built on first use; `aresi build` "
+        "builds them all, the system files with the FMUs"), listed.stderr
     ran = aresi(installed, "run", "nominal", "--set", "rcs=AresiRCSDegraded", "--stop-time", "0.5", "--no-plots",
                 "--out", "swapped")
     assert ran.returncode == 0, ran.stderr[-2000:]

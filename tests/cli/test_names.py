@@ -86,23 +86,29 @@ def test_aresi_fmus_says_where_the_fmus_are_and_which_are_current(fmu_dir, tmp_p
     shutil.copy(fmu_dir / "fmi3" / "AresiVehicle.fmu", folder / "fmi3")  # current: it and its FMI 3.0 twin
     stale = folder / "AresiGuidance.fmu"
     shutil.copy(fmu_dir / "AresiRCS.fmu", stale)  # an FMU of other sources (another GUID) under the name
+    shutil.copy(fmu_dir / "AresiFlex.fmu", folder)  # current, but its FMI 3.0 twin is missing
     assert main(["fmus", "--fmu-dir", str(folder), "--json"]) == 0
     inv = json.loads(capsys.readouterr().out)
     assert inv["folder"] == str(folder) and inv["kind"] == "given"
-    states = {f["name"]: f["state"] for f in inv["fmus"]}
-    assert list(states) == BUILT
-    assert states["AresiVehicle"] == "current" and states["AresiGuidance"] == "stale"
-    assert {states[n] for n in BUILT if n not in ("AresiVehicle", "AresiGuidance")} == {"missing"}
+    rows = {f["name"]: f for f in inv["fmus"]}
+    assert list(rows) == BUILT
+    assert [rows["AresiVehicle"][k] for k in ("state", "fmi2", "fmi3")] == ["current"] * 3
+    assert [rows["AresiGuidance"][k] for k in ("state", "fmi2", "fmi3")] == ["stale", "stale", "missing"]
+    assert [rows["AresiFlex"][k] for k in ("state", "fmi2", "fmi3")] == ["stale", "current", "missing"]
+    assert {rows[n]["state"] for n in BUILT if n not in ("AresiVehicle", "AresiGuidance", "AresiFlex")} == {"missing"}
     assert guid(folder / "AresiVehicle.fmu") == guid(fmu_dir / "AresiVehicle.fmu")
     assert main(["fmus", "--fmu-dir", str(folder)]) == 0
     out, err = capsys.readouterr()
-    assert out.splitlines()[0] == f"FMU folder: {folder} (given with --fmu-dir)"
-    assert any(line.split()[:3] == ["AresiVehicle", "current", "vehicle"] for line in out.splitlines())
-    assert "7 FMUs not current" in err and "2 system files missing (AresI.ssp, AresISystem.fmu)" in err and "aresi build" in err
-    assert f"has an FMI 3.0 twin of the same name in {folder / 'fmi3'}" in out
+    assert out.splitlines()[0] == (f"FMU folder: {folder} (given with --fmu-dir); the FMI 3.0 twins, of the same "
+                                   f"names, in {folder / 'fmi3'} (`aresi run --fmi 3` flies them)")
+    assert out.splitlines()[1].split() == ["FMI", "2.0", "FMI", "3.0"]
+    lines = [line.split()[:4] for line in out.splitlines()]
+    assert ["AresiVehicle", "current", "current", "vehicle"] in lines and ["AresiFlex", "current", "missing", "flex"] in lines
+    assert "7 FMUs not current" in err and "aresi build" in err
+    assert "4 system files missing (AresI.ssp, AresISystem.fmu, fmi3/AresI.ssp, fmi3/AresISystem.fmu)" in err
 
 
 def test_aresi_fmus_of_a_checkout_names_its_folder(capsys):
     assert main(["fmus"]) == 0
     first = capsys.readouterr().out.splitlines()[0]
-    assert first.startswith("FMU folder: ") and first.endswith("fmus (the checkout's fmus/)"), first
+    assert first.startswith("FMU folder: ") and "fmus (the checkout's fmus/); the FMI 3.0 twins" in first, first

@@ -81,8 +81,9 @@ def default_fmu_dir() -> Path:
 
 def fmu_inventory(fmu_dir=None) -> dict:
     """What `aresi fmus` lists: the FMU folder, whose it is, and for each FMU the build makes whether
-    the folder holds it and its FMI 3.0 twin (fmi3/) built from the present sources ("current"),
-    from others ("stale") or not at all ("missing"); the whole system's files beside them."""
+    the folder holds it ("fmi2") and its FMI 3.0 twin in fmi3/ ("fmi3") built from the present
+    sources ("current"), from others ("stale") or not at all ("missing"), "state" being "current"
+    only when both are; the whole system's files of both versions beside them."""
     given = fmu_dir is not None
     folder = Path(fmu_dir) if given else default_fmu_dir()
     if folder.exists() and not folder.is_dir():
@@ -94,15 +95,18 @@ def fmu_inventory(fmu_dir=None) -> dict:
     else:
         kind = "per-user cache"
     specs = fmu_specs()
-    stale = {id(s) for s in fmu_build.stale_specs(folder, specs)} if folder.is_dir() else {id(s) for s in specs}
+    states = fmu_build.version_states(folder, specs)
     rows = []
     for s in specs:
         name = s.fmu_name
-        state = "current" if id(s) not in stale else "stale" if (folder / f"{name}.fmu").is_file() else "missing"
-        rows.append({"name": name, "state": state, "path": str(folder / f"{name}.fmu"),
+        two, three = states[name]
+        state = "current" if two == three == "current" else "missing" if two == three == "missing" else \
+            "stale" if "stale" in (two, three) or "current" in (two, three) else "missing"
+        rows.append({"name": name, "state": state, "fmi2": two, "fmi3": three, "path": str(folder / f"{name}.fmu"),
                      "fmi3_path": str(folder / fmu_build.FMI3_DIR / f"{name}.fmu"),
                      "role": s.wrapper_class().model_class.interface.role,
                      "description": s.description or s.wrapper_class().fmu_description})
-    system = [{"name": f, "present": (folder / f).is_file()} for f in ("AresI.ssp", "AresISystem.fmu")]
+    system = [{"name": f, "present": (folder / f).is_file(), "fmi3_present": (folder / fmu_build.FMI3_DIR / f).is_file()}
+              for f in ("AresI.ssp", "AresISystem.fmu")]
     return {"folder": str(folder), "kind": kind, "fmus": rows, "system": system}
 
