@@ -79,7 +79,8 @@ Instance *checked(fmi2Component c, const char *function, int allowed)
         return NULL;
     }
     if (!m) {
-        fprintf(stderr, "%s: %p is not an instance of this FMU (never instantiated here)\n", function, c);
+        fprintf(stderr, "%s: %p is not an instance of this FMU (never instantiated here)\n",
+                loader_host_call ? loader_host_call : function, c);
         return NULL;
     }
     if (!(m->state & allowed)) {
@@ -88,6 +89,14 @@ Instance *checked(fmi2Component c, const char *function, int allowed)
         return NULL;
     }
     return m;
+}
+
+__thread const char *loader_host_call;
+
+fmi2ComponentEnvironment loader_host_env(fmi2Component c)
+{
+    const Instance *m = (const Instance *)c;
+    return m->layered ? m->host_env : NULL;
 }
 
 /* A call's outcome moves the instance on: to `next` when it succeeded. */
@@ -302,6 +311,7 @@ fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid, f
     m->categories = ~0ULL;
     m->host_logger = functions->logger;
     m->host_env = functions->componentEnvironment;
+    m->layered = loader_host_call != NULL;
     m->inner_callbacks.logger = log_from_inner;
     m->inner_callbacks.allocateMemory = calloc; /* the host's may be NULL: canNotUseMemoryManagementFunctions */
     m->inner_callbacks.freeMemory = free;

@@ -43,6 +43,7 @@ typedef struct Side {
 
 static pthread_mutex_t g_sides_lock = PTHREAD_MUTEX_INITIALIZER;
 static Side *g_sides;
+static unsigned int g_time_vr = ~0u; /* `time`'s value reference, once an instance has been made */
 
 static Side *side_of(fmi3Instance c)
 {
@@ -136,17 +137,33 @@ static void to_log_message(fmi2ComponentEnvironment env, fmi2String instance, fm
     s->log(s->env, (fmi3Status)status, category ? category : "", told);
 }
 
-/* Whether c is an instance this layer made (live or freed: the core reports a call on a freed one);
- * if not, the call is said on stderr in the host's terms, there being no logger to say it to. */
-static int known(fmi3Instance c, const char *function)
+/* The layer's record of c for a call to `function`: NULL, said on stderr in the host's terms (there
+ * is no logger to say it to), when c is no instance this layer made; a freed one's record (the core
+ * reports a call on a freed instance, through its tombstone) when c was freed and not made again. */
+static Side *side_for(fmi3Instance c, const char *function)
 {
+    Side *found = NULL;
     pthread_mutex_lock(&g_sides_lock);
-    Side *s = g_sides;
-    while (s && s->c != c) s = s->next;
+    for (Side *s = g_sides; c && s; s = s->next) {
+        if (s->c != c) continue;
+        found = s;
+        if (!s->freed) break;  /* an instance made again at a freed one's address is the live one */
+    }
     pthread_mutex_unlock(&g_sides_lock);
-    if (!s || !c) fprintf(stderr, "%s: %p is not an instance of this FMU (never instantiated here)\n", function, c);
-    return s && c;
+    if (!found) fprintf(stderr, "%s: %p is not an instance of this FMU (never instantiated here)\n", function, c);
+    return found;
 }
+
+static int known(fmi3Instance c, const char *function) { return side_for(c, function) != NULL; }
+
+/* A call of the core made for the host's call `name`, under which the core says that c is no
+ * instance of ours (the name is set before the call runs, and cleared after it). */
+static fmi3Status core_done(fmi2Status st)
+{
+    loader_host_call = NULL;
+    return (fmi3Status)st;
+}
+#define core_call(name, call) (loader_host_call = (name), core_done(call))
 
 static void refuse(fmi3Instance c, const char *function, const char *why)
 {
@@ -227,8 +244,10 @@ fmi3Instance fmi3InstantiateCoSimulation(fmi3String name, fmi3String token, fmi3
     }
     s->uri = uri;
     s->path = resources;
+    loader_host_call = "fmi3InstantiateCoSimulation";
     fmi2Component c = fmi2Instantiate(name, fmi2CoSimulation, token, uri, &s->callbacks,
                                       visible ? fmi2True : fmi2False, logging_on ? fmi2True : fmi2False);
+    loader_host_call = NULL;
     s->uri = s->path = NULL;
     if (!c) {
         /* the loader said why, through this Side's logger; a late message has nowhere else to go */
@@ -244,6 +263,7 @@ fmi3Instance fmi3InstantiateCoSimulation(fmi3String name, fmi3String token, fmi3
     const LoaderConfig *cfg = loader_config_of(c);
     for (int k = 0; cfg && k < cfg->n_vars; k++)
         if (cfg->vars[k].vr + 1 > s->time_vr) s->time_vr = cfg->vars[k].vr + 1;
+    g_time_vr = s->time_vr; /* the same for every instance: the record is the library's */
     pthread_mutex_lock(&g_sides_lock);
     s->next = g_sides;
     g_sides = s;
@@ -288,11 +308,12 @@ fmi3Status fmi3SetDebugLogging(fmi3Instance c, fmi3Boolean on, size_t n, const f
 fmi3Status fmi3EnterInitializationMode(fmi3Instance c, fmi3Boolean tolerance_defined, fmi3Float64 tolerance,
                                        fmi3Float64 start, fmi3Boolean stop_defined, fmi3Float64 stop)
 {
-    if (!known(c, "fmi3EnterInitializationMode")) return fmi3Error;
+    Side *s = side_for(c, "fmi3EnterInitializationMode");
+    if (!s) return fmi3Error;
+    if (s->freed) s = NULL; /* the core reports the call */
     fmi2Status a = fmi2SetupExperiment(c, tolerance_defined ? fmi2True : fmi2False, tolerance, start,
                                        stop_defined ? fmi2True : fmi2False, stop);
     if (a > fmi2Warning) return (fmi3Status)a;
-    Side *s = side_of(c);
     if (s) {
         s->time = start;
         s->time_known = 1;
@@ -315,9 +336,10 @@ fmi3Status fmi3Terminate(fmi3Instance c)
 
 fmi3Status fmi3Reset(fmi3Instance c)
 {
-    if (!known(c, "fmi3Reset")) return fmi3Error;
+    Side *s = side_for(c, "fmi3Reset");
+    if (!s) return fmi3Error;
+    if (s->freed) s = NULL; /* the core reports the call */
     fmi2Status st = fmi2Reset(c);
-    Side *s = side_of(c);
     if (s && st <= fmi2Warning) {
         s->time = 0.0;
         s->time_known = 1;
@@ -325,24 +347,29 @@ fmi3Status fmi3Reset(fmi3Instance c)
     return (fmi3Status)st;
 }
 
+/* The calls of every step (fmi3DoStep, fmi3Get/SetFloat64, fmi3Get/SetInt32) go straight to the
+ * core, which checks the instance, with the host's call named for a pointer that is none; the layer's
+ * record is read only after the core's call succeeded, through the instance it proved live. */
 fmi3Status fmi3DoStep(fmi3Instance c, fmi3Float64 t, fmi3Float64 h, fmi3Boolean no_set_prior,
                       fmi3Boolean *event_handling_needed, fmi3Boolean *terminate, fmi3Boolean *early_return,
                       fmi3Float64 *last_successful_time)
 {
-    if (!known(c, "fmi3DoStep")) return fmi3Error;
     if (!event_handling_needed || !terminate || !early_return || !last_successful_time) {
-        refuse(c, "fmi3DoStep", "an out-argument is NULL (eventHandlingNeeded, terminateSimulation, earlyReturn "
-                                "and lastSuccessfulTime must each point to a variable)");
+        if (known(c, "fmi3DoStep"))
+            refuse(c, "fmi3DoStep", "an out-argument is NULL (eventHandlingNeeded, terminateSimulation, earlyReturn "
+                                    "and lastSuccessfulTime must each point to a variable)");
         return fmi3Error;
     }
     *event_handling_needed = fmi3False;
     *terminate = fmi3False;
     *early_return = fmi3False;
     *last_successful_time = t;
+    loader_host_call = "fmi3DoStep";
     fmi2Status st = fmi2DoStep(c, t, h, no_set_prior ? fmi2True : fmi2False);
-    Side *s = side_of(c);
+    loader_host_call = NULL;
     if (st <= fmi2Warning) {
         *last_successful_time = t + h;
+        Side *s = (Side *)loader_host_env(c);
         if (s) {
             s->time = t + h;
             s->time_known = 1;
@@ -369,12 +396,19 @@ static int scalars(fmi3Instance c, const char *function, size_t nvr, size_t nval
 
 fmi3Status fmi3GetFloat64(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, fmi3Float64 v[], size_t nv)
 {
-    if (!known(c, "fmi3GetFloat64")) return fmi3Error;
-    if (!scalars(c, "fmi3GetFloat64", nvr, nv)) return fmi3Error;
-    Side *s = side_of(c);
     size_t k = 0;
-    while (s && k < nvr && vr[k] != s->time_vr) k++;
-    if (!s || k == nvr) return (fmi3Status)fmi2GetReal(c, vr, nvr, v);
+    while (k < nvr && vr[k] != g_time_vr) k++;
+    if (k == nvr && nvr == nv) {
+        loader_host_call = "fmi3GetFloat64";
+        fmi2Status st = fmi2GetReal(c, vr, nvr, v);
+        loader_host_call = NULL;
+        return (fmi3Status)st;
+    }
+    Side *s = side_for(c, "fmi3GetFloat64");
+    if (!s) return fmi3Error;
+    if (s->freed) s = NULL; /* the core reports the call */
+    if (!scalars(c, "fmi3GetFloat64", nvr, nv)) return fmi3Error;
+    if (!s) return (fmi3Status)fmi2GetReal(c, vr, nvr, v);
     if (!s->time_known) {
         refuse(c, "fmi3GetFloat64", "the time of the FMU state set last is not known (it was deserialized): "
                                     "time reads again after the next fmi3DoStep");
@@ -402,29 +436,37 @@ fmi3Status fmi3GetFloat64(fmi3Instance c, const fmi3ValueReference vr[], size_t 
 
 fmi3Status fmi3SetFloat64(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, const fmi3Float64 v[], size_t nv)
 {
-    if (!known(c, "fmi3SetFloat64")) return fmi3Error;
-    if (!scalars(c, "fmi3SetFloat64", nvr, nv)) return fmi3Error;
-    Side *s = side_of(c);
-    for (size_t i = 0; s && i < nvr; i++)
-        if (vr[i] == s->time_vr) {
+    for (size_t i = 0; i < nvr; i++)
+        if (vr[i] == g_time_vr) {
+            Side *s = side_for(c, "fmi3SetFloat64");
+            if (!s) return fmi3Error;
+            if (s->freed) break; /* the core reports the call */
             refuse(c, "fmi3SetFloat64", "time is the independent variable: it cannot be set");
             return fmi3Error;
         }
-    return (fmi3Status)fmi2SetReal(c, vr, nvr, v);
+    if (nvr != nv) {
+        if (known(c, "fmi3SetFloat64")) scalars(c, "fmi3SetFloat64", nvr, nv);
+        return fmi3Error;
+    }
+    return core_call("fmi3SetFloat64", fmi2SetReal(c, vr, nvr, v));
 }
 
 fmi3Status fmi3GetInt32(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, fmi3Int32 v[], size_t nv)
 {
-    if (!known(c, "fmi3GetInt32")) return fmi3Error;
-    if (!scalars(c, "fmi3GetInt32", nvr, nv)) return fmi3Error;
-    return (fmi3Status)fmi2GetInteger(c, vr, nvr, (fmi2Integer *)v);
+    if (nvr != nv) {
+        if (known(c, "fmi3GetInt32")) scalars(c, "fmi3GetInt32", nvr, nv);
+        return fmi3Error;
+    }
+    return core_call("fmi3GetInt32", fmi2GetInteger(c, vr, nvr, (fmi2Integer *)v));
 }
 
 fmi3Status fmi3SetInt32(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, const fmi3Int32 v[], size_t nv)
 {
-    if (!known(c, "fmi3SetInt32")) return fmi3Error;
-    if (!scalars(c, "fmi3SetInt32", nvr, nv)) return fmi3Error;
-    return (fmi3Status)fmi2SetInteger(c, vr, nvr, (const fmi2Integer *)v);
+    if (nvr != nv) {
+        if (known(c, "fmi3SetInt32")) scalars(c, "fmi3SetInt32", nvr, nv);
+        return fmi3Error;
+    }
+    return core_call("fmi3SetInt32", fmi2SetInteger(c, vr, nvr, (const fmi2Integer *)v));
 }
 
 fmi3Status fmi3GetBoolean(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, fmi3Boolean v[], size_t nv)
@@ -511,9 +553,10 @@ fmi3Status fmi3SetBinary(fmi3Instance c, const fmi3ValueReference vr[], size_t n
 
 fmi3Status fmi3GetFMUState(fmi3Instance c, fmi3FMUState *state)
 {
-    if (!known(c, "fmi3GetFMUState")) return fmi3Error;
+    Side *s = side_for(c, "fmi3GetFMUState");
+    if (!s) return fmi3Error;
+    if (s->freed) s = NULL; /* the core reports the call */
     fmi2Status st = fmi2GetFMUstate(c, (fmi2FMUstate *)state);
-    Side *s = side_of(c);
     if (s && state && st <= fmi2Warning) {  /* the state's time, for time after it is set again */
         int free_at = -1, k;
         for (k = 0; k < 64 && s->taken[k].state != *state; k++)
@@ -526,9 +569,10 @@ fmi3Status fmi3GetFMUState(fmi3Instance c, fmi3FMUState *state)
 }
 fmi3Status fmi3SetFMUState(fmi3Instance c, fmi3FMUState state)
 {
-    if (!known(c, "fmi3SetFMUState")) return fmi3Error;
+    Side *s = side_for(c, "fmi3SetFMUState");
+    if (!s) return fmi3Error;
+    if (s->freed) s = NULL; /* the core reports the call */
     fmi2Status st = fmi2SetFMUstate(c, state);
-    Side *s = side_of(c);
     if (s && st <= fmi2Warning) {
         int k = 0;
         while (k < 64 && (!state || s->taken[k].state != state)) k++;
@@ -539,8 +583,9 @@ fmi3Status fmi3SetFMUState(fmi3Instance c, fmi3FMUState state)
 }
 fmi3Status fmi3FreeFMUState(fmi3Instance c, fmi3FMUState *state)
 {
-    if (!known(c, "fmi3FreeFMUState")) return fmi3Error;
-    Side *s = side_of(c);
+    Side *s = side_for(c, "fmi3FreeFMUState");
+    if (!s) return fmi3Error;
+    if (s->freed) s = NULL; /* the core reports the call */
     fmi3FMUState was = state ? *state : NULL;
     fmi2Status st = fmi2FreeFMUstate(c, (fmi2FMUstate *)state);
     for (int k = 0; s && was && st <= fmi2Warning && k < 64; k++)
@@ -559,9 +604,10 @@ fmi3Status fmi3SerializeFMUState(fmi3Instance c, fmi3FMUState state, fmi3Byte by
 }
 fmi3Status fmi3DeserializeFMUState(fmi3Instance c, const fmi3Byte bytes[], size_t size, fmi3FMUState *state)
 {
-    if (!known(c, "fmi3DeserializeFMUState")) return fmi3Error;
+    Side *s = side_for(c, "fmi3DeserializeFMUState");
+    if (!s) return fmi3Error;
+    if (s->freed) s = NULL; /* the core reports the call */
     fmi2Status st = fmi2DeSerializeFMUstate(c, (const fmi2Byte *)bytes, size, (fmi2FMUstate *)state);
-    Side *s = side_of(c);
     /* the bytes' time is not known here, whatever handle now holds them */
     for (int k = 0; s && state && st <= fmi2Warning && k < 64; k++)
         if (s->taken[k].state == *state) s->taken[k].state = NULL;

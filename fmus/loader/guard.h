@@ -101,6 +101,7 @@ struct Instance {
     char *name;
     fmi2CallbackLogger host_logger;
     fmi2ComponentEnvironment host_env;
+    int layered;                           /* made by another API's layer: host_env is its record */
     fmi2CallbackFunctions inner_callbacks; /* what pythonfmu's library holds on to */
     Box *boxes;
     ModelRef *model;                       /* the loader's references to pythonfmu's model object (fast_path.c) */
@@ -117,6 +118,12 @@ extern Inner g_inner;
 const LoaderConfig *loader_config_of(fmi2Component c);
 /* The live instance c, if `function` is allowed in its state; otherwise NULL, with a message. */
 Instance *checked(fmi2Component c, const char *function, int allowed);
+/* The call the host made, while another API's layer (fmi3_layer.c) serves it through the fmi2
+ * functions: a pointer that is no instance is said on stderr under this name (there is no logger). */
+extern __thread const char *loader_host_call;
+/* The layer's record of c (its host_env), for a layer that has just had a call on c succeed (so c is
+ * live); NULL when c was made through the fmi2 functions themselves. */
+fmi2ComponentEnvironment loader_host_env(fmi2Component c);
 /* A call's outcome moves the instance on: to `next` (if not 0) when it succeeded. */
 fmi2Status after(Instance *m, fmi2Status status, int next);
 /* log.c: a message to the host's logger, filtered as pythonfmu's are (errors and warnings always,

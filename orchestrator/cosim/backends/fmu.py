@@ -15,7 +15,7 @@ import weakref
 import xml.etree.ElementTree as ET
 import zipfile
 from pathlib import Path
-from typing import NoReturn
+from typing import Any, NoReturn
 
 from ctypes import byref
 
@@ -258,7 +258,7 @@ class FmuSlave(SlaveBase):
         self.log_dropped = 0
         self.errored = False
         self.errors_logged = 0  # messages of status error or fatal, to tell a failed step from a request to end
-        self._do_step = None  # the C function, looked up at the first step (the bench may wrap it before)
+        self._do_step: Any = None  # the C function, looked up at the first step (the bench may wrap it before)
         self._cache: dict = {}
         self.time = 0.0
         self._dir: PrivateDir | None = None

@@ -20,7 +20,8 @@ clocks and arrays (Dimension).
 
 from __future__ import annotations
 
-from ctypes import byref
+from ctypes import (CFUNCTYPE, POINTER, addressof, byref, c_bool, c_double, c_int, c_size_t, c_uint8, c_uint32,
+                    c_void_p, cast)
 
 from fmpy.fmi3 import FMU3Slave, fmi3Boolean, fmi3Float64, fmi3Int32, fmi3LogMessageCallback, fmi3ValueReference
 
@@ -73,6 +74,7 @@ class Fmu3Slave(FmuSlave):
         self.event_mode = bool(md.coSimulation.hasEventMode)
         self.events_handled = 0
         self._unhandled_said = False
+        self._keep_alive: list = []  # the prototypes and arrays the prepared calls point into
         try:
             unzip = self._extract()
             self.fmu = FMU3Slave(guid=md.guid, unzipDirectory=unzip, modelIdentifier=md.coSimulation.modelIdentifier,
@@ -188,6 +190,22 @@ class Fmu3Slave(FmuSlave):
 
     # The hot loop reads and writes Float64 lists through fmpy's ctypes functions with the arrays built
     # once, as FmuSlave does for FMI 2.0's Reals; fmpy's getFloat64/setFloat64 build them at every call.
+    # Where fmpy's own function is at hand, it is called through a prototype of plain pointers and
+    # sizes, with the arrays' addresses made once: ctypes checks a pointer argument's type at every
+    # call, which cost FMI 3.0's calls, with their extra arguments, more than FMI 2.0's.
+    def _values_call(self, name: str, vr, buf, n: int):
+        """A function of no arguments that makes the call `name`(instance, vr, n, buf, n), and returns its
+        status."""
+        fn, comp = self.c_function(name), self.fmu.component
+        table = getattr(self.fmu, "_functions", None)
+        if isinstance(table, dict) and table.get(name) is fn:
+            proto = CFUNCTYPE(c_int, c_void_p, c_void_p, c_size_t, c_void_p, c_size_t)
+            raw = proto(cast(table[name], c_void_p).value or 0)
+            a_vr, a_buf = addressof(vr), addressof(buf)
+            self._keep_alive.append((raw, vr, buf))
+            return lambda: raw(comp, a_vr, n, a_buf, n)
+        return lambda: fn(comp, vr, n, buf, n)
+
     def reader(self, names):
         names = list(names)
         types = {self.fmi_types[n] for n in names}
@@ -198,11 +216,11 @@ class Fmu3Slave(FmuSlave):
         n = len(names)
         vr = (fmi3ValueReference * n)(*[self.vr[x] for x in names])
         buf = (fmi3Float64 * n)()
-        fn, comp, status = self.c_function("fmi3GetFloat64"), self.fmu.component, self._status
+        call, status = self._values_call("fmi3GetFloat64", vr, buf, n), self._status
 
         def read():
             try:
-                st = fn(comp, vr, n, buf, n)
+                st = call()
             except Exception as exc:
                 self._fail("fmi3GetFloat64", exc)
             if st:
@@ -217,14 +235,14 @@ class Fmu3Slave(FmuSlave):
         read_f = self.reader([names[k] for k in fk])
         ivr = (fmi3ValueReference * len(ik))(*[self.vr[names[k]] for k in ik])
         ibuf = (fmi3Int32 * len(ik))()
-        fn, comp, n, status = self.c_function("fmi3GetInt32"), self.fmu.component, len(names), self._status
+        call, n, status = self._values_call("fmi3GetInt32", ivr, ibuf, len(ik)), len(names), self._status
 
         def read():
             out = [0.0] * n
             for k, v in zip(fk, read_f()):
                 out[k] = v
             try:
-                st = fn(comp, ivr, len(ik), ibuf, len(ik))
+                st = call()
             except Exception as exc:
                 self._fail("fmi3GetInt32", exc)
             if st:
@@ -241,12 +259,12 @@ class Fmu3Slave(FmuSlave):
         n = len(names)
         vr = (fmi3ValueReference * n)(*[self.vr[x] for x in names])
         buf = (fmi3Float64 * n)()
-        fn, comp, status = self.c_function("fmi3SetFloat64"), self.fmu.component, self._status
+        call, status = self._values_call("fmi3SetFloat64", vr, buf, n), self._status
 
         def write(values):
             buf[:] = values if isinstance(values, (list, tuple)) else list(values)
             try:
-                st = fn(comp, vr, n, buf, n)
+                st = call()
             except Exception as exc:
                 self._fail("fmi3SetFloat64", exc)
             if st:
@@ -268,26 +286,46 @@ class Fmu3Slave(FmuSlave):
         if self.event_mode:  # FMI 3.0: an FMU with event mode used leaves initialization in Event Mode
             self._event_iteration(self.time, "fmi3ExitInitializationMode")
 
+    def _prepare_step(self) -> None:
+        """fmi3DoStep and its out-arguments, made once. Where fmpy's own ctypes function is at hand, it is
+        called through a prototype that takes the out-arguments' addresses as plain pointers: converting
+        four pointer objects at every call cost a third of a microsecond more than FMI 2.0's whole call.
+        The three flags share four bytes, so one read says whether any is set."""
+        fn = self.c_function("fmi3DoStep")
+        flags = (c_uint8 * 4)()
+        last = fmi3Float64()
+        self._outs = (flags, last)
+        self._any_flag = c_uint32.from_buffer(flags)
+        table = getattr(self.fmu, "_functions", None)
+        if isinstance(table, dict) and table.get("fmi3DoStep") is fn:
+            proto = CFUNCTYPE(c_int, c_void_p, c_double, c_double, c_bool, c_void_p, c_void_p, c_void_p, c_void_p)
+            self._do_step = proto(cast(table["fmi3DoStep"], c_void_p).value or 0)
+            base = addressof(flags)
+            self._out_refs: tuple = (base, base + 1, base + 2, addressof(last))
+        else:  # a call logger's method: its own argument types
+            self._do_step = fn
+            base = addressof(flags)
+            self._out_refs = (*(cast(base + k, POINTER(fmi3Boolean)) for k in range(3)), byref(last))
+
     def step(self, t: float, h: float) -> None:
         self.time = t
         errors = self.errors_logged
-        fn = self._do_step
-        if fn is None:  # the function and its out-arguments, made once
-            fn = self._do_step = self.c_function("fmi3DoStep")
-            self._outs = (fmi3Boolean(), fmi3Boolean(), fmi3Boolean(), fmi3Float64())
-            self._out_refs = tuple(byref(x) for x in self._outs)
-        event, terminate, early, last = self._outs
+        if self._do_step is None:
+            self._prepare_step()
+        a_event, a_terminate, a_early, a_last = self._out_refs
         try:
-            st = fn(self.fmu.component, t, h, True, *self._out_refs)
+            st = self._do_step(self.fmu.component, t, h, True, a_event, a_terminate, a_early, a_last)
         except Exception as exc:
             self._fail("fmi3DoStep", exc)
         end = t + h
-        if not st and not terminate.value and not early.value and not event.value:  # nothing to say
+        if not st and not self._any_flag.value:  # the step of every step: nothing to say
             self.time = end
             return
+        flags, last = self._outs
+        event, terminate, early = flags[0], flags[1], flags[2]
         done = abs(last.value - end) <= 1e-9 * max(1.0, abs(end))
         log = self.log_excerpt()
-        if st in (0, 1, 2) and terminate.value and self.errors_logged == errors:
+        if st in (0, 1, 2) and terminate and self.errors_logged == errors:
             at = end if done and st != 2 else t
             if at == end:
                 self.time = end
@@ -301,9 +339,9 @@ class Fmu3Slave(FmuSlave):
                              f"{last.value:g} s" + (f" -- FMU log: {log}" if log else ""))
         if st:
             self._status("fmi3DoStep", st)
-        if early.value and not done:
+        if early and not done:
             raise FmuDiscard(f"{self.name} ({self.path.name}): fmi3DoStep from t = {t:g} s returned early at "
                              f"{last.value:g} s, though it was instantiated without early return")
         self.time = end
-        if event.value:
+        if event:
             self._handle_event(end)
