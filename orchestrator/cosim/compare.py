@@ -179,6 +179,9 @@ def differences(a, b, tolerances=None) -> dict:
         na, nb = np.isnan(ya), np.isnan(yb)
         with np.errstate(invalid="ignore"):
             d = np.where(na & nb, 0.0, np.abs(ya - yb))
+        if a[name].dtype == object or b[name].dtype == object:
+            # 64-bit integers beyond 2^53: their floats may agree where the integers do not
+            d = _integer_differences(a, b, name, keep, same_grid, t)
         d[na ^ nb] = np.inf
         d[np.isnan(d)] = np.inf  # inf - inf: the runs disagree at that point
         k = int(np.argmax(d))
@@ -191,6 +194,20 @@ def differences(a, b, tolerances=None) -> dict:
                      "b_at_max": float(yb[k]), "points_nan_in_one_run": int(np.count_nonzero(na ^ nb)),
                      **verdict(t, ya, yb, tolerance_for(name, ya, tolerances))}
     return out
+
+
+def _integer_differences(a, b, name: str, keep, same_grid: bool, t) -> np.ndarray:
+    """|a - b| of an integer signal at the points t, from the integers themselves (b held between its
+    points, as a discrete signal is)."""
+    xa = list(np.asarray(a[name], dtype=object)[keep])
+    col_b = np.asarray(b[name], dtype=object)
+    if same_grid:
+        xb = list(col_b[keep])
+    else:
+        at = np.clip(np.searchsorted(b.time, t + 1e-9, side="right") - 1, 0, len(b.time) - 1)
+        xb = [col_b[k] for k in at]
+    # a point missing in one run (NaN) is the caller's to mark
+    return np.array([float(abs(int(x) - int(y))) if x == x and y == y else 0.0 for x, y in zip(xa, xb)])
 
 
 def _text_differences(a, b, name: str, keep) -> dict:

@@ -14,4 +14,13 @@ INT_RANGES = {"Int8": (-2 ** 7, 2 ** 7 - 1), "UInt8": (0, 2 ** 8 - 1), "Int16": 
               "UInt16": (0, 2 ** 16 - 1), "Int32": (-2 ** 31, 2 ** 31 - 1), "UInt32": (0, 2 ** 32 - 1),
               "Int64": (-2 ** 63, 2 ** 63 - 1), "UInt64": (0, 2 ** 64 - 1), "Enumeration": (-2 ** 63, 2 ** 63 - 1)}
 FLOAT_BITS = {"Float32": 32, "Float64": 64}
+# the integer types whose values a float does not hold exactly (only to 2^53): a record keeps them as
+# integers, in a column of Python ints, once a value passes FLOAT_EXACT
+WIDE_INTEGERS = ("Int64", "UInt64")
+FLOAT_EXACT = 2 ** 53
+
+
+def needs_ints(column) -> bool:
+    """Whether a column of integers holds a value a float would round (beyond 2^53)."""
+    return any(isinstance(v, int) and not isinstance(v, bool) and abs(v) > FLOAT_EXACT for v in column)
 FLOAT32_MAX = 3.4028234663852886e38

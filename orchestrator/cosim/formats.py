@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from .errors import InvalidInput, MissingFile, did_you_mean
-from .fmi_types import TEXT_KINDS
+from .fmi_types import FLOAT_EXACT, TEXT_KINDS
 from .system import Results
 
 FORMATS = ("csv", "mat", "parquet")
@@ -54,6 +54,11 @@ def matlab_name(signal: str, taken: set) -> str:
     return name
 
 
+def _ints(col) -> np.ndarray:
+    """A column of Python ints (64-bit integers beyond 2^53) as the numpy integers that hold them all."""
+    return np.asarray(col, dtype=np.uint64 if min(col) >= 0 else np.int64)
+
+
 def write_mat(res: Results, path: Path) -> Path:
     from scipy.io import savemat
     taken = {"time", "units", "signals"}
@@ -63,7 +68,7 @@ def write_mat(res: Results, path: Path) -> Path:
         name = matlab_name(key, taken)
         # a String signal is a column cell array of char arrays, as MATLAB keeps text per sample
         data[name] = (np.asarray(col, dtype=object) if res.types.get(key) in TEXT_KINDS
-                      else np.asarray(col, dtype=float)).reshape(-1, 1)
+                      else _ints(col) if col.dtype == object else np.asarray(col, dtype=float)).reshape(-1, 1)
         units[name] = res.units.get(key, "") or ""
         signals[name] = key
     data["units"], data["signals"] = units, signals
@@ -83,6 +88,11 @@ def write_parquet(res: Results, path: Path) -> Path:
         if key in res.types:
             meta[b"fmi_type"] = res.types[key].encode()
         text = res.types.get(key) in TEXT_KINDS
+        if not text and col.dtype == object:  # 64-bit integers beyond 2^53, as the integers they are
+            ints = _ints(col)
+            fields.append(pa.field(key, pa.from_numpy_dtype(ints.dtype), metadata=meta))
+            arrays.append(pa.array(ints))
+            continue
         fields.append(pa.field(key, pa.string() if text else pa.float64(), metadata=meta))
         arrays.append(pa.array([str(v) for v in col], type=pa.string()) if text else pa.array(np.asarray(col, dtype=float)))
     table = pa.Table.from_arrays(arrays, schema=pa.schema(fields))
@@ -132,7 +142,8 @@ def load_results(folder) -> Results:
         time, columns, file_units, file_types = _read_parquet(folder / "results.parquet")
         units, types = {**file_units, **units}, {**file_types, **types}
     elif (folder / "results.csv").is_file():
-        time, columns = _read_csv(folder / "results.csv", {k for k, t in types.items() if t in TEXT_KINDS})
+        time, columns = _read_csv(folder / "results.csv", {k for k, t in types.items() if t in TEXT_KINDS},
+                                  {k for k, t in types.items() if t in ("Integer", "Enumeration")})
     else:
         raise MissingFile(f"{folder}: holds no results.csv or results.parquet")
     res = Results(summary.get("scenario") or summary.get("system") or folder.name, time, columns,
@@ -146,8 +157,9 @@ def load_results(folder) -> Results:
     return res
 
 
-def _read_csv(path: Path, text: AbstractSet[str] = frozenset()):
-    """time and {column: values}; the columns in `text` (String signals, as the summary says) as text."""
+def _read_csv(path: Path, text: AbstractSet[str] = frozenset(), integers: AbstractSet[str] = frozenset()):
+    """time and {column: values}; the columns in `text` (String and Binary signals, as the summary
+    says) as text, those in `integers` as Python ints where a value passes what a float holds."""
     import csv
     with open(path, newline="") as f:
         reader = csv.reader(f)
@@ -174,12 +186,23 @@ def _read_csv(path: Path, text: AbstractSet[str] = frozenset()):
                 cols[k] = np.array(values, dtype=float)
             except ValueError:
                 raise InvalidInput(f"{path}: column {k!r} is not a column of numbers") from None
-        return cols.pop("time"), cols
+        return cols.pop("time"), _whole(path, cols, rows, head, integers)
     try:
         data = np.array(rows, dtype=float).reshape(len(rows), len(head))
     except ValueError:
         raise InvalidInput(f"{path}: not a table of numbers with {len(head)} columns") from None
-    return data[:, 0], {k: data[:, i] for i, k in enumerate(head) if i}
+    return data[:, 0], _whole(path, {k: data[:, i] for i, k in enumerate(head) if i}, rows, head, integers)
+
+
+def _whole(path: Path, cols: dict, rows: list, head: list, integers: AbstractSet[str]) -> dict:
+    """The integer columns with a value beyond 2^53 read again from their text, as the ints written."""
+    for i, k in enumerate(head):
+        if k in integers and k in cols and np.any(np.abs(cols[k]) > FLOAT_EXACT):
+            try:
+                cols[k] = np.array([int(r[i]) for r in rows], dtype=object)
+            except ValueError:
+                raise InvalidInput(f"{path}: column {k!r} is not a column of integers") from None
+    return cols
 
 
 def _no_twice(path, names) -> None:
@@ -200,7 +223,8 @@ def _read_parquet(path: Path):
         _no_twice(path, table.column_names)
         import pyarrow as pa
         cols = {n: np.array(table.column(n).to_pylist(), dtype=object) if pa.types.is_string(table.schema.field(n).type)
-                else np.asarray(table.column(n).to_numpy(), dtype=float) for n in table.column_names}
+                or pa.types.is_integer(table.schema.field(n).type) else np.asarray(table.column(n).to_numpy(), dtype=float)
+                for n in table.column_names}
     except InvalidInput:
         raise
     except Exception as exc:  # noqa: BLE001 -- pyarrow's errors for a damaged file are many kinds

@@ -17,7 +17,7 @@ import math
 import numpy as np
 
 from .errors import RunFailed, did_you_mean
-from .fmi_types import TEXT_KINDS
+from .fmi_types import TEXT_KINDS, WIDE_INTEGERS
 from .interrupts import enter, leave
 from .master import picker
 from .wiring import WiringError
@@ -75,6 +75,9 @@ class Recorder:
         self.types = {f"{i}.{v}": t for (i, v), t in zip(self.keys, types)}
         self._text = [k for k, t in enumerate(types) if t in TEXT_KINDS]
         self._binary = [k for k, t in enumerate(types) if t == "Binary"]  # recorded as hexadecimal text
+        # FMI 3.0's 64-bit integers, kept as the ints they are (a float holds them only to 2^53)
+        self._exact = [k for k, (inst, v) in enumerate(self.keys)
+                       if getattr(slaves[inst], "fmi_types", {}).get(v) in WIDE_INTEGERS]
         self._numbers = [k for k, t in enumerate(types) if t not in TEXT_KINDS]
         self._names = [f"{i}.{v}" for i, v in self.keys]
         self._getters = [self._getter(slaves[inst], inst, list(vs), master) for inst, vs in record.items() if vs]
@@ -88,12 +91,12 @@ class Recorder:
         n_cols = len(self.keys)
         rows = planned_points if keep else 1
         self._data = np.empty((max(1, min(rows, MAX_VALUES // max(1, n_cols))), n_cols),
-                              dtype=object if self._text else float)
+                              dtype=object if self._text or self._exact else float)
         self._times: list = []
         self.n = 0
         if sink is not None:
-            if self._text:
-                sink.header([f"{i}.{v}" for i, v in self.keys], text=self._text)
+            if self._text or self._exact:
+                sink.header([f"{i}.{v}" for i, v in self.keys], text=self._text, exact=self._exact)
             else:
                 sink.header([f"{i}.{v}" for i, v in self.keys])
 
@@ -116,7 +119,7 @@ class Recorder:
             row.extend(read())
         for k in self._binary:
             row[k] = bytes(row[k]).hex()
-        if self._text:
+        if self._text or self._exact:
             if not all(math.isfinite(row[k]) for k in self._numbers):
                 self._refuse(t, row)
         elif not all(map(math.isfinite, row)):

@@ -61,15 +61,18 @@ class CsvSink:
         self.flush_every = flush_every
         self._text: set = set()
 
-    def header(self, names, text=()) -> None:
-        """text: the positions (in names) of String signals, written quoted as RFC 4180 quotes."""
+    def header(self, names, text=(), exact=()) -> None:
+        """text: the positions (in names) of String signals, written quoted as RFC 4180 quotes; exact:
+        those of integers written in all their digits (FMI 3.0's 64-bit ones)."""
         self._text = set(text)
+        self._exact = set(exact)
         self._write(csv_header(names))
 
     def row(self, t: float, values) -> None:
         # numbers need no quoting: only the header and text go through the quoting
-        if self._text:
-            cells = [f"{t:.10g}", *(csv_text(v) if k in self._text else f"{v:.10g}" for k, v in enumerate(values))]
+        if self._text or self._exact:
+            cells = [f"{t:.10g}", *(csv_text(v) if k in self._text else str(int(v)) if k in self._exact else f"{v:.10g}"
+                                    for k, v in enumerate(values))]
             self._rows.append(",".join(cells) + "\n")
         else:
             self._rows.append(",".join(f"{v:.10g}" for v in (t, *values)) + "\n")
@@ -130,9 +133,10 @@ def write_csv(res: Results, out_dir: Path) -> None:
     """results.csv of a run held in memory: time, then one column per recorded signal."""
     keys = list(res.columns)
     text = [k for k, n in enumerate(keys) if res.types.get(n) in TEXT_KINDS]
-    if text:  # rows through the streaming writer, which quotes text
+    exact = [k for k, n in enumerate(keys) if k not in text and res.columns[n].dtype == object]
+    if text or exact:  # rows through the streaming writer, which quotes text and writes ints whole
         sink = CsvSink(Path(out_dir) / "results.csv.part")
-        sink.header(keys, text=text)
+        sink.header(keys, text=text, exact=exact)
         for i, t in enumerate(res.time):
             sink.row(float(t), [res.columns[k][i] for k in keys])
         sink.close()
@@ -160,9 +164,9 @@ def final_value(res: Results, key: str):
     if t in TEXT_KINDS:
         return str(v)
     if t in ("Integer", "Enumeration"):
-        # a column of floats holds every integer only up to 2^53 (an FMI 3.0 64-bit one may pass it):
-        # beyond, the float it holds is what is known, not an integer it would pretend to be exactly
-        return int(v) if abs(v) <= 2 ** 53 else float(v)
+        # a 64-bit integer beyond 2^53 is kept as the int it is; a float column holds the rest exactly
+        # (read back from an older file, a float beyond 2^53 is what is known, not an exact integer)
+        return v if isinstance(v, int) else int(v) if abs(v) <= 2 ** 53 else float(v)
     if t == "Boolean":
         return bool(v)
     return float(v)

@@ -16,7 +16,7 @@ import numpy as np
 
 from .archive import sha256_of
 from .errors import InvalidInput, did_you_mean
-from .fmi_types import TEXT_KINDS
+from .fmi_types import TEXT_KINDS, needs_ints
 from .values import check_value, quantity
 from .master import Event, Master
 from .simulation import Simulation
@@ -432,9 +432,11 @@ def fmu_log_of(slaves: dict) -> list:
 def _results(name, keys, times, rows, wall, h, backend, types: dict | None = None) -> Results:
     types = {k: t for k, t in (types or {}).items() if t != "Real"}
     names = [f"{i}.{v}" for i, v in keys]
-    if any(t in TEXT_KINDS for t in types.values()):
+    if any(t in TEXT_KINDS for t in types.values()) or getattr(rows, "dtype", None) == object:
         arr = np.asarray(rows, dtype=object).reshape(len(rows), len(keys))
-        cols = {n: arr[:, k].astype(object if types.get(n) in TEXT_KINDS else float) for k, n in enumerate(names)}
+        # text as it is, and a 64-bit integer column as Python ints once a value passes what a float holds
+        cols = {n: arr[:, k].astype(object if types.get(n) in TEXT_KINDS or needs_ints(arr[:, k]) else float)
+                for k, n in enumerate(names)}
     else:
         arr = np.asarray(rows, dtype=float).reshape(len(rows), len(keys))
         cols = {n: arr[:, k] for k, n in enumerate(names)}

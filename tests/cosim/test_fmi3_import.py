@@ -74,12 +74,17 @@ def test_every_fmi3_type_crosses_between_two_fmi3_fmus_unchanged(tmp_path, fmus,
     b = expected(b_in, {"gain": 0.5}, n, n * H)
     assert final[("B", "u64_out")] == b["u64_out"] and final[("B", "i64_out")] == b["i64_out"]
     assert final[("B", "s_out")] == b["s_out"] and final[("B", "e_out")] == b["e_out"]
-    # the records: every point against the definition (floats; 64-bit integers to a float's precision)
+    # the records: every point against the definition (floats to their last bits; integers, the 64-bit
+    # ones beyond 2^53 too, and text exactly)
     for k in range(n + 1):
         ak = expected(A_IN, {}, k, k * H)
         for o in OUTS:
             got = res[f"A.{o}"][k]
-            assert got == ak[o] if TYPES[o] == "String" else float(got) == pytest.approx(float(ak[o]), rel=1e-15), (k, o)
+            if TYPES[o].startswith("Float"):
+                assert float(got) == pytest.approx(float(ak[o]), rel=1e-15), (k, o)
+            else:
+                assert got == ak[o], (k, o)
+    assert type(res["A.u64_out"][-1]) is int and res["A.u64_out"][-1] == 18_446_744_073_709_551_615
 
 
 def test_fmi3_and_fmi2_fmus_in_one_system(tmp_path, fmus):
@@ -188,9 +193,10 @@ def test_what_the_engine_does_not_read_is_refused_in_one_line(tmp_path, fmus, ex
     assert "\n" not in str(ei.value)
 
 
-def test_aresi_run_ssp_flies_a_mixed_system_and_says_what_the_records_hold(tmp_path, fmus, capsys):
+@pytest.mark.parametrize("fmt", ["csv", "parquet", "mat"])
+def test_aresi_run_ssp_flies_a_mixed_system_and_keeps_64_bit_integers_whole(tmp_path, fmus, capsys, fmt):
     """The command line on an FMI 3.0 FMU beside an FMI 2.0 one: complete, and a 64-bit integer past
-    2^53 is given as the float the results hold, not as an integer it would pretend to be exactly."""
+    2^53 is recorded, summed up and read back as the integer it is, in every results format."""
     import json
 
     from aresi_cosim.orchestrator.cli import main
@@ -198,11 +204,42 @@ def test_aresi_run_ssp_flies_a_mixed_system_and_says_what_the_records_hold(tmp_p
                     [Connection("A", "f64_out", "B", "r_in"), Connection("A", "i32_out", "B", "i_in"),
                      Connection("A", "b_out", "B", "b_in"), Connection("A", "s_out", "B", "s_in"),
                      Connection("A", "e_out", "B", "e_in")], 0.0, STOP, H)
-    assert main(["run", "--ssp", str(ssp), "--out", str(tmp_path / "out"), "--no-plots"]) == 0
+    from aresi_cosim.orchestrator.cosim.formats import load_results
+    extra = [] if fmt == "csv" else ["--format", f"csv,{fmt}"]
+    assert main(["run", "--ssp", str(ssp), "--out", str(tmp_path / "out"), "--no-plots", *extra]) == 0
     s = json.loads((tmp_path / "out" / "summary.json").read_text())
     fin = s["final_values"]
     assert s["complete"] is True and fin["A.i64_out"] == 5_000_000_005 and fin["B.s_out"] == "x/5/5"
-    assert isinstance(fin["A.u64_out"], float) and fin["A.u64_out"] == pytest.approx(1.8e19)
+    assert fin["A.u64_out"] == 18_000_000_000_000_000_005  # past 2^53: a float would say ...0000
     out = capsys.readouterr().out
     rows = {ln.split()[0]: ln.split()[1] for ln in out.splitlines() if ln.startswith(("A.", "B."))}
-    assert rows["A.i64_out"] == "5000000005" and rows["A.u64_out"] == "1.8e+19" and rows["A.b_out"] == "true"
+    assert rows["A.i64_out"] == "5000000005" and rows["A.u64_out"] == "18000000000000000005"
+    assert rows["A.b_out"] == "true"
+    csv = (tmp_path / "out" / "results.csv").read_text().splitlines()
+    col = csv[0].split(",").index("A.u64_out")
+    assert [r.split(",")[col] for r in csv[1:]] == [str(18_000_000_000_000_000_000 + k) for k in range(6)]
+    back = load_results(tmp_path / "out")
+    assert list(back["A.u64_out"]) == [18_000_000_000_000_000_000 + k for k in range(6)]
+    if fmt == "mat":
+        from scipy.io import loadmat
+        mat = loadmat(tmp_path / "out" / "results.mat")
+        names = {str(mat["signals"][0, 0][k][0]): k for k in mat["signals"].dtype.names}
+        got = mat[names["A.u64_out"]].ravel()
+        assert got.dtype == np.uint64 and int(got[-1]) == 18_000_000_000_000_000_005
+
+
+def test_aresi_compare_tells_64_bit_integers_apart_that_one_float_holds(tmp_path, fmus):
+    """18000000000000000000 and 17999999999999999999 are one float: the comparison of the two runs
+    finds the difference of 1 all the same, and does not call them identical."""
+    import json
+
+    from aresi_cosim.orchestrator.cli import main
+    for name, u64 in (("a", 18_000_000_000_000_000_000), ("b", 17_999_999_999_999_999_999)):
+        ssp = write_ssp(tmp_path / f"{name}.ssp", "U", [("A", fmus["typed3"], held(u64_in=u64))], [], 0.0, STOP, H)
+        assert main(["run", "--ssp", str(ssp), "--out", str(tmp_path / name), "--no-plots"]) == 0
+    assert float(18_000_000_000_000_000_000) == float(17_999_999_999_999_999_999)
+    main(["compare", str(tmp_path / "a"), str(tmp_path / "b"), "--out", str(tmp_path / "cmp")])
+    got = json.loads((tmp_path / "cmp" / "comparison.json").read_text())["compared"][0]
+    assert got["identical"] is False
+    assert got["signals"]["A.u64_out"]["max_abs_diff"] == 1.0
+    assert got["signals"]["A.i64_out"]["max_abs_diff"] == 0.0
