@@ -179,9 +179,9 @@ def differences(a, b, tolerances=None) -> dict:
         na, nb = np.isnan(ya), np.isnan(yb)
         with np.errstate(invalid="ignore"):
             d = np.where(na & nb, 0.0, np.abs(ya - yb))
-        if a[name].dtype == object or b[name].dtype == object:
-            # 64-bit integers beyond 2^53: their floats may agree where the integers do not
-            d = _integer_differences(a, b, name, keep, same_grid, t)
+        whole = a[name].dtype == object or b[name].dtype == object
+        if whole:  # 64-bit integers beyond 2^53: their floats may agree where the integers do not
+            d, ia, ib = _integer_differences(a, b, name, keep, same_grid, t)
         d[na ^ nb] = np.inf
         d[np.isnan(d)] = np.inf  # inf - inf: the runs disagree at that point
         k = int(np.argmax(d))
@@ -190,15 +190,21 @@ def differences(a, b, tolerances=None) -> dict:
         span = float(np.ptp(both)) if len(both) else 0.0  # and its range, over both runs
         rel, of_range = (float(d[k] / x) if x > 0 else (0.0 if d[k] == 0 else float("inf")) for x in (scale, span))
         out[name] = {"unit": a.units.get(name, ""), "max_abs_diff": float(d[k]), "t_max_abs_diff_s": float(t[k]),
-                     "max_rel_diff": rel, "max_diff_of_range": of_range, "a_at_max": float(ya[k]),
-                     "b_at_max": float(yb[k]), "points_nan_in_one_run": int(np.count_nonzero(na ^ nb)),
+                     "max_rel_diff": rel, "max_diff_of_range": of_range,
+                     "a_at_max": _at(ia[k]) if whole else float(ya[k]), "b_at_max": _at(ib[k]) if whole else float(yb[k]),
+                     "points_nan_in_one_run": int(np.count_nonzero(na ^ nb)),
                      **verdict(t, ya, yb, tolerance_for(name, ya, tolerances))}
     return out
 
 
-def _integer_differences(a, b, name: str, keep, same_grid: bool, t) -> np.ndarray:
+def _at(v):
+    """A value of an integer column as the report gives it: the int, or the float of a point one run lacks."""
+    return int(v) if v == v else float(v)
+
+
+def _integer_differences(a, b, name: str, keep, same_grid: bool, t) -> tuple:
     """|a - b| of an integer signal at the points t, from the integers themselves (b held between its
-    points, as a discrete signal is)."""
+    points, as a discrete signal is), and the two runs' values there."""
     xa = list(np.asarray(a[name], dtype=object)[keep])
     col_b = np.asarray(b[name], dtype=object)
     if same_grid:
@@ -207,7 +213,7 @@ def _integer_differences(a, b, name: str, keep, same_grid: bool, t) -> np.ndarra
         at = np.clip(np.searchsorted(b.time, t + 1e-9, side="right") - 1, 0, len(b.time) - 1)
         xb = [col_b[k] for k in at]
     # a point missing in one run (NaN) is the caller's to mark
-    return np.array([float(abs(int(x) - int(y))) if x == x and y == y else 0.0 for x, y in zip(xa, xb)])
+    return np.array([float(abs(int(x) - int(y))) if x == x and y == y else 0.0 for x, y in zip(xa, xb)]), xa, xb
 
 
 def _text_differences(a, b, name: str, keep) -> dict:

@@ -241,5 +241,7 @@ def test_aresi_compare_tells_64_bit_integers_apart_that_one_float_holds(tmp_path
     main(["compare", str(tmp_path / "a"), str(tmp_path / "b"), "--out", str(tmp_path / "cmp")])
     got = json.loads((tmp_path / "cmp" / "comparison.json").read_text())["compared"][0]
     assert got["identical"] is False
-    assert got["signals"]["A.u64_out"]["max_abs_diff"] == 1.0
+    u64 = got["signals"]["A.u64_out"]
+    assert u64["max_abs_diff"] == 1.0 and (u64["a_at_max"], u64["b_at_max"]) == (18_000_000_000_000_000_000,
+                                                                               17_999_999_999_999_999_999)
     assert got["signals"]["A.i64_out"]["max_abs_diff"] == 0.0
