@@ -17,6 +17,7 @@
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from pathlib import Path
 
@@ -76,7 +77,14 @@ def main(argv=None) -> int:
         if getattr(args, "flies_vehicle", False) and not getattr(args, "ssp", None):
             from ..aresi.errors import check_environment
             check_environment()
-        return args.func(args)
+        status = args.func(args)
+        sys.stdout.flush()  # a reader of stdout that went away (`aresi ... | head`) is met here, not at exit
+        return status
+    except BrokenPipeError:
+        # what the reader took is all it wanted: no error to report. Python would meet the closed pipe
+        # again flushing stdout at exit, so stdout now goes nowhere
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 141  # 128 + SIGPIPE: the status of a command the closed pipe's signal ends
     except ONE_LINE_ERRORS as exc:  # the user's mistake, or what cannot be done here: one line, status 2
         if args.debug:
             raise
