@@ -130,3 +130,9 @@ def test_a_binary_connects_to_a_binary_only(tmp_path, fmus):
     with pytest.raises(WiringError, match=r"a Binary output cannot feed a String input .*a Binary to a Binary\)"):
         with System.from_ssp(ssp) as s:
             s.simulate(STOP, step=H)
+
+
+def test_describe_says_which_fmu_has_event_mode(fmus):
+    from aresi_cosim.orchestrator.cosim.backends.fmu import describe
+    assert describe(fmus["events"]).splitlines()[0] == "Events3  (FMI 3.0, co-simulation with event mode)"
+    assert describe(fmus["no_events"]).splitlines()[0] == "Events3  (FMI 3.0, co-simulation)"
