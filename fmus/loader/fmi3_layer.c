@@ -234,9 +234,13 @@ fmi3Instance fmi3InstantiateCoSimulation(fmi3String name, fmi3String token, fmi3
     if (!bad && path_to_uri(resources, uri, sizeof uri) != 0) bad = "is too long";
     if (bad) {
         if (log) {
-            char text[256];
-            snprintf(text, sizeof text, "fmi3InstantiateCoSimulation: the resource path %s; give the path of the "
-                                        "unpacked FMU's resources folder, such as /path/to/fmu/resources/", bad);
+            char shown[256] = "", text[512];
+            if (resources && *resources) {  /* the path as given, its bytes shown escaped where they are no text */
+                shown[0] = ' ';
+                loader_escape_bytes(resources, shown + 1, sizeof shown - 1);
+            }
+            snprintf(text, sizeof text, "fmi3InstantiateCoSimulation: the resource path%s %s; give the path of the "
+                                        "unpacked FMU's resources folder, such as /path/to/fmu/resources/", shown, bad);
             log(env, fmi3Error, "logStatusError", text);
         }
         free(s);

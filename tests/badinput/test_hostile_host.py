@@ -120,8 +120,8 @@ LEGAL3 = {
 ILLEGAL3 = {
     "null": (lambda u: "NULL", r"the resource path is NULL"),
     "empty": (lambda u: "", r"the resource path is empty"),
-    "relative": (lambda u: "resources/", r"the resource path is not absolute"),
-    "a-file-uri": (lambda u: f"file://{u.dir}/resources/", r"the resource path is not absolute"),
+    "relative": (lambda u: "resources/", r"the resource path resources/ is not absolute"),
+    "a-file-uri": (lambda u: f"file://{u.dir}/resources/", r"the resource path file:///.*/resources/ is not absolute"),
     "not-utf8": (lambda u: "/tmp/\udce9t\udce9/", r"not UTF-8"),
     "literal-percent-20": (lambda u: "/tmp/a%20b/", r"%20, which the FMU's runtime .* reads as a space"),
     "no-such-folder": (lambda u: "/nonexistent/resources/", r"the resource path /nonexistent/resources/ is not this "

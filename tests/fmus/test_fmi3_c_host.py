@@ -86,7 +86,7 @@ MISUSE = {
     "a second enter": (["enter 0 0", "enter 0 0"], "fmi3EnterInitializationMode is not allowed in the state "
                                                    "'initialization mode' (FMI 3.0, the co-simulation state machine)"),
     "a relative resource path": (["instpath 0 rcs2 {guid} 0 resources/"], "fmi3InstantiateCoSimulation: the resource "
-                                                                          "path is not absolute"),
+                                                                          "path resources/ is not absolute"),
 }
 
 
