@@ -7,7 +7,8 @@ as built), it keeps FMI 3.0's co-simulation modes and refuses, with fmi3Error an
 mode does not allow: after fmi3ExitInitializationMode it is in Event Mode, where fmi3DoStep is
 refused until fmi3EnterStepMode; fmi3EnterEventMode is allowed in Step Mode only. Each event
 iteration takes two fmi3UpdateDiscreteStates (the first says discreteStatesNeedUpdate), and the
-second one moves `level` up by one. Outputs:
+second one moves `level` up by one; with `stop_at_event`, the update of an event after a step asks to
+end the simulation (terminateSimulation). Outputs:
 
   n_events  = fmi3EnterEventMode calls       Int32
   n_updates = fmi3UpdateDiscreteStates calls Int32
@@ -38,6 +39,7 @@ VARIABLES = [
     ("steps", 5, "Int32", "output", "discrete", None),
     ("blob_in", 6, "Binary", "input", "discrete", "0a0b"),
     ("blob_out", 7, "Binary", "output", "discrete", None),
+    ("stop_at_event", 8, "Boolean", "parameter", "fixed", "false"),
 ]
 
 C_BODY = r'''
@@ -57,6 +59,7 @@ typedef struct {
     int event_mode_used, mode, pending_update;
     double t, event_at;
     int n_events, n_updates, level, steps, asked;
+    bool stop_at_event;
     unsigned char blob_in[256], blob_out[257];
     size_t blob_in_size;
 } Inst;
@@ -112,7 +115,7 @@ fmi3Status fmi3UpdateDiscreteStates(fmi3Instance c, fmi3Boolean *needUpdate, fmi
     m->pending_update = !m->pending_update;
     if (!m->pending_update) m->level += 1;
     *needUpdate = m->pending_update ? fmi3True : fmi3False;
-    *terminate = fmi3False; *nominalsChanged = fmi3False; *valuesChanged = fmi3False; *nextDefined = fmi3False;
+    *terminate = m->stop_at_event && m->n_events > 0 ? fmi3True : fmi3False; *nominalsChanged = fmi3False; *valuesChanged = fmi3False; *nextDefined = fmi3False;
     *next = 0.0;
     return fmi3OK;
 }
@@ -157,6 +160,16 @@ fmi3Status fmi3GetInt32(fmi3Instance c, const fmi3ValueReference vr[], size_t nv
     }
     return fmi3OK;
 }
+fmi3Status fmi3GetBoolean(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, fmi3Boolean v[], size_t nv) {
+    Inst *m = (Inst *)c;
+    for (size_t i = 0; i < nvr; i++) { if (vr[i] == 8) v[i] = m->stop_at_event; else return fmi3Error; }
+    return fmi3OK;
+}
+fmi3Status fmi3SetBoolean(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, const fmi3Boolean v[], size_t nv) {
+    Inst *m = (Inst *)c;
+    for (size_t i = 0; i < nvr; i++) { if (vr[i] == 8) m->stop_at_event = v[i]; else return fmi3Error; }
+    return fmi3OK;
+}
 fmi3Status fmi3GetBinary(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, size_t sizes[],
                          fmi3Binary v[], size_t nv) {
     Inst *m = (Inst *)c;
@@ -184,7 +197,7 @@ fmi3Status fmi3SetBinary(fmi3Instance c, const fmi3ValueReference vr[], size_t n
 IMPLEMENTED = {"fmi3GetVersion", "fmi3InstantiateCoSimulation", "fmi3FreeInstance", "fmi3SetDebugLogging",
                "fmi3EnterInitializationMode", "fmi3ExitInitializationMode", "fmi3Terminate", "fmi3EnterEventMode",
                "fmi3UpdateDiscreteStates", "fmi3EnterStepMode", "fmi3DoStep", "fmi3GetFloat64", "fmi3SetFloat64",
-               "fmi3GetInt32", "fmi3GetBinary", "fmi3SetBinary"}
+               "fmi3GetInt32", "fmi3GetBoolean", "fmi3SetBoolean", "fmi3GetBinary", "fmi3SetBinary"}
 
 
 def model_description(has_event_mode: bool) -> str:

@@ -136,3 +136,13 @@ def test_describe_says_which_fmu_has_event_mode(fmus):
     from aresi_cosim.orchestrator.cosim.backends.fmu import describe
     assert describe(fmus["events"]).splitlines()[0] == "Events3  (FMI 3.0, co-simulation with event mode)"
     assert describe(fmus["no_events"]).splitlines()[0] == "Events3  (FMI 3.0, co-simulation)"
+
+
+def test_a_request_to_end_in_event_mode_ends_the_run_at_the_events_point(tmp_path, fmus):
+    ssp = write_ssp(tmp_path / "s.ssp", "S", [("A", fmus["events"], {"event_at": 0.35, "stop_at_event": True,
+                                                                       "blob_in": b"\x01"})], [], 0.0, 1.0, H)
+    with System.from_ssp(ssp) as s:
+        res = s.simulate(1.0, step=H, record={"A": ["steps", "n_events"]})
+    assert res.time[-1] == pytest.approx(0.4) and res["A.steps"][-1] == 4 and res["A.n_events"][-1] == 1
+    assert res.terminated_by["instance"] == "A" and res.terminated_by["time_s"] == pytest.approx(0.4)
+    assert "fmi3UpdateDiscreteStates after fmi3DoStep set terminateSimulation" in res.terminated_by["message"]
