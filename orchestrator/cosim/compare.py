@@ -188,6 +188,9 @@ def differences(a, b, tolerances=None) -> dict:
         both = np.concatenate([ya[np.isfinite(ya)], yb[np.isfinite(yb)]])
         scale = float(np.max(np.abs(both))) if len(both) else 0.0  # the signal's largest magnitude
         span = float(np.ptp(both)) if len(both) else 0.0  # and its range, over both runs
+        if whole:  # the range of the integers: their floats may all be one
+            ints = [int(v) for v in (*ia, *ib) if v == v]
+            span = float(max(ints) - min(ints)) if ints else 0.0
         rel, of_range = (float(d[k] / x) if x > 0 else (0.0 if d[k] == 0 else float("inf")) for x in (scale, span))
         out[name] = {"unit": a.units.get(name, ""), "max_abs_diff": float(d[k]), "t_max_abs_diff_s": float(t[k]),
                      "max_rel_diff": rel, "max_diff_of_range": of_range,

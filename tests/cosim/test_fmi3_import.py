@@ -244,4 +244,6 @@ def test_aresi_compare_tells_64_bit_integers_apart_that_one_float_holds(tmp_path
     u64 = got["signals"]["A.u64_out"]
     assert u64["max_abs_diff"] == 1.0 and (u64["a_at_max"], u64["b_at_max"]) == (18_000_000_000_000_000_000,
                                                                                17_999_999_999_999_999_999)
+    # over both runs the output spans 17999999999999999999 to 18000000000000000005
+    assert u64["max_diff_of_range"] == pytest.approx(1 / 6)
     assert got["signals"]["A.i64_out"]["max_abs_diff"] == 0.0
