@@ -203,16 +203,10 @@ FMI3_DIR = "fmi3"  # the FMI 3.0 FMUs, beside the FMI 2.0 ones, under the same f
 
 
 def stale_specs(fmu_dir: Path, specs: list[FmuSpec], sources: list | None = None) -> list[FmuSpec]:
-    """The specs whose FMU in fmu_dir is missing or was built from other sources (another GUID)."""
-    files = bundled_sources() if sources is None else sources
-    base = _sources_hash(files)
-    out = []
-    for spec in specs:
-        name = spec.fmu_name
-        want = guid_of(digest_of(files, spec, name, base))
-        if not all(_built_as(p, want) for p in (Path(fmu_dir) / f"{name}.fmu", Path(fmu_dir) / FMI3_DIR / f"{name}.fmu")):
-            out.append(spec)
-    return out
+    """The specs whose FMU in fmu_dir, or its FMI 3.0 twin, is missing or was built from other sources
+    (another GUID)."""
+    states = version_states(fmu_dir, specs, sources)
+    return [spec for spec in specs if states[spec.fmu_name] != ("current", "current")]
 
 
 def version_states(fmu_dir: Path, specs: list[FmuSpec], sources: list | None = None) -> dict:
@@ -250,14 +244,14 @@ def fmus_ready(specs: list[FmuSpec], fmu_dir: Path | None = None, names=None, qu
         raise FmuBuildError(f"{fmu_dir}: not a folder (the FMU folder must be one, or not exist yet)")
     sources = bundled_sources()
     specs = [s for s in specs if names is None or s.fmu_name in names]
-    stale = stale_specs(fmu_dir, specs, sources=sources)
+    states = version_states(fmu_dir, specs, sources)
+    stale = [spec for spec in specs if states[spec.fmu_name] != ("current", "current")]
     if not stale:
         return fmu_dir
     # an FMU that is current but lacks its FMI 3.0 twin gets the twin alone, made from it
-    base = _sources_hash(sources)
     for spec in list(stale):
-        two = fmu_dir / f"{spec.fmu_name}.fmu"
-        if _built_as(two, guid_of(digest_of(sources, spec, spec.fmu_name, base))):
+        if states[spec.fmu_name][0] == "current":
+            two = fmu_dir / f"{spec.fmu_name}.fmu"
             build_fmi3(two, fmu_dir / FMI3_DIR / two.name)
             stale.remove(spec)
     if not stale:

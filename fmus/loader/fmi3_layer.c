@@ -34,7 +34,6 @@ typedef struct Side {
     fmi2CallbackFunctions callbacks;  /* what the loader's instance holds on to */
     double time;
     int time_known;                   /* 0 after restoring a state of unknown time (a deserialized one) */
-    unsigned int time_vr;
     struct { fmi3FMUState state; double time; } taken[64];  /* the time of each state taken, by handle */
     int freed;                        /* kept after fmi3FreeInstance: the loader's tombstone logs through it */
     const char *uri, *path;           /* while instantiating: the URI the core reads, the host's path */
@@ -235,9 +234,11 @@ fmi3Instance fmi3InstantiateCoSimulation(fmi3String name, fmi3String token, fmi3
     if (bad) {
         if (log) {
             char shown[256] = "", text[512];
-            if (resources && *resources) {  /* the path as given, its bytes shown escaped where they are no text */
+            if (resources && *resources) {  /* the path as given: as it is if UTF-8, its bytes escaped if not */
                 shown[0] = ' ';
-                loader_escape_bytes(resources, shown + 1, sizeof shown - 1);
+                if (loader_valid_utf8(resources) && strlen(resources) < sizeof shown - 1)  /* whole: never cut in a character */
+                    snprintf(shown + 1, sizeof shown - 1, "%s", resources);
+                else loader_escape_bytes(resources, shown + 1, sizeof shown - 1);
             }
             snprintf(text, sizeof text, "fmi3InstantiateCoSimulation: the resource path%s %s; give the path of the "
                                         "unpacked FMU's resources folder, such as /path/to/fmu/resources/", shown, bad);
@@ -265,9 +266,10 @@ fmi3Instance fmi3InstantiateCoSimulation(fmi3String name, fmi3String token, fmi3
     s->c = c;
     s->time_known = 1;
     const LoaderConfig *cfg = loader_config_of(c);
+    unsigned int time_vr = 0; /* the same for every instance: the record is the library's */
     for (int k = 0; cfg && k < cfg->n_vars; k++)
-        if (cfg->vars[k].vr + 1 > s->time_vr) s->time_vr = cfg->vars[k].vr + 1;
-    g_time_vr = s->time_vr; /* the same for every instance: the record is the library's */
+        if (cfg->vars[k].vr + 1 > time_vr) time_vr = cfg->vars[k].vr + 1;
+    g_time_vr = time_vr;
     pthread_mutex_lock(&g_sides_lock);
     s->next = g_sides;
     g_sides = s;
@@ -428,10 +430,10 @@ fmi3Status fmi3GetFloat64(fmi3Instance c, const fmi3ValueReference vr[], size_t 
     }
     size_t m = 0;
     for (size_t i = 0; i < nvr; i++)
-        if (vr[i] != s->time_vr) rest[m++] = vr[i];
+        if (vr[i] != g_time_vr) rest[m++] = vr[i];
     fmi2Status st = m ? fmi2GetReal(c, rest, m, got) : fmi2OK;
     if (st <= fmi2Warning) {
-        for (size_t i = 0, j = 0; i < nvr; i++) v[i] = vr[i] == s->time_vr ? s->time : got[j++];
+        for (size_t i = 0, j = 0; i < nvr; i++) v[i] = vr[i] == g_time_vr ? s->time : got[j++];
     }
     free(rest);
     free(got);

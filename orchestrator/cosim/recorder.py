@@ -95,10 +95,7 @@ class Recorder:
         self._times: list = []
         self.n = 0
         if sink is not None:
-            if self._text or self._exact:
-                sink.header([f"{i}.{v}" for i, v in self.keys], text=self._text, exact=self._exact)
-            else:
-                sink.header([f"{i}.{v}" for i, v in self.keys])
+            sink.header([f"{i}.{v}" for i, v in self.keys], text=self._text, exact=self._exact)
 
     @staticmethod
     def _getter(slave, inst: str, names: list, master):

@@ -100,8 +100,7 @@ def fmu_inventory(fmu_dir=None) -> dict:
     for s in specs:
         name = s.fmu_name
         two, three = states[name]
-        state = "current" if two == three == "current" else "missing" if two == three == "missing" else \
-            "stale" if "stale" in (two, three) or "current" in (two, three) else "missing"
+        state = "current" if two == three == "current" else "missing" if two == three == "missing" else "stale"
         rows.append({"name": name, "state": state, "fmi2": two, "fmi3": three, "path": str(folder / f"{name}.fmu"),
                      "fmi3_path": str(folder / fmu_build.FMI3_DIR / f"{name}.fmu"),
                      "role": s.wrapper_class().model_class.interface.role,

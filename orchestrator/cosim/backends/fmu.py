@@ -26,7 +26,7 @@ from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFr
                        fmi2CallbackLoggerTYPE, fmi2Integer, fmi2LastSuccessfulTime, fmi2Real, fmi2Terminated, fmi2True,
                        fmi2ValueReference)
 
-from ..archive import ArchiveError, PrivateDir, safe_extract, sha256_of
+from ..archive import PrivateDir, safe_extract, sha256_of
 from ..units import unit_defs_from_model_description
 from ..values import declared_from_model_description
 from .base import SlaveBase
@@ -187,19 +187,27 @@ class FmuSlave(SlaveBase):
     def __init__(self, path, instance_name: str, label: str | None = None):
         """label: how messages name the FMU file (default: its path)."""
         md = self._describe(path, instance_name, label)
-        try:
+
+        def instantiate():
             unzip = self._extract()
             self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzip,
                                  modelIdentifier=md.coSimulation.modelIdentifier, instanceName=instance_name)
             self._callbacks = _callbacks_for(self, formats=not (Path(unzip) / "resources" / "slavemodule.txt").is_file())
             self.fmu.instantiate(callbacks=self._callbacks, loggingOn=True)
-        except ArchiveError:
+        self._instantiate(instantiate, "fmi2Instantiate")
+
+    def _instantiate(self, instantiate, call: str) -> None:
+        """instantiate() unpacks and instantiates the FMU; if it fails, the folder goes and the error
+        says why (a refusal of the archive or the description as it is, anything else as `call`'s)."""
+        try:
+            instantiate()
+        except InvalidInput:
             self._release()
             raise
         except Exception as exc:
             self._release()
             log = self.log_excerpt()
-            raise FmuError(f"{instance_name} ({self.path.name}): fmi2Instantiate failed: {exc}"
+            raise FmuError(f"{self.name} ({self.path.name}): {call} failed: {exc}"
                            + (f" -- FMU log: {log}" if log else "")) from None
         self.instantiated = True
         self.fatal = False

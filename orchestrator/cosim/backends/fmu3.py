@@ -75,7 +75,8 @@ class Fmu3Slave(FmuSlave):
         self.events_handled = 0
         self._unhandled_said = False
         self._keep_alive: list = []  # the prototypes and arrays the prepared calls point into
-        try:
+
+        def instantiate():
             unzip = self._extract()
             self.fmu = FMU3Slave(guid=md.guid, unzipDirectory=unzip, modelIdentifier=md.coSimulation.modelIdentifier,
                                  instanceName=instance_name)
@@ -84,15 +85,7 @@ class Fmu3Slave(FmuSlave):
                                                        self._log(status, category, message, plain=True))
             self.fmu.instantiate(loggingOn=True, eventModeUsed=self.event_mode, earlyReturnAllowed=False,
                                  logMessage=self._log_message)
-        except Exception as exc:
-            self._release()
-            if isinstance(exc, InvalidInput):
-                raise
-            log = self.log_excerpt()
-            raise FmuError(f"{instance_name} ({self.path.name}): fmi3InstantiateCoSimulation failed: {exc}"
-                           + (f" -- FMU log: {log}" if log else "")) from None
-        self.instantiated = True
-        self.fatal = False
+        self._instantiate(instantiate, "fmi3InstantiateCoSimulation")
 
     def _refuse(self, md, label: str) -> None:
         refuse_unsupported(md, label)
@@ -194,17 +187,24 @@ class Fmu3Slave(FmuSlave):
     # sizes, with the arrays' addresses made once: ctypes checks a pointer argument's type at every
     # call, which cost FMI 3.0's calls, with their extra arguments, more than FMI 2.0's.
     def _values_call(self, name: str, vr, buf, n: int):
-        """A function of no arguments that makes the call `name`(instance, vr, n, buf, n), and returns its
-        status."""
-        fn, comp = self.c_function(name), self.fmu.component
+        """A function of no arguments that makes the call `name`(instance, vr, n, buf, n), a failure an
+        FmuError and a status other than OK reported as FmuSlave reports it."""
+        fn, comp, status = self.c_function(name), self.fmu.component, self._status
         table = getattr(self.fmu, "_functions", None)
         if isinstance(table, dict) and table.get(name) is fn:
             proto = CFUNCTYPE(c_int, c_void_p, c_void_p, c_size_t, c_void_p, c_size_t)
             raw = proto(cast(table[name], c_void_p).value or 0)
-            a_vr, a_buf = addressof(vr), addressof(buf)
             self._keep_alive.append((raw, vr, buf))
-            return lambda: raw(comp, a_vr, n, a_buf, n)
-        return lambda: fn(comp, vr, n, buf, n)
+            fn, vr, buf = raw, addressof(vr), addressof(buf)
+
+        def call():
+            try:
+                st = fn(comp, vr, n, buf, n)
+            except Exception as exc:
+                self._fail(name, exc)
+            if st:
+                status(name, st)
+        return call
 
     def reader(self, names):
         names = list(names)
@@ -216,15 +216,10 @@ class Fmu3Slave(FmuSlave):
         n = len(names)
         vr = (fmi3ValueReference * n)(*[self.vr[x] for x in names])
         buf = (fmi3Float64 * n)()
-        call, status = self._values_call("fmi3GetFloat64", vr, buf, n), self._status
+        call = self._values_call("fmi3GetFloat64", vr, buf, n)
 
         def read():
-            try:
-                st = call()
-            except Exception as exc:
-                self._fail("fmi3GetFloat64", exc)
-            if st:
-                status("fmi3GetFloat64", st)
+            call()
             return buf[:]
         return read
 
@@ -235,18 +230,13 @@ class Fmu3Slave(FmuSlave):
         read_f = self.reader([names[k] for k in fk])
         ivr = (fmi3ValueReference * len(ik))(*[self.vr[names[k]] for k in ik])
         ibuf = (fmi3Int32 * len(ik))()
-        call, n, status = self._values_call("fmi3GetInt32", ivr, ibuf, len(ik)), len(names), self._status
+        call, n = self._values_call("fmi3GetInt32", ivr, ibuf, len(ik)), len(names)
 
         def read():
             out = [0.0] * n
             for k, v in zip(fk, read_f()):
                 out[k] = v
-            try:
-                st = call()
-            except Exception as exc:
-                self._fail("fmi3GetInt32", exc)
-            if st:
-                status("fmi3GetInt32", st)
+            call()
             for k, v in zip(ik, ibuf):
                 out[k] = v
             return out
@@ -259,16 +249,11 @@ class Fmu3Slave(FmuSlave):
         n = len(names)
         vr = (fmi3ValueReference * n)(*[self.vr[x] for x in names])
         buf = (fmi3Float64 * n)()
-        call, status = self._values_call("fmi3SetFloat64", vr, buf, n), self._status
+        call = self._values_call("fmi3SetFloat64", vr, buf, n)
 
         def write(values):
             buf[:] = values if isinstance(values, (list, tuple)) else list(values)
-            try:
-                st = call()
-            except Exception as exc:
-                self._fail("fmi3SetFloat64", exc)
-            if st:
-                status("fmi3SetFloat64", st)
+            call()
         return write
 
     def enter_initialization(self, t0: float) -> None:
